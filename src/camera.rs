@@ -1,0 +1,153 @@
+//! The camera: a world-from-camera transform and a clip-from-camera projection matrix. Rays are
+//! made by unprojecting a raster position at two depths, so every projection works unchanged.
+
+use glam::{DMat3, DMat4, DVec3, DVec4, Mat4, Vec3};
+
+use crate::projection::Projection;
+use crate::ray::Ray;
+use crate::scene::{Bounds, CameraSpec};
+
+/// A camera fixed to an image size.
+#[derive(Clone, Debug)]
+pub struct Camera {
+    /// Camera-to-world transform.
+    pub world_from_camera: Mat4,
+    /// The projection matrix (see [`crate::projection`] for the clip-space conventions).
+    pub clip_from_camera: Mat4,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    world_from_clip: DMat4,
+    center_of_projection: Option<DVec3>,
+}
+
+impl Camera {
+    /// The camera a scene describes, for an image of `width` × `height` pixels.
+    pub fn new(spec: &CameraSpec, width: u32, height: u32) -> Camera {
+        let aspect = width as f32 / height as f32;
+        let clip_from_camera = spec
+            .projection
+            .clip_from_camera(aspect, spec.znear, spec.zfar);
+        Camera::from_matrices(spec.world_from_camera, clip_from_camera, width, height)
+    }
+
+    /// A camera from explicit matrices.
+    pub fn from_matrices(
+        world_from_camera: Mat4,
+        clip_from_camera: Mat4,
+        width: u32,
+        height: u32,
+    ) -> Camera {
+        let clip_from_world = clip_from_camera.as_dmat4() * world_from_camera.as_dmat4().inverse();
+        Camera {
+            world_from_camera,
+            clip_from_camera,
+            width,
+            height,
+            world_from_clip: clip_from_world.inverse(),
+            center_of_projection: center_of_projection(&clip_from_world),
+        }
+    }
+
+    /// The matrix that takes world points to clip space (what a rasterizer needs).
+    pub fn clip_from_world(&self) -> Mat4 {
+        (self.clip_from_camera.as_dmat4() * self.world_from_camera.as_dmat4().inverse()).as_mat4()
+    }
+
+    /// The eye's position (the camera-space origin) in world space.
+    pub fn position(&self) -> Vec3 {
+        self.world_from_camera.w_axis.truncate()
+    }
+
+    fn unproject(&self, ndc_x: f64, ndc_y: f64, depth: f64) -> glam::DVec3 {
+        let p = self.world_from_clip * DVec4::new(ndc_x, ndc_y, depth, 1.0);
+        p.truncate() / p.w
+    }
+
+    /// The centre of projection of a conical projection (the eye), `None` for parallel ones.
+    pub fn center_of_projection(&self) -> Option<Vec3> {
+        self.center_of_projection.map(|c| c.as_vec3())
+    }
+
+    /// The ray through raster position (x, y): (0, 0) is the top-left corner of the image and
+    /// pixel (i, j)'s centre is (i + 0.5, j + 0.5). The direction comes from unprojecting the
+    /// position at two depths and is unit length, so t is a distance. A conical projection's ray
+    /// starts at the centre of projection with t_min at the near plane; a parallel projection's
+    /// starts on the near plane.
+    pub fn ray(&self, x: f64, y: f64) -> Ray {
+        let ndc_x = 2.0 * x / f64::from(self.width) - 1.0;
+        let ndc_y = 1.0 - 2.0 * y / f64::from(self.height);
+        let near = self.unproject(ndc_x, ndc_y, 0.0);
+        let mid = self.unproject(ndc_x, ndc_y, 0.5);
+        let dir = (mid - near).normalize_or_zero();
+        match self.center_of_projection {
+            Some(eye) => Ray {
+                origin: eye.as_vec3(),
+                dir: dir.as_vec3(),
+                t_min: (near - eye).length() as f32,
+                t_max: f32::INFINITY,
+            },
+            None => Ray::new(near.as_vec3(), dir.as_vec3()),
+        }
+    }
+}
+
+/// The world point that every projection ray passes through: where clip x = y = w = 0. Parallel
+/// projections have none (their w does not depend on the point).
+fn center_of_projection(clip_from_world: &DMat4) -> Option<DVec3> {
+    let rows = [0, 1, 3].map(|i| clip_from_world.row(i));
+    let a = DMat3::from_cols(
+        DVec3::new(rows[0].x, rows[1].x, rows[2].x),
+        DVec3::new(rows[0].y, rows[1].y, rows[2].y),
+        DVec3::new(rows[0].z, rows[1].z, rows[2].z),
+    );
+    let scale = rows.iter().map(|r| r.truncate().length()).product::<f64>();
+    let det = a.determinant();
+    if !(det.abs() > 1e-9 * scale) {
+        return None;
+    }
+    let p = a.inverse() * -DVec3::new(rows[0].w, rows[1].w, rows[2].w);
+    p.is_finite().then_some(p)
+}
+
+/// The world-from-camera transform of an eye at `eye` looking at `target`, `up` roughly up.
+pub fn look_at(eye: Vec3, target: Vec3, up: Vec3) -> Mat4 {
+    let forward = (target - eye).normalize_or(Vec3::NEG_Z);
+    let mut right = forward.cross(up);
+    if right.length_squared() < 1e-12 {
+        right = forward.any_orthonormal_vector();
+    }
+    let right = right.normalize();
+    let true_up = right.cross(forward);
+    Mat4::from_cols(
+        right.extend(0.0),
+        true_up.extend(0.0),
+        (-forward).extend(0.0),
+        eye.extend(1.0),
+    )
+}
+
+/// A perspective camera that frames `bounds`: it looks at the centre from the +Z side, a little
+/// above, far enough that a sphere around the box fits the vertical field of view and the
+/// horizontal one for `aspect`.
+pub fn framing_camera(bounds: &Bounds, aspect: f32) -> CameraSpec {
+    let yfov = 40f32.to_radians();
+    let (center, radius) = if bounds.is_empty() {
+        (Vec3::ZERO, 1.0)
+    } else {
+        (bounds.center(), bounds.radius().max(1e-6))
+    };
+    let half_fov = 0.5 * yfov.min(2.0 * ((0.5 * yfov).tan() * aspect).atan());
+    let distance = radius / half_fov.sin() * 1.05;
+    let direction = Vec3::new(0.35, 0.45, 1.0).normalize();
+    let eye = center + direction * distance;
+    CameraSpec {
+        name: "framing".to_string(),
+        world_from_camera: look_at(eye, center, Vec3::Y),
+        projection: Projection::Perspective { yfov },
+        aspect: Some(aspect),
+        znear: (distance - radius).max(distance * 1e-4) * 0.5,
+        zfar: None,
+    }
+}

@@ -1,0 +1,26 @@
+//! raio — an offline ray tracer: a parametric-ray core R(t) = P0 + t·V on a BVH, the lecture's
+//! illumination model (ambient + Lambert + Phong, 1/(r+K) attenuation), flat/Gouraud/Phong
+//! shading, hard shadows, mirror reflections and textures, from glTF 2.0 and TOML scenes.
+//!
+//! How a ray flows: [`scene::Scene::load`] → [`accel::Accel::build`] → [`camera::Camera::ray`] →
+//! [`accel::Accel::intersect`] → [`surface::SurfacePoint`] → [`shade`] → [`trace`] → [`film`].
+#![forbid(unsafe_code)]
+
+pub mod accel;
+pub mod camera;
+pub mod error;
+pub mod film;
+pub mod light;
+pub mod material;
+pub mod projection;
+pub mod ray;
+pub mod render;
+pub mod robust;
+pub mod sampler;
+pub mod scene;
+pub mod shade;
+pub mod surface;
+pub mod texture;
+pub mod trace;
+
+pub use error::{Error, Result};

@@ -1,0 +1,65 @@
+//! The parametric ray R(t) = P0 + t·V that every visibility question in raio is asked with.
+
+use glam::Vec3;
+
+use crate::robust::offset_ray_origin;
+
+/// A ray with the parameter interval (t_min, t_max) that counts as a hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    /// P0, the origin.
+    pub origin: Vec3,
+    /// V, the direction (not necessarily unit length; t is measured in units of |V|).
+    pub dir: Vec3,
+    /// Hits at t ≤ t_min are ignored.
+    pub t_min: f32,
+    /// Hits at t ≥ t_max are ignored.
+    pub t_max: f32,
+}
+
+impl Ray {
+    /// A ray over (0, ∞).
+    pub fn new(origin: Vec3, dir: Vec3) -> Ray {
+        Ray {
+            origin,
+            dir,
+            t_min: 0.0,
+            t_max: f32::INFINITY,
+        }
+    }
+
+    /// R(t) = P0 + t·V.
+    pub fn at(&self, t: f32) -> Vec3 {
+        self.origin + t * self.dir
+    }
+
+    /// True when the ray can be traced: finite origin, finite non-zero direction and an interval
+    /// that is not NaN. Anything else is a miss, never a hang.
+    pub fn is_valid(&self) -> bool {
+        self.origin.is_finite()
+            && self.dir.is_finite()
+            && self.dir != Vec3::ZERO
+            && !self.t_min.is_nan()
+            && !self.t_max.is_nan()
+            && self.t_min < self.t_max
+    }
+
+    /// A ray leaving a surface point along `dir`, its origin offset past the point's error box.
+    pub fn spawn(p: Vec3, p_error: Vec3, n: Vec3, dir: Vec3) -> Ray {
+        Ray::new(offset_ray_origin(p, p_error, n, dir), dir)
+    }
+
+    /// A ray from a surface point towards `target` that stops just short of it (shadow rays).
+    pub fn spawn_to(p: Vec3, p_error: Vec3, n: Vec3, target: Vec3) -> Ray {
+        let origin = offset_ray_origin(p, p_error, n, target - p);
+        Ray {
+            origin,
+            dir: target - origin,
+            t_min: 0.0,
+            t_max: 1.0 - SHADOW_EPSILON,
+        }
+    }
+}
+
+/// Fraction of a shadow ray's length left out at the light's end.
+pub const SHADOW_EPSILON: f32 = 1.0e-4;

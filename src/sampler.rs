@@ -1,0 +1,105 @@
+//! Seeded, stratified pixel sample positions. Each pixel's samples depend only on (seed, pixel,
+//! sample index), never on which thread renders it, so the image bytes do not depend on the
+//! thread count.
+
+use glam::Vec2;
+
+/// The reconstruction filter, applied by placing samples with the filter's distribution
+/// (filter importance sampling: every sample then has weight 1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PixelFilter {
+    /// Box of width 1 pixel: samples uniform over the pixel.
+    Box,
+    /// Tent (triangle) of radius 1 pixel.
+    #[default]
+    Tent,
+}
+
+/// SplitMix64's finaliser: a bijective 64-bit mix.
+pub fn mix64(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// A small counter-based generator for one pixel.
+#[derive(Clone, Debug)]
+pub struct PixelRng {
+    key: u64,
+    counter: u64,
+}
+
+impl PixelRng {
+    /// The generator of pixel (x, y) for `seed`.
+    pub fn new(seed: u64, x: u32, y: u32) -> PixelRng {
+        let key = mix64(seed ^ mix64((u64::from(y) << 32) | u64::from(x)));
+        PixelRng { key, counter: 0 }
+    }
+
+    /// A uniform number in [0, 1).
+    pub fn next_f32(&mut self) -> f32 {
+        self.counter += 1;
+        let bits = mix64(self.key.wrapping_add(self.counter.wrapping_mul(0x9e37_79b9_7f4a_7c15)));
+        (bits >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+    }
+
+    /// A uniform integer in [0, n).
+    pub fn below(&mut self, n: u32) -> u32 {
+        ((self.next_f32() as f64) * f64::from(n)) as u32 % n.max(1)
+    }
+}
+
+fn tent_warp(u: f32) -> f32 {
+    if u < 0.5 {
+        (2.0 * u).sqrt() - 1.0
+    } else {
+        1.0 - (2.0 - 2.0 * u).sqrt()
+    }
+}
+
+/// Fills `out` with `spp` sample offsets from the centre of pixel (x, y), in pixels.
+///
+/// One sample is exactly the centre. Otherwise the unit square is stratified — a jittered k×k
+/// grid when spp = k², else N-rooks (one sample per row and per column of an spp×spp grid, columns
+/// shuffled) — and each stratified point is warped through the filter.
+pub fn pixel_offsets(
+    seed: u64,
+    x: u32,
+    y: u32,
+    spp: u32,
+    filter: PixelFilter,
+    out: &mut Vec<Vec2>,
+) {
+    out.clear();
+    if spp <= 1 {
+        out.push(Vec2::ZERO);
+        return;
+    }
+    let mut rng = PixelRng::new(seed, x, y);
+    let k = (spp as f64).sqrt().round() as u32;
+    if k * k == spp {
+        for j in 0..k {
+            for i in 0..k {
+                let u = (i as f32 + rng.next_f32()) / k as f32;
+                let v = (j as f32 + rng.next_f32()) / k as f32;
+                out.push(Vec2::new(u, v));
+            }
+        }
+    } else {
+        let mut columns: Vec<u32> = (0..spp).collect();
+        for i in (1..spp as usize).rev() {
+            columns.swap(i, rng.below(i as u32 + 1) as usize);
+        }
+        for (row, &column) in columns.iter().enumerate() {
+            let u = (column as f32 + rng.next_f32()) / spp as f32;
+            let v = (row as f32 + rng.next_f32()) / spp as f32;
+            out.push(Vec2::new(u, v));
+        }
+    }
+    for p in out.iter_mut() {
+        *p = match filter {
+            PixelFilter::Box => *p - Vec2::splat(0.5),
+            PixelFilter::Tent => Vec2::new(tent_warp(p.x), tent_warp(p.y)),
+        };
+    }
+}

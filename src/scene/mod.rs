@@ -1,0 +1,327 @@
+//! The renderable scene: world-space geometry, materials, lights, cameras and render settings,
+//! independent of the file format it came from.
+
+pub mod builtin;
+pub mod gltf;
+mod normals;
+pub mod toml;
+
+use std::path::Path;
+
+use glam::{Mat4, Vec2, Vec3};
+
+use crate::error::{Error, Result};
+use crate::light::{Attenuation, Light};
+use crate::material::{Material, Shading};
+use crate::projection::Projection;
+use crate::texture::Texture;
+
+pub use normals::averaged_vertex_normals;
+
+/// A triangle mesh in world space.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Name, for messages.
+    pub name: String,
+    /// Vertex positions, world space.
+    pub positions: Vec<Vec3>,
+    /// Vertex indices, counter-clockwise seen from the front.
+    pub triangles: Vec<[u32; 3]>,
+    /// Unit vertex normals, world space; filled by [`Scene::prepare`] where shading needs them.
+    pub normals: Option<Vec<Vec3>>,
+    /// Texture coordinates (only kept when the material has a texture).
+    pub texcoords: Option<Vec<Vec2>>,
+    /// Linear vertex colours multiplying the material's colours.
+    pub colors: Option<Vec<Vec3>>,
+    /// Index into `Scene::materials`.
+    pub material: usize,
+}
+
+/// An analytic sphere.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sphere {
+    /// Centre, world space.
+    pub center: Vec3,
+    /// Radius (> 0).
+    pub radius: f32,
+    /// Index into `Scene::materials`.
+    pub material: usize,
+}
+
+/// An infinite plane.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plane {
+    /// A point on the plane.
+    pub point: Vec3,
+    /// Unit normal (the lit side).
+    pub normal: Vec3,
+    /// Index into `Scene::materials`.
+    pub material: usize,
+}
+
+/// A camera as a scene describes it: where it is and how it projects.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraSpec {
+    /// Name, for `--camera NAME`.
+    pub name: String,
+    /// Camera-to-world transform (the camera looks down its local −Z, +Y up).
+    pub world_from_camera: Mat4,
+    /// The projection.
+    pub projection: Projection,
+    /// Aspect ratio the scene asks for, when it gives one.
+    pub aspect: Option<f32>,
+    /// Near plane distance (> 0).
+    pub znear: f32,
+    /// Far plane distance; `None` is infinitely far.
+    pub zfar: Option<f32>,
+}
+
+/// Render settings a scene may state; the command line overrides them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Image width in pixels, if the scene states one.
+    pub width: Option<u32>,
+    /// Image height in pixels, if the scene states one.
+    pub height: Option<u32>,
+    /// Samples per pixel, if the scene states a number.
+    pub spp: Option<u32>,
+    /// Maximum number of reflection bounces.
+    pub max_depth: u32,
+    /// Linear colour of rays that hit nothing.
+    pub background: Vec3,
+    /// I_a, the ambient intensity per channel.
+    pub ambient: Vec3,
+    /// Distance attenuation of lights.
+    pub attenuation: Attenuation,
+    /// Shading method of materials that do not choose one.
+    pub shading: Shading,
+    /// Whether shadow rays are traced at all.
+    pub shadows: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            width: None,
+            height: None,
+            spp: None,
+            max_depth: 5,
+            background: Vec3::ZERO,
+            ambient: Vec3::ZERO,
+            attenuation: Attenuation::default(),
+            shading: Shading::Phong,
+            shadows: true,
+        }
+    }
+}
+
+/// Everything the renderer needs, in world space.
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    /// Triangle meshes.
+    pub meshes: Vec<Mesh>,
+    /// Analytic spheres.
+    pub spheres: Vec<Sphere>,
+    /// Infinite planes.
+    pub planes: Vec<Plane>,
+    /// Materials; every primitive's material index is valid.
+    pub materials: Vec<Material>,
+    /// Textures referenced by materials.
+    pub textures: Vec<Texture>,
+    /// Light sources.
+    pub lights: Vec<Light>,
+    /// Cameras in file order; the first is the default.
+    pub cameras: Vec<CameraSpec>,
+    /// Render settings.
+    pub settings: Settings,
+    /// Things the loader skipped or replaced (points, lines, missing light...), for the user.
+    pub warnings: Vec<String>,
+}
+
+/// An axis-aligned box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    /// Minimum corner.
+    pub min: Vec3,
+    /// Maximum corner.
+    pub max: Vec3,
+}
+
+impl Bounds {
+    /// The empty box.
+    pub const EMPTY: Bounds = Bounds {
+        min: Vec3::splat(f32::INFINITY),
+        max: Vec3::splat(f32::NEG_INFINITY),
+    };
+
+    /// Grows the box to hold `p`.
+    pub fn grow(&mut self, p: Vec3) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+
+    /// True when nothing was added.
+    pub fn is_empty(&self) -> bool {
+        self.min.x > self.max.x
+    }
+
+    /// The centre.
+    pub fn center(&self) -> Vec3 {
+        0.5 * (self.min + self.max)
+    }
+
+    /// Half the diagonal: the radius of a sphere around the box.
+    pub fn radius(&self) -> f32 {
+        0.5 * (self.max - self.min).length()
+    }
+}
+
+impl Scene {
+    /// Loads a scene file, choosing the format by extension (.gltf, .glb or .toml).
+    pub fn load(path: &Path) -> Result<Scene> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .unwrap_or_default();
+        let mut scene = match ext.as_str() {
+            "gltf" | "glb" => gltf::load(path)?,
+            "toml" => toml::load(path)?,
+            _ => {
+                return Err(Error::file(
+                    path,
+                    "unknown scene format: expected a .gltf, .glb or .toml file",
+                ));
+            }
+        };
+        scene
+            .validate()
+            .map_err(|message| Error::file(path, message))?;
+        scene.prepare();
+        Ok(scene)
+    }
+
+    /// The bounds of the finite geometry (meshes and spheres; planes are unbounded).
+    pub fn bounds(&self) -> Bounds {
+        let mut b = Bounds::EMPTY;
+        for mesh in &self.meshes {
+            for &p in &mesh.positions {
+                b.grow(p);
+            }
+        }
+        for s in &self.spheres {
+            b.grow(s.center - Vec3::splat(s.radius));
+            b.grow(s.center + Vec3::splat(s.radius));
+        }
+        b
+    }
+
+    /// The shading method that applies to `material`.
+    pub fn shading_of(&self, material: usize) -> Shading {
+        self.materials[material]
+            .shading
+            .unwrap_or(self.settings.shading)
+    }
+
+    /// Checks every number and index the renderer relies on; the message says what is wrong.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        let nmat = self.materials.len();
+        let finite3 = |v: Vec3| v.is_finite();
+        for mesh in &self.meshes {
+            if mesh.material >= nmat {
+                return Err(format!("mesh '{}' uses a missing material", mesh.name));
+            }
+            if let Some(i) = mesh.positions.iter().position(|p| !finite3(*p)) {
+                return Err(format!(
+                    "mesh '{}': vertex {i} has a non-finite position {:?}",
+                    mesh.name, mesh.positions[i]
+                ));
+            }
+            let nv = mesh.positions.len();
+            for (t, tri) in mesh.triangles.iter().enumerate() {
+                if let Some(&i) = tri.iter().find(|&&i| i as usize >= nv) {
+                    return Err(format!(
+                        "mesh '{}': triangle {t} uses vertex {i}, but there are only {nv} vertices",
+                        mesh.name
+                    ));
+                }
+            }
+            let attribute_ok = |len: usize| len == nv;
+            if let Some(n) = &mesh.normals {
+                if !attribute_ok(n.len()) || n.iter().any(|v| !finite3(*v)) {
+                    return Err(format!("mesh '{}': normals are missing or not finite", mesh.name));
+                }
+            }
+            if let Some(uv) = &mesh.texcoords {
+                if !attribute_ok(uv.len()) || uv.iter().any(|v| !v.is_finite()) {
+                    return Err(format!(
+                        "mesh '{}': texture coordinates are missing or not finite",
+                        mesh.name
+                    ));
+                }
+            }
+            if let Some(c) = &mesh.colors {
+                if !attribute_ok(c.len()) || c.iter().any(|v| !finite3(*v)) {
+                    return Err(format!("mesh '{}': vertex colours are missing or not finite", mesh.name));
+                }
+            }
+        }
+        for (i, s) in self.spheres.iter().enumerate() {
+            if s.material >= nmat || !finite3(s.center) || !(s.radius.is_finite() && s.radius > 0.0) {
+                return Err(format!("sphere {i}: needs a finite centre, a radius > 0 and a material"));
+            }
+        }
+        for (i, p) in self.planes.iter().enumerate() {
+            if p.material >= nmat || !finite3(p.point) || !finite3(p.normal) || p.normal.length() < 0.5 {
+                return Err(format!("plane {i}: needs a finite point, a unit normal and a material"));
+            }
+        }
+        for m in &self.materials {
+            let values = [m.ambient, m.diffuse, m.specular, m.reflectivity];
+            if values.iter().any(|v| !finite3(*v)) || !m.shininess.is_finite() {
+                return Err(format!("material '{}' has a non-finite coefficient", m.name));
+            }
+            if m.base_color_texture.is_some_and(|t| t >= self.textures.len()) {
+                return Err(format!("material '{}' uses a missing texture", m.name));
+            }
+        }
+        for l in &self.lights {
+            if !finite3(l.position) || !finite3(l.direction) || !finite3(l.intensity) {
+                return Err(format!("light '{}' has a non-finite value", l.name));
+            }
+        }
+        for c in &self.cameras {
+            if !c.world_from_camera.is_finite() || !(c.znear.is_finite() && c.znear > 0.0) {
+                return Err(format!("camera '{}' has a non-finite transform or near plane", c.name));
+            }
+        }
+        let s = &self.settings;
+        if !finite3(s.background) || !finite3(s.ambient) {
+            return Err("the background or ambient colour is not finite".to_string());
+        }
+        Ok(())
+    }
+
+    /// Fills what shading needs and the file did not give: vertex normals averaged from the
+    /// adjacent faces (the lecture's Gouraud step) for meshes shaded smoothly, and drops
+    /// attributes nothing reads (texture coordinates of untextured meshes).
+    pub fn prepare(&mut self) {
+        for i in 0..self.meshes.len() {
+            let material = self.meshes[i].material;
+            let smooth = self.shading_of(material) != Shading::Flat;
+            let textured = self.materials[material].base_color_texture.is_some();
+            let mesh = &mut self.meshes[i];
+            if !textured {
+                mesh.texcoords = None;
+            }
+            if smooth && mesh.normals.is_none() {
+                mesh.normals = Some(averaged_vertex_normals(&mesh.positions, &mesh.triangles));
+            }
+        }
+    }
+
+    /// Number of triangles over all meshes.
+    pub fn triangle_count(&self) -> usize {
+        self.meshes.iter().map(|m| m.triangles.len()).sum()
+    }
+}

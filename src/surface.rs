@@ -1,0 +1,144 @@
+//! The full description of a hit surface point — position with its error bound, normals, texture
+//! coordinates, colour — computed only for the hit that shading actually uses.
+
+use glam::{Vec2, Vec3};
+
+use crate::accel::{Accel, Hit, PrimRef};
+use crate::ray::Ray;
+use crate::robust::gamma;
+use crate::scene::Scene;
+
+/// The triangle a point lies on, for shading methods that evaluate at the vertices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Face {
+    /// Vertex positions, world space.
+    pub positions: [Vec3; 3],
+    /// Vertex normals, oriented to the same side as the point's geometric normal.
+    pub normals: [Vec3; 3],
+    /// Barycentric weights of the point.
+    pub bary: [f32; 3],
+}
+
+/// A shading point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfacePoint {
+    /// Position, world space.
+    pub p: Vec3,
+    /// Per-component bound on the absolute error of `p`.
+    pub p_error: Vec3,
+    /// Unit geometric normal, turned to face the incoming ray.
+    pub geometric_normal: Vec3,
+    /// Unit shading normal (interpolated for smooth meshes), on the same side as the geometric one.
+    pub shading_normal: Vec3,
+    /// Texture coordinates, when the material is textured.
+    pub uv: Option<Vec2>,
+    /// Vertex colour, white when the mesh has none.
+    pub vertex_color: Vec3,
+    /// Index into `Scene::materials`.
+    pub material: usize,
+    /// The triangle, for meshes.
+    pub face: Option<Face>,
+}
+
+fn weighted<T>(values: [T; 3], b: [f32; 3]) -> T
+where
+    T: Copy + std::ops::Mul<f32, Output = T> + std::ops::Add<Output = T>,
+{
+    values[0] * b[0] + values[1] * b[1] + values[2] * b[2]
+}
+
+/// Completes a preliminary hit of `ray` into a shading point.
+pub fn surface_point(scene: &Scene, accel: &Accel, ray: &Ray, hit: &Hit) -> SurfacePoint {
+    let mut sp = match accel.prim_ref(hit.prim) {
+        PrimRef::Triangle { mesh, triangle } => {
+            let mesh = &scene.meshes[mesh];
+            let idx = mesh.triangles[triangle].map(|i| i as usize);
+            let positions = idx.map(|i| mesh.positions[i]);
+            let b = hit.bary;
+            let p = weighted(positions, b);
+            let p_error = gamma(7)
+                * ((positions[0] * b[0]).abs()
+                    + (positions[1] * b[1]).abs()
+                    + (positions[2] * b[2]).abs());
+            let [p0, p1, p2] = positions;
+            let geometric_normal = (p1 - p0).cross(p2 - p0).normalize_or(Vec3::Z);
+            let normals = match &mesh.normals {
+                Some(n) => idx.map(|i| n[i]),
+                None => [geometric_normal; 3],
+            };
+            let shading_normal = weighted(normals, b).normalize_or(geometric_normal);
+            SurfacePoint {
+                p,
+                p_error,
+                geometric_normal,
+                shading_normal,
+                uv: mesh.texcoords.as_ref().map(|uv| weighted(idx.map(|i| uv[i]), b)),
+                vertex_color: mesh
+                    .colors
+                    .as_ref()
+                    .map_or(Vec3::ONE, |c| weighted(idx.map(|i| c[i]), b)),
+                material: mesh.material,
+                face: Some(Face {
+                    positions,
+                    normals,
+                    bary: b,
+                }),
+            }
+        }
+        PrimRef::Sphere(i) => {
+            let s = &scene.spheres[i];
+            let raw = ray.at(hit.t) - s.center;
+            let normal = raw.normalize_or(Vec3::Z);
+            // Re-project onto the sphere: the error then no longer depends on t's error.
+            let offset = normal * s.radius;
+            let p = s.center + offset;
+            let p_error = gamma(5) * (offset.abs() + s.center.abs());
+            let uv = Vec2::new(
+                0.5 + normal.z.atan2(normal.x) / std::f32::consts::TAU,
+                normal.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI,
+            );
+            SurfacePoint {
+                p,
+                p_error,
+                geometric_normal: normal,
+                shading_normal: normal,
+                uv: Some(uv),
+                vertex_color: Vec3::ONE,
+                material: s.material,
+                face: None,
+            }
+        }
+        PrimRef::Plane(i) => {
+            let plane = &scene.planes[i];
+            let raw = ray.at(hit.t);
+            let p = raw - (raw - plane.point).dot(plane.normal) * plane.normal;
+            let p_error = gamma(6) * (p.abs() + plane.point.abs());
+            let tangent = plane.normal.any_orthonormal_vector();
+            let bitangent = plane.normal.cross(tangent);
+            let rel = p - plane.point;
+            SurfacePoint {
+                p,
+                p_error,
+                geometric_normal: plane.normal,
+                shading_normal: plane.normal,
+                uv: Some(Vec2::new(rel.dot(tangent), rel.dot(bitangent))),
+                vertex_color: Vec3::ONE,
+                material: plane.material,
+                face: None,
+            }
+        }
+    };
+    // Two-sided shading: both normals face the side the ray came from.
+    if sp.geometric_normal.dot(ray.dir) > 0.0 {
+        sp.geometric_normal = -sp.geometric_normal;
+        sp.shading_normal = -sp.shading_normal;
+        if let Some(face) = &mut sp.face {
+            face.normals = face.normals.map(|n| -n);
+        }
+    }
+    if sp.shading_normal.dot(sp.geometric_normal) < 0.0 {
+        // An interpolated normal on the wrong side would light the back: use the face's.
+        sp.shading_normal = sp.geometric_normal;
+    }
+    sp
+}

@@ -1,0 +1,141 @@
+//! Small scene builders shared by the integration tests.
+#![allow(dead_code)]
+
+use glam::{Mat4, Vec3};
+use raio::camera::look_at;
+use raio::light::{Light, LightKind};
+use raio::material::Material;
+use raio::projection::Projection;
+use raio::scene::{CameraSpec, Mesh};
+
+/// An icosphere with shared, bit-identical vertices: a closed, watertight mesh.
+pub fn icosphere(subdivisions: u32, radius: f32, center: Vec3) -> Mesh {
+    let t = (1.0 + 5f32.sqrt()) / 2.0;
+    let mut positions: Vec<Vec3> = [
+        (-1.0, t, 0.0),
+        (1.0, t, 0.0),
+        (-1.0, -t, 0.0),
+        (1.0, -t, 0.0),
+        (0.0, -1.0, t),
+        (0.0, 1.0, t),
+        (0.0, -1.0, -t),
+        (0.0, 1.0, -t),
+        (t, 0.0, -1.0),
+        (t, 0.0, 1.0),
+        (-t, 0.0, -1.0),
+        (-t, 0.0, 1.0),
+    ]
+    .iter()
+    .map(|&(x, y, z)| Vec3::new(x, y, z).normalize())
+    .collect();
+    let mut triangles: Vec<[u32; 3]> = vec![
+        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
+        [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
+        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
+        [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+    ];
+    for _ in 0..subdivisions {
+        let mut midpoints = std::collections::HashMap::new();
+        let mut midpoint = |a: u32, b: u32, positions: &mut Vec<Vec3>| -> u32 {
+            let key = (a.min(b), a.max(b));
+            *midpoints.entry(key).or_insert_with(|| {
+                let p = (positions[a as usize] + positions[b as usize]).normalize();
+                positions.push(p);
+                positions.len() as u32 - 1
+            })
+        };
+        let mut next = Vec::with_capacity(triangles.len() * 4);
+        for [a, b, c] in triangles {
+            let ab = midpoint(a, b, &mut positions);
+            let bc = midpoint(b, c, &mut positions);
+            let ca = midpoint(c, a, &mut positions);
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        triangles = next;
+    }
+    Mesh {
+        name: "icosphere".into(),
+        positions: positions.iter().map(|&p| p * radius + center).collect(),
+        triangles,
+        material: 0,
+        ..Mesh::default()
+    }
+}
+
+/// A two-triangle quad with corners a, b, c, d (counter-clockwise from the front).
+pub fn quad(a: Vec3, b: Vec3, c: Vec3, d: Vec3, material: usize) -> Mesh {
+    Mesh {
+        name: "quad".into(),
+        positions: vec![a, b, c, d],
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+        material,
+        ..Mesh::default()
+    }
+}
+
+/// A pure Lambert material with k_d = `kd` and nothing else.
+pub fn lambert(kd: Vec3) -> Material {
+    Material {
+        name: "lambert".into(),
+        ambient: Vec3::ZERO,
+        diffuse: kd,
+        specular: Vec3::ZERO,
+        reflectivity: Vec3::ZERO,
+        ..Material::default()
+    }
+}
+
+/// A point light.
+pub fn point_light(position: Vec3, intensity: Vec3) -> Light {
+    Light {
+        name: "point".into(),
+        kind: LightKind::Point,
+        position,
+        direction: Vec3::NEG_Z,
+        intensity,
+        casts_shadows: true,
+    }
+}
+
+/// A perspective camera looking from `eye` at `target`.
+pub fn perspective_camera(eye: Vec3, target: Vec3, yfov_deg: f32) -> CameraSpec {
+    CameraSpec {
+        name: "test".into(),
+        world_from_camera: look_at(eye, target, Vec3::Y),
+        projection: Projection::Perspective {
+            yfov: yfov_deg.to_radians(),
+        },
+        aspect: None,
+        znear: 0.01,
+        zfar: None,
+    }
+}
+
+/// An orthographic camera looking from `eye` at `target` with a view `height` tall.
+pub fn orthographic_camera(eye: Vec3, target: Vec3, height: f32) -> CameraSpec {
+    CameraSpec {
+        name: "ortho".into(),
+        world_from_camera: look_at(eye, target, Vec3::Y),
+        projection: Projection::Orthographic { height },
+        aspect: None,
+        znear: 0.01,
+        zfar: Some(100.0),
+    }
+}
+
+/// The identity transform, for readability.
+pub const IDENTITY: Mat4 = Mat4::IDENTITY;
+
+/// `../shared/scenes`, or `None` (outside CI) when it is absent. In CI (CI=true) a missing folder
+/// fails the test.
+pub fn shared_scenes() -> Option<std::path::PathBuf> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes");
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        panic!("{} is missing, and CI needs it", dir.display());
+    }
+    eprintln!("note: {} not found; skipping", dir.display());
+    None
+}
