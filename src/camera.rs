@@ -104,7 +104,7 @@ fn center_of_projection(clip_from_world: &DMat4) -> Option<DVec3> {
     );
     let scale = rows.iter().map(|r| r.truncate().length()).product::<f64>();
     let det = a.determinant();
-    if !(det.abs() > 1e-9 * scale) {
+    if det.is_nan() || det.abs() <= 1e-9 * scale {
         return None;
     }
     let p = a.inverse() * -DVec3::new(rows[0].w, rows[1].w, rows[2].w);

@@ -111,7 +111,8 @@ impl Film {
 
     fn write_exr(&self, path: &Path) -> std::result::Result<(), String> {
         use exr::prelude::*;
-        let channel = |name: &str, values: Vec<f32>| AnyChannel::new(name, FlatSamples::F32(values));
+        let channel =
+            |name: &str, values: Vec<f32>| AnyChannel::new(name, FlatSamples::F32(values));
         let component = |k: usize| self.color.iter().map(|c| c[k]).collect::<Vec<f32>>();
         let mut list: SmallVec<[AnyChannel<FlatSamples>; 4]> = SmallVec::new();
         list.push(channel("R", component(0)));

@@ -100,7 +100,10 @@ fn main() -> ExitCode {
 /// Picks the camera a user asked for by name or index.
 fn choose_camera<'a>(scene: &'a Scene, wanted: &str, source: &Path) -> Result<&'a CameraSpec> {
     let by_name = scene.cameras.iter().find(|c| c.name == wanted);
-    let by_index = wanted.parse::<usize>().ok().and_then(|i| scene.cameras.get(i));
+    let by_index = wanted
+        .parse::<usize>()
+        .ok()
+        .and_then(|i| scene.cameras.get(i));
     by_name.or(by_index).with_context(|| {
         let names: Vec<String> = scene
             .cameras
@@ -111,7 +114,11 @@ fn choose_camera<'a>(scene: &'a Scene, wanted: &str, source: &Path) -> Result<&'
         format!(
             "{}: no camera '{wanted}' (cameras: {})",
             source.display(),
-            if names.is_empty() { "none".to_string() } else { names.join(", ") }
+            if names.is_empty() {
+                "none".to_string()
+            } else {
+                names.join(", ")
+            }
         )
     })
 }
@@ -122,13 +129,23 @@ fn run_render(args: &RenderArgs) -> Result<()> {
         bail!("--aov writes depth and normal layers, which only an .exr output can hold");
     }
     let preset = BuildPreset::from_name(&args.bvh).with_context(|| {
-        format!("--bvh {}: expected fastest, very-fast, fast, medium, slow or very-slow", args.bvh)
+        format!(
+            "--bvh {}: expected fastest, very-fast, fast, medium, slow or very-slow",
+            args.bvh
+        )
     })?;
-    let filter = if args.filter == "box" { PixelFilter::Box } else { PixelFilter::Tent };
+    let filter = if args.filter == "box" {
+        PixelFilter::Box
+    } else {
+        PixelFilter::Tent
+    };
 
     let (scene, source) = match &args.scene {
         Some(path) => (Scene::load(path)?, path.clone()),
-        None => (builtin::default_scene(), PathBuf::from("built-in default scene")),
+        None => (
+            builtin::default_scene(),
+            PathBuf::from("built-in default scene"),
+        ),
     };
     if !args.quiet {
         for warning in &scene.warnings {
@@ -141,7 +158,9 @@ fn run_render(args: &RenderArgs) -> Result<()> {
         None => scene.cameras.first(),
     };
     let settings = &scene.settings;
-    let camera_aspect = chosen.and_then(|c| c.aspect).filter(|a| a.is_finite() && *a > 0.0);
+    let camera_aspect = chosen
+        .and_then(|c| c.aspect)
+        .filter(|a| a.is_finite() && *a > 0.0);
     let width = args.width.or(settings.width).unwrap_or(960);
     let height = match args.height.or(settings.height) {
         Some(h) => h,
@@ -154,7 +173,11 @@ fn run_render(args: &RenderArgs) -> Result<()> {
     let spp = args.spp.or(settings.spp).unwrap_or(1);
     check_size(width, height, spp)?;
     let crop = match &args.crop {
-        Some(c) => Some(PixelWindow::from_fractions([c[0], c[1], c[2], c[3]], width, height)?),
+        Some(c) => Some(PixelWindow::from_fractions(
+            [c[0], c[1], c[2], c[3]],
+            width,
+            height,
+        )?),
         None => None,
     };
 

@@ -253,7 +253,14 @@ fn render_tile(
     let inv_spp = 1.0 / options.spp as f32;
     for y in y0..y1 {
         for x in x0..x1 {
-            pixel_offsets(options.seed, x, y, options.spp, options.filter, &mut offsets);
+            pixel_offsets(
+                options.seed,
+                x,
+                y,
+                options.spp,
+                options.filter,
+                &mut offsets,
+            );
             let mut color = Vec3::ZERO;
             let mut depth_sum = 0.0f32;
             let mut depth_hits = 0u32;
@@ -290,9 +297,9 @@ fn progress_bar(wanted: bool, tiles: u64) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::with_draw_target(Some(tiles), ProgressDrawTarget::stderr());
-    if let Ok(style) =
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {percent}% eta {eta}")
-    {
+    if let Ok(style) = ProgressStyle::with_template(
+        "{spinner} [{elapsed_precise}] {wide_bar} {percent}% eta {eta}",
+    ) {
         bar.set_style(style);
     }
     bar

@@ -39,7 +39,10 @@ impl PixelRng {
     /// A uniform number in [0, 1).
     pub fn next_f32(&mut self) -> f32 {
         self.counter += 1;
-        let bits = mix64(self.key.wrapping_add(self.counter.wrapping_mul(0x9e37_79b9_7f4a_7c15)));
+        let bits = mix64(
+            self.key
+                .wrapping_add(self.counter.wrapping_mul(0x9e37_79b9_7f4a_7c15)),
+        );
         (bits >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
     }
 

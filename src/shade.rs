@@ -46,14 +46,13 @@ fn light_weights(
 ) -> (Vec3, Vec3) {
     let (l, light_distance) = towards_light(light, q);
     let n_dot_l = n.dot(l);
-    if !(n_dot_l > 0.0) {
+    if n_dot_l.is_nan() || n_dot_l <= 0.0 {
         return (Vec3::ZERO, Vec3::ZERO);
     }
     let to_viewer = viewer.position - q;
     let viewer_distance = to_viewer.length();
     let r = viewer.path_length + viewer_distance;
-    let intensity =
-        light.intensity * light.cone_factor(-l) * attenuation.factor(r, light_distance);
+    let intensity = light.intensity * light.cone_factor(-l) * attenuation.factor(r, light_distance);
     let specular = if material.has_specular() {
         let v = to_viewer / viewer_distance.max(f32::MIN_POSITIVE);
         let reflected = 2.0 * n_dot_l * n - l;
@@ -78,12 +77,9 @@ pub fn base_color(scene: &Scene, sp: &SurfacePoint) -> Vec3 {
 /// The shadow ray from `sp` towards `light`.
 pub fn shadow_ray(light: &Light, sp: &SurfacePoint) -> Ray {
     match light.kind {
-        LightKind::Directional => Ray::spawn(
-            sp.p,
-            sp.p_error,
-            sp.geometric_normal,
-            -light.direction,
-        ),
+        LightKind::Directional => {
+            Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, -light.direction)
+        }
         LightKind::Point | LightKind::Spot { .. } => {
             Ray::spawn_to(sp.p, sp.p_error, sp.geometric_normal, light.position)
         }

@@ -72,7 +72,10 @@ pub fn surface_point(scene: &Scene, accel: &Accel, ray: &Ray, hit: &Hit) -> Surf
                 p_error,
                 geometric_normal,
                 shading_normal,
-                uv: mesh.texcoords.as_ref().map(|uv| weighted(idx.map(|i| uv[i]), b)),
+                uv: mesh
+                    .texcoords
+                    .as_ref()
+                    .map(|uv| weighted(idx.map(|i| uv[i]), b)),
                 vertex_color: mesh
                     .colors
                     .as_ref()

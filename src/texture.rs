@@ -50,7 +50,11 @@ fn wrap_index(i: i64, n: u32, wrap: Wrap) -> usize {
         Wrap::ClampToEdge => i.clamp(0, n - 1),
         Wrap::MirroredRepeat => {
             let period = i.rem_euclid(2 * n);
-            if period < n { period } else { 2 * n - 1 - period }
+            if period < n {
+                period
+            } else {
+                2 * n - 1 - period
+            }
         }
     };
     wrapped as usize

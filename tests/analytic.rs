@@ -103,7 +103,9 @@ fn a_point_behind_an_occluder_gets_only_ambient() {
         radius: 0.5,
         material: 1,
     });
-    scene.lights.push(point_light(Vec3::new(0.0, 4.0, 0.0), Vec3::splat(8.0)));
+    scene
+        .lights
+        .push(point_light(Vec3::new(0.0, 4.0, 0.0), Vec3::splat(8.0)));
     scene.settings.ambient = Vec3::splat(0.2);
     scene.settings.attenuation = Attenuation::Lecture { k: 1.0 };
     scene.prepare();
@@ -145,7 +147,10 @@ fn a_point_behind_an_occluder_gets_only_ambient() {
     let viewer_distance = (p - corner.origin).length();
     let expected = ambient_only + 8.0 / (viewer_distance + 1.0) * 0.5 * to_light.normalize().y;
     let got = film.pixel(2, 2).x;
-    assert!((got - expected).abs() / expected < 1e-4, "lit {got} vs {expected}");
+    assert!(
+        (got - expected).abs() / expected < 1e-4,
+        "lit {got} vs {expected}"
+    );
 }
 
 #[test]
@@ -193,7 +198,8 @@ fn a_mirror_shows_an_object_at_its_mirrored_position() {
             let direct = sphere_hit(o, d, center.as_dvec3(), 0.6);
             let plane_t = (d.y < 0.0).then(|| -o.y / d.y);
             // The mirror image: the ray continued through the plane sees the mirrored sphere.
-            let via_mirror = sphere_hit(o, d, mirrored, 0.6).filter(|&t| plane_t.is_some_and(|pt| t > pt));
+            let via_mirror =
+                sphere_hit(o, d, mirrored, 0.6).filter(|&t| plane_t.is_some_and(|pt| t > pt));
             let expected = if direct.is_some() || via_mirror.is_some() {
                 Vec3::new(1.0, 0.0, 0.0)
             } else {
@@ -207,9 +213,15 @@ fn a_mirror_shows_an_object_at_its_mirrored_position() {
             }
         }
     }
-    println!("{reflected_pixels} pixels show the reflection; {} disagree", wrong.len());
+    println!(
+        "{reflected_pixels} pixels show the reflection; {} disagree",
+        wrong.len()
+    );
     assert!(reflected_pixels > 100, "the reflection should be visible");
-    assert!(wrong.is_empty(), "pixels that disagree with the mirror image: {wrong:?}");
+    assert!(
+        wrong.is_empty(),
+        "pixels that disagree with the mirror image: {wrong:?}"
+    );
 }
 
 #[test]
@@ -227,9 +239,20 @@ fn the_lectures_perspective_example() {
         let clip = m * Vec4::new(x, y, z, 1.0);
         let projected = clip.truncate() / clip.w;
         // The lecture rounds to two decimals; the definition x' = x·d/z holds to f32 precision.
-        assert!((projected.x - xp).abs() < 0.005 + 1e-4, "{x},{y},{z}: x' = {}", projected.x);
-        assert!((projected.y - yp).abs() < 0.005 + 1e-4, "{x},{y},{z}: y' = {}", projected.y);
+        assert!(
+            (projected.x - xp).abs() < 0.005 + 1e-4,
+            "{x},{y},{z}: x' = {}",
+            projected.x
+        );
+        assert!(
+            (projected.y - yp).abs() < 0.005 + 1e-4,
+            "{x},{y},{z}: y' = {}",
+            projected.y
+        );
         assert!((projected.x - x * 20.0 / z).abs() < 1e-5 * projected.x.abs());
-        assert!((projected.z - 20.0).abs() < 1e-4, "the projected point lies on z = 20");
+        assert!(
+            (projected.z - 20.0).abs() < 1e-4,
+            "the projected point lies on z = 20"
+        );
     }
 }

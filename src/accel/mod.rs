@@ -155,12 +155,18 @@ impl Query {
     #[inline]
     fn primitive(&self, prim: &Primitive) -> Option<(f32, [f32; 3])> {
         match prim.shape {
-            Shape::Triangle(p) => intersect_triangle(&self.sheared, &p, self.t_min, self.t_max)
-                .map(|h| (h.t, h.bary)),
-            Shape::Sphere { center, radius } => {
-                intersect_sphere(self.origin, self.dir, center, radius, self.t_min, self.t_max)
-                    .map(|t| (t, [0.0; 3]))
+            Shape::Triangle(p) => {
+                intersect_triangle(&self.sheared, &p, self.t_min, self.t_max).map(|h| (h.t, h.bary))
             }
+            Shape::Sphere { center, radius } => intersect_sphere(
+                self.origin,
+                self.dir,
+                center,
+                radius,
+                self.t_min,
+                self.t_max,
+            )
+            .map(|t| (t, [0.0; 3])),
         }
     }
 

@@ -247,41 +247,61 @@ impl Scene {
                 }
             }
             let attribute_ok = |len: usize| len == nv;
-            if let Some(n) = &mesh.normals {
-                if !attribute_ok(n.len()) || n.iter().any(|v| !finite3(*v)) {
-                    return Err(format!("mesh '{}': normals are missing or not finite", mesh.name));
-                }
+            if let Some(n) = &mesh.normals
+                && (!attribute_ok(n.len()) || n.iter().any(|v| !finite3(*v)))
+            {
+                return Err(format!(
+                    "mesh '{}': normals are missing or not finite",
+                    mesh.name
+                ));
             }
-            if let Some(uv) = &mesh.texcoords {
-                if !attribute_ok(uv.len()) || uv.iter().any(|v| !v.is_finite()) {
-                    return Err(format!(
-                        "mesh '{}': texture coordinates are missing or not finite",
-                        mesh.name
-                    ));
-                }
+            if let Some(uv) = &mesh.texcoords
+                && (!attribute_ok(uv.len()) || uv.iter().any(|v| !v.is_finite()))
+            {
+                return Err(format!(
+                    "mesh '{}': texture coordinates are missing or not finite",
+                    mesh.name
+                ));
             }
-            if let Some(c) = &mesh.colors {
-                if !attribute_ok(c.len()) || c.iter().any(|v| !finite3(*v)) {
-                    return Err(format!("mesh '{}': vertex colours are missing or not finite", mesh.name));
-                }
+            if let Some(c) = &mesh.colors
+                && (!attribute_ok(c.len()) || c.iter().any(|v| !finite3(*v)))
+            {
+                return Err(format!(
+                    "mesh '{}': vertex colours are missing or not finite",
+                    mesh.name
+                ));
             }
         }
         for (i, s) in self.spheres.iter().enumerate() {
-            if s.material >= nmat || !finite3(s.center) || !(s.radius.is_finite() && s.radius > 0.0) {
-                return Err(format!("sphere {i}: needs a finite centre, a radius > 0 and a material"));
+            if s.material >= nmat || !finite3(s.center) || !(s.radius.is_finite() && s.radius > 0.0)
+            {
+                return Err(format!(
+                    "sphere {i}: needs a finite centre, a radius > 0 and a material"
+                ));
             }
         }
         for (i, p) in self.planes.iter().enumerate() {
-            if p.material >= nmat || !finite3(p.point) || !finite3(p.normal) || p.normal.length() < 0.5 {
-                return Err(format!("plane {i}: needs a finite point, a unit normal and a material"));
+            if p.material >= nmat
+                || !finite3(p.point)
+                || !finite3(p.normal)
+                || p.normal.length() < 0.5
+            {
+                return Err(format!(
+                    "plane {i}: needs a finite point, a unit normal and a material"
+                ));
             }
         }
         for m in &self.materials {
             let values = [m.ambient, m.diffuse, m.specular, m.reflectivity];
             if values.iter().any(|v| !finite3(*v)) || !m.shininess.is_finite() {
-                return Err(format!("material '{}' has a non-finite coefficient", m.name));
+                return Err(format!(
+                    "material '{}' has a non-finite coefficient",
+                    m.name
+                ));
             }
-            if m.base_color_texture.is_some_and(|t| t >= self.textures.len()) {
+            if m.base_color_texture
+                .is_some_and(|t| t >= self.textures.len())
+            {
                 return Err(format!("material '{}' uses a missing texture", m.name));
             }
         }
@@ -291,8 +311,11 @@ impl Scene {
             }
         }
         for c in &self.cameras {
-            if !c.world_from_camera.is_finite() || !(c.znear.is_finite() && c.znear > 0.0) {
-                return Err(format!("camera '{}' has a non-finite transform or near plane", c.name));
+            if !(c.world_from_camera.is_finite() && c.znear.is_finite() && c.znear > 0.0) {
+                return Err(format!(
+                    "camera '{}' has a non-finite transform or near plane",
+                    c.name
+                ));
             }
         }
         let s = &self.settings;
