@@ -5,7 +5,7 @@
 //! (decoding rounds outward, so the decoded box still holds the child), slab distances are
 //! computed from the true reciprocal, and the far distance is widened by its rounding error bound.
 
-use glam::Vec3A;
+use glam::{Vec3A, Vec4};
 use obvhs::cwbvh::node::{CwBvhNode, extract_byte64};
 
 use crate::robust::gamma;
@@ -43,40 +43,58 @@ impl NodeRay {
 /// Widening of the far slab distance: three rounded operations per distance, pbrt-v4's bound.
 const FAR_SCALE: f32 = 1.0 + 2.0 * gamma(3);
 
-/// The obvhs hit mask of the children of `node` that the ray enters before `t_max`.
+/// The obvhs hit mask of the children of `node` that the ray enters before `t_max`. Four
+/// children are tested at a time (glam's `Vec4` maps onto SSE/NEON lanes).
 #[inline(always)]
 pub fn intersect_node(node: &CwBvhNode, ray: &NodeRay, t_max: f32, oct_inv4: u32) -> u32 {
-    let scale = Vec3A::new(
-        f32::from_bits(u32::from(node.e[0]) << 23),
-        f32::from_bits(u32::from(node.e[1]) << 23),
-        f32::from_bits(u32::from(node.e[2]) << 23),
-    );
-    let base = Vec3A::from(node.p);
+    let scale = [0, 1, 2].map(|k| f32::from_bits(u32::from(node.e[k]) << 23));
     let (child_bits8, bit_index8) = node.get_child_and_index_bits(oct_inv4);
-    let t_far_limit = t_max * FAR_SCALE;
+    let t_far_limit = Vec4::splat(t_max * FAR_SCALE);
+    let t_min = Vec4::splat(ray.t_min);
+    // Per axis, the quantized planes the ray meets first and last, chosen by its direction sign.
+    let planes = [
+        (&node.child_min_x, &node.child_max_x),
+        (&node.child_min_y, &node.child_max_y),
+        (&node.child_min_z, &node.child_max_z),
+    ];
     let mut hit_mask = 0;
-    for child in 0..8 {
-        if node.child_meta[child] == 0 {
-            continue;
+    for half in 0..2 {
+        let lanes = half * 4..half * 4 + 4;
+        let mut t_near = t_min;
+        let mut t_far = t_far_limit;
+        for axis in 0..3 {
+            let (lo, hi) = planes[axis];
+            let (near_q, far_q) = if ray.inv_dir[axis].is_sign_negative() {
+                (hi, lo)
+            } else {
+                (lo, hi)
+            };
+            let q = |qs: &[u8; 8]| {
+                let s = &qs[lanes.clone()];
+                Vec4::new(
+                    f32::from(s[0]),
+                    f32::from(s[1]),
+                    f32::from(s[2]),
+                    f32::from(s[3]),
+                )
+            };
+            let base = Vec4::splat(node.p[axis]);
+            let scale = Vec4::splat(scale[axis]);
+            let origin = Vec4::splat(ray.origin[axis]);
+            let inv = Vec4::splat(ray.inv_dir[axis]);
+            let near = ((base + q(near_q) * scale) - origin) * inv;
+            let far = ((base + q(far_q) * scale) - origin) * inv;
+            t_near = t_near.max(near);
+            t_far = t_far.min(far * FAR_SCALE);
         }
-        let lo = base
-            + Vec3A::new(
-                f32::from(node.child_min_x[child]),
-                f32::from(node.child_min_y[child]),
-                f32::from(node.child_min_z[child]),
-            ) * scale;
-        let hi = base
-            + Vec3A::new(
-                f32::from(node.child_max_x[child]),
-                f32::from(node.child_max_y[child]),
-                f32::from(node.child_max_z[child]),
-            ) * scale;
-        let t0 = (lo - ray.origin) * ray.inv_dir;
-        let t1 = (hi - ray.origin) * ray.inv_dir;
-        let t_near = t0.min(t1).max_element().max(ray.t_min);
-        let t_far = (t0.max(t1).min_element() * FAR_SCALE).min(t_far_limit);
-        if t_near <= t_far {
-            hit_mask |= extract_byte64(child_bits8, child) << extract_byte64(bit_index8, child);
+        let mut entered = t_near.cmple(t_far).bitmask();
+        while entered != 0 {
+            let lane = entered.trailing_zeros() as usize;
+            entered &= entered - 1;
+            let child = half * 4 + lane;
+            if node.child_meta[child] != 0 {
+                hit_mask |= extract_byte64(child_bits8, child) << extract_byte64(bit_index8, child);
+            }
         }
     }
     hit_mask

@@ -1,0 +1,213 @@
+//! `raio render` end to end: the built-in scene, thread-count independence, every shared glTF
+//! scene, and crop / AOV output.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn raio(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_raio"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run raio")
+}
+
+fn assert_success(out: &Output, what: &str) {
+    assert!(
+        out.status.success(),
+        "{what}: exit {:?}\nstderr: {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn no_arguments_render_the_default_scene_to_raio_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = raio(&["--help"], dir.path());
+    assert_success(&out, "--help");
+    let out = raio(&["render", "--width", "192", "--height", "108"], dir.path());
+    assert_success(&out, "render");
+    let image = image::open(dir.path().join("raio.png"))
+        .expect("raio.png")
+        .to_rgb8();
+    assert_eq!(image.dimensions(), (192, 108));
+    let first = image.get_pixel(0, 0);
+    let differing = image.pixels().filter(|p| *p != first).count();
+    assert!(
+        differing > 1000,
+        "the default scene should not be one flat colour"
+    );
+    let summary = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        summary.contains("192x108 px") && summary.contains("Mrays/s"),
+        "summary: {summary}"
+    );
+}
+
+#[test]
+fn the_image_bytes_do_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut images = Vec::new();
+    for threads in ["1", "2"] {
+        let name = format!("t{threads}.png");
+        let args = [
+            "render",
+            "-o",
+            &name,
+            "--spp",
+            "4",
+            "--threads",
+            threads,
+            "--width",
+            "240",
+            "--height",
+            "135",
+            "--quiet",
+        ];
+        assert_success(&raio(&args, dir.path()), "render");
+        images.push(std::fs::read(dir.path().join(&name)).unwrap());
+    }
+    assert!(
+        images[0] == images[1],
+        "--threads 1 and --threads 2 gave different PNG bytes"
+    );
+    // A different seed changes the anti-aliased edges, so the comparison above can fail.
+    let args = [
+        "render", "-o", "seed.png", "--spp", "4", "--seed", "9", "--width", "240", "--height",
+        "135", "--quiet",
+    ];
+    assert_success(&raio(&args, dir.path()), "render");
+    assert!(std::fs::read(dir.path().join("seed.png")).unwrap() != images[0]);
+}
+
+fn shared_scene_files(root: &Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if matches!(
+                path.extension().and_then(|e| e.to_str()),
+                Some("gltf" | "glb")
+            ) {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn every_shared_scene_renders_at_320x240() {
+    let Some(root) = common::shared_scenes() else {
+        return;
+    };
+    let files = shared_scene_files(&root);
+    assert_eq!(files.len(), 34, "the shared folder holds 34 glTF files");
+    let dir = tempfile::tempdir().unwrap();
+    let mut failures = Vec::new();
+    for (i, scene) in files.iter().enumerate() {
+        let output = dir.path().join(format!("{i}.png"));
+        let out = raio(
+            &[
+                "render",
+                scene.to_str().unwrap(),
+                "-o",
+                output.to_str().unwrap(),
+                "--width",
+                "320",
+                "--height",
+                "240",
+                "--quiet",
+            ],
+            dir.path(),
+        );
+        if !out.status.success() {
+            failures.push(format!(
+                "{}: {}",
+                scene.display(),
+                String::from_utf8_lossy(&out.stderr)
+            ));
+            continue;
+        }
+        let image = image::open(&output).unwrap().to_rgb8();
+        assert_eq!(image.dimensions(), (320, 240), "{}", scene.display());
+        let background = *image.get_pixel(0, 0);
+        let covered = image.pixels().filter(|p| **p != background).count();
+        if covered < 100 {
+            failures.push(format!(
+                "{}: only {covered} pixels differ from the background",
+                scene.display()
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "scenes that failed:\n{}",
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn crop_renders_a_window_and_aov_writes_depth_and_normals() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "render",
+        "-o",
+        "crop.png",
+        "--width",
+        "200",
+        "--height",
+        "100",
+        "--crop",
+        "0.25,0.75,0,0.5",
+        "--quiet",
+    ];
+    assert_success(&raio(&args, dir.path()), "crop");
+    let image = image::open(dir.path().join("crop.png")).unwrap();
+    assert_eq!((image.width(), image.height()), (100, 50));
+
+    let args = [
+        "render", "-o", "aov.exr", "--width", "64", "--height", "36", "--aov", "--quiet",
+    ];
+    assert_success(&raio(&args, dir.path()), "aov");
+    let exr =
+        exr::prelude::read_all_flat_layers_from_file(dir.path().join("aov.exr")).expect("exr");
+    let layer = &exr.layer_data[0];
+    let names: Vec<String> = layer
+        .channel_data
+        .list
+        .iter()
+        .map(|c| c.name.to_string())
+        .collect();
+    for wanted in ["R", "G", "B", "Z", "N.X", "N.Y", "N.Z"] {
+        assert!(
+            names.iter().any(|n| n == wanted),
+            "channel {wanted} missing from {names:?}"
+        );
+    }
+    let z = layer
+        .channel_data
+        .list
+        .iter()
+        .find(|c| c.name.to_string() == "Z")
+        .unwrap();
+    let depths: Vec<f32> = (0..64 * 36)
+        .map(|i| z.sample_data.value_by_flat_index(i).to_f32())
+        .collect();
+    assert!(
+        depths.iter().any(|d| d.is_finite() && *d > 0.0),
+        "some pixels hit something"
+    );
+    assert!(depths.iter().any(|d| d.is_infinite()), "the sky is at +inf");
+
+    let out = raio(&["render", "-o", "aov.png", "--aov"], dir.path());
+    assert!(!out.status.success(), "--aov with a PNG output is refused");
+    assert!(!dir.path().join("aov.png").exists());
+}
