@@ -58,8 +58,8 @@ struct RenderArgs {
     #[arg(long)]
     camera: Option<String>,
     /// Render only the window x0,x1,y0,y1 (fractions of the image, as pbrt's cropwindow).
-    #[arg(long, value_delimiter = ',', num_args = 4)]
-    crop: Option<Vec<f32>>,
+    #[arg(long, value_name = "X0,X1,Y0,Y1", value_parser = parse_crop)]
+    crop: Option<[f32; 4]>,
     /// Maximum number of mirror bounces. Default: the scene's, else 5.
     #[arg(long)]
     max_depth: Option<u32>,
@@ -75,6 +75,16 @@ struct RenderArgs {
     /// No progress bar and no summary line.
     #[arg(short, long)]
     quiet: bool,
+}
+
+/// Parses `x0,x1,y0,y1`.
+fn parse_crop(text: &str) -> std::result::Result<[f32; 4], String> {
+    let values: Vec<f32> = text
+        .split(',')
+        .map(|v| v.trim().parse::<f32>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|e| format!("{text}: {e}"))?;
+    <[f32; 4]>::try_from(values).map_err(|_| format!("{text}: expected four numbers x0,x1,y0,y1"))
 }
 
 fn main() -> ExitCode {

@@ -41,6 +41,9 @@ pub struct Material {
     pub shininess: f32,
     /// k_r: mirror reflectivity; zero means no reflection rays are traced.
     pub reflectivity: Vec3,
+    /// How much of the base colour (texture × vertex colour) tints k_s and k_r: 0 leaves them as
+    /// given, 1 multiplies them by it (glTF's metallic, where the mirror colour is the albedo).
+    pub specular_tint: f32,
     /// Index into `Scene::textures` of a base-colour texture that multiplies k_d and k_a.
     pub base_color_texture: Option<usize>,
     /// Shading method; `None` takes the scene's default.
@@ -56,6 +59,7 @@ impl Default for Material {
             specular: Vec3::ZERO,
             shininess: 32.0,
             reflectivity: Vec3::ZERO,
+            specular_tint: 0.0,
             base_color_texture: None,
             shading: None,
         }
@@ -63,6 +67,15 @@ impl Default for Material {
 }
 
 impl Material {
+    /// k_s and k_r at a point whose base colour (texture × vertex colour) is `base`.
+    pub fn tinted_specular_and_reflectivity(&self, base: Vec3) -> (Vec3, Vec3) {
+        if self.specular_tint == 0.0 {
+            return (self.specular, self.reflectivity);
+        }
+        let tint = Vec3::ONE.lerp(base, self.specular_tint);
+        (self.specular * tint, self.reflectivity * tint)
+    }
+
     /// True when a hit on this material spawns a reflection ray.
     pub fn is_reflective(&self) -> bool {
         self.reflectivity.max_element() > 0.0
@@ -104,6 +117,7 @@ impl Material {
             specular,
             shininess,
             reflectivity: base_color * metallic * smooth,
+            specular_tint: metallic,
             base_color_texture: None,
             shading: None,
         }

@@ -74,14 +74,18 @@ pub fn base_color(scene: &Scene, sp: &SurfacePoint) -> Vec3 {
     texel * sp.vertex_color
 }
 
-/// The shadow ray from `sp` towards `light`.
-pub fn shadow_ray(light: &Light, sp: &SurfacePoint) -> Ray {
+/// The shadow ray from `sp` towards `light`. Smoothly shaded triangles start it from
+/// [`SurfacePoint::terminator_safe_point`].
+pub fn shadow_ray(light: &Light, sp: &SurfacePoint, smooth: bool) -> Ray {
+    let (p, p_error) = if smooth {
+        sp.terminator_safe_point()
+    } else {
+        (sp.p, sp.p_error)
+    };
     match light.kind {
-        LightKind::Directional => {
-            Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, -light.direction)
-        }
+        LightKind::Directional => Ray::spawn(p, p_error, sp.geometric_normal, -light.direction),
         LightKind::Point | LightKind::Spot { .. } => {
-            Ray::spawn_to(sp.p, sp.p_error, sp.geometric_normal, light.position)
+            Ray::spawn_to(p, p_error, sp.geometric_normal, light.position)
         }
     }
 }
@@ -103,6 +107,7 @@ pub fn shade(
         None => Shading::Phong,
     };
     let kd = material.diffuse * base;
+    let (ks, _) = material.tinted_specular_and_reflectivity(base);
     for light in &scene.lights {
         let (diffuse, specular) = match (method, sp.face) {
             (Shading::Flat, Some(face)) => {
@@ -136,11 +141,14 @@ pub fn shade(
                 viewer,
             ),
         };
-        let contribution = kd * diffuse + material.specular * specular;
+        let contribution = kd * diffuse + ks * specular;
         if contribution.max_element() <= 0.0 {
             continue;
         }
-        if settings.shadows && light.casts_shadows && occluded(&shadow_ray(light, sp)) {
+        if settings.shadows
+            && light.casts_shadows
+            && occluded(&shadow_ray(light, sp, method != Shading::Flat))
+        {
             continue;
         }
         color += contribution;

@@ -47,6 +47,32 @@ where
     values[0] * b[0] + values[1] * b[1] + values[2] * b[2]
 }
 
+impl SurfacePoint {
+    /// The point shadow rays of a smoothly shaded triangle start from: the hit moved towards the
+    /// curved surface the vertex normals describe (Hanika, *Ray Tracing Gems II* ch. 4). Without
+    /// it, a coarse mesh lit by its interpolated normals shadows itself along the terminator in
+    /// facet-shaped steps. Each vertex's tangent plane pulls the point; the pulls are blended by
+    /// the barycentrics, and only a move away from the face is kept. Returns (point, error bound).
+    pub fn terminator_safe_point(&self) -> (Vec3, Vec3) {
+        let Some(face) = &self.face else {
+            return (self.p, self.p_error);
+        };
+        let mut shifted = Vec3::ZERO;
+        for k in 0..3 {
+            // Distance the point lies below vertex k's tangent plane (zero when above it).
+            let n = face.normals[k];
+            let below = (face.positions[k] - self.p).dot(n).max(0.0);
+            shifted += face.bary[k] * below * n;
+        }
+        let lift = shifted.dot(self.geometric_normal);
+        if lift.is_nan() || lift <= 0.0 {
+            return (self.p, self.p_error);
+        }
+        let q = self.p + shifted;
+        (q, self.p_error + gamma(4) * q.abs())
+    }
+}
+
 /// Completes a preliminary hit of `ray` into a shading point.
 pub fn surface_point(scene: &Scene, accel: &Accel, ray: &Ray, hit: &Hit) -> SurfacePoint {
     let mut sp = match accel.prim_ref(hit.prim) {

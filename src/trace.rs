@@ -6,7 +6,7 @@ use glam::Vec3;
 use crate::accel::Accel;
 use crate::ray::Ray;
 use crate::scene::Scene;
-use crate::shade::{Viewer, shade};
+use crate::shade::{Viewer, base_color, shade};
 use crate::surface::surface_point;
 
 /// Rays cast, by kind.
@@ -108,7 +108,8 @@ impl Tracer<'_> {
             let travelled = path_length + (sp.p - ray.origin).length();
             let mut ignored = None;
             let seen = self.radiance(&next, depth + 1, travelled, counts, &mut ignored);
-            color += material.reflectivity * seen;
+            let (_, kr) = material.tinted_specular_and_reflectivity(base_color(self.scene, &sp));
+            color += kr * seen;
         }
         color
     }

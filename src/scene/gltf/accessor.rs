@@ -1,0 +1,267 @@
+//! Bounds-checked reading of glTF accessors: float vectors, normalized integers and indices.
+//!
+//! Before any element is read, the accessor's whole span — byteOffset + stride·(count − 1) +
+//! element size — is checked to lie inside its buffer view, and the view inside its buffer; the
+//! element loop then only slices with `get`, so no input can make it index out of range.
+
+use glam::{Vec2, Vec3};
+use gltf::json::{
+    self,
+    accessor::{ComponentType, GenericComponentType, Type},
+    validation::Checked,
+};
+
+/// The checked layout of one accessor's elements.
+struct Elements<'a> {
+    /// The bytes from the first element's start to the last element's end.
+    bytes: &'a [u8],
+    /// Number of elements.
+    count: usize,
+    /// Bytes from one element's start to the next's.
+    stride: usize,
+    /// Bytes of one element.
+    size: usize,
+    component: ComponentType,
+    normalized: bool,
+}
+
+fn type_name(t: Type) -> &'static str {
+    match t {
+        Type::Scalar => "SCALAR",
+        Type::Vec2 => "VEC2",
+        Type::Vec3 => "VEC3",
+        Type::Vec4 => "VEC4",
+        Type::Mat2 => "MAT2",
+        Type::Mat3 => "MAT3",
+        Type::Mat4 => "MAT4",
+    }
+}
+
+fn component_name(c: ComponentType, normalized: bool) -> &'static str {
+    match (c, normalized) {
+        (ComponentType::F32, _) => "float",
+        (ComponentType::U32, _) => "unsigned int",
+        (ComponentType::U8, false) => "unsigned byte",
+        (ComponentType::U8, true) => "normalized unsigned byte",
+        (ComponentType::U16, false) => "unsigned short",
+        (ComponentType::U16, true) => "normalized unsigned short",
+        (ComponentType::I8, false) => "byte",
+        (ComponentType::I8, true) => "normalized byte",
+        (ComponentType::I16, false) => "short",
+        (ComponentType::I16, true) => "normalized short",
+    }
+}
+
+/// Looks accessor `index` up and checks that all its elements lie inside its buffer view.
+fn elements<'a>(
+    root: &json::Root,
+    buffers: &'a [Vec<u8>],
+    index: usize,
+) -> Result<(Elements<'a>, Type), String> {
+    let accessor = root
+        .accessors
+        .get(index)
+        .ok_or_else(|| format!("accessor {index} does not exist"))?;
+    if accessor.sparse.is_some() {
+        return Err(format!(
+            "accessor {index} is sparse, which raio does not support"
+        ));
+    }
+    let (Checked::Valid(GenericComponentType(component)), Checked::Valid(kind)) =
+        (accessor.component_type, accessor.type_)
+    else {
+        return Err(format!(
+            "accessor {index} has an invalid component type or type"
+        ));
+    };
+    let size = component.size() * kind.multiplicity();
+    let count = usize::try_from(accessor.count.0)
+        .map_err(|_| format!("accessor {index}: count {} is too large", accessor.count.0))?;
+    let Some(view_index) = accessor.buffer_view.map(|v| v.value()) else {
+        return Err(format!("accessor {index} has no bufferView"));
+    };
+    let view_bytes = super::buffers::view_bytes(root, buffers, view_index)
+        .map_err(|e| format!("accessor {index}: {e}"))?;
+    let stride = root
+        .buffer_views
+        .get(view_index)
+        .and_then(|v| v.byte_stride)
+        .map_or(size, |s| s.0);
+    if stride < size {
+        return Err(format!(
+            "accessor {index}: buffer view {view_index}'s byteStride {stride} is smaller than \
+             one {} {} element ({size} bytes)",
+            component_name(component, accessor.normalized),
+            type_name(kind)
+        ));
+    }
+    let offset = accessor.byte_offset.map_or(0, |o| o.0);
+    let span = if count == 0 {
+        Some(0)
+    } else {
+        (stride as u64)
+            .checked_mul(count as u64 - 1)
+            .and_then(|s| s.checked_add(size as u64))
+    };
+    let bytes = span.and_then(|span| {
+        let start = usize::try_from(offset).ok()?;
+        let end = usize::try_from(offset.checked_add(span)?).ok()?;
+        view_bytes.get(start..end)
+    });
+    let Some(bytes) = bytes else {
+        return Err(format!(
+            "accessor {index}: {count} elements of {size} bytes (stride {stride}) from byte \
+             {offset} need more than the {} bytes of buffer view {view_index}",
+            view_bytes.len()
+        ));
+    };
+    Ok((
+        Elements {
+            bytes,
+            count,
+            stride,
+            size,
+            component,
+            normalized: accessor.normalized,
+        },
+        kind,
+    ))
+}
+
+impl Elements<'_> {
+    /// Calls `f` with each element's bytes, in order.
+    fn for_each(&self, mut f: impl FnMut(&[u8])) {
+        if self.count == 0 {
+            return;
+        }
+        for chunk in self.bytes.chunks(self.stride).take(self.count) {
+            if let Some(element) = chunk.get(..self.size) {
+                f(element);
+            }
+        }
+    }
+
+    /// Reads `N` components of every element as floats (normalized integers mapped to [0, 1]
+    /// or [−1, 1]); components beyond the element's are ignored.
+    fn floats<const N: usize>(&self) -> Vec<[f32; N]> {
+        let mut out = Vec::with_capacity(self.count);
+        let size = self.component.size();
+        let (component, normalized) = (self.component, self.normalized);
+        self.for_each(|element| {
+            let mut value = [0.0f32; N];
+            for (v, c) in value.iter_mut().zip(element.chunks_exact(size)) {
+                *v = decode(c, component, normalized);
+            }
+            out.push(value);
+        });
+        out
+    }
+}
+
+/// One component as a float.
+fn decode(c: &[u8], component: ComponentType, normalized: bool) -> f32 {
+    let scale = |v: f32, max: f32| if normalized { (v / max).max(-1.0) } else { v };
+    match (component, c) {
+        (ComponentType::F32, &[a, b, c, d]) => f32::from_le_bytes([a, b, c, d]),
+        (ComponentType::U32, &[a, b, c, d]) => u32::from_le_bytes([a, b, c, d]) as f32,
+        (ComponentType::U16, &[a, b]) => scale(f32::from(u16::from_le_bytes([a, b])), 65535.0),
+        (ComponentType::I16, &[a, b]) => scale(f32::from(i16::from_le_bytes([a, b])), 32767.0),
+        (ComponentType::U8, &[a]) => scale(f32::from(a), 255.0),
+        (ComponentType::I8, &[a]) => scale(f32::from(a as i8), 127.0),
+        _ => 0.0,
+    }
+}
+
+/// Reads a float VEC3 accessor (POSITION, NORMAL).
+pub fn read_vec3(
+    root: &json::Root,
+    buffers: &[Vec<u8>],
+    index: usize,
+) -> Result<Vec<Vec3>, String> {
+    let (e, kind) = elements(root, buffers, index)?;
+    if kind != Type::Vec3 || e.component != ComponentType::F32 {
+        return Err(format!(
+            "accessor {index} is {} {}, expected float VEC3",
+            component_name(e.component, e.normalized),
+            type_name(kind)
+        ));
+    }
+    Ok(e.floats::<3>().into_iter().map(Vec3::from_array).collect())
+}
+
+/// Whether a texture-coordinate or colour accessor's components are float or normalized
+/// unsigned byte or short, as glTF allows.
+fn float_or_unorm(e: &Elements) -> bool {
+    match e.component {
+        ComponentType::F32 => true,
+        ComponentType::U8 | ComponentType::U16 => e.normalized,
+        _ => false,
+    }
+}
+
+/// Reads a TEXCOORD accessor: VEC2 of float, or normalized unsigned byte or short.
+pub fn read_texcoords(
+    root: &json::Root,
+    buffers: &[Vec<u8>],
+    index: usize,
+) -> Result<Vec<Vec2>, String> {
+    let (e, kind) = elements(root, buffers, index)?;
+    if kind != Type::Vec2 || !float_or_unorm(&e) {
+        return Err(format!(
+            "accessor {index} is {} {}, expected VEC2 of float or normalized unsigned byte/short",
+            component_name(e.component, e.normalized),
+            type_name(kind)
+        ));
+    }
+    Ok(e.floats::<2>().into_iter().map(Vec2::from_array).collect())
+}
+
+/// Reads a COLOR accessor as linear RGB (alpha dropped): VEC3 or VEC4 of float, or normalized
+/// unsigned byte or short.
+pub fn read_colors(
+    root: &json::Root,
+    buffers: &[Vec<u8>],
+    index: usize,
+) -> Result<Vec<Vec3>, String> {
+    let (e, kind) = elements(root, buffers, index)?;
+    if !matches!(kind, Type::Vec3 | Type::Vec4) || !float_or_unorm(&e) {
+        return Err(format!(
+            "accessor {index} is {} {}, expected VEC3 or VEC4 of float or normalized unsigned \
+             byte/short",
+            component_name(e.component, e.normalized),
+            type_name(kind)
+        ));
+    }
+    Ok(e.floats::<3>().into_iter().map(Vec3::from_array).collect())
+}
+
+/// Reads an index accessor: SCALAR of unsigned byte, short or int.
+pub fn read_indices(
+    root: &json::Root,
+    buffers: &[Vec<u8>],
+    index: usize,
+) -> Result<Vec<u32>, String> {
+    let (e, kind) = elements(root, buffers, index)?;
+    let valid = matches!(
+        e.component,
+        ComponentType::U8 | ComponentType::U16 | ComponentType::U32
+    );
+    if kind != Type::Scalar || !valid {
+        return Err(format!(
+            "accessor {index} is {} {}, expected SCALAR of unsigned byte, short or int",
+            component_name(e.component, e.normalized),
+            type_name(kind)
+        ));
+    }
+    let mut out = Vec::with_capacity(e.count);
+    e.for_each(|element| {
+        let value = match *element {
+            [a] => u32::from(a),
+            [a, b] => u32::from(u16::from_le_bytes([a, b])),
+            [a, b, c, d] => u32::from_le_bytes([a, b, c, d]),
+            _ => 0,
+        };
+        out.push(value);
+    });
+    Ok(out)
+}

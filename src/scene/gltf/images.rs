@@ -1,0 +1,233 @@
+//! Base-colour textures: PNG/JPEG images decoded from files, data: URIs or buffer views, to linear RGBA.
+//!
+//! Each image is decoded once; textures that share it with other sampler settings copy its texels.
+
+use std::io::Cursor;
+
+use glam::Vec4;
+use gltf::json::{
+    self,
+    texture::{MagFilter, WrappingMode},
+    validation::Checked,
+};
+use image::{DynamicImage, ImageReader, Limits};
+
+use super::{Loader, Res, uri};
+use crate::texture::{Filter, Texture, Wrap, srgb_to_linear};
+
+/// Largest accepted image side, in pixels.
+const MAX_SIDE: u32 = 16_384;
+
+/// Largest accepted image area, in pixels (256 Mpx).
+const MAX_PIXELS: u64 = 256 * 1024 * 1024;
+
+/// What makes two scene textures identical: the image and the sampler settings.
+pub(super) type ImageKey = (usize, Wrap, Wrap, Filter);
+
+fn wrap(mode: Checked<WrappingMode>) -> Wrap {
+    match mode {
+        Checked::Valid(WrappingMode::ClampToEdge) => Wrap::ClampToEdge,
+        Checked::Valid(WrappingMode::MirroredRepeat) => Wrap::MirroredRepeat,
+        _ => Wrap::Repeat,
+    }
+}
+
+/// A glTF image's name for messages and for the texture: its name, its file, or its index.
+fn image_label(image: &json::Image, index: usize) -> String {
+    match (&image.name, &image.uri, image.buffer_view) {
+        (Some(name), _, _) => format!("image {index} ('{name}')"),
+        (None, Some(u), _) => format!("image {index} ('{}')", uri::shown(u)),
+        (None, None, Some(view)) => format!("image {index} (buffer view {})", view.value()),
+        (None, None, None) => format!("image {index}"),
+    }
+}
+
+impl Loader<'_> {
+    /// The scene texture for glTF texture `index`, decoding its image on first use.
+    pub(super) fn texture(&mut self, index: usize) -> Res<usize> {
+        if let Some(&(_, t)) = self.texture_cache.iter().find(|(k, _)| *k == index) {
+            return Ok(t);
+        }
+        let root = self.root;
+        let json = root
+            .textures
+            .get(index)
+            .ok_or_else(|| format!("texture {index} does not exist"))?;
+        let image = json.source.value();
+        let sampler = match json.sampler {
+            Some(s) => Some(
+                root.samplers
+                    .get(s.value())
+                    .ok_or_else(|| format!("texture {index} uses a missing sampler"))?,
+            ),
+            None => None,
+        };
+        let (wrap_u, wrap_v) = sampler.map_or((Wrap::Repeat, Wrap::Repeat), |s| {
+            (wrap(s.wrap_s), wrap(s.wrap_t))
+        });
+        let filter = match sampler.and_then(|s| s.mag_filter) {
+            Some(Checked::Valid(MagFilter::Nearest)) => Filter::Nearest,
+            _ => Filter::Bilinear,
+        };
+        let key = (image, wrap_u, wrap_v, filter);
+        let scene_index = if let Some(&(_, t)) = self.image_cache.iter().find(|(k, _)| *k == key) {
+            t
+        } else {
+            let decoded_before = self
+                .image_cache
+                .iter()
+                .find(|(k, _)| k.0 == image)
+                .and_then(|&(_, t)| self.scene.textures.get(t).cloned());
+            let mut texture = match decoded_before {
+                Some(texture) => texture,
+                None => self.decode_image(image)?,
+            };
+            texture.wrap_u = wrap_u;
+            texture.wrap_v = wrap_v;
+            texture.filter = filter;
+            let t = self.scene.textures.len();
+            self.scene.textures.push(texture);
+            self.image_cache.push((key, t));
+            t
+        };
+        self.texture_cache.push((index, scene_index));
+        Ok(scene_index)
+    }
+
+    /// The encoded bytes of glTF image `index` and a label naming it in messages.
+    fn image_bytes(&self, index: usize) -> Res<(String, std::borrow::Cow<'_, [u8]>)> {
+        let root = self.root;
+        let image = root
+            .images
+            .get(index)
+            .ok_or_else(|| format!("image {index} does not exist"))?;
+        let label = image_label(image, index);
+        let bytes: std::borrow::Cow<[u8]> = match (&image.uri, image.buffer_view) {
+            (Some(u), _) => uri::load(&self.dir, u)
+                .map_err(|e| format!("{label}: {e}"))?
+                .into(),
+            (None, Some(view)) => super::buffers::view_bytes(root, &self.buffers, view.value())
+                .map_err(|e| format!("{label}: {e}"))?
+                .into(),
+            (None, None) => return Err(format!("{label} has neither a uri nor a bufferView")),
+        };
+        Ok((label, bytes))
+    }
+
+    /// The mean (roughness, metallic) of a metallic-roughness texture: its green and blue
+    /// channels, which glTF stores linearly (not sRGB).
+    pub(super) fn mean_metallic_roughness(&self, texture: usize) -> Res<(f32, f32)> {
+        let json = self
+            .root
+            .textures
+            .get(texture)
+            .ok_or_else(|| format!("texture {texture} does not exist"))?;
+        let (label, bytes) = self.image_bytes(json.source.value())?;
+        let (width, height, texels) = decode(&bytes, false).map_err(|e| format!("{label}: {e}"))?;
+        let count = f64::from(width) * f64::from(height);
+        let (mut roughness, mut metallic) = (0.0f64, 0.0f64);
+        for t in &texels {
+            roughness += f64::from(t.y);
+            metallic += f64::from(t.z);
+        }
+        Ok(((roughness / count) as f32, (metallic / count) as f32))
+    }
+
+    /// Decodes glTF image `index` into a texture (repeat, bilinear).
+    fn decode_image(&self, index: usize) -> Res<Texture> {
+        let (label, bytes) = self.image_bytes(index)?;
+        let image = &self.root.images[index];
+        let decoded = decode(&bytes, true).map_err(|e| format!("{label}: {e}"))?;
+        let name = image
+            .name
+            .clone()
+            .or_else(|| image.uri.as_deref().map(uri::shown))
+            .unwrap_or_else(|| format!("image {index}"));
+        Ok(Texture {
+            name,
+            width: decoded.0,
+            height: decoded.1,
+            texels: decoded.2,
+            wrap_u: Wrap::Repeat,
+            wrap_v: Wrap::Repeat,
+            filter: Filter::Bilinear,
+        })
+    }
+}
+
+/// Decodes PNG or JPEG bytes into (width, height, RGBA texels from the top row), converting
+/// the colour channels from sRGB to linear when `srgb` is set.
+fn decode(bytes: &[u8], srgb: bool) -> Res<(u32, u32, Vec<Vec4>)> {
+    let reader = || {
+        ImageReader::new(Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| format!("cannot read the image: {e}"))
+    };
+    let probe = reader()?;
+    if probe.format().is_none() {
+        return Err("not a PNG or JPEG image".to_string());
+    }
+    let (width, height) = probe
+        .into_dimensions()
+        .map_err(|e| format!("cannot decode the image: {e}"))?;
+    if width == 0 || height == 0 {
+        return Err(format!("the image is {width}×{height} pixels"));
+    }
+    if width > MAX_SIDE || height > MAX_SIDE || u64::from(width) * u64::from(height) > MAX_PIXELS {
+        return Err(format!(
+            "the image is {width}×{height} pixels, larger than raio accepts ({MAX_SIDE} a side, \
+             256 Mpx in all)"
+        ));
+    }
+    let mut limits = Limits::default();
+    limits.max_image_width = Some(MAX_SIDE);
+    limits.max_image_height = Some(MAX_SIDE);
+    limits.max_alloc = Some(MAX_PIXELS * 16);
+    let mut decoder = reader()?;
+    decoder.limits(limits);
+    let image = decoder
+        .decode()
+        .map_err(|e| format!("cannot decode the image: {e}"))?;
+    let texels = if srgb {
+        to_linear(image)
+    } else {
+        image
+            .to_rgba32f()
+            .pixels()
+            .map(|p| Vec4::from_array(p.0))
+            .collect()
+    };
+    if texels.len() as u64 != u64::from(width) * u64::from(height) {
+        return Err("the decoded image does not have the size its header states".to_string());
+    }
+    Ok((width, height, texels))
+}
+
+/// sRGB-encoded colour to linear, alpha kept linear as glTF specifies.
+fn to_linear(image: DynamicImage) -> Vec<Vec4> {
+    match image {
+        DynamicImage::ImageLuma8(_)
+        | DynamicImage::ImageLumaA8(_)
+        | DynamicImage::ImageRgb8(_)
+        | DynamicImage::ImageRgba8(_) => {
+            let lut: [f32; 256] = std::array::from_fn(|i| srgb_to_linear(i as f32 / 255.0));
+            let linear = |c: u8| lut[usize::from(c)];
+            image
+                .to_rgba8()
+                .pixels()
+                .map(|p| {
+                    let [r, g, b, a] = p.0;
+                    Vec4::new(linear(r), linear(g), linear(b), f32::from(a) / 255.0)
+                })
+                .collect()
+        }
+        other => other
+            .to_rgba32f()
+            .pixels()
+            .map(|p| {
+                let [r, g, b, a] = p.0;
+                Vec4::new(srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b), a)
+            })
+            .collect(),
+    }
+}

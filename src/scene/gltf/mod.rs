@@ -1,0 +1,186 @@
+//! glTF 2.0 loading (.gltf with external or embedded data, and .glb): the default scene in world space.
+//!
+//! What is read: the default scene's node tree (TRS or matrix transforms), triangle primitives
+//! (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN) with POSITION, NORMAL, the base-colour texture's
+//! TEXCOORD set and COLOR_0, metallic-roughness material factors with the base-colour texture,
+//! cameras and KHR_lights_punctual lights. What is ignored on purpose: animations, skins and morph
+//! targets (the rest pose is rendered), normal, emissive, occlusion and metallic-roughness maps,
+//! alpha, KHR_texture_transform and KHR_materials_emissive_strength. Points and lines are skipped
+//! with a warning. Nothing here panics on a malformed file: every problem becomes an error that
+//! names the file.
+
+mod accessor;
+mod buffers;
+mod cameras;
+mod document;
+mod glb;
+mod graph;
+mod images;
+mod lights;
+mod materials;
+mod primitives;
+mod uri;
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+use gltf::json;
+
+use super::{Scene, Settings};
+use crate::error::{Error, Result};
+use crate::light::Attenuation;
+use crate::material::Shading;
+
+/// The result type inside the loader: the message is later prefixed with the file's path.
+type Res<T> = std::result::Result<T, String>;
+
+/// Loads a .gltf or .glb file: the default scene (or scene 0) in world space, with a default
+/// light when the file has none. Every failure is an [`Error::File`] naming `path`.
+pub fn load(path: &Path) -> Result<Scene> {
+    let bytes =
+        std::fs::read(path).map_err(|e| Error::file(path, format!("cannot read the file: {e}")))?;
+    load_bytes(path, &bytes).map_err(|message| Error::file(path, message))
+}
+
+/// Everything the conversion steps share: the document, its buffers and the scene being built.
+struct Loader<'a> {
+    /// The scene file's name, to prefix warnings.
+    file_name: String,
+    /// The folder relative URIs are resolved against.
+    dir: PathBuf,
+    /// The validated glTF document.
+    root: &'a json::Root,
+    /// Buffer bytes by buffer index, each exactly `byteLength` long.
+    buffers: Vec<Vec<u8>>,
+    /// The scene being built.
+    scene: Scene,
+    /// Scene material index by (glTF material index or `None` for the default, textured).
+    material_cache: Vec<((Option<usize>, bool), usize)>,
+    /// Scene texture index by glTF texture index.
+    texture_cache: Vec<(usize, usize)>,
+    /// Scene texture index by (image, wrap u, wrap v, filter): decoded texels are reused.
+    image_cache: Vec<(images::ImageKey, usize)>,
+}
+
+impl Loader<'_> {
+    /// Records a warning, prefixed with the file's name.
+    fn warn(&mut self, message: impl std::fmt::Display) {
+        self.scene
+            .warnings
+            .push(format!("{}: {message}", self.file_name));
+    }
+}
+
+fn load_bytes(path: &Path, bytes: &[u8]) -> Res<Scene> {
+    if bytes.is_empty() {
+        return Err("the file is empty".to_string());
+    }
+    let is_glb_name = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    let (json_bytes, bin) = if bytes.starts_with(b"glTF") || is_glb_name {
+        let container = glb::parse(bytes)?;
+        (container.json, container.bin)
+    } else {
+        (bytes, None)
+    };
+    let root = document::parse(json_bytes)?;
+    uri::check_all(&root)?;
+    let dir = match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let buffers = buffers::load(&root, &dir, bin)?;
+
+    let mut loader = Loader {
+        file_name: path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| path.display().to_string()),
+        dir,
+        root: &root,
+        buffers,
+        scene: Scene::default(),
+        material_cache: Vec::new(),
+        texture_cache: Vec::new(),
+        image_cache: Vec::new(),
+    };
+    loader.scene.settings = settings();
+    loader.build()?;
+    Ok(loader.scene)
+}
+
+impl Loader<'_> {
+    /// Walks the default scene and converts every mesh, camera and light on its nodes, in node
+    /// order, then adds what the file lacks (a light).
+    fn build(&mut self) -> Res<()> {
+        let (world, warnings) = graph::world_transforms(self.root)?;
+        for w in warnings {
+            self.warn(w);
+        }
+        let root = self.root;
+        for (index, node) in root.nodes.iter().enumerate() {
+            let Some(world) = world.get(index).copied().flatten() else {
+                continue;
+            };
+            if let Some(mesh) = node.mesh {
+                self.add_mesh(index, mesh.value(), world)?;
+            }
+            if let Some(camera) = node.camera {
+                let spec = cameras::camera_spec(root, index, camera.value(), world)?;
+                self.add_camera(spec);
+            }
+            let light = node
+                .extensions
+                .as_ref()
+                .and_then(|e| e.khr_lights_punctual.as_ref());
+            if let Some(light) = light {
+                let light = lights::light(root, index, light.light.value(), world)?;
+                self.scene.lights.push(light);
+            }
+        }
+        if self.scene.lights.is_empty() {
+            let view = match self.scene.cameras.first() {
+                Some(camera) => camera.world_from_camera,
+                None => {
+                    crate::camera::framing_camera(&self.scene.bounds(), 16.0 / 9.0)
+                        .world_from_camera
+                }
+            };
+            self.scene.lights.push(lights::default_light(&view));
+            self.warn("no lights in file: added a default light");
+        }
+        if self.scene.meshes.is_empty() {
+            self.warn("the default scene has no triangles to render");
+        }
+        Ok(())
+    }
+
+    /// Adds a camera, making its name unique so that `--camera NAME` can choose it.
+    fn add_camera(&mut self, mut spec: super::CameraSpec) {
+        let taken =
+            |name: &str, cameras: &[super::CameraSpec]| cameras.iter().any(|c| c.name == name);
+        if taken(&spec.name, &self.scene.cameras) {
+            let base = spec.name.clone();
+            let mut k = 2;
+            while taken(&format!("{base} #{k}"), &self.scene.cameras) {
+                k += 1;
+            }
+            spec.name = format!("{base} #{k}");
+        }
+        self.scene.cameras.push(spec);
+    }
+}
+
+/// Render settings for glTF scenes: physical units (lights in candela and lux, 1/d² falloff), no
+/// ambient term, a dark grey background so that silhouettes show.
+fn settings() -> Settings {
+    Settings {
+        max_depth: 5,
+        background: Vec3::splat(0.05),
+        ambient: Vec3::ZERO,
+        attenuation: Attenuation::InverseSquare,
+        shading: Shading::Phong,
+        ..Settings::default()
+    }
+}

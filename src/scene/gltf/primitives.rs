@@ -1,0 +1,329 @@
+//! Mesh primitives: attributes and indices read, triangles assembled from the triangle modes, world space.
+//!
+//! Each primitive of each mesh instance becomes one scene [`Mesh`]: positions moved by the node's
+//! world matrix, normals by its inverse transpose (renormalised), and, where the matrix mirrors
+//! (negative determinant), two indices of every triangle swapped so the front stays
+//! counter-clockwise. Missing normals are left to `Scene::prepare`. Morph targets and skins are
+//! ignored: the rest pose is placed by the node's own transform.
+
+use glam::{Mat3, Mat4, Vec3};
+use gltf::json::{
+    self,
+    mesh::{Mode, Semantic},
+    validation::Checked,
+};
+
+use super::{Loader, Res, accessor};
+use crate::scene::Mesh;
+
+/// How a node's world matrix moves geometry.
+struct Placement {
+    world: Mat4,
+    /// The inverse transpose for normals; `None` when the matrix is singular.
+    normal: Option<Mat3>,
+    /// True when the matrix mirrors, so winding must be reversed.
+    mirrors: bool,
+}
+
+impl Placement {
+    fn new(world: Mat4) -> Placement {
+        let linear = Mat3::from_mat4(world);
+        let det = linear.determinant();
+        let normal = (det.is_finite() && det != 0.0)
+            .then(|| linear.inverse().transpose())
+            .filter(|m| m.is_finite());
+        Placement {
+            world,
+            normal,
+            mirrors: det < 0.0,
+        }
+    }
+}
+
+/// Triangles of a TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN index list, in glTF's vertex order
+/// (counter-clockwise is the front); `None` for the point and line modes.
+fn assemble(mode: Mode, indices: &[u32]) -> Option<Vec<[u32; 3]>> {
+    let triangles = match mode {
+        Mode::Triangles => indices
+            .chunks_exact(3)
+            .filter_map(|c| match *c {
+                [a, b, c] => Some([a, b, c]),
+                _ => None,
+            })
+            .collect(),
+        // p_i = (v_i, v_{i+1+i%2}, v_{i+2-i%2})
+        Mode::TriangleStrip => indices
+            .windows(3)
+            .enumerate()
+            .filter_map(|(i, w)| match *w {
+                [a, b, c] if i % 2 == 0 => Some([a, b, c]),
+                [a, b, c] => Some([a, c, b]),
+                _ => None,
+            })
+            .collect(),
+        // p_i = (v_{i+1}, v_{i+2}, v_0)
+        Mode::TriangleFan => match indices.split_first() {
+            Some((&first, rest)) => rest
+                .windows(2)
+                .filter_map(|w| match *w {
+                    [a, b] => Some([a, b, first]),
+                    _ => None,
+                })
+                .collect(),
+            None => Vec::new(),
+        },
+        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip => return None,
+    };
+    Some(triangles)
+}
+
+fn mode_name(mode: Mode) -> &'static str {
+    match mode {
+        Mode::Points => "POINTS",
+        Mode::Lines => "LINES",
+        Mode::LineLoop => "LINE_LOOP",
+        Mode::LineStrip => "LINE_STRIP",
+        Mode::Triangles => "TRIANGLES",
+        Mode::TriangleStrip => "TRIANGLE_STRIP",
+        Mode::TriangleFan => "TRIANGLE_FAN",
+    }
+}
+
+/// The first element that is not finite, for messages.
+fn first_non_finite<T: Copy + std::fmt::Debug>(
+    values: &[T],
+    finite: impl Fn(&T) -> bool,
+) -> Option<(usize, T)> {
+    values
+        .iter()
+        .position(|v| !finite(v))
+        .and_then(|i| values.get(i).map(|&v| (i, v)))
+}
+
+impl Loader<'_> {
+    /// Adds every triangle primitive of glTF mesh `mesh` as instanced by node `node`.
+    pub(super) fn add_mesh(&mut self, node: usize, mesh: usize, world: Mat4) -> Res<()> {
+        let root = self.root;
+        let json = root.meshes.get(mesh).ok_or_else(|| {
+            format!(
+                "{} uses mesh {mesh}, which does not exist",
+                super::graph::node_label(root, node)
+            )
+        })?;
+        let name = json
+            .name
+            .clone()
+            .or_else(|| root.nodes.get(node).and_then(|n| n.name.clone()))
+            .unwrap_or_else(|| format!("mesh {mesh}"));
+        let placement = Placement::new(world);
+        for (p, primitive) in json.primitives.iter().enumerate() {
+            let label = format!("mesh '{name}' primitive {p}");
+            let mesh_name = if json.primitives.len() > 1 {
+                format!("{name} primitive {p}")
+            } else {
+                name.clone()
+            };
+            if let Some(converted) = self.primitive(primitive, &label, mesh_name, &placement)? {
+                self.scene.meshes.push(converted);
+            }
+        }
+        Ok(())
+    }
+
+    /// One primitive as a world-space mesh; `None` (with a warning) when it has no triangles.
+    fn primitive(
+        &mut self,
+        primitive: &json::mesh::Primitive,
+        label: &str,
+        name: String,
+        placement: &Placement,
+    ) -> Res<Option<Mesh>> {
+        let root = self.root;
+        let Checked::Valid(mode) = primitive.mode else {
+            return Err(format!("{label}: invalid primitive mode"));
+        };
+        if matches!(
+            mode,
+            Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
+        ) {
+            self.warn(format!(
+                "{label}: {} skipped (only triangles render)",
+                mode_name(mode)
+            ));
+            return Ok(None);
+        }
+        let attribute = |s: Semantic| {
+            primitive
+                .attributes
+                .get(&Checked::Valid(s))
+                .map(|i| i.value())
+        };
+        let Some(position_accessor) = attribute(Semantic::Positions) else {
+            self.warn(format!("{label}: no POSITION attribute, skipped"));
+            return Ok(None);
+        };
+        let positions = accessor::read_vec3(root, &self.buffers, position_accessor)
+            .map_err(|e| format!("{label}: POSITION: {e}"))?;
+        if let Some((i, p)) = first_non_finite(&positions, |p| p.is_finite()) {
+            return Err(format!(
+                "{label}: the POSITION of vertex {i} is not finite ({}, {}, {})",
+                p.x, p.y, p.z
+            ));
+        }
+        let vertex_count = positions.len();
+        let same_count = |what: &str, len: usize| {
+            if len == vertex_count {
+                Ok(())
+            } else {
+                Err(format!(
+                    "{label}: {what} has {len} elements but POSITION has {vertex_count}"
+                ))
+            }
+        };
+
+        let normals = match attribute(Semantic::Normals) {
+            Some(a) => {
+                let normals = accessor::read_vec3(root, &self.buffers, a)
+                    .map_err(|e| format!("{label}: NORMAL: {e}"))?;
+                same_count("NORMAL", normals.len())?;
+                if let Some((i, n)) = first_non_finite(&normals, |n| n.is_finite()) {
+                    return Err(format!(
+                        "{label}: the NORMAL of vertex {i} is not finite ({}, {}, {})",
+                        n.x, n.y, n.z
+                    ));
+                }
+                Some(normals)
+            }
+            None => None,
+        };
+
+        let material = primitive.material.map(|m| m.value());
+        let texcoords = match self.base_color_texcoord(material) {
+            Some(set) => match attribute(Semantic::TexCoords(set)) {
+                Some(a) => {
+                    let uv = accessor::read_texcoords(root, &self.buffers, a)
+                        .map_err(|e| format!("{label}: TEXCOORD_{set}: {e}"))?;
+                    same_count(&format!("TEXCOORD_{set}"), uv.len())?;
+                    if let Some((i, _)) = first_non_finite(&uv, |v| v.is_finite()) {
+                        return Err(format!(
+                            "{label}: TEXCOORD_{set} of vertex {i} is not finite"
+                        ));
+                    }
+                    Some(uv)
+                }
+                None => {
+                    self.warn(format!(
+                        "{label}: its base-colour texture uses TEXCOORD_{set}, which the \
+                         primitive lacks: the texture is not applied"
+                    ));
+                    None
+                }
+            },
+            None => None,
+        };
+
+        let colors = match attribute(Semantic::Colors(0)) {
+            Some(a) => {
+                let colors = accessor::read_colors(root, &self.buffers, a)
+                    .map_err(|e| format!("{label}: COLOR_0: {e}"))?;
+                same_count("COLOR_0", colors.len())?;
+                if let Some((i, _)) = first_non_finite(&colors, |c| c.is_finite()) {
+                    return Err(format!("{label}: COLOR_0 of vertex {i} is not finite"));
+                }
+                Some(colors)
+            }
+            None => None,
+        };
+
+        let indices = match primitive.indices {
+            Some(a) => accessor::read_indices(root, &self.buffers, a.value())
+                .map_err(|e| format!("{label}: indices: {e}"))?,
+            None => {
+                let n = u32::try_from(vertex_count)
+                    .map_err(|_| format!("{label}: too many vertices ({vertex_count})"))?;
+                (0..n).collect()
+            }
+        };
+        let Some(mut triangles) = assemble(mode, &indices) else {
+            return Ok(None);
+        };
+        for (t, triangle) in triangles.iter().enumerate() {
+            if let Some(&v) = triangle.iter().find(|&&v| v as usize >= vertex_count) {
+                return Err(format!(
+                    "{label}: triangle {t} uses vertex {v} but the POSITION accessor has \
+                     {vertex_count} vertices"
+                ));
+            }
+        }
+        if triangles.is_empty() {
+            self.warn(format!("{label}: no triangles, skipped"));
+            return Ok(None);
+        }
+        let material = self.material(material, texcoords.is_some())?;
+
+        let positions = positions
+            .into_iter()
+            .map(|p| placement.world.transform_point3(p))
+            .collect();
+        let normals = match (normals, placement.normal) {
+            (Some(normals), Some(m)) => {
+                let moved: Option<Vec<Vec3>> = normals
+                    .into_iter()
+                    .map(|n| (m * n).try_normalize())
+                    .collect();
+                if moved.is_none() {
+                    self.warn(format!(
+                        "{label}: some normals have zero length: normals recomputed from the faces"
+                    ));
+                }
+                moved
+            }
+            // A singular matrix flattens the geometry; normals are recomputed from the faces.
+            _ => None,
+        };
+        if placement.mirrors {
+            for t in &mut triangles {
+                t.swap(1, 2);
+            }
+        }
+        Ok(Some(Mesh {
+            name,
+            positions,
+            triangles,
+            normals,
+            texcoords,
+            colors,
+            material,
+        }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strips_and_fans_keep_winding() {
+        assert_eq!(
+            assemble(Mode::TriangleStrip, &[0, 1, 2, 3]).unwrap(),
+            vec![[0, 1, 2], [1, 3, 2]]
+        );
+        assert_eq!(
+            assemble(Mode::TriangleFan, &[0, 1, 2, 3]).unwrap(),
+            vec![[1, 2, 0], [2, 3, 0]]
+        );
+        assert_eq!(
+            assemble(Mode::Triangles, &[0, 1, 2, 3]).unwrap(),
+            vec![[0, 1, 2]]
+        );
+        assert!(assemble(Mode::TriangleFan, &[]).unwrap().is_empty());
+        assert!(assemble(Mode::Lines, &[0, 1]).is_none());
+    }
+
+    #[test]
+    fn mirroring_is_detected() {
+        assert!(Placement::new(Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0))).mirrors);
+        assert!(!Placement::new(Mat4::from_scale(Vec3::new(-1.0, -1.0, 1.0))).mirrors);
+        assert!(Placement::new(Mat4::ZERO).normal.is_none());
+    }
+}

@@ -1,0 +1,195 @@
+//! `[[material]]` (with its texture), `[[sphere]]`, `[[plane]]` and `[[light]]`.
+
+use glam::{Vec3, Vec4};
+use toml::Spanned;
+
+use super::schema::{LightTable, LightType, MaterialTable, PlaneTable, SphereTable, vec3};
+use super::{Builder, non_negative, paths, positive, reject, unit};
+use crate::light::{Light, LightKind};
+use crate::material::Material;
+use crate::scene::{Plane, Sphere};
+use crate::texture::{Filter, Texture, Wrap, srgb_to_linear};
+
+/// Default inner cone angle of a spot light, degrees.
+pub const DEFAULT_INNER_ANGLE: f32 = 0.0;
+/// Default outer cone angle of a spot light, degrees.
+pub const DEFAULT_OUTER_ANGLE: f32 = 45.0;
+/// Default direction of spot and directional lights (straight down).
+pub const DEFAULT_LIGHT_DIRECTION: Vec3 = Vec3::NEG_Y;
+
+impl Builder<'_> {
+    pub(super) fn material_table(
+        &mut self,
+        index: usize,
+        t: Spanned<MaterialTable>,
+    ) -> Result<(), String> {
+        let span = t.span();
+        let t = t.into_inner();
+        let what = self.label("material", index, t.name.as_deref(), span);
+        let d = Material::default();
+        let color = |field: &str, v: Option<super::schema::Triple>, default: Vec3| {
+            non_negative(&what, field, v.map_or(default, |c| c.0))
+        };
+        let mut m = Material {
+            name: t
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("material {index}")),
+            ambient: color("ambient", t.ambient, d.ambient)?,
+            diffuse: color("diffuse", t.diffuse, d.diffuse)?,
+            specular: color("specular", t.specular, d.specular)?,
+            shininess: t.shininess.map_or(d.shininess, |n| n.0),
+            reflectivity: color("reflectivity", t.reflectivity, d.reflectivity)?,
+            specular_tint: 0.0,
+            base_color_texture: None,
+            shading: t.shading,
+        };
+        if m.shininess < 0.0 {
+            return Err(format!(
+                "{what}: `shininess` must be ≥ 0, found {}",
+                m.shininess
+            ));
+        }
+        if let Some(file) = &t.texture {
+            m.base_color_texture = Some(self.texture(&what, file)?);
+        }
+        if let Some(name) = t.name {
+            if self.materials.contains_key(&name) {
+                return Err(format!(
+                    "{what}: another material is already named '{name}'"
+                ));
+            }
+            self.materials.insert(name, self.scene.materials.len());
+        }
+        self.scene.materials.push(m);
+        Ok(())
+    }
+
+    /// Decodes a PNG or JPEG texture (sRGB colour, linear alpha), once per file.
+    fn texture(&mut self, what: &str, file: &str) -> Result<usize, String> {
+        let path = paths::resolve(self.source, &format!("{what}: `texture`"), file)?;
+        if let Some(&i) = self.textures.get(&path) {
+            return Ok(i);
+        }
+        let image = image::open(&path)
+            .map_err(|e| format!("{what}: cannot decode the texture '{file}': {e}"))?
+            .into_rgba32f();
+        let (width, height) = image.dimensions();
+        if width == 0 || height == 0 {
+            return Err(format!("{what}: the texture '{file}' is empty"));
+        }
+        let texels = image
+            .pixels()
+            .map(|p| {
+                Vec4::new(
+                    srgb_to_linear(p[0]),
+                    srgb_to_linear(p[1]),
+                    srgb_to_linear(p[2]),
+                    p[3],
+                )
+            })
+            .collect();
+        self.scene.textures.push(Texture {
+            name: file.to_string(),
+            width,
+            height,
+            texels,
+            wrap_u: Wrap::Repeat,
+            wrap_v: Wrap::Repeat,
+            filter: Filter::Bilinear,
+        });
+        let i = self.scene.textures.len() - 1;
+        self.textures.insert(path, i);
+        Ok(i)
+    }
+
+    pub(super) fn sphere(&mut self, index: usize, t: Spanned<SphereTable>) -> Result<(), String> {
+        let what = self.label("sphere", index, None, t.span());
+        let t = t.into_inner();
+        let sphere = Sphere {
+            center: t.center.map_or(Vec3::ZERO, vec3),
+            radius: positive(&what, "radius", t.radius.map_or(1.0, |r| r.0))?,
+            material: self.material_index(&what, t.material.as_deref())?,
+        };
+        self.scene.spheres.push(sphere);
+        Ok(())
+    }
+
+    pub(super) fn plane(&mut self, index: usize, t: Spanned<PlaneTable>) -> Result<(), String> {
+        let what = self.label("plane", index, None, t.span());
+        let t = t.into_inner();
+        let plane = Plane {
+            point: t.point.map_or(Vec3::ZERO, vec3),
+            normal: unit(&what, "normal", t.normal.map_or(Vec3::Y, vec3))?,
+            material: self.material_index(&what, t.material.as_deref())?,
+        };
+        self.scene.planes.push(plane);
+        Ok(())
+    }
+
+    pub(super) fn light(&mut self, index: usize, t: Spanned<LightTable>) -> Result<(), String> {
+        let span = t.span();
+        let t = t.into_inner();
+        let what = self.label("light", index, t.name.as_deref(), span);
+        let kind = t.kind.unwrap_or_default();
+        let spot = "it only applies to type = \"spot\"";
+        if kind != LightType::Spot {
+            reject(&what, "inner_angle", t.inner_angle.is_some(), spot)?;
+            reject(&what, "outer_angle", t.outer_angle.is_some(), spot)?;
+        }
+        match kind {
+            LightType::Point => reject(
+                &what,
+                "direction",
+                t.direction.is_some(),
+                "a point light shines in every direction",
+            )?,
+            LightType::Directional => reject(
+                &what,
+                "position",
+                t.position.is_some(),
+                "a directional light is infinitely far away",
+            )?,
+            LightType::Spot => {}
+        }
+        let kind = match kind {
+            LightType::Point => LightKind::Point,
+            LightType::Directional => LightKind::Directional,
+            LightType::Spot => {
+                let inner = t.inner_angle.map_or(DEFAULT_INNER_ANGLE, |a| a.0);
+                let outer = t.outer_angle.map_or(DEFAULT_OUTER_ANGLE, |a| a.0);
+                if !(0.0 <= inner && inner <= outer && outer <= 90.0) {
+                    return Err(format!(
+                        "{what}: the cone angles must satisfy 0 ≤ inner_angle ≤ outer_angle ≤ 90 \
+                         degrees, found {inner} and {outer}"
+                    ));
+                }
+                LightKind::Spot {
+                    cos_inner: inner.to_radians().cos(),
+                    cos_outer: outer.to_radians().cos(),
+                }
+            }
+        };
+        let color = non_negative(&what, "color", t.color.map_or(Vec3::ONE, |c| c.0))?;
+        let intensity = t.intensity.map_or(1.0, |i| i.0);
+        if intensity < 0.0 {
+            return Err(format!(
+                "{what}: `intensity` must be ≥ 0, found {intensity}"
+            ));
+        }
+        let light = Light {
+            name: t.name.unwrap_or_else(|| format!("light {index}")),
+            kind,
+            position: t.position.map_or(Vec3::ZERO, vec3),
+            direction: unit(
+                &what,
+                "direction",
+                t.direction.map_or(DEFAULT_LIGHT_DIRECTION, vec3),
+            )?,
+            intensity: color * intensity,
+            casts_shadows: t.shadows.unwrap_or(true),
+        };
+        self.scene.lights.push(light);
+        Ok(())
+    }
+}

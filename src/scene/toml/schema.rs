@@ -1,0 +1,302 @@
+//! The TOML scene file as serde sees it: one struct per table, every field optional (defaults are
+//! applied when the tables are turned into a [`Scene`](crate::scene::Scene)) and unknown fields
+//! rejected, so a typo is an error with its line and column. The fields are the keys documented in
+//! `scenes/README.md`.
+
+use std::fmt;
+
+use glam::Vec3;
+use serde::Deserialize;
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use toml::Spanned;
+
+use crate::material::Shading;
+
+/// A finite number: TOML's `nan` and `inf` literals, and values beyond the range of `f32`, are
+/// rejected where they are read, so the message points at them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Num(pub f32);
+
+fn finite<E: de::Error>(v: f64) -> Result<f32, E> {
+    if !v.is_finite() {
+        return Err(E::custom(format!(
+            "expected a finite number, found {v} (nan and inf are not allowed in scene files)"
+        )));
+    }
+    let single = v as f32;
+    if !single.is_finite() {
+        return Err(E::custom(format!("the number {v} is too large")));
+    }
+    Ok(single)
+}
+
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Num, D::Error> {
+        finite(f64::deserialize(d)?).map(Num)
+    }
+}
+
+/// A triple of finite numbers; `[x, y, z]` in the file.
+pub type Xyz = [Num; 3];
+
+/// The `Vec3` of a triple.
+pub fn vec3(v: Xyz) -> Vec3 {
+    Vec3::new(v[0].0, v[1].0, v[2].0)
+}
+
+/// A colour or scale: either one number (grey, uniform) or an `[r, g, b]` / `[x, y, z]` array.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triple(pub Vec3);
+
+impl<'de> Deserialize<'de> for Triple {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Triple, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Triple;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or an array of three numbers")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Triple, E> {
+                finite(v).map(|x| Triple(Vec3::splat(x)))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Triple, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Triple, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Triple, A::Error> {
+                let mut out = [0.0; 3];
+                for (i, slot) in out.iter_mut().enumerate() {
+                    *slot = seq
+                        .next_element::<Num>()?
+                        .ok_or_else(|| de::Error::invalid_length(i, &self))?
+                        .0;
+                }
+                if seq.next_element::<de::IgnoredAny>()?.is_some() {
+                    return Err(de::Error::invalid_length(4, &self));
+                }
+                Ok(Triple(Vec3::from_array(out)))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `[camera]` (one table) or `[[camera]]` (an array of tables).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OneOrMany<T>(pub Vec<T>);
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = OneOrMany<T>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a table or an array of tables")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                T::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(|t| OneOrMany(vec![t]))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
+                Vec::<T>::deserialize(de::value::SeqAccessDeserializer::new(seq)).map(OneOrMany)
+            }
+        }
+        d.deserialize_any(V(std::marker::PhantomData))
+    }
+}
+
+/// The whole file.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Document {
+    /// `[render]`.
+    pub render: Option<RenderTable>,
+    /// `[camera]` or `[[camera]]`.
+    pub camera: Option<OneOrMany<CameraTable>>,
+    /// `[[material]]`.
+    pub material: Vec<Spanned<MaterialTable>>,
+    /// `[[sphere]]`.
+    pub sphere: Vec<Spanned<SphereTable>>,
+    /// `[[plane]]`.
+    pub plane: Vec<Spanned<PlaneTable>>,
+    /// `[[light]]`.
+    pub light: Vec<Spanned<LightTable>>,
+    /// `[[mesh]]`.
+    pub mesh: Vec<Spanned<MeshTable>>,
+    /// `[[gltf]]`.
+    pub gltf: Vec<Spanned<GltfTable>>,
+}
+
+/// The `attenuation` names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AttenuationName {
+    /// 1/(r + K), r the distance from the viewer.
+    Lecture,
+    /// 1/d², d the distance from the light.
+    InverseSquare,
+    /// No falloff.
+    None,
+}
+
+/// `[render]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RenderTable {
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    pub spp: Option<u32>,
+    pub max_depth: Option<u32>,
+    pub background: Option<Triple>,
+    pub ambient: Option<Triple>,
+    pub attenuation: Option<AttenuationName>,
+    pub attenuation_k: Option<Num>,
+    pub shading: Option<Shading>,
+    pub shadows: Option<bool>,
+}
+
+/// The `projection` names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ProjectionName {
+    /// Conical.
+    Perspective,
+    /// Parallel.
+    Orthographic,
+}
+
+/// `[camera]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CameraTable {
+    pub name: Option<String>,
+    pub projection: Option<ProjectionName>,
+    pub eye: Option<Xyz>,
+    pub target: Option<Xyz>,
+    pub up: Option<Xyz>,
+    pub fov: Option<Num>,
+    pub plane_distance: Option<Num>,
+    pub window_height: Option<Num>,
+    pub height: Option<Num>,
+    pub near: Option<Num>,
+    pub far: Option<Num>,
+}
+
+/// `[[material]]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MaterialTable {
+    pub name: Option<String>,
+    pub ambient: Option<Triple>,
+    pub diffuse: Option<Triple>,
+    pub specular: Option<Triple>,
+    pub shininess: Option<Num>,
+    pub reflectivity: Option<Triple>,
+    pub shading: Option<Shading>,
+    pub texture: Option<String>,
+}
+
+/// `[[sphere]]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SphereTable {
+    pub center: Option<Xyz>,
+    pub radius: Option<Num>,
+    pub material: Option<String>,
+}
+
+/// `[[plane]]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlaneTable {
+    pub point: Option<Xyz>,
+    pub normal: Option<Xyz>,
+    pub material: Option<String>,
+}
+
+/// The light `type` names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LightType {
+    /// Emits in every direction.
+    #[default]
+    Point,
+    /// A cone.
+    Spot,
+    /// Parallel light from infinitely far.
+    Directional,
+}
+
+/// `[[light]]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LightTable {
+    pub name: Option<String>,
+    #[serde(rename = "type")]
+    pub kind: Option<LightType>,
+    pub position: Option<Xyz>,
+    pub direction: Option<Xyz>,
+    pub color: Option<Triple>,
+    pub intensity: Option<Num>,
+    pub inner_angle: Option<Num>,
+    pub outer_angle: Option<Num>,
+    pub shadows: Option<bool>,
+}
+
+/// The procedural `shape` names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShapeName {
+    /// A subdivided icosahedron on the unit sphere.
+    Icosphere,
+    /// A latitude/longitude sphere of radius 1.
+    UvSphere,
+    /// The cube [−0.5, 0.5]³.
+    Cube,
+    /// The square [−0.5, 0.5]² in the XY plane, facing +Z.
+    Quad,
+}
+
+/// The `smooth_normals` names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NormalsName {
+    /// No normals in the mesh: the renderer averages the faces' normals.
+    Averaged,
+    /// The exact normals of the sphere.
+    Analytic,
+}
+
+/// `[[mesh]]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MeshTable {
+    pub name: Option<String>,
+    pub positions: Option<Vec<Xyz>>,
+    pub triangles: Option<Vec<[u32; 3]>>,
+    pub normals: Option<Vec<Xyz>>,
+    pub uvs: Option<Vec<[Num; 2]>>,
+    pub shape: Option<ShapeName>,
+    pub subdivisions: Option<u32>,
+    pub segments: Option<u32>,
+    pub rings: Option<u32>,
+    pub smooth_normals: Option<NormalsName>,
+    pub translate: Option<Xyz>,
+    pub rotate: Option<Xyz>,
+    pub scale: Option<Triple>,
+    pub material: Option<String>,
+}
+
+/// `[[gltf]]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GltfTable {
+    pub file: Option<String>,
+    pub translate: Option<Xyz>,
+    pub rotate: Option<Xyz>,
+    pub scale: Option<Triple>,
+    pub lights: Option<bool>,
+    pub cameras: Option<bool>,
+}
