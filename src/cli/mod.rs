@@ -1,0 +1,3 @@
+//! The subcommands of the `raio` binary, one file each.
+
+pub mod render;
