@@ -1,37 +1,24 @@
 //! glTF loading: the shared sample files load with the expected content, and malformed files give
 //! clear errors (never panics).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use base64::Engine as _;
 use glam::Vec3;
 use raio::light::{Attenuation, LightKind};
 use raio::projection::Projection;
 use raio::scene::Scene;
 
+use common::gltf_files::{TRIANGLE, embedded, glb, triangle_bin, triangle_glb, triangle_json};
+
 // ---------------------------------------------------------------------------------------------
 // The shared sample files
 // ---------------------------------------------------------------------------------------------
 
-/// The shared scenes folder; `None` (with a note) when it is missing outside CI.
-fn scenes_dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes");
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!("the shared scenes folder {} is missing", dir.display());
-    }
-    eprintln!(
-        "note: {} is missing; skipping the sample-file checks",
-        dir.display()
-    );
-    None
-}
-
 fn sample(relative: &str) -> Option<Scene> {
-    let path = scenes_dir()?.join(relative);
+    let path = common::shared_scenes()?.join(relative);
     match Scene::load(&path) {
         Ok(scene) => Some(scene),
         Err(e) => panic!("{relative}: {e}"),
@@ -59,7 +46,9 @@ fn gltf_files(dir: &Path, out: &mut Vec<PathBuf>) {
 
 #[test]
 fn every_sample_file_loads() {
-    let Some(dir) = scenes_dir() else { return };
+    let Some(dir) = common::shared_scenes() else {
+        return;
+    };
     let mut files = Vec::new();
     gltf_files(&dir, &mut files);
     assert!(
@@ -118,7 +107,9 @@ fn box_has_12_triangles_in_both_forms() {
 
 #[test]
 fn metal_rough_spheres_load_quickly() {
-    let Some(dir) = scenes_dir() else { return };
+    let Some(dir) = common::shared_scenes() else {
+        return;
+    };
     let path =
         dir.join("khronos/MetalRoughSpheresNoTextures/glTF-Binary/MetalRoughSpheresNoTextures.glb");
     let start = Instant::now();
@@ -148,7 +139,9 @@ fn simple_meshes_instances_its_mesh_twice() {
 
 #[test]
 fn multiple_scenes_renders_the_default_one() {
-    let Some(dir) = scenes_dir() else { return };
+    let Some(dir) = common::shared_scenes() else {
+        return;
+    };
     let path = dir.join("khronos/MultipleScenes/glTF/MultipleScenes.gltf");
     let scene = Scene::load(&path).unwrap();
     // "scene": 1 holds only node 1.
@@ -280,79 +273,6 @@ fn vertex_color_test_has_colours() {
 // ---------------------------------------------------------------------------------------------
 // Malformed files, written to a temporary folder
 // ---------------------------------------------------------------------------------------------
-
-/// A one-triangle buffer: three float positions, then three u16 indices, padded to 4 bytes.
-fn triangle_bin(positions: [[f32; 3]; 3], indices: [u16; 3]) -> Vec<u8> {
-    let mut bin = Vec::new();
-    for p in positions.iter().flatten() {
-        bin.extend_from_slice(&p.to_le_bytes());
-    }
-    for i in indices {
-        bin.extend_from_slice(&i.to_le_bytes());
-    }
-    bin.extend_from_slice(&[0, 0]);
-    bin
-}
-
-const TRIANGLE: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
-
-/// The JSON of a one-triangle glTF whose buffer is at `uri` (`None`: the GLB BIN chunk).
-fn triangle_json(uri: Option<&str>, byte_length: usize) -> String {
-    let uri = uri.map_or(String::new(), |u| format!("\"uri\": \"{u}\", "));
-    format!(
-        r#"{{
-  "asset": {{"version": "2.0"}},
-  "scene": 0,
-  "scenes": [{{"nodes": [0]}}],
-  "nodes": [{{"mesh": 0, "name": "tri"}}],
-  "meshes": [{{"name": "tri", "primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1}}]}}],
-  "buffers": [{{{uri}"byteLength": {byte_length}}}],
-  "bufferViews": [
-    {{"buffer": 0, "byteOffset": 0, "byteLength": 36}},
-    {{"buffer": 0, "byteOffset": 36, "byteLength": 6}}
-  ],
-  "accessors": [
-    {{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}},
-    {{"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}}
-  ]
-}}"#
-    )
-}
-
-/// A one-triangle glTF with its buffer embedded as a data: URI.
-fn embedded(positions: [[f32; 3]; 3], indices: [u16; 3]) -> String {
-    let bin = triangle_bin(positions, indices);
-    let data = base64::engine::general_purpose::STANDARD.encode(&bin);
-    triangle_json(
-        Some(&format!("data:application/octet-stream;base64,{data}")),
-        bin.len(),
-    )
-}
-
-/// A GLB container holding `json` and `bin`.
-fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
-    let mut json = json.as_bytes().to_vec();
-    while !json.len().is_multiple_of(4) {
-        json.push(b' ');
-    }
-    let total = 12 + 8 + json.len() + 8 + bin.len();
-    let mut out = Vec::new();
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&json);
-    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(bin);
-    out
-}
-
-fn triangle_glb() -> Vec<u8> {
-    let bin = triangle_bin(TRIANGLE, [0, 1, 2]);
-    glb(&triangle_json(None, bin.len()), &bin)
-}
 
 /// Writes `files` into a fresh folder and loads the first one.
 fn load_files(files: &[(&str, &[u8])]) -> (tempfile::TempDir, raio::Result<Scene>) {

@@ -1,6 +1,8 @@
 //! Small scene builders shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod gltf_files;
+
 use glam::{Mat4, Vec3};
 use raio::camera::look_at;
 use raio::light::{Light, LightKind};

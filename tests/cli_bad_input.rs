@@ -1,0 +1,244 @@
+//! Bad input through the command line: every kind of malformed scene, missing file and absurd
+//! request exits non-zero with a message that names the file and the problem, and leaves no
+//! output image (not even a partial one) behind.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::gltf_files::{TRIANGLE, embedded, glb, triangle_bin, triangle_glb, triangle_json};
+
+/// Writes `files` into a fresh folder, runs `raio render <first file> -o out.png <extra>` there
+/// and checks the failure: exit code 1, the file named, every word of `words` in the message,
+/// and nothing written.
+#[track_caller]
+fn refused(files: &[(&str, Vec<u8>)], extra: &[&str], words: &[&str]) {
+    refused_naming(files, extra, words, true);
+}
+
+/// As [`refused`], for a bad command-line value: the message names the value, not the file.
+#[track_caller]
+fn refused_option(files: &[(&str, Vec<u8>)], extra: &[&str], words: &[&str]) {
+    refused_naming(files, extra, words, false);
+}
+
+#[track_caller]
+fn refused_naming(files: &[(&str, Vec<u8>)], extra: &[&str], words: &[&str], names_file: bool) {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, bytes) in files {
+        std::fs::write(dir.path().join(name), bytes).unwrap();
+    }
+    let scene = files[0].0;
+    let mut args = vec!["render", scene, "-o", "out.png", "--quiet"];
+    args.extend_from_slice(extra);
+    let out = Command::new(env!("CARGO_BIN_EXE_raio"))
+        .args(&args)
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{scene}: exit status; stderr: {stderr}"
+    );
+    assert!(
+        !stderr.contains("panicked"),
+        "{scene}: raio panicked: {stderr}"
+    );
+    let named = Path::new(scene).file_name().unwrap().to_str().unwrap();
+    let named = if names_file { Some(named) } else { None };
+    for word in named.iter().chain(words) {
+        assert!(
+            stderr.to_lowercase().contains(&word.to_lowercase()),
+            "{scene}: the message does not mention '{word}': {stderr}"
+        );
+    }
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !files.iter().any(|(f, _)| f == n))
+        .collect();
+    assert!(left.is_empty(), "{scene}: files left behind: {left:?}");
+}
+
+fn text(name: &'static str, body: &str) -> (&'static str, Vec<u8>) {
+    (name, body.as_bytes().to_vec())
+}
+
+#[test]
+fn malformed_toml() {
+    refused(&[text("bad.toml", "[render\nwidth = 3")], &[], &["line"]);
+}
+
+#[test]
+fn toml_typo_and_nan() {
+    refused(
+        &[text("typo.toml", "[render]\nwidht = 30\n")],
+        &[],
+        &["widht"],
+    );
+    refused(
+        &[text("nan.toml", "[[sphere]]\ncenter = [0, nan, 0]\n")],
+        &[],
+        &["center"],
+    );
+}
+
+#[test]
+fn malformed_gltf_json() {
+    refused(&[text("bad.gltf", "{ \"asset\": ")], &[], &["json"]);
+}
+
+#[test]
+fn empty_and_truncated_glb() {
+    refused(&[("empty.glb", Vec::new())], &[], &["empty"]);
+    let data = triangle_glb();
+    refused(
+        &[("cut.glb", data[..data.len() - 10].to_vec())],
+        &[],
+        &["truncated"],
+    );
+}
+
+#[test]
+fn glb_header_length_below_12() {
+    let mut data = triangle_glb();
+    data[8..12].copy_from_slice(&8u32.to_le_bytes());
+    refused(&[("short.glb", data)], &[], &["length"]);
+}
+
+#[test]
+fn missing_scene_and_buffer_files() {
+    refused(
+        &[text("scene.gltf", &triangle_json(Some("gone.bin"), 44))],
+        &[],
+        &["gone.bin"],
+    );
+    // The scene file itself missing: the only file "written" is an unrelated one.
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_raio"))
+        .args(["render", "nowhere.glb", "-o", "out.png"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("nowhere.glb"));
+    assert!(!dir.path().join("out.png").exists());
+}
+
+#[test]
+fn nan_and_infinite_vertex_data() {
+    let nan = [[0.0, 0.0, 0.0], [f32::NAN, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    refused(
+        &[text("nan.gltf", &embedded(nan, [0, 1, 2]))],
+        &[],
+        &["not finite"],
+    );
+    let inf = [[0.0, 0.0, 0.0], [1.0, f32::INFINITY, 0.0], [0.0, 1.0, 0.0]];
+    refused(
+        &[text("inf.gltf", &embedded(inf, [0, 1, 2]))],
+        &[],
+        &["not finite"],
+    );
+}
+
+#[test]
+fn indices_out_of_range() {
+    refused(
+        &[text("index.gltf", &embedded(TRIANGLE, [0, 1, 9]))],
+        &[],
+        &["vertex 9"],
+    );
+}
+
+#[test]
+fn accessor_count_beyond_its_buffer() {
+    let json = embedded(TRIANGLE, [0, 1, 2]).replace(
+        r#""count": 3, "type": "VEC3""#,
+        r#""count": 3000, "type": "VEC3""#,
+    );
+    refused(&[text("count.gltf", &json)], &[], &["accessor 0"]);
+}
+
+#[test]
+fn node_cycle() {
+    let json = embedded(TRIANGLE, [0, 1, 2]).replace(
+        r#""nodes": [{"mesh": 0, "name": "tri"}]"#,
+        r#""nodes": [{"mesh": 0, "children": [1]}, {"children": [0]}]"#,
+    );
+    refused(&[text("cycle.gltf", &json)], &[], &["cycle"]);
+}
+
+#[test]
+fn required_extension_raio_lacks() {
+    let json = embedded(TRIANGLE, [0, 1, 2]).replace(
+        r#""asset": {"version": "2.0"},"#,
+        r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_draco_mesh_compression"], "extensionsRequired": ["KHR_draco_mesh_compression"],"#,
+    );
+    refused(
+        &[text("draco.gltf", &json)],
+        &[],
+        &["KHR_draco_mesh_compression"],
+    );
+}
+
+#[test]
+fn uris_that_leave_the_scene_folder() {
+    let bin = triangle_bin(TRIANGLE, [0, 1, 2]);
+    let up = triangle_json(Some("../outside.bin"), bin.len());
+    refused(&[text("up.gltf", &up)], &[], &["../outside.bin"]);
+    let absolute = triangle_json(Some("/etc/hostname"), bin.len());
+    refused(&[text("abs.gltf", &absolute)], &[], &["/etc/hostname"]);
+    let toml = "[[gltf]]\nfile = \"../elsewhere/model.glb\"\n";
+    refused(
+        &[text("place.toml", toml)],
+        &[],
+        &["../elsewhere/model.glb"],
+    );
+}
+
+#[test]
+fn absurd_resolutions_and_sample_counts() {
+    let glb_file = || {
+        (
+            "tri.glb",
+            glb(&triangle_json(None, 44), &triangle_bin(TRIANGLE, [0, 1, 2])),
+        )
+    };
+    refused_option(&[glb_file()], &["--width", "100000"], &["100000"]);
+    refused_option(&[glb_file()], &["--width", "0"], &["0x"]);
+    refused_option(
+        &[glb_file()],
+        &["--width", "30000", "--height", "30000"],
+        &["pixels"],
+    );
+    refused_option(&[glb_file()], &["--spp", "0"], &["samples"]);
+    refused(
+        &[text("huge.toml", "[render]\nwidth = 1000000\n")],
+        &[],
+        &["width"],
+    );
+}
+
+#[test]
+fn unknown_formats() {
+    refused(
+        &[text("scene.obj", "v 0 0 0\n")],
+        &[],
+        &["unknown scene format"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_raio"))
+        .args(["render", "-o", "image.jpg"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("image.jpg"));
+    assert!(
+        std::fs::read_dir(dir.path()).unwrap().next().is_none(),
+        "nothing written"
+    );
+}
