@@ -13,7 +13,7 @@ use crate::accel::Accel;
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::film::Film;
-use crate::sampler::{PixelFilter, pixel_offsets};
+use crate::sampler::{PixelFilter, SamplePattern, pixel_offsets};
 use crate::scene::Scene;
 use crate::trace::{RayCounts, Tracer};
 
@@ -84,7 +84,9 @@ pub struct RenderOptions {
     pub max_depth: u32,
     /// Also keep depth and normal layers.
     pub aov: bool,
-    /// Reconstruction filter.
+    /// Where the samples of a pixel go.
+    pub pattern: SamplePattern,
+    /// Reconstruction filter (stratified pattern).
     pub filter: PixelFilter,
     /// Show a progress bar (only drawn when stderr is a terminal).
     pub progress: bool,
@@ -99,6 +101,7 @@ impl Default for RenderOptions {
             crop: None,
             max_depth: 5,
             aov: false,
+            pattern: SamplePattern::default(),
             filter: PixelFilter::default(),
             progress: false,
         }
@@ -160,6 +163,7 @@ pub fn render(
     options: &RenderOptions,
 ) -> Result<(Film, RenderStats)> {
     check_size(camera.width, camera.height, options.spp)?;
+    options.pattern.check(options.spp).map_err(Error::invalid)?;
     let window = options.crop.unwrap_or(PixelWindow {
         x0: 0,
         x1: camera.width,
@@ -255,10 +259,9 @@ fn render_tile(
         for x in x0..x1 {
             pixel_offsets(
                 options.seed,
-                x,
-                y,
+                (x, y),
                 options.spp,
-                options.filter,
+                (options.pattern, options.filter),
                 &mut offsets,
             );
             let mut color = Vec3::ZERO;

@@ -15,6 +15,56 @@ pub enum PixelFilter {
     Tent,
 }
 
+/// Where the samples of a pixel go.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SamplePattern {
+    /// Seeded stratified samples warped through the reconstruction filter.
+    #[default]
+    Stratified,
+    /// The pixel centre plus a regular k×k grid (spp = 1 + k², equal weights): POV-Ray's
+    /// `+AM1 +R2 -J` pattern at spp = 5 (centre and the four points at ±0.25 px).
+    CenterGrid,
+}
+
+impl SamplePattern {
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            SamplePattern::Stratified => "stratified",
+            SamplePattern::CenterGrid => "center-grid",
+        }
+    }
+
+    /// The pattern of a name.
+    pub fn from_name(name: &str) -> Option<SamplePattern> {
+        [SamplePattern::Stratified, SamplePattern::CenterGrid]
+            .into_iter()
+            .find(|p| p.name() == name)
+    }
+
+    /// Checks that the pattern can place `spp` samples.
+    pub fn check(self, spp: u32) -> Result<(), String> {
+        match self {
+            SamplePattern::Stratified => Ok(()),
+            SamplePattern::CenterGrid => {
+                let k = center_grid_side(spp);
+                if spp > 1 && k * k + 1 == spp {
+                    Ok(())
+                } else {
+                    Err(format!(
+                        "the center-grid pattern needs 1 + k² samples per pixel (2, 5, 10, 17, ...), not {spp}"
+                    ))
+                }
+            }
+        }
+    }
+}
+
+fn center_grid_side(spp: u32) -> u32 {
+    (f64::from(spp.saturating_sub(1))).sqrt().round() as u32
+}
+
 /// SplitMix64's finaliser: a bijective 64-bit mix.
 pub fn mix64(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
@@ -62,20 +112,31 @@ fn tent_warp(u: f32) -> f32 {
 
 /// Fills `out` with `spp` sample offsets from the centre of pixel (x, y), in pixels.
 ///
-/// One sample is exactly the centre. Otherwise the unit square is stratified — a jittered k×k
-/// grid when spp = k², else N-rooks (one sample per row and per column of an spp×spp grid, columns
+/// One sample is exactly the centre. With [`SamplePattern::CenterGrid`] the centre comes first,
+/// then the k×k grid. Otherwise the unit square is stratified — a jittered k×k grid when
+/// spp = k², else N-rooks (one sample per row and per column of an spp×spp grid, columns
 /// shuffled) — and each stratified point is warped through the filter.
 pub fn pixel_offsets(
     seed: u64,
-    x: u32,
-    y: u32,
+    (x, y): (u32, u32),
     spp: u32,
-    filter: PixelFilter,
+    (pattern, filter): (SamplePattern, PixelFilter),
     out: &mut Vec<Vec2>,
 ) {
     out.clear();
     if spp <= 1 {
         out.push(Vec2::ZERO);
+        return;
+    }
+    if pattern == SamplePattern::CenterGrid {
+        let k = center_grid_side(spp).max(1);
+        out.push(Vec2::ZERO);
+        for j in 0..k {
+            for i in 0..k {
+                let cell = |n: u32| (n as f32 + 0.5) / k as f32 - 0.5;
+                out.push(Vec2::new(cell(i), cell(j)));
+            }
+        }
         return;
     }
     let mut rng = PixelRng::new(seed, x, y);

@@ -9,7 +9,7 @@ use raio::accel::{Accel, BuildPreset};
 use raio::camera::{Camera, framing_camera};
 use raio::film::ImageFormat;
 use raio::render::{PixelWindow, RenderOptions, check_size, render};
-use raio::sampler::PixelFilter;
+use raio::sampler::{PixelFilter, SamplePattern};
 use raio::scene::{CameraSpec, Scene, builtin};
 
 #[derive(Args, Default)]
@@ -46,6 +46,10 @@ pub struct RenderArgs {
     /// Also write depth ("Z", ray distance, +inf on a miss) and normal ("N.X/Y/Z") layers (EXR only).
     #[arg(long)]
     pub aov: bool,
+    /// Sample pattern: stratified (seeded) or center-grid (the centre plus a k×k grid, spp = 1 + k²,
+    /// POV-Ray's 5-ray pattern at spp 5). Default: the scene's, else stratified.
+    #[arg(long, value_parser = ["stratified", "center-grid"])]
+    pub pattern: Option<String>,
     /// Pixel reconstruction filter when spp > 1.
     #[arg(long, value_parser = ["tent", "box"], default_value = "tent")]
     pub filter: String,
@@ -168,6 +172,11 @@ pub fn prepare(args: &RenderArgs) -> Result<Job> {
     };
     let spp = args.spp.or(settings.spp).unwrap_or(1);
     check_size(width, height, spp)?;
+    let pattern = match &args.pattern {
+        Some(name) => SamplePattern::from_name(name).unwrap_or_default(),
+        None => settings.pattern.unwrap_or_default(),
+    };
+    pattern.check(spp).map_err(anyhow::Error::msg)?;
     let crop = match &args.crop {
         Some(c) => Some(PixelWindow::from_fractions(*c, width, height)?),
         None => None,
@@ -188,6 +197,7 @@ pub fn prepare(args: &RenderArgs) -> Result<Job> {
         crop,
         max_depth: args.max_depth.unwrap_or(settings.max_depth),
         aov: args.aov,
+        pattern,
         filter,
         progress: !args.quiet,
     };

@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::light::{Attenuation, Light};
 use crate::material::{Material, Shading};
 use crate::projection::Projection;
+use crate::sampler::SamplePattern;
 use crate::texture::Texture;
 
 pub use normals::averaged_vertex_normals;
@@ -97,6 +98,8 @@ pub struct Settings {
     pub shading: Shading,
     /// Whether shadow rays are traced at all.
     pub shadows: bool,
+    /// Sample pattern, if the scene states one.
+    pub pattern: Option<SamplePattern>,
 }
 
 impl Default for Settings {
@@ -111,6 +114,7 @@ impl Default for Settings {
             attenuation: Attenuation::default(),
             shading: Shading::Phong,
             shadows: true,
+            pattern: None,
         }
     }
 }

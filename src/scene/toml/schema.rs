@@ -11,6 +11,7 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use toml::Spanned;
 
 use crate::material::Shading;
+use crate::sampler::SamplePattern;
 
 /// A finite number: TOML's `nan` and `inf` literals, and values beyond the range of `f32`, are
 /// rejected where they are read, so the message points at them.
@@ -155,6 +156,7 @@ pub struct RenderTable {
     pub attenuation_k: Option<Num>,
     pub shading: Option<Shading>,
     pub shadows: Option<bool>,
+    pub pattern: Option<SamplePattern>,
 }
 
 /// The `projection` names.

@@ -78,5 +78,12 @@ pub fn settings(table: Option<RenderTable>) -> Result<Settings, String> {
         attenuation,
         shading: t.shading.unwrap_or(Shading::Phong),
         shadows: t.shadows.unwrap_or(true),
+        pattern: match (t.pattern, t.spp) {
+            (Some(p), Some(spp)) => {
+                p.check(spp).map_err(|e| format!("{what}: {e}"))?;
+                Some(p)
+            }
+            (p, _) => p,
+        },
     })
 }
