@@ -7,6 +7,7 @@
 #![forbid(unsafe_code)]
 
 pub mod accel;
+pub mod benchmark;
 pub mod camera;
 pub mod error;
 pub mod film;

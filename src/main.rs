@@ -25,12 +25,15 @@ struct Cli {
 enum Command {
     /// Ray trace a scene (.gltf, .glb or .toml) to a PNG or EXR image.
     Render(RenderArgs),
+    /// Measure: `raio bench rays` casts a ray file against a mesh.
+    Bench(cli::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
     let parsed = Cli::parse();
     let result = match parsed.command {
         Some(Command::Render(args)) => cli::render::run(&args),
+        Some(Command::Bench(args)) => cli::bench::run(&args),
         None => cli::render::run(&RenderArgs::defaults()),
     };
     match result {

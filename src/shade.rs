@@ -111,7 +111,8 @@ pub fn shade(
     for light in &scene.lights {
         let (diffuse, specular) = match (method, sp.face) {
             (Shading::Flat, Some(face)) => {
-                let centroid = (face.positions[0] + face.positions[1] + face.positions[2]) / 3.0;
+                let centroid =
+                    (face.positions[0] + face.positions[1] + face.positions[2]) * (1.0 / 3.0);
                 let n = sp.geometric_normal;
                 light_weights(light, settings.attenuation, material, centroid, n, viewer)
             }

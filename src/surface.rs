@@ -73,6 +73,11 @@ impl SurfacePoint {
     }
 }
 
+/// True when `material` samples a texture (only then are texture coordinates worth computing).
+fn textured(scene: &Scene, material: usize) -> bool {
+    scene.materials[material].base_color_texture.is_some()
+}
+
 /// Completes a preliminary hit of `ray` into a shading point.
 pub fn surface_point(scene: &Scene, accel: &Accel, ray: &Ray, hit: &Hit) -> SurfacePoint {
     let mut sp = match accel.prim_ref(hit.prim) {
@@ -122,16 +127,18 @@ pub fn surface_point(scene: &Scene, accel: &Accel, ray: &Ray, hit: &Hit) -> Surf
             let offset = normal * s.radius;
             let p = s.center + offset;
             let p_error = gamma(5) * (offset.abs() + s.center.abs());
-            let uv = Vec2::new(
-                0.5 + normal.z.atan2(normal.x) / std::f32::consts::TAU,
-                normal.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI,
-            );
+            let uv = textured(scene, s.material).then(|| {
+                Vec2::new(
+                    0.5 + normal.z.atan2(normal.x) / std::f32::consts::TAU,
+                    normal.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI,
+                )
+            });
             SurfacePoint {
                 p,
                 p_error,
                 geometric_normal: normal,
                 shading_normal: normal,
-                uv: Some(uv),
+                uv,
                 vertex_color: Vec3::ONE,
                 material: s.material,
                 face: None,
@@ -142,15 +149,18 @@ pub fn surface_point(scene: &Scene, accel: &Accel, ray: &Ray, hit: &Hit) -> Surf
             let raw = ray.at(hit.t);
             let p = raw - (raw - plane.point).dot(plane.normal) * plane.normal;
             let p_error = gamma(6) * (p.abs() + plane.point.abs());
-            let tangent = plane.normal.any_orthonormal_vector();
-            let bitangent = plane.normal.cross(tangent);
-            let rel = p - plane.point;
+            let uv = textured(scene, plane.material).then(|| {
+                let tangent = plane.normal.any_orthonormal_vector();
+                let bitangent = plane.normal.cross(tangent);
+                let rel = p - plane.point;
+                Vec2::new(rel.dot(tangent), rel.dot(bitangent))
+            });
             SurfacePoint {
                 p,
                 p_error,
                 geometric_normal: plane.normal,
                 shading_normal: plane.normal,
-                uv: Some(Vec2::new(rel.dot(tangent), rel.dot(bitangent))),
+                uv,
                 vertex_color: Vec3::ONE,
                 material: plane.material,
                 face: None,

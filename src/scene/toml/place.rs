@@ -19,6 +19,10 @@ impl Builder<'_> {
         };
         let path = paths::resolve(self.source, &format!("{what}: `file`"), file)?;
         let transform = transform(&what, t.translate, t.rotate, t.scale)?;
+        let material = match t.material.as_deref() {
+            Some(name) => Some(self.material_index(&what, Some(name))?),
+            None => None,
+        };
         let placed = crate::scene::gltf::load(&path).map_err(|e| format!("{what}: {e}"))?;
         placed
             .validate()
@@ -26,17 +30,20 @@ impl Builder<'_> {
         let keep = Keep {
             lights: t.lights.unwrap_or(true),
             cameras: t.cameras.unwrap_or(true),
+            material,
         };
         merge(&mut self.scene, placed, &transform, keep, file);
         Ok(())
     }
 }
 
-/// What of a placed file is kept besides its geometry and materials.
+/// What of a placed file is kept besides its geometry, and which materials it is drawn with.
 #[derive(Clone, Copy, Debug)]
 struct Keep {
     lights: bool,
     cameras: bool,
+    /// A host-scene material that replaces all of the file's (`material = "name"`).
+    material: Option<usize>,
 }
 
 /// Appends `placed` to `scene` under `transform`: material and texture indices are offset,
@@ -53,25 +60,33 @@ fn merge(scene: &mut Scene, placed: Scene, transform: &Transform, keep: Keep, fi
         settings: _,
         warnings,
     } = placed;
+    if keep.material.is_some() {
+        materials.clear();
+        textures.clear();
+    }
     let material_base = scene.materials.len();
     let texture_base = scene.textures.len();
+    let material_of = |own: usize| keep.material.unwrap_or(own + material_base);
     for m in &mut materials {
         if let Some(t) = &mut m.base_color_texture {
             *t += texture_base;
         }
     }
     for mut mesh in meshes {
-        mesh.material += material_base;
+        mesh.material = material_of(mesh.material);
+        if keep.material.is_some() {
+            mesh.texcoords = None;
+        }
         transform.apply_mesh(&mut mesh);
         scene.meshes.push(mesh);
     }
     for mut sphere in spheres {
-        sphere.material += material_base;
+        sphere.material = material_of(sphere.material);
         transform.apply_sphere(&mut sphere);
         scene.spheres.push(sphere);
     }
     for mut plane in planes {
-        plane.material += material_base;
+        plane.material = material_of(plane.material);
         transform.apply_plane(&mut plane);
         scene.planes.push(plane);
     }
@@ -164,11 +179,38 @@ mod tests {
     }
 
     #[test]
+    fn a_named_material_replaces_the_files_own() {
+        let mut scene = host();
+        let (before, textures_before) = (scene.materials.len(), scene.textures.len());
+        let keep = Keep {
+            lights: true,
+            cameras: true,
+            material: Some(0),
+        };
+        let identity = Transform::new(Vec3::ZERO, Vec3::ZERO, Vec3::ONE);
+        merge(&mut scene, placed(), &identity, keep, "p.gltf");
+        assert_eq!(
+            scene.materials.len(),
+            before,
+            "the file's materials are dropped"
+        );
+        assert_eq!(scene.textures.len(), textures_before);
+        assert!(
+            scene
+                .meshes
+                .iter()
+                .all(|m| m.material == 0 && m.texcoords.is_none())
+        );
+        assert!(scene.validate().is_ok());
+    }
+
+    #[test]
     fn offsets_indices_and_keeps_everything_under_the_identity() {
         let mut scene = host();
         let keep = Keep {
             lights: true,
             cameras: true,
+            material: None,
         };
         let identity = Transform::new(Vec3::ZERO, Vec3::ZERO, Vec3::ONE);
         merge(&mut scene, placed(), &identity, keep, "p.gltf");
@@ -193,6 +235,7 @@ mod tests {
         let keep = Keep {
             lights: true,
             cameras: true,
+            material: None,
         };
         // Mirror in x, double everything, turn 90° about y, move up 1.
         let t = Transform::new(
@@ -245,6 +288,7 @@ mod tests {
         let keep = Keep {
             lights: false,
             cameras: false,
+            material: None,
         };
         merge(
             &mut scene,

@@ -301,4 +301,5 @@ pub struct GltfTable {
     pub scale: Option<Triple>,
     pub lights: Option<bool>,
     pub cameras: Option<bool>,
+    pub material: Option<String>,
 }
