@@ -28,16 +28,7 @@ pub struct ShearedRay {
 impl ShearedRay {
     /// Prepares a ray with a non-zero direction.
     pub fn new(origin: Vec3, dir: Vec3) -> ShearedRay {
-        let abs = dir.abs();
-        let kz = if abs.x > abs.y {
-            if abs.x > abs.z { 0 } else { 2 }
-        } else if abs.y > abs.z {
-            1
-        } else {
-            2
-        };
-        let kx = (kz + 1) % 3;
-        let ky = (kx + 1) % 3;
+        let [kx, ky, kz] = permutation(dir.abs().as_dvec3());
         ShearedRay {
             origin,
             kx,
@@ -48,6 +39,19 @@ impl ShearedRay {
             sz: 1.0 / dir[kz],
         }
     }
+}
+
+/// The axis order (kx, ky, kz) that makes kz the largest of the absolute direction components
+/// `abs` and keeps the cyclic order of the other two.
+fn permutation(abs: DVec3) -> [usize; 3] {
+    let kz = if abs.x > abs.y {
+        if abs.x > abs.z { 0 } else { 2 }
+    } else if abs.y > abs.z {
+        1
+    } else {
+        2
+    };
+    [(kz + 1) % 3, (kz + 2) % 3, kz]
 }
 
 /// A triangle hit: the ray parameter and the barycentric weights of the three vertices.
@@ -132,16 +136,7 @@ pub fn intersect_triangle_f64(
     t_min: f64,
     t_max: f64,
 ) -> Option<(f64, [f64; 3])> {
-    let abs = dir.abs();
-    let kz = if abs.x > abs.y {
-        if abs.x > abs.z { 0 } else { 2 }
-    } else if abs.y > abs.z {
-        1
-    } else {
-        2
-    };
-    let kx = (kz + 1) % 3;
-    let ky = (kx + 1) % 3;
+    let [kx, ky, kz] = permutation(dir.abs());
     let (sx, sy, sz) = (-dir[kx] / dir[kz], -dir[ky] / dir[kz], 1.0 / dir[kz]);
     let rel = [p[0] - origin, p[1] - origin, p[2] - origin];
     let s = rel.map(|v| [v[kx] + sx * v[kz], v[ky] + sy * v[kz]]);

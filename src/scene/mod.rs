@@ -4,6 +4,7 @@
 pub mod builtin;
 pub mod gltf;
 mod normals;
+pub mod shapes;
 pub mod toml;
 
 use std::path::Path;

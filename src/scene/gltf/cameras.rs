@@ -41,11 +41,7 @@ pub fn camera_spec(
             node_label(root, node)
         )
     })?;
-    let name = json
-        .name
-        .clone()
-        .or_else(|| root.nodes.get(node).and_then(|n| n.name.clone()))
-        .unwrap_or_else(|| format!("camera {camera}"));
+    let name = super::graph::object_name(root, node, json.name.as_ref(), "camera", camera);
     let bad = |what: &str| format!("camera '{name}': {what}");
     let positive = |v: f32| v.is_finite() && v > 0.0;
     let world_from_camera = rigid(world);

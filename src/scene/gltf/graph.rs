@@ -15,6 +15,19 @@ pub fn node_label(root: &json::Root, index: usize) -> String {
     }
 }
 
+/// The name of an object a node refers to: its own, else the node's, else "`kind` `index`".
+pub fn object_name(
+    root: &json::Root,
+    node: usize,
+    own: Option<&String>,
+    kind: &str,
+    index: usize,
+) -> String {
+    own.cloned()
+        .or_else(|| root.nodes.get(node).and_then(|n| n.name.clone()))
+        .unwrap_or_else(|| format!("{kind} {index}"))
+}
+
 /// The node's transform relative to its parent.
 fn local_transform(root: &json::Root, index: usize, node: &json::Node) -> Result<Mat4, String> {
     let m = if let Some(matrix) = node.matrix {

@@ -29,11 +29,7 @@ pub fn light(root: &json::Root, node: usize, light: usize, world: Mat4) -> Resul
                 node_label(root, node)
             )
         })?;
-    let name = json
-        .name
-        .clone()
-        .or_else(|| root.nodes.get(node).and_then(|n| n.name.clone()))
-        .unwrap_or_else(|| format!("light {light}"));
+    let name = super::graph::object_name(root, node, json.name.as_ref(), "light", light);
     let kind = match (json.type_, &json.spot) {
         (Checked::Valid(Type::Point), _) => LightKind::Point,
         (Checked::Valid(Type::Directional), _) => LightKind::Directional,

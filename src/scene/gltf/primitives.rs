@@ -110,11 +110,7 @@ impl Loader<'_> {
                 super::graph::node_label(root, node)
             )
         })?;
-        let name = json
-            .name
-            .clone()
-            .or_else(|| root.nodes.get(node).and_then(|n| n.name.clone()))
-            .unwrap_or_else(|| format!("mesh {mesh}"));
+        let name = super::graph::object_name(root, node, json.name.as_ref(), "mesh", mesh);
         let placement = Placement::new(world);
         for (p, primitive) in json.primitives.iter().enumerate() {
             let label = format!("mesh '{name}' primitive {p}");

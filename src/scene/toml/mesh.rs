@@ -4,10 +4,10 @@ use glam::{Vec2, Vec3};
 use toml::Spanned;
 
 use super::schema::{MeshTable, NormalsName, ShapeName, Triple, Xyz, vec3};
-use super::shapes::{self, Geometry, MAX_SEGMENTS, MAX_SUBDIVISIONS};
 use super::transform::Transform;
 use super::{Builder, reject};
 use crate::scene::Mesh;
+use crate::scene::shapes::{self, Geometry, MAX_SEGMENTS, MAX_SUBDIVISIONS};
 
 /// Default icosphere subdivisions.
 pub const DEFAULT_SUBDIVISIONS: u32 = 2;

@@ -13,7 +13,6 @@ mod paths;
 mod place;
 mod schema;
 mod settings;
-mod shapes;
 mod transform;
 
 use std::collections::HashMap;
