@@ -74,21 +74,26 @@ impl Camera {
     /// pixel (i, j)'s centre is (i + 0.5, j + 0.5). The direction comes from unprojecting the
     /// position at two depths and is unit length, so t is a distance. A conical projection's ray
     /// starts at the centre of projection with t_min at the near plane; a parallel projection's
-    /// starts on the near plane.
+    /// starts on the near plane. A finite far plane ends the ray (t_max), as it bounds the
+    /// rasterizer's depth range.
     pub fn ray(&self, x: f64, y: f64) -> Ray {
         let ndc_x = 2.0 * x / f64::from(self.width) - 1.0;
         let ndc_y = 1.0 - 2.0 * y / f64::from(self.height);
         let near = self.unproject(ndc_x, ndc_y, 0.0);
         let mid = self.unproject(ndc_x, ndc_y, 0.5);
+        let far = self.unproject(ndc_x, ndc_y, 1.0);
         let dir = (mid - near).normalize_or_zero();
-        match self.center_of_projection {
-            Some(eye) => Ray {
-                origin: eye.as_vec3(),
-                dir: dir.as_vec3(),
-                t_min: (near - eye).length() as f32,
-                t_max: f32::INFINITY,
-            },
-            None => Ray::new(near.as_vec3(), dir.as_vec3()),
+        let origin = self.center_of_projection.unwrap_or(near);
+        let t_max = if far.is_finite() {
+            (far - origin).dot(dir) as f32
+        } else {
+            f32::INFINITY
+        };
+        Ray {
+            origin: origin.as_vec3(),
+            dir: dir.as_vec3(),
+            t_min: (near - origin).length() as f32,
+            t_max,
         }
     }
 }

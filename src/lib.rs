@@ -9,11 +9,13 @@
 pub mod accel;
 pub mod benchmark;
 pub mod camera;
+pub mod compare;
 pub mod error;
 pub mod film;
 pub mod light;
 pub mod material;
 pub mod projection;
+pub mod raster;
 pub mod ray;
 pub mod render;
 pub mod robust;
@@ -21,7 +23,10 @@ pub mod sampler;
 pub mod scene;
 pub mod shade;
 pub mod surface;
+pub mod tessellate;
 pub mod texture;
 pub mod trace;
+pub mod view;
+pub mod wireframe;
 
 pub use error::{Error, Result};

@@ -1,5 +1,6 @@
-//! The `raio` command line: `raio render [SCENE] …` (pbrt-style options). With no arguments it
-//! renders the built-in default scene to `raio.png`.
+//! The `raio` command line: `raio render [SCENE] …` (pbrt-style options), `raio raster`,
+//! `raio compare`, `raio project` and `raio bench`. With no arguments it renders the built-in
+//! default scene to `raio.png`.
 
 mod cli;
 
@@ -7,6 +8,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use cli::compare::CompareArgs;
+use cli::project::ProjectArgs;
+use cli::raster::RasterArgs;
 use cli::render::RenderArgs;
 
 #[derive(Parser)]
@@ -27,6 +31,12 @@ enum Command {
     Render(RenderArgs),
     /// Measure: `raio bench rays` casts a ray file against a mesh.
     Bench(cli::bench::BenchArgs),
+    /// Render a scene with the z-buffer rasterizer (same options as render, same shading code).
+    Raster(RasterArgs),
+    /// Render both ways and measure the difference: trace.png, raster.png, diff.png (FLIP).
+    Compare(CompareArgs),
+    /// The lecture's wireframe exercise: project points and edges, print CSV, draw SVG.
+    Project(ProjectArgs),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +44,9 @@ fn main() -> ExitCode {
     let result = match parsed.command {
         Some(Command::Render(args)) => cli::render::run(&args),
         Some(Command::Bench(args)) => cli::bench::run(&args),
+        Some(Command::Raster(args)) => cli::raster::run(&args),
+        Some(Command::Compare(args)) => cli::compare::run(&args),
+        Some(Command::Project(args)) => cli::project::run(&args),
         None => cli::render::run(&RenderArgs::defaults()),
     };
     match result {

@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::accel::Accel;
+use crate::accel::{Accel, Hit};
 use crate::ray::Ray;
 use crate::scene::Scene;
 use crate::shade::{Viewer, base_color, shade};
@@ -69,6 +69,19 @@ impl Tracer<'_> {
         }
     }
 
+    /// Shades a camera ray's first hit found by other means (the rasterizer): the same surface
+    /// point, shading, shadow and reflection rays as [`Tracer::trace`], without the camera ray.
+    pub fn shade_hit(&self, ray: &Ray, hit: &Hit, counts: &mut RayCounts) -> Sample {
+        let mut first = None;
+        let color = self.radiance_at(ray, hit, 0, 0.0, counts, &mut first);
+        let (depth, normal) = first.unwrap_or((f32::INFINITY, Vec3::ZERO));
+        Sample {
+            color,
+            depth,
+            normal,
+        }
+    }
+
     fn radiance(
         &self,
         ray: &Ray,
@@ -77,10 +90,22 @@ impl Tracer<'_> {
         counts: &mut RayCounts,
         first: &mut Option<(f32, Vec3)>,
     ) -> Vec3 {
-        let Some(hit) = self.accel.intersect(ray) else {
-            return self.scene.settings.background;
-        };
-        let sp = surface_point(self.scene, self.accel, ray, &hit);
+        match self.accel.intersect(ray) {
+            Some(hit) => self.radiance_at(ray, &hit, depth, path_length, counts, first),
+            None => self.scene.settings.background,
+        }
+    }
+
+    fn radiance_at(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        depth: u32,
+        path_length: f32,
+        counts: &mut RayCounts,
+        first: &mut Option<(f32, Vec3)>,
+    ) -> Vec3 {
+        let sp = surface_point(self.scene, self.accel, ray, hit);
         let dir_len = ray.dir.length();
         if depth == 0 {
             *first = Some((hit.t * dir_len, sp.shading_normal));

@@ -3,7 +3,7 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 fn raio(args: &[&str], cwd: &Path) -> Output {
@@ -83,32 +83,12 @@ fn the_image_bytes_do_not_depend_on_the_thread_count() {
     assert!(std::fs::read(dir.path().join("seed.png")).unwrap() != images[0]);
 }
 
-fn shared_scene_files(root: &Path) -> Vec<PathBuf> {
-    let mut files = Vec::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if matches!(
-                path.extension().and_then(|e| e.to_str()),
-                Some("gltf" | "glb")
-            ) {
-                files.push(path);
-            }
-        }
-    }
-    files.sort();
-    files
-}
-
 #[test]
 fn every_shared_scene_renders_at_320x240() {
     let Some(root) = common::shared_scenes() else {
         return;
     };
-    let files = shared_scene_files(&root);
+    let files = common::gltf_files(&root);
     assert_eq!(files.len(), 34, "the shared folder holds 34 glTF files");
     let dir = tempfile::tempdir().unwrap();
     let mut failures = Vec::new();

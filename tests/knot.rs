@@ -4,42 +4,15 @@
 
 mod common;
 
-use std::path::Path;
-use std::process::Command;
-
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
 use raio::render::{RenderOptions, render};
 use raio::scene::Scene;
 
-/// Writes the knot into `dir` with the peers' generator, or `None` outside CI when Python or
-/// numpy is missing (CI installs numpy, so there it fails instead).
-fn generate_knot(dir: &Path, preset: &str) -> Option<std::path::PathBuf> {
-    let shared = common::shared_scenes()?;
-    let script = shared.join("../peers/gen_mesh.py");
-    let out = dir.join(format!("knot_{preset}.glb"));
-    let status = Command::new("python3")
-        .arg(&script)
-        .args(["--preset", preset, "-o"])
-        .arg(&out)
-        .output();
-    match status {
-        Ok(o) if o.status.success() => Some(out),
-        other => {
-            let why = format!("{} did not run: {other:?}", script.display());
-            if std::env::var("CI").is_ok_and(|v| v == "true") {
-                panic!("{why}");
-            }
-            eprintln!("note: {why}; skipping");
-            None
-        }
-    }
-}
-
 #[test]
 fn primary_rays_hit_the_1m_knot_on_the_same_pixels_as_embree() {
     let dir = tempfile::tempdir().unwrap();
-    let Some(path) = generate_knot(dir.path(), "1m") else {
+    let Some(path) = common::knot::generate_knot(dir.path(), "1m") else {
         return;
     };
     let scene = Scene::load(&path).expect("the knot loads");

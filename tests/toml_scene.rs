@@ -1,6 +1,8 @@
 //! The TOML scene format through the public API: the shipped scenes, defaults, procedural meshes,
 //! and the errors a scene file can provoke.
 
+mod common;
+
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -55,6 +57,16 @@ fn every_shipped_scene_loads() {
         if path.extension().is_none_or(|e| e != "toml") || NEEDS_GLTF.contains(&name.as_str()) {
             continue;
         }
+        // spheres_mesh.toml places the generated benchmark knot, which is not in the repository.
+        let knot_dir = tempfile::tempdir().unwrap();
+        let path = if name == "spheres_mesh.toml" {
+            match common::knot::with_generated_knot(&path, knot_dir.path()) {
+                Some(copy) => copy,
+                None => continue,
+            }
+        } else {
+            path
+        };
         let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
         assert!(!scene.lights.is_empty(), "{name} has no light");
         assert!(scene.warnings.is_empty(), "{name}: {:?}", scene.warnings);

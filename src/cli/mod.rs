@@ -1,4 +1,7 @@
 //! The subcommands of the `raio` binary, one file each.
 
 pub mod bench;
+pub mod compare;
+pub mod project;
+pub mod raster;
 pub mod render;

@@ -1,4 +1,5 @@
-//! `raio render`: ray trace a scene file (or the built-in scene) to a PNG or EXR image.
+//! `raio render`: ray trace a scene file (or the built-in scene) to a PNG or EXR image. Its
+//! scene, camera and sampling options ([`JobArgs`]) are shared by `raio raster` and `raio compare`.
 
 use std::path::{Path, PathBuf};
 
@@ -11,14 +12,26 @@ use raio::film::ImageFormat;
 use raio::render::{PixelWindow, RenderOptions, check_size, render};
 use raio::sampler::{PixelFilter, SamplePattern};
 use raio::scene::{CameraSpec, Scene, builtin};
+use raio::view::ProjectionKind;
 
+/// `raio render`'s arguments: what to render, and where to write it.
 #[derive(Args, Default)]
 pub struct RenderArgs {
-    /// Scene file (.gltf, .glb or .toml); the built-in default scene when omitted.
-    pub scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub job: JobArgs,
     /// Output image; the extension chooses the format (.png: 8-bit sRGB, .exr: linear float).
     #[arg(short, long, default_value = "raio.png")]
     pub output: PathBuf,
+    /// Also write depth ("Z", ray distance, +inf on a miss) and normal ("N.X/Y/Z") layers (EXR only).
+    #[arg(long)]
+    pub aov: bool,
+}
+
+/// What to render and how: everything but the output.
+#[derive(Args, Default)]
+pub struct JobArgs {
+    /// Scene file (.gltf, .glb or .toml); the built-in default scene when omitted.
+    pub scene: Option<PathBuf>,
     /// Samples per pixel; 1 traces exactly through each pixel centre. Default: the scene's, else 1.
     #[arg(long)]
     pub spp: Option<u32>,
@@ -37,15 +50,23 @@ pub struct RenderArgs {
     /// Camera to render through, by name or index (default: the scene's first).
     #[arg(long)]
     pub camera: Option<String>,
+    /// View the scene in one of the lecture's projections, framed to fit: perspective[:fov=DEG |
+    /// :d=D[,window=H]], one-point, two-point, three-point, orthographic, top, front, side,
+    /// isometric, dimetric[:elevation=DEG], trimetric[:azimuth=DEG,elevation=DEG],
+    /// oblique[:l=L,angle=DEG], cavalier, cabinet. Kinds without a fixed direction look the
+    /// way the scene's camera does.
+    #[arg(long, value_name = "KIND[:KEY=VALUE,...]", value_parser = ProjectionKind::parse)]
+    pub projection: Option<ProjectionKind>,
     /// Render only the window x0,x1,y0,y1 (fractions of the image, as pbrt's cropwindow).
     #[arg(long, value_name = "X0,X1,Y0,Y1", value_parser = parse_crop)]
     pub crop: Option<[f32; 4]>,
     /// Maximum number of mirror bounces. Default: the scene's, else 5.
     #[arg(long)]
     pub max_depth: Option<u32>,
-    /// Also write depth ("Z", ray distance, +inf on a miss) and normal ("N.X/Y/Z") layers (EXR only).
+    /// No secondary effects: no shadow and no reflection rays, only what the camera sees, shaded
+    /// locally (for a pure visibility comparison).
     #[arg(long)]
-    pub aov: bool,
+    pub no_secondary: bool,
     /// Sample pattern: stratified (seeded) or center-grid (the centre plus a k×k grid, spp = 1 + k²,
     /// POV-Ray's 5-ray pattern at spp 5). Default: the scene's, else stratified.
     #[arg(long, value_parser = ["stratified", "center-grid"])]
@@ -65,10 +86,13 @@ impl RenderArgs {
     /// The options of a bare `raio` (no subcommand): the built-in scene to `raio.png`.
     pub fn defaults() -> RenderArgs {
         RenderArgs {
+            job: JobArgs {
+                filter: "tent".into(),
+                bvh: "medium".into(),
+                ..JobArgs::default()
+            },
             output: PathBuf::from("raio.png"),
-            filter: "tent".into(),
-            bvh: "medium".into(),
-            ..RenderArgs::default()
+            aov: false,
         }
     }
 }
@@ -121,13 +145,18 @@ pub struct Job {
     pub options: RenderOptions,
 }
 
-/// Loads the scene and resolves image size, camera and options; checks the output path first,
-/// so a bad one costs no loading.
-pub fn prepare(args: &RenderArgs) -> Result<Job> {
-    let format = ImageFormat::from_path(&args.output)?;
-    if args.aov && format != ImageFormat::Exr {
+/// Checks an output path and the AOV switch before anything is loaded.
+pub fn check_output(output: &Path, aov: bool) -> Result<()> {
+    let format = ImageFormat::from_path(output)?;
+    if aov && format != ImageFormat::Exr {
         bail!("--aov writes depth and normal layers, which only an .exr output can hold");
     }
+    Ok(())
+}
+
+/// Loads the scene and resolves image size, camera and options (`aov`: keep depth and normal
+/// layers).
+pub fn prepare(args: &JobArgs, aov: bool) -> Result<Job> {
     let preset = BuildPreset::from_name(&args.bvh).with_context(|| {
         format!(
             "--bvh {}: expected fastest, very-fast, fast, medium, slow or very-slow",
@@ -140,7 +169,7 @@ pub fn prepare(args: &RenderArgs) -> Result<Job> {
         PixelFilter::Tent
     };
 
-    let (scene, source) = match &args.scene {
+    let (mut scene, source) = match &args.scene {
         Some(path) => (Scene::load(path)?, path.clone()),
         None => (
             builtin::default_scene(),
@@ -181,22 +210,29 @@ pub fn prepare(args: &RenderArgs) -> Result<Job> {
         Some(c) => Some(PixelWindow::from_fractions(*c, width, height)?),
         None => None,
     };
-    let camera = match chosen {
-        Some(spec) => Camera::new(spec, width, height),
-        None => Camera::new(
-            &framing_camera(&scene.bounds(), width as f32 / height as f32),
+    let aspect = width as f32 / height as f32;
+    let camera = match (&args.projection, chosen) {
+        (Some(kind), base) => Camera::new(
+            &kind.framing_camera(&scene.bounds(), aspect, base),
             width,
             height,
         ),
+        (None, Some(spec)) => Camera::new(spec, width, height),
+        (None, None) => Camera::new(&framing_camera(&scene.bounds(), aspect), width, height),
     };
+    let mut max_depth = args.max_depth.unwrap_or(settings.max_depth);
+    if args.no_secondary {
+        scene.settings.shadows = false;
+        max_depth = 0;
+    }
     let accel = Accel::build(&scene, preset);
     let options = RenderOptions {
         spp,
         seed: args.seed,
         threads: args.threads,
         crop,
-        max_depth: args.max_depth.unwrap_or(settings.max_depth),
-        aov: args.aov,
+        max_depth,
+        aov,
         pattern,
         filter,
         progress: !args.quiet,
@@ -211,10 +247,11 @@ pub fn prepare(args: &RenderArgs) -> Result<Job> {
 
 /// Runs `raio render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
-    let job = prepare(args)?;
+    check_output(&args.output, args.aov)?;
+    let job = prepare(&args.job, args.aov)?;
     let (film, stats) = render(&job.scene, &job.accel, &job.camera, &job.options)?;
     film.write(&args.output)?;
-    if !args.quiet {
+    if !args.job.quiet {
         let rays = stats.rays;
         eprintln!(
             "raio: {}x{} px, {} spp, {} rays (camera {}, shadow {}, reflection {}), {:.3} s on {} threads, {:.2} Mrays/s; BVH ({}, {} primitives) {:.3} s -> {}",

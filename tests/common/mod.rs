@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod gltf_files;
+pub mod knot;
 
 use glam::{Mat4, Vec3};
 use raio::camera::look_at;
@@ -98,4 +99,25 @@ pub fn shared_scenes() -> Option<std::path::PathBuf> {
     }
     eprintln!("note: {} not found; skipping", dir.display());
     None
+}
+
+/// Every .gltf and .glb file below `root`, sorted.
+pub fn gltf_files(root: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut files = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if matches!(
+                path.extension().and_then(|e| e.to_str()),
+                Some("gltf" | "glb")
+            ) {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    files
 }

@@ -165,8 +165,32 @@ pub struct RenderTable {
 pub enum ProjectionName {
     /// Conical.
     Perspective,
-    /// Parallel.
+    /// Parallel, along the view direction.
     Orthographic,
+    /// Parallel, oblique with the given l and α.
+    Oblique,
+    /// Oblique, l = 1, α = 45°.
+    Cavalier,
+    /// Oblique, l = 1/2, α = 45°.
+    Cabinet,
+    /// Axonometric, equal angles with the three axes.
+    Isometric,
+    /// Axonometric, two equal angles.
+    Dimetric,
+    /// Axonometric, three different angles.
+    Trimetric,
+}
+
+/// The orthographic `view` names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ViewName {
+    /// From above.
+    Top,
+    /// From the front (+Z).
+    Front,
+    /// From the right (+X).
+    Side,
 }
 
 /// `[camera]`.
@@ -184,6 +208,13 @@ pub struct CameraTable {
     pub height: Option<Num>,
     pub near: Option<Num>,
     pub far: Option<Num>,
+    pub view: Option<ViewName>,
+    pub vanishing_points: Option<u8>,
+    pub distance: Option<Num>,
+    pub azimuth: Option<Num>,
+    pub elevation: Option<Num>,
+    pub oblique_length: Option<Num>,
+    pub oblique_angle: Option<Num>,
 }
 
 /// `[[material]]`.

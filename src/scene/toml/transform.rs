@@ -131,6 +131,17 @@ impl Transform {
                 distance: distance * s,
                 window_height: window_height * s,
             },
+            Projection::Oblique {
+                height,
+                length,
+                angle,
+                plane_distance,
+            } => Projection::Oblique {
+                height: height * s,
+                length,
+                angle,
+                plane_distance: plane_distance * s,
+            },
             p @ Projection::Perspective { .. } => p,
         };
     }

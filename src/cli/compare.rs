@@ -1,0 +1,144 @@
+//! `raio compare`: render a scene through the ray tracer and the rasterizer at the same
+//! settings, write trace.png, raster.png and diff.png (the FLIP heat-map), and report coverage
+//! agreement, depth error, mean FLIP and PSNR (as one JSON object with `--json`).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::Args;
+
+use raio::compare::{Comparison, compare};
+
+use super::raster::{RasterFlags, sphere_lines, summary};
+use super::render::{JobArgs, prepare};
+
+/// `raio compare`'s arguments.
+#[derive(Args)]
+pub struct CompareArgs {
+    #[command(flatten)]
+    pub job: JobArgs,
+    #[command(flatten)]
+    pub raster: RasterFlags,
+    /// Folder for trace.png, raster.png and diff.png (created if missing).
+    #[arg(long, default_value = "compare")]
+    pub out_dir: PathBuf,
+    /// Print the metrics as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Writes 8-bit RGB bytes as a PNG under its name only once complete.
+fn write_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
+    let temp = path.with_file_name(format!(".diff.{}.partial.png", std::process::id()));
+    let written = image::save_buffer_with_format(
+        &temp,
+        rgb,
+        width,
+        height,
+        image::ColorType::Rgb8,
+        image::ImageFormat::Png,
+    )
+    .map_err(anyhow::Error::from)
+    .and_then(|()| std::fs::rename(&temp, path).map_err(anyhow::Error::from));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&temp);
+    }
+    written.with_context(|| format!("{}: cannot write", path.display()))
+}
+
+/// The metrics as one JSON object.
+fn metrics(args: &CompareArgs, spp: u32, c: &Comparison) -> serde_json::Value {
+    let cov = &c.coverage;
+    let scene = args.job.scene.as_ref().map_or_else(
+        || "built-in default scene".to_string(),
+        |p| p.display().to_string(),
+    );
+    serde_json::json!({
+        "scene": scene,
+        "width": c.trace.width,
+        "height": c.trace.height,
+        "spp": spp,
+        "secondary_effects": !args.job.no_secondary,
+        "cull_back_faces": args.raster.cull_back_faces,
+        "pixels": cov.pixels,
+        "coverage_agreement": cov.agreement(),
+        "disagreeing_pixels": cov.pixels - cov.agreeing,
+        "silhouette_pixels": cov.silhouette,
+        "edge_ties": cov.edge_ties,
+        "interior_disagreements": cov.interior_disagreements(),
+        "depth_rel_err_p99": cov.depth_rel_err_p99,
+        "depth_rel_err_max": cov.depth_rel_err_max,
+        "mean_flip": c.difference.mean_flip,
+        "psnr_db": c.difference.psnr_db,
+        "trace_seconds": c.trace_stats.time.as_secs_f64(),
+        "raster_seconds": (c.raster_stats.raster_time + c.raster_stats.shade_time).as_secs_f64(),
+        "triangles": c.raster_stats.triangles,
+        "fragments": c.raster_stats.fragments,
+        "spheres": c.raster_stats.spheres,
+    })
+}
+
+/// Runs `raio compare`.
+pub fn run(args: &CompareArgs) -> Result<()> {
+    let raster_options = args.raster.options()?;
+    let job = prepare(&args.job, false)?;
+    let comparison = compare(
+        &job.scene,
+        &job.accel,
+        &job.camera,
+        &job.options,
+        &raster_options,
+    )?;
+    std::fs::create_dir_all(&args.out_dir)
+        .with_context(|| format!("{}: cannot create the folder", args.out_dir.display()))?;
+    comparison.trace.write(&args.out_dir.join("trace.png"))?;
+    comparison.raster.write(&args.out_dir.join("raster.png"))?;
+    write_rgb8(
+        &args.out_dir.join("diff.png"),
+        comparison.trace.width,
+        comparison.trace.height,
+        &comparison.difference.heat_map,
+    )?;
+    let report = metrics(args, job.options.spp, &comparison);
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        writeln!(out, "{report}")?;
+    } else {
+        let cov = &comparison.coverage;
+        let fmt =
+            |v: Option<f64>, unit: &str| v.map_or("n/a".to_string(), |v| format!("{v:.4e}{unit}"));
+        writeln!(
+            out,
+            "pixels {}, coverage agreement {:.6} ({} disagree: {} on silhouettes, {} on shared edges, {} elsewhere)",
+            cov.pixels,
+            cov.agreement(),
+            cov.pixels - cov.agreeing,
+            cov.silhouette,
+            cov.edge_ties,
+            cov.interior_disagreements()
+        )?;
+        writeln!(
+            out,
+            "depth relative error p99 {}, max {}; mean FLIP {:.5}; PSNR {}",
+            fmt(cov.depth_rel_err_p99, ""),
+            fmt(cov.depth_rel_err_max, ""),
+            comparison.difference.mean_flip,
+            comparison
+                .difference
+                .psnr_db
+                .map_or("inf (identical)".to_string(), |p| format!("{p:.2} dB"))
+        )?;
+    }
+    if !args.job.quiet {
+        eprintln!("raio: raster: {}", summary(&comparison.raster_stats));
+        for line in sphere_lines(&comparison.raster_stats) {
+            eprintln!("raio: {line}");
+        }
+        eprintln!(
+            "raio: wrote trace.png, raster.png and diff.png to {}",
+            args.out_dir.display()
+        );
+    }
+    Ok(())
+}

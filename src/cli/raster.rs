@@ -1,0 +1,120 @@
+//! `raio raster`: render a scene with the z-buffer rasterizer, with the same options as
+//! `raio render` plus the rasterizer's own switches.
+
+use anyhow::{Result, bail};
+use clap::Args;
+
+use raio::raster::{RasterOptions, RasterStats, raster};
+
+use super::render::{RenderArgs, check_output, prepare};
+
+/// `raio raster`'s arguments: render's, and the rasterizer's switches.
+#[derive(Args)]
+pub struct RasterArgs {
+    #[command(flatten)]
+    pub render: RenderArgs,
+    #[command(flatten)]
+    pub raster: RasterFlags,
+}
+
+/// The rasterizer's switches, shared with `raio compare`.
+#[derive(Args)]
+pub struct RasterFlags {
+    /// Back-face removal: faces whose normal (N = v1 × v2, counter-clockwise) points away from
+    /// the viewer are not drawn. Off by default: the tracer sees both sides of every face.
+    #[arg(long)]
+    pub cull_back_faces: bool,
+    /// Largest geometric error, in pixels, of the tessellation of an analytic sphere: its level
+    /// of detail follows its projected size.
+    #[arg(long, default_value_t = 0.1, value_name = "PIXELS")]
+    pub sphere_error: f64,
+}
+
+impl RasterFlags {
+    /// The rasterizer options, checked.
+    pub fn options(&self) -> Result<RasterOptions> {
+        if !(self.sphere_error.is_finite() && self.sphere_error > 0.0) {
+            bail!(
+                "--sphere-error {}: expected a number of pixels > 0",
+                self.sphere_error
+            );
+        }
+        Ok(RasterOptions {
+            cull_back_faces: self.cull_back_faces,
+            sphere_tolerance_px: self.sphere_error,
+        })
+    }
+}
+
+/// Runs `raio raster`.
+pub fn run(args: &RasterArgs) -> Result<()> {
+    let options = args.raster.options()?;
+    check_output(&args.render.output, args.render.aov)?;
+    let job = prepare(&args.render.job, args.render.aov)?;
+    let (film, stats) = raster(&job.scene, &job.accel, &job.camera, &job.options, &options)?;
+    film.write(&args.render.output)?;
+    if !args.render.job.quiet {
+        eprintln!(
+            "raio: raster {}x{} px, {} spp: {}; raster {:.3} s, shading {:.3} s ({} shadow, {} reflection rays) on {} threads -> {}",
+            film.width,
+            film.height,
+            job.options.spp,
+            summary(&stats),
+            stats.raster_time.as_secs_f64(),
+            stats.shade_time.as_secs_f64(),
+            stats.rays.shadow,
+            stats.rays.reflection,
+            stats.threads,
+            args.render.output.display()
+        );
+        for line in sphere_lines(&stats) {
+            eprintln!("raio: {line}");
+        }
+    }
+    Ok(())
+}
+
+/// The triangle and fragment counts in words.
+pub fn summary(stats: &RasterStats) -> String {
+    format!(
+        "{} triangles ({} back faces removed, {} outside, {} clipped), {} fragments, {} depth writes",
+        stats.triangles,
+        stats.back_faces,
+        stats.outside,
+        stats.clipped,
+        stats.fragments,
+        stats.depth_writes
+    )
+}
+
+/// One line per tessellated sphere (the first ten), with its level of detail and error.
+pub fn sphere_lines(stats: &RasterStats) -> Vec<String> {
+    const SHOWN: usize = 10;
+    let mut lines: Vec<String> = stats
+        .spheres
+        .iter()
+        .take(SHOWN)
+        .map(|lod| {
+            let size = match (lod.projected_radius_px, lod.error_px) {
+                (Some(r), Some(e)) => format!("projected radius {r:.1} px, error {e:.3} px"),
+                _ => "reaches the eye plane: finest level".to_string(),
+            };
+            format!(
+                "sphere {}: {} segments x {} rings ({} triangles), geometric error {:.3e}, {size}",
+                lod.sphere, lod.segments, lod.rings, lod.triangles, lod.error
+            )
+        })
+        .collect();
+    if stats.spheres.len() > SHOWN {
+        let worst = stats
+            .spheres
+            .iter()
+            .filter_map(|l| l.error_px)
+            .fold(0.0f64, f64::max);
+        lines.push(format!(
+            "... and {} more spheres (largest error {worst:.3} px)",
+            stats.spheres.len() - SHOWN
+        ));
+    }
+    lines
+}
