@@ -93,6 +93,11 @@ for scene in ["spheres", "spheres_mesh"]:
 print(f"{'workload':62} {'raio':>10} {'peer':>10} {'unit':>8} {'raio is':>9}")
 for what, ours, theirs, unit, ratio in rows:
     print(f"{what:62} {ours:10.2f} {theirs:10.2f} {unit:>8} {ratio:8.2f}x")
+for scene in ["spheres", "spheres_mesh"]:
+    pov_png = f"/tmp/peers-results/povray/{scene}_2T.png"
+    line = subprocess.run([raio, "bench", "images", pov_png, f"{out}/{scene}_2T.png"], check=True,
+                          capture_output=True, text=True).stdout.strip()
+    print(f"image difference raio vs POV-Ray, {scene}: {line.split(': ', 1)[1]}")
 r1, r2 = load("raio_1m_primary_1T.json"), load("raio_1m_primary_2T.json")
 print(f"thread scaling 1 -> 2: primary rays 1M {r2['mrays_per_s'] / r1['mrays_per_s']:.2f}x, "
       f"spheres {renders['spheres_1T'] / renders['spheres_2T']:.2f}x, spheres_mesh {renders['spheres_mesh_1T'] / renders['spheres_mesh_2T']:.2f}x")

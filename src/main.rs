@@ -29,7 +29,7 @@ struct Cli {
 enum Command {
     /// Ray trace a scene (.gltf, .glb or .toml) to a PNG or EXR image.
     Render(RenderArgs),
-    /// Measure: `raio bench rays` casts a ray file against a mesh.
+    /// Measure: `raio bench rays` casts a ray file against a mesh, `raio bench images` compares two images.
     Bench(cli::bench::BenchArgs),
     /// Render a scene with the z-buffer rasterizer (same options as render, same shading code).
     Raster(RasterArgs),

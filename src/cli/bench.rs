@@ -9,7 +9,10 @@ use clap::{Args, Subcommand};
 
 use raio::accel::{Accel, BuildPreset};
 use raio::benchmark::{Query, cast, median, read_ray_file};
+use raio::compare::image_difference;
+use raio::film::Film;
 use raio::scene::Scene;
+use raio::texture::srgb_to_linear;
 
 /// `raio bench MODE …`.
 #[derive(Args)]
@@ -22,6 +25,19 @@ pub struct BenchArgs {
 enum BenchMode {
     /// Cast the rays of a ray file against a mesh: BVH build time, hits, Mrays/s.
     Rays(RaysArgs),
+    /// Mean FLIP and PSNR between two images of the same size (e.g. raio's and a peer's).
+    Images(ImagesArgs),
+}
+
+#[derive(Args)]
+struct ImagesArgs {
+    /// The reference image (PNG or JPEG, 8-bit sRGB).
+    reference: PathBuf,
+    /// The image compared with it.
+    test: PathBuf,
+    /// Also write the FLIP error map here (PNG).
+    #[arg(long)]
+    heat_map: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -54,6 +70,7 @@ struct RaysArgs {
 pub fn run(args: &BenchArgs) -> Result<()> {
     match &args.mode {
         BenchMode::Rays(rays) => run_rays(rays),
+        BenchMode::Images(images) => run_images(images),
     }
 }
 
@@ -117,5 +134,51 @@ fn run_rays(args: &RaysArgs) -> Result<()> {
             time.as_secs_f64() * 1e3,
         );
     }
+    Ok(())
+}
+
+/// An 8-bit sRGB image file as a linear film.
+fn read_image(path: &std::path::Path) -> Result<Film> {
+    let image = image::open(path)
+        .with_context(|| format!("{}: cannot read the image", path.display()))?
+        .to_rgb8();
+    let (width, height) = image.dimensions();
+    let mut film = Film::new(width, height, false);
+    for (pixel, rgb) in film.color.iter_mut().zip(image.pixels()) {
+        *pixel = glam::Vec3::from_array(rgb.0.map(|c| srgb_to_linear(f32::from(c) / 255.0)));
+    }
+    Ok(film)
+}
+
+fn run_images(args: &ImagesArgs) -> Result<()> {
+    let reference = read_image(&args.reference)?;
+    let test = read_image(&args.test)?;
+    let difference = image_difference(&reference, &test)?;
+    if let Some(path) = &args.heat_map {
+        let map = Film {
+            color: difference
+                .heat_map
+                .chunks_exact(3)
+                .map(|c| {
+                    glam::Vec3::from_array(
+                        [c[0], c[1], c[2]].map(|v| srgb_to_linear(f32::from(v) / 255.0)),
+                    )
+                })
+                .collect(),
+            ..Film::new(reference.width, reference.height, false)
+        };
+        map.write(path)?;
+    }
+    let psnr = difference
+        .psnr_db
+        .map_or("identical".to_string(), |p| format!("{p:.2} dB"));
+    println!(
+        "{} vs {}: {}x{} px, mean FLIP {:.5}, PSNR {psnr}",
+        args.reference.display(),
+        args.test.display(),
+        reference.width,
+        reference.height,
+        difference.mean_flip
+    );
     Ok(())
 }
