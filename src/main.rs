@@ -1,5 +1,5 @@
-//! The `raio` command line: `raio render [SCENE] …` (pbrt-style options). With no arguments it
-//! renders the built-in default scene to `raio.png`.
+//! The `raio` command line: `raio render [SCENE] …` (pbrt-style options) and `raio bench MODE`.
+//! With no arguments it renders the built-in default scene to `raio.png`.
 
 mod cli;
 
@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use cli::bench::BenchArgs;
 use cli::render::RenderArgs;
 
 #[derive(Parser)]
@@ -25,12 +26,15 @@ struct Cli {
 enum Command {
     /// Ray trace a scene (.gltf, .glb or .toml) to a PNG or EXR image.
     Render(RenderArgs),
+    /// Measure raio: `raio bench error SCENE` (speed against error).
+    Bench(BenchArgs),
 }
 
 fn main() -> ExitCode {
     let parsed = Cli::parse();
     let result = match parsed.command {
         Some(Command::Render(args)) => cli::render::run(&args),
+        Some(Command::Bench(args)) => cli::bench::run(&args),
         None => cli::render::run(&RenderArgs::defaults()),
     };
     match result {

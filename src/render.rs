@@ -16,6 +16,7 @@ use crate::film::Film;
 use crate::sampler::{PixelFilter, pixel_offsets};
 use crate::scene::Scene;
 use crate::trace::{RayCounts, Tracer};
+use crate::visibility::Visibility;
 
 /// The largest image side raio accepts.
 pub const MAX_IMAGE_SIDE: u32 = 32_768;
@@ -159,6 +160,18 @@ pub fn render(
     camera: &Camera,
     options: &RenderOptions,
 ) -> Result<(Film, RenderStats)> {
+    // Instantiated here, in the library, so that the integrator inlines into the BVH's loop.
+    render_with(scene, accel, camera, options)
+}
+
+/// Renders the scene through `camera` with its visibility answered by `accel`: the BVH, or the
+/// f64 reference ([`crate::reference::Reference`]).
+pub fn render_with<V: Visibility>(
+    scene: &Scene,
+    accel: &V,
+    camera: &Camera,
+    options: &RenderOptions,
+) -> Result<(Film, RenderStats)> {
     check_size(camera.width, camera.height, options.spp)?;
     let window = options.crop.unwrap_or(PixelWindow {
         x0: 0,
@@ -230,8 +243,8 @@ pub fn render(
     ))
 }
 
-fn render_tile(
-    tracer: &Tracer,
+fn render_tile<V: Visibility>(
+    tracer: &Tracer<V>,
     camera: &Camera,
     options: &RenderOptions,
     window: &PixelWindow,

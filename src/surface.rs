@@ -3,10 +3,11 @@
 
 use glam::{Vec2, Vec3};
 
-use crate::accel::{Accel, Hit, PrimRef};
+use crate::accel::{Hit, PrimRef};
 use crate::ray::Ray;
 use crate::robust::gamma;
 use crate::scene::Scene;
+use crate::visibility::Visibility;
 
 /// The triangle a point lies on, for shading methods that evaluate at the vertices.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -74,7 +75,7 @@ impl SurfacePoint {
 }
 
 /// Completes a preliminary hit of `ray` into a shading point.
-pub fn surface_point(scene: &Scene, accel: &Accel, ray: &Ray, hit: &Hit) -> SurfacePoint {
+pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hit) -> SurfacePoint {
     let mut sp = match accel.prim_ref(hit.prim) {
         PrimRef::Triangle { mesh, triangle } => {
             let mesh = &scene.meshes[mesh];
@@ -87,7 +88,14 @@ pub fn surface_point(scene: &Scene, accel: &Accel, ray: &Ray, hit: &Hit) -> Surf
                     + (positions[1] * b[1]).abs()
                     + (positions[2] * b[2]).abs());
             let [p0, p1, p2] = positions;
-            let geometric_normal = (p1 - p0).cross(p2 - p0).normalize_or(Vec3::Z);
+            // In f64, where the edge differences and their products are (nearly) exact: the f32
+            // cross product of a sliver's long edges can point well off the true normal, and the
+            // spawned rays' offset relies on it.
+            let (q0, q1, q2) = (p0.as_dvec3(), p1.as_dvec3(), p2.as_dvec3());
+            let geometric_normal = (q1 - q0)
+                .cross(q2 - q0)
+                .normalize_or(glam::DVec3::Z)
+                .as_vec3();
             let normals = match &mesh.normals {
                 Some(n) => idx.map(|i| n[i]),
                 None => [geometric_normal; 3],

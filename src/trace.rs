@@ -8,6 +8,7 @@ use crate::ray::Ray;
 use crate::scene::Scene;
 use crate::shade::{Viewer, base_color, shade};
 use crate::surface::surface_point;
+use crate::visibility::Visibility;
 
 /// Rays cast, by kind.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -45,17 +46,18 @@ pub struct Sample {
     pub normal: Vec3,
 }
 
-/// A scene ready to be traced.
-pub struct Tracer<'a> {
+/// A scene ready to be traced: by default through its BVH, or through any other [`Visibility`]
+/// (the f64 reference).
+pub struct Tracer<'a, V: Visibility = Accel> {
     /// The scene.
     pub scene: &'a Scene,
-    /// Its acceleration structure.
-    pub accel: &'a Accel,
+    /// What answers its visibility queries (the acceleration structure).
+    pub accel: &'a V,
     /// Maximum number of reflection bounces.
     pub max_depth: u32,
 }
 
-impl Tracer<'_> {
+impl<V: Visibility> Tracer<'_, V> {
     /// Traces a camera ray.
     pub fn trace(&self, ray: &Ray, counts: &mut RayCounts) -> Sample {
         counts.camera += 1;

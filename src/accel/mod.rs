@@ -130,12 +130,11 @@ pub struct Accel {
     build_time: Duration,
 }
 
-/// Ray parameter window of a query, and the ray prepared for both tests.
+/// Ray parameter window of a query, and the ray prepared for both tests (the sheared ray also
+/// carries the plain origin and direction, for spheres and planes).
 struct Query {
     sheared: ShearedRay,
     node_ray: NodeRay,
-    origin: Vec3,
-    dir: Vec3,
     t_min: f32,
     t_max: f32,
 }
@@ -145,9 +144,8 @@ impl Query {
         ray.is_valid().then(|| Query {
             sheared: ShearedRay::new(ray.origin, ray.dir),
             node_ray: NodeRay::new(ray.origin.into(), ray.dir.into(), ray.t_min.max(0.0)),
-            origin: ray.origin,
-            dir: ray.dir,
-            t_min: ray.t_min,
+            // Nothing behind the origin is ever hit, whatever the interval says.
+            t_min: ray.t_min.max(0.0),
             t_max: ray.t_max,
         })
     }
@@ -159,8 +157,8 @@ impl Query {
                 intersect_triangle(&self.sheared, &p, self.t_min, self.t_max).map(|h| (h.t, h.bary))
             }
             Shape::Sphere { center, radius } => intersect_sphere(
-                self.origin,
-                self.dir,
+                self.sheared.origin,
+                self.sheared.dir,
                 center,
                 radius,
                 self.t_min,
@@ -171,8 +169,8 @@ impl Query {
     }
 
     fn plane(&self, plane: &InfinitePlane) -> Option<f32> {
-        let denom = self.dir.dot(plane.normal);
-        let t = (plane.point - self.origin).dot(plane.normal) / denom;
+        let denom = self.sheared.dir.dot(plane.normal);
+        let t = (plane.point - self.sheared.origin).dot(plane.normal) / denom;
         (t > self.t_min && t < self.t_max).then_some(t)
     }
 }

@@ -1,6 +1,8 @@
 //! The numerically stable ray/sphere test (Haines et al., *Ray Tracing Gems* ch. 7): the
 //! discriminant from the ray's closest approach to the centre, and the smaller root from c/q so
-//! that neither root suffers cancellation.
+//! that neither root suffers cancellation. Where c = |o − centre|² − r² cancels (the origin
+//! near the surface: spawned rays, or a camera close to a large sphere), it is formed again in
+//! f64 from the exact offset of the origin, where it is (nearly) exact.
 
 use glam::Vec3;
 
@@ -24,7 +26,11 @@ pub fn intersect_sphere(
     if discriminant < 0.0 || !discriminant.is_finite() {
         return None;
     }
-    let c = f.length_squared() - r2;
+    let mut c = f.length_squared() - r2;
+    if c.abs() < 0.5 * r2 {
+        let offset = origin.as_dvec3() - center.as_dvec3();
+        c = (offset.length_squared() - f64::from(radius) * f64::from(radius)) as f32;
+    }
     let q = b_half + b_half.signum() * discriminant.sqrt();
     let (t0, t1) = if q == 0.0 {
         // Ray through the centre with the origin on the sphere, or a tangent ray at t = 0.

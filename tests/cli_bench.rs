@@ -1,0 +1,146 @@
+//! `raio bench error` end to end on the built-in scene at a small size: the table, the CSV files,
+//! the SVG plot and the f64 report, the numbers they must show, and its errors on bad input.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn raio(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_raio"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run raio")
+}
+
+/// The rows of error.csv as (section, setting, fields by column name).
+fn csv_rows(text: &str) -> Vec<std::collections::HashMap<String, String>> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    lines
+        .map(|line| {
+            header
+                .iter()
+                .zip(line.splitn(header.len(), ','))
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+fn number(row: &std::collections::HashMap<String, String>, key: &str) -> f64 {
+    row[key]
+        .parse()
+        .unwrap_or_else(|_| panic!("{key} = {:?}", row[key]))
+}
+
+#[test]
+fn bench_error_writes_the_table_csv_and_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "bench",
+        "error",
+        "--width",
+        "96",
+        "--height",
+        "54",
+        "--reference-spp",
+        "64",
+        "--max-spp",
+        "16",
+        "--row-spp",
+        "2",
+        "--f64-rays",
+        "3000",
+        "--reps",
+        "2",
+        "--out-dir",
+        "out",
+        "--quiet",
+    ];
+    let out = raio(&args, dir.path());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "exit {:?}\nstderr: {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("section") && stdout.contains("mean_flip"),
+        "{stdout}"
+    );
+    let folder = dir.path().join("out");
+    for file in [
+        "error.csv",
+        "precision.csv",
+        "error.svg",
+        "reference.png",
+        "f64.png",
+    ] {
+        assert!(folder.join(file).is_file(), "{file} missing");
+    }
+
+    let rows = csv_rows(&std::fs::read_to_string(folder.join("error.csv")).unwrap());
+    let section = |s: &str| {
+        rows.iter()
+            .filter(|r| r["section"] == s)
+            .collect::<Vec<_>>()
+    };
+    let spp = section("spp");
+    assert_eq!(
+        spp.iter().map(|r| r["spp"].as_str()).collect::<Vec<_>>(),
+        ["1", "2", "4", "8", "16"]
+    );
+    // Noise falls with the sample count: 16 spp has at most 60% of the RMSE of 1 spp.
+    assert!(number(spp[4], "rmse") <= 0.6 * number(spp[0], "rmse"));
+    // Every preset builds a BVH that sees the same image.
+    let bvh = section("bvh");
+    assert_eq!(bvh.len(), 6);
+    assert!(
+        bvh.iter().all(|r| r["note"].contains("identical")),
+        "{bvh:?}"
+    );
+    // Phong against itself is exact; flat shading is not.
+    let shading = section("shading");
+    assert_eq!(shading.len(), 3);
+    assert_eq!(number(shading[2], "mean_flip"), 0.0);
+    assert!(number(shading[0], "rmse") > 0.0);
+    // The f32 image against the f64 one: mean FLIP at most 1e-3.
+    let f64_rows = section("f64");
+    assert_eq!(f64_rows.len(), 2);
+    assert!(number(f64_rows[1], "mean_flip") <= 1e-3);
+
+    let precision = std::fs::read_to_string(folder.join("precision.csv")).unwrap();
+    let value = |key: &str| -> f64 {
+        precision
+            .lines()
+            .find_map(|l| l.strip_prefix(&format!("{key},")))
+            .unwrap_or_else(|| panic!("{key} missing"))
+            .parse()
+            .unwrap()
+    };
+    assert!(value("camera_rays") >= 1000.0);
+    assert_eq!(value("hit_mismatch"), 0.0);
+    assert!(value("rel_t_error_max") <= 1e-5);
+
+    let svg = std::fs::read_to_string(folder.join("error.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("samples per pixel"));
+    assert!(svg.contains("BVH build preset") && svg.contains("gouraud"));
+}
+
+#[test]
+fn bench_error_rejects_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = raio(&["bench", "error", "--max-spp", "0"], dir.path());
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("at least 1"));
+    let out = raio(&["bench", "error", "missing.toml"], dir.path());
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.toml"));
+    let out = raio(&["bench", "error", "--sections", "nonsense"], dir.path());
+    assert!(!out.status.success());
+    assert!(
+        !dir.path().join("bench-error").exists(),
+        "no output on error"
+    );
+}
