@@ -117,9 +117,10 @@ fn two_triangles_sharing_an_edge_cover_each_pixel_exactly_once() {
 
 #[test]
 fn reversed_z_separates_faces_that_conventional_float_depth_merges() {
-    // Two walls 100 units away, 0.001 apart, near plane at 0.01.
+    // Two walls 100 units away, 1e-4 apart (the stability suite's z-fighting case), near plane
+    // at 0.01.
     let near = 0.01f64;
-    let (z_far_wall, z_near_wall) = (100.001f64, 100.0f64);
+    let (z_far_wall, z_near_wall) = (100.0001f64, 100.0f64);
     let conventional = |z: f64| (1.0 - near / z) as f32;
     assert_eq!(
         conventional(z_far_wall),
