@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use crate::accel::{Accel, PrimRef};
 use crate::camera::Camera;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::film::Film;
 use crate::raster::{NO_PRIM, RasterOptions, RasterStats, Samples, raster, visibility};
 use crate::render::{PixelWindow, RenderOptions, RenderStats, render};
@@ -284,12 +284,7 @@ pub fn coverage(scene: &Scene, accel: &Accel, trace: &IdBuffer, raster: &IdBuffe
 
 /// Mean FLIP, PSNR and the FLIP heat-map of `test` against `reference` (same size).
 pub fn image_difference(reference: &Film, test: &Film) -> Result<ImageDifference> {
-    if (reference.width, reference.height) != (test.width, test.height) {
-        return Err(Error::invalid(format!(
-            "cannot compare a {}x{} image with a {}x{} one",
-            reference.width, reference.height, test.width, test.height
-        )));
-    }
+    let (mean_flip, heat_map) = crate::image_metrics::flip(test, reference)?;
     let (a, b) = (reference.to_srgb8(), test.to_srgb8());
     let squared: f64 = a
         .iter()
@@ -298,17 +293,10 @@ pub fn image_difference(reference: &Film, test: &Film) -> Result<ImageDifference
         .sum();
     let mse = squared / a.len().max(1) as f64;
     let psnr_db = (mse > 0.0).then(|| 10.0 * (255.0 * 255.0 / mse).log10());
-    let (w, h) = (reference.width, reference.height);
-    let error_map = nv_flip::flip(
-        nv_flip::FlipImageRgb8::with_data(w, h, &a),
-        nv_flip::FlipImageRgb8::with_data(w, h, &b),
-        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
-    );
-    let pool = nv_flip::FlipPool::from_image(&error_map);
     Ok(ImageDifference {
-        mean_flip: f64::from(pool.mean()),
+        mean_flip,
         psnr_db,
-        heat_map: error_map.apply_color_lut(&nv_flip::magma_lut()).to_vec(),
+        heat_map,
     })
 }
 
@@ -322,16 +310,8 @@ pub fn compare(
 ) -> Result<Comparison> {
     let (trace_film, trace_stats) = render(scene, accel, camera, options)?;
     let (raster_film, raster_stats) = raster(scene, accel, camera, options, raster_options)?;
-    let window = options.crop.unwrap_or(PixelWindow {
-        x0: 0,
-        x1: camera.width,
-        y0: 0,
-        y1: camera.height,
-    });
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.threads)
-        .build()
-        .map_err(|e| Error::invalid(format!("cannot start {} threads: {e}", options.threads)))?;
+    let window = options.window(camera);
+    let pool = options.thread_pool()?;
     let (traced, rasterized) = pool.install(|| {
         (
             trace_ids(accel, camera, window),

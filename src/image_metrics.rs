@@ -42,6 +42,12 @@ pub fn rmse(test: &Film, reference: &Film) -> Result<f64> {
 
 /// Mean FLIP error between the two images' 8-bit sRGB versions.
 pub fn mean_flip(test: &Film, reference: &Film) -> Result<f64> {
+    Ok(flip(test, reference)?.0)
+}
+
+/// The mean FLIP error and the FLIP error map through the magma colour map (8-bit RGB rows from
+/// the top), between the two images' 8-bit sRGB versions.
+pub fn flip(test: &Film, reference: &Film) -> Result<(f64, Vec<u8>)> {
     check_sizes(test, reference)?;
     let image = |f: &Film| nv_flip::FlipImageRgb8::with_data(f.width, f.height, &f.to_srgb8());
     let map = nv_flip::flip(
@@ -49,7 +55,8 @@ pub fn mean_flip(test: &Film, reference: &Film) -> Result<f64> {
         image(test),
         nv_flip::DEFAULT_PIXELS_PER_DEGREE,
     );
-    Ok(f64::from(nv_flip::FlipPool::from_image(&map).mean()))
+    let mean = f64::from(nv_flip::FlipPool::from_image(&map).mean());
+    Ok((mean, map.apply_color_lut(&nv_flip::magma_lut()).to_vec()))
 }
 
 /// RMSE, mean FLIP and the count of differing pixels.

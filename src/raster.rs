@@ -733,16 +733,8 @@ pub fn raster(
 ) -> Result<(Film, RasterStats)> {
     check_size(camera.width, camera.height, options.spp)?;
     options.pattern.check(options.spp).map_err(Error::invalid)?;
-    let window = options.crop.unwrap_or(PixelWindow {
-        x0: 0,
-        x1: camera.width,
-        y0: 0,
-        y1: camera.height,
-    });
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.threads)
-        .build()
-        .map_err(|e| Error::invalid(format!("cannot start {} threads: {e}", options.threads)))?;
+    let window = options.window(camera);
+    let pool = options.thread_pool()?;
     let samples = Samples {
         spp: options.spp,
         seed: options.seed,

@@ -109,6 +109,26 @@ impl Default for RenderOptions {
     }
 }
 
+impl RenderOptions {
+    /// The pixels to render: the crop window, else the whole image of `camera`.
+    pub fn window(&self, camera: &Camera) -> PixelWindow {
+        self.crop.unwrap_or(PixelWindow {
+            x0: 0,
+            x1: camera.width,
+            y0: 0,
+            y1: camera.height,
+        })
+    }
+
+    /// A thread pool with the requested number of threads (0: one per core).
+    pub fn thread_pool(&self) -> Result<rayon::ThreadPool> {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(self.threads)
+            .build()
+            .map_err(|e| Error::invalid(format!("cannot start {} threads: {e}", self.threads)))
+    }
+}
+
 /// What a render cost.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderStats {
@@ -177,16 +197,8 @@ pub fn render_with<V: Visibility>(
 ) -> Result<(Film, RenderStats)> {
     check_size(camera.width, camera.height, options.spp)?;
     options.pattern.check(options.spp).map_err(Error::invalid)?;
-    let window = options.crop.unwrap_or(PixelWindow {
-        x0: 0,
-        x1: camera.width,
-        y0: 0,
-        y1: camera.height,
-    });
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.threads)
-        .build()
-        .map_err(|e| Error::invalid(format!("cannot start {} threads: {e}", options.threads)))?;
+    let window = options.window(camera);
+    let pool = options.thread_pool()?;
     let threads = pool.current_num_threads();
     let tiles_x = window.width().div_ceil(TILE);
     let tiles_y = window.height().div_ceil(TILE);
