@@ -105,6 +105,14 @@ fn bench_error_writes_the_table_csv_and_plot() {
     assert_eq!(shading.len(), 3);
     assert_eq!(number(shading[2], "mean_flip"), 0.0);
     assert!(number(shading[0], "rmse") > 0.0);
+    // Finer sphere tessellations in the rasterizer come closer to the tracer's exact spheres:
+    // the finest tolerance (0.05 px) has under half the RMSE of the coarsest (2 px).
+    let raster = section("raster");
+    assert_eq!(raster.len(), 6);
+    assert!(
+        number(raster[5], "rmse") < 0.5 * number(raster[0], "rmse"),
+        "{raster:?}"
+    );
     // The f32 image against the f64 one: mean FLIP at most 1e-3.
     let f64_rows = section("f64");
     assert_eq!(f64_rows.len(), 2);

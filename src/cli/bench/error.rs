@@ -16,6 +16,7 @@ use raio::film::Film;
 use raio::image_metrics::{ImageError, compare};
 use raio::material::Shading;
 use raio::precision::{PrecisionReport, measure};
+use raio::raster::{RasterOptions, raster};
 use raio::reference::Reference;
 use raio::render::{RenderOptions, RenderStats, render, render_with};
 use raio::scene::Scene;
@@ -34,6 +35,8 @@ pub enum Section {
     Shading,
     /// The f32 path against the f64 reference: |Δt|/t, hit disagreements, image error.
     F64,
+    /// The rasterizer's sphere tessellation level against the tracer's exact spheres.
+    Raster,
 }
 
 /// The arguments of `raio bench error`.
@@ -67,7 +70,7 @@ pub struct ErrorArgs {
         long,
         value_enum,
         value_delimiter = ',',
-        default_value = "spp,bvh,shading,f64"
+        default_value = "spp,bvh,shading,f64,raster"
     )]
     pub sections: Vec<Section>,
     /// Worker threads (0 = all cores).
@@ -92,7 +95,7 @@ pub struct ErrorArgs {
 
 /// One measured configuration.
 pub(super) struct Row {
-    /// "spp", "bvh", "shading" or "f64".
+    /// "spp", "bvh", "shading", "raster" or "f64".
     pub section: &'static str,
     /// The value varied: the spp, the preset, the method, the path.
     pub setting: String,
@@ -237,6 +240,50 @@ impl Bench<'_> {
                 error: Some(compare(film, phong)?),
                 note: "error against the Phong-shaded render, same samples".to_string(),
             });
+        }
+        Ok(())
+    }
+
+    /// The rasterizer at sphere tolerances from 2 px down to 0.05 px (finer tolerances choose
+    /// finer tessellations): time, the tessellations' largest geometric error and the image
+    /// error against the tracer's render with the same samples.
+    fn raster_rows(&self, rows: &mut Vec<Row>) -> Result<()> {
+        let spp = self.args.row_spp;
+        let options = self.options(spp, self.options.seed);
+        let (traced, _) = self.render(&self.scene, &self.accel, spp, self.options.seed)?;
+        for tolerance in [2.0, 1.0, 0.5, 0.25, 0.1, 0.05] {
+            let raster_options = RasterOptions {
+                sphere_tolerance_px: tolerance,
+                ..RasterOptions::default()
+            };
+            let (film, stats) = raster(
+                &self.scene,
+                &self.accel,
+                &self.camera,
+                &options,
+                &raster_options,
+            )?;
+            let worst_px = stats
+                .spheres
+                .iter()
+                .filter_map(|s| s.error_px)
+                .fold(0.0f64, f64::max);
+            let worst = stats.spheres.iter().map(|s| s.error).fold(0.0f64, f64::max);
+            let triangles: usize = stats.spheres.iter().map(|s| s.triangles).sum();
+            rows.push(Row {
+                section: "raster",
+                setting: format!("{tolerance} px"),
+                spp,
+                build_s: None,
+                render_s: (stats.raster_time + stats.shade_time).as_secs_f64(),
+                rays: stats.rays.total(),
+                error: Some(compare(&film, &traced)?),
+                note: format!(
+                    "{} spheres in {triangles} triangles; geometric error at most {worst:.2e} units, {worst_px:.3} px; error against the traced render, same samples",
+                    stats.spheres.len()
+                ),
+            });
+            self.say(&format!("raster at {tolerance} px"));
         }
         Ok(())
     }
@@ -426,6 +473,9 @@ pub fn run(args: &ErrorArgs) -> Result<()> {
     }
     if wants(Section::Shading) {
         bench.shading_rows(&mut rows)?;
+    }
+    if wants(Section::Raster) {
+        bench.raster_rows(&mut rows)?;
     }
     let precision = if wants(Section::F64) {
         Some(bench.f64_rows(&mut rows)?)
