@@ -230,6 +230,9 @@ pub fn render(
     ))
 }
 
+/// Side of the pixel blocks whose camera rays are traced together as packets.
+const BLOCK: u32 = 4;
+
 fn render_tile(
     tracer: &Tracer,
     camera: &Camera,
@@ -242,51 +245,68 @@ fn render_tile(
     let y0 = window.y0 + ty * TILE;
     let x1 = (x0 + TILE).min(window.x1);
     let y1 = (y0 + TILE).min(window.y1);
-    let n = ((x1 - x0) * (y1 - y0)) as usize;
-    let mut result = TileResult {
-        color: Vec::with_capacity(n),
-        depth: Vec::with_capacity(if options.aov { n } else { 0 }),
-        normal: Vec::with_capacity(if options.aov { n } else { 0 }),
-        rays: RayCounts::default(),
-    };
+    let w = (x1 - x0) as usize;
+    let n = w * (y1 - y0) as usize;
+    // Every camera ray of the tile, pixel by pixel in 4x4 blocks (so that consecutive rays are
+    // neighbours, which the batch query traces as packets), each pixel's samples in order.
+    let mut pixels = Vec::with_capacity(n);
+    let mut rays = Vec::with_capacity(n * options.spp as usize);
     let mut offsets = Vec::with_capacity(options.spp as usize);
-    let inv_spp = 1.0 / options.spp as f32;
-    for y in y0..y1 {
-        for x in x0..x1 {
-            pixel_offsets(
-                options.seed,
-                x,
-                y,
-                options.spp,
-                options.filter,
-                &mut offsets,
-            );
-            let mut color = Vec3::ZERO;
-            let mut depth_sum = 0.0f32;
-            let mut depth_hits = 0u32;
-            let mut normal = Vec3::ZERO;
-            for offset in &offsets {
-                let ray = camera.ray(
-                    f64::from(x) + 0.5 + f64::from(offset.x),
-                    f64::from(y) + 0.5 + f64::from(offset.y),
-                );
-                let sample = tracer.trace(&ray, &mut result.rays);
-                color += sample.color;
-                if sample.depth.is_finite() {
-                    depth_sum += sample.depth;
-                    depth_hits += 1;
-                    normal += sample.normal;
+    for by in (y0..y1).step_by(BLOCK as usize) {
+        for bx in (x0..x1).step_by(BLOCK as usize) {
+            for y in by..(by + BLOCK).min(y1) {
+                for x in bx..(bx + BLOCK).min(x1) {
+                    pixel_offsets(
+                        options.seed,
+                        x,
+                        y,
+                        options.spp,
+                        options.filter,
+                        &mut offsets,
+                    );
+                    let first = rays.len();
+                    rays.extend(offsets.iter().map(|offset| {
+                        camera.ray(
+                            f64::from(x) + 0.5 + f64::from(offset.x),
+                            f64::from(y) + 0.5 + f64::from(offset.y),
+                        )
+                    }));
+                    pixels.push((x, y, first..rays.len()));
                 }
             }
-            result.color.push(color * inv_spp);
-            if options.aov {
-                result.depth.push(if depth_hits > 0 {
-                    depth_sum / depth_hits as f32
-                } else {
-                    f32::INFINITY
-                });
-                result.normal.push(normal.normalize_or_zero());
+        }
+    }
+    let mut hits = vec![None; rays.len()];
+    tracer.accel.intersect_batch(&rays, &mut hits);
+
+    let mut result = TileResult {
+        color: vec![Vec3::ZERO; n],
+        depth: vec![f32::INFINITY; if options.aov { n } else { 0 }],
+        normal: vec![Vec3::ZERO; if options.aov { n } else { 0 }],
+        rays: RayCounts::default(),
+    };
+    let inv_spp = 1.0 / options.spp as f32;
+    for (x, y, samples) in pixels {
+        let mut color = Vec3::ZERO;
+        let mut depth_sum = 0.0f32;
+        let mut depth_hits = 0u32;
+        let mut normal = Vec3::ZERO;
+        for k in samples {
+            let sample = tracer.trace_from(&rays[k], hits[k], &mut result.rays);
+            color += sample.color;
+            if sample.depth.is_finite() {
+                depth_sum += sample.depth;
+                depth_hits += 1;
+                normal += sample.normal;
             }
+        }
+        let i = (y - y0) as usize * w + (x - x0) as usize;
+        result.color[i] = color * inv_spp;
+        if options.aov {
+            if depth_hits > 0 {
+                result.depth[i] = depth_sum / depth_hits as f32;
+            }
+            result.normal[i] = normal.normalize_or_zero();
         }
     }
     result

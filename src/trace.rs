@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::accel::Accel;
+use crate::accel::{Accel, Hit};
 use crate::ray::Ray;
 use crate::scene::Scene;
 use crate::shade::{Viewer, base_color, shade};
@@ -58,9 +58,15 @@ pub struct Tracer<'a> {
 impl Tracer<'_> {
     /// Traces a camera ray.
     pub fn trace(&self, ray: &Ray, counts: &mut RayCounts) -> Sample {
+        self.trace_from(ray, self.accel.intersect(ray), counts)
+    }
+
+    /// Traces a camera ray whose closest hit `hit` is already known (camera rays are found in
+    /// batches, see [`Accel::intersect_batch`]).
+    pub fn trace_from(&self, ray: &Ray, hit: Option<Hit>, counts: &mut RayCounts) -> Sample {
         counts.camera += 1;
         let mut first = None;
-        let color = self.radiance(ray, 0, 0.0, counts, &mut first);
+        let color = self.radiance(ray, hit, 0, 0.0, counts, &mut first);
         let (depth, normal) = first.unwrap_or((f32::INFINITY, Vec3::ZERO));
         Sample {
             color,
@@ -72,12 +78,13 @@ impl Tracer<'_> {
     fn radiance(
         &self,
         ray: &Ray,
+        hit: Option<Hit>,
         depth: u32,
         path_length: f32,
         counts: &mut RayCounts,
         first: &mut Option<(f32, Vec3)>,
     ) -> Vec3 {
-        let Some(hit) = self.accel.intersect(ray) else {
+        let Some(hit) = hit else {
             return self.scene.settings.background;
         };
         let sp = surface_point(self.scene, self.accel, ray, &hit);
@@ -107,7 +114,8 @@ impl Tracer<'_> {
             counts.reflection += 1;
             let travelled = path_length + (sp.p - ray.origin).length();
             let mut ignored = None;
-            let seen = self.radiance(&next, depth + 1, travelled, counts, &mut ignored);
+            let hit = self.accel.intersect(&next);
+            let seen = self.radiance(&next, hit, depth + 1, travelled, counts, &mut ignored);
             let (_, kr) = material.tinted_specular_and_reflectivity(base_color(self.scene, &sp));
             color += kr * seen;
         }

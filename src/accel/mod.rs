@@ -1,39 +1,49 @@
-//! The acceleration structure and the only code that talks to obvhs: a CWBVH over the scene's
-//! triangles and spheres (infinite planes are tested beside it), with closest-hit and any-hit
-//! queries that use raio's own robust primitive and node tests.
+//! The acceleration structure and the only code that talks to obvhs: obvhs builds a binary PLOC
+//! BVH over the scene's triangles and spheres, raio collapses it into its own four-wide BVH
+//! (infinite planes are tested beside it) and answers closest-hit and any-hit queries with its
+//! own robust primitive and node tests.
 
+mod leaf;
 mod node;
+mod packet;
+mod primitives;
 pub mod sphere;
+mod stream;
+mod traverse;
 pub mod triangle;
+mod triangle4;
+mod wide;
 
 use std::time::{Duration, Instant};
 
-use glam::{UVec2, Vec3, Vec3A};
-use obvhs::aabb::Aabb;
-use obvhs::cwbvh::CwBvh;
-use obvhs::{BvhBuildParams, traverse};
+use glam::Vec3;
+use obvhs::BvhBuildParams;
+use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
+use obvhs::ploc::PlocBuilder;
 
 use crate::ray::Ray;
 use crate::scene::Scene;
-use node::{NodeRay, intersect_node};
-use sphere::intersect_sphere;
-use triangle::{ShearedRay, intersect_triangle};
+use primitives::Primitives;
+use traverse::RayQuery;
+use wide::Bvh4;
 
-/// The obvhs build presets, from fastest build to fastest traversal.
+/// The obvhs build presets of the binary BVH that raio collapses, from fastest build to (in
+/// obvhs's own traversal) fastest trace. After the collapse to raio's four-wide BVH they all
+/// trace the 1M knot within a few percent of each other, so the fastest build is the default.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BuildPreset {
     /// PLOC with the smallest search radius, no reinsertion.
+    #[default]
     Fastest,
     /// PLOC, minimal search, a little reinsertion.
     VeryFast,
-    /// PLOC, low search radius.
+    /// PLOC, low search radius, some reinsertion.
     Fast,
     /// obvhs's "about Embree's build time, faster traversal" preset.
-    #[default]
     Medium,
-    /// Spatial pre-splits, wide search.
+    /// PLOC with a wide search, finer sort keys, more reinsertion.
     Slow,
-    /// Spatial pre-splits, full reinsertion.
+    /// PLOC, finer sort keys, full reinsertion.
     VerySlow,
 }
 
@@ -100,28 +110,23 @@ pub struct Hit {
 }
 
 #[derive(Clone, Copy, Debug)]
-enum Shape {
-    Triangle([Vec3; 3]),
-    Sphere { center: Vec3, radius: f32 },
-}
-
-#[derive(Clone, Copy, Debug)]
-struct Primitive {
-    shape: Shape,
-    id: u32,
-}
-
-#[derive(Clone, Copy, Debug)]
 struct InfinitePlane {
     point: Vec3,
     normal: Vec3,
     id: u32,
 }
 
+impl InfinitePlane {
+    fn intersect(&self, ray: &Ray) -> Option<f32> {
+        let denom = ray.dir.dot(self.normal);
+        let t = (self.point - ray.origin).dot(self.normal) / denom;
+        (t > ray.t_min && t < ray.t_max).then_some(t)
+    }
+}
+
 /// The BVH and the primitives it indexes, in BVH order.
 pub struct Accel {
-    bvh: Option<CwBvh>,
-    primitives: Vec<Primitive>,
+    bvh: Bvh4,
     planes: Vec<InfinitePlane>,
     mesh_first_id: Vec<u32>,
     triangle_count: u32,
@@ -130,88 +135,13 @@ pub struct Accel {
     build_time: Duration,
 }
 
-/// Ray parameter window of a query, and the ray prepared for both tests.
-struct Query {
-    sheared: ShearedRay,
-    node_ray: NodeRay,
-    origin: Vec3,
-    dir: Vec3,
-    t_min: f32,
-    t_max: f32,
-}
-
-impl Query {
-    fn new(ray: &Ray) -> Option<Query> {
-        ray.is_valid().then(|| Query {
-            sheared: ShearedRay::new(ray.origin, ray.dir),
-            node_ray: NodeRay::new(ray.origin.into(), ray.dir.into(), ray.t_min.max(0.0)),
-            origin: ray.origin,
-            dir: ray.dir,
-            t_min: ray.t_min,
-            t_max: ray.t_max,
-        })
-    }
-
-    #[inline]
-    fn primitive(&self, prim: &Primitive) -> Option<(f32, [f32; 3])> {
-        match prim.shape {
-            Shape::Triangle(p) => {
-                intersect_triangle(&self.sheared, &p, self.t_min, self.t_max).map(|h| (h.t, h.bary))
-            }
-            Shape::Sphere { center, radius } => intersect_sphere(
-                self.origin,
-                self.dir,
-                center,
-                radius,
-                self.t_min,
-                self.t_max,
-            )
-            .map(|t| (t, [0.0; 3])),
-        }
-    }
-
-    fn plane(&self, plane: &InfinitePlane) -> Option<f32> {
-        let denom = self.dir.dot(plane.normal);
-        let t = (plane.point - self.origin).dot(plane.normal) / denom;
-        (t > self.t_min && t < self.t_max).then_some(t)
-    }
-}
-
 impl Accel {
     /// Builds the BVH over the scene's geometry with the given preset.
     pub fn build(scene: &Scene, preset: BuildPreset) -> Accel {
         let start = Instant::now();
-        let mut shapes = Vec::with_capacity(scene.triangle_count() + scene.spheres.len());
-        let mut mesh_first_id = Vec::with_capacity(scene.meshes.len());
-        for mesh in &scene.meshes {
-            mesh_first_id.push(shapes.len() as u32);
-            shapes.extend(
-                mesh.triangles
-                    .iter()
-                    .map(|t| Shape::Triangle(t.map(|i| mesh.positions[i as usize]))),
-            );
-        }
-        let triangle_count = shapes.len() as u32;
-        shapes.extend(scene.spheres.iter().map(|s| Shape::Sphere {
-            center: s.center,
-            radius: s.radius,
-        }));
-        let aabbs: Vec<Aabb> = shapes.iter().map(shape_bounds).collect();
-        let (bvh, primitives) = if aabbs.is_empty() {
-            (None, Vec::new())
-        } else {
-            let bvh = build_cwbvh(&aabbs, preset.params());
-            let primitives = bvh
-                .primitive_indices
-                .iter()
-                .map(|&i| Primitive {
-                    shape: shapes[i as usize],
-                    id: i,
-                })
-                .collect();
-            (Some(bvh), primitives)
-        };
-        let first_plane = shapes.len() as u32;
+        let prims = Primitives::new(scene);
+        let bvh = build_bvh4(&prims, preset.params());
+        let first_plane = prims.len() as u32;
         let planes = scene
             .planes
             .iter()
@@ -224,10 +154,9 @@ impl Accel {
             .collect();
         Accel {
             bvh,
-            primitives,
             planes,
-            mesh_first_id,
-            triangle_count,
+            triangle_count: prims.first_sphere,
+            mesh_first_id: prims.mesh_first_id,
             sphere_count: scene.spheres.len() as u32,
             preset,
             build_time: start.elapsed(),
@@ -244,9 +173,9 @@ impl Accel {
         self.build_time
     }
 
-    /// Number of BVH nodes (eight-wide).
+    /// Number of BVH nodes (four-wide).
     pub fn node_count(&self) -> usize {
-        self.bvh.as_ref().map_or(0, |b| b.nodes.len())
+        self.bvh.nodes.len()
     }
 
     /// What a primitive id refers to.
@@ -267,38 +196,108 @@ impl Accel {
     /// The closest hit in (t_min, t_max); ties go to the lower primitive id, so the answer does
     /// not depend on traversal order. Invalid rays (NaN, zero direction) miss.
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        let query = Query::new(ray)?;
-        let mut best = Hit {
-            t: f32::INFINITY,
-            prim: u32::MAX,
-            bary: [0.0; 3],
+        if !ray.is_valid() {
+            return None;
+        }
+        let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
+        let best = match query.kz {
+            0 => traverse::closest::<0>(&self.bvh, &query),
+            1 => traverse::closest::<1>(&self.bvh, &query),
+            _ => traverse::closest::<2>(&self.bvh, &query),
         };
-        let mut consider = |t: f32, prim: u32, bary: [f32; 3]| {
-            if t < best.t || (t == best.t && prim < best.prim) {
-                best = Hit { t, prim, bary };
-            }
-        };
-        if let Some(bvh) = &self.bvh {
-            let mut state = bvh.new_traversal(Vec3A::from(ray.dir));
-            let mut node;
-            let mut t_bound = ray.t_max;
-            traverse!(
-                bvh,
-                node,
-                state,
-                intersect_node(node, &query.node_ray, t_bound, state.oct_inv4),
-                {
-                    let prim = &self.primitives[state.primitive_id as usize];
-                    if let Some((t, bary)) = query.primitive(prim) {
-                        consider(t, prim.id, bary);
-                        t_bound = t_bound.min(t);
+        self.with_planes(ray, best)
+    }
+
+    /// `intersect` for every ray of `rays` into `hits` (same length), with the same answers.
+    /// Faster for many rays: runs of sixteen consecutive rays with one origin (camera rays
+    /// through neighbouring pixels) are traced as packets; other rays are traced interleaved,
+    /// so the memory latency of one overlaps the work of the others.
+    pub fn intersect_batch(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        assert_eq!(rays.len(), hits.len(), "one hit slot per ray");
+        let mut batch = Batch::new(rays.len());
+        let mut found = [traverse::NO_HIT; packet::PACKET];
+        for (rays, hits) in rays.chunks(BATCH).zip(hits.chunks_mut(BATCH)) {
+            batch.clear();
+            for (p, run) in rays.chunks(packet::PACKET).enumerate() {
+                let first = p * packet::PACKET;
+                let packed = <&[Ray; packet::PACKET]>::try_from(run)
+                    .is_ok_and(|run| packet::closest_packet(&self.bvh, run, &mut found));
+                if packed {
+                    for (k, (ray, &best)) in run.iter().zip(&found).enumerate() {
+                        hits[first + k] = self.with_planes(ray, best);
+                    }
+                } else if run.iter().all(|r| r.origin == run[0].origin) {
+                    // Coherent rays at a sign or axis boundary: one by one.
+                    for (k, ray) in run.iter().enumerate() {
+                        hits[first + k] = self.intersect(ray);
+                    }
+                } else {
+                    for (k, ray) in run.iter().enumerate() {
+                        if ray.is_valid() {
+                            batch.push(first + k, ray);
+                        } else {
+                            hits[first + k] = None;
+                        }
                     }
                 }
-            );
+            }
+            for kz in 0..3 {
+                let queries = &batch.queries[kz];
+                let out = &mut batch.closest[..queries.len()];
+                match kz {
+                    0 => stream::closest_stream::<0>(&self.bvh, queries, out),
+                    1 => stream::closest_stream::<1>(&self.bvh, queries, out),
+                    _ => stream::closest_stream::<2>(&self.bvh, queries, out),
+                }
+                for (&i, &best) in batch.index[kz].iter().zip(out.iter()) {
+                    hits[i] = self.with_planes(&rays[i], best);
+                }
+            }
         }
+    }
+
+    /// `occluded` for every ray of `rays` into `blocked` (same length), with the same answers;
+    /// faster for many incoherent rays, which are traced interleaved.
+    pub fn occluded_batch(&self, rays: &[Ray], blocked: &mut [bool]) {
+        assert_eq!(rays.len(), blocked.len(), "one answer slot per ray");
+        let mut batch = Batch::new(rays.len());
+        for (rays, blocked) in rays.chunks(BATCH).zip(blocked.chunks_mut(BATCH)) {
+            batch.clear();
+            for (i, ray) in rays.iter().enumerate() {
+                if !ray.is_valid() {
+                    blocked[i] = false;
+                } else if self.planes.iter().any(|p| p.intersect(ray).is_some()) {
+                    blocked[i] = true;
+                } else {
+                    batch.push(i, ray);
+                }
+            }
+            for kz in 0..3 {
+                let queries = &batch.queries[kz];
+                let out = &mut batch.any[..queries.len()];
+                match kz {
+                    0 => stream::any_stream::<0>(&self.bvh, queries, out),
+                    1 => stream::any_stream::<1>(&self.bvh, queries, out),
+                    _ => stream::any_stream::<2>(&self.bvh, queries, out),
+                }
+                for (&i, &hit) in batch.index[kz].iter().zip(out.iter()) {
+                    blocked[i] = hit;
+                }
+            }
+        }
+    }
+
+    /// The BVH's answer `best` (prim `u32::MAX` for none) against the infinite planes.
+    fn with_planes(&self, ray: &Ray, mut best: Hit) -> Option<Hit> {
         for plane in &self.planes {
-            if let Some(t) = query.plane(plane) {
-                consider(t, plane.id, [0.0; 3]);
+            if let Some(t) = plane.intersect(ray)
+                && (t < best.t || (t == best.t && plane.id < best.prim))
+            {
+                best = Hit {
+                    t,
+                    prim: plane.id,
+                    bary: [0.0; 3],
+                };
             }
         }
         (best.prim != u32::MAX).then_some(best)
@@ -306,52 +305,75 @@ impl Accel {
 
     /// True when anything lies on the ray in (t_min, t_max) (shadow rays).
     pub fn occluded(&self, ray: &Ray) -> bool {
-        let Some(query) = Query::new(ray) else {
+        if !ray.is_valid() {
             return false;
-        };
-        if self.planes.iter().any(|p| query.plane(p).is_some()) {
+        }
+        if self.planes.iter().any(|p| p.intersect(ray).is_some()) {
             return true;
         }
-        let Some(bvh) = &self.bvh else {
-            return false;
-        };
-        let mut state = bvh.new_traversal(Vec3A::from(ray.dir));
-        let mut node;
-        let mut hit = false;
-        traverse!(
-            bvh,
-            node,
-            state,
-            intersect_node(node, &query.node_ray, ray.t_max, state.oct_inv4),
-            {
-                if query
-                    .primitive(&self.primitives[state.primitive_id as usize])
-                    .is_some()
-                {
-                    hit = true;
-                    break;
-                }
-            }
-        );
-        hit
-    }
-}
-
-fn shape_bounds(shape: &Shape) -> Aabb {
-    match *shape {
-        Shape::Triangle([a, b, c]) => {
-            let min = a.min(b).min(c);
-            let max = a.max(b).max(c);
-            Aabb::new(min.into(), max.into())
-        }
-        Shape::Sphere { center, radius } => {
-            let r = Vec3::splat(radius);
-            Aabb::new((center - r).into(), (center + r).into())
+        let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
+        match query.kz {
+            0 => traverse::any::<0>(&self.bvh, &query),
+            1 => traverse::any::<1>(&self.bvh, &query),
+            _ => traverse::any::<2>(&self.bvh, &query),
         }
     }
 }
 
-fn build_cwbvh(aabbs: &[Aabb], params: BvhBuildParams) -> CwBvh {
-    let mut core_time = Duration::ZERO;
-    obvhs::cwbvh::builder::build_cwbvh(aabbs, params, &mut core_time)
+/// Rays per batch: their queries are sorted by dominant axis, then streamed.
+const BATCH: usize = 1024;
+
+/// Scratch space of a batch query, reused from chunk to chunk: the rays to stream, prepared
+/// and grouped by dominant axis, with their indices in the chunk.
+struct Batch {
+    queries: [Vec<RayQuery>; 3],
+    index: [Vec<usize>; 3],
+    closest: Vec<Hit>,
+    any: Vec<bool>,
+}
+
+impl Batch {
+    /// Scratch space for `rays` rays (coherent rays never need the stream's).
+    fn new(rays: usize) -> Batch {
+        let n = rays.min(BATCH);
+        Batch {
+            queries: Default::default(),
+            index: Default::default(),
+            closest: vec![traverse::NO_HIT; n],
+            any: vec![false; n],
+        }
+    }
+
+    /// Empties the stream lists for the next chunk.
+    fn clear(&mut self) {
+        for kz in 0..3 {
+            self.queries[kz].clear();
+            self.index[kz].clear();
+        }
+    }
+
+    /// Adds a valid ray, index `i` in the chunk.
+    fn push(&mut self, i: usize, ray: &Ray) {
+        let q = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
+        self.queries[q.kz].push(q);
+        self.index[q.kz].push(i);
+    }
+}
+
+/// PLOC over the primitive boxes, reinsertion, then the collapse to four-wide nodes.
+fn build_bvh4(prims: &Primitives, params: BvhBuildParams) -> Bvh4 {
+    if prims.is_empty() {
+        return Bvh4::default();
+    }
+    let aabbs = prims.bounds();
+    let mut bvh2 = PlocBuilder::with_capacity(aabbs.len()).build(
+        params.ploc_search_distance,
+        &aabbs,
+        (0..aabbs.len() as u32).collect(),
+        params.sort_precision,
+        params.search_depth_threshold,
+    );
+    drop(aabbs);
+    ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
+    Bvh4::collapse(&bvh2, prims)
 }

@@ -1,101 +1,46 @@
-//! A conservative ray test against the eight quantized child boxes of an obvhs CWBVH node.
+//! A conservative ray test against the four child boxes of a [`Node4`], one SIMD lane per child.
 //!
-//! obvhs's own node test floors t at 1e-4 and uses a reciprocal direction clamped at ±1/ε, both of
-//! which can cull a box that holds a hit. Here the children's boxes are decoded to world space
-//! (decoding rounds outward, so the decoded box still holds the child), slab distances are
-//! computed from the true reciprocal, and the far distance is widened by its rounding error bound.
+//! Slab distances are (plane − origin) · (1/d): three roundings (the difference, the reciprocal,
+//! the product), so each is within γ(3) of its exact value, relative, and keeps its sign. Scaling
+//! the far end of every interval by [`T_FAR_SCALE`] then covers the error of both ends, so a box
+//! that the exact ray enters is never culled (pbrt-v4's `Bounds3::IntersectP` argument). The
+//! ray's own t_min is used (no fixed floor), and a NaN anywhere counts as a hit, never a miss.
 
-use glam::{Vec3A, Vec4};
-use obvhs::cwbvh::node::{CwBvhNode, extract_byte64};
+use glam::Vec4;
 
+use super::wide::Node4;
 use crate::robust::gamma;
+
+/// 1 + 4γ(3): enough to cover (1 + γ(3)) / (1 − γ(3)) after its own rounding.
+pub const T_FAR_SCALE: f32 = 1.0 + 4.0 * gamma(3);
 
 /// The ray as the node test needs it.
 #[derive(Clone, Copy, Debug)]
 pub struct NodeRay {
-    /// Ray origin.
-    pub origin: Vec3A,
-    /// Per-component reciprocal of the direction; zero components become ±1e30 (never ±∞, so
-    /// that 0·∞ cannot make a NaN when the origin lies on a slab plane).
-    pub inv_dir: Vec3A,
+    /// Ray origin, per axis.
+    pub origin: [Vec4; 3],
+    /// Per-component reciprocal of the direction, per axis; zero components become ±1e30
+    /// (never ±∞, so that 0·∞ cannot make a NaN when the origin lies on a slab plane).
+    pub inv_dir: [Vec4; 3],
+    /// Per axis: the direction is negative, so the ray meets the maximum plane first.
+    pub negative: [bool; 3],
     /// Lower end of the parameter interval.
-    pub t_min: f32,
+    pub t_min: Vec4,
 }
 
-impl NodeRay {
-    /// Prepares a ray with a finite direction.
-    pub fn new(origin: Vec3A, dir: Vec3A, t_min: f32) -> NodeRay {
-        let safe = |d: f32| {
-            if d.abs() < 1e-30 {
-                1e30f32.copysign(d)
-            } else {
-                1.0 / d
-            }
-        };
-        NodeRay {
-            origin,
-            inv_dir: Vec3A::new(safe(dir.x), safe(dir.y), safe(dir.z)),
-            t_min,
-        }
-    }
-}
-
-/// Widening of the far slab distance: three rounded operations per distance, pbrt-v4's bound.
-const FAR_SCALE: f32 = 1.0 + 2.0 * gamma(3);
-
-/// The obvhs hit mask of the children of `node` that the ray enters before `t_max`. Four
-/// children are tested at a time (glam's `Vec4` maps onto SSE/NEON lanes).
+/// The children of `node` that the ray may enter at some t in [t_min, t_max], as a bit mask
+/// (bit k for child k), and the (rounded) entry distance of each.
 #[inline(always)]
-pub fn intersect_node(node: &CwBvhNode, ray: &NodeRay, t_max: f32, oct_inv4: u32) -> u32 {
-    let scale = [0, 1, 2].map(|k| f32::from_bits(u32::from(node.e[k]) << 23));
-    let (child_bits8, bit_index8) = node.get_child_and_index_bits(oct_inv4);
-    let t_far_limit = Vec4::splat(t_max * FAR_SCALE);
-    let t_min = Vec4::splat(ray.t_min);
-    // Per axis, the quantized planes the ray meets first and last, chosen by its direction sign.
-    let planes = [
-        (&node.child_min_x, &node.child_max_x),
-        (&node.child_min_y, &node.child_max_y),
-        (&node.child_min_z, &node.child_max_z),
-    ];
-    let mut hit_mask = 0;
-    for half in 0..2 {
-        let lanes = half * 4..half * 4 + 4;
-        let mut t_near = t_min;
-        let mut t_far = t_far_limit;
-        for axis in 0..3 {
-            let (lo, hi) = planes[axis];
-            let (near_q, far_q) = if ray.inv_dir[axis].is_sign_negative() {
-                (hi, lo)
-            } else {
-                (lo, hi)
-            };
-            let q = |qs: &[u8; 8]| {
-                let s = &qs[lanes.clone()];
-                Vec4::new(
-                    f32::from(s[0]),
-                    f32::from(s[1]),
-                    f32::from(s[2]),
-                    f32::from(s[3]),
-                )
-            };
-            let base = Vec4::splat(node.p[axis]);
-            let scale = Vec4::splat(scale[axis]);
-            let origin = Vec4::splat(ray.origin[axis]);
-            let inv = Vec4::splat(ray.inv_dir[axis]);
-            let near = ((base + q(near_q) * scale) - origin) * inv;
-            let far = ((base + q(far_q) * scale) - origin) * inv;
-            t_near = t_near.max(near);
-            t_far = t_far.min(far * FAR_SCALE);
-        }
-        let mut entered = t_near.cmple(t_far).bitmask();
-        while entered != 0 {
-            let lane = entered.trailing_zeros() as usize;
-            entered &= entered - 1;
-            let child = half * 4 + lane;
-            if node.child_meta[child] != 0 {
-                hit_mask |= extract_byte64(child_bits8, child) << extract_byte64(bit_index8, child);
-            }
-        }
+pub fn intersect_node4(node: &Node4, ray: &NodeRay, t_max: f32) -> (u32, Vec4) {
+    let mut t_near = ray.t_min;
+    let mut t_far = Vec4::splat(t_max);
+    for axis in 0..3 {
+        let near = usize::from(ray.negative[axis]);
+        let far = usize::from(!ray.negative[axis]);
+        let planes = &node.bounds[axis];
+        t_near = t_near.max((planes[near] - ray.origin[axis]) * ray.inv_dir[axis]);
+        t_far = t_far.min((planes[far] - ray.origin[axis]) * ray.inv_dir[axis]);
     }
-    hit_mask
+    let entered = !t_near.cmpgt(t_far * Vec4::splat(T_FAR_SCALE));
+    (entered.bitmask(), t_near)
 }

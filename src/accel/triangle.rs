@@ -68,6 +68,11 @@ fn edge_functions(a: [f32; 2], b: [f32; 2], c: [f32; 2]) -> (f32, f32, f32) {
     if e0 != 0.0 && e1 != 0.0 && e2 != 0.0 {
         return (e0, e1, e2);
     }
+    edge_functions_f64(a, b, c)
+}
+
+/// The edge functions computed in f64 and rounded to f32: exact signs where f32 gave a zero.
+pub fn edge_functions_f64(a: [f32; 2], b: [f32; 2], c: [f32; 2]) -> (f32, f32, f32) {
     let d = |v: [f32; 2]| [f64::from(v[0]), f64::from(v[1])];
     let (a, b, c) = (d(a), d(b), d(c));
     (

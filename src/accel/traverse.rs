@@ -1,0 +1,373 @@
+//! Single-ray traversal of the four-wide BVH: closest hit (children visited nearest first,
+//! subtrees culled once they start beyond the best hit) and any hit (shadow rays: no ordering,
+//! stop at the first hit). The ray's dominant axis is a const parameter all the way down.
+
+use std::cmp::Ordering;
+
+use glam::{Vec3, Vec4};
+
+use super::Hit;
+use super::node::{NodeRay, T_FAR_SCALE, intersect_node4};
+use super::sphere::intersect_sphere;
+use super::triangle4::{ShearedRay4, intersect_tri4};
+use super::wide::{Bvh4, Child, EMPTY, decode};
+
+/// A ray as the primitive tests of a leaf need it.
+#[derive(Clone, Copy, Debug)]
+pub struct LeafRay {
+    /// The sheared ray of the watertight triangle test.
+    pub tri: ShearedRay4,
+    /// Ray origin.
+    pub origin: Vec3,
+    /// Ray direction.
+    pub dir: Vec3,
+    /// Lower end of the (open) parameter interval.
+    pub t_min: f32,
+    /// Upper end of the (open) parameter interval.
+    pub t_max: f32,
+}
+
+/// A ray prepared for every test of a traversal.
+#[derive(Clone, Copy, Debug)]
+pub struct RayQuery {
+    /// The ray for the node test.
+    pub node: NodeRay,
+    /// The ray for the leaf tests.
+    pub leaf: LeafRay,
+    /// The dominant axis of the direction (`ShearedRay::kz`).
+    pub kz: usize,
+}
+
+impl RayQuery {
+    /// Prepares a ray with a finite, non-zero direction and t_min < t_max: the values of
+    /// `ShearedRay::new` and of the node test's reciprocal (±1e30 for |d| < 1e-30), computed
+    /// with the same correctly rounded operations, three lanes at a time.
+    pub fn new(origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> RayQuery {
+        let abs = dir.abs();
+        let kz = if abs.x > abs.y {
+            if abs.x > abs.z { 0 } else { 2 }
+        } else if abs.y > abs.z {
+            1
+        } else {
+            2
+        };
+        let (kx, ky) = ((kz + 1) % 3, (kz + 2) % 3);
+        let d = dir.extend(1.0);
+        let small = d.abs().cmplt(Vec4::splat(1e-30));
+        let inv = Vec4::select(small, Vec4::splat(1e30).copysign(d), Vec4::ONE / d);
+        let shear = Vec4::new(-dir[kx], -dir[ky], 1.0, 1.0) / Vec4::splat(dir[kz]);
+        let splat = |v: Vec3| [v.x, v.y, v.z].map(Vec4::splat);
+        let origin4 = splat(origin);
+        RayQuery {
+            node: NodeRay {
+                origin: origin4,
+                inv_dir: splat(inv.truncate()),
+                negative: [inv.x, inv.y, inv.z].map(f32::is_sign_negative),
+                t_min: Vec4::splat(t_min.max(0.0)),
+            },
+            leaf: LeafRay {
+                tri: ShearedRay4 {
+                    origin: origin4,
+                    sx: Vec4::splat(shear.x),
+                    sy: Vec4::splat(shear.y),
+                    sz: Vec4::splat(shear.z),
+                },
+                origin,
+                dir,
+                t_min,
+                t_max,
+            },
+            kz,
+        }
+    }
+}
+
+const INLINE_STACK: usize = 64;
+
+/// The traversal stack: child references with their entry distances. It lives on the call
+/// stack and only spills to the heap for trees deeper than any sane build makes.
+struct Stack {
+    entries: [(u32, f32); INLINE_STACK],
+    len: usize,
+    spill: Vec<(u32, f32)>,
+}
+
+impl Stack {
+    fn new() -> Stack {
+        Stack {
+            entries: [(EMPTY, 0.0); INLINE_STACK],
+            len: 0,
+            spill: Vec::new(),
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, child: u32, t: f32) {
+        if self.len < INLINE_STACK {
+            self.entries[self.len] = (child, t);
+            self.len += 1;
+        } else {
+            self.spill.push((child, t));
+        }
+    }
+
+    fn clear(&mut self) {
+        self.len = 0;
+        self.spill.clear();
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<(u32, f32)> {
+        if !self.spill.is_empty() {
+            return self.spill.pop();
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        Some(self.entries[self.len])
+    }
+}
+
+/// Keeps `candidate` when it is nearer than `best`, or as near with a lower primitive id.
+#[inline(always)]
+pub fn consider(best: &mut Hit, t: f32, prim: u32, bary: impl FnOnce() -> [f32; 3]) {
+    if t < best.t || (t == best.t && prim < best.prim) {
+        *best = Hit {
+            t,
+            prim,
+            bary: bary(),
+        };
+    }
+}
+
+/// Tests one leaf for the closest hit.
+#[inline(always)]
+pub fn closest_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child, best: &mut Hit) {
+    match leaf {
+        Child::Triangles { block, count } => {
+            let tri = &bvh.triangles[block];
+            if let Some(h) = intersect_tri4::<KZ>(&q.tri, tri, count, q.t_min, q.t_max, best.t) {
+                let t = h.t.to_array();
+                let mut bits = h.mask;
+                while bits != 0 {
+                    let lane = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    consider(best, t[lane], tri.ids[lane], || h.bary(lane));
+                }
+            }
+        }
+        Child::Spheres { first, count } => {
+            for s in &bvh.spheres[first..first + count] {
+                if let Some(t) =
+                    intersect_sphere(q.origin, q.dir, s.center, s.radius, q.t_min, q.t_max)
+                {
+                    consider(best, t, s.id, || [0.0; 3]);
+                }
+            }
+        }
+        Child::Node(_) => unreachable!("not a leaf"),
+    }
+}
+
+/// True when the leaf holds anything in (t_min, t_max).
+#[inline(always)]
+fn any_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child) -> bool {
+    match leaf {
+        Child::Triangles { block, count } => {
+            let tri = &bvh.triangles[block];
+            intersect_tri4::<KZ>(&q.tri, tri, count, q.t_min, q.t_max, f32::INFINITY).is_some()
+        }
+        Child::Spheres { first, count } => bvh.spheres[first..first + count].iter().any(|s| {
+            intersect_sphere(q.origin, q.dir, s.center, s.radius, q.t_min, q.t_max).is_some()
+        }),
+        Child::Node(_) => unreachable!("not a leaf"),
+    }
+}
+
+/// The state of one ray's closest-hit traversal, advanced a node or a leaf at a time.
+pub struct Closest {
+    stack: Stack,
+    current: u32,
+    /// The best hit so far (prim `u32::MAX` while there is none).
+    pub best: Hit,
+}
+
+impl Closest {
+    /// A traversal that has not started.
+    pub fn new() -> Closest {
+        Closest {
+            stack: Stack::new(),
+            current: EMPTY,
+            best: NO_HIT,
+        }
+    }
+
+    /// Starts over at the root for a new ray.
+    #[inline(always)]
+    pub fn restart(&mut self, bvh: &Bvh4) {
+        self.stack.clear();
+        self.current = bvh.root;
+        self.best = NO_HIT;
+    }
+
+    /// What is visited next.
+    #[inline(always)]
+    pub fn current(&self) -> u32 {
+        self.current
+    }
+
+    /// True once the traversal has nothing left to visit.
+    #[inline(always)]
+    pub fn is_done(&self) -> bool {
+        self.current == EMPTY
+    }
+
+    /// Visits the current node (choosing the next one) or tests the current leaf (then takes
+    /// the nearest pending subtree that may still hold a hit as near as the best one).
+    #[inline(always)]
+    pub fn step<const KZ: usize>(&mut self, bvh: &Bvh4, q: &RayQuery) {
+        match decode(self.current) {
+            Child::Node(i) => {
+                let node = &bvh.nodes[i];
+                let (mask, t_near) = intersect_node4(node, &q.node, self.best.t.min(q.leaf.t_max));
+                if mask & (mask.wrapping_sub(1)) == 0 && mask != 0 {
+                    self.current = node.children[mask.trailing_zeros() as usize];
+                    return;
+                }
+                if mask != 0 {
+                    // Sort the entered children far to near; descend into the nearest.
+                    let t = t_near.to_array();
+                    let mut order = [(0.0f32, EMPTY); 4];
+                    let mut n = 0;
+                    let mut bits = mask;
+                    while bits != 0 {
+                        let lane = bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        let entry = (t[lane], node.children[lane]);
+                        let mut k = n;
+                        while k > 0 && order[k - 1].0 < entry.0 {
+                            order[k] = order[k - 1];
+                            k -= 1;
+                        }
+                        order[k] = entry;
+                        n += 1;
+                    }
+                    for &(t, child) in &order[..n - 1] {
+                        self.stack.push(child, t);
+                    }
+                    self.current = order[n - 1].1;
+                    return;
+                }
+            }
+            leaf => closest_in_leaf::<KZ>(bvh, &q.leaf, leaf, &mut self.best),
+        }
+        // The entry distances are rounded, hence the same scale as in the node test.
+        let bound = self.best.t * T_FAR_SCALE;
+        loop {
+            let Some((child, t)) = self.stack.pop() else {
+                self.current = EMPTY;
+                return;
+            };
+            if t.partial_cmp(&bound) != Some(Ordering::Greater) {
+                self.current = child;
+                return;
+            }
+        }
+    }
+}
+
+/// No hit yet.
+pub const NO_HIT: Hit = Hit {
+    t: f32::INFINITY,
+    prim: u32::MAX,
+    bary: [0.0; 3],
+};
+
+/// The closest hit in the BVH (ties to the lower primitive id); prim `u32::MAX` if none.
+pub fn closest<const KZ: usize>(bvh: &Bvh4, q: &RayQuery) -> Hit {
+    let mut state = Closest::new();
+    state.restart(bvh);
+    while !state.is_done() {
+        state.step::<KZ>(bvh, q);
+    }
+    state.best
+}
+
+/// The state of one ray's any-hit traversal.
+pub struct Any {
+    stack: Stack,
+    current: u32,
+    /// Set once something is hit.
+    pub hit: bool,
+}
+
+impl Any {
+    /// A traversal that has not started.
+    pub fn new() -> Any {
+        Any {
+            stack: Stack::new(),
+            current: EMPTY,
+            hit: false,
+        }
+    }
+
+    /// Starts over at the root for a new ray.
+    #[inline(always)]
+    pub fn restart(&mut self, bvh: &Bvh4) {
+        self.stack.clear();
+        self.current = bvh.root;
+        self.hit = false;
+    }
+
+    /// What is visited next.
+    #[inline(always)]
+    pub fn current(&self) -> u32 {
+        self.current
+    }
+
+    /// True once something is hit or nothing is left to visit.
+    #[inline(always)]
+    pub fn is_done(&self) -> bool {
+        self.current == EMPTY
+    }
+
+    /// Visits the current node or tests the current leaf.
+    #[inline(always)]
+    pub fn step<const KZ: usize>(&mut self, bvh: &Bvh4, q: &RayQuery) {
+        match decode(self.current) {
+            Child::Node(i) => {
+                let node = &bvh.nodes[i];
+                let (mask, _) = intersect_node4(node, &q.node, q.leaf.t_max);
+                if mask != 0 {
+                    let mut bits = mask & (mask - 1);
+                    while bits != 0 {
+                        let lane = bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        self.stack.push(node.children[lane], 0.0);
+                    }
+                    self.current = node.children[mask.trailing_zeros() as usize];
+                    return;
+                }
+            }
+            leaf => {
+                if any_in_leaf::<KZ>(bvh, &q.leaf, leaf) {
+                    self.hit = true;
+                    self.current = EMPTY;
+                    return;
+                }
+            }
+        }
+        self.current = self.stack.pop().map_or(EMPTY, |(child, _)| child);
+    }
+}
+
+/// True when anything in the BVH lies on the ray in (t_min, t_max).
+pub fn any<const KZ: usize>(bvh: &Bvh4, q: &RayQuery) -> bool {
+    let mut state = Any::new();
+    state.restart(bvh);
+    while !state.is_done() {
+        state.step::<KZ>(bvh, q);
+    }
+    state.hit
+}

@@ -1,0 +1,229 @@
+//! The watertight ray/triangle test of [`super::triangle`] on a block of four triangles at once,
+//! one per SIMD lane, with the ray's dominant axis a const parameter (so the axis permutation
+//! costs nothing). Every lane computes exactly what the one-triangle test computes, operation
+//! for operation, so the two agree bit for bit.
+
+use glam::Vec4;
+
+use super::leaf::Tri4;
+use super::triangle::edge_functions_f64;
+use crate::robust::gamma;
+
+/// The sheared ray (`super::triangle::ShearedRay`) splatted across the four lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct ShearedRay4 {
+    /// Ray origin, per axis.
+    pub origin: [Vec4; 3],
+    /// Shear of x by z.
+    pub sx: Vec4,
+    /// Shear of y by z.
+    pub sy: Vec4,
+    /// Scale of z.
+    pub sz: Vec4,
+}
+
+/// The lanes of a block that the ray hits, with what a hit needs.
+#[derive(Clone, Copy, Debug)]
+pub struct Tri4Hits {
+    /// Bit k set when triangle k is hit.
+    pub mask: u32,
+    /// Ray parameters.
+    pub t: Vec4,
+    /// Edge functions (unnormalized barycentrics of vertices 0, 1, 2).
+    pub e: [Vec4; 3],
+    /// 1 / (e0 + e1 + e2).
+    pub inv_det: Vec4,
+}
+
+impl Tri4Hits {
+    /// Barycentric weights of lane `lane`.
+    pub fn bary(&self, lane: usize) -> [f32; 3] {
+        let w = self.e.map(|e| e * self.inv_det);
+        [w[0][lane], w[1][lane], w[2][lane]]
+    }
+}
+
+/// The vertices of a block relative to a ray origin (`v[vertex][axis]`).
+pub type Relative = [[Vec4; 3]; 3];
+
+/// The vertices of `tri` minus `origin`: shared by every ray from that origin.
+#[inline(always)]
+pub fn relative(tri: &Tri4, origin: &[Vec4; 3]) -> Relative {
+    tri.v
+        .map(|p| [p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]])
+}
+
+/// Tests the first `count` triangles of `tri` over (t_min, t_max), keeping only hits with
+/// t ≤ t_best. `KZ` is the ray's dominant axis (`ShearedRay::kz`).
+#[inline(always)]
+pub fn intersect_tri4<const KZ: usize>(
+    ray: &ShearedRay4,
+    tri: &Tri4,
+    count: usize,
+    t_min: f32,
+    t_max: f32,
+    t_best: f32,
+) -> Option<Tri4Hits> {
+    let rel = relative(tri, &ray.origin);
+    intersect_relative::<KZ>(&rel, ray.sx, ray.sy, ray.sz, count, [t_min, t_max, t_best])
+}
+
+/// [`intersect_tri4`] on vertices already relative to the ray origin, with the ray's shear
+/// (sx, sy, sz) and its bounds [t_min, t_max, t_best].
+#[inline(always)]
+pub fn intersect_relative<const KZ: usize>(
+    rel: &Relative,
+    sx: Vec4,
+    sy: Vec4,
+    sz: Vec4,
+    count: usize,
+    [t_min, t_max, t_best]: [f32; 3],
+) -> Option<Tri4Hits> {
+    let kx = (KZ + 1) % 3;
+    let ky = (kx + 1) % 3;
+    let sheared = rel.map(|v| [v[kx] + sx * v[KZ], v[ky] + sy * v[KZ]]);
+    let [a, b, c] = sheared;
+    let mut e0 = b[0] * c[1] - b[1] * c[0];
+    let mut e1 = c[0] * a[1] - c[1] * a[0];
+    let mut e2 = a[0] * b[1] - a[1] * b[0];
+    let valid = (1u32 << count) - 1;
+    let zero = Vec4::ZERO;
+    let any_zero = (e0.cmpeq(zero) | e1.cmpeq(zero) | e2.cmpeq(zero)).bitmask() & valid;
+    let mut negative = e0.cmplt(zero) | e1.cmplt(zero) | e2.cmplt(zero);
+    let mut positive = e0.cmpgt(zero) | e1.cmpgt(zero) | e2.cmpgt(zero);
+    // Lanes with an exact zero are refined before their signs count; the others are decided.
+    if ((!(negative & positive)).bitmask() | any_zero) & valid == 0 {
+        return None;
+    }
+    if any_zero != 0 {
+        refine_in_f64(&sheared, any_zero, [&mut e0, &mut e1, &mut e2]);
+        negative = e0.cmplt(zero) | e1.cmplt(zero) | e2.cmplt(zero);
+        positive = e0.cmpgt(zero) | e1.cmpgt(zero) | e2.cmpgt(zero);
+    }
+    let det = e0 + e1 + e2;
+    let inside = !(negative & positive) & det.cmpne(zero) & det.is_finite_mask();
+    let mut mask = inside.bitmask() & valid;
+    if mask == 0 {
+        return None;
+    }
+    let z = rel.map(|v| v[KZ] * sz);
+    let t_scaled = e0 * z[0] + e1 * z[1] + e2 * z[2];
+    let inv_det = Vec4::ONE / det;
+    let t = t_scaled * inv_det;
+    let in_range =
+        t.cmpgt(Vec4::splat(t_min)) & t.cmplt(Vec4::splat(t_max)) & t.cmple(Vec4::splat(t_best));
+    mask &= in_range.bitmask();
+    if mask == 0 {
+        return None;
+    }
+    // The computed t may be off by its rounding error; reject hits that cannot be told from t ≤ 0.
+    let max_z = z[0].abs().max(z[1].abs()).max(z[2].abs());
+    let max_x = zero.max(a[0].abs()).max(b[0].abs()).max(c[0].abs());
+    let max_y = zero.max(a[1].abs()).max(b[1].abs()).max(c[1].abs());
+    let delta_z = Vec4::splat(gamma(3)) * max_z;
+    let delta_x = Vec4::splat(gamma(5)) * (max_x + max_z);
+    let delta_y = Vec4::splat(gamma(5)) * (max_y + max_z);
+    let delta_e = Vec4::splat(2.0)
+        * (Vec4::splat(gamma(2)) * max_x * max_y + delta_y * max_x + delta_x * max_y);
+    let max_e = e0.abs().max(e1.abs()).max(e2.abs());
+    let delta_t = Vec4::splat(3.0)
+        * (Vec4::splat(gamma(3)) * max_e * max_z + delta_e * max_z + delta_z * max_e)
+        * inv_det.abs();
+    mask &= (!t.cmple(delta_t)).bitmask();
+    (mask != 0).then_some(Tri4Hits {
+        mask,
+        t,
+        e: [e0, e1, e2],
+        inv_det,
+    })
+}
+
+/// Recomputes the edge functions of the lanes in `lanes` in f64 (see
+/// [`super::triangle::edge_functions_f64`]).
+#[cold]
+#[inline(never)]
+fn refine_in_f64(sheared: &[[Vec4; 2]; 3], lanes: u32, e: [&mut Vec4; 3]) {
+    let mut out = [e[0].to_array(), e[1].to_array(), e[2].to_array()];
+    let mut bits = lanes;
+    while bits != 0 {
+        let lane = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        let point = |v: usize| [sheared[v][0][lane], sheared[v][1][lane]];
+        let (e0, e1, e2) = edge_functions_f64(point(0), point(1), point(2));
+        out[0][lane] = e0;
+        out[1][lane] = e1;
+        out[2][lane] = e2;
+    }
+    for (dst, src) in e.into_iter().zip(out) {
+        *dst = Vec4::from_array(src);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::*;
+    use crate::accel::triangle::{ShearedRay, intersect_triangle};
+    use crate::sampler::PixelRng;
+
+    fn lanes_of(ray: &ShearedRay) -> ShearedRay4 {
+        ShearedRay4 {
+            origin: [0, 1, 2].map(|a| Vec4::splat(ray.origin[a])),
+            sx: Vec4::splat(ray.sx),
+            sy: Vec4::splat(ray.sy),
+            sz: Vec4::splat(ray.sz),
+        }
+    }
+
+    fn check<const KZ: usize>(ray: &ShearedRay, tris: &[[Vec3; 3]], t_min: f32) -> usize {
+        let block = Tri4::new(tris.iter().enumerate().map(|(i, &p)| (p, i as u32)));
+        let hits = intersect_tri4::<KZ>(&lanes_of(ray), &block, tris.len(), t_min, 1e30, 1e30);
+        let mut found = 0;
+        for (lane, p) in tris.iter().enumerate() {
+            let single = intersect_triangle(ray, p, t_min, 1e30);
+            let four = hits
+                .filter(|h| h.mask & (1 << lane) != 0)
+                .map(|h| (h.t[lane].to_bits(), h.bary(lane).map(f32::to_bits)));
+            let one = single.map(|h| (h.t.to_bits(), h.bary.map(f32::to_bits)));
+            assert_eq!(four, one, "lane {lane} of {tris:?}, ray {ray:?}");
+            found += usize::from(one.is_some());
+        }
+        found
+    }
+
+    #[test]
+    fn four_lanes_agree_bit_for_bit_with_the_one_triangle_test() {
+        let mut rng = PixelRng::new(5, 6, 7);
+        let mut next = || rng.next_f32() * 2.0 - 1.0;
+        let mut hits = 0;
+        for i in 0..20_000 {
+            let origin = Vec3::new(next(), next(), next()) * 3.0;
+            let corner = Vec3::new(next(), next(), next());
+            let mut tris: Vec<[Vec3; 3]> = (0..1 + i % 4)
+                .map(|_| {
+                    let mut e = |s: f32| Vec3::new(next(), next(), next()) * s;
+                    [corner, corner + e(0.5), corner + e(0.5)]
+                })
+                .collect();
+            if i % 7 == 0 {
+                // Degenerate: a repeated vertex.
+                tris[0][2] = tris[0][1];
+            }
+            // Aim at a vertex or an edge midpoint, where edge functions are zero or nearly so.
+            let target = match i % 3 {
+                0 => tris[0][0],
+                1 => (tris[0][1] + tris[0][2]) * 0.5,
+                _ => (tris[0][0] + tris[0][1] + tris[0][2]) / 3.0,
+            };
+            let ray = ShearedRay::new(origin, target - origin);
+            let t_min = if i % 5 == 0 { 0.5 } else { 0.0 };
+            hits += match ray.kz {
+                0 => check::<0>(&ray, &tris, t_min),
+                1 => check::<1>(&ray, &tris, t_min),
+                _ => check::<2>(&ray, &tris, t_min),
+            };
+        }
+        assert!(hits > 5000, "the rays hit: {hits}");
+    }
+}

@@ -1,0 +1,349 @@
+//! The four-wide BVH that raio traverses, collapsed from obvhs's binary PLOC tree: every node
+//! holds its four children's boxes as exact f32 planes in SoA (one SIMD lane per child), and a
+//! leaf is one block of up to four primitives of one kind.
+
+use glam::Vec4;
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use rayon::prelude::*;
+
+use super::leaf::{SphereRecord, Tri4};
+use super::primitives::{Primitives, Shape};
+
+/// A child slot with nothing in it (its box is empty, so no ray ever enters it).
+pub const EMPTY: u32 = u32::MAX;
+const LEAF: u32 = 1 << 31;
+const SPHERES: u32 = 1 << 30;
+const COUNT_SHIFT: u32 = 28;
+const INDEX_MASK: u32 = (1 << COUNT_SHIFT) - 1;
+/// The most primitives in one leaf: one SIMD block.
+pub const LEAF_SIZE: usize = 4;
+
+/// What a child reference points at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Child {
+    /// An inner node: `Bvh4::nodes[i]`.
+    Node(usize),
+    /// A leaf: `Bvh4::triangles[i]`, whose first `count` lanes are used.
+    Triangles {
+        /// Block index.
+        block: usize,
+        /// Triangles in the block.
+        count: usize,
+    },
+    /// A leaf: `Bvh4::spheres[first..first + count]`.
+    Spheres {
+        /// First sphere.
+        first: usize,
+        /// Spheres in the leaf.
+        count: usize,
+    },
+}
+
+/// Decodes a child reference (not `EMPTY`).
+#[inline(always)]
+pub fn decode(child: u32) -> Child {
+    if child & LEAF == 0 {
+        return Child::Node(child as usize);
+    }
+    let index = (child & INDEX_MASK) as usize;
+    let count = ((child >> COUNT_SHIFT) & 3) as usize + 1;
+    if child & SPHERES == 0 {
+        Child::Triangles {
+            block: index,
+            count,
+        }
+    } else {
+        Child::Spheres {
+            first: index,
+            count,
+        }
+    }
+}
+
+fn encode_leaf(index: usize, count: usize, spheres: bool) -> u32 {
+    assert!(index <= INDEX_MASK as usize, "too many leaves for the BVH");
+    let kind = if spheres { SPHERES } else { 0 };
+    LEAF | kind | ((count as u32 - 1) << COUNT_SHIFT) | index as u32
+}
+
+/// An inner node: the boxes of its four children, lane k for child k.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub struct Node4 {
+    /// `bounds[axis][0]` holds the children's minima along `axis`, `bounds[axis][1]` their maxima.
+    pub bounds: [[Vec4; 2]; 3],
+    /// Child references (`EMPTY` for unused lanes).
+    pub children: [u32; 4],
+}
+
+impl Node4 {
+    const EMPTY: Node4 = Node4 {
+        bounds: [[Vec4::INFINITY, Vec4::NEG_INFINITY]; 3],
+        children: [EMPTY; 4],
+    };
+
+    fn set_child(&mut self, lane: usize, aabb: &Aabb, child: u32) {
+        for axis in 0..3 {
+            self.bounds[axis][0][lane] = aabb.min[axis];
+            self.bounds[axis][1][lane] = aabb.max[axis];
+        }
+        self.children[lane] = child;
+    }
+}
+
+/// The collapsed tree and the primitives it indexes.
+#[derive(Debug)]
+pub struct Bvh4 {
+    /// The root: `EMPTY` for a scene with no primitive, else a node or a leaf.
+    pub root: u32,
+    /// Inner nodes.
+    pub nodes: Vec<Node4>,
+    /// Triangle leaves.
+    pub triangles: Vec<Tri4>,
+    /// Sphere leaves (contiguous runs).
+    pub spheres: Vec<SphereRecord>,
+}
+
+impl Default for Bvh4 {
+    /// The tree of a scene with no primitive.
+    fn default() -> Bvh4 {
+        Bvh4 {
+            root: EMPTY,
+            nodes: Vec::new(),
+            triangles: Vec::new(),
+            spheres: Vec::new(),
+        }
+    }
+}
+
+impl Bvh4 {
+    /// An empty tree with room for about `prims` primitives.
+    fn with_capacity(prims: usize) -> Bvh4 {
+        Bvh4 {
+            root: EMPTY,
+            nodes: Vec::with_capacity(prims / 5 + 16),
+            triangles: Vec::with_capacity(prims / 3 + 16),
+            spheres: Vec::new(),
+        }
+    }
+}
+
+/// The primitives of a leaf block, and how many there are.
+type LeafPrims = ([u32; LEAF_SIZE], usize);
+
+/// The primitives under binary node `i` when they fit one leaf block: at most `LEAF_SIZE`, all
+/// of one kind. The walk gives up as soon as the subtree is too big, so it costs a few nodes.
+fn leaf_prims(bvh2: &Bvh2, prims_of: &Primitives, i: usize) -> Option<LeafPrims> {
+    let mut prims = [0u32; LEAF_SIZE];
+    let mut n = 0;
+    // A binary tree of at most LEAF_SIZE leaves never needs a deeper stack than this.
+    let mut stack = [0usize; LEAF_SIZE];
+    stack[0] = i;
+    let mut len = 1;
+    while len > 0 {
+        len -= 1;
+        let node = &bvh2.nodes[stack[len]];
+        let first = node.first_index as usize;
+        if node.is_leaf() {
+            for &p in &bvh2.primitive_indices[first..first + node.prim_count as usize] {
+                if n == LEAF_SIZE {
+                    return None;
+                }
+                prims[n] = p;
+                n += 1;
+            }
+        } else {
+            if len + 2 > LEAF_SIZE {
+                return None;
+            }
+            stack[len] = first + 1;
+            stack[len + 1] = first;
+            len += 2;
+        }
+    }
+    let spheres = |p: &u32| prims_of.is_sphere(*p);
+    let uniform = prims[..n].iter().all(spheres) || !prims[..n].iter().any(spheres);
+    uniform.then_some((prims, n))
+}
+
+/// Binary subtrees at this four-wide depth are collapsed in parallel.
+const PARALLEL_DEPTH: usize = 3;
+
+/// A binary child of a node being built: its index, and its primitives if it is a leaf block.
+#[derive(Clone, Copy)]
+struct Kid {
+    index: usize,
+    leaf: Option<LeafPrims>,
+}
+
+impl Bvh4 {
+    /// Collapses a binary BVH over `prims` (whose leaves hold one primitive each, as PLOC
+    /// builds them) into a four-wide one. Each node takes the four largest-area subtrees below
+    /// it; a subtree of at most four primitives of one kind becomes a leaf block. Below the top
+    /// levels the subtrees are collapsed in parallel on the current rayon pool; the result does
+    /// not depend on the thread count.
+    pub fn collapse(bvh2: &Bvh2, shapes: &Primitives) -> Bvh4 {
+        let mut out = Bvh4::with_capacity(shapes.len());
+        if bvh2.nodes.is_empty() {
+            return out;
+        }
+        if let Some(prims) = leaf_prims(bvh2, shapes, 0) {
+            out.root = out.leaf(shapes, prims);
+            return out;
+        }
+        // The top levels, with the subtrees below them left as jobs: (binary node, slot).
+        let mut jobs = Vec::new();
+        out.root = out.subtree(bvh2, shapes, 0, PARALLEL_DEPTH, &mut jobs);
+        let parts: Vec<Bvh4> = jobs
+            .par_iter()
+            .map(|&(index, _)| {
+                // Room for a subtree four times its fair share, in untouched (so unpaged) memory:
+                // growing a vector copies it and faults its pages in twice.
+                let share = 4 * shapes.len() / jobs.len().max(1);
+                let mut part = Bvh4::with_capacity(share);
+                part.root = part.subtree(bvh2, shapes, index, usize::MAX, &mut Vec::new());
+                part
+            })
+            .collect();
+        for (part, &(_, (node, lane))) in parts.into_iter().zip(&jobs) {
+            out.nodes[node].children[lane] = out.append(part);
+        }
+        out
+    }
+
+    /// Collapses the binary subtree at `root` (not a leaf block) into nodes of `self`, and
+    /// returns its reference. Nodes `depth` levels down are not built but left in `jobs`, with
+    /// the slot (node, lane) that will point at them.
+    fn subtree(
+        &mut self,
+        bvh2: &Bvh2,
+        shapes: &Primitives,
+        root: usize,
+        depth: usize,
+        jobs: &mut Vec<(usize, (usize, usize))>,
+    ) -> u32 {
+        let top = self.nodes.len();
+        self.nodes.push(Node4::EMPTY);
+        let mut work = vec![(root, top, 0usize)];
+        while let Some((b2, slot, level)) = work.pop() {
+            let kid = |index: usize| Kid {
+                index,
+                leaf: leaf_prims(bvh2, shapes, index),
+            };
+            let first = bvh2.nodes[b2].first_index as usize;
+            let unused = Kid {
+                index: 0,
+                leaf: None,
+            };
+            let mut kids = [kid(first), kid(first + 1), unused, unused];
+            let mut len = 2;
+            while len < 4 {
+                // Open the largest child that is not a leaf block.
+                let widest = (0..len)
+                    .filter(|&k| kids[k].leaf.is_none())
+                    .max_by(|&a, &b| {
+                        let area = |k: usize| bvh2.nodes[kids[k].index].aabb().half_area();
+                        area(a).total_cmp(&area(b))
+                    });
+                let Some(k) = widest else { break };
+                let first = bvh2.nodes[kids[k].index].first_index as usize;
+                kids[k] = kid(first);
+                kids[len] = kid(first + 1);
+                len += 1;
+            }
+            let mut node = Node4::EMPTY;
+            for (lane, kid) in kids[..len].iter().enumerate() {
+                let child = match kid.leaf {
+                    Some(prims) => self.leaf(shapes, prims),
+                    None if level + 1 == depth => {
+                        jobs.push((kid.index, (slot, lane)));
+                        EMPTY
+                    }
+                    None => {
+                        assert!(
+                            !bvh2.nodes[kid.index].is_leaf(),
+                            "binary leaves hold one primitive each"
+                        );
+                        self.nodes.push(Node4::EMPTY);
+                        work.push((kid.index, self.nodes.len() - 1, level + 1));
+                        (self.nodes.len() - 1) as u32
+                    }
+                };
+                node.set_child(lane, bvh2.nodes[kid.index].aabb(), child);
+            }
+            self.nodes[slot] = node;
+        }
+        top as u32
+    }
+
+    /// Appends the nodes and leaves of `part`, and returns its root's reference here.
+    fn append(&mut self, part: Bvh4) -> u32 {
+        let (nodes, triangles, spheres) =
+            (self.nodes.len(), self.triangles.len(), self.spheres.len());
+        let relocate = |child: u32| {
+            if child == EMPTY {
+                return EMPTY;
+            }
+            match decode(child) {
+                Child::Node(i) => (i + nodes) as u32,
+                Child::Triangles { block, count } => encode_leaf(block + triangles, count, false),
+                Child::Spheres { first, count } => encode_leaf(first + spheres, count, true),
+            }
+        };
+        self.nodes.extend(part.nodes.iter().map(|n| Node4 {
+            bounds: n.bounds,
+            children: n.children.map(relocate),
+        }));
+        self.triangles.extend_from_slice(&part.triangles);
+        self.spheres.extend_from_slice(&part.spheres);
+        relocate(part.root)
+    }
+
+    /// Reads a word from each cache line of what `child` points at, so that the fetch starts now;
+    /// the result means nothing.
+    #[inline(always)]
+    pub fn touch(&self, child: u32) -> u32 {
+        if child == EMPTY {
+            return 0;
+        }
+        match decode(child) {
+            Child::Node(i) => {
+                let n = &self.nodes[i];
+                n.bounds[0][0].x.to_bits() ^ n.children[0]
+            }
+            Child::Triangles { block, .. } => {
+                let t = &self.triangles[block];
+                t.v[0][0].x.to_bits() ^ t.v[1][1].x.to_bits() ^ t.v[2][2].x.to_bits() ^ t.ids[0]
+            }
+            Child::Spheres { .. } => 0,
+        }
+    }
+
+    /// Makes a leaf block of `prims` (sorted by id).
+    fn leaf(&mut self, shapes: &Primitives, (mut prims, n): LeafPrims) -> u32 {
+        let prims = &mut prims[..n];
+        prims.sort_unstable();
+        if shapes.is_sphere(prims[0]) {
+            let first = self.spheres.len();
+            self.spheres
+                .extend(prims.iter().map(|&p| match shapes.shape(p) {
+                    Shape::Sphere { center, radius } => SphereRecord {
+                        center,
+                        radius,
+                        id: p,
+                    },
+                    Shape::Triangle(_) => unreachable!("a leaf holds one kind"),
+                }));
+            encode_leaf(first, n, true)
+        } else {
+            let block = self.triangles.len();
+            self.triangles
+                .push(Tri4::new(prims.iter().map(|&p| match shapes.shape(p) {
+                    Shape::Triangle(v) => (v, p),
+                    Shape::Sphere { .. } => unreachable!("a leaf holds one kind"),
+                })));
+            encode_leaf(block, n, false)
+        }
+    }
+}

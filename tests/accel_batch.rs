@@ -1,0 +1,145 @@
+//! The batch queries (packets of camera rays, interleaved incoherent rays) give exactly the
+//! answers of the one-ray queries, hit for hit and bit for bit, whatever mix of rays they get.
+
+mod common;
+
+use common::{icosphere, orthographic_camera, perspective_camera};
+use glam::Vec3;
+use raio::accel::{Accel, BuildPreset, Hit};
+use raio::camera::Camera;
+use raio::ray::Ray;
+use raio::sampler::PixelRng;
+use raio::scene::{Plane, Scene, Sphere};
+
+/// Two meshes, a few spheres and a ground plane.
+fn scene() -> Scene {
+    let mut scene = Scene::default();
+    scene.materials.push(Default::default());
+    scene
+        .meshes
+        .push(icosphere(4, 1.0, Vec3::new(-0.6, 0.0, 0.0)));
+    scene
+        .meshes
+        .push(icosphere(2, 0.5, Vec3::new(1.0, 0.3, -0.5)));
+    for k in 0..5 {
+        scene.spheres.push(Sphere {
+            center: Vec3::new(-2.0 + k as f32, -0.6, 1.2),
+            radius: 0.3,
+            material: 0,
+        });
+    }
+    scene.planes.push(Plane {
+        point: Vec3::new(0.0, -1.0, 0.0),
+        normal: Vec3::Y,
+        material: 0,
+    });
+    scene
+}
+
+/// Camera rays in 4x4 pixel blocks (as the renderer orders them), then in rows.
+fn camera_rays(camera: &Camera) -> Vec<Ray> {
+    let (w, h) = (camera.width, camera.height);
+    let mut rays = Vec::new();
+    for by in (0..h).step_by(4) {
+        for bx in (0..w).step_by(4) {
+            for y in by..(by + 4).min(h) {
+                for x in bx..(bx + 4).min(w) {
+                    rays.push(camera.ray(f64::from(x) + 0.5, f64::from(y) + 0.5));
+                }
+            }
+        }
+    }
+    for y in 0..h {
+        for x in 0..w {
+            rays.push(camera.ray(f64::from(x) + 0.25, f64::from(y) + 0.75));
+        }
+    }
+    rays
+}
+
+/// Rays from seeded points in a box towards seeded directions, with some invalid ones.
+fn incoherent_rays(count: usize) -> Vec<Ray> {
+    let mut rng = PixelRng::new(11, 3, 4);
+    let mut next = || rng.next_f32() * 2.0 - 1.0;
+    let mut rays: Vec<Ray> = (0..count)
+        .map(|_| {
+            let origin = Vec3::new(next(), next(), next()) * 2.5;
+            let dir = Vec3::new(next(), next(), next());
+            let mut ray = Ray::new(origin, dir);
+            ray.t_max = 1.0 + 4.0 * next().abs();
+            ray
+        })
+        .collect();
+    rays[7].dir = Vec3::ZERO;
+    rays[100].origin.x = f32::NAN;
+    rays[333].t_min = rays[333].t_max;
+    rays
+}
+
+fn same(a: Option<Hit>, b: Option<Hit>) -> bool {
+    match (a, b) {
+        (None, None) => true,
+        (Some(a), Some(b)) => {
+            a.prim == b.prim
+                && a.t.to_bits() == b.t.to_bits()
+                && a.bary.map(f32::to_bits) == b.bary.map(f32::to_bits)
+        }
+        _ => false,
+    }
+}
+
+fn check(accel: &Accel, rays: &[Ray]) -> usize {
+    let mut hits = vec![None; rays.len()];
+    accel.intersect_batch(rays, &mut hits);
+    let mut blocked = vec![false; rays.len()];
+    accel.occluded_batch(rays, &mut blocked);
+    for (i, ray) in rays.iter().enumerate() {
+        let single = accel.intersect(ray);
+        assert!(
+            same(hits[i], single),
+            "ray {i} {ray:?}: batch {:?}, single {single:?}",
+            hits[i]
+        );
+        assert_eq!(blocked[i], accel.occluded(ray), "ray {i} {ray:?}: occluded");
+    }
+    hits.iter().filter(|h| h.is_some()).count()
+}
+
+#[test]
+fn batches_answer_as_single_rays_do() {
+    let scene = scene();
+    for preset in BuildPreset::ALL {
+        let accel = Accel::build(&scene, preset);
+        // Straight down the axes too, so that packets straddle direction-sign boundaries.
+        let cameras = [
+            perspective_camera(Vec3::new(0.3, 0.8, 5.0), Vec3::ZERO, 50.0),
+            perspective_camera(Vec3::new(0.0, 0.0, 6.0), Vec3::ZERO, 90.0),
+            perspective_camera(Vec3::new(4.0, 4.0, 0.0), Vec3::ZERO, 70.0),
+            orthographic_camera(Vec3::new(0.0, 1.0, 5.0), Vec3::ZERO, 4.0),
+        ];
+        for spec in &cameras {
+            let camera = Camera::new(spec, 61, 47);
+            let hits = check(&accel, &camera_rays(&camera));
+            assert!(hits > 1000, "the camera sees the scene: {hits} hits");
+        }
+        let hits = check(&accel, &incoherent_rays(5000));
+        assert!(hits > 1000, "the rays meet the scene: {hits} hits");
+    }
+}
+
+#[test]
+fn empty_scenes_and_empty_batches() {
+    let mut scene = Scene::default();
+    let accel = Accel::build(&scene, BuildPreset::default());
+    let rays = incoherent_rays(400);
+    assert_eq!(check(&accel, &rays), 0);
+    check(&accel, &[]);
+    // Only a plane: no BVH at all.
+    scene.planes.push(Plane {
+        point: Vec3::ZERO,
+        normal: Vec3::Y,
+        material: 0,
+    });
+    let accel = Accel::build(&scene, BuildPreset::default());
+    assert!(check(&accel, &rays) > 0);
+}
