@@ -77,8 +77,8 @@ fn bvh_build(c: &mut Criterion) {
     for preset in ["100k", "1m"] {
         let scene = Scene::load(&knot(preset)).unwrap();
         group.throughput(Throughput::Elements(scene.triangle_count() as u64));
-        group.bench_function(BenchmarkId::new("medium", preset), |b| {
-            b.iter(|| Accel::build(&scene, BuildPreset::Medium))
+        group.bench_function(BenchmarkId::new("default-preset", preset), |b| {
+            b.iter(|| Accel::build(&scene, BuildPreset::default()))
         });
     }
     group.finish();
@@ -104,7 +104,7 @@ fn shadow_rays(accel: &Accel, primary: &[Ray], light: Vec3) -> Vec<Ray> {
 fn rays_on_the_1m_knot(c: &mut Criterion) {
     let mesh = knot("1m");
     let scene = Scene::load(&mesh).unwrap();
-    let accel = Accel::build(&scene, BuildPreset::Medium);
+    let accel = Accel::build(&scene, BuildPreset::default());
     let dir = data_dir();
     let primary = read_ray_file(&dir.join("rays_primary.bin")).unwrap();
     let incoherent = read_ray_file(&dir.join("rays_incoherent_knot_1m.bin")).unwrap();
@@ -143,7 +143,7 @@ fn frames(c: &mut Criterion) {
         ("default", &default, (960, 540), 1),
         ("spheres", &spheres, (1280, 720), 5),
     ] {
-        let accel = Accel::build(scene, BuildPreset::Medium);
+        let accel = Accel::build(scene, BuildPreset::default());
         let camera = Camera::new(&scene.cameras[0], size.0, size.1);
         let pattern = scene.settings.pattern.unwrap_or_default();
         for threads in 1..=max_threads {

@@ -68,19 +68,22 @@ pub struct Pass {
 }
 
 /// Casts every ray once on `pool`, in chunks of 4096 consecutive rays (so coherent rays stay
-/// together on one thread), and counts the hits.
+/// together on one thread) through the batch queries, and counts the hits.
 pub fn cast(accel: &Accel, rays: &[Ray], query: Query, pool: &rayon::ThreadPool) -> Pass {
     let start = Instant::now();
     let hits = pool.install(|| {
         rays.par_chunks(4096)
-            .map(|chunk| {
-                chunk
-                    .iter()
-                    .filter(|r| match query {
-                        Query::Closest => accel.intersect(r).is_some(),
-                        Query::Any => accel.occluded(r),
-                    })
-                    .count() as u64
+            .map(|chunk| match query {
+                Query::Closest => {
+                    let mut hits = vec![None; chunk.len()];
+                    accel.intersect_batch(chunk, &mut hits);
+                    hits.iter().filter(|h| h.is_some()).count() as u64
+                }
+                Query::Any => {
+                    let mut blocked = vec![false; chunk.len()];
+                    accel.occluded_batch(chunk, &mut blocked);
+                    blocked.iter().filter(|&&b| b).count() as u64
+                }
             })
             .sum()
     });

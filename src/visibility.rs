@@ -14,6 +14,13 @@ pub trait Visibility: Sync {
     fn occluded(&self, ray: &Ray) -> bool;
     /// What a primitive id refers to.
     fn prim_ref(&self, prim: u32) -> PrimRef;
+    /// The closest hit of every ray of `rays`, written to `hits` (same length). Implementations
+    /// may trace neighbouring rays together; the answers are those of [`Visibility::intersect`].
+    fn intersect_batch(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        for (ray, hit) in rays.iter().zip(hits) {
+            *hit = self.intersect(ray);
+        }
+    }
 }
 
 impl Visibility for Accel {
@@ -27,5 +34,9 @@ impl Visibility for Accel {
 
     fn prim_ref(&self, prim: u32) -> PrimRef {
         Accel::prim_ref(self, prim)
+    }
+
+    fn intersect_batch(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        Accel::intersect_batch(self, rays, hits);
     }
 }

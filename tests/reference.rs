@@ -89,7 +89,7 @@ fn the_reference_numbers_primitives_as_the_bvh_does() {
         assert_eq!(accel.prim_ref(prim), Visibility::prim_ref(&reference, prim));
     }
     let origin = Vec3::new(0.0, 0.0, 6.0);
-    let mut agreed = 0;
+    let (mut agreed, mut ties) = (0, 0);
     for mesh in &scene.meshes {
         for t in &mesh.triangles {
             let centre = t.iter().map(|&i| mesh.positions[i as usize]).sum::<Vec3>() / 3.0;
@@ -97,13 +97,20 @@ fn the_reference_numbers_primitives_as_the_bvh_does() {
             let (fast, exact) = (accel.intersect(&ray), reference.closest(&ray));
             assert_eq!(fast.is_some(), exact.is_some());
             if let (Some(f), Some(e)) = (fast, exact) {
-                assert_eq!(f.prim, e.prim, "ray at a triangle centre");
+                // Either triangle of a shared edge is right for a ray through that edge: the two
+                // may only differ where the BVH's hit is an exact tie at the same f32 t.
+                if f.prim != e.prim {
+                    assert_eq!(f64::from(f.t), f64::from(e.t as f32), "{f:?} vs {e:?}");
+                    assert!(f.bary.contains(&0.0), "{f:?} is not on an edge");
+                    ties += 1;
+                }
                 assert!((f64::from(f.t) - e.t).abs() <= 1e-6 * e.t);
                 agreed += 1;
             }
         }
     }
     assert!(agreed > 20, "only {agreed} rays compared");
+    assert!(ties * 10 <= agreed, "{ties} edge ties of {agreed}");
 }
 
 /// The default scene at 480×270, every pixel centre: no hit/miss disagreement, |Δt|/t at most

@@ -85,10 +85,10 @@ fn mixed_signs(e: [f64; 3]) -> bool {
 }
 
 /// Magnitudes of t·det below this (or of det) lose bits to f32's subnormal range.
-const TINY: f32 = 1e-30;
+pub(super) const TINY: f32 = 1e-30;
 
 /// A hit whose t has an f32 error bound above this fraction of t is recomputed in f64.
-const REFINE_ABOVE: f32 = 1e-4;
+pub(super) const REFINE_ABOVE: f32 = 1e-4;
 
 /// Intersects the prepared ray with the triangle (p0, p1, p2) over the open interval
 /// (t_min, t_max). Both windings hit; degenerate triangles never do.

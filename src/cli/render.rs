@@ -75,7 +75,7 @@ pub struct JobArgs {
     #[arg(long, value_parser = ["tent", "box"], default_value = "tent")]
     pub filter: String,
     /// BVH build preset: fastest, very-fast, fast, medium, slow, very-slow.
-    #[arg(long, default_value = "medium")]
+    #[arg(long, default_value = "fastest")]
     pub bvh: String,
     /// No progress bar and no summary line.
     #[arg(short, long)]
@@ -88,7 +88,7 @@ impl RenderArgs {
         RenderArgs {
             job: JobArgs {
                 filter: "tent".into(),
-                bvh: "medium".into(),
+                bvh: "fastest".into(),
                 ..JobArgs::default()
             },
             output: PathBuf::from("raio.png"),

@@ -31,7 +31,7 @@ pub struct RaysArgs {
     #[arg(long)]
     any_hit: bool,
     /// BVH build preset.
-    #[arg(long, default_value = "medium")]
+    #[arg(long, default_value = "fastest")]
     bvh: String,
     /// Print one JSON object instead of text.
     #[arg(long)]
