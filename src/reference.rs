@@ -10,7 +10,7 @@
 use glam::DVec3;
 
 use crate::accel::triangle::intersect_triangle_f64;
-use crate::accel::{Hit, PrimRef};
+use crate::accel::{Hit, PrimNumbering, PrimRef};
 use crate::ray::Ray;
 use crate::scene::Scene;
 use crate::visibility::Visibility;
@@ -126,9 +126,7 @@ pub struct Reference {
     run_bounds: Vec<Bounds64>,
     group_bounds: Vec<Bounds64>,
     planes: Vec<(DVec3, DVec3)>,
-    mesh_first_id: Vec<u32>,
-    triangle_count: u32,
-    sphere_count: u32,
+    numbering: PrimNumbering,
 }
 
 /// The smallest t of the f64 ray/sphere intersection in (t_min, t_max), in the stable form
@@ -158,16 +156,13 @@ impl Reference {
     /// Converts the scene's triangles, spheres and planes to f64.
     pub fn new(scene: &Scene) -> Reference {
         let mut shapes = Vec::with_capacity(scene.triangle_count() + scene.spheres.len());
-        let mut mesh_first_id = Vec::with_capacity(scene.meshes.len());
         for mesh in &scene.meshes {
-            mesh_first_id.push(shapes.len() as u32);
             shapes.extend(
                 mesh.triangles
                     .iter()
                     .map(|t| Shape::Triangle(t.map(|i| mesh.positions[i as usize].as_dvec3()))),
             );
         }
-        let triangle_count = shapes.len() as u32;
         shapes.extend(scene.spheres.iter().map(|s| Shape::Sphere {
             center: s.center.as_dvec3(),
             radius: f64::from(s.radius),
@@ -194,9 +189,7 @@ impl Reference {
                 .iter()
                 .map(|p| (p.point.as_dvec3(), p.normal.as_dvec3()))
                 .collect(),
-            mesh_first_id,
-            triangle_count,
-            sphere_count: scene.spheres.len() as u32,
+            numbering: PrimNumbering::new(scene),
         }
     }
 
@@ -302,16 +295,6 @@ impl Visibility for Reference {
     }
 
     fn prim_ref(&self, prim: u32) -> PrimRef {
-        if prim < self.triangle_count {
-            let mesh = self.mesh_first_id.partition_point(|&first| first <= prim) - 1;
-            PrimRef::Triangle {
-                mesh,
-                triangle: (prim - self.mesh_first_id[mesh]) as usize,
-            }
-        } else if prim < self.triangle_count + self.sphere_count {
-            PrimRef::Sphere((prim - self.triangle_count) as usize)
-        } else {
-            PrimRef::Plane((prim - self.triangle_count - self.sphere_count) as usize)
-        }
+        self.numbering.prim_ref(prim)
     }
 }

@@ -5,6 +5,7 @@
 
 mod leaf;
 mod node;
+mod numbering;
 mod packet;
 mod primitives;
 pub mod sphere;
@@ -23,6 +24,7 @@ use obvhs::ploc::PlocBuilder;
 
 use crate::ray::Ray;
 use crate::scene::Scene;
+pub use numbering::PrimNumbering;
 use primitives::Primitives;
 use traverse::RayQuery;
 use wide::Bvh4;
@@ -128,9 +130,7 @@ impl InfinitePlane {
 pub struct Accel {
     bvh: Bvh4,
     planes: Vec<InfinitePlane>,
-    mesh_first_id: Vec<u32>,
-    triangle_count: u32,
-    sphere_count: u32,
+    numbering: PrimNumbering,
     preset: BuildPreset,
     build_time: Duration,
 }
@@ -141,7 +141,7 @@ impl Accel {
         let start = Instant::now();
         let prims = Primitives::new(scene);
         let bvh = build_bvh4(&prims, preset.params());
-        let first_plane = prims.len() as u32;
+        let first_plane = prims.numbering.first_plane();
         let planes = scene
             .planes
             .iter()
@@ -155,9 +155,7 @@ impl Accel {
         Accel {
             bvh,
             planes,
-            triangle_count: prims.first_sphere,
-            mesh_first_id: prims.mesh_first_id,
-            sphere_count: scene.spheres.len() as u32,
+            numbering: prims.numbering,
             preset,
             build_time: start.elapsed(),
         }
@@ -180,17 +178,7 @@ impl Accel {
 
     /// What a primitive id refers to.
     pub fn prim_ref(&self, prim: u32) -> PrimRef {
-        if prim < self.triangle_count {
-            let mesh = self.mesh_first_id.partition_point(|&first| first <= prim) - 1;
-            PrimRef::Triangle {
-                mesh,
-                triangle: (prim - self.mesh_first_id[mesh]) as usize,
-            }
-        } else if prim < self.triangle_count + self.sphere_count {
-            PrimRef::Sphere((prim - self.triangle_count) as usize)
-        } else {
-            PrimRef::Plane((prim - self.triangle_count - self.sphere_count) as usize)
-        }
+        self.numbering.prim_ref(prim)
     }
 
     /// The closest hit in (t_min, t_max); equal-t hits that meet go to the lower primitive id,

@@ -5,6 +5,7 @@ use glam::Vec3;
 use obvhs::aabb::Aabb;
 use rayon::prelude::*;
 
+use super::numbering::PrimNumbering;
 use crate::scene::Scene;
 
 /// A primitive's geometry.
@@ -38,25 +39,20 @@ impl Shape {
 #[derive(Clone, Debug)]
 pub struct Primitives<'a> {
     scene: &'a Scene,
-    /// The id of each mesh's first triangle.
-    pub mesh_first_id: Vec<u32>,
-    /// The id of the first sphere (the number of triangles).
-    pub first_sphere: u32,
+    /// The ids of the scene's primitives.
+    pub numbering: PrimNumbering,
+    /// The id of the first sphere (the number of triangles), kept at hand for the hot path.
+    first_sphere: u32,
 }
 
 impl<'a> Primitives<'a> {
     /// Numbers the triangles and spheres of `scene`.
     pub fn new(scene: &'a Scene) -> Primitives<'a> {
-        let mut mesh_first_id = Vec::with_capacity(scene.meshes.len());
-        let mut next = 0u32;
-        for mesh in &scene.meshes {
-            mesh_first_id.push(next);
-            next += mesh.triangles.len() as u32;
-        }
+        let numbering = PrimNumbering::new(scene);
         Primitives {
             scene,
-            mesh_first_id,
-            first_sphere: next,
+            first_sphere: numbering.first_sphere(),
+            numbering,
         }
     }
 
@@ -78,8 +74,7 @@ impl<'a> Primitives<'a> {
 
     /// The mesh of triangle `id` and the triangle's index in it.
     pub fn triangle(&self, id: u32) -> (usize, usize) {
-        let mesh = self.mesh_first_id.partition_point(|&first| first <= id) - 1;
-        (mesh, (id - self.mesh_first_id[mesh]) as usize)
+        self.numbering.triangle(id)
     }
 
     /// The geometry of primitive `id`.
