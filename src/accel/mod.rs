@@ -235,9 +235,9 @@ impl Accel {
                 let queries = &batch.queries[kz];
                 let out = &mut batch.closest[..queries.len()];
                 match kz {
-                    0 => stream::closest_stream::<0>(&self.bvh, queries, out),
-                    1 => stream::closest_stream::<1>(&self.bvh, queries, out),
-                    _ => stream::closest_stream::<2>(&self.bvh, queries, out),
+                    0 => stream::stream::<traverse::Closest, 0>(&self.bvh, queries, out),
+                    1 => stream::stream::<traverse::Closest, 1>(&self.bvh, queries, out),
+                    _ => stream::stream::<traverse::Closest, 2>(&self.bvh, queries, out),
                 }
                 for (&i, &best) in batch.index[kz].iter().zip(out.iter()) {
                     hits[i] = self.with_planes(&rays[i], best);
@@ -266,9 +266,9 @@ impl Accel {
                 let queries = &batch.queries[kz];
                 let out = &mut batch.any[..queries.len()];
                 match kz {
-                    0 => stream::any_stream::<0>(&self.bvh, queries, out),
-                    1 => stream::any_stream::<1>(&self.bvh, queries, out),
-                    _ => stream::any_stream::<2>(&self.bvh, queries, out),
+                    0 => stream::stream::<traverse::Any, 0>(&self.bvh, queries, out),
+                    1 => stream::stream::<traverse::Any, 1>(&self.bvh, queries, out),
+                    _ => stream::stream::<traverse::Any, 2>(&self.bvh, queries, out),
                 }
                 for (&i, &hit) in batch.index[kz].iter().zip(out.iter()) {
                     blocked[i] = hit;

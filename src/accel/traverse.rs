@@ -186,6 +186,25 @@ fn any_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child) -> bool {
     }
 }
 
+/// A single-ray traversal advanced one node or leaf at a time, so that several can be
+/// interleaved (see `stream`).
+pub trait Walk {
+    /// What the finished traversal answers.
+    type Answer: Copy;
+    /// A traversal that has not started; its answer is the no-hit one.
+    fn new() -> Self;
+    /// Starts over at the root for a new ray.
+    fn restart(&mut self, bvh: &Bvh4);
+    /// What is visited next.
+    fn current(&self) -> u32;
+    /// True once there is nothing left to do.
+    fn is_done(&self) -> bool;
+    /// Visits the current node or leaf.
+    fn step<const KZ: usize>(&mut self, bvh: &Bvh4, q: &RayQuery);
+    /// The answer so far.
+    fn answer(&self) -> Self::Answer;
+}
+
 /// The state of one ray's closest-hit traversal, advanced a node or a leaf at a time.
 pub struct Closest {
     stack: Stack,
@@ -194,9 +213,11 @@ pub struct Closest {
     pub best: Hit,
 }
 
-impl Closest {
+impl Walk for Closest {
+    type Answer = Hit;
+
     /// A traversal that has not started.
-    pub fn new() -> Closest {
+    fn new() -> Self {
         Closest {
             stack: Stack::new(),
             current: EMPTY,
@@ -206,7 +227,7 @@ impl Closest {
 
     /// Starts over at the root for a new ray.
     #[inline(always)]
-    pub fn restart(&mut self, bvh: &Bvh4) {
+    fn restart(&mut self, bvh: &Bvh4) {
         self.stack.clear();
         self.current = bvh.root;
         self.best = NO_HIT;
@@ -214,20 +235,20 @@ impl Closest {
 
     /// What is visited next.
     #[inline(always)]
-    pub fn current(&self) -> u32 {
+    fn current(&self) -> u32 {
         self.current
     }
 
     /// True once the traversal has nothing left to visit.
     #[inline(always)]
-    pub fn is_done(&self) -> bool {
+    fn is_done(&self) -> bool {
         self.current == EMPTY
     }
 
     /// Visits the current node (choosing the next one) or tests the current leaf (then takes
     /// the nearest pending subtree that may still hold a hit as near as the best one).
     #[inline(always)]
-    pub fn step<const KZ: usize>(&mut self, bvh: &Bvh4, q: &RayQuery) {
+    fn step<const KZ: usize>(&mut self, bvh: &Bvh4, q: &RayQuery) {
         match decode(self.current) {
             Child::Node(i) => {
                 let node = &bvh.nodes[i];
@@ -276,6 +297,11 @@ impl Closest {
             }
         }
     }
+
+    #[inline(always)]
+    fn answer(&self) -> Hit {
+        self.best
+    }
 }
 
 /// No hit yet.
@@ -303,9 +329,11 @@ pub struct Any {
     pub hit: bool,
 }
 
-impl Any {
+impl Walk for Any {
+    type Answer = bool;
+
     /// A traversal that has not started.
-    pub fn new() -> Any {
+    fn new() -> Self {
         Any {
             stack: Stack::new(),
             current: EMPTY,
@@ -315,7 +343,7 @@ impl Any {
 
     /// Starts over at the root for a new ray.
     #[inline(always)]
-    pub fn restart(&mut self, bvh: &Bvh4) {
+    fn restart(&mut self, bvh: &Bvh4) {
         self.stack.clear();
         self.current = bvh.root;
         self.hit = false;
@@ -323,19 +351,19 @@ impl Any {
 
     /// What is visited next.
     #[inline(always)]
-    pub fn current(&self) -> u32 {
+    fn current(&self) -> u32 {
         self.current
     }
 
     /// True once something is hit or nothing is left to visit.
     #[inline(always)]
-    pub fn is_done(&self) -> bool {
+    fn is_done(&self) -> bool {
         self.current == EMPTY
     }
 
     /// Visits the current node or tests the current leaf.
     #[inline(always)]
-    pub fn step<const KZ: usize>(&mut self, bvh: &Bvh4, q: &RayQuery) {
+    fn step<const KZ: usize>(&mut self, bvh: &Bvh4, q: &RayQuery) {
         match decode(self.current) {
             Child::Node(i) => {
                 let node = &bvh.nodes[i];
@@ -360,6 +388,11 @@ impl Any {
             }
         }
         self.current = self.stack.pop().map_or(EMPTY, |(child, _)| child);
+    }
+
+    #[inline(always)]
+    fn answer(&self) -> bool {
+        self.hit
     }
 }
 
