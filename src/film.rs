@@ -129,7 +129,12 @@ impl Film {
         let layer = Layer::new(
             (self.width as usize, self.height as usize),
             LayerAttributes::default(),
-            Encoding::FAST_LOSSLESS,
+            // Blocks in increasing order: parallel compression would otherwise write them in
+            // whatever order the threads finish, and the same image would not give the same bytes.
+            Encoding {
+                line_order: LineOrder::Increasing,
+                ..Encoding::FAST_LOSSLESS
+            },
             AnyChannels::sort(list),
         );
         Image::from_layer(layer)

@@ -51,29 +51,36 @@ fn no_arguments_render_the_default_scene_to_raio_png() {
 fn the_image_bytes_do_not_depend_on_the_thread_count() {
     let dir = tempfile::tempdir().unwrap();
     let mut images = Vec::new();
-    for threads in ["1", "2"] {
-        let name = format!("t{threads}.png");
-        let args = [
-            "render",
-            "-o",
-            &name,
-            "--spp",
-            "4",
-            "--threads",
-            threads,
-            "--width",
-            "240",
-            "--height",
-            "135",
-            "--quiet",
-        ];
-        assert_success(&raio(&args, dir.path()), "render");
-        images.push(std::fs::read(dir.path().join(&name)).unwrap());
+    // PNG, and EXR with its depth and normal layers: the EXR encoder compresses blocks in
+    // parallel, and without a fixed block order the file's bytes varied from run to run.
+    for (ext, extra) in [("png", None), ("exr", Some("--aov"))] {
+        let mut files = Vec::new();
+        for threads in ["1", "2"] {
+            let name = format!("t{threads}.{ext}");
+            let mut args = vec![
+                "render",
+                "-o",
+                &name,
+                "--spp",
+                "4",
+                "--threads",
+                threads,
+                "--width",
+                "240",
+                "--height",
+                "135",
+                "--quiet",
+            ];
+            args.extend(extra);
+            assert_success(&raio(&args, dir.path()), "render");
+            files.push(std::fs::read(dir.path().join(&name)).unwrap());
+        }
+        assert!(
+            files[0] == files[1],
+            "--threads 1 and --threads 2 gave different {ext} bytes"
+        );
+        images.push(files.swap_remove(0));
     }
-    assert!(
-        images[0] == images[1],
-        "--threads 1 and --threads 2 gave different PNG bytes"
-    );
     // A different seed changes the anti-aliased edges, so the comparison above can fail.
     let args = [
         "render", "-o", "seed.png", "--spp", "4", "--seed", "9", "--width", "240", "--height",
