@@ -1,0 +1,309 @@
+//! The z-buffer rasterizer, the independent cross-check of what the ray tracer sees. Every
+//! triangle — mesh triangles, analytic spheres tessellated at a level of detail chosen from their
+//! projected size, infinite planes as four triangles with vertices at infinity — goes through
+//! the camera's clip-from-world matrix, is clipped in homogeneous space against the near plane
+//! and the frustum (widened by the sample filter's reach) before the divide, and covers the same
+//! sample positions the tracer traces under a top-left fill rule. A reversed-Z float depth
+//! buffer, initialised to the far value, keeps the nearest fragment; ties go to the lower
+//! primitive id, as in the tracer. Back faces (N = v1 × v2 from counter-clockwise edges
+//! pointing away from the viewer) are removed when asked.
+//!
+//! The result is the same [`SampleBuffer`] the ray caster fills: per sample, which primitive it
+//! sees and where (perspective-correct barycentrics; for planes, plane coordinates turned into a
+//! ray parameter). From there on the code is the tracer's: [`crate::develop::shade`] builds the
+//! surface point and shades it, with shadow and reflection rays through the shared BVH. Triangles
+//! and planes take their point from the rasterizer's interpolation; a sphere takes it from the
+//! exact sphere under the sample (its tessellation decides only what is visible, and its
+//! geometric error is reported).
+
+mod clip;
+mod sources;
+mod zbuffer;
+
+use std::time::{Duration, Instant};
+
+use glam::{DMat4, DVec2, DVec3};
+use rayon::prelude::*;
+
+use crate::accel::Accel;
+use crate::accel::sphere::intersect_sphere;
+use crate::camera::Camera;
+use crate::develop::{Shaded, shade};
+use crate::error::{Error, Result};
+use crate::film::Film;
+use crate::limits::check_size;
+use crate::ray::Ray;
+use crate::render::RenderOptions;
+use crate::sample_buffer::{NO_PRIM, SampleBuffer};
+use crate::sampler::Samples;
+use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
+use crate::tessellate::{SphereLod, choose_lod, tessellate};
+use crate::trace::{RayCounts, Tracer};
+use crate::window::PixelWindow;
+use clip::view_volume;
+pub use sources::plane_frame;
+use sources::{Frame, Viewer};
+use zbuffer::{Band, TriangleCounts, rasterize_band};
+
+/// The most samples one z-buffer band holds; larger images are rasterized in bands of rows.
+const BAND_SAMPLES: usize = 1 << 22;
+
+/// Rasterizer switches.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RasterOptions {
+    /// Remove faces whose normal points away from the viewer (object-space back-face removal).
+    pub cull_back_faces: bool,
+    /// The largest geometric error a sphere's tessellation may show, pixels.
+    pub sphere_tolerance_px: f64,
+}
+
+impl Default for RasterOptions {
+    fn default() -> Self {
+        RasterOptions {
+            cull_back_faces: false,
+            sphere_tolerance_px: 0.1,
+        }
+    }
+}
+
+/// What the rasterizer did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RasterStats {
+    /// Triangles submitted (mesh, sphere tessellations and plane fans).
+    pub triangles: u64,
+    /// Triangles removed as back faces.
+    pub back_faces: u64,
+    /// Triangles entirely outside the view volume.
+    pub outside: u64,
+    /// Triangles cut by a clip plane.
+    pub clipped: u64,
+    /// Samples covered by drawn triangles (each depth-tested once: a forward renderer's fragments).
+    pub fragments: u64,
+    /// Fragments that passed the depth test.
+    pub depth_writes: u64,
+    /// The level of detail and error of each sphere.
+    pub spheres: Vec<SphereLod>,
+    /// Shadow and reflection rays cast while shading.
+    pub rays: RayCounts,
+    /// Wall time of visibility (z-buffer) work.
+    pub raster_time: Duration,
+    /// Wall time of shading.
+    pub shade_time: Duration,
+    /// Threads used.
+    pub threads: usize,
+}
+
+/// The projected radius in pixels of a sphere, measured at six points of its rim along the
+/// camera's axes; `None` when part of it reaches the eye plane.
+fn projected_radius_px(camera: &Camera, m: &DMat4, center: DVec3, radius: f64) -> Option<f64> {
+    let half = DVec2::new(f64::from(camera.width), f64::from(camera.height)) * 0.5;
+    let screen = |p: DVec3| {
+        let c = *m * p.extend(1.0);
+        (c.w > 0.0 && c.z >= 0.0).then(|| DVec2::new(c.x / c.w, c.y / c.w) * half)
+    };
+    let middle = screen(center)?;
+    let axes = [0, 1, 2].map(|k| camera.world_from_camera.col(k).truncate().as_dvec3());
+    let mut largest = 0.0f64;
+    for axis in axes {
+        for sign in [1.0, -1.0] {
+            let rim = screen(center + axis.normalize_or_zero() * radius * sign)?;
+            largest = largest.max((rim - middle).length());
+        }
+    }
+    Some(largest)
+}
+
+/// The z-buffer pass: what each sample of `window` sees, as a [`SampleBuffer`] (pixels row by
+/// row). `threads` bands are rasterized in parallel on the current rayon pool; the result does
+/// not depend on how many.
+pub fn visibility(
+    scene: &Scene,
+    camera: &Camera,
+    window: PixelWindow,
+    samples: &Samples,
+    options: &RasterOptions,
+) -> (SampleBuffer, RasterStats) {
+    let start = Instant::now();
+    let clip_from_world = camera.clip_from_world_f64();
+    let spheres: Vec<SphereLod> = scene
+        .spheres
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let (center, radius) = (s.center.as_dvec3(), f64::from(s.radius));
+            let size = projected_radius_px(camera, &clip_from_world, center, radius);
+            choose_lod(i, radius, size, options.sphere_tolerance_px)
+        })
+        .collect();
+    let viewer = match camera.center_of_projection() {
+        Some(eye) => Viewer::Eye(eye.as_dvec3()),
+        None => {
+            let centre = camera.ray(
+                0.5 * f64::from(camera.width),
+                0.5 * f64::from(camera.height),
+            );
+            Viewer::Direction(centre.dir.as_dvec3())
+        }
+    };
+    let reach = samples.reach();
+    // The frustum, widened so that samples up to `reach` outside the image stay inside it.
+    let gx = 1.0 + 2.0 * (reach + 1.0) / f64::from(camera.width);
+    let gy = 1.0 + 2.0 * (reach + 1.0) / f64::from(camera.height);
+    let frame = Frame {
+        scene,
+        numbering: PrimNumbering::new(scene),
+        clip_from_world,
+        width: f64::from(camera.width),
+        height: f64::from(camera.height),
+        planes: view_volume(gx, gy),
+        viewer,
+        cull: options.cull_back_faces,
+        spheres: scene
+            .spheres
+            .iter()
+            .zip(&spheres)
+            .map(|(s, lod)| tessellate(s.center.as_dvec3(), f64::from(s.radius), lod.segments))
+            .collect(),
+    };
+    let mut buffer = SampleBuffer::new(camera, window.rows(), samples);
+    let spp = buffer.spp as usize;
+    let positions = &buffer.positions;
+    let n = positions.len();
+    let mut depth = vec![0.0f32; n];
+    let mut prim = vec![NO_PRIM; n];
+    let mut bary = vec![[0.0f32; 3]; n];
+    let row = window.width() as usize * spp;
+    let rows = window.height() as usize;
+    let bands = rayon::current_num_threads()
+        .max(n.div_ceil(BAND_SAMPLES))
+        .min(rows);
+    let rows_per_band = rows.div_ceil(bands);
+    let chunk = rows_per_band * row;
+    let results: Vec<(TriangleCounts, u64, u64)> = positions
+        .par_chunks(chunk)
+        .zip(depth.par_chunks_mut(chunk))
+        .zip(prim.par_chunks_mut(chunk))
+        .zip(bary.par_chunks_mut(chunk))
+        .enumerate()
+        .map(|(b, (((positions, depth), prim), bary))| {
+            let y0 = window.y0 + (b * rows_per_band) as u32;
+            let mut band = Band {
+                window: PixelWindow {
+                    x0: window.x0,
+                    x1: window.x1,
+                    y0,
+                    y1: y0 + (positions.len() / row) as u32,
+                },
+                spp,
+                positions,
+                depth,
+                prim,
+                bary,
+                fragments: 0,
+                depth_writes: 0,
+            };
+            let counts = rasterize_band(&frame, &mut band, reach);
+            (counts, band.fragments, band.depth_writes)
+        })
+        .collect();
+    let mut stats = RasterStats {
+        spheres,
+        threads: rayon::current_num_threads(),
+        ..RasterStats::default()
+    };
+    if let Some((counts, _, _)) = results.first() {
+        stats.triangles = counts.triangles;
+        stats.back_faces = counts.back_faces;
+        stats.outside = counts.outside;
+        stats.clipped = counts.clipped;
+    }
+    for (_, fragments, writes) in &results {
+        stats.fragments += fragments;
+        stats.depth_writes += writes;
+    }
+    let numbering = &frame.numbering;
+    buffer
+        .hits
+        .par_iter_mut()
+        .zip(&buffer.rays)
+        .zip(prim.par_iter().zip(&bary))
+        .for_each(|((hit, ray), (&prim, &bary))| {
+            *hit = (prim != NO_PRIM).then(|| resolve(scene, numbering, ray, prim, bary));
+        });
+    stats.raster_time = start.elapsed();
+    (buffer, stats)
+}
+
+/// The rasterizer's answer for one sample in the tracer's terms: the ray parameter of the
+/// rasterized point on triangles and planes, of the exact sphere under the sample on spheres.
+fn resolve(scene: &Scene, numbering: &PrimNumbering, ray: &Ray, prim: u32, bary: [f32; 3]) -> Hit {
+    let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
+    let along = |q: DVec3| (q - o).dot(d) / d.length_squared();
+    let t = match numbering.prim_ref(prim) {
+        PrimRef::Triangle { mesh, triangle } => {
+            let mesh = &scene.meshes[mesh];
+            let corners = mesh.triangles[triangle].map(|k| mesh.positions[k as usize]);
+            let q = corners
+                .iter()
+                .zip(bary)
+                .map(|(c, b)| c.as_dvec3() * f64::from(b))
+                .sum::<DVec3>();
+            along(q)
+        }
+        PrimRef::Sphere(s) => {
+            let s = &scene.spheres[s];
+            intersect_sphere(
+                ray.origin, ray.dir, s.center, s.radius, ray.t_min, ray.t_max,
+            )
+            .map_or_else(|| along(s.center.as_dvec3()), f64::from)
+        }
+        PrimRef::Plane(k) => {
+            let (point, tangent, bitangent) = plane_frame(&scene.planes[k]);
+            let [u, v, w] = bary.map(f64::from);
+            along(point + tangent * (u / w) + bitangent * (v / w))
+        }
+    };
+    Hit {
+        t: t as f32,
+        prim,
+        bary,
+    }
+}
+
+/// Rasterizes the scene through `camera` and shades every sample with the tracer's code: the
+/// same image the tracer makes wherever both see the same thing.
+pub fn raster(
+    scene: &Scene,
+    accel: &Accel,
+    camera: &Camera,
+    options: &RenderOptions,
+    raster_options: &RasterOptions,
+) -> Result<(Film, RasterStats)> {
+    check_size(camera.width, camera.height, options.spp)?;
+    options.pattern.check(options.spp).map_err(Error::invalid)?;
+    let window = options.window(camera);
+    let pool = options.thread_pool()?;
+    let samples = options.samples();
+    let tracer = Tracer {
+        scene,
+        accel,
+        max_depth: options.max_depth,
+    };
+    let (film, stats) = pool.install(|| {
+        let (buffer, mut stats) = visibility(scene, camera, window, &samples, raster_options);
+        let start = Instant::now();
+        let width = window.width() as usize;
+        let rows: Vec<Shaded> = (0..window.height() as usize)
+            .into_par_iter()
+            .map(|j| shade(&tracer, &buffer, j * width..(j + 1) * width))
+            .collect();
+        let mut film = Film::new(window.width(), window.height(), options.aov);
+        for row in &rows {
+            row.write_to(&mut film, &window);
+            stats.rays.add(&row.rays);
+        }
+        stats.shade_time = start.elapsed();
+        (film, stats)
+    });
+    Ok((film, stats))
+}
