@@ -11,10 +11,11 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
-use raio::benchmark::{Query, cast, read_ray_file};
 use raio::camera::Camera;
+use raio::measure::benchmark::{Query, cast, read_ray_file};
+use raio::options::RenderOptions;
 use raio::ray::Ray;
-use raio::render::{RenderOptions, render};
+use raio::render::render;
 use raio::scene::{Scene, builtin};
 
 fn data_dir() -> PathBuf {

@@ -5,7 +5,23 @@ use glam::{DMat3, DMat4, DVec3, DVec4, Mat4, Vec3};
 
 use crate::projection::Projection;
 use crate::ray::Ray;
-use crate::scene::{Bounds, CameraSpec};
+
+/// A camera as a scene describes it: where it is and how it projects.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraSpec {
+    /// Name, for `--camera NAME`.
+    pub name: String,
+    /// Camera-to-world transform (the camera looks down its local −Z, +Y up).
+    pub world_from_camera: Mat4,
+    /// The projection.
+    pub projection: Projection,
+    /// Aspect ratio the scene asks for, when it gives one.
+    pub aspect: Option<f32>,
+    /// Near plane distance (> 0).
+    pub znear: f32,
+    /// Far plane distance; `None` is infinitely far.
+    pub zfar: Option<f32>,
+}
 
 /// A camera fixed to an image size.
 #[derive(Clone, Debug)]
@@ -18,6 +34,7 @@ pub struct Camera {
     pub width: u32,
     /// Image height in pixels.
     pub height: u32,
+    clip_from_world: DMat4,
     world_from_clip: DMat4,
     center_of_projection: Option<DVec3>,
 }
@@ -45,6 +62,7 @@ impl Camera {
             clip_from_camera,
             width,
             height,
+            clip_from_world,
             world_from_clip: clip_from_world.inverse(),
             center_of_projection: center_of_projection(&clip_from_world),
         }
@@ -52,7 +70,12 @@ impl Camera {
 
     /// The matrix that takes world points to clip space (what a rasterizer needs).
     pub fn clip_from_world(&self) -> Mat4 {
-        (self.clip_from_camera.as_dmat4() * self.world_from_camera.as_dmat4().inverse()).as_mat4()
+        self.clip_from_world.as_mat4()
+    }
+
+    /// [`Camera::clip_from_world`] in double precision, as the camera computed it.
+    pub fn clip_from_world_f64(&self) -> DMat4 {
+        self.clip_from_world
     }
 
     /// The eye's position (the camera-space origin) in world space.
@@ -131,28 +154,4 @@ pub fn look_at(eye: Vec3, target: Vec3, up: Vec3) -> Mat4 {
         (-forward).extend(0.0),
         eye.extend(1.0),
     )
-}
-
-/// A perspective camera that frames `bounds`: it looks at the centre from the +Z side, a little
-/// above, far enough that a sphere around the box fits the vertical field of view and the
-/// horizontal one for `aspect`.
-pub fn framing_camera(bounds: &Bounds, aspect: f32) -> CameraSpec {
-    let yfov = 40f32.to_radians();
-    let (center, radius) = if bounds.is_empty() {
-        (Vec3::ZERO, 1.0)
-    } else {
-        (bounds.center(), bounds.radius().max(1e-6))
-    };
-    let half_fov = 0.5 * yfov.min(2.0 * ((0.5 * yfov).tan() * aspect).atan());
-    let distance = radius / half_fov.sin() * 1.05;
-    let direction = Vec3::new(0.35, 0.45, 1.0).normalize();
-    let eye = center + direction * distance;
-    CameraSpec {
-        name: "framing".to_string(),
-        world_from_camera: look_at(eye, center, Vec3::Y),
-        projection: Projection::Perspective { yfov },
-        aspect: Some(aspect),
-        znear: (distance - radius).max(distance * 1e-4) * 0.5,
-        zfar: None,
-    }
 }

@@ -5,13 +5,19 @@
 
 use rayon::prelude::*;
 
-use crate::accel::{Accel, PrimRef};
+use crate::accel::Accel;
 use crate::camera::Camera;
 use crate::error::Result;
 use crate::film::Film;
-use crate::raster::{NO_PRIM, RasterOptions, RasterStats, Samples, raster, visibility};
-use crate::render::{PixelWindow, RenderOptions, RenderStats, render};
+use crate::measure::image_metrics::{ImageDifference, image_difference};
+use crate::options::RenderOptions;
+use crate::raster::{RasterOptions, RasterStats, raster, visibility};
+use crate::render::{RenderStats, render};
+use crate::sample_buffer::{NO_PRIM, SampleBuffer};
+use crate::sampler::Samples;
+use crate::scene::PrimRef;
 use crate::scene::Scene;
+use crate::window::PixelWindow;
 
 /// Neighbouring pixels whose depths differ by more than this fraction lie across an occlusion
 /// boundary (a silhouette within one surface), not on one continuous surface.
@@ -21,48 +27,12 @@ pub const DEPTH_JUMP: f32 = 0.05;
 /// edge two triangles share (float rounding of the two paths' edge tests is ~1e-7).
 pub const EDGE_TIE: f32 = 1e-6;
 
-/// What one path sees at each pixel centre: primitive id and ray distance.
-#[derive(Clone, Debug, PartialEq)]
-pub struct IdBuffer {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// Primitive ids, [`NO_PRIM`] for the background.
-    pub prim: Vec<u32>,
-    /// Ray distance of the hit, +∞ for the background.
-    pub depth: Vec<f32>,
-    /// Barycentric weights of the hit on a triangle.
-    pub bary: Vec<[f32; 3]>,
-}
-
 /// One pixel centre's answer: primitive, ray distance, barycentrics.
 type Seen = (u32, f32, [f32; 3]);
 
-impl IdBuffer {
-    fn seen(&self, i: usize) -> Seen {
-        (self.prim[i], self.depth[i], self.bary[i])
-    }
-
-    fn new(window: PixelWindow, seen: impl Iterator<Item = Seen>) -> IdBuffer {
-        let mut ids = IdBuffer {
-            width: window.x1 - window.x0,
-            height: window.y1 - window.y0,
-            prim: Vec::new(),
-            depth: Vec::new(),
-            bary: Vec::new(),
-        };
-        for (prim, depth, bary) in seen {
-            ids.prim.push(prim);
-            ids.depth.push(depth);
-            ids.bary.push(bary);
-        }
-        ids
-    }
+fn seen(ids: &SampleBuffer, i: usize) -> Seen {
+    (ids.prim(i), ids.depth(i), ids.bary(i))
 }
-
-/// Nothing seen.
-const MISS: Seen = (NO_PRIM, f32::INFINITY, [0.0; 3]);
 
 /// How well the two paths agree on visibility.
 #[derive(Clone, Debug, PartialEq)]
@@ -99,17 +69,6 @@ impl Coverage {
     }
 }
 
-/// How the two images differ.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ImageDifference {
-    /// Mean FLIP error (0 identical, 1 most different).
-    pub mean_flip: f64,
-    /// PSNR of the 8-bit sRGB images, dB; `None` when they are identical.
-    pub psnr_db: Option<f64>,
-    /// The FLIP error map through the magma colour map, 8-bit RGB rows from the top.
-    pub heat_map: Vec<u8>,
-}
-
 /// Everything `raio compare` reports.
 pub struct Comparison {
     /// The ray-traced image.
@@ -124,44 +83,31 @@ pub struct Comparison {
     pub coverage: Coverage,
     /// Image difference.
     pub difference: ImageDifference,
-    /// What the tracer sees at each pixel centre.
-    pub trace_ids: IdBuffer,
-    /// What the rasterizer sees at each pixel centre.
-    pub raster_ids: IdBuffer,
+    /// What the tracer sees at each pixel centre (one sample per pixel, row by row).
+    pub trace_ids: SampleBuffer,
+    /// What the rasterizer sees at each pixel centre (one sample per pixel, row by row).
+    pub raster_ids: SampleBuffer,
 }
 
-/// The tracer's primitive and depth at every pixel centre of `window`.
-pub fn trace_ids(accel: &Accel, camera: &Camera, window: PixelWindow) -> IdBuffer {
-    let rows: Vec<Vec<Seen>> = (window.y0..window.y1)
-        .into_par_iter()
-        .map(|y| {
-            (window.x0..window.x1)
-                .map(|x| {
-                    let ray = camera.ray(f64::from(x) + 0.5, f64::from(y) + 0.5);
-                    accel
-                        .intersect(&ray)
-                        .map_or(MISS, |h| (h.prim, h.t * ray.dir.length(), h.bary))
-                })
-                .collect()
-        })
-        .collect();
-    IdBuffer::new(window, rows.into_iter().flatten())
+/// The tracer's primitive and depth at every pixel centre of `window`, row by row.
+pub fn trace_ids(accel: &Accel, camera: &Camera, window: PixelWindow) -> SampleBuffer {
+    let mut ids = SampleBuffer::new(camera, window.rows(), &Samples::CENTRES);
+    let row = window.width() as usize;
+    ids.rays
+        .par_chunks(row)
+        .zip(ids.hits.par_chunks_mut(row))
+        .for_each(|(rays, hits)| accel.intersect_batch(rays, hits));
+    ids
 }
 
-/// The rasterizer's primitive and depth at every pixel centre of `window`.
+/// The rasterizer's primitive and depth at every pixel centre of `window`, row by row.
 pub fn raster_ids(
     scene: &Scene,
-    accel: &Accel,
     camera: &Camera,
     window: PixelWindow,
     options: &RasterOptions,
-) -> IdBuffer {
-    let (vis, _) = visibility(scene, camera, window, &Samples::CENTRES, options);
-    let seen = (0..vis.prim.len()).map(|i| match vis.hit(scene, accel, camera, i) {
-        (ray, Some(hit)) => (hit.prim, hit.t * ray.dir.length(), hit.bary),
-        (_, None) => MISS,
-    });
-    IdBuffer::new(window, seen)
+) -> SampleBuffer {
+    visibility(scene, camera, window, &Samples::CENTRES, options).0
 }
 
 /// True when the two paths saw two triangles sharing an edge (two bit-identical vertices) and
@@ -200,9 +146,10 @@ fn surface(accel: &Accel, prim: u32) -> Option<PrimRef> {
 
 /// Pixels on a silhouette: a 4-neighbour sees another surface (or the background), or the same
 /// surface across a depth jump of more than [`DEPTH_JUMP`].
-fn silhouettes(accel: &Accel, ids: &IdBuffer) -> Vec<bool> {
-    let (w, h) = (ids.width as usize, ids.height as usize);
-    let surfaces: Vec<Option<PrimRef>> = ids.prim.iter().map(|&p| surface(accel, p)).collect();
+fn silhouettes(accel: &Accel, ids: &SampleBuffer, (w, h): (usize, usize)) -> Vec<bool> {
+    let surfaces: Vec<Option<PrimRef>> = (0..ids.len())
+        .map(|i| surface(accel, ids.prim(i)))
+        .collect();
     let mut mask = vec![false; w * h];
     for y in 0..h {
         for x in 0..w {
@@ -224,7 +171,7 @@ fn silhouettes(accel: &Accel, ids: &IdBuffer) -> Vec<bool> {
                 if surfaces[i] != surfaces[j] {
                     return true;
                 }
-                let (a, b) = (ids.depth[i], ids.depth[j]);
+                let (a, b) = (ids.depth(i), ids.depth(j));
                 a.is_finite() && b.is_finite() && (a - b).abs() > DEPTH_JUMP * a.min(b)
             });
         }
@@ -238,11 +185,18 @@ fn near(mask: &[bool], w: usize, h: usize, x: usize, y: usize) -> bool {
         .any(|j| (x.saturating_sub(1)..(x + 2).min(w)).any(|i| mask[j * w + i]))
 }
 
-/// Compares the two paths' primitive ids and depths.
-pub fn coverage(scene: &Scene, accel: &Accel, trace: &IdBuffer, raster: &IdBuffer) -> Coverage {
-    let (w, h) = (trace.width as usize, trace.height as usize);
-    let trace_edges = silhouettes(accel, trace);
-    let raster_edges = silhouettes(accel, raster);
+/// Compares the two paths' primitive ids and depths over `window` (both buffers hold its pixel
+/// centres row by row).
+pub fn coverage(
+    scene: &Scene,
+    accel: &Accel,
+    window: PixelWindow,
+    trace: &SampleBuffer,
+    raster: &SampleBuffer,
+) -> Coverage {
+    let (w, h) = (window.width() as usize, window.height() as usize);
+    let trace_edges = silhouettes(accel, trace, (w, h));
+    let raster_edges = silhouettes(accel, raster, (w, h));
     let mut agreeing = 0;
     let mut silhouette = 0;
     let mut edge_ties = 0;
@@ -251,15 +205,15 @@ pub fn coverage(scene: &Scene, accel: &Accel, trace: &IdBuffer, raster: &IdBuffe
     for y in 0..h {
         for x in 0..w {
             let i = y * w + x;
-            if trace.prim[i] == raster.prim[i] {
+            if trace.prim(i) == raster.prim(i) {
                 agreeing += 1;
-                let (d_trace, d_raster) = (f64::from(trace.depth[i]), f64::from(raster.depth[i]));
+                let (d_trace, d_raster) = (f64::from(trace.depth(i)), f64::from(raster.depth(i)));
                 if d_trace.is_finite() {
                     errors.push((d_raster - d_trace).abs() / d_trace.abs().max(f64::MIN_POSITIVE));
                 }
             } else if near(&trace_edges, w, h, x, y) || near(&raster_edges, w, h, x, y) {
                 silhouette += 1;
-            } else if on_shared_edge(scene, accel, trace.seen(i), raster.seen(i)) {
+            } else if on_shared_edge(scene, accel, seen(trace, i), seen(raster, i)) {
                 edge_ties += 1;
             } else {
                 interior.push((x as u32, y as u32));
@@ -282,24 +236,6 @@ pub fn coverage(scene: &Scene, accel: &Accel, trace: &IdBuffer, raster: &IdBuffe
     }
 }
 
-/// Mean FLIP, PSNR and the FLIP heat-map of `test` against `reference` (same size).
-pub fn image_difference(reference: &Film, test: &Film) -> Result<ImageDifference> {
-    let (mean_flip, heat_map) = crate::image_metrics::flip(test, reference)?;
-    let (a, b) = (reference.to_srgb8(), test.to_srgb8());
-    let squared: f64 = a
-        .iter()
-        .zip(&b)
-        .map(|(&p, &q)| (f64::from(p) - f64::from(q)).powi(2))
-        .sum();
-    let mse = squared / a.len().max(1) as f64;
-    let psnr_db = (mse > 0.0).then(|| 10.0 * (255.0 * 255.0 / mse).log10());
-    Ok(ImageDifference {
-        mean_flip,
-        psnr_db,
-        heat_map,
-    })
-}
-
 /// Renders the scene through both paths with the same options and measures the difference.
 pub fn compare(
     scene: &Scene,
@@ -315,12 +251,12 @@ pub fn compare(
     let (traced, rasterized) = pool.install(|| {
         (
             trace_ids(accel, camera, window),
-            raster_ids(scene, accel, camera, window, raster_options),
+            raster_ids(scene, camera, window, raster_options),
         )
     });
     let difference = image_difference(&trace_film, &raster_film)?;
     Ok(Comparison {
-        coverage: coverage(scene, accel, &traced, &rasterized),
+        coverage: coverage(scene, accel, window, &traced, &rasterized),
         trace_ids: traced,
         raster_ids: rasterized,
         trace: trace_film,

@@ -1,10 +1,11 @@
 //! The image being rendered — linear RGB plus optional depth and normal layers — and its output
-//! as 8-bit sRGB PNG or linear float OpenEXR, written atomically (temporary file, then rename).
+//! as 8-bit sRGB PNG or linear float OpenEXR, written atomically ([`crate::atomic_write`]).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use glam::Vec3;
 
+use crate::atomic_write::write_atomically;
 use crate::error::{Error, Result};
 use crate::texture::linear_to_srgb;
 
@@ -36,6 +37,17 @@ impl ImageFormat {
     }
 }
 
+/// One pixel of the film: the mean of its samples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilmPixel {
+    /// Linear RGB.
+    pub color: Vec3,
+    /// Mean ray distance of the samples that hit something, +∞ when none did.
+    pub depth: f32,
+    /// Unit mean shading normal of those samples (zero when none hit).
+    pub normal: Vec3,
+}
+
 /// A rendered image, row 0 at the top.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {
@@ -64,6 +76,18 @@ impl Film {
         }
     }
 
+    /// Sets pixel (x, y) of the film, in every layer it keeps.
+    pub fn set(&mut self, x: u32, y: u32, pixel: &FilmPixel) {
+        let i = y as usize * self.width as usize + x as usize;
+        self.color[i] = pixel.color;
+        if let Some(depth) = &mut self.depth {
+            depth[i] = pixel.depth;
+        }
+        if let Some(normal) = &mut self.normal {
+            normal[i] = pixel.normal;
+        }
+    }
+
     /// The colour of pixel (x, y).
     pub fn pixel(&self, x: u32, y: u32) -> Vec3 {
         self.color[y as usize * self.width as usize + x as usize]
@@ -82,18 +106,9 @@ impl Film {
     /// name only once it is complete.
     pub fn write(&self, path: &Path) -> Result<()> {
         let format = ImageFormat::from_path(path)?;
-        let temp = temporary_path(path);
-        let result = match format {
-            ImageFormat::Png => self.write_png(&temp),
-            ImageFormat::Exr => self.write_exr(&temp),
-        }
-        .and_then(|()| std::fs::rename(&temp, path).map_err(|e| e.to_string()));
-        result.map_err(|message| {
-            let _ = std::fs::remove_file(&temp);
-            Error::Output {
-                path: path.to_path_buf(),
-                message,
-            }
+        write_atomically(path, |temp| match format {
+            ImageFormat::Png => self.write_png(temp),
+            ImageFormat::Exr => self.write_exr(temp),
         })
     }
 
@@ -142,15 +157,4 @@ impl Film {
             .to_file(path)
             .map_err(|e| e.to_string())
     }
-}
-
-/// A sibling of `path` that no other raio process writes to at the same time.
-fn temporary_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    // Keep the real extension last: the encoders pick the format from it.
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("png");
-    path.with_file_name(format!(".{name}.{}.partial.{ext}", std::process::id()))
 }

@@ -2,26 +2,33 @@
 //! illumination model (ambient + Lambert + Phong, 1/(r+K) attenuation), flat/Gouraud/Phong
 //! shading, hard shadows, mirror reflections and textures, from glTF 2.0 and TOML scenes.
 //!
-//! How a ray flows: [`scene::Scene::load`] → [`accel::Accel::build`] → [`camera::Camera::ray`] →
-//! [`accel::Accel::intersect`] → [`surface::SurfacePoint`] → [`shade`] → [`trace`] → [`film`].
+//! One pipeline: [`job::Job::prepare`] (scene, BVH, camera, options) →
+//! [`sample_buffer::SampleBuffer`] (sample positions and camera rays) → a visibility method fills
+//! its hits ([`render`]: the BVH; [`raster`]: the z-buffer) → [`develop::shade`] (the tracer's
+//! [`trace::Tracer::shade_sample`] per sample, averaged per pixel) → [`film::Film`]. README's
+//! "How it works" lists the layers, which `tests/layers.rs` checks.
 #![forbid(unsafe_code)]
 
 pub mod accel;
-pub mod benchmark;
+pub mod atomic_write;
+pub mod bounds;
 pub mod camera;
 pub mod compare;
+pub mod develop;
 pub mod error;
 pub mod film;
-pub mod image_metrics;
+pub mod job;
 pub mod light;
+pub mod limits;
 pub mod material;
-pub mod precision;
+pub mod measure;
+pub mod options;
 pub mod projection;
 pub mod raster;
 pub mod ray;
-pub mod reference;
 pub mod render;
 pub mod robust;
+pub mod sample_buffer;
 pub mod sampler;
 pub mod scene;
 pub mod shade;
@@ -31,6 +38,7 @@ pub mod texture;
 pub mod trace;
 pub mod view;
 pub mod visibility;
+pub mod window;
 pub mod wireframe;
 
 pub use error::{Error, Result};

@@ -2,7 +2,7 @@
 //! sample index), never on which thread renders it, so the image bytes do not depend on the
 //! thread count.
 
-use glam::Vec2;
+use glam::{DVec2, Vec2};
 
 /// The reconstruction filter, applied by placing samples with the filter's distribution
 /// (filter importance sampling: every sample then has weight 1).
@@ -165,5 +165,51 @@ pub fn pixel_offsets(
             PixelFilter::Box => *p - Vec2::splat(0.5),
             PixelFilter::Tent => Vec2::new(tent_warp(p.x), tent_warp(p.y)),
         };
+    }
+}
+
+/// The centre of pixel (x, y) in raster coordinates ((0, 0) is the image's top-left corner).
+pub fn pixel_center(x: u32, y: u32) -> DVec2 {
+    DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5)
+}
+
+/// Where the samples of every pixel go: how many, the seed and the pattern. The ray caster and
+/// the rasterizer place theirs through this one description, so both see the same positions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Samples {
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Seed of the pattern.
+    pub seed: u64,
+    /// Stratified or centre-and-grid.
+    pub pattern: SamplePattern,
+    /// Reconstruction filter the stratified samples are placed by.
+    pub filter: PixelFilter,
+}
+
+impl Samples {
+    /// One sample at each pixel centre.
+    pub const CENTRES: Samples = Samples {
+        spp: 1,
+        seed: 0,
+        pattern: SamplePattern::Stratified,
+        filter: PixelFilter::Tent,
+    };
+
+    /// How far (pixels) a sample may lie from its pixel's centre.
+    pub fn reach(&self) -> f64 {
+        match (self.spp, self.pattern, self.filter) {
+            (0 | 1, _, _) => 0.0,
+            (_, SamplePattern::CenterGrid, _) | (_, _, PixelFilter::Box) => 0.5,
+            (_, _, PixelFilter::Tent) => 1.0,
+        }
+    }
+
+    /// Appends the raster positions of pixel (x, y)'s samples to `out`; `offsets` is scratch.
+    pub fn place(&self, pixel: (u32, u32), offsets: &mut Vec<Vec2>, out: &mut Vec<DVec2>) {
+        let spp = self.spp.max(1);
+        pixel_offsets(self.seed, pixel, spp, (self.pattern, self.filter), offsets);
+        let centre = pixel_center(pixel.0, pixel.1);
+        out.extend(offsets.iter().map(|o| centre + o.as_dvec2()));
     }
 }

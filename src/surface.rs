@@ -3,10 +3,10 @@
 
 use glam::{Vec2, Vec3};
 
-use crate::accel::{Hit, PrimRef};
 use crate::ray::Ray;
 use crate::robust::gamma;
 use crate::scene::Scene;
+use crate::scene::{Hit, PrimRef};
 use crate::visibility::Visibility;
 
 /// The triangle a point lies on, for shading methods that evaluate at the vertices.

@@ -3,8 +3,9 @@
 
 use glam::Vec3;
 
-use crate::accel::{Accel, Hit};
+use crate::accel::Accel;
 use crate::ray::Ray;
+use crate::scene::Hit;
 use crate::scene::Scene;
 use crate::shade::{Viewer, base_color, shade};
 use crate::surface::surface_point;
@@ -58,28 +59,23 @@ pub struct Tracer<'a, V: Visibility = Accel> {
 }
 
 impl<V: Visibility> Tracer<'_, V> {
-    /// Traces a camera ray.
+    /// Traces a camera ray: its closest hit, then [`Tracer::shade_sample`].
     pub fn trace(&self, ray: &Ray, counts: &mut RayCounts) -> Sample {
-        self.trace_from(ray, self.accel.intersect(ray), counts)
-    }
-
-    /// Traces a camera ray whose closest hit `hit` is already known (camera rays are found in
-    /// batches, see [`Accel::intersect_batch`]).
-    pub fn trace_from(&self, ray: &Ray, hit: Option<Hit>, counts: &mut RayCounts) -> Sample {
         counts.camera += 1;
-        let mut first = None;
-        let color = self.radiance(ray, hit, 0, 0.0, counts, &mut first);
-        let (depth, normal) = first.unwrap_or((f32::INFINITY, Vec3::ZERO));
-        Sample {
-            color,
-            depth,
-            normal,
-        }
+        self.shade_sample(ray, self.accel.intersect(ray).as_ref(), counts)
     }
 
-    /// Shades a camera ray's first hit found by other means (the rasterizer): the same surface
-    /// point, shading, shadow and reflection rays as [`Tracer::trace`], without the camera ray.
-    pub fn shade_hit(&self, ray: &Ray, hit: &Hit, counts: &mut RayCounts) -> Sample {
+    /// What a camera sample brings back, given the first hit any visibility method found on its
+    /// ray (`None`: the background): the surface point, its shading with shadow rays, and the
+    /// mirror rays up to the depth limit. The ray caster and the rasterizer both end here.
+    pub fn shade_sample(&self, ray: &Ray, hit: Option<&Hit>, counts: &mut RayCounts) -> Sample {
+        let Some(hit) = hit else {
+            return Sample {
+                color: self.scene.settings.background,
+                depth: f32::INFINITY,
+                normal: Vec3::ZERO,
+            };
+        };
         let mut first = None;
         let color = self.radiance_at(ray, hit, 0, 0.0, counts, &mut first);
         let (depth, normal) = first.unwrap_or((f32::INFINITY, Vec3::ZERO));

@@ -6,17 +6,22 @@
 
 use glam::Vec3;
 
-use crate::camera::look_at;
+use crate::bounds::Bounds;
+use crate::camera::{CameraSpec, look_at};
 use crate::projection::{
     CABINET_LENGTH, CAVALIER_LENGTH, OBLIQUE_PRESET_ANGLE, Projection, isometric_elevation,
     plane_normal,
 };
-use crate::scene::{Bounds, CameraSpec};
 
 /// Default vertical field of view of conical views that do not fix one, degrees.
 pub const DEFAULT_FOV_DEG: f32 = 40.0;
 /// Elevation of a dimetric view when none is given, degrees.
 pub const DEFAULT_DIMETRIC_ELEVATION_DEG: f32 = 20.0;
+/// The direction, from the target towards the eye, of framed views whose kind and scene fix none:
+/// from the front, a little to the right and above.
+pub const FRAMING_DIRECTION: Vec3 = Vec3::new(0.35, 0.45, 1.0);
+/// How much room a framed view leaves around the scene's bounding sphere.
+const FRAMING_MARGIN: f32 = 1.05;
 /// Azimuth of a trimetric view when none is given, degrees.
 pub const DEFAULT_TRIMETRIC_AZIMUTH_DEG: f32 = 30.0;
 /// Elevation of a trimetric view when none is given, degrees.
@@ -292,9 +297,9 @@ impl ProjectionKind {
                 c.world_from_camera.z_axis.truncate().normalize_or(Vec3::Z),
                 c.world_from_camera.y_axis.truncate().normalize_or(Vec3::Y),
             ),
-            None => (Vec3::new(0.35, 0.45, 1.0).normalize(), Vec3::Y),
+            None => (FRAMING_DIRECTION.normalize(), Vec3::Y),
         });
-        let margin = 1.05;
+        let margin = FRAMING_MARGIN;
         if self.is_conical() {
             let projection = self.projection(1.0, 1.0);
             let yfov = projection.yfov().unwrap_or(DEFAULT_FOV_DEG.to_radians());
@@ -353,6 +358,16 @@ impl ProjectionKind {
             }
             ProjectionKind::Oblique { .. } => "oblique",
         }
+    }
+}
+
+/// The camera of a scene that has none: the default perspective view, framed to fit `bounds` for
+/// an image of `aspect`, looking along [`FRAMING_DIRECTION`]; named "framing".
+pub fn framing_camera(bounds: &Bounds, aspect: f32) -> CameraSpec {
+    let kind = ProjectionKind::Perspective(PerspectiveSize::Fov(None));
+    CameraSpec {
+        name: "framing".to_string(),
+        ..kind.framing_camera(bounds, aspect, None)
     }
 }
 

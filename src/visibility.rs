@@ -1,8 +1,9 @@
 //! The visibility queries the integrator asks — closest hit, any hit, and what a primitive id
 //! names — as a trait, so that the f32 BVH and the f64 reference stand behind the same integrator.
 
-use crate::accel::{Accel, Hit, PrimRef};
+use crate::accel::Accel;
 use crate::ray::Ray;
+use crate::scene::{Hit, PrimRef};
 
 /// Answers visibility questions about one scene. Primitive ids follow [`Accel`]'s numbering
 /// (triangles in mesh order, then spheres, then planes), so hits from any implementation can be

@@ -13,7 +13,7 @@ use std::path::Path;
 
 use glam::{DVec2, DVec3, DVec4, Mat4};
 
-use crate::camera::look_at;
+use crate::camera::{Camera, look_at};
 use crate::error::{Error, Result};
 use crate::view::ProjectionKind;
 
@@ -136,8 +136,9 @@ pub fn project(w: &Wireframe, kind: &ProjectionKind) -> Result<Vec<(u32, DVec2)>
         }
     };
     let projection = kind.projection(2.0, plane_distance);
-    let clip_from_world = projection.clip_from_camera(1.0, 1e-3, None).as_dmat4()
-        * world_from_camera.as_dmat4().inverse();
+    let clip_from_camera = projection.clip_from_camera(1.0, 1e-3, None);
+    let clip_from_world =
+        Camera::from_matrices(world_from_camera, clip_from_camera, 1, 1).clip_from_world_f64();
     let half = projection.picture_half_extent(1.0).as_dvec2();
     w.points
         .iter()

@@ -5,10 +5,11 @@ mod common;
 
 use common::{icosphere, orthographic_camera, perspective_camera};
 use glam::Vec3;
-use raio::accel::{Accel, BuildPreset, Hit};
+use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
 use raio::ray::Ray;
 use raio::sampler::PixelRng;
+use raio::scene::Hit;
 use raio::scene::{Plane, Scene, Sphere};
 
 /// Two meshes, a few spheres and a ground plane.

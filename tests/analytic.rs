@@ -9,8 +9,9 @@ use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
 use raio::light::Attenuation;
 use raio::material::Material;
+use raio::options::RenderOptions;
 use raio::projection::onto_plane_z;
-use raio::render::{RenderOptions, render};
+use raio::render::render;
 use raio::scene::{Plane, Scene, Sphere};
 
 fn render_scene(scene: &Scene, camera: &Camera) -> raio::film::Film {

@@ -9,14 +9,18 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use raio::accel::{Accel, BuildPreset, PrimRef};
-use raio::camera::{Camera, framing_camera};
-use raio::compare::{Comparison, compare, image_difference};
+use raio::accel::{Accel, BuildPreset};
+use raio::camera::{Camera, CameraSpec};
+use raio::compare::{Comparison, compare};
 use raio::film::Film;
-use raio::raster::{NO_PRIM, RasterOptions};
-use raio::render::RenderOptions;
-use raio::scene::{CameraSpec, Scene, builtin};
+use raio::measure::image_metrics::image_difference;
+use raio::options::RenderOptions;
+use raio::raster::RasterOptions;
+use raio::sample_buffer::NO_PRIM;
+use raio::scene::PrimRef;
+use raio::scene::{Scene, builtin};
 use raio::view::ProjectionKind;
+use raio::view::framing_camera;
 
 const WIDTH: u32 = 160;
 const HEIGHT: u32 = 120;
@@ -65,7 +69,7 @@ fn run(name: &str, scene: &Scene, camera_spec: &CameraSpec, spp: u32) -> Vec<Out
 /// True when the tracer's and the rasterizer's primitives at pixel `i` are two triangles of one
 /// mesh lying in the same plane, seen at the same depth.
 fn coplanar_tie(scene: &Scene, accel: &Accel, c: &Comparison, i: usize) -> bool {
-    let (a, b) = (c.trace_ids.prim[i], c.raster_ids.prim[i]);
+    let (a, b) = (c.trace_ids.prim(i), c.raster_ids.prim(i));
     if a == NO_PRIM || b == NO_PRIM {
         return false;
     }
@@ -87,7 +91,7 @@ fn coplanar_tie(scene: &Scene, accel: &Accel, c: &Comparison, i: usize) -> bool 
     let in_plane = corners(tb)
         .iter()
         .all(|q| (*q - p0).dot(normal).abs() < 1e-5 * scale);
-    let (da, db) = (c.trace_ids.depth[i], c.raster_ids.depth[i]);
+    let (da, db) = (c.trace_ids.depth(i), c.raster_ids.depth(i));
     mesh == mb && in_plane && ((da - db).abs() as f64) < 1e-5 * f64::from(da)
 }
 
@@ -114,7 +118,7 @@ fn check(outcomes: &[Outcome], scene: &Scene, failures: &mut Vec<String>) {
         println!("{row}");
         let exempt = COPLANAR_OVERLAPS.iter().any(|n| o.name.ends_with(n));
         if exempt {
-            let w = c.trace_ids.width;
+            let w = c.trace.width;
             let ties = cov
                 .interior
                 .iter()

@@ -6,7 +6,8 @@ mod common;
 
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
-use raio::render::{RenderOptions, render};
+use raio::options::RenderOptions;
+use raio::render::render;
 use raio::scene::Scene;
 
 #[test]

@@ -10,9 +10,10 @@ use std::path::Path;
 use std::process::Command;
 
 use glam::{DMat4, DVec2, DVec3, Vec3};
+use raio::bounds::Bounds;
 use raio::camera::Camera;
+use raio::camera::CameraSpec;
 use raio::projection::{Projection, isometric_elevation};
-use raio::scene::{Bounds, CameraSpec};
 use raio::view::ProjectionKind;
 use raio::wireframe;
 

@@ -8,14 +8,20 @@ mod common;
 use glam::{DVec3, Mat4, Vec3};
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
-use raio::compare::{coverage, image_difference, raster_ids, trace_ids};
+use raio::camera::CameraSpec;
+use raio::compare::{coverage, raster_ids, trace_ids};
 use raio::film::Film;
 use raio::light::{Attenuation, Light, LightKind};
 use raio::material::{Material, Shading};
-use raio::raster::{NO_PRIM, RasterOptions, Samples, raster, visibility};
-use raio::render::{PixelWindow, RenderOptions, render};
+use raio::measure::image_metrics::image_difference;
+use raio::options::RenderOptions;
+use raio::raster::{RasterOptions, raster, visibility};
+use raio::render::render;
+use raio::sample_buffer::{NO_PRIM, SampleBuffer};
 use raio::sampler::SamplePattern;
-use raio::scene::{CameraSpec, Mesh, Scene, Sphere};
+use raio::sampler::Samples;
+use raio::scene::{Mesh, Scene, Sphere};
+use raio::window::PixelWindow;
 
 use common::{icosphere, lambert, orthographic_camera, perspective_camera, point_light, quad};
 
@@ -74,7 +80,7 @@ fn two_triangles_sharing_an_edge_cover_each_pixel_exactly_once() {
     let alone_a = covered(vec![a.clone()]);
     let alone_b = covered(vec![b.clone()]);
     let both = covered(vec![a, b]);
-    let count = |v: &raio::raster::Visibility, p: u32| v.prim.iter().filter(|&&q| q == p).count();
+    let count = |v: &SampleBuffer, p: u32| (0..v.len()).filter(|&i| v.prim(i) == p).count();
     println!(
         "triangle A covers {}, B covers {}",
         count(&both, 0),
@@ -87,12 +93,12 @@ fn two_triangles_sharing_an_edge_cover_each_pixel_exactly_once() {
         "B does not own its right (diagonal) edge"
     );
     for i in 0..64 {
-        let in_a = alone_a.prim[i] != NO_PRIM;
-        let in_b = alone_b.prim[i] != NO_PRIM;
+        let in_a = alone_a.prim(i) != NO_PRIM;
+        let in_b = alone_b.prim(i) != NO_PRIM;
         assert!(!(in_a && in_b), "pixel {i} is covered twice");
-        assert_eq!(in_a || in_b, both.prim[i] != NO_PRIM);
+        assert_eq!(in_a || in_b, both.prim(i) != NO_PRIM);
     }
-    // The rest keeps the far depth (0 in reversed Z) and the background colour.
+    // The rest keeps the far depth (nothing drawn: no hit, at infinity) and the background colour.
     let s = scene(
         vec![pixel_triangle([(0.0, 0.0), (5.0, 0.0), (5.0, 5.0)])],
         vec![],
@@ -108,8 +114,8 @@ fn two_triangles_sharing_an_edge_cover_each_pixel_exactly_once() {
     )
     .unwrap();
     for i in 0..64 {
-        if both.prim[i] == NO_PRIM {
-            assert_eq!(both.depth[i], 0.0);
+        if both.prim(i) == NO_PRIM {
+            assert_eq!(both.depth(i), f32::INFINITY);
             assert_eq!(film.color[i], s.settings.background);
         }
     }
@@ -153,7 +159,7 @@ fn reversed_z_separates_faces_that_conventional_float_depth_merges() {
         &centres(),
         &RasterOptions::default(),
     );
-    let near_wall: Vec<u32> = vis.prim.iter().map(|&p| p / 2).collect();
+    let near_wall: Vec<u32> = (0..vis.len()).map(|i| vis.prim(i) / 2).collect();
     assert!(
         near_wall.iter().all(|&m| m == 1),
         "{} pixels show the far wall",
@@ -185,8 +191,8 @@ fn interpolation_is_perspective_correct() {
     );
     let mut worst = 0.0f64;
     let mut checked = 0;
-    for i in 0..vis.prim.len() {
-        let (ray, Some(hit)) = vis.hit(&s, &accel, &camera, i) else {
+    for i in 0..vis.len() {
+        let (ray, Some(hit)) = (vis.rays[i], vis.hits[i]) else {
             continue;
         };
         let m = &s.meshes[0];
@@ -205,14 +211,8 @@ fn interpolation_is_perspective_correct() {
     assert!(checked > 1000);
     assert!(worst < 1e-5, "a rasterized point is {worst} off its ray");
     let t = trace_ids(&accel, &camera, whole(&camera));
-    let r = raster_ids(
-        &s,
-        &accel,
-        &camera,
-        whole(&camera),
-        &RasterOptions::default(),
-    );
-    let c = coverage(&s, &accel, &t, &r);
+    let r = raster_ids(&s, &camera, whole(&camera), &RasterOptions::default());
+    let c = coverage(&s, &accel, whole(&camera), &t, &r);
     assert!(c.depth_rel_err_p99.unwrap() < 1e-5, "{c:?}");
 }
 
@@ -270,7 +270,7 @@ fn back_face_removal_changes_nothing_on_a_closed_mesh_and_opens_an_open_one() {
             ..RasterOptions::default()
         };
         let (vis, _) = visibility(&open, &behind, whole(&behind), &centres(), &r);
-        vis.prim.iter().filter(|&&p| p != NO_PRIM).count()
+        (0..vis.len()).filter(|&i| vis.prim(i) != NO_PRIM).count()
     };
     println!(
         "open mesh from behind: {} pixels, {} with removal",
@@ -309,24 +309,18 @@ fn a_triangle_crossing_the_eye_plane_is_clipped_not_inverted() {
     for y in 0..24 {
         for x in 0..64 {
             assert_eq!(
-                vis.prim[y * 64 + x],
+                vis.prim(y * 64 + x),
                 NO_PRIM,
                 "pixel ({x}, {y}) above the horizon"
             );
         }
     }
     let t = trace_ids(&accel, &camera, whole(&camera));
-    let r = raster_ids(
-        &s,
-        &accel,
-        &camera,
-        whole(&camera),
-        &RasterOptions::default(),
-    );
-    let c = coverage(&s, &accel, &t, &r);
+    let r = raster_ids(&s, &camera, whole(&camera), &RasterOptions::default());
+    let c = coverage(&s, &accel, whole(&camera), &t, &r);
     println!("{c:?}");
     assert!(c.agreeing > 64 * 48 - 10 && c.interior.is_empty(), "{c:?}");
-    assert!(t.prim.iter().filter(|&&p| p == 0).count() > 500);
+    assert!((0..t.len()).filter(|&i| t.prim(i) == 0).count() > 500);
 }
 
 fn mean_abs_difference(a: &Film, b: &Film) -> f32 {
@@ -433,14 +427,8 @@ fn sphere_tessellation_follows_the_projected_size() {
     assert!(fine[0].segments > near.segments && fine[0].error_px.unwrap() <= 0.05);
     // The tessellation is inscribed: coverage differs from the exact spheres only on silhouettes.
     let t = trace_ids(&accel, &camera, whole(&camera));
-    let r = raster_ids(
-        &s,
-        &accel,
-        &camera,
-        whole(&camera),
-        &RasterOptions::default(),
-    );
-    let c = coverage(&s, &accel, &t, &r);
+    let r = raster_ids(&s, &camera, whole(&camera), &RasterOptions::default());
+    let c = coverage(&s, &accel, whole(&camera), &t, &r);
     println!("{c:?}");
     assert!(c.interior.is_empty() && c.agreement() > 0.995);
     assert!(c.depth_rel_err_max.unwrap() < 1e-5);
@@ -576,13 +564,7 @@ fn raster_and_tracer_agree_through_an_offset_camera_matrix() {
         * raio::projection::perspective(0.8, 1.5, 0.1, Some(50.0));
     let camera = Camera::from_matrices(world_from_camera, clip_from_camera, 90, 60);
     let t = trace_ids(&accel, &camera, whole(&camera));
-    let r = raster_ids(
-        &s,
-        &accel,
-        &camera,
-        whole(&camera),
-        &RasterOptions::default(),
-    );
-    let c = coverage(&s, &accel, &t, &r);
+    let r = raster_ids(&s, &camera, whole(&camera), &RasterOptions::default());
+    let c = coverage(&s, &accel, whole(&camera), &t, &r);
     assert!(c.interior.is_empty() && c.agreement() > 0.995, "{c:?}");
 }

@@ -7,11 +7,12 @@ use common::{icosphere, lambert, quad};
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
-use raio::image_metrics::compare;
-use raio::precision::measure;
+use raio::measure::image_metrics::compare;
+use raio::measure::precision::measure;
+use raio::measure::reference::Reference;
+use raio::options::RenderOptions;
 use raio::ray::Ray;
-use raio::reference::Reference;
-use raio::render::{RenderOptions, render, render_with};
+use raio::render::{render, render_with};
 use raio::scene::{Plane, Scene, Sphere, builtin};
 use raio::visibility::Visibility;
 
@@ -53,7 +54,7 @@ fn the_reference_matches_closed_forms() {
     assert!((hit.t - 2.25).abs() <= 1e-12 * 2.25, "t = {}", hit.t);
     assert_eq!(
         reference.prim_ref(hit.prim),
-        raio::accel::PrimRef::Sphere(0)
+        raio::scene::PrimRef::Sphere(0)
     );
 
     let quad_ray = Ray::new(Vec3::new(0.25, 0.5, 0.0), Vec3::new(0.0, 0.0, -1.0));

@@ -15,16 +15,19 @@ use std::time::Duration;
 
 use common::{icosphere, lambert, quad};
 use glam::{Vec3, Vec3A};
-use raio::accel::{Accel, BuildPreset, Hit, PrimRef};
+use raio::accel::{Accel, BuildPreset};
+use raio::camera::CameraSpec;
 use raio::camera::{Camera, look_at};
 use raio::light::{Attenuation, Light, LightKind};
 use raio::material::Material;
+use raio::measure::reference::Reference;
+use raio::options::RenderOptions;
 use raio::projection::Projection;
 use raio::ray::{Ray, SHADOW_EPSILON};
-use raio::reference::Reference;
-use raio::render::{RenderOptions, render};
+use raio::render::render;
 use raio::sampler::PixelRng;
-use raio::scene::{CameraSpec, Mesh, Plane, Scene, Sphere};
+use raio::scene::{Hit, PrimRef};
+use raio::scene::{Mesh, Plane, Scene, Sphere};
 use raio::surface::surface_point;
 
 /// The fixed offset of the naive spawn: 1e-4 along the normal.

@@ -194,7 +194,8 @@ fn camera_defaults_and_projections() {
     assert_eq!(
         c.projection,
         Projection::Perspective {
-            yfov: 45f32.to_radians()
+            // One default field of view for every path (it was 45° here and 40° elsewhere).
+            yfov: 40f32.to_radians()
         }
     );
     assert_eq!((c.znear, c.zfar), (0.01, None));

@@ -5,7 +5,6 @@
 
 mod leaf;
 mod node;
-mod numbering;
 mod packet;
 mod primitives;
 pub mod sphere;
@@ -23,8 +22,7 @@ use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
 use obvhs::ploc::PlocBuilder;
 
 use crate::ray::Ray;
-use crate::scene::Scene;
-pub use numbering::PrimNumbering;
+use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
 use primitives::Primitives;
 use traverse::RayQuery;
 use wide::Bvh4;
@@ -87,28 +85,6 @@ impl BuildPreset {
             BuildPreset::VerySlow => BvhBuildParams::very_slow_build(),
         }
     }
-}
-
-/// What a primitive id refers to in the scene.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PrimRef {
-    /// Triangle `triangle` of mesh `mesh`.
-    Triangle { mesh: usize, triangle: usize },
-    /// `Scene::spheres[i]`.
-    Sphere(usize),
-    /// `Scene::planes[i]`.
-    Plane(usize),
-}
-
-/// A preliminary hit: enough to pick the closest one; the surface is computed later.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Hit {
-    /// Ray parameter.
-    pub t: f32,
-    /// Primitive id (triangles first, in mesh order, then spheres, then planes).
-    pub prim: u32,
-    /// Barycentric weights of a triangle's vertices 0, 1, 2 (zero for other primitives).
-    pub bary: [f32; 3],
 }
 
 #[derive(Clone, Copy, Debug)]

@@ -14,12 +14,12 @@ use std::cmp::Ordering;
 
 use glam::{Vec3, Vec4};
 
-use super::Hit;
 use super::node::T_FAR_SCALE;
 use super::traverse::{LeafRay, NO_HIT, closest_in_leaf, consider};
 use super::triangle4::{ShearedRay4, intersect_relative, relative};
 use super::wide::{Bvh4, Child, EMPTY, Node4, decode};
 use crate::ray::Ray;
+use crate::scene::Hit;
 
 /// Rays in a packet.
 pub const PACKET: usize = 16;

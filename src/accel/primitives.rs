@@ -5,8 +5,7 @@ use glam::Vec3;
 use obvhs::aabb::Aabb;
 use rayon::prelude::*;
 
-use super::numbering::PrimNumbering;
-use crate::scene::Scene;
+use crate::scene::{PrimNumbering, Scene};
 
 /// A primitive's geometry.
 #[derive(Clone, Copy, Debug)]

@@ -6,11 +6,11 @@ use std::cmp::Ordering;
 
 use glam::{Vec3, Vec4};
 
-use super::Hit;
 use super::node::{NodeRay, T_FAR_SCALE, intersect_node4};
 use super::sphere::intersect_sphere;
 use super::triangle4::{ShearedRay4, intersect_tri4};
 use super::wide::{Bvh4, Child, EMPTY, decode};
+use crate::scene::Hit;
 
 /// A ray as the primitive tests of a leaf need it.
 #[derive(Clone, Copy, Debug)]

@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::Args;
 
+use raio::atomic_write::write_atomically;
 use raio::compare::{Comparison, compare};
+use raio::job::Job;
 
 use super::raster::{RasterFlags, sphere_lines, summary};
 use super::render::{JobArgs, prepare};
@@ -30,35 +32,27 @@ pub struct CompareArgs {
 
 /// Writes 8-bit RGB bytes as a PNG under its name only once complete.
 fn write_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
-    let temp = path.with_file_name(format!(".diff.{}.partial.png", std::process::id()));
-    let written = image::save_buffer_with_format(
-        &temp,
-        rgb,
-        width,
-        height,
-        image::ColorType::Rgb8,
-        image::ImageFormat::Png,
-    )
-    .map_err(anyhow::Error::from)
-    .and_then(|()| std::fs::rename(&temp, path).map_err(anyhow::Error::from));
-    if written.is_err() {
-        let _ = std::fs::remove_file(&temp);
-    }
-    written.with_context(|| format!("{}: cannot write", path.display()))
+    Ok(write_atomically(path, |temp| {
+        image::save_buffer_with_format(
+            temp,
+            rgb,
+            width,
+            height,
+            image::ColorType::Rgb8,
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| e.to_string())
+    })?)
 }
 
 /// The metrics as one JSON object.
-fn metrics(args: &CompareArgs, spp: u32, c: &Comparison) -> serde_json::Value {
+fn metrics(args: &CompareArgs, job: &Job, c: &Comparison) -> serde_json::Value {
     let cov = &c.coverage;
-    let scene = args.job.scene.as_ref().map_or_else(
-        || "built-in default scene".to_string(),
-        |p| p.display().to_string(),
-    );
     serde_json::json!({
-        "scene": scene,
+        "scene": job.source.display().to_string(),
         "width": c.trace.width,
         "height": c.trace.height,
-        "spp": spp,
+        "spp": job.options.spp,
         "secondary_effects": !args.job.no_secondary,
         "cull_back_faces": args.raster.cull_back_faces,
         "pixels": cov.pixels,
@@ -82,7 +76,7 @@ fn metrics(args: &CompareArgs, spp: u32, c: &Comparison) -> serde_json::Value {
 /// Runs `raio compare`.
 pub fn run(args: &CompareArgs) -> Result<()> {
     let raster_options = args.raster.options()?;
-    let job = prepare(&args.job, false)?;
+    let job = prepare(&args.job.spec(false)?, args.job.quiet)?;
     let comparison = compare(
         &job.scene,
         &job.accel,
@@ -100,7 +94,7 @@ pub fn run(args: &CompareArgs) -> Result<()> {
         comparison.trace.height,
         &comparison.difference.heat_map,
     )?;
-    let report = metrics(args, job.options.spp, &comparison);
+    let report = metrics(args, &job, &comparison);
     let mut out = std::io::stdout().lock();
     if args.json {
         writeln!(out, "{report}")?;

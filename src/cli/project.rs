@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 
+use raio::atomic_write::write_atomically;
 use raio::view::{PerspectiveSize, ProjectionKind};
 use raio::wireframe::{csv, load, project, svg};
 
@@ -46,10 +47,9 @@ pub fn run(args: &ProjectArgs) -> Result<()> {
     if let Some(out) = &args.svg {
         let title = format!("{} — {} projection", args.file.display(), kind.name());
         let drawing = svg(&wireframe, &projected, &title);
-        let temp = out.with_file_name(format!(".svg.{}.partial", std::process::id()));
-        std::fs::write(&temp, drawing)
-            .and_then(|()| std::fs::rename(&temp, out))
-            .with_context(|| format!("{}: cannot write", out.display()))?;
+        write_atomically(out, |temp| {
+            std::fs::write(temp, drawing).map_err(|e| e.to_string())
+        })?;
     }
     Ok(())
 }

@@ -50,7 +50,10 @@ impl RasterFlags {
 pub fn run(args: &RasterArgs) -> Result<()> {
     let options = args.raster.options()?;
     check_output(&args.render.output, args.render.aov)?;
-    let job = prepare(&args.render.job, args.render.aov)?;
+    let job = prepare(
+        &args.render.job.spec(args.render.aov)?,
+        args.render.job.quiet,
+    )?;
     let (film, stats) = raster(&job.scene, &job.accel, &job.camera, &job.options, &options)?;
     film.write(&args.render.output)?;
     if !args.render.job.quiet {

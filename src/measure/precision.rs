@@ -8,6 +8,7 @@ use crate::accel::Accel;
 use crate::camera::Camera;
 use crate::material::Shading;
 use crate::measure::reference::Reference;
+use crate::sampler::pixel_center;
 use crate::scene::Scene;
 use crate::shade::shadow_ray;
 use crate::surface::surface_point;
@@ -88,7 +89,8 @@ pub fn measure(
             let mut report = PrecisionReport::default();
             let mut errors = Vec::new();
             for x in (0..camera.width).step_by(stride as usize) {
-                let ray = camera.ray(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                let centre = pixel_center(x, y);
+                let ray = camera.ray(centre.x, centre.y);
                 report.camera_rays += 1;
                 let (fast, exact) = (accel.intersect(&ray), reference.closest(&ray));
                 let hit = match (fast, exact) {

@@ -20,6 +20,7 @@ mod clip;
 mod sources;
 mod zbuffer;
 
+use std::ops::Range;
 use std::time::{Duration, Instant};
 
 use glam::{DMat4, DVec2, DVec3};
@@ -29,12 +30,11 @@ use crate::accel::Accel;
 use crate::accel::sphere::intersect_sphere;
 use crate::camera::Camera;
 use crate::develop::{Shaded, shade};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::film::Film;
-use crate::limits::check_size;
+use crate::options::RenderOptions;
 use crate::ray::Ray;
-use crate::render::RenderOptions;
-use crate::sample_buffer::{NO_PRIM, SampleBuffer};
+use crate::sample_buffer::{NO_PRIM, SampleBuffer, sample_positions};
 use crate::sampler::Samples;
 use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
 use crate::tessellate::{SphereLod, choose_lod, tessellate};
@@ -123,6 +123,21 @@ pub fn visibility(
     samples: &Samples,
     options: &RasterOptions,
 ) -> (SampleBuffer, RasterStats) {
+    let (zbuffer, mut stats) = draw(scene, camera, window, samples, options);
+    let start = Instant::now();
+    let buffer = zbuffer.sample_buffer(scene, camera, 0..window.height());
+    stats.raster_time += start.elapsed();
+    (buffer, stats)
+}
+
+/// The z-buffer of `window`: every triangle of the scene drawn over its sample positions.
+fn draw(
+    scene: &Scene,
+    camera: &Camera,
+    window: PixelWindow,
+    samples: &Samples,
+    options: &RasterOptions,
+) -> (ZBuffer, RasterStats) {
     let start = Instant::now();
     let clip_from_world = camera.clip_from_world_f64();
     let spheres: Vec<SphereLod> = scene
@@ -165,9 +180,8 @@ pub fn visibility(
             .map(|(s, lod)| tessellate(s.center.as_dvec3(), f64::from(s.radius), lod.segments))
             .collect(),
     };
-    let mut buffer = SampleBuffer::new(camera, window.rows(), samples);
-    let spp = buffer.spp as usize;
-    let positions = &buffer.positions;
+    let spp = samples.spp.max(1) as usize;
+    let positions = sample_positions(&window.rows(), samples);
     let n = positions.len();
     let mut depth = vec![0.0f32; n];
     let mut prim = vec![NO_PRIM; n];
@@ -221,17 +235,58 @@ pub fn visibility(
         stats.fragments += fragments;
         stats.depth_writes += writes;
     }
-    let numbering = &frame.numbering;
-    buffer
-        .hits
-        .par_iter_mut()
-        .zip(&buffer.rays)
-        .zip(prim.par_iter().zip(&bary))
-        .for_each(|((hit, ray), (&prim, &bary))| {
-            *hit = (prim != NO_PRIM).then(|| resolve(scene, numbering, ray, prim, bary));
-        });
     stats.raster_time = start.elapsed();
-    (buffer, stats)
+    let zbuffer = ZBuffer {
+        window,
+        spp,
+        numbering: frame.numbering,
+        positions,
+        prim,
+        bary,
+    };
+    (zbuffer, stats)
+}
+
+/// What the z-buffer pass leaves for every sample of its window (row by row): its position, the
+/// primitive drawn there ([`NO_PRIM`]: none) and the barycentrics of the point on it.
+struct ZBuffer {
+    window: PixelWindow,
+    spp: usize,
+    numbering: PrimNumbering,
+    positions: Vec<DVec2>,
+    prim: Vec<u32>,
+    bary: Vec<[f32; 3]>,
+}
+
+impl ZBuffer {
+    /// Rows `rows` of the window (counted from its top) as the shared sample buffer: each
+    /// sample's camera ray, and the hit the z-buffer found on it in the tracer's terms.
+    fn sample_buffer(&self, scene: &Scene, camera: &Camera, rows: Range<u32>) -> SampleBuffer {
+        let w = &self.window;
+        let per_row = w.width() as usize * self.spp;
+        let samples = rows.start as usize * per_row..rows.end as usize * per_row;
+        let pixels = PixelWindow {
+            y0: w.y0 + rows.start,
+            y1: w.y0 + rows.end,
+            ..*w
+        }
+        .rows();
+        let positions = self.positions[samples.clone()].to_vec();
+        let mut buffer = SampleBuffer::with_positions(camera, pixels, self.spp as u32, positions);
+        for (k, i) in samples.enumerate() {
+            if self.prim[i] != NO_PRIM {
+                let ray = &buffer.rays[k];
+                buffer.hits[k] = Some(resolve(
+                    scene,
+                    &self.numbering,
+                    ray,
+                    self.prim[i],
+                    self.bary[i],
+                ));
+            }
+        }
+        buffer
+    }
 }
 
 /// The rasterizer's answer for one sample in the tracer's terms: the ray parameter of the
@@ -279,8 +334,7 @@ pub fn raster(
     options: &RenderOptions,
     raster_options: &RasterOptions,
 ) -> Result<(Film, RasterStats)> {
-    check_size(camera.width, camera.height, options.spp)?;
-    options.pattern.check(options.spp).map_err(Error::invalid)?;
+    options.check(camera)?;
     let window = options.window(camera);
     let pool = options.thread_pool()?;
     let samples = options.samples();
@@ -290,12 +344,15 @@ pub fn raster(
         max_depth: options.max_depth,
     };
     let (film, stats) = pool.install(|| {
-        let (buffer, mut stats) = visibility(scene, camera, window, &samples, raster_options);
+        let (zbuffer, mut stats) = draw(scene, camera, window, &samples, raster_options);
         let start = Instant::now();
-        let width = window.width() as usize;
-        let rows: Vec<Shaded> = (0..window.height() as usize)
+        // Row by row: the shared buffer of one row at a time, shaded as the tracer shades.
+        let rows: Vec<Shaded> = (0..window.height())
             .into_par_iter()
-            .map(|j| shade(&tracer, &buffer, j * width..(j + 1) * width))
+            .map(|j| {
+                let buffer = zbuffer.sample_buffer(scene, camera, j..j + 1);
+                shade(&tracer, &buffer, 0..buffer.pixels.len())
+            })
             .collect();
         let mut film = Film::new(window.width(), window.height(), options.aov);
         for row in &rows {

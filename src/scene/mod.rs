@@ -3,22 +3,28 @@
 
 pub mod builtin;
 pub mod gltf;
+mod hit;
 mod normals;
+mod numbering;
 pub mod shapes;
 pub mod toml;
 
 use std::path::Path;
 
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Vec2, Vec3};
 
+use crate::bounds::Bounds;
+use crate::camera::CameraSpec;
 use crate::error::{Error, Result};
 use crate::light::{Attenuation, Light};
+use crate::limits::DEFAULT_MAX_DEPTH;
 use crate::material::{Material, Shading};
-use crate::projection::Projection;
 use crate::sampler::SamplePattern;
 use crate::texture::Texture;
 
+pub use hit::{Hit, PrimRef};
 pub use normals::averaged_vertex_normals;
+pub use numbering::PrimNumbering;
 
 /// A triangle mesh in world space.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -61,23 +67,6 @@ pub struct Plane {
     pub material: usize,
 }
 
-/// A camera as a scene describes it: where it is and how it projects.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CameraSpec {
-    /// Name, for `--camera NAME`.
-    pub name: String,
-    /// Camera-to-world transform (the camera looks down its local −Z, +Y up).
-    pub world_from_camera: Mat4,
-    /// The projection.
-    pub projection: Projection,
-    /// Aspect ratio the scene asks for, when it gives one.
-    pub aspect: Option<f32>,
-    /// Near plane distance (> 0).
-    pub znear: f32,
-    /// Far plane distance; `None` is infinitely far.
-    pub zfar: Option<f32>,
-}
-
 /// Render settings a scene may state; the command line overrides them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
@@ -109,7 +98,7 @@ impl Default for Settings {
             width: None,
             height: None,
             spp: None,
-            max_depth: 5,
+            max_depth: DEFAULT_MAX_DEPTH,
             background: Vec3::ZERO,
             ambient: Vec3::ZERO,
             attenuation: Attenuation::default(),
@@ -141,44 +130,6 @@ pub struct Scene {
     pub settings: Settings,
     /// Things the loader skipped or replaced (points, lines, missing light...), for the user.
     pub warnings: Vec<String>,
-}
-
-/// An axis-aligned box.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Bounds {
-    /// Minimum corner.
-    pub min: Vec3,
-    /// Maximum corner.
-    pub max: Vec3,
-}
-
-impl Bounds {
-    /// The empty box.
-    pub const EMPTY: Bounds = Bounds {
-        min: Vec3::splat(f32::INFINITY),
-        max: Vec3::splat(f32::NEG_INFINITY),
-    };
-
-    /// Grows the box to hold `p`.
-    pub fn grow(&mut self, p: Vec3) {
-        self.min = self.min.min(p);
-        self.max = self.max.max(p);
-    }
-
-    /// True when nothing was added.
-    pub fn is_empty(&self) -> bool {
-        self.min.x > self.max.x
-    }
-
-    /// The centre.
-    pub fn center(&self) -> Vec3 {
-        0.5 * (self.min + self.max)
-    }
-
-    /// Half the diagonal: the radius of a sphere around the box.
-    pub fn radius(&self) -> f32 {
-        0.5 * (self.max - self.min).length()
-    }
 }
 
 impl Scene {

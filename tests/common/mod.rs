@@ -5,11 +5,12 @@ pub mod gltf_files;
 pub mod knot;
 
 use glam::{Mat4, Vec3};
+use raio::camera::CameraSpec;
 use raio::camera::look_at;
 use raio::light::{Light, LightKind};
 use raio::material::Material;
 use raio::projection::Projection;
-use raio::scene::{CameraSpec, Mesh};
+use raio::scene::Mesh;
 
 /// An icosphere with shared, bit-identical vertices: a closed, watertight mesh.
 pub fn icosphere(subdivisions: u32, radius: f32, center: Vec3) -> Mesh {

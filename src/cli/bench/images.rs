@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use raio::compare::image_difference;
 use raio::film::Film;
+use raio::measure::image_metrics::image_difference;
 use raio::texture::srgb_to_linear;
 
 /// The arguments of `raio bench images`.

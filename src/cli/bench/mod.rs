@@ -2,7 +2,6 @@
 
 pub mod error;
 pub mod images;
-mod plot;
 pub mod rays;
 
 use anyhow::Result;

@@ -8,7 +8,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use raio::accel::{Accel, BuildPreset};
-use raio::benchmark::{Query, cast, median, read_ray_file};
+use raio::measure::benchmark::{Query, cast, median, read_ray_file};
 use raio::scene::Scene;
 
 /// The arguments of `raio bench rays`.

@@ -4,8 +4,8 @@ use glam::{Mat4, Vec3, Vec4};
 use gltf::json::{self, camera::Type, validation::Checked};
 
 use super::graph::node_label;
+use crate::camera::CameraSpec;
 use crate::projection::Projection;
-use crate::scene::CameraSpec;
 
 /// Nearest near plane given to an orthographic camera whose znear is 0 (glTF allows it; the
 /// renderer wants a positive one).

@@ -27,9 +27,12 @@ use glam::Vec3;
 use gltf::json;
 
 use super::{Scene, Settings};
+use crate::camera::CameraSpec;
 use crate::error::{Error, Result};
 use crate::light::Attenuation;
+use crate::limits::DEFAULT_ASPECT;
 use crate::material::Shading;
+use crate::view::framing_camera;
 
 /// The result type inside the loader: the message is later prefixed with the file's path.
 type Res<T> = std::result::Result<T, String>;
@@ -142,10 +145,7 @@ impl Loader<'_> {
         if self.scene.lights.is_empty() {
             let view = match self.scene.cameras.first() {
                 Some(camera) => camera.world_from_camera,
-                None => {
-                    crate::camera::framing_camera(&self.scene.bounds(), 16.0 / 9.0)
-                        .world_from_camera
-                }
+                None => framing_camera(&self.scene.bounds(), DEFAULT_ASPECT).world_from_camera,
             };
             self.scene.lights.push(lights::default_light(&view));
             self.warn("no lights in file: added a default light");
@@ -157,9 +157,8 @@ impl Loader<'_> {
     }
 
     /// Adds a camera, making its name unique so that `--camera NAME` can choose it.
-    fn add_camera(&mut self, mut spec: super::CameraSpec) {
-        let taken =
-            |name: &str, cameras: &[super::CameraSpec]| cameras.iter().any(|c| c.name == name);
+    fn add_camera(&mut self, mut spec: CameraSpec) {
+        let taken = |name: &str, cameras: &[CameraSpec]| cameras.iter().any(|c| c.name == name);
         if taken(&spec.name, &self.scene.cameras) {
             let base = spec.name.clone();
             let mut k = 2;
@@ -176,7 +175,6 @@ impl Loader<'_> {
 /// ambient term, a dark grey background so that silhouettes show.
 fn settings() -> Settings {
     Settings {
-        max_depth: 5,
         background: Vec3::splat(0.05),
         ambient: Vec3::ZERO,
         attenuation: Attenuation::InverseSquare,

@@ -7,18 +7,15 @@ use glam::Vec3;
 
 use super::schema::{CameraTable, Num, ProjectionName, ViewName, vec3};
 use super::{positive, reject};
-use crate::camera::look_at;
+use crate::camera::{CameraSpec, look_at};
 use crate::projection::{CABINET_LENGTH, CAVALIER_LENGTH, OBLIQUE_PRESET_ANGLE};
-use crate::scene::CameraSpec;
 use crate::view::{
-    Axonometric, DEFAULT_DIMETRIC_ELEVATION_DEG, DEFAULT_TRIMETRIC_AZIMUTH_DEG,
+    Axonometric, DEFAULT_DIMETRIC_ELEVATION_DEG, DEFAULT_FOV_DEG, DEFAULT_TRIMETRIC_AZIMUTH_DEG,
     DEFAULT_TRIMETRIC_ELEVATION_DEG, PerspectiveSize, PrincipalView, ProjectionKind,
 };
 
 /// Default eye position.
 pub const DEFAULT_EYE: Vec3 = Vec3::new(0.0, 0.0, 5.0);
-/// Default vertical field of view, degrees.
-pub const DEFAULT_FOV: f32 = 45.0;
 /// Default orthographic view-volume height.
 pub const DEFAULT_HEIGHT: f32 = 2.0;
 /// Default near-plane distance.
@@ -33,62 +30,38 @@ pub const DEFAULT_OBLIQUE_ANGLE: f32 = 45.0;
 /// Rejects the fields that do not apply to the projection named.
 fn reject_inapplicable(t: &CameraTable, what: &str, name: ProjectionName) -> Result<(), String> {
     use ProjectionName as P;
-    let perspective = "it only applies to projection = \"perspective\"";
-    if name != P::Perspective {
-        reject(what, "fov", t.fov.is_some(), perspective)?;
-        reject(
-            what,
-            "plane_distance",
-            t.plane_distance.is_some(),
-            perspective,
-        )?;
-        reject(
-            what,
-            "window_height",
-            t.window_height.is_some(),
-            perspective,
-        )?;
-        reject(
-            what,
-            "vanishing_points",
-            t.vanishing_points.is_some(),
-            perspective,
-        )?;
-    } else {
-        let why = "it only applies to the parallel projections (orthographic, isometric, dimetric, trimetric, oblique, cavalier, cabinet)";
-        reject(what, "height", t.height.is_some(), why)?;
-    }
-    let why = "it only applies to projection = \"orthographic\"";
-    reject(
-        what,
-        "view",
-        t.view.is_some() && name != P::Orthographic,
-        why,
-    )?;
-    let why = "it only applies to projection = \"dimetric\" or \"trimetric\"";
-    let angled = matches!(name, P::Dimetric | P::Trimetric);
-    reject(what, "elevation", t.elevation.is_some() && !angled, why)?;
-    let why = "it only applies to projection = \"trimetric\"";
-    reject(
-        what,
-        "azimuth",
-        t.azimuth.is_some() && name != P::Trimetric,
-        why,
-    )?;
-    let why = "it only applies to projection = \"oblique\" (cavalier and cabinet fix l and α)";
+    let conical = name == P::Perspective;
     let oblique = name == P::Oblique;
-    reject(
-        what,
-        "oblique_length",
-        t.oblique_length.is_some() && !oblique,
-        why,
-    )?;
-    reject(
-        what,
-        "oblique_angle",
-        t.oblique_angle.is_some() && !oblique,
-        why,
-    )
+    let angled = matches!(name, P::Dimetric | P::Trimetric);
+    // Each field that was given, whether it applies here, and where it would.
+    let fields = [
+        ("fov", t.fov.is_some(), conical),
+        ("plane_distance", t.plane_distance.is_some(), conical),
+        ("window_height", t.window_height.is_some(), conical),
+        ("vanishing_points", t.vanishing_points.is_some(), conical),
+        ("height", t.height.is_some(), !conical),
+        ("view", t.view.is_some(), name == P::Orthographic),
+        ("elevation", t.elevation.is_some(), angled),
+        ("azimuth", t.azimuth.is_some(), name == P::Trimetric),
+        ("oblique_length", t.oblique_length.is_some(), oblique),
+        ("oblique_angle", t.oblique_angle.is_some(), oblique),
+    ];
+    for (field, given, applies) in fields {
+        let why = match field {
+            "height" => {
+                "it only applies to the parallel projections (orthographic, isometric, dimetric, trimetric, oblique, cavalier, cabinet)"
+            }
+            "view" => "it only applies to projection = \"orthographic\"",
+            "elevation" => "it only applies to projection = \"dimetric\" or \"trimetric\"",
+            "azimuth" => "it only applies to projection = \"trimetric\"",
+            "oblique_length" | "oblique_angle" => {
+                "it only applies to projection = \"oblique\" (cavalier and cabinet fix l and α)"
+            }
+            _ => "it only applies to projection = \"perspective\"",
+        };
+        reject(what, field, given && !applies, why)?;
+    }
+    Ok(())
 }
 
 /// The projection kind a table names, with its parameters checked.
@@ -98,7 +71,7 @@ fn kind(t: &CameraTable, what: &str, name: ProjectionName) -> Result<ProjectionK
         ProjectionName::Perspective => {
             let size = match (t.fov, t.plane_distance, t.window_height) {
                 (fov, None, None) => {
-                    let fov = fov.map_or(DEFAULT_FOV, |f| f.0);
+                    let fov = fov.map_or(DEFAULT_FOV_DEG, |f| f.0);
                     if !(fov > 0.0 && fov < 180.0) {
                         return Err(format!(
                             "{what}: `fov` must be between 0 and 180 degrees, found {fov}"

@@ -26,7 +26,7 @@ use crate::material::Material;
 use crate::scene::Scene;
 use schema::Document;
 
-pub use settings::{DEFAULT_AMBIENT, DEFAULT_ATTENUATION_K, DEFAULT_MAX_DEPTH};
+pub use settings::{DEFAULT_AMBIENT, DEFAULT_ATTENUATION_K};
 
 /// Reads and parses a `.toml` scene file; see [`parse`].
 pub fn load(path: &Path) -> Result<Scene> {

@@ -114,11 +114,11 @@ mod tests {
     use glam::{Mat4, Vec3, Vec4};
 
     use super::*;
-    use crate::camera::look_at;
+    use crate::camera::{CameraSpec, look_at};
     use crate::light::{Light, LightKind};
     use crate::material::Material;
     use crate::projection::Projection;
-    use crate::scene::{CameraSpec, Mesh};
+    use crate::scene::Mesh;
     use crate::texture::Texture;
 
     fn placed() -> Scene {

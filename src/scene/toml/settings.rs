@@ -6,19 +6,12 @@ use glam::Vec3;
 use super::schema::{AttenuationName, RenderTable};
 use super::{non_negative, reject};
 use crate::light::Attenuation;
+use crate::limits::{DEFAULT_MAX_DEPTH, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SPP};
 use crate::material::Shading;
 use crate::scene::Settings;
 
-/// Largest image side.
-pub const MAX_SIZE: u32 = 32768;
-/// Most samples per pixel.
-pub const MAX_SPP: u32 = 65536;
-/// Most reflection bounces.
-pub const MAX_DEPTH: u32 = 64;
 /// I_a when the file does not give it: 0.1 grey.
 pub const DEFAULT_AMBIENT: f32 = 0.1;
-/// Default bounces.
-pub const DEFAULT_MAX_DEPTH: u32 = 5;
 /// K of the lecture's 1/(r + K) when the file does not give it.
 pub const DEFAULT_ATTENUATION_K: f32 = 1.0;
 
@@ -64,8 +57,8 @@ pub fn settings(table: Option<RenderTable>) -> Result<Settings, String> {
         }
     };
     Ok(Settings {
-        width: in_range(what, "width", t.width, 1, MAX_SIZE)?,
-        height: in_range(what, "height", t.height, 1, MAX_SIZE)?,
+        width: in_range(what, "width", t.width, 1, MAX_IMAGE_SIDE)?,
+        height: in_range(what, "height", t.height, 1, MAX_IMAGE_SIDE)?,
         spp: in_range(what, "spp", t.spp, 1, MAX_SPP)?,
         max_depth: in_range(what, "max_depth", t.max_depth, 0, MAX_DEPTH)?
             .unwrap_or(DEFAULT_MAX_DEPTH),

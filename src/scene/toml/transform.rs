@@ -7,9 +7,10 @@
 
 use glam::{Mat3, Mat4, Vec3};
 
+use crate::camera::CameraSpec;
 use crate::light::Light;
 use crate::projection::Projection;
-use crate::scene::{CameraSpec, Mesh, Plane, Sphere};
+use crate::scene::{Mesh, Plane, Sphere};
 
 /// An affine transform with what normals and winding need.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,0 +1,164 @@
+//! Render setup in one place: a [`JobSpec`] — scene, camera, image size and sampling as a user
+//! states them, every field optional — resolved against the scene into a [`Job`]: the loaded
+//! scene, its BVH, the camera sized to the image and the render options. `raio render`, `raster`,
+//! `compare` and `bench` all start here; the command line only parses and prints.
+
+use std::path::{Path, PathBuf};
+
+use crate::accel::{Accel, BuildPreset};
+use crate::camera::{Camera, CameraSpec};
+use crate::error::{Error, Result};
+use crate::limits::{DEFAULT_HEIGHT, DEFAULT_WIDTH, check_size};
+use crate::options::RenderOptions;
+use crate::sampler::{PixelFilter, SamplePattern};
+use crate::scene::{Scene, builtin};
+use crate::view::{ProjectionKind, framing_camera};
+use crate::window::PixelWindow;
+
+/// What to render and how, as asked; `None` takes the scene's value, else raio's default.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct JobSpec {
+    /// Scene file; the built-in default scene when `None`.
+    pub scene: Option<PathBuf>,
+    /// Samples per pixel.
+    pub spp: Option<u32>,
+    /// Worker threads (0: one per core).
+    pub threads: usize,
+    /// Seed of the sample pattern.
+    pub seed: u64,
+    /// Image width in pixels.
+    pub width: Option<u32>,
+    /// Image height in pixels (else from the camera's aspect ratio).
+    pub height: Option<u32>,
+    /// A camera of the scene, by name or index.
+    pub camera: Option<String>,
+    /// View the scene in this projection, framed to fit, instead of through its camera.
+    pub projection: Option<ProjectionKind>,
+    /// Render only this window: x0, x1, y0, y1 as fractions of the image.
+    pub crop: Option<[f32; 4]>,
+    /// Maximum number of mirror bounces.
+    pub max_depth: Option<u32>,
+    /// No shadow and no reflection rays: only what the camera sees, shaded locally.
+    pub no_secondary: bool,
+    /// Sample pattern.
+    pub pattern: Option<SamplePattern>,
+    /// Reconstruction filter.
+    pub filter: PixelFilter,
+    /// BVH build preset.
+    pub bvh: BuildPreset,
+    /// Keep depth and normal layers.
+    pub aov: bool,
+    /// Show a progress bar while rendering.
+    pub progress: bool,
+}
+
+/// Everything a render needs, resolved from a [`JobSpec`] and the scene.
+pub struct Job {
+    /// The scene (with `no_secondary` already applied to its settings).
+    pub scene: Scene,
+    /// Its BVH.
+    pub accel: Accel,
+    /// The camera, sized to the image.
+    pub camera: Camera,
+    /// Render options.
+    pub options: RenderOptions,
+    /// Where the scene came from, for messages.
+    pub source: PathBuf,
+}
+
+impl Job {
+    /// Loads the scene, hands each of its warnings to `warn`, and resolves image size, camera
+    /// and options. Errors name the file or the option at fault.
+    pub fn prepare(spec: &JobSpec, warn: &mut dyn FnMut(&str)) -> Result<Job> {
+        let (mut scene, source) = match &spec.scene {
+            Some(path) => (Scene::load(path)?, path.clone()),
+            None => (
+                builtin::default_scene(),
+                PathBuf::from("built-in default scene"),
+            ),
+        };
+        for warning in &scene.warnings {
+            warn(warning);
+        }
+        let chosen = match &spec.camera {
+            Some(wanted) => Some(choose_camera(&scene, wanted, &source)?),
+            None => scene.cameras.first(),
+        };
+        let settings = &scene.settings;
+        let camera_aspect = chosen
+            .and_then(|c| c.aspect)
+            .filter(|a| a.is_finite() && *a > 0.0);
+        let stated_width = spec.width.or(settings.width);
+        let width = stated_width.unwrap_or(DEFAULT_WIDTH);
+        let height = match spec.height.or(settings.height) {
+            Some(h) => h,
+            None => match (stated_width, camera_aspect) {
+                (_, Some(aspect)) => ((width as f32 / aspect).round() as u32).max(1),
+                (Some(w), None) => ((w as f32 * 9.0 / 16.0).round() as u32).max(1),
+                (None, None) => DEFAULT_HEIGHT,
+            },
+        };
+        let spp = spec.spp.or(settings.spp).unwrap_or(1);
+        check_size(width, height, spp)?;
+        let pattern = spec.pattern.or(settings.pattern).unwrap_or_default();
+        pattern.check(spp).map_err(Error::invalid)?;
+        let crop = match &spec.crop {
+            Some(c) => Some(PixelWindow::from_fractions(*c, width, height)?),
+            None => None,
+        };
+        let aspect = width as f32 / height as f32;
+        let camera_spec = match (&spec.projection, chosen) {
+            (Some(kind), base) => kind.framing_camera(&scene.bounds(), aspect, base),
+            (None, Some(chosen)) => chosen.clone(),
+            (None, None) => framing_camera(&scene.bounds(), aspect),
+        };
+        let camera = Camera::new(&camera_spec, width, height);
+        let mut max_depth = spec.max_depth.unwrap_or(settings.max_depth);
+        if spec.no_secondary {
+            scene.settings.shadows = false;
+            max_depth = 0;
+        }
+        let accel = Accel::build(&scene, spec.bvh);
+        let options = RenderOptions {
+            spp,
+            seed: spec.seed,
+            threads: spec.threads,
+            crop,
+            max_depth,
+            aov: spec.aov,
+            pattern,
+            filter: spec.filter,
+            progress: spec.progress,
+        };
+        Ok(Job {
+            scene,
+            accel,
+            camera,
+            options,
+            source,
+        })
+    }
+}
+
+/// Picks the camera a user asked for by name or index.
+fn choose_camera<'a>(scene: &'a Scene, wanted: &str, source: &Path) -> Result<&'a CameraSpec> {
+    let by_name = scene.cameras.iter().find(|c| c.name == wanted);
+    let by_index = wanted
+        .parse::<usize>()
+        .ok()
+        .and_then(|i| scene.cameras.get(i));
+    by_name.or(by_index).ok_or_else(|| {
+        let names: Vec<String> = scene
+            .cameras
+            .iter()
+            .enumerate()
+            .map(|(i, c)| format!("{i}: '{}'", c.name))
+            .collect();
+        let listed = if names.is_empty() {
+            "none".to_string()
+        } else {
+            names.join(", ")
+        };
+        Error::file(source, format!("no camera '{wanted}' (cameras: {listed})"))
+    })
+}

@@ -1,0 +1,382 @@
+//! The speed-against-error sweeps of `raio bench error`: against a high-quality reference render
+//! of the scene, the time and error (RMSE, mean FLIP) of samples per pixel 1, 2, 4, …, of each
+//! BVH build preset, of each shading method and of the rasterizer's sphere tessellation, and the
+//! f32 path against the f64 reference; as rows for a table, CSV and the plot.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use crate::accel::{Accel, BuildPreset};
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::film::Film;
+use crate::material::Shading;
+use crate::measure::image_metrics::{ImageError, compare};
+use crate::measure::precision::{PrecisionReport, measure};
+use crate::measure::reference::Reference;
+use crate::options::RenderOptions;
+use crate::raster::{RasterOptions, raster};
+use crate::render::{RenderStats, render, render_with};
+use crate::scene::Scene;
+
+/// One measured configuration.
+pub struct Row {
+    /// "spp", "bvh", "shading", "raster" or "f64".
+    pub section: &'static str,
+    /// The value varied: the spp, the preset, the method, the path.
+    pub setting: String,
+    /// Samples per pixel of the render.
+    pub spp: u32,
+    /// BVH build seconds, where the row built one.
+    pub build_s: Option<f64>,
+    /// Render-loop seconds.
+    pub render_s: f64,
+    /// Rays cast.
+    pub rays: u64,
+    /// Error against the section's reference, where it has one.
+    pub error: Option<ImageError>,
+    /// Anything else worth saying.
+    pub note: String,
+}
+
+/// How much of each sweep to measure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepSettings {
+    /// Samples per pixel of the reference render the spp and BVH rows are measured against.
+    pub reference_spp: u32,
+    /// Largest samples per pixel of the sweep 1, 2, 4, … .
+    pub max_spp: u32,
+    /// Samples per pixel of the BVH-preset, shading-method and raster rows.
+    pub row_spp: u32,
+    /// Camera rays compared with the f64 reference.
+    pub f64_rays: usize,
+    /// Renders per timed row; the median time is reported.
+    pub reps: u32,
+    /// Worker threads (0: one per core).
+    pub threads: usize,
+    /// No progress messages.
+    pub quiet: bool,
+    /// Folder for reference.png and f64.png.
+    pub out_dir: PathBuf,
+}
+
+/// One scene, camera and set of options under measurement.
+pub struct Bench<'a> {
+    /// How much to measure.
+    pub settings: &'a SweepSettings,
+    /// The scene.
+    pub scene: Scene,
+    /// Its BVH (default preset).
+    pub accel: Accel,
+    /// The camera.
+    pub camera: Camera,
+    /// The options every row starts from.
+    pub options: RenderOptions,
+}
+
+impl Bench<'_> {
+    fn say(&self, message: &str) {
+        if !self.settings.quiet {
+            eprintln!("raio bench error: {message}");
+        }
+    }
+
+    fn options(&self, spp: u32, seed: u64) -> RenderOptions {
+        RenderOptions {
+            spp,
+            seed,
+            ..self.options.clone()
+        }
+    }
+
+    /// A render through the BVH, exactly as `raio render` makes it, `--reps` times: the image
+    /// of the first, the median render time.
+    fn render(
+        &self,
+        scene: &Scene,
+        accel: &Accel,
+        spp: u32,
+        seed: u64,
+    ) -> Result<(Film, RenderStats)> {
+        let options = self.options(spp, seed);
+        let (film, mut stats) = render(scene, accel, &self.camera, &options)?;
+        let mut times = vec![stats.time];
+        for _ in 1..self.settings.reps {
+            times.push(render(scene, accel, &self.camera, &options)?.1.time);
+        }
+        times.sort();
+        stats.time = times[times.len() / 2];
+        Ok((film, stats))
+    }
+
+    pub fn reference_render(&self) -> Result<Film> {
+        let spp = self.settings.reference_spp;
+        self.say(&format!("reference render at {spp} spp"));
+        let options = self.options(spp, self.options.seed + 1);
+        let (film, stats) = render(&self.scene, &self.accel, &self.camera, &options)?;
+        self.say(&format!("reference took {:.2} s", stats.time.as_secs_f64()));
+        film.write(&self.settings.out_dir.join("reference.png"))?;
+        Ok(film)
+    }
+
+    pub fn spp_rows(&self, reference: &Film, rows: &mut Vec<Row>) -> Result<()> {
+        let mut spp = 1;
+        while spp <= self.settings.max_spp {
+            let (film, stats) = self.render(&self.scene, &self.accel, spp, self.options.seed)?;
+            rows.push(Row {
+                section: "spp",
+                setting: spp.to_string(),
+                spp,
+                build_s: None,
+                render_s: stats.time.as_secs_f64(),
+                rays: stats.rays.total(),
+                error: Some(compare(&film, reference)?),
+                note: String::new(),
+            });
+            self.say(&format!("{spp} spp: {:.3} s", stats.time.as_secs_f64()));
+            spp *= 2;
+        }
+        Ok(())
+    }
+
+    pub fn bvh_rows(&self, reference: &Film, rows: &mut Vec<Row>) -> Result<()> {
+        let spp = self.settings.row_spp;
+        let (baseline, _) = self.render(&self.scene, &self.accel, spp, self.options.seed)?;
+        for preset in BuildPreset::ALL {
+            let accel = Accel::build(&self.scene, preset);
+            let (film, stats) = self.render(&self.scene, &accel, spp, self.options.seed)?;
+            let same = film.to_srgb8() == baseline.to_srgb8();
+            rows.push(Row {
+                section: "bvh",
+                setting: preset.name().to_string(),
+                spp,
+                build_s: Some(accel.build_time().as_secs_f64()),
+                render_s: stats.time.as_secs_f64(),
+                rays: stats.rays.total(),
+                error: Some(compare(&film, reference)?),
+                note: format!(
+                    "{} nodes; image {} the medium preset's",
+                    accel.node_count(),
+                    if same { "identical to" } else { "differs from" }
+                ),
+            });
+            self.say(&format!("BVH preset {}", preset.name()));
+        }
+        Ok(())
+    }
+
+    pub fn shading_rows(&self, rows: &mut Vec<Row>) -> Result<()> {
+        let spp = self.settings.row_spp;
+        let mut renders = Vec::new();
+        for method in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+            let mut scene = self.scene.clone();
+            scene.settings.shading = method;
+            for m in &mut scene.materials {
+                m.shading = Some(method);
+            }
+            scene.prepare();
+            let (film, stats) = self.render(&scene, &self.accel, spp, self.options.seed)?;
+            renders.push((method, film, stats));
+            self.say(&format!("shading {}", method.name()));
+        }
+        let Some((_, phong, _)) = renders.last() else {
+            return Err(Error::invalid("no shading method rendered"));
+        };
+        for (method, film, stats) in &renders {
+            rows.push(Row {
+                section: "shading",
+                setting: method.name().to_string(),
+                spp,
+                build_s: None,
+                render_s: stats.time.as_secs_f64(),
+                rays: stats.rays.total(),
+                error: Some(compare(film, phong)?),
+                note: "error against the Phong-shaded render, same samples".to_string(),
+            });
+        }
+        Ok(())
+    }
+
+    /// The rasterizer at sphere tolerances from 2 px down to 0.05 px (finer tolerances choose
+    /// finer tessellations): time, the tessellations' largest geometric error and the image
+    /// error against the tracer's render with the same samples.
+    pub fn raster_rows(&self, rows: &mut Vec<Row>) -> Result<()> {
+        let spp = self.settings.row_spp;
+        let options = self.options(spp, self.options.seed);
+        let (traced, _) = self.render(&self.scene, &self.accel, spp, self.options.seed)?;
+        for tolerance in [2.0, 1.0, 0.5, 0.25, 0.1, 0.05] {
+            let raster_options = RasterOptions {
+                sphere_tolerance_px: tolerance,
+                ..RasterOptions::default()
+            };
+            let (film, stats) = raster(
+                &self.scene,
+                &self.accel,
+                &self.camera,
+                &options,
+                &raster_options,
+            )?;
+            let worst_px = stats
+                .spheres
+                .iter()
+                .filter_map(|s| s.error_px)
+                .fold(0.0f64, f64::max);
+            let worst = stats.spheres.iter().map(|s| s.error).fold(0.0f64, f64::max);
+            let triangles: usize = stats.spheres.iter().map(|s| s.triangles).sum();
+            rows.push(Row {
+                section: "raster",
+                setting: format!("{tolerance} px"),
+                spp,
+                build_s: None,
+                render_s: (stats.raster_time + stats.shade_time).as_secs_f64(),
+                rays: stats.rays.total(),
+                error: Some(compare(&film, &traced)?),
+                note: format!(
+                    "{} spheres in {triangles} triangles; geometric error at most {worst:.2e} units, {worst_px:.3} px; error against the traced render, same samples",
+                    stats.spheres.len()
+                ),
+            });
+            self.say(&format!("raster at {tolerance} px"));
+        }
+        Ok(())
+    }
+
+    pub fn f64_rows(&self, rows: &mut Vec<Row>) -> Result<PrecisionReport> {
+        let start = Instant::now();
+        let reference = Reference::new(&self.scene);
+        let build_s = start.elapsed().as_secs_f64();
+        self.say(&format!(
+            "f64 reference: comparing up to {} camera rays",
+            self.settings.f64_rays
+        ));
+        let pool = self.options.thread_pool()?;
+        let report = pool.install(|| {
+            measure(
+                &self.scene,
+                &self.accel,
+                &reference,
+                &self.camera,
+                self.settings.f64_rays,
+            )
+        });
+        self.say("f64 reference: rendering the image through it at 1 spp");
+        let (fast, fast_stats) = self.render(&self.scene, &self.accel, 1, self.options.seed)?;
+        let (exact, exact_stats) = render_with(
+            &self.scene,
+            &reference,
+            &self.camera,
+            &self.options(1, self.options.seed),
+        )?;
+        exact.write(&self.settings.out_dir.join("f64.png"))?;
+        let error = compare(&fast, &exact)?;
+        rows.push(Row {
+            section: "f64",
+            setting: "f64 reference".to_string(),
+            spp: 1,
+            build_s: Some(build_s),
+            render_s: exact_stats.time.as_secs_f64(),
+            rays: exact_stats.rays.total(),
+            error: None,
+            note: "brute force in double precision".to_string(),
+        });
+        rows.push(Row {
+            section: "f64",
+            setting: "f32 BVH".to_string(),
+            spp: 1,
+            build_s: Some(self.accel.build_time().as_secs_f64()),
+            render_s: fast_stats.time.as_secs_f64(),
+            rays: fast_stats.rays.total(),
+            error: Some(error),
+            note: format!(
+                "against the f64 image; {} of {} pixels differ",
+                error.differing_pixels,
+                fast.color.len()
+            ),
+        });
+        Ok(report)
+    }
+}
+
+fn milliseconds(s: Option<f64>) -> String {
+    s.map_or_else(|| "-".to_string(), |s| format!("{:.3}", s * 1e3))
+}
+
+fn error_cells(e: &Option<ImageError>) -> (String, String) {
+    match e {
+        Some(e) => (format!("{:.3e}", e.rmse), format!("{:.3e}", e.mean_flip)),
+        None => ("-".to_string(), "-".to_string()),
+    }
+}
+
+/// The rows as an aligned text table.
+pub fn table(rows: &[Row]) -> String {
+    let mut out = format!(
+        "{:<8} {:<14} {:>5} {:>9} {:>9} {:>11} {:>10} {:>10}  note\n",
+        "section", "setting", "spp", "build_ms", "render_s", "rays", "rmse", "mean_flip"
+    );
+    for r in rows {
+        let (rmse, flip) = error_cells(&r.error);
+        let _ = writeln!(
+            out,
+            "{:<8} {:<14} {:>5} {:>9} {:>9.4} {:>11} {:>10} {:>10}  {}",
+            r.section,
+            r.setting,
+            r.spp,
+            milliseconds(r.build_s),
+            r.render_s,
+            r.rays,
+            rmse,
+            flip,
+            r.note
+        );
+    }
+    out
+}
+
+/// The rows as CSV.
+pub fn csv(rows: &[Row]) -> String {
+    let mut out = String::from(
+        "section,setting,spp,build_s,render_s,rays,rmse,mean_flip,differing_pixels,note\n",
+    );
+    for r in rows {
+        let (rmse, flip, differing) = match &r.error {
+            Some(e) => (
+                e.rmse.to_string(),
+                e.mean_flip.to_string(),
+                e.differing_pixels.to_string(),
+            ),
+            None => Default::default(),
+        };
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{rmse},{flip},{differing},\"{}\"",
+            r.section,
+            r.setting,
+            r.spp,
+            r.build_s.map_or_else(String::new, |s| s.to_string()),
+            r.render_s,
+            r.rays,
+            r.note.replace('"', "'")
+        );
+    }
+    out
+}
+
+/// The precision report as (metric, value) pairs.
+pub fn precision_lines(report: &PrecisionReport) -> Vec<(&'static str, String)> {
+    let d = &report.relative_t_error;
+    vec![
+        ("camera_rays", report.camera_rays.to_string()),
+        ("both_hit", report.both_hit.to_string()),
+        ("hit_mismatch", report.hit_mismatch.to_string()),
+        ("prim_mismatch", report.prim_mismatch.to_string()),
+        ("rel_t_error_mean", format!("{:e}", d.mean)),
+        ("rel_t_error_median", format!("{:e}", d.median)),
+        ("rel_t_error_p99", format!("{:e}", d.p99)),
+        ("rel_t_error_p999", format!("{:e}", d.p999)),
+        ("rel_t_error_max", format!("{:e}", d.max)),
+        ("shadow_rays", report.shadow_rays.to_string()),
+        ("shadow_mismatch", report.shadow_mismatch.to_string()),
+    ]
+}

@@ -1,0 +1,10 @@
+//! Measurement: the f64 brute-force reference, f32-against-f64 precision, ray-casting
+//! benchmarks on ray files, image error (RMSE, FLIP, PSNR) and the speed-against-error sweeps of
+//! `raio bench error` with their plot.
+
+pub mod benchmark;
+pub mod error_sweep;
+pub mod image_metrics;
+pub mod plot;
+pub mod precision;
+pub mod reference;

@@ -1,0 +1,111 @@
+//! What the rasterizer draws: every primitive of the scene as clip-space triangles tagged with the
+//! scene's primitive ids — mesh triangles, sphere tessellations, infinite planes as fans reaching
+//! to infinity — and the back-face test.
+
+use glam::{DMat4, DVec3, DVec4};
+
+use crate::scene::{Plane, PrimNumbering, PrimRef, Scene};
+
+/// A triangle to draw: its primitive id, homogeneous world vertices, the attribute each vertex
+/// carries (interpolated perspective-correctly into the hit's barycentrics) and whether back-face
+/// removal may discard it.
+pub(super) struct Source {
+    pub prim: u32,
+    pub vertices: [DVec4; 3],
+    pub attributes: [DVec3; 3],
+    pub cullable: bool,
+}
+
+/// Barycentric basis: a triangle's vertex k carries the k-th unit vector.
+const BARYCENTRIC: [DVec3; 3] = [DVec3::X, DVec3::Y, DVec3::Z];
+
+/// A point of the plane and two unit tangents T, B spanning it (B = N × T).
+pub fn plane_frame(plane: &Plane) -> (DVec3, DVec3, DVec3) {
+    let normal = plane.normal.as_dvec3();
+    let tangent = normal.any_orthonormal_vector();
+    (plane.point.as_dvec3(), tangent, normal.cross(tangent))
+}
+
+/// Where the viewer is, for back-face removal: the eye of a conical projection, or the
+/// direction of projection of a parallel one.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Viewer {
+    Eye(DVec3),
+    Direction(DVec3),
+}
+
+/// Everything the triangle loop needs, fixed for one frame.
+pub(super) struct Frame<'a> {
+    pub scene: &'a Scene,
+    pub numbering: PrimNumbering,
+    pub clip_from_world: DMat4,
+    pub width: f64,
+    pub height: f64,
+    pub planes: [DVec4; 6],
+    pub viewer: Viewer,
+    pub cull: bool,
+    pub spheres: Vec<(Vec<DVec3>, Vec<[u32; 3]>)>,
+}
+
+impl Frame<'_> {
+    /// Calls `draw` with every triangle of the scene, each tagged with the id the scene's
+    /// [`PrimNumbering`] gives its primitive (a sphere's tessellation and a plane's fan share
+    /// their primitive's id).
+    pub(super) fn for_each_source(&self, mut draw: impl FnMut(&Source)) {
+        let mut solid = |prim: u32, vertices: [DVec4; 3]| {
+            draw(&Source {
+                prim,
+                vertices,
+                attributes: BARYCENTRIC,
+                cullable: true,
+            });
+        };
+        for (m, mesh) in self.scene.meshes.iter().enumerate() {
+            for (t, tri) in mesh.triangles.iter().enumerate() {
+                let id = self.numbering.id(PrimRef::Triangle {
+                    mesh: m,
+                    triangle: t,
+                });
+                solid(
+                    id,
+                    tri.map(|i| mesh.positions[i as usize].as_dvec3().extend(1.0)),
+                );
+            }
+        }
+        for (s, (positions, triangles)) in self.spheres.iter().enumerate() {
+            let id = self.numbering.id(PrimRef::Sphere(s));
+            for tri in triangles {
+                solid(id, tri.map(|i| positions[i as usize].extend(1.0)));
+            }
+        }
+        for (k, plane) in self.scene.planes.iter().enumerate() {
+            // The whole plane as four triangles fanned around a point, each reaching two
+            // vertices at infinity (w = 0): homogeneous clipping cuts them to what is seen.
+            // Each vertex carries its plane coordinates homogeneously, (u·w, v·w, w).
+            let id = self.numbering.id(PrimRef::Plane(k));
+            let (point, tangent, bitangent) = plane_frame(plane);
+            let center = point.extend(1.0);
+            let dirs = [tangent, bitangent, -tangent, -bitangent].map(|d| d.extend(0.0));
+            let uv = [DVec3::X, DVec3::Y, DVec3::NEG_X, DVec3::NEG_Y];
+            for k in 0..4 {
+                draw(&Source {
+                    prim: id,
+                    vertices: [center, dirs[k], dirs[(k + 1) % 4]],
+                    attributes: [DVec3::Z, uv[k], uv[(k + 1) % 4]],
+                    cullable: false,
+                });
+            }
+        }
+    }
+
+    /// True when the triangle faces away from the viewer (the lecture's v·N ≥ 0).
+    pub(super) fn is_back_face(&self, v: &[DVec4; 3]) -> bool {
+        let [p0, p1, p2] = v.map(|p| p.truncate());
+        let normal = (p1 - p0).cross(p2 - p0);
+        let view = match self.viewer {
+            Viewer::Eye(eye) => p0 - eye,
+            Viewer::Direction(d) => d,
+        };
+        view.dot(normal) >= 0.0
+    }
+}
