@@ -1,6 +1,7 @@
 //! `compare` on every scene: each projection kind framing the default scene, every camera of
 //! every scene in `scenes/` (projections.toml names one of each kind) and every glTF file in
-//! `../shared/scenes`, with secondary effects on and off, must
+//! `../shared/scenes`, with secondary effects on and off, and for the authored and shared scenes
+//! through each image-space method (z-buffer, scan-line, Warnock), must
 //! agree on coverage (≥ 0.995, every disagreeing pixel on a silhouette), on depth (p99 relative
 //! error ≤ 1e-5) and on the image (mean FLIP ≤ 0.01). Also the `raio compare` command line.
 
@@ -15,7 +16,7 @@ use raio::compare::{Comparison, compare};
 use raio::film::Film;
 use raio::measure::image_metrics::image_difference;
 use raio::options::RenderOptions;
-use raio::raster::RasterOptions;
+use raio::raster::{Method, RasterOptions};
 use raio::sample_buffer::NO_PRIM;
 use raio::scene::PrimRef;
 use raio::scene::{Scene, builtin};
@@ -40,11 +41,24 @@ struct Outcome {
     comparison: Comparison,
 }
 
-fn run(name: &str, scene: &Scene, camera_spec: &CameraSpec, spp: u32) -> Vec<Outcome> {
+/// Both paths through `method`; the z-buffer with secondary effects on and off, the other
+/// methods (which decide only visibility, shaded by the same pass) with them on.
+fn run(
+    name: &str,
+    scene: &Scene,
+    camera_spec: &CameraSpec,
+    spp: u32,
+    method: Method,
+) -> Vec<Outcome> {
     let accel = Accel::build(scene, BuildPreset::Medium);
     let camera = Camera::new(camera_spec, WIDTH, HEIGHT);
     let mut out = Vec::new();
-    for secondary in [true, false] {
+    let secondaries: &[bool] = if method == Method::ZBuffer {
+        &[true, false]
+    } else {
+        &[true]
+    };
+    for &secondary in secondaries {
         let mut scene = scene.clone();
         let mut options = RenderOptions {
             spp,
@@ -55,10 +69,14 @@ fn run(name: &str, scene: &Scene, camera_spec: &CameraSpec, spp: u32) -> Vec<Out
             scene.settings.shadows = false;
             options.max_depth = 0;
         }
-        let comparison = compare(&scene, &accel, &camera, &options, &RasterOptions::default())
+        let raster_options = RasterOptions {
+            method,
+            ..RasterOptions::default()
+        };
+        let comparison = compare(&scene, &accel, &camera, &options, &raster_options)
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         out.push(Outcome {
-            name: name.to_string(),
+            name: format!("{name} ({})", method.name()),
             secondary,
             comparison,
         });
@@ -116,7 +134,7 @@ fn check(outcomes: &[Outcome], scene: &Scene, failures: &mut Vec<String>) {
                 .map_or("inf".to_string(), |p| format!("{p:.1}"))
         );
         println!("{row}");
-        let exempt = COPLANAR_OVERLAPS.iter().any(|n| o.name.ends_with(n));
+        let exempt = COPLANAR_OVERLAPS.iter().any(|n| o.name.contains(n));
         if exempt {
             let w = c.trace.width;
             let ties = cov
@@ -180,7 +198,7 @@ fn every_projection_kind_agrees_on_the_default_scene() {
             WIDTH as f32 / HEIGHT as f32,
             scene.cameras.first(),
         );
-        let outcomes = run(spec, &scene, &camera, 4);
+        let outcomes = run(spec, &scene, &camera, 4, Method::ZBuffer);
         check(&outcomes, &scene, &mut failures);
     }
     assert!(failures.is_empty(), "failed:\n{}", failures.join("\n"));
@@ -222,8 +240,10 @@ fn every_authored_scene_agrees() {
             scene.cameras.clone()
         };
         for spec in &specs {
-            let outcomes = run(&format!("{name} [{}]", spec.name), &scene, spec, 1);
-            check(&outcomes, &scene, &mut failures);
+            for method in Method::ALL {
+                let outcomes = run(&format!("{name} [{}]", spec.name), &scene, spec, 1, method);
+                check(&outcomes, &scene, &mut failures);
+            }
         }
         cameras += specs.len();
     }
@@ -246,8 +266,10 @@ fn every_shared_scene_agrees() {
             .unwrap()
             .to_string_lossy()
             .into_owned();
-        let outcomes = run(&name, &scene, &camera_for(&scene), 1);
-        check(&outcomes, &scene, &mut failures);
+        for method in Method::ALL {
+            let outcomes = run(&name, &scene, &camera_for(&scene), 1, method);
+            check(&outcomes, &scene, &mut failures);
+        }
     }
     assert!(failures.is_empty(), "failed:\n{}", failures.join("\n"));
 }

@@ -69,6 +69,12 @@ fn metrics(args: &CompareArgs, job: &Job, c: &Comparison) -> serde_json::Value {
         "raster_seconds": (c.raster_stats.raster_time + c.raster_stats.shade_time).as_secs_f64(),
         "triangles": c.raster_stats.triangles,
         "fragments": c.raster_stats.fragments,
+        "method": c.raster_stats.method.name(),
+        "edges": c.raster_stats.scan.edges,
+        "scan_lines": c.raster_stats.scan.scan_lines,
+        "spans": c.raster_stats.scan.spans,
+        "areas": c.raster_stats.areas.areas,
+        "areas_subdivided": c.raster_stats.areas.subdivided,
         "spheres": c.raster_stats.spheres,
     })
 }

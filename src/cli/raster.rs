@@ -4,7 +4,7 @@
 use anyhow::{Result, bail};
 use clap::Args;
 
-use raio::raster::{RasterOptions, RasterStats, raster};
+use raio::raster::{Method, RasterOptions, RasterStats, raster};
 
 use super::render::{RenderArgs, check_output, prepare};
 
@@ -20,6 +20,11 @@ pub struct RasterArgs {
 /// The rasterizer's switches, shared with `raio compare`.
 #[derive(Args)]
 pub struct RasterFlags {
+    /// Hidden-surface method: the z-buffer, the scan-line method (edge table, active edge list,
+    /// in/out flags) or Warnock's area subdivision. All three fill the same per-sample buffer
+    /// that the shared shading pass shades.
+    #[arg(long, value_parser = ["zbuffer", "scanline", "warnock"], default_value = "zbuffer")]
+    pub method: String,
     /// Back-face removal: faces whose normal (N = v1 × v2, counter-clockwise) points away from
     /// the viewer are not drawn. Off by default: the tracer sees both sides of every face.
     #[arg(long)]
@@ -40,6 +45,7 @@ impl RasterFlags {
             );
         }
         Ok(RasterOptions {
+            method: Method::from_name(&self.method).unwrap_or_default(),
             cull_back_faces: self.cull_back_faces,
             sphere_tolerance_px: self.sphere_error,
         })
@@ -77,16 +83,29 @@ pub fn run(args: &RasterArgs) -> Result<()> {
     Ok(())
 }
 
-/// The triangle and fragment counts in words.
+/// The triangle counts and the method's own counters in words.
 pub fn summary(stats: &RasterStats) -> String {
+    let work = match stats.method {
+        Method::ZBuffer => format!(
+            "{} fragments, {} depth writes",
+            stats.fragments, stats.depth_writes
+        ),
+        Method::ScanLine => format!(
+            "{} edges, {} scan lines, {} spans",
+            stats.scan.edges, stats.scan.scan_lines, stats.scan.spans
+        ),
+        Method::Warnock => format!(
+            "{} areas, {} subdivided, {} down to the sample size",
+            stats.areas.areas, stats.areas.subdivided, stats.areas.leaves
+        ),
+    };
     format!(
-        "{} triangles ({} back faces removed, {} outside, {} clipped), {} fragments, {} depth writes",
+        "{}: {} triangles ({} back faces removed, {} outside, {} clipped), {work}",
+        stats.method.name(),
         stats.triangles,
         stats.back_faces,
         stats.outside,
         stats.clipped,
-        stats.fragments,
-        stats.depth_writes
     )
 }
 

@@ -17,7 +17,10 @@
 //! geometric error is reported).
 
 mod clip;
+mod scanline;
 mod sources;
+mod triangle;
+mod warnock;
 mod zbuffer;
 
 use std::ops::Range;
@@ -41,16 +44,54 @@ use crate::tessellate::{SphereLod, choose_lod, tessellate};
 use crate::trace::{RayCounts, Tracer};
 use crate::window::PixelWindow;
 use clip::view_volume;
+pub use scanline::ScanCounts;
 pub use sources::plane_frame;
 use sources::{Frame, Viewer};
-use zbuffer::{Band, TriangleCounts, rasterize_band};
+use triangle::{TriangleCounts, screen_triangles};
+pub use warnock::AreaCounts;
+use zbuffer::{Band, band_rows, rasterize_band};
 
 /// The most samples one z-buffer band holds; larger images are rasterized in bands of rows.
 const BAND_SAMPLES: usize = 1 << 22;
 
+/// The image-space hidden-surface methods of the lecture that fill the sample buffer from
+/// projected polygons (the fourth, ray casting, is [`crate::render`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// A depth buffer over all samples; each triangle keeps the samples where it is nearest.
+    #[default]
+    ZBuffer,
+    /// Scan line by scan line, with an edge table, an active edge list and in/out flags.
+    ScanLine,
+    /// Warnock's recursive area subdivision.
+    Warnock,
+}
+
+impl Method {
+    /// Every method, in the order the lecture gives them.
+    pub const ALL: [Method; 3] = [Method::ZBuffer, Method::ScanLine, Method::Warnock];
+
+    /// The name on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::ZBuffer => "zbuffer",
+            Method::ScanLine => "scanline",
+            Method::Warnock => "warnock",
+        }
+    }
+
+    /// The method of a name.
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
 /// Rasterizer switches.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RasterOptions {
+    /// Which hidden-surface method decides what each sample sees.
+    pub method: Method,
     /// Remove faces whose normal points away from the viewer (object-space back-face removal).
     pub cull_back_faces: bool,
     /// The largest geometric error a sphere's tessellation may show, pixels.
@@ -60,6 +101,7 @@ pub struct RasterOptions {
 impl Default for RasterOptions {
     fn default() -> Self {
         RasterOptions {
+            method: Method::default(),
             cull_back_faces: false,
             sphere_tolerance_px: 0.1,
         }
@@ -81,6 +123,12 @@ pub struct RasterStats {
     pub fragments: u64,
     /// Fragments that passed the depth test.
     pub depth_writes: u64,
+    /// The method used.
+    pub method: Method,
+    /// The scan-line method's edges, scan lines and spans.
+    pub scan: ScanCounts,
+    /// The area subdivision's areas.
+    pub areas: AreaCounts,
     /// The level of detail and error of each sphere.
     pub spheres: Vec<SphereLod>,
     /// Shadow and reflection rays cast while shading.
@@ -193,7 +241,7 @@ fn draw(
         .min(rows);
     let rows_per_band = rows.div_ceil(bands);
     let chunk = rows_per_band * row;
-    let results: Vec<(TriangleCounts, u64, u64)> = positions
+    let results: Vec<BandCounts> = positions
         .par_chunks(chunk)
         .zip(depth.par_chunks_mut(chunk))
         .zip(prim.par_chunks_mut(chunk))
@@ -216,24 +264,31 @@ fn draw(
                 fragments: 0,
                 depth_writes: 0,
             };
-            let counts = rasterize_band(&frame, &mut band, reach);
-            (counts, band.fragments, band.depth_writes)
+            draw_band(&frame, &mut band, reach, options.method)
         })
         .collect();
     let mut stats = RasterStats {
         spheres,
+        method: options.method,
         threads: rayon::current_num_threads(),
         ..RasterStats::default()
     };
-    if let Some((counts, _, _)) = results.first() {
-        stats.triangles = counts.triangles;
-        stats.back_faces = counts.back_faces;
-        stats.outside = counts.outside;
-        stats.clipped = counts.clipped;
+    // Every band sees every source triangle, so the triangle counts are those of one band.
+    if let Some(first) = results.first() {
+        stats.triangles = first.triangles.triangles;
+        stats.back_faces = first.triangles.back_faces;
+        stats.outside = first.triangles.outside;
+        stats.clipped = first.triangles.clipped;
     }
-    for (_, fragments, writes) in &results {
-        stats.fragments += fragments;
-        stats.depth_writes += writes;
+    for band in &results {
+        stats.fragments += band.fragments;
+        stats.depth_writes += band.depth_writes;
+        stats.scan.edges += band.scan.edges;
+        stats.scan.scan_lines += band.scan.scan_lines;
+        stats.scan.spans += band.scan.spans;
+        stats.areas.areas += band.areas.areas;
+        stats.areas.subdivided += band.areas.subdivided;
+        stats.areas.leaves += band.areas.leaves;
     }
     stats.raster_time = start.elapsed();
     let zbuffer = ZBuffer {
@@ -245,6 +300,41 @@ fn draw(
         bary,
     };
     (zbuffer, stats)
+}
+
+/// What one band's method did.
+#[derive(Default)]
+struct BandCounts {
+    triangles: TriangleCounts,
+    fragments: u64,
+    depth_writes: u64,
+    scan: ScanCounts,
+    areas: AreaCounts,
+}
+
+/// Resolves one band of samples with `method`: the z-buffer draws triangle by triangle; the
+/// scan-line and area-subdivision methods first gather the band's polygon table.
+fn draw_band(frame: &Frame, band: &mut Band, reach: f64, method: Method) -> BandCounts {
+    if method == Method::ZBuffer {
+        let triangles = rasterize_band(frame, band, reach);
+        return BandCounts {
+            triangles,
+            fragments: band.fragments,
+            depth_writes: band.depth_writes,
+            ..BandCounts::default()
+        };
+    }
+    let mut polygons = Vec::new();
+    let triangles = screen_triangles(frame, band_rows(band, reach), |t| polygons.push(t));
+    let mut counts = BandCounts {
+        triangles,
+        ..BandCounts::default()
+    };
+    match method {
+        Method::ScanLine => counts.scan = scanline::scan_band(&polygons, band),
+        _ => counts.areas = warnock::subdivide_band(&polygons, band),
+    }
+    counts
 }
 
 /// What the z-buffer pass leaves for every sample of its window (row by row): its position, the
