@@ -9,6 +9,9 @@ use crate::atomic_write::write_atomically;
 use crate::error::{Error, Result};
 use crate::texture::linear_to_srgb;
 
+/// One EXR layer of float channels.
+type ExrLayer = exr::prelude::Layer<exr::prelude::AnyChannels<exr::prelude::FlatSamples>>;
+
 /// Output formats, chosen by the file extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ImageFormat {
@@ -125,6 +128,16 @@ impl Film {
     }
 
     fn write_exr(&self, path: &Path) -> std::result::Result<(), String> {
+        use exr::prelude::WritableImage;
+        exr::prelude::Image::from_layer(self.exr_layer(None))
+            .write()
+            .to_file(path)
+            .map_err(|e| e.to_string())
+    }
+
+    /// The film as one EXR layer: R, G, B, and Z, N.X, N.Y, N.Z when it keeps them; named
+    /// `name` (its channels then read `name.R`, ...) or unnamed.
+    fn exr_layer(&self, name: Option<&str>) -> ExrLayer {
         use exr::prelude::*;
         let channel =
             |name: &str, values: Vec<f32>| AnyChannel::new(name, FlatSamples::F32(values));
@@ -141,9 +154,9 @@ impl Film {
                 list.push(channel(name, normal.iter().map(|n| n[k]).collect()));
             }
         }
-        let layer = Layer::new(
+        Layer::new(
             (self.width as usize, self.height as usize),
-            LayerAttributes::default(),
+            name.map_or_else(LayerAttributes::default, LayerAttributes::named),
             // Blocks in increasing order: parallel compression would otherwise write them in
             // whatever order the threads finish, and the same image would not give the same bytes.
             Encoding {
@@ -151,10 +164,27 @@ impl Film {
                 ..Encoding::FAST_LOSSLESS
             },
             AnyChannels::sort(list),
-        );
-        Image::from_layer(layer)
-            .write()
-            .to_file(path)
-            .map_err(|e| e.to_string())
+        )
     }
+}
+
+/// Writes a stereo pair as one EXR file with two layers, "left" and "right" (same size),
+/// atomically.
+pub fn write_exr_views(path: &Path, left: &Film, right: &Film) -> Result<()> {
+    if ImageFormat::from_path(path)? != ImageFormat::Exr {
+        return Err(Error::Output {
+            path: path.to_path_buf(),
+            message: "a two-view image must be an .exr file".into(),
+        });
+    }
+    use exr::prelude::{Image, ImageAttributes, IntegerBounds, SmallVec, WritableImage};
+    let layers = SmallVec::from_vec(vec![
+        left.exr_layer(Some("left")),
+        right.exr_layer(Some("right")),
+    ]);
+    let bounds = IntegerBounds::from_dimensions((left.width as usize, left.height as usize));
+    let image = Image::from_layers(ImageAttributes::new(bounds), layers);
+    write_atomically(path, |temp| {
+        image.write().to_file(temp).map_err(|e| e.to_string())
+    })
 }

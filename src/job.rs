@@ -60,6 +60,8 @@ pub struct Job {
     pub accel: Accel,
     /// The camera, sized to the image.
     pub camera: Camera,
+    /// The camera as resolved from the scene or the projection asked for (before sizing).
+    pub camera_spec: CameraSpec,
     /// Render options.
     pub options: RenderOptions,
     /// Where the scene came from, for messages.
@@ -134,6 +136,7 @@ impl Job {
             scene,
             accel,
             camera,
+            camera_spec,
             options,
             source,
         })

@@ -32,6 +32,7 @@ pub mod sample_buffer;
 pub mod sampler;
 pub mod scene;
 pub mod shade;
+pub mod stereo;
 pub mod surface;
 pub mod tessellate;
 pub mod texture;

@@ -144,6 +144,20 @@ pub fn oblique(length: f32, angle: f32, plane_distance: f32) -> Mat4 {
     )
 }
 
+/// The off-axis (asymmetric-frustum) form of a conical clip-from-camera matrix, for one eye of a
+/// stereo pair: the eye sits `eye_offset` along camera +x from the centre of the pair, and the
+/// frustum is sheared so that the plane at distance `convergence` projects to the same place in
+/// both eyes (zero parallax). In the eye's own camera space, x_ndc = P₀₀·(x/d + s/C) for a point
+/// at distance d: the usual projection plus a horizontal shift P₀₀·s/C of the window. A point at
+/// distance d then shows a parallax x_right − x_left = P₀₀·e·(1/C − 1/d) in normalised device
+/// units for eyes e apart.
+pub fn off_axis(clip_from_camera: Mat4, eye_offset: f32, convergence: f32) -> Mat4 {
+    let shift = clip_from_camera.x_axis.x * eye_offset / convergence;
+    // x_clip += shift · w_clip, which after the divide adds `shift` to x_ndc.
+    let window_shift = Mat4::from_cols(Vec4::X, Vec4::Y, Vec4::Z, Vec4::new(shift, 0.0, 0.0, 1.0));
+    window_shift * clip_from_camera
+}
+
 /// The receding length l of the cavalier projection (α = 45°): depth keeps its true length.
 pub const CAVALIER_LENGTH: f32 = 1.0;
 /// The receding length l of the cabinet projection (α = 45°): depth is halved.

@@ -56,12 +56,17 @@ impl RasterFlags {
 pub fn run(args: &RasterArgs) -> Result<()> {
     let options = args.raster.options()?;
     check_output(&args.render.output, args.render.aov)?;
-    let job = prepare(
-        &args.render.job.spec(args.render.aov)?,
-        args.render.job.quiet,
-    )?;
-    let (film, stats) = raster(&job.scene, &job.accel, &job.camera, &job.options, &options)?;
-    film.write(&args.render.output)?;
+    args.render
+        .stereo
+        .check(&args.render.output, args.render.aov)?;
+    let spec = args.render.job.spec(args.render.aov)?;
+    let job = prepare(&spec, args.render.job.quiet)?;
+    let (film, stats) = args
+        .render
+        .stereo
+        .draw_and_write(&job, &args.render.output, |camera| {
+            raster(&job.scene, &job.accel, camera, &job.options, &options)
+        })?;
     if !args.render.job.quiet {
         eprintln!(
             "raio: raster {}x{} px, {} spp: {}; raster {:.3} s, shading {:.3} s ({} shadow, {} reflection rays) on {} threads -> {}",

@@ -8,10 +8,12 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use raio::accel::BuildPreset;
-use raio::film::ImageFormat;
+use raio::camera::Camera;
+use raio::film::{Film, ImageFormat, write_exr_views};
 use raio::job::{Job, JobSpec};
 use raio::render::render;
 use raio::sampler::{PixelFilter, SamplePattern};
+use raio::stereo::{StereoLayout, StereoRig, anaglyph, side_by_side};
 use raio::view::ProjectionKind;
 
 /// `raio render`'s arguments: what to render, and where to write it.
@@ -25,6 +27,82 @@ pub struct RenderArgs {
     /// Also write depth ("Z", ray distance, +inf on a miss) and normal ("N.X/Y/Z") layers (EXR only).
     #[arg(long)]
     pub aov: bool,
+    #[command(flatten)]
+    pub stereo: StereoArgs,
+}
+
+/// A stereo pair instead of one view.
+#[derive(Args, Default)]
+pub struct StereoArgs {
+    /// Render a left/right pair with off-axis perspectives: side-by-side (one image twice as
+    /// wide), anaglyph (red-cyan, Dubois' least-squares matrices) or views (a two-view .exr with
+    /// layers "left" and "right").
+    #[arg(long, value_name = "LAYOUT", value_parser = ["side-by-side", "anaglyph", "views"])]
+    pub stereo: Option<String>,
+    /// Distance between the eyes, scene units. Default: 1/30 of the convergence distance.
+    #[arg(long, value_name = "UNITS")]
+    pub eye_separation: Option<f32>,
+    /// Distance of the plane of zero parallax. Default: the distance to the scene's centre along
+    /// the view direction.
+    #[arg(long, value_name = "UNITS")]
+    pub convergence: Option<f32>,
+}
+
+impl StereoArgs {
+    /// Checks the layout against the output before anything is loaded.
+    pub fn check(&self, output: &Path, aov: bool) -> Result<()> {
+        let Some(layout) = self.layout() else {
+            if self.eye_separation.is_some() || self.convergence.is_some() {
+                bail!("--eye-separation and --convergence need --stereo");
+            }
+            return Ok(());
+        };
+        let exr = ImageFormat::from_path(output)? == ImageFormat::Exr;
+        if layout == StereoLayout::Views && !exr {
+            bail!("--stereo views writes a two-view EXR: the output must end in .exr");
+        }
+        if layout == StereoLayout::Anaglyph && aov {
+            bail!(
+                "--stereo anaglyph mixes the two views into one colour image: it has no depth or normal layers (drop --aov)"
+            );
+        }
+        Ok(())
+    }
+
+    fn layout(&self) -> Option<StereoLayout> {
+        self.stereo.as_deref().and_then(StereoLayout::from_name)
+    }
+
+    /// Draws the job's view with `draw` — once, or for each eye of the pair — and writes the
+    /// result to `output`. Returns the (left) view's image and what drawing it cost.
+    pub fn draw_and_write<S>(
+        &self,
+        job: &Job,
+        output: &Path,
+        mut draw: impl FnMut(&Camera) -> raio::Result<(Film, S)>,
+    ) -> Result<(Film, S)> {
+        let Some(layout) = self.layout() else {
+            let (film, stats) = draw(&job.camera)?;
+            film.write(output)?;
+            return Ok((film, stats));
+        };
+        let rig = StereoRig::for_view(
+            &job.camera_spec,
+            &job.scene.bounds(),
+            self.eye_separation,
+            self.convergence,
+        );
+        let [left_eye, right_eye] =
+            rig.eyes(&job.camera_spec, job.camera.width, job.camera.height)?;
+        let (left, stats) = draw(&left_eye)?;
+        let (right, _) = draw(&right_eye)?;
+        match layout {
+            StereoLayout::SideBySide => side_by_side(&left, &right).write(output)?,
+            StereoLayout::Anaglyph => anaglyph(&left, &right).write(output)?,
+            StereoLayout::Views => write_exr_views(output, &left, &right)?,
+        }
+        Ok((left, stats))
+    }
 }
 
 /// Which scene, through which camera, at what size: shared by every subcommand that renders.
@@ -100,6 +178,7 @@ impl RenderArgs {
             },
             output: PathBuf::from("raio.png"),
             aov: false,
+            stereo: StereoArgs::default(),
         }
     }
 }
@@ -171,9 +250,11 @@ pub fn prepare(spec: &JobSpec, quiet: bool) -> Result<Job> {
 /// Runs `raio render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
     check_output(&args.output, args.aov)?;
+    args.stereo.check(&args.output, args.aov)?;
     let job = prepare(&args.job.spec(args.aov)?, args.job.quiet)?;
-    let (film, stats) = render(&job.scene, &job.accel, &job.camera, &job.options)?;
-    film.write(&args.output)?;
+    let (film, stats) = args.stereo.draw_and_write(&job, &args.output, |camera| {
+        render(&job.scene, &job.accel, camera, &job.options)
+    })?;
     if !args.job.quiet {
         let rays = stats.rays;
         eprintln!(
