@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::texture::linear_to_srgb;
 
 /// One EXR layer of float channels.
-type ExrLayer = exr::prelude::Layer<exr::prelude::AnyChannels<exr::prelude::FlatSamples>>;
+pub type ExrLayer = exr::prelude::Layer<exr::prelude::AnyChannels<exr::prelude::FlatSamples>>;
 
 /// Output formats, chosen by the file extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -137,7 +137,7 @@ impl Film {
 
     /// The film as one EXR layer: R, G, B, and Z, N.X, N.Y, N.Z when it keeps them; named
     /// `name` (its channels then read `name.R`, ...) or unnamed.
-    fn exr_layer(&self, name: Option<&str>) -> ExrLayer {
+    pub fn exr_layer(&self, name: Option<&str>) -> ExrLayer {
         use exr::prelude::*;
         let channel =
             |name: &str, values: Vec<f32>| AnyChannel::new(name, FlatSamples::F32(values));

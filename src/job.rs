@@ -12,6 +12,7 @@ use crate::limits::{DEFAULT_HEIGHT, DEFAULT_WIDTH, check_size};
 use crate::options::RenderOptions;
 use crate::sampler::{PixelFilter, SamplePattern};
 use crate::scene::{Scene, builtin};
+use crate::shard::Shard;
 use crate::view::{ProjectionKind, framing_camera};
 use crate::window::PixelWindow;
 
@@ -50,6 +51,8 @@ pub struct JobSpec {
     pub aov: bool,
     /// Show a progress bar while rendering.
     pub progress: bool,
+    /// Render only this shard of the image.
+    pub shard: Option<Shard>,
 }
 
 /// Everything a render needs, resolved from a [`JobSpec`] and the scene.
@@ -131,6 +134,7 @@ impl Job {
             pattern,
             filter: spec.filter,
             progress: spec.progress,
+            shard: spec.shard,
         };
         Ok(Job {
             scene,

@@ -1,5 +1,5 @@
 //! The `raio` command line: `raio render [SCENE] …` (pbrt-style options), `raio raster`,
-//! `raio compare`, `raio project` and `raio bench`. With no arguments it renders the built-in
+//! `raio compare`, `raio project`, `raio merge` and `raio bench`. With no arguments it renders the built-in
 //! default scene to `raio.png`.
 
 mod cli;
@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use cli::compare::CompareArgs;
+use cli::merge::MergeArgs;
 use cli::project::ProjectArgs;
 use cli::raster::RasterArgs;
 use cli::render::RenderArgs;
@@ -38,6 +39,8 @@ enum Command {
     Compare(CompareArgs),
     /// The lecture's wireframe exercise: project points and edges, print CSV, draw SVG.
     Project(ProjectArgs),
+    /// Put the parts of a sharded render (`render --shard K/N`) back together into one image.
+    Merge(MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +51,7 @@ fn main() -> ExitCode {
         Some(Command::Raster(args)) => cli::raster::run(&args),
         Some(Command::Compare(args)) => cli::compare::run(&args),
         Some(Command::Project(args)) => cli::project::run(&args),
+        Some(Command::Merge(args)) => cli::merge::run(&args),
         None => cli::render::run(&RenderArgs::defaults()),
     };
     match result {

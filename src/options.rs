@@ -5,6 +5,7 @@ use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::limits::{DEFAULT_MAX_DEPTH, check_size};
 use crate::sampler::{PixelFilter, SamplePattern, Samples};
+use crate::shard::Shard;
 use crate::window::PixelWindow;
 
 /// How to render.
@@ -28,6 +29,8 @@ pub struct RenderOptions {
     pub filter: PixelFilter,
     /// Show a progress bar (only drawn when stderr is a terminal).
     pub progress: bool,
+    /// Render only this shard's tiles (the rest of the film stays black).
+    pub shard: Option<Shard>,
 }
 
 impl Default for RenderOptions {
@@ -42,6 +45,7 @@ impl Default for RenderOptions {
             pattern: SamplePattern::default(),
             filter: PixelFilter::default(),
             progress: false,
+            shard: None,
         }
     }
 }

@@ -39,8 +39,6 @@ impl RenderStats {
     }
 }
 
-/// Side of the square tiles that rayon renders in parallel.
-const TILE: u32 = 16;
 /// Side of the pixel blocks whose camera rays are traced together as packets.
 const BLOCK: u32 = 4;
 
@@ -67,10 +65,12 @@ pub fn render_with<V: Visibility>(
     let window = options.window(camera);
     let pool = options.thread_pool()?;
     let threads = pool.current_num_threads();
-    let tiles_x = window.width().div_ceil(TILE);
-    let tiles_y = window.height().div_ceil(TILE);
-    let tile_count = u64::from(tiles_x) * u64::from(tiles_y);
-    let bar = progress_bar(options.progress, tile_count);
+    let tile_count = window.tile_count();
+    // A shard renders only its own tiles; the rest of its film stays black.
+    let mine: Vec<usize> = (0..tile_count)
+        .filter(|&t| options.shard.is_none_or(|s| s.owns(t)))
+        .collect();
+    let bar = progress_bar(options.progress, mine.len() as u64);
     let tracer = Tracer {
         scene,
         accel,
@@ -79,17 +79,9 @@ pub fn render_with<V: Visibility>(
     let samples = options.samples();
     let start = Instant::now();
     let tiles: Vec<Shaded> = pool.install(|| {
-        (0..tile_count)
-            .into_par_iter()
-            .map(|tile| {
-                let x0 = window.x0 + (tile % u64::from(tiles_x)) as u32 * TILE;
-                let y0 = window.y0 + (tile / u64::from(tiles_x)) as u32 * TILE;
-                let tile = PixelWindow {
-                    x0,
-                    x1: (x0 + TILE).min(window.x1),
-                    y0,
-                    y1: (y0 + TILE).min(window.y1),
-                };
+        mine.par_iter()
+            .map(|&tile| {
+                let tile = window.tile(tile);
                 let result = render_tile(&tracer, camera, &samples, &tile);
                 bar.inc(1);
                 result

@@ -3,6 +3,10 @@
 
 use crate::error::{Error, Result};
 
+/// Side of the square tiles a window is cut into: the unit the render loop hands to its threads
+/// and that shards are made of.
+pub const TILE: u32 = 16;
+
 /// A window of the image, in pixels: columns x0..x1, rows y0..y1.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PixelWindow {
@@ -86,5 +90,29 @@ impl PixelWindow {
             }
         }
         pixels
+    }
+
+    /// Number of [`TILE`]-sided tiles, row by row (the last column and row may be narrower).
+    pub fn tile_count(&self) -> usize {
+        self.width().div_ceil(TILE) as usize * self.height().div_ceil(TILE) as usize
+    }
+
+    /// Tile `index` (row by row from the window's top-left corner).
+    pub fn tile(&self, index: usize) -> PixelWindow {
+        let tiles_x = self.width().div_ceil(TILE) as usize;
+        let x0 = self.x0 + (index % tiles_x) as u32 * TILE;
+        let y0 = self.y0 + (index / tiles_x) as u32 * TILE;
+        PixelWindow {
+            x0,
+            x1: (x0 + TILE).min(self.x1),
+            y0,
+            y1: (y0 + TILE).min(self.y1),
+        }
+    }
+
+    /// The index of the tile holding pixel (x, y), counted from the window's corner.
+    pub fn tile_of(&self, x: u32, y: u32) -> usize {
+        let tiles_x = self.width().div_ceil(TILE) as usize;
+        ((y - self.y0) / TILE) as usize * tiles_x + ((x - self.x0) / TILE) as usize
     }
 }

@@ -11,8 +11,10 @@ use raio::accel::BuildPreset;
 use raio::camera::Camera;
 use raio::film::{Film, ImageFormat, write_exr_views};
 use raio::job::{Job, JobSpec};
+use raio::merge::{PartInfo, fingerprint, write_part};
 use raio::render::render;
 use raio::sampler::{PixelFilter, SamplePattern};
+use raio::shard::Shard;
 use raio::stereo::{StereoLayout, StereoRig, anaglyph, side_by_side};
 use raio::view::ProjectionKind;
 
@@ -29,6 +31,14 @@ pub struct RenderArgs {
     pub aov: bool,
     #[command(flatten)]
     pub stereo: StereoArgs,
+    /// Render only shard K of N (K from 0, as SLURM_ARRAY_TASK_ID): every N-th tile, written as
+    /// a linear float .exr part with the render's fingerprint, for `raio merge`.
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    pub shard: Option<Shard>,
+}
+
+fn parse_shard(text: &str) -> std::result::Result<Shard, String> {
+    Shard::parse(text).map_err(|e| e.to_string())
 }
 
 /// A stereo pair instead of one view.
@@ -179,6 +189,7 @@ impl RenderArgs {
             output: PathBuf::from("raio.png"),
             aov: false,
             stereo: StereoArgs::default(),
+            shard: None,
         }
     }
 }
@@ -224,6 +235,7 @@ impl JobArgs {
             bvh,
             aov,
             progress: !self.quiet,
+            shard: None,
         })
     }
 }
@@ -251,10 +263,33 @@ pub fn prepare(spec: &JobSpec, quiet: bool) -> Result<Job> {
 pub fn run(args: &RenderArgs) -> Result<()> {
     check_output(&args.output, args.aov)?;
     args.stereo.check(&args.output, args.aov)?;
-    let job = prepare(&args.job.spec(args.aov)?, args.job.quiet)?;
-    let (film, stats) = args.stereo.draw_and_write(&job, &args.output, |camera| {
-        render(&job.scene, &job.accel, camera, &job.options)
-    })?;
+    if args.shard.is_some() {
+        if ImageFormat::from_path(&args.output)? != ImageFormat::Exr {
+            bail!(
+                "--shard writes a part as linear float EXR for `raio merge`: the output must end in .exr"
+            );
+        }
+        if args.stereo.stereo.is_some() {
+            bail!("--shard does not combine with --stereo: shard each eye's render instead");
+        }
+    }
+    let mut spec = args.job.spec(args.aov)?;
+    spec.shard = args.shard;
+    let job = prepare(&spec, args.job.quiet)?;
+    let (film, stats) = match args.shard {
+        Some(shard) => {
+            let (film, stats) = render(&job.scene, &job.accel, &job.camera, &job.options)?;
+            let info = PartInfo {
+                fingerprint: fingerprint(&job),
+                shard,
+            };
+            write_part(&args.output, &film, &info)?;
+            (film, stats)
+        }
+        None => args.stereo.draw_and_write(&job, &args.output, |camera| {
+            render(&job.scene, &job.accel, camera, &job.options)
+        })?,
+    };
     if !args.job.quiet {
         let rays = stats.rays;
         eprintln!(
