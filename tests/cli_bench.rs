@@ -1,16 +1,9 @@
 //! `raio bench error` end to end on the built-in scene at a small size: the table, the CSV files,
 //! the SVG plot and the f64 report, the numbers they must show, and its errors on bad input.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn raio(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run raio")
-}
+use common::raio;
 
 /// The rows of error.csv as (section, setting, fields by column name).
 fn csv_rows(text: &str) -> Vec<std::collections::HashMap<String, String>> {

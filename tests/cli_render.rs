@@ -3,25 +3,7 @@
 
 mod common;
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn raio(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run raio")
-}
-
-fn assert_success(out: &Output, what: &str) {
-    assert!(
-        out.status.success(),
-        "{what}: exit {:?}\nstderr: {}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
+use common::{assert_success, raio};
 
 #[test]
 fn no_arguments_render_the_default_scene_to_raio_png() {

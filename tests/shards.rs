@@ -2,26 +2,13 @@
 //! render, for N = 1, 3 and 8 and for PNG and EXR (with depth and normal layers); merge refuses a
 //! missing, duplicated or foreign shard, and a file that is no shard, naming it, with no output.
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
+
+use common::{assert_success, raio};
 
 use raio::shard::Shard;
-
-fn raio(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run raio")
-}
-
-fn ok(out: &Output, what: &str) {
-    assert!(
-        out.status.success(),
-        "{what}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
 
 const SCENE_ARGS: [&str; 7] = ["--width", "200", "--height", "120", "--spp", "2", "--quiet"];
 
@@ -30,7 +17,7 @@ fn render(dir: &Path, extra: &[&str], output: &str) {
     args.extend(SCENE_ARGS);
     args.extend(extra);
     args.extend(["-o", output]);
-    ok(&raio(&args, dir), output);
+    assert_success(&raio(&args, dir), output);
 }
 
 #[test]
@@ -54,7 +41,7 @@ fn merged_shards_are_byte_identical_to_one_render() {
         ] {
             let mut args = vec!["merge", "--quiet", "-o", &output];
             args.extend(parts.iter().map(String::as_str));
-            ok(&raio(&args, d), &output);
+            assert_success(&raio(&args, d), &output);
             let (a, b) = (
                 std::fs::read(d.join(&output)).unwrap(),
                 std::fs::read(d.join(whole)).unwrap(),

@@ -6,9 +6,6 @@
 
 mod common;
 
-use std::path::Path;
-use std::process::Command;
-
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::{Camera, CameraSpec, look_at};
@@ -19,7 +16,7 @@ use raio::render::render;
 use raio::scene::{Scene, Sphere};
 use raio::stereo::StereoRig;
 
-use common::{lambert, perspective_camera, point_light};
+use common::{lambert, perspective_camera, point_light, raio};
 
 const W: u32 = 320;
 const H: u32 = 200;
@@ -173,14 +170,6 @@ fn a_parallel_camera_cannot_be_stereo() {
     let [left, right] = rig().eyes(&camera(), W, H).unwrap();
     let mid = 0.5 * (left.position() + right.position());
     assert!(mid.abs_diff_eq(Vec3::new(0.0, 0.0, 10.0), 1e-6), "{mid}");
-}
-
-fn raio(args: &[&str], cwd: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run raio")
 }
 
 #[test]

@@ -122,3 +122,22 @@ pub fn gltf_files(root: &std::path::Path) -> Vec<std::path::PathBuf> {
     files.sort();
     files
 }
+
+/// Runs the `raio` binary with `args` in `cwd`.
+pub fn raio(args: &[&str], cwd: &std::path::Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_raio"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run raio")
+}
+
+/// Fails with the command's standard error unless it succeeded.
+pub fn assert_success(out: &std::process::Output, what: &str) {
+    assert!(
+        out.status.success(),
+        "{what}: exit {:?}\nstderr: {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
