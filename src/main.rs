@@ -43,7 +43,28 @@ enum Command {
     Merge(MergeArgs),
 }
 
+/// On SIGINT, SIGTERM or SIGHUP: remove the temporary files being written, say so, and exit
+/// with 128 + the signal's number, leaving no output and no temporary file behind.
+#[cfg(unix)]
+fn stop_cleanly_on_signals() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            eprintln!("raio: stopped by signal {signal}; unfinished output removed");
+            raio::atomic_write::remove_partial_files();
+            std::process::exit(128 + signal);
+        }
+    });
+}
+
+#[cfg(not(unix))]
+fn stop_cleanly_on_signals() {}
+
 fn main() -> ExitCode {
+    stop_cleanly_on_signals();
     let parsed = Cli::parse();
     let result = match parsed.command {
         Some(Command::Render(args)) => cli::render::run(&args),
