@@ -21,6 +21,8 @@ use crate::window::PixelWindow;
 pub struct JobSpec {
     /// Scene file; the built-in default scene when `None`.
     pub scene: Option<PathBuf>,
+    /// Sample the scene's animations at this time, seconds (`None`: the rest pose).
+    pub time: Option<f32>,
     /// Samples per pixel.
     pub spp: Option<u32>,
     /// Worker threads (0: one per core).
@@ -76,7 +78,7 @@ impl Job {
     /// and options. Errors name the file or the option at fault.
     pub fn prepare(spec: &JobSpec, warn: &mut dyn FnMut(&str)) -> Result<Job> {
         let (mut scene, source) = match &spec.scene {
-            Some(path) => (Scene::load(path)?, path.clone()),
+            Some(path) => (Scene::load_at(path, spec.time)?, path.clone()),
             None => (
                 builtin::default_scene(),
                 PathBuf::from("built-in default scene"),

@@ -35,6 +35,46 @@ pub struct RenderArgs {
     /// a linear float .exr part with the render's fingerprint, for `raio merge`.
     #[arg(long, value_name = "K/N", value_parser = parse_shard)]
     pub shard: Option<Shard>,
+    /// Render frames A to B (inclusive) of the scene's animation, frame f at time f / fps; -o
+    /// names each with a run of # replaced by the zero-padded frame number (out/frame_####.png).
+    /// Frames whose file exists are skipped, so a rerun renders only what is missing.
+    #[arg(long, value_name = "A..B", value_parser = parse_frames)]
+    pub frames: Option<(u32, u32)>,
+    /// Frames per second of --frames.
+    #[arg(long, default_value_t = 24.0)]
+    pub fps: f32,
+}
+
+fn parse_time(text: &str) -> std::result::Result<f32, String> {
+    match text.trim().parse::<f32>() {
+        Ok(t) if t.is_finite() => Ok(t),
+        _ => Err(format!("{text}: expected a finite number of seconds")),
+    }
+}
+
+fn parse_frames(text: &str) -> std::result::Result<(u32, u32), String> {
+    let bad = || format!("{text}: expected A..B with whole frame numbers A <= B");
+    let (a, b) = text.split_once("..").ok_or_else(bad)?;
+    let a: u32 = a.trim().parse().map_err(|_| bad())?;
+    let b: u32 = b.trim().parse().map_err(|_| bad())?;
+    if a > b || b - a >= 1_000_000 {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
+/// The file of frame `frame`: the last run of `#` in `template` replaced by the frame number,
+/// zero-padded to the run's length.
+pub fn frame_path(template: &Path, frame: u32) -> Option<PathBuf> {
+    let text = template.to_str()?;
+    let end = text.rfind('#')? + 1;
+    let start = text[..end].trim_end_matches('#').len();
+    let number = format!("{frame:0width$}", width = end - start);
+    Some(PathBuf::from(format!(
+        "{}{number}{}",
+        &text[..start],
+        &text[end..]
+    )))
 }
 
 fn parse_shard(text: &str) -> std::result::Result<Shard, String> {
@@ -162,6 +202,9 @@ pub struct JobArgs {
     /// locally (for a pure visibility comparison).
     #[arg(long)]
     pub no_secondary: bool,
+    /// Pose the scene's glTF animations at this time, seconds (default: the rest pose).
+    #[arg(long, value_name = "SECONDS", value_parser = parse_time)]
+    pub time: Option<f32>,
     /// Sample pattern: stratified (seeded) or center-grid (the centre plus a k×k grid, spp = 1 + k²,
     /// POV-Ray's 5-ray pattern at spp 5). Default: the scene's, else stratified.
     #[arg(long, value_parser = ["stratified", "center-grid"])]
@@ -190,6 +233,8 @@ impl RenderArgs {
             aov: false,
             stereo: StereoArgs::default(),
             shard: None,
+            frames: None,
+            fps: 24.0,
         }
     }
 }
@@ -236,6 +281,7 @@ impl JobArgs {
             aov,
             progress: !self.quiet,
             shard: None,
+            time: self.time,
         })
     }
 }
@@ -259,8 +305,74 @@ pub fn prepare(spec: &JobSpec, quiet: bool) -> Result<Job> {
     Ok(Job::prepare(spec, &mut warn)?)
 }
 
+/// Renders `--frames A..B`: each missing frame's file, at its time.
+fn run_frames(args: &RenderArgs, (first, last): (u32, u32)) -> Result<()> {
+    if !(args.fps.is_finite() && args.fps > 0.0) {
+        bail!(
+            "--fps {}: expected a number of frames per second > 0",
+            args.fps
+        );
+    }
+    if args.job.time.is_some() || args.shard.is_some() {
+        bail!("--frames sets each frame's time: it does not combine with --time or --shard");
+    }
+    let Some(sample) = frame_path(&args.output, first) else {
+        bail!(
+            "--frames: -o {} needs a run of # for the frame number (out/frame_####.png)",
+            args.output.display()
+        );
+    };
+    check_output(&sample, args.aov)?;
+    args.stereo.check(&sample, args.aov)?;
+    if let Some(dir) = sample.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+    }
+    let start = std::time::Instant::now();
+    let (mut rendered, mut skipped) = (0u32, 0u32);
+    for frame in first..=last {
+        let Some(path) = frame_path(&args.output, frame) else {
+            bail!("--frames: cannot name frame {frame}");
+        };
+        if path.exists() {
+            skipped += 1;
+            continue;
+        }
+        let mut spec = args.job.spec(args.aov)?;
+        spec.time = Some(frame as f32 / args.fps);
+        // Warnings are the same for every frame: say them once.
+        let job = prepare(&spec, args.job.quiet || rendered > 0)?;
+        let (film, stats) = args.stereo.draw_and_write(&job, &path, |camera| {
+            render(&job.scene, &job.accel, camera, &job.options)
+        })?;
+        rendered += 1;
+        if !args.job.quiet {
+            eprintln!(
+                "raio: frame {frame} (t = {:.4} s): {}x{} px, render {:.3} s, BVH {:.3} s -> {}",
+                frame as f32 / args.fps,
+                film.width,
+                film.height,
+                stats.time.as_secs_f64(),
+                job.accel.build_time().as_secs_f64(),
+                path.display()
+            );
+        }
+    }
+    if !args.job.quiet {
+        let seconds = start.elapsed().as_secs_f64();
+        eprintln!(
+            "raio: {rendered} frames in {seconds:.2} s ({:.2} frames/s), {skipped} already there",
+            f64::from(rendered) / seconds.max(1e-9)
+        );
+    }
+    Ok(())
+}
+
 /// Runs `raio render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
+    if let Some(frames) = args.frames {
+        return run_frames(args, frames);
+    }
     check_output(&args.output, args.aov)?;
     args.stereo.check(&args.output, args.aov)?;
     if args.shard.is_some() {

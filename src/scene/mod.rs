@@ -135,14 +135,30 @@ pub struct Scene {
 impl Scene {
     /// Loads a scene file, choosing the format by extension (.gltf, .glb or .toml).
     pub fn load(path: &Path) -> Result<Scene> {
+        Scene::load_at(path, None)
+    }
+
+    /// Loads a scene file with its animations sampled at `time` seconds (glTF files; `None`
+    /// is the rest pose). TOML scenes are static: their `[[gltf]]` placements keep their rest
+    /// pose, with a warning when a time is asked for.
+    pub fn load_at(path: &Path, time: Option<f32>) -> Result<Scene> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase)
             .unwrap_or_default();
         let mut scene = match ext.as_str() {
-            "gltf" | "glb" => gltf::load(path)?,
-            "toml" => toml::load(path)?,
+            "gltf" | "glb" => gltf::load(path, time)?,
+            "toml" => {
+                let mut scene = toml::load(path)?;
+                if time.is_some() {
+                    scene.warnings.push(format!(
+                        "{}: a TOML scene is static: --time does not animate its [[gltf]] placements",
+                        path.display()
+                    ));
+                }
+                scene
+            }
             _ => {
                 return Err(Error::file(
                     path,

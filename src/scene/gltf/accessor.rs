@@ -265,3 +265,52 @@ pub fn read_indices(
     });
     Ok(out)
 }
+
+/// Reads an animation sampler's input: SCALAR float key times.
+pub fn read_scalars(
+    root: &json::Root,
+    buffers: &[Vec<u8>],
+    index: usize,
+) -> Result<Vec<f32>, String> {
+    let (e, kind) = elements(root, buffers, index)?;
+    if kind != Type::Scalar || e.component != ComponentType::F32 {
+        return Err(format!(
+            "accessor {index} is {} {}, expected float SCALAR",
+            component_name(e.component, e.normalized),
+            type_name(kind)
+        ));
+    }
+    Ok(e.floats::<1>().into_iter().map(|[v]| v).collect())
+}
+
+/// Reads an animation sampler's output of `kind` (VEC3 for translation and scale, VEC4 for
+/// rotation): float, or for rotations normalized byte or short, as glTF allows.
+pub fn read_keyframes(
+    root: &json::Root,
+    buffers: &[Vec<u8>],
+    index: usize,
+    expected: Type,
+) -> Result<Vec<[f32; 4]>, String> {
+    let (e, kind) = elements(root, buffers, index)?;
+    let component_ok = e.component == ComponentType::F32
+        || (expected == Type::Vec4
+            && e.normalized
+            && matches!(
+                e.component,
+                ComponentType::I8 | ComponentType::U8 | ComponentType::I16 | ComponentType::U16
+            ));
+    if kind != expected || !component_ok {
+        return Err(format!(
+            "accessor {index} is {} {}, expected {} of float{}",
+            component_name(e.component, e.normalized),
+            type_name(kind),
+            type_name(expected),
+            if expected == Type::Vec4 {
+                " or normalized byte/short"
+            } else {
+                ""
+            }
+        ));
+    }
+    Ok(e.floats::<4>())
+}

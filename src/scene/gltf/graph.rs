@@ -7,6 +7,8 @@
 use glam::{Mat4, Quat, Vec3};
 use gltf::json;
 
+use super::animation::Pose;
+
 /// A node's name for messages: `node 3 ('Arm')` or `node 3`.
 pub fn node_label(root: &json::Root, index: usize) -> String {
     match root.nodes.get(index).and_then(|n| n.name.as_deref()) {
@@ -28,16 +30,27 @@ pub fn object_name(
         .unwrap_or_else(|| format!("{kind} {index}"))
 }
 
-/// The node's transform relative to its parent.
-fn local_transform(root: &json::Root, index: usize, node: &json::Node) -> Result<Mat4, String> {
+/// The node's transform relative to its parent, with its animated properties (`pose`) in place
+/// of its own.
+fn local_transform(
+    root: &json::Root,
+    index: usize,
+    node: &json::Node,
+    pose: &Pose,
+) -> Result<Mat4, String> {
     let m = if let Some(matrix) = node.matrix {
         Mat4::from_cols_array(&matrix)
     } else {
-        let t = node.translation.map_or(Vec3::ZERO, Vec3::from_array);
-        let s = node.scale.map_or(Vec3::ONE, Vec3::from_array);
-        let q = node
-            .rotation
-            .map_or(Quat::IDENTITY, |r| Quat::from_array(r.0));
+        let t = pose
+            .translation
+            .unwrap_or_else(|| node.translation.map_or(Vec3::ZERO, Vec3::from_array));
+        let s = pose
+            .scale
+            .unwrap_or_else(|| node.scale.map_or(Vec3::ONE, Vec3::from_array));
+        let q = pose.rotation.unwrap_or_else(|| {
+            node.rotation
+                .map_or(Quat::IDENTITY, |r| Quat::from_array(r.0))
+        });
         // Writers round their quaternions; a zero one is taken as no rotation.
         let q = if q.is_finite() && q.length_squared() > 1e-12 {
             q.normalize()
@@ -100,8 +113,12 @@ fn is_ancestor(parent: &[Option<usize>], node: usize, from: usize) -> bool {
     false
 }
 
-/// Every node's world transform (`None` for nodes outside the rendered scene), and warnings.
-pub fn world_transforms(root: &json::Root) -> Result<(Vec<Option<Mat4>>, Vec<String>), String> {
+/// Every node's world transform (`None` for nodes outside the rendered scene) in the pose
+/// `poses` (one per node; empty for the rest pose), and warnings.
+pub fn world_transforms(
+    root: &json::Root,
+    poses: &[Pose],
+) -> Result<(Vec<Option<Mat4>>, Vec<String>), String> {
     let mut warnings = Vec::new();
     let count = root.nodes.len();
     let mut world: Vec<Option<Mat4>> = vec![None; count];
@@ -135,7 +152,8 @@ pub fn world_transforms(root: &json::Root) -> Result<(Vec<Option<Mat4>>, Vec<Str
         visited[index] = true;
         parent[index] = from;
         let parent_world = from.and_then(|p| world[p]).unwrap_or(Mat4::IDENTITY);
-        let m = parent_world * local_transform(root, index, node)?;
+        let pose = poses.get(index).copied().unwrap_or_default();
+        let m = parent_world * local_transform(root, index, node, &pose)?;
         if !m.is_finite() {
             return Err(format!(
                 "{}: its world transform overflows",

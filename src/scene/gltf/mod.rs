@@ -3,13 +3,14 @@
 //! What is read: the default scene's node tree (TRS or matrix transforms), triangle primitives
 //! (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN) with POSITION, NORMAL, the base-colour texture's
 //! TEXCOORD set and COLOR_0, metallic-roughness material factors with the base-colour texture,
-//! cameras and KHR_lights_punctual lights. What is ignored on purpose: animations, skins and morph
-//! targets (the rest pose is rendered), normal, emissive, occlusion and metallic-roughness maps,
+//! cameras and KHR_lights_punctual lights, and node animations sampled at a given time (the rest
+//! pose without one). What is ignored on purpose: skins and morph targets, normal, emissive, occlusion and metallic-roughness maps,
 //! alpha, KHR_texture_transform and KHR_materials_emissive_strength. Points and lines are skipped
 //! with a warning. Nothing here panics on a malformed file: every problem becomes an error that
 //! names the file.
 
 mod accessor;
+mod animation;
 mod buffers;
 mod cameras;
 mod document;
@@ -38,11 +39,12 @@ use crate::view::framing_camera;
 type Res<T> = std::result::Result<T, String>;
 
 /// Loads a .gltf or .glb file: the default scene (or scene 0) in world space, with a default
-/// light when the file has none. Every failure is an [`Error::File`] naming `path`.
-pub fn load(path: &Path) -> Result<Scene> {
+/// light when the file has none; in its rest pose, or with its animations sampled at `time`
+/// seconds. Every failure is an [`Error::File`] naming `path`.
+pub fn load(path: &Path, time: Option<f32>) -> Result<Scene> {
     let bytes =
         std::fs::read(path).map_err(|e| Error::file(path, format!("cannot read the file: {e}")))?;
-    load_bytes(path, &bytes).map_err(|message| Error::file(path, message))
+    load_bytes(path, &bytes, time).map_err(|message| Error::file(path, message))
 }
 
 /// Everything the conversion steps share: the document, its buffers and the scene being built.
@@ -74,7 +76,7 @@ impl Loader<'_> {
     }
 }
 
-fn load_bytes(path: &Path, bytes: &[u8]) -> Res<Scene> {
+fn load_bytes(path: &Path, bytes: &[u8], time: Option<f32>) -> Res<Scene> {
     if bytes.is_empty() {
         return Err("the file is empty".to_string());
     }
@@ -109,15 +111,32 @@ fn load_bytes(path: &Path, bytes: &[u8]) -> Res<Scene> {
         image_cache: Vec::new(),
     };
     loader.scene.settings = settings();
-    loader.build()?;
+    loader.build(time)?;
     Ok(loader.scene)
 }
 
 impl Loader<'_> {
-    /// Walks the default scene and converts every mesh, camera and light on its nodes, in node
-    /// order, then adds what the file lacks (a light).
-    fn build(&mut self) -> Res<()> {
-        let (world, warnings) = graph::world_transforms(self.root)?;
+    /// Walks the default scene — posed at `time` when given — and converts every mesh, camera
+    /// and light on its nodes, in node order, then adds what the file lacks (a light).
+    fn build(&mut self, time: Option<f32>) -> Res<()> {
+        let poses = match time {
+            Some(t) => {
+                let mut warnings = Vec::new();
+                let channels = animation::channels(self.root, &self.buffers, &mut warnings)?;
+                if !self.root.skins.is_empty() {
+                    warnings.push(format!(
+                        "{} skin(s) are not applied: skinned meshes keep their bind pose",
+                        self.root.skins.len()
+                    ));
+                }
+                for w in warnings {
+                    self.warn(w);
+                }
+                animation::pose(&channels, self.root.nodes.len(), t)
+            }
+            None => Vec::new(),
+        };
+        let (world, warnings) = graph::world_transforms(self.root, &poses)?;
         for w in warnings {
             self.warn(w);
         }

@@ -23,7 +23,7 @@ impl Builder<'_> {
             Some(name) => Some(self.material_index(&what, Some(name))?),
             None => None,
         };
-        let placed = crate::scene::gltf::load(&path).map_err(|e| format!("{what}: {e}"))?;
+        let placed = crate::scene::gltf::load(&path, None).map_err(|e| format!("{what}: {e}"))?;
         placed
             .validate()
             .map_err(|m| format!("{what}: {}: {m}", path.display()))?;
