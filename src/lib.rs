@@ -16,6 +16,7 @@ pub mod camera;
 pub mod compare;
 pub mod develop;
 pub mod error;
+pub mod farm;
 pub mod film;
 pub mod job;
 pub mod light;

@@ -1,5 +1,5 @@
 //! The `raio` command line: `raio render [SCENE] …` (pbrt-style options), `raio raster`,
-//! `raio compare`, `raio project`, `raio merge` and `raio bench`. With no arguments it renders the built-in
+//! `raio compare`, `raio project`, `raio merge`, `raio farm` and `raio bench`. With no arguments it renders the built-in
 //! default scene to `raio.png`.
 
 mod cli;
@@ -41,6 +41,8 @@ enum Command {
     Project(ProjectArgs),
     /// Put the parts of a sharded render (`render --shard K/N`) back together into one image.
     Merge(MergeArgs),
+    /// Render on a cluster: `raio farm slurm` submits shards or frames as a Slurm job array.
+    Farm(cli::farm::FarmArgs),
 }
 
 /// On SIGINT, SIGTERM or SIGHUP: remove the temporary files being written, say so, and exit
@@ -73,6 +75,7 @@ fn main() -> ExitCode {
         Some(Command::Compare(args)) => cli::compare::run(&args),
         Some(Command::Project(args)) => cli::project::run(&args),
         Some(Command::Merge(args)) => cli::merge::run(&args),
+        Some(Command::Farm(args)) => cli::farm::run(&args),
         None => cli::render::run(&RenderArgs::defaults()),
     };
     match result {

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod compare;
+pub mod farm;
 pub mod merge;
 pub mod project;
 pub mod raster;

@@ -9,6 +9,7 @@ use clap::Args;
 
 use raio::accel::BuildPreset;
 use raio::camera::Camera;
+use raio::farm::frame_path;
 use raio::film::{Film, ImageFormat, write_exr_views};
 use raio::job::{Job, JobSpec};
 use raio::merge::{PartInfo, fingerprint, write_part};
@@ -52,7 +53,7 @@ fn parse_time(text: &str) -> std::result::Result<f32, String> {
     }
 }
 
-fn parse_frames(text: &str) -> std::result::Result<(u32, u32), String> {
+pub fn parse_frames(text: &str) -> std::result::Result<(u32, u32), String> {
     let bad = || format!("{text}: expected A..B with whole frame numbers A <= B");
     let (a, b) = text.split_once("..").ok_or_else(bad)?;
     let a: u32 = a.trim().parse().map_err(|_| bad())?;
@@ -61,20 +62,6 @@ fn parse_frames(text: &str) -> std::result::Result<(u32, u32), String> {
         return Err(bad());
     }
     Ok((a, b))
-}
-
-/// The file of frame `frame`: the last run of `#` in `template` replaced by the frame number,
-/// zero-padded to the run's length.
-pub fn frame_path(template: &Path, frame: u32) -> Option<PathBuf> {
-    let text = template.to_str()?;
-    let end = text.rfind('#')? + 1;
-    let start = text[..end].trim_end_matches('#').len();
-    let number = format!("{frame:0width$}", width = end - start);
-    Some(PathBuf::from(format!(
-        "{}{number}{}",
-        &text[..start],
-        &text[end..]
-    )))
 }
 
 fn parse_shard(text: &str) -> std::result::Result<Shard, String> {
