@@ -3,39 +3,14 @@
 
 mod common;
 
-use common::{icosphere, orthographic_camera, perspective_camera};
+use common::{mixed_scene, orthographic_camera, perspective_camera};
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
 use raio::ray::Ray;
 use raio::sampler::PixelRng;
 use raio::scene::Hit;
-use raio::scene::{Plane, Scene, Sphere};
-
-/// Two meshes, a few spheres and a ground plane.
-fn scene() -> Scene {
-    let mut scene = Scene::default();
-    scene.materials.push(Default::default());
-    scene
-        .meshes
-        .push(icosphere(4, 1.0, Vec3::new(-0.6, 0.0, 0.0)));
-    scene
-        .meshes
-        .push(icosphere(2, 0.5, Vec3::new(1.0, 0.3, -0.5)));
-    for k in 0..5 {
-        scene.spheres.push(Sphere {
-            center: Vec3::new(-2.0 + k as f32, -0.6, 1.2),
-            radius: 0.3,
-            material: 0,
-        });
-    }
-    scene.planes.push(Plane {
-        point: Vec3::new(0.0, -1.0, 0.0),
-        normal: Vec3::Y,
-        material: 0,
-    });
-    scene
-}
+use raio::scene::{Plane, Scene};
 
 /// Camera rays in 4x4 pixel blocks (as the renderer orders them), then in rows.
 fn camera_rays(camera: &Camera) -> Vec<Ray> {
@@ -108,7 +83,7 @@ fn check(accel: &Accel, rays: &[Ray]) -> usize {
 
 #[test]
 fn batches_answer_as_single_rays_do() {
-    let scene = scene();
+    let scene = mixed_scene();
     for preset in BuildPreset::ALL {
         let accel = Accel::build(&scene, preset);
         // Straight down the axes too, so that packets straddle direction-sign boundaries.

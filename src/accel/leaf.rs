@@ -34,7 +34,8 @@ impl Tri4 {
         block
     }
 
-    fn set(&mut self, lane: usize, p: &[Vec3; 3], id: u32) {
+    /// Sets lane `lane` to the triangle `p` with id `id`.
+    pub fn set(&mut self, lane: usize, p: &[Vec3; 3], id: u32) {
         for (vertex, point) in p.iter().enumerate() {
             for axis in 0..3 {
                 self.v[vertex][axis][lane] = point[axis];

@@ -7,6 +7,7 @@ mod leaf;
 mod node;
 mod packet;
 mod primitives;
+mod refit;
 pub mod sphere;
 mod stream;
 mod traverse;
@@ -137,12 +138,29 @@ impl Accel {
         }
     }
 
+    /// Moves the BVH to `scene`, whose primitives must be numbered as the built scene's (the
+    /// same meshes, triangle counts, spheres and planes; only positions may differ), by
+    /// refitting instead of rebuilding. Returns false, changing nothing, when they are not.
+    pub fn refit(&mut self, scene: &Scene) -> bool {
+        let prims = Primitives::new(scene);
+        if prims.numbering != self.numbering || scene.planes.len() != self.planes.len() {
+            return false;
+        }
+        let start = Instant::now();
+        self.bvh.refit(&prims);
+        for (plane, p) in self.planes.iter_mut().zip(&scene.planes) {
+            (plane.point, plane.normal) = (p.point, p.normal);
+        }
+        self.build_time = start.elapsed();
+        true
+    }
+
     /// The preset the BVH was built with.
     pub fn preset(&self) -> BuildPreset {
         self.preset
     }
 
-    /// Wall time of the build, including the primitive bounds.
+    /// Wall time of the build (or of the last refit), including the primitive bounds.
     pub fn build_time(&self) -> Duration {
         self.build_time
     }

@@ -83,7 +83,7 @@ impl Node4 {
         children: [EMPTY; 4],
     };
 
-    fn set_child(&mut self, lane: usize, aabb: &Aabb, child: u32) {
+    pub(super) fn set_child(&mut self, lane: usize, aabb: &Aabb, child: u32) {
         for axis in 0..3 {
             self.bounds[axis][0][lane] = aabb.min[axis];
             self.bounds[axis][1][lane] = aabb.max[axis];

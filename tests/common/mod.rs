@@ -10,7 +10,7 @@ use raio::camera::look_at;
 use raio::light::{Light, LightKind};
 use raio::material::Material;
 use raio::projection::Projection;
-use raio::scene::Mesh;
+use raio::scene::{Mesh, Plane, Scene, Sphere};
 
 /// An icosphere with shared, bit-identical vertices: a closed, watertight mesh.
 pub fn icosphere(subdivisions: u32, radius: f32, center: Vec3) -> Mesh {
@@ -140,4 +140,29 @@ pub fn assert_success(out: &std::process::Output, what: &str) {
         out.status.code(),
         String::from_utf8_lossy(&out.stderr)
     );
+}
+
+/// Two icosphere meshes, five spheres and a ground plane.
+pub fn mixed_scene() -> Scene {
+    let mut scene = Scene::default();
+    scene.materials.push(Default::default());
+    scene
+        .meshes
+        .push(icosphere(4, 1.0, Vec3::new(-0.6, 0.0, 0.0)));
+    scene
+        .meshes
+        .push(icosphere(2, 0.5, Vec3::new(1.0, 0.3, -0.5)));
+    for k in 0..5 {
+        scene.spheres.push(Sphere {
+            center: Vec3::new(-2.0 + k as f32, -0.6, 1.2),
+            radius: 0.3,
+            material: 0,
+        });
+    }
+    scene.planes.push(Plane {
+        point: Vec3::new(0.0, -1.0, 0.0),
+        normal: Vec3::Y,
+        material: 0,
+    });
+    scene
 }
