@@ -15,6 +15,7 @@ pub mod bounds;
 pub mod camera;
 pub mod compare;
 pub mod develop;
+pub mod dielectric;
 pub mod error;
 pub mod farm;
 pub mod film;

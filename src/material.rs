@@ -48,6 +48,20 @@ pub struct Material {
     pub base_color_texture: Option<usize>,
     /// Shading method; `None` takes the scene's default.
     pub shading: Option<Shading>,
+    /// A transparent material (glass, water): light refracts into it by Snell's law and splits
+    /// by Fresnel at its surface; `None` is opaque.
+    pub dielectric: Option<Dielectric>,
+}
+
+/// What makes a material transparent.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dielectric {
+    /// Index of refraction of the medium inside.
+    pub ior: f32,
+    /// k_t: the colour the transmitted light is multiplied by at the surface.
+    pub transmission: Vec3,
+    /// Beer–Lambert absorption coefficient σ inside (per unit length; zero is clear).
+    pub absorption: Vec3,
 }
 
 impl Default for Material {
@@ -62,6 +76,7 @@ impl Default for Material {
             specular_tint: 0.0,
             base_color_texture: None,
             shading: None,
+            dielectric: None,
         }
     }
 }
@@ -120,6 +135,7 @@ impl Material {
             specular_tint: metallic,
             base_color_texture: None,
             shading: None,
+            dielectric: None,
         }
     }
 }

@@ -39,6 +39,9 @@ pub struct SurfacePoint {
     pub material: usize,
     /// The triangle, for meshes.
     pub face: Option<Face>,
+    /// True when the ray hit the surface's front (its outward side: the side a mesh's
+    /// counter-clockwise normal, a sphere's radius or a plane's normal points to).
+    pub front_face: bool,
 }
 
 fn weighted<T>(values: [T; 3], b: [f32; 3]) -> T
@@ -125,6 +128,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                     normals,
                     bary: b,
                 }),
+                front_face: true,
             }
         }
         PrimRef::Sphere(i) => {
@@ -150,6 +154,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 vertex_color: Vec3::ONE,
                 material: s.material,
                 face: None,
+                front_face: true,
             }
         }
         PrimRef::Plane(i) => {
@@ -172,11 +177,13 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 vertex_color: Vec3::ONE,
                 material: plane.material,
                 face: None,
+                front_face: true,
             }
         }
     };
     // Two-sided shading: both normals face the side the ray came from.
     if sp.geometric_normal.dot(ray.dir) > 0.0 {
+        sp.front_face = false;
         sp.geometric_normal = -sp.geometric_normal;
         sp.shading_normal = -sp.shading_normal;
         if let Some(face) = &mut sp.face {

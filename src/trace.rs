@@ -1,9 +1,14 @@
 //! The Whitted integrator: find the closest hit, shade it with the lecture's model (shadow rays
-//! through the BVH), and add k_r times what a mirror-reflected ray sees, up to a depth limit.
+//! through the BVH), and add k_r times what a mirror-reflected ray sees; at a transparent
+//! (dielectric) surface, split by the exact Fresnel reflectance into a reflected and a refracted
+//! ray (Snell's law; total internal reflection), each media-aware (nested media give each
+//! interface its two indices) and attenuated by Beer–Lambert absorption inside, up to the depth
+//! limit and down to a contribution cut-off.
 
 use glam::Vec3;
 
 use crate::accel::Accel;
+use crate::dielectric::{Media, Medium, fresnel_reflectance, refract};
 use crate::ray::Ray;
 use crate::scene::Hit;
 use crate::scene::Scene;
@@ -20,12 +25,14 @@ pub struct RayCounts {
     pub shadow: u64,
     /// Reflection rays.
     pub reflection: u64,
+    /// Refraction (transmission) rays.
+    pub refraction: u64,
 }
 
 impl RayCounts {
     /// All rays.
     pub fn total(&self) -> u64 {
-        self.camera + self.shadow + self.reflection
+        self.camera + self.shadow + self.reflection + self.refraction
     }
 
     /// Adds another tally.
@@ -33,7 +40,32 @@ impl RayCounts {
         self.camera += other.camera;
         self.shadow += other.shadow;
         self.reflection += other.reflection;
+        self.refraction += other.refraction;
     }
+}
+
+/// A branch of a dielectric's ray tree is traced only while the share of the pixel it can bring
+/// back, the product of the Fresnel and transmission weights above it, is at least this (in every
+/// channel's largest). Mirrors of opaque materials keep only the depth limit.
+pub const CONTRIBUTION_CUTOFF: f32 = 1e-3;
+
+/// Where a ray of the tree stands: its bounce depth, the light path's length so far (for the
+/// 1/(r+K) attenuation), the media it travels in, and its weight in the pixel.
+#[derive(Clone, Copy, Debug)]
+struct Branch {
+    depth: u32,
+    path_length: f32,
+    media: Media,
+    weight: Vec3,
+}
+
+impl Branch {
+    const CAMERA: Branch = Branch {
+        depth: 0,
+        path_length: 0.0,
+        media: Media::AIR,
+        weight: Vec3::ONE,
+    };
 }
 
 /// What one camera ray brings back.
@@ -77,7 +109,7 @@ impl<V: Visibility> Tracer<'_, V> {
             };
         };
         let mut first = None;
-        let color = self.radiance_at(ray, hit, 0, 0.0, counts, &mut first);
+        let color = self.radiance_at(ray, hit, Branch::CAMERA, counts, &mut first);
         let (depth, normal) = first.unwrap_or((f32::INFINITY, Vec3::ZERO));
         Sample {
             color,
@@ -86,17 +118,28 @@ impl<V: Visibility> Tracer<'_, V> {
         }
     }
 
+    /// What a secondary ray sees, with the absorption of the medium it crossed to get there.
     fn radiance(
         &self,
         ray: &Ray,
         hit: Option<Hit>,
-        depth: u32,
-        path_length: f32,
+        branch: Branch,
         counts: &mut RayCounts,
         first: &mut Option<(f32, Vec3)>,
     ) -> Vec3 {
+        let absorption = branch.media.current().map_or(Vec3::ZERO, |m| m.absorption);
         match hit {
-            Some(hit) => self.radiance_at(ray, &hit, depth, path_length, counts, first),
+            Some(hit) => {
+                let seen = self.radiance_at(ray, &hit, branch, counts, first);
+                if absorption == Vec3::ZERO {
+                    seen
+                } else {
+                    // Beer–Lambert over the distance travelled inside.
+                    seen * (-absorption * hit.t * ray.dir.length()).exp()
+                }
+            }
+            // A ray that leaves through nothing while inside an absorbing medium is absorbed.
+            None if absorption != Vec3::ZERO => Vec3::ZERO,
             None => self.scene.settings.background,
         }
     }
@@ -105,40 +148,108 @@ impl<V: Visibility> Tracer<'_, V> {
         &self,
         ray: &Ray,
         hit: &Hit,
-        depth: u32,
-        path_length: f32,
+        branch: Branch,
         counts: &mut RayCounts,
         first: &mut Option<(f32, Vec3)>,
     ) -> Vec3 {
         let sp = surface_point(self.scene, self.accel, ray, hit);
         let dir_len = ray.dir.length();
-        if depth == 0 {
+        if branch.depth == 0 {
             *first = Some((hit.t * dir_len, sp.shading_normal));
         }
         let viewer = Viewer {
             position: ray.origin,
-            path_length,
+            path_length: branch.path_length,
         };
         let mut color = shade(self.scene, &sp, &viewer, |shadow| {
             counts.shadow += 1;
             self.accel.occluded(shadow)
         });
         let material = &self.scene.materials[sp.material];
-        if material.is_reflective() && depth < self.max_depth {
-            let d = ray.dir / dir_len;
-            let mut n = sp.shading_normal;
-            let mut reflected = d - 2.0 * d.dot(n) * n;
-            if reflected.dot(sp.geometric_normal) <= 0.0 {
-                // A smoothed normal can send the mirror ray into the surface: use the face's.
-                n = sp.geometric_normal;
-                reflected = d - 2.0 * d.dot(n) * n;
+        let deeper = branch.depth < self.max_depth;
+        let d = ray.dir / dir_len;
+        let next = |weight: Vec3, media: Media| Branch {
+            depth: branch.depth + 1,
+            path_length: branch.path_length + (sp.p - ray.origin).length(),
+            media,
+            weight,
+        };
+        // The mirror direction about the shading normal, or about the face's where a smoothed
+        // normal would send it into the surface.
+        let mirror = || {
+            let n = sp.shading_normal;
+            let reflected = d - 2.0 * d.dot(n) * n;
+            if reflected.dot(sp.geometric_normal) > 0.0 {
+                reflected
+            } else {
+                let n = sp.geometric_normal;
+                d - 2.0 * d.dot(n) * n
             }
-            let next = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, reflected);
+        };
+        if let Some(glass) = material.dielectric {
+            if !deeper {
+                return color;
+            }
+            // Which media lie on either side: entering the front of the surface goes into the
+            // material's medium, leaving through its back returns to the one around it.
+            let (outside, inside) = if sp.front_face {
+                let medium = Medium {
+                    material: sp.material,
+                    ior: glass.ior,
+                    absorption: glass.absorption,
+                };
+                (branch.media, branch.media.entering(medium))
+            } else {
+                (branch.media, branch.media.leaving(sp.material))
+            };
+            let (n1, n2) = (outside.ior(), inside.ior());
+            let n = sp.geometric_normal;
+            let cos_i = -d.dot(n);
+            let reflectance = fresnel_reflectance(cos_i, n1, n2);
+            let reflected_weight = branch.weight * reflectance;
+            if reflected_weight.max_element() >= CONTRIBUTION_CUTOFF {
+                let ray = Ray::spawn(sp.p, sp.p_error, n, mirror());
+                counts.reflection += 1;
+                let hit = self.accel.intersect(&ray);
+                let seen = self.radiance(
+                    &ray,
+                    hit,
+                    next(reflected_weight, outside),
+                    counts,
+                    &mut None,
+                );
+                color += reflectance * seen;
+            }
+            let transmitted = (1.0 - reflectance) * glass.transmission;
+            let transmitted_weight = branch.weight * transmitted;
+            if let Some(t) = refract(d, n, n1, n2)
+                && transmitted_weight.max_element() >= CONTRIBUTION_CUTOFF
+            {
+                let ray = Ray::spawn(sp.p, sp.p_error, n, t);
+                counts.refraction += 1;
+                let hit = self.accel.intersect(&ray);
+                let seen = self.radiance(
+                    &ray,
+                    hit,
+                    next(transmitted_weight, inside),
+                    counts,
+                    &mut None,
+                );
+                color += transmitted * seen;
+            }
+            return color;
+        }
+        if material.is_reflective() && deeper {
+            let next_ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror());
             counts.reflection += 1;
-            let travelled = path_length + (sp.p - ray.origin).length();
-            let mut ignored = None;
-            let hit = self.accel.intersect(&next);
-            let seen = self.radiance(&next, hit, depth + 1, travelled, counts, &mut ignored);
+            let hit = self.accel.intersect(&next_ray);
+            let seen = self.radiance(
+                &next_ray,
+                hit,
+                next(branch.weight, branch.media),
+                counts,
+                &mut None,
+            );
             let (_, kr) = material.tinted_specular_and_reflectivity(base_color(self.scene, &sp));
             color += kr * seen;
         }

@@ -392,7 +392,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if !args.job.quiet {
         let rays = stats.rays;
         eprintln!(
-            "raio: {}x{} px, {} spp, {} rays (camera {}, shadow {}, reflection {}), {:.3} s on {} threads, {:.2} Mrays/s; BVH ({}, {} primitives) {:.3} s -> {}",
+            "raio: {}x{} px, {} spp, {} rays (camera {}, shadow {}, reflection {}{}), {:.3} s on {} threads, {:.2} Mrays/s; BVH ({}, {} primitives) {:.3} s -> {}",
             film.width,
             film.height,
             job.options.spp,
@@ -400,6 +400,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             rays.camera,
             rays.shadow,
             rays.reflection,
+            if rays.refraction > 0 {
+                format!(", refraction {}", rays.refraction)
+            } else {
+                String::new()
+            },
             stats.time.as_secs_f64(),
             stats.threads,
             stats.mrays_per_s(),

@@ -271,6 +271,20 @@ impl Scene {
                     m.name
                 ));
             }
+            if let Some(glass) = &m.dielectric {
+                let unit = |v: Vec3| v.is_finite() && v.cmpge(Vec3::ZERO).all();
+                let valid = glass.ior.is_finite()
+                    && glass.ior > 0.0
+                    && unit(glass.transmission)
+                    && glass.transmission.max_element() <= 1.0
+                    && unit(glass.absorption);
+                if !valid {
+                    return Err(format!(
+                        "material '{}': a transparent material needs ior > 0, transmission in [0, 1] and absorption ≥ 0",
+                        m.name
+                    ));
+                }
+            }
             if m.base_color_texture
                 .is_some_and(|t| t >= self.textures.len())
             {

@@ -6,16 +6,68 @@ use toml::Spanned;
 use super::schema::{LightTable, LightType, MaterialTable, PlaneTable, SphereTable, vec3};
 use super::{Builder, non_negative, paths, positive, reject, unit};
 use crate::light::{Light, LightKind};
-use crate::material::Material;
+use crate::material::{Dielectric, Material};
 use crate::scene::{Plane, Sphere};
 use crate::texture::{Filter, Texture, Wrap, srgb_to_linear};
 
 /// Default inner cone angle of a spot light, degrees.
 pub const DEFAULT_INNER_ANGLE: f32 = 0.0;
+/// Index of refraction of a transparent material that gives none (crown glass is about 1.5).
+pub const DEFAULT_IOR: f32 = 1.5;
 /// Default outer cone angle of a spot light, degrees.
 pub const DEFAULT_OUTER_ANGLE: f32 = 45.0;
 /// Default direction of spot and directional lights (straight down).
 pub const DEFAULT_LIGHT_DIRECTION: Vec3 = Vec3::NEG_Y;
+
+/// The transparent part of a material table: `transmission` (the colour light keeps crossing the
+/// surface) makes it a dielectric of index `ior` (default 1.5), with Beer–Lambert absorption that
+/// leaves the colour `absorption` after `absorption_distance` units inside (default 1).
+fn dielectric(what: &str, t: &MaterialTable) -> Result<Option<Dielectric>, String> {
+    let Some(transmission) = t.transmission.map(|c| c.0) else {
+        for (field, given) in [
+            ("ior", t.ior.is_some()),
+            ("absorption", t.absorption.is_some()),
+            ("absorption_distance", t.absorption_distance.is_some()),
+        ] {
+            reject(
+                what,
+                field,
+                given,
+                "it only applies to a transparent material (give `transmission`)",
+            )?;
+        }
+        return Ok(None);
+    };
+    if !(transmission.is_finite()
+        && transmission.cmpge(Vec3::ZERO).all()
+        && transmission.cmple(Vec3::ONE).all())
+    {
+        return Err(format!(
+            "{what}: `transmission` must lie in [0, 1] per channel, found {transmission:?}"
+        ));
+    }
+    let ior = t.ior.map_or(DEFAULT_IOR, |n| n.0);
+    if !(ior.is_finite() && ior > 0.0) {
+        return Err(format!("{what}: `ior` must be > 0, found {ior}"));
+    }
+    let distance = t.absorption_distance.map_or(1.0, |n| n.0);
+    if !(distance.is_finite() && distance > 0.0) {
+        return Err(format!(
+            "{what}: `absorption_distance` must be > 0, found {distance}"
+        ));
+    }
+    let remaining = t.absorption.map_or(Vec3::ONE, |c| c.0);
+    if !(remaining.cmpgt(Vec3::ZERO).all() && remaining.cmple(Vec3::ONE).all()) {
+        return Err(format!(
+            "{what}: `absorption` (the colour left after `absorption_distance`) must lie in (0, 1] per channel, found {remaining:?}"
+        ));
+    }
+    Ok(Some(Dielectric {
+        ior,
+        transmission,
+        absorption: -remaining.map(f32::ln) / distance,
+    }))
+}
 
 impl Builder<'_> {
     pub(super) fn material_table(
@@ -43,6 +95,7 @@ impl Builder<'_> {
             specular_tint: 0.0,
             base_color_texture: None,
             shading: t.shading,
+            dielectric: dielectric(&what, &t)?,
         };
         if m.shininess < 0.0 {
             return Err(format!(

@@ -229,6 +229,10 @@ pub struct MaterialTable {
     pub reflectivity: Option<Triple>,
     pub shading: Option<Shading>,
     pub texture: Option<String>,
+    pub ior: Option<Num>,
+    pub transmission: Option<Triple>,
+    pub absorption: Option<Triple>,
+    pub absorption_distance: Option<Num>,
 }
 
 /// `[[sphere]]`.

@@ -1,0 +1,266 @@
+//! Dielectrics: the Fresnel reflectance plus the transmittance computed independently (from
+//! the amplitude transmission coefficients) is 1 at every angle; total internal reflection beyond
+//! the critical angle; ((n−1)/(n+1))² at normal incidence; Snell's law; a glass slab shifts a ray
+//! sideways by h·sin(θ−θt)/cos θt; a clear glass sphere in a uniform background renders the
+//! background (energy is conserved through the whole ray tree, to the cut-off's error); an
+//! absorbing slab transmits exactly (1−R)²e^(−σd)/(1 − R²e^(−2σd)) of what lies behind it.
+
+mod common;
+
+use glam::Vec3;
+use raio::accel::{Accel, BuildPreset};
+use raio::camera::Camera;
+use raio::dielectric::{fresnel_reflectance, refract};
+use raio::material::{Dielectric, Material};
+use raio::options::RenderOptions;
+use raio::ray::Ray;
+use raio::render::render;
+use raio::scene::{Scene, Sphere};
+
+use common::{orthographic_camera, perspective_camera, quad};
+
+/// The transmittance from the Fresnel amplitude transmission coefficients, independently of the
+/// reflectance: T = (n2 cos t)/(n1 cos i) · (t_s² + t_p²)/2.
+fn transmittance(cos_i: f64, n1: f64, n2: f64) -> f64 {
+    let sin2_t = (n1 / n2).powi(2) * (1.0 - cos_i * cos_i);
+    if sin2_t >= 1.0 {
+        return 0.0;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    let ts = 2.0 * n1 * cos_i / (n1 * cos_i + n2 * cos_t);
+    let tp = 2.0 * n1 * cos_i / (n2 * cos_i + n1 * cos_t);
+    (n2 * cos_t) / (n1 * cos_i) * 0.5 * (ts * ts + tp * tp)
+}
+
+#[test]
+fn fresnel_conserves_energy_reflects_totally_beyond_the_critical_angle_and_matches_normal_incidence()
+ {
+    for (n1, n2) in [(1.0f32, 1.5f32), (1.5, 1.0), (1.33, 1.5), (1.0, 2.4)] {
+        for k in 0..=200 {
+            let cos_i = k as f32 / 200.0;
+            let r = fresnel_reflectance(cos_i, n1, n2);
+            let t = transmittance(f64::from(cos_i), f64::from(n1), f64::from(n2));
+            if cos_i > 0.0 {
+                assert!(
+                    (f64::from(r) + t - 1.0).abs() < 1e-5,
+                    "{n1}->{n2} cos {cos_i}: R {r} + T {t}"
+                );
+            }
+        }
+        let normal = ((n2 - n1) / (n2 + n1)).powi(2);
+        assert!((fresnel_reflectance(1.0, n1, n2) - normal).abs() < 1e-7);
+    }
+    // From glass (1.5) to air the critical angle is asin(1/1.5) ≈ 41.8°.
+    let critical = (1.0f32 / 1.5).asin();
+    for degrees in [42.0f32, 50.0, 80.0, 89.0] {
+        let theta = degrees.to_radians();
+        assert!(theta > critical);
+        assert_eq!(
+            fresnel_reflectance(theta.cos(), 1.5, 1.0),
+            1.0,
+            "{degrees}°"
+        );
+        let d = Vec3::new(theta.sin(), -theta.cos(), 0.0);
+        assert_eq!(refract(d, Vec3::Y, 1.5, 1.0), None, "{degrees}°");
+    }
+    assert!(fresnel_reflectance(40f32.to_radians().cos(), 1.5, 1.0) < 1.0);
+}
+
+#[test]
+fn refraction_follows_snell_and_a_slab_shifts_a_ray_by_the_analytic_amount() {
+    for degrees in [0.0f32, 10.0, 30.0, 60.0, 85.0] {
+        let theta = degrees.to_radians();
+        let d = Vec3::new(theta.sin(), -theta.cos(), 0.0);
+        let t = refract(d, Vec3::Y, 1.0, 1.5).unwrap();
+        let sin_t = t.x / t.length();
+        assert!((theta.sin() - 1.5 * sin_t).abs() < 1e-6, "{degrees}°");
+        assert!((t.length() - 1.0).abs() < 1e-6 && t.y < 0.0);
+    }
+    // A slab between y = 0 and y = −h, through a BVH: enter, cross, leave; the ray leaves
+    // parallel to how it came, shifted sideways by h·sin(θ − θt)/cos θt.
+    let h = 0.8f32;
+    let s = 50.0;
+    let mut scene = Scene::default();
+    scene.materials.push(Material::default());
+    scene.meshes.push(quad(
+        Vec3::new(-s, 0.0, s),
+        Vec3::new(s, 0.0, s),
+        Vec3::new(s, 0.0, -s),
+        Vec3::new(-s, 0.0, -s),
+        0,
+    ));
+    scene.meshes.push(quad(
+        Vec3::new(-s, -h, -s),
+        Vec3::new(s, -h, -s),
+        Vec3::new(s, -h, s),
+        Vec3::new(-s, -h, s),
+        0,
+    ));
+    let accel = Accel::build(&scene, BuildPreset::Medium);
+    for degrees in [15.0f32, 40.0, 70.0] {
+        let theta = degrees.to_radians();
+        let d = Vec3::new(theta.sin(), -theta.cos(), 0.0);
+        let start = Vec3::new(0.0, 2.0, 0.0);
+        let entry = accel.intersect(&Ray::new(start, d)).unwrap();
+        let p1 = start + d * entry.t;
+        let inside = refract(d, Vec3::Y, 1.0, 1.5).unwrap();
+        let exit = accel
+            .intersect(&Ray::new(p1 + inside * 1e-4, inside))
+            .unwrap();
+        let p2 = p1 + inside * (1e-4 + exit.t);
+        let out = refract(inside, Vec3::Y, 1.5, 1.0).unwrap();
+        assert!(
+            out.abs_diff_eq(d, 1e-5),
+            "{degrees}°: leaves along {out}, came along {d}"
+        );
+        // Distance between the outgoing line and the incoming line, perpendicular to d.
+        let shift = (p2 - p1 - d * (p2 - p1).dot(d)).length();
+        let theta_t = (theta.sin() / 1.5).asin();
+        let expected = h * (theta - theta_t).sin() / theta_t.cos();
+        assert!(
+            (shift - expected).abs() < 1e-4,
+            "{degrees}°: shift {shift}, expected {expected}"
+        );
+    }
+}
+
+fn glass(ior: f32, absorption: Vec3) -> Material {
+    Material {
+        name: "glass".into(),
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::ZERO,
+        specular: Vec3::ZERO,
+        dielectric: Some(Dielectric {
+            ior,
+            transmission: Vec3::ONE,
+            absorption,
+        }),
+        ..Material::default()
+    }
+}
+
+#[test]
+fn a_clear_glass_sphere_in_a_uniform_background_renders_the_background() {
+    let background = Vec3::new(0.3, 0.5, 0.7);
+    let mut scene = Scene {
+        materials: vec![glass(1.5, Vec3::ZERO)],
+        spheres: vec![Sphere {
+            center: Vec3::ZERO,
+            radius: 1.0,
+            material: 0,
+        }],
+        ..Scene::default()
+    };
+    scene.settings.background = background;
+    scene.settings.ambient = Vec3::ZERO;
+    scene.validate().unwrap();
+    let accel = Accel::build(&scene, BuildPreset::Medium);
+    let camera = Camera::new(
+        &perspective_camera(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 40.0),
+        64,
+        64,
+    );
+    let options = RenderOptions {
+        max_depth: 24,
+        ..RenderOptions::default()
+    };
+    let (film, stats) = render(&scene, &accel, &camera, &options).unwrap();
+    let worst = film
+        .color
+        .iter()
+        .map(|c| ((*c - background) / background).abs().max_element())
+        .fold(0.0f32, f32::max);
+    println!("worst relative deviation {worst:.2e}; {:?}", stats.rays);
+    assert!(stats.rays.refraction > 1000);
+    assert!(worst < 5e-3, "energy lost or gained: {worst}");
+}
+
+#[test]
+fn an_absorbing_slab_transmits_the_beer_lambert_fraction() {
+    let (d, n) = (0.5f32, 1.5f32);
+    let remaining_after_one = Vec3::new(0.2, 0.5, 0.9);
+    let sigma = -remaining_after_one.map(f32::ln);
+    let background = Vec3::ONE;
+    let s = 20.0;
+    let mut scene = Scene {
+        materials: vec![glass(n, sigma)],
+        ..Scene::default()
+    };
+    // Front face at z = 0 facing +z, back face at z = −d facing −z.
+    scene.meshes.push(quad(
+        Vec3::new(-s, -s, 0.0),
+        Vec3::new(s, -s, 0.0),
+        Vec3::new(s, s, 0.0),
+        Vec3::new(-s, s, 0.0),
+        0,
+    ));
+    scene.meshes.push(quad(
+        Vec3::new(-s, -s, -d),
+        Vec3::new(-s, s, -d),
+        Vec3::new(s, s, -d),
+        Vec3::new(s, -s, -d),
+        0,
+    ));
+    scene.settings.background = background;
+    scene.settings.ambient = Vec3::ZERO;
+    scene.validate().unwrap();
+    let accel = Accel::build(&scene, BuildPreset::Medium);
+    let camera = Camera::new(
+        &orthographic_camera(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 2.0),
+        8,
+        8,
+    );
+    let options = RenderOptions {
+        max_depth: 40,
+        ..RenderOptions::default()
+    };
+    let (film, _) = render(&scene, &accel, &camera, &options).unwrap();
+    let r = ((n - 1.0) / (n + 1.0)).powi(2);
+    let a = (-sigma * d).exp();
+    // The direct pass plus every pair of internal reflections; the light reflected back at the
+    // first face returns what is in front (the background too, seen through the mirror ray).
+    let transmitted = (1.0 - r) * (1.0 - r) * a / (Vec3::ONE - r * r * a * a);
+    let reflected = r + (1.0 - r) * (1.0 - r) * r * a * a / (Vec3::ONE - r * r * a * a);
+    let expected = background * (transmitted + reflected);
+    let pixel = film.pixel(4, 4);
+    println!("pixel {pixel}, expected {expected}");
+    assert!(
+        ((pixel - expected) / expected).abs().max_element() < 2e-3,
+        "pixel {pixel}, expected {expected}"
+    );
+    // Without absorption the series sums to 1: the slab loses nothing.
+    let clear =
+        (1.0 - r) * (1.0 - r) / (1.0 - r * r) + r + (1.0 - r) * (1.0 - r) * r / (1.0 - r * r);
+    assert!((clear - 1.0).abs() < 1e-6);
+}
+
+#[test]
+fn toml_glass_is_checked_and_loads() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scene = Scene::load(&dir.join("scenes/glass.toml")).unwrap();
+    let glass: Vec<&Dielectric> = scene
+        .materials
+        .iter()
+        .filter_map(|m| m.dielectric.as_ref())
+        .collect();
+    assert_eq!(glass.len(), 2);
+    // absorption 0.3 left after 1 unit: σ = −ln 0.3.
+    assert!((glass[1].absorption.x + 0.3f32.ln()).abs() < 1e-6 && glass[1].ior == 1.33);
+    let source = std::path::Path::new("test.toml");
+    for (body, message) in [
+        ("transmission = 2", "`transmission` must lie in [0, 1]"),
+        ("transmission = 1\nior = 0", "`ior` must be > 0"),
+        ("ior = 1.5", "`ior` has no effect here"),
+        ("transmission = 1\nabsorption = 0", "`absorption`"),
+        (
+            "transmission = 1\nabsorption_distance = -1",
+            "`absorption_distance` must be > 0",
+        ),
+    ] {
+        let text = format!("[[material]]\n{}\n", body.replace("\\n", "\n"));
+        let err = raio::scene::toml::parse(&text, source)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(message), "{body}: {err}");
+    }
+}
