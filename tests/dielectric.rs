@@ -264,3 +264,71 @@ fn toml_glass_is_checked_and_loads() {
         assert!(err.contains(message), "{body}: {err}");
     }
 }
+
+#[test]
+fn nested_media_give_each_interface_the_indices_of_its_two_sides() {
+    // A clear glass sphere (1.5) inside an absorbing water sphere (1.33), seen along the axis
+    // through both centres: every interface is met at normal incidence.
+    let remaining = 0.3f32; // what water leaves after one unit
+    let mut water = glass(1.33, Vec3::splat(-remaining.ln()));
+    water.name = "water".into();
+    let mut scene = Scene {
+        materials: vec![water, glass(1.5, Vec3::ZERO)],
+        spheres: vec![
+            Sphere {
+                center: Vec3::ZERO,
+                radius: 1.0,
+                material: 0,
+            },
+            Sphere {
+                center: Vec3::ZERO,
+                radius: 0.5,
+                material: 1,
+            },
+        ],
+        ..Scene::default()
+    };
+    scene.settings.background = Vec3::ONE;
+    scene.settings.ambient = Vec3::ZERO;
+    scene.validate().unwrap();
+    let accel = Accel::build(&scene, BuildPreset::Medium);
+    let camera = Camera::new(
+        &orthographic_camera(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 0.01),
+        1,
+        1,
+    );
+    let options = RenderOptions {
+        max_depth: 30,
+        ..RenderOptions::default()
+    };
+    let pixel = render(&scene, &accel, &camera, &options)
+        .unwrap()
+        .0
+        .pixel(0, 0)
+        .x;
+    let r = |a: f32, b: f32| ((b - a) / (b + a)).powi(2);
+    // The paths with at most one reflection inside (those with more add under 1e-5 here): the
+    // front reflection; the straight pass through four interfaces and 1 unit of water; back
+    // from the glass's front face (1 unit of water) or its back face (1 unit, glass twice); back
+    // from the water's far side (2 units of water, glass four times).
+    let expected = |inner: f32| {
+        let (ra, rm) = (r(1.0, 1.33), r(inner, 1.5));
+        let (ta, tm) = (1.0 - ra, 1.0 - rm);
+        ra + ta * ta * tm * tm * remaining
+            + ta * ta * rm * remaining
+            + ta * ta * tm * tm * rm * remaining
+            + ta * ta * tm.powi(4) * ra * remaining * remaining
+    };
+    let (right, naive) = (expected(1.33), expected(1.0));
+    println!("pixel {pixel}: water|glass interfaces {right}, air|glass (naive) {naive}");
+    assert!(
+        (pixel - right).abs() < 5e-5,
+        "pixel {pixel}, expected {right}"
+    );
+    // Air|glass indices at the inner sphere lose more on the way through and reflect more back:
+    // the two nearly cancel, but not to 5e-4.
+    assert!(
+        (pixel - naive).abs() > 5e-4,
+        "the naive indices should be told apart: {naive}"
+    );
+}
