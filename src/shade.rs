@@ -2,7 +2,8 @@
 //! I = I_a·k_a + Σ_lights I_p·att · [k_d·(L·N) + k_s·(R·V)^n], with a light's term dropped where a
 //! shadow ray finds it occluded. Constant, Gouraud and Phong shading differ only in where the
 //! bracket is evaluated: once per face, at the vertices (then interpolated), or at the point.
-//! The shadow test is a closure, so this module never sees the acceleration structure.
+//! The shadow test is a closure (how much of a light gets through), so this module never sees the
+//! acceleration structure.
 
 use glam::Vec3;
 
@@ -90,12 +91,14 @@ pub fn shadow_ray(light: &Light, sp: &SurfacePoint, smooth: bool) -> Ray {
     }
 }
 
-/// The local (direct) intensity at `sp`: ambient plus every unoccluded light.
+/// The local (direct) intensity at `sp`: ambient plus every light, each times the fraction of
+/// it that reaches `sp` along its shadow ray (`light_through`: zero when occluded, one when
+/// free, a colour through transparent surfaces).
 pub fn shade(
     scene: &Scene,
     sp: &SurfacePoint,
     viewer: &Viewer,
-    mut occluded: impl FnMut(&Ray) -> bool,
+    mut light_through: impl FnMut(&Ray) -> Vec3,
 ) -> Vec3 {
     let material = &scene.materials[sp.material];
     let base = base_color(scene, sp);
@@ -146,11 +149,15 @@ pub fn shade(
         if contribution.max_element() <= 0.0 {
             continue;
         }
-        if settings.shadows
-            && light.casts_shadows
-            && occluded(&shadow_ray(light, sp, method != Shading::Flat))
-        {
-            continue;
+        if settings.shadows && light.casts_shadows {
+            let through = light_through(&shadow_ray(light, sp, method != Shading::Flat));
+            if through == Vec3::ZERO {
+                continue;
+            }
+            if through != Vec3::ONE {
+                color += contribution * through;
+                continue;
+            }
         }
         color += contribution;
     }

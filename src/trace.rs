@@ -44,6 +44,9 @@ impl RayCounts {
     }
 }
 
+/// A shadow ray passes at most this many transparent surfaces; more count as opaque.
+pub const MAX_FILTERING_SURFACES: u32 = 16;
+
 /// A branch of a dielectric's ray tree is traced only while the share of the pixel it can bring
 /// back, the product of the Fresnel and transmission weights above it, is at least this (in every
 /// channel's largest). Mirrors of opaque materials keep only the depth limit.
@@ -88,6 +91,20 @@ pub struct Tracer<'a, V: Visibility = Accel> {
     pub accel: &'a V,
     /// Maximum number of reflection bounces.
     pub max_depth: u32,
+    /// Whether any material is transparent (then shadow rays are filtered, not just blocked).
+    pub has_glass: bool,
+}
+
+impl<'a, V: Visibility> Tracer<'a, V> {
+    /// A tracer of `scene` through `accel`, bouncing at most `max_depth` times.
+    pub fn new(scene: &'a Scene, accel: &'a V, max_depth: u32) -> Tracer<'a, V> {
+        Tracer {
+            scene,
+            accel,
+            max_depth,
+            has_glass: scene.materials.iter().any(|m| m.dielectric.is_some()),
+        }
+    }
 }
 
 impl<V: Visibility> Tracer<'_, V> {
@@ -144,6 +161,56 @@ impl<V: Visibility> Tracer<'_, V> {
         }
     }
 
+    /// How much of a light reaches the end of `shadow`: nothing past an opaque surface; through
+    /// transparent ones, the product of their transmission colours and of the Beer–Lambert
+    /// absorption over each chord crossed (a filtered shadow, as POV-Ray makes it: the light is
+    /// not bent on its way, so this is not a caustic). Scenes without
+    /// a transparent material ask only whether anything is in the way.
+    fn light_through(&self, shadow: &Ray, counts: &mut RayCounts) -> Vec3 {
+        counts.shadow += 1;
+        if !self.has_glass {
+            return if self.accel.occluded(shadow) {
+                Vec3::ZERO
+            } else {
+                Vec3::ONE
+            };
+        }
+        let mut filter = Vec3::ONE;
+        let mut ray = *shadow;
+        // Where the ray entered the transparent object it is in, for its absorption.
+        let mut entered: Option<(usize, Vec3)> = None;
+        for _ in 0..MAX_FILTERING_SURFACES {
+            let Some(hit) = self.accel.intersect(&ray) else {
+                return filter;
+            };
+            let sp = surface_point(self.scene, self.accel, &ray, &hit);
+            let Some(glass) = self.scene.materials[sp.material].dielectric else {
+                return Vec3::ZERO;
+            };
+            filter *= glass.transmission;
+            match entered {
+                Some((material, entry)) if !sp.front_face && material == sp.material => {
+                    filter *= (-glass.absorption * (sp.p - entry).length()).exp();
+                    entered = None;
+                }
+                _ if sp.front_face => entered = Some((sp.material, sp.p)),
+                _ => {}
+            }
+            if filter.max_element() < CONTRIBUTION_CUTOFF {
+                return Vec3::ZERO;
+            }
+            // Go on past this surface: towards the same light point (a ray made by
+            // `Ray::spawn_to` ends just short of `at(1)`), or in the same direction.
+            ray = if ray.t_max.is_finite() {
+                Ray::spawn_to(sp.p, sp.p_error, sp.geometric_normal, ray.at(1.0))
+            } else {
+                Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, ray.dir)
+            };
+            counts.shadow += 1;
+        }
+        Vec3::ZERO
+    }
+
     fn radiance_at(
         &self,
         ray: &Ray,
@@ -162,8 +229,7 @@ impl<V: Visibility> Tracer<'_, V> {
             path_length: branch.path_length,
         };
         let mut color = shade(self.scene, &sp, &viewer, |shadow| {
-            counts.shadow += 1;
-            self.accel.occluded(shadow)
+            self.light_through(shadow, counts)
         });
         let material = &self.scene.materials[sp.material];
         let deeper = branch.depth < self.max_depth;

@@ -332,3 +332,82 @@ fn nested_media_give_each_interface_the_indices_of_its_two_sides() {
         "the naive indices should be told apart: {naive}"
     );
 }
+
+#[test]
+fn shadows_through_glass_are_filtered_by_its_transmission_and_absorption() {
+    use raio::light::{Light, LightKind};
+    use raio::trace::{RayCounts, Tracer};
+    let transmission = Vec3::new(0.5, 0.8, 1.0);
+    let sigma = Vec3::new(0.7, 0.2, 0.05);
+    let (bottom, top, s) = (1.0f32, 1.4f32, 1.0f32);
+    let floor = quad(
+        Vec3::new(-5.0, 0.0, 5.0),
+        Vec3::new(5.0, 0.0, 5.0),
+        Vec3::new(5.0, 0.0, -5.0),
+        Vec3::new(-5.0, 0.0, -5.0),
+        0,
+    );
+    // A slab above the floor: its top faces +y, its bottom −y (its sides are never crossed).
+    let slab_top = quad(
+        Vec3::new(-s, top, s),
+        Vec3::new(s, top, s),
+        Vec3::new(s, top, -s),
+        Vec3::new(-s, top, -s),
+        1,
+    );
+    let slab_bottom = quad(
+        Vec3::new(-s, bottom, -s),
+        Vec3::new(s, bottom, -s),
+        Vec3::new(s, bottom, s),
+        Vec3::new(-s, bottom, s),
+        1,
+    );
+    let mut lit = Material {
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::splat(0.5),
+        ..Material::default()
+    };
+    lit.name = "floor".into();
+    let mut tinted = glass(1.5, sigma);
+    tinted.dielectric.as_mut().unwrap().transmission = transmission;
+    let light = Light {
+        name: "sun".into(),
+        kind: LightKind::Directional,
+        position: Vec3::ZERO,
+        direction: Vec3::NEG_Y,
+        intensity: Vec3::ONE,
+        casts_shadows: true,
+    };
+    let floor_seen = |meshes: Vec<raio::scene::Mesh>, slab: Material| {
+        let mut scene = Scene {
+            meshes,
+            materials: vec![lit.clone(), slab],
+            lights: vec![light.clone()],
+            ..Scene::default()
+        };
+        scene.settings.ambient = Vec3::ZERO;
+        scene.settings.attenuation = raio::light::Attenuation::None;
+        scene.validate().unwrap();
+        let accel = Accel::build(&scene, BuildPreset::Medium);
+        let tracer = Tracer::new(&scene, &accel, 4);
+        // From the side, below the slab, at the floor under its centre.
+        let eye = Vec3::new(6.0, 0.5, 0.0);
+        let ray = Ray::new(eye, (Vec3::new(0.0, 0.0, 0.0) - eye).normalize());
+        tracer.trace(&ray, &mut RayCounts::default()).color
+    };
+    let open = floor_seen(vec![floor.clone()], glass(1.5, Vec3::ZERO));
+    let filtered = floor_seen(
+        vec![floor.clone(), slab_top.clone(), slab_bottom.clone()],
+        tinted,
+    );
+    let expected = open * transmission * transmission * (-sigma * (top - bottom)).exp();
+    println!("open {open}, through the slab {filtered}, expected {expected}");
+    assert!(open.min_element() > 0.1);
+    assert!(
+        ((filtered - expected) / expected).abs().max_element() < 1e-5,
+        "through the slab {filtered}, expected {expected}"
+    );
+    // An opaque slab blocks the light: the filter is what a blocked shadow would lose.
+    let blocked = floor_seen(vec![floor, slab_top, slab_bottom], lit.clone());
+    assert_eq!(blocked, Vec3::ZERO);
+}

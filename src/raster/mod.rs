@@ -428,11 +428,7 @@ pub fn raster(
     let window = options.window(camera);
     let pool = options.thread_pool()?;
     let samples = options.samples();
-    let tracer = Tracer {
-        scene,
-        accel,
-        max_depth: options.max_depth,
-    };
+    let tracer = Tracer::new(scene, accel, options.max_depth);
     let (film, stats) = pool.install(|| {
         let (zbuffer, mut stats) = draw(scene, camera, window, &samples, raster_options);
         let start = Instant::now();
