@@ -79,6 +79,16 @@ impl Film {
         }
     }
 
+    /// Pixel (x, y) in every layer the film keeps (+∞ depth and a zero normal without them).
+    pub fn get(&self, x: u32, y: u32) -> FilmPixel {
+        let i = y as usize * self.width as usize + x as usize;
+        FilmPixel {
+            color: self.color[i],
+            depth: self.depth.as_ref().map_or(f32::INFINITY, |d| d[i]),
+            normal: self.normal.as_ref().map_or(Vec3::ZERO, |n| n[i]),
+        }
+    }
+
     /// Sets pixel (x, y) of the film, in every layer it keeps.
     pub fn set(&mut self, x: u32, y: u32, pixel: &FilmPixel) {
         let i = y as usize * self.width as usize + x as usize;

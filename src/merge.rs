@@ -224,14 +224,7 @@ pub fn merge(paths: &[PathBuf]) -> Result<Film> {
         for x in 0..window.x1 {
             let tile = window.tile_of(x, y);
             let from = &parts[owner[tile % count as usize]].0;
-            let i = (y * first.width + x) as usize;
-            film.color[i] = from.color[i];
-            if let (Some(d), Some(s)) = (&mut film.depth, &from.depth) {
-                d[i] = s[i];
-            }
-            if let (Some(n), Some(s)) = (&mut film.normal, &from.normal) {
-                n[i] = s[i];
-            }
+            film.set(x, y, &from.get(x, y));
         }
     }
     Ok(film)

@@ -125,14 +125,7 @@ pub fn side_by_side(left: &Film, right: &Film) -> Film {
     for (x0, view) in [(0, left), (w, right)] {
         for y in 0..h {
             for x in 0..w {
-                let (src, dst) = ((y * w + x) as usize, (y * 2 * w + x0 + x) as usize);
-                film.color[dst] = view.color[src];
-                if let (Some(d), Some(s)) = (&mut film.depth, &view.depth) {
-                    d[dst] = s[src];
-                }
-                if let (Some(n), Some(s)) = (&mut film.normal, &view.normal) {
-                    n[dst] = s[src];
-                }
+                film.set(x0 + x, y, &view.get(x, y));
             }
         }
     }

@@ -136,18 +136,13 @@ impl<V: Visibility> Tracer<'_, V> {
     }
 
     /// What a secondary ray sees, with the absorption of the medium it crossed to get there.
-    fn radiance(
-        &self,
-        ray: &Ray,
-        hit: Option<Hit>,
-        branch: Branch,
-        counts: &mut RayCounts,
-        first: &mut Option<(f32, Vec3)>,
-    ) -> Vec3 {
+    /// Casts a secondary ray and returns what it sees, with the absorption of the medium it
+    /// crossed to get there.
+    fn radiance(&self, ray: &Ray, branch: Branch, counts: &mut RayCounts) -> Vec3 {
         let absorption = branch.media.current().map_or(Vec3::ZERO, |m| m.absorption);
-        match hit {
+        match self.accel.intersect(ray) {
             Some(hit) => {
-                let seen = self.radiance_at(ray, &hit, branch, counts, first);
+                let seen = self.radiance_at(ray, &hit, branch, counts, &mut None);
                 if absorption == Vec3::ZERO {
                     seen
                 } else {
@@ -258,15 +253,15 @@ impl<V: Visibility> Tracer<'_, V> {
             }
             // Which media lie on either side: entering the front of the surface goes into the
             // material's medium, leaving through its back returns to the one around it.
-            let (outside, inside) = if sp.front_face {
-                let medium = Medium {
+            let outside = branch.media;
+            let inside = if sp.front_face {
+                outside.entering(Medium {
                     material: sp.material,
                     ior: glass.ior,
                     absorption: glass.absorption,
-                };
-                (branch.media, branch.media.entering(medium))
+                })
             } else {
-                (branch.media, branch.media.leaving(sp.material))
+                outside.leaving(sp.material)
             };
             let (n1, n2) = (outside.ior(), inside.ior());
             let n = sp.geometric_normal;
@@ -276,14 +271,7 @@ impl<V: Visibility> Tracer<'_, V> {
             if reflected_weight.max_element() >= CONTRIBUTION_CUTOFF {
                 let ray = Ray::spawn(sp.p, sp.p_error, n, mirror());
                 counts.reflection += 1;
-                let hit = self.accel.intersect(&ray);
-                let seen = self.radiance(
-                    &ray,
-                    hit,
-                    next(reflected_weight, outside),
-                    counts,
-                    &mut None,
-                );
+                let seen = self.radiance(&ray, next(reflected_weight, outside), counts);
                 color += reflectance * seen;
             }
             let transmitted = (1.0 - reflectance) * glass.transmission;
@@ -293,14 +281,7 @@ impl<V: Visibility> Tracer<'_, V> {
             {
                 let ray = Ray::spawn(sp.p, sp.p_error, n, t);
                 counts.refraction += 1;
-                let hit = self.accel.intersect(&ray);
-                let seen = self.radiance(
-                    &ray,
-                    hit,
-                    next(transmitted_weight, inside),
-                    counts,
-                    &mut None,
-                );
+                let seen = self.radiance(&ray, next(transmitted_weight, inside), counts);
                 color += transmitted * seen;
             }
             return color;
@@ -308,14 +289,7 @@ impl<V: Visibility> Tracer<'_, V> {
         if material.is_reflective() && deeper {
             let next_ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror());
             counts.reflection += 1;
-            let hit = self.accel.intersect(&next_ray);
-            let seen = self.radiance(
-                &next_ray,
-                hit,
-                next(branch.weight, branch.media),
-                counts,
-                &mut None,
-            );
+            let seen = self.radiance(&next_ray, next(branch.weight, branch.media), counts);
             let (_, kr) = material.tinted_specular_and_reflectivity(base_color(self.scene, &sp));
             color += kr * seen;
         }
