@@ -48,8 +48,10 @@ pub fn shade<V: Visibility>(
         let mut depth_sum = 0.0f32;
         let mut depth_hits = 0u32;
         let mut normal = Vec3::ZERO;
-        for s in k * spp..(k + 1) * spp {
-            let sample = tracer.shade_sample(&buffer.rays[s], buffer.hits[s].as_ref(), &mut rays);
+        for (index, s) in (k * spp..(k + 1) * spp).enumerate() {
+            let mut rng = tracer.sample_rng(buffer.pixels[k], index as u32);
+            let hit = buffer.hits[s].as_ref();
+            let sample = tracer.shade_sample(&buffer.rays[s], hit, &mut rng, &mut rays);
             color += sample.color;
             if sample.depth.is_finite() {
                 depth_sum += sample.depth;

@@ -6,8 +6,10 @@
 use std::path::{Path, PathBuf};
 
 use crate::accel::{Accel, BuildPreset};
+use crate::area_light::{AreaSampling, MAX_AREA_SAMPLES};
 use crate::camera::{Camera, CameraSpec};
 use crate::error::{Error, Result};
+use crate::light::LightKind;
 use crate::limits::{DEFAULT_HEIGHT, DEFAULT_WIDTH, check_size};
 use crate::options::RenderOptions;
 use crate::sampler::{PixelFilter, SamplePattern};
@@ -55,6 +57,9 @@ pub struct JobSpec {
     pub progress: bool,
     /// Render only this shard of the image.
     pub shard: Option<Shard>,
+    /// Stratified shadow rays per area light and camera sample, for every area light sampled
+    /// that way (lights on a regular grid keep theirs).
+    pub light_samples: Option<u32>,
 }
 
 /// Everything a render needs, resolved from a [`JobSpec`] and the scene.
@@ -125,6 +130,9 @@ impl Job {
             scene.settings.shadows = false;
             max_depth = 0;
         }
+        if let Some(count) = spec.light_samples {
+            set_light_samples(&mut scene, count)?;
+        }
         let accel = Accel::build(&scene, spec.bvh);
         let options = RenderOptions {
             spp,
@@ -147,6 +155,23 @@ impl Job {
             source,
         })
     }
+}
+
+/// Gives every stratified area light of `scene` `count` samples.
+fn set_light_samples(scene: &mut Scene, count: u32) -> Result<()> {
+    if count == 0 || count > MAX_AREA_SAMPLES {
+        return Err(Error::invalid(format!(
+            "--light-samples {count}: expected 1 to {MAX_AREA_SAMPLES}"
+        )));
+    }
+    for light in &mut scene.lights {
+        if let LightKind::Area(area) = &mut light.kind
+            && let AreaSampling::Stratified { .. } = area.sampling
+        {
+            area.sampling = AreaSampling::Stratified { count };
+        }
+    }
+    Ok(())
 }
 
 /// Picks the camera a user asked for by name or index.

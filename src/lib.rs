@@ -10,6 +10,7 @@
 #![forbid(unsafe_code)]
 
 pub mod accel;
+pub mod area_light;
 pub mod atomic_write;
 pub mod bounds;
 pub mod camera;

@@ -1,6 +1,8 @@
-//! Light sources (point, spot, directional) and the distance attenuation the lecture's model applies.
+//! Light sources (point, spot, directional, area) and the distance attenuation the lecture's model applies.
 
 use glam::Vec3;
+
+use crate::area_light::AreaLight;
 
 /// The shape of a light's emission.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -12,6 +14,8 @@ pub enum LightKind {
     Spot { cos_inner: f32, cos_outer: f32 },
     /// Parallel light travelling along `direction`, from infinitely far away.
     Directional,
+    /// A rectangle, disk or sphere centred on `position` (soft shadows).
+    Area(AreaLight),
 }
 
 /// One light source, in world space.

@@ -71,7 +71,7 @@ pub fn render_with<V: Visibility>(
         .filter(|&t| options.shard.is_none_or(|s| s.owns(t)))
         .collect();
     let bar = progress_bar(options.progress, mine.len() as u64);
-    let tracer = Tracer::new(scene, accel, options.max_depth);
+    let tracer = Tracer::new(scene, accel, options.max_depth).with_seed(options.seed);
     let samples = options.samples();
     let start = Instant::now();
     let tiles: Vec<Shaded> = pool.install(|| {

@@ -2,6 +2,8 @@
 //! sample index), never on which thread renders it, so the image bytes do not depend on the
 //! thread count.
 
+use std::f32::consts::FRAC_PI_4;
+
 use glam::{DVec2, Vec2};
 
 /// The reconstruction filter, applied by placing samples with the filter's distribution
@@ -96,10 +98,72 @@ impl PixelRng {
         (bits >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
     }
 
+    /// An independent generator for `stream` of the same pixel: each camera sample and each
+    /// use within it (lens, lights, environment) draws from its own stream, so adding one effect
+    /// does not shift the numbers another sees.
+    pub fn stream(&self, stream: u64) -> PixelRng {
+        PixelRng {
+            key: mix64(self.key ^ mix64(stream.wrapping_add(0x632b_e59b_d9b4_e019))),
+            counter: 0,
+        }
+    }
+
     /// A uniform integer in [0, n).
     pub fn below(&mut self, n: u32) -> u32 {
         ((self.next_f32() as f64) * f64::from(n)) as u32 % n.max(1)
     }
+}
+
+/// Appends `n` stratified points of the unit square to `out`: a jittered k×k grid when n = k²,
+/// else N-rooks (one point per row and per column of an n×n grid, columns shuffled).
+pub fn stratified_unit_square(rng: &mut PixelRng, n: u32, out: &mut Vec<Vec2>) {
+    let k = (n as f64).sqrt().round() as u32;
+    if k * k == n {
+        for j in 0..k {
+            for i in 0..k {
+                let u = (i as f32 + rng.next_f32()) / k as f32;
+                let v = (j as f32 + rng.next_f32()) / k as f32;
+                out.push(Vec2::new(u, v));
+            }
+        }
+    } else {
+        let mut columns: Vec<u32> = (0..n).collect();
+        for i in (1..n as usize).rev() {
+            columns.swap(i, rng.below(i as u32 + 1) as usize);
+        }
+        for (row, &column) in columns.iter().enumerate() {
+            let u = (column as f32 + rng.next_f32()) / n as f32;
+            let v = (row as f32 + rng.next_f32()) / n as f32;
+            out.push(Vec2::new(u, v));
+        }
+    }
+}
+
+/// The most nearly square factorisation k1 × k2 = n (k1 ≤ k2): the grid a count of `n`
+/// stratified samples is jittered on without allocating.
+pub fn grid_factors(n: u32) -> (u32, u32) {
+    let n = n.max(1);
+    let mut k1 = (f64::from(n)).sqrt() as u32;
+    while k1 > 1 && !n.is_multiple_of(k1) {
+        k1 -= 1;
+    }
+    let k1 = k1.max(1);
+    (k1, n / k1)
+}
+
+/// Shirley and Chiu's concentric map from the unit square onto the unit disk (area-preserving,
+/// so stratified squares stay stratified discs).
+pub fn concentric_disk(u: Vec2) -> Vec2 {
+    let o = 2.0 * u - Vec2::ONE;
+    if o == Vec2::ZERO {
+        return Vec2::ZERO;
+    }
+    let (r, theta) = if o.x.abs() > o.y.abs() {
+        (o.x, FRAC_PI_4 * (o.y / o.x))
+    } else {
+        (o.y, 2.0 * FRAC_PI_4 - FRAC_PI_4 * (o.x / o.y))
+    };
+    r * Vec2::new(theta.cos(), theta.sin())
 }
 
 fn tent_warp(u: f32) -> f32 {
@@ -140,26 +204,7 @@ pub fn pixel_offsets(
         return;
     }
     let mut rng = PixelRng::new(seed, x, y);
-    let k = (spp as f64).sqrt().round() as u32;
-    if k * k == spp {
-        for j in 0..k {
-            for i in 0..k {
-                let u = (i as f32 + rng.next_f32()) / k as f32;
-                let v = (j as f32 + rng.next_f32()) / k as f32;
-                out.push(Vec2::new(u, v));
-            }
-        }
-    } else {
-        let mut columns: Vec<u32> = (0..spp).collect();
-        for i in (1..spp as usize).rev() {
-            columns.swap(i, rng.below(i as u32 + 1) as usize);
-        }
-        for (row, &column) in columns.iter().enumerate() {
-            let u = (column as f32 + rng.next_f32()) / spp as f32;
-            let v = (row as f32 + rng.next_f32()) / spp as f32;
-            out.push(Vec2::new(u, v));
-        }
-    }
+    stratified_unit_square(&mut rng, spp, out);
     for p in out.iter_mut() {
         *p = match filter {
             PixelFilter::Box => *p - Vec2::splat(0.5),

@@ -10,6 +10,7 @@ use glam::Vec3;
 use crate::light::{Attenuation, Light, LightKind};
 use crate::material::{Material, Shading};
 use crate::ray::Ray;
+use crate::sampler::PixelRng;
 use crate::scene::Scene;
 use crate::surface::SurfacePoint;
 
@@ -23,29 +24,59 @@ pub struct Viewer {
     pub path_length: f32,
 }
 
-/// Unit vector from `q` to the light and the light's distance (`None` for directional lights).
-fn towards_light(light: &Light, q: Vec3) -> (Vec3, Option<f32>) {
-    match light.kind {
-        LightKind::Directional => (-light.direction, None),
-        LightKind::Point | LightKind::Spot { .. } => {
-            let d = light.position - q;
-            let dist = d.length();
-            (d / dist.max(f32::MIN_POSITIVE), Some(dist))
+/// Where a light's shadow ray goes: to a point (point, spot and area lights), or off to infinity
+/// along a unit direction (directional lights).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightTarget {
+    /// A point of the light, world space.
+    Point(Vec3),
+    /// The unit direction towards a light infinitely far away.
+    Direction(Vec3),
+}
+
+impl LightTarget {
+    /// Where `light`'s shadow rays go (an area light's centre, for the precision checks; its
+    /// shading uses [`crate::area_light::AreaLight::for_each_point`]).
+    pub fn of(light: &Light) -> LightTarget {
+        match light.kind {
+            LightKind::Directional => LightTarget::Direction(-light.direction),
+            _ => LightTarget::Point(light.position),
         }
     }
+
+    /// Unit vector from `q` to the target and its distance (`None` for a direction).
+    fn from(self, q: Vec3) -> (Vec3, Option<f32>) {
+        match self {
+            LightTarget::Direction(l) => (l, None),
+            LightTarget::Point(p) => {
+                let d = p - q;
+                let dist = d.length();
+                (d / dist.max(f32::MIN_POSITIVE), Some(dist))
+            }
+        }
+    }
+}
+
+/// One point or directional source as the model sees it: a light (for its cone), where it is
+/// and its I_p (an area light is many of these).
+#[derive(Clone, Copy)]
+struct Emitter<'a> {
+    light: &'a Light,
+    target: LightTarget,
+    intensity: Vec3,
 }
 
 /// The per-light weights that multiply k_d and k_s at point `q` with unit normal `n`:
 /// (I_p·att·(L·N), I_p·att·(R·V)^n).
 fn light_weights(
-    light: &Light,
+    emitter: &Emitter,
     attenuation: Attenuation,
     material: &Material,
     q: Vec3,
     n: Vec3,
     viewer: &Viewer,
 ) -> (Vec3, Vec3) {
-    let (l, light_distance) = towards_light(light, q);
+    let (l, light_distance) = emitter.target.from(q);
     let n_dot_l = n.dot(l);
     if n_dot_l.is_nan() || n_dot_l <= 0.0 {
         return (Vec3::ZERO, Vec3::ZERO);
@@ -53,7 +84,8 @@ fn light_weights(
     let to_viewer = viewer.position - q;
     let viewer_distance = to_viewer.length();
     let r = viewer.path_length + viewer_distance;
-    let intensity = light.intensity * light.cone_factor(-l) * attenuation.factor(r, light_distance);
+    let intensity =
+        emitter.intensity * emitter.light.cone_factor(-l) * attenuation.factor(r, light_distance);
     let specular = if material.has_specular() {
         let v = to_viewer / viewer_distance.max(f32::MIN_POSITIVE);
         let reflected = 2.0 * n_dot_l * n - l;
@@ -75,29 +107,29 @@ pub fn base_color(scene: &Scene, sp: &SurfacePoint) -> Vec3 {
     texel * sp.vertex_color
 }
 
-/// The shadow ray from `sp` towards `light`. Smoothly shaded triangles start it from
+/// The shadow ray from `sp` towards `target`. Smoothly shaded triangles start it from
 /// [`SurfacePoint::terminator_safe_point`].
-pub fn shadow_ray(light: &Light, sp: &SurfacePoint, smooth: bool) -> Ray {
+pub fn shadow_ray(target: LightTarget, sp: &SurfacePoint, smooth: bool) -> Ray {
     let (p, p_error) = if smooth {
         sp.terminator_safe_point()
     } else {
         (sp.p, sp.p_error)
     };
-    match light.kind {
-        LightKind::Directional => Ray::spawn(p, p_error, sp.geometric_normal, -light.direction),
-        LightKind::Point | LightKind::Spot { .. } => {
-            Ray::spawn_to(p, p_error, sp.geometric_normal, light.position)
-        }
+    match target {
+        LightTarget::Direction(l) => Ray::spawn(p, p_error, sp.geometric_normal, l),
+        LightTarget::Point(q) => Ray::spawn_to(p, p_error, sp.geometric_normal, q),
     }
 }
 
 /// The local (direct) intensity at `sp`: ambient plus every light, each times the fraction of
 /// it that reaches `sp` along its shadow ray (`light_through`: zero when occluded, one when
-/// free, a colour through transparent surfaces).
+/// free, a colour through transparent surfaces). Area lights are sampled at points drawn from
+/// `rng` (the camera sample's generator).
 pub fn shade(
     scene: &Scene,
     sp: &SurfacePoint,
     viewer: &Viewer,
+    rng: &mut PixelRng,
     mut light_through: impl FnMut(&Ray) -> Vec3,
 ) -> Vec3 {
     let material = &scene.materials[sp.material];
@@ -111,55 +143,60 @@ pub fn shade(
     };
     let kd = material.diffuse * base;
     let (ks, _) = material.tinted_specular_and_reflectivity(base);
-    for light in &scene.lights {
+    let mut add = |emitter: &Emitter| {
+        let weights =
+            |q: Vec3, n: Vec3| light_weights(emitter, settings.attenuation, material, q, n, viewer);
         let (diffuse, specular) = match (method, sp.face) {
             (Shading::Flat, Some(face)) => {
                 let centroid =
                     (face.positions[0] + face.positions[1] + face.positions[2]) * (1.0 / 3.0);
-                let n = sp.geometric_normal;
-                light_weights(light, settings.attenuation, material, centroid, n, viewer)
+                weights(centroid, sp.geometric_normal)
             }
             (Shading::Gouraud, Some(face)) => {
                 let mut d = Vec3::ZERO;
                 let mut s = Vec3::ZERO;
                 for k in 0..3 {
-                    let (dk, sk) = light_weights(
-                        light,
-                        settings.attenuation,
-                        material,
-                        face.positions[k],
-                        face.normals[k],
-                        viewer,
-                    );
+                    let (dk, sk) = weights(face.positions[k], face.normals[k]);
                     d += dk * face.bary[k];
                     s += sk * face.bary[k];
                 }
                 (d, s)
             }
-            _ => light_weights(
-                light,
-                settings.attenuation,
-                material,
-                sp.p,
-                sp.shading_normal,
-                viewer,
-            ),
+            _ => weights(sp.p, sp.shading_normal),
         };
         let contribution = kd * diffuse + ks * specular;
         if contribution.max_element() <= 0.0 {
-            continue;
+            return;
         }
-        if settings.shadows && light.casts_shadows {
-            let through = light_through(&shadow_ray(light, sp, method != Shading::Flat));
+        if settings.shadows && emitter.light.casts_shadows {
+            let through = light_through(&shadow_ray(emitter.target, sp, method != Shading::Flat));
             if through == Vec3::ZERO {
-                continue;
+                return;
             }
             if through != Vec3::ONE {
                 color += contribution * through;
-                continue;
+                return;
             }
         }
         color += contribution;
+    };
+    for light in &scene.lights {
+        match light.kind {
+            LightKind::Area(area) => {
+                area.for_each_point(light.position, light.intensity, sp.p, rng, |p, i_p| {
+                    add(&Emitter {
+                        light,
+                        target: LightTarget::Point(p),
+                        intensity: i_p,
+                    })
+                });
+            }
+            _ => add(&Emitter {
+                light,
+                target: LightTarget::of(light),
+                intensity: light.intensity,
+            }),
+        }
     }
     color
 }

@@ -10,6 +10,7 @@ use glam::Vec3;
 use crate::accel::Accel;
 use crate::dielectric::{Media, Medium, fresnel_reflectance, refract};
 use crate::ray::Ray;
+use crate::sampler::PixelRng;
 use crate::scene::Hit;
 use crate::scene::Scene;
 use crate::shade::{Viewer, base_color, shade};
@@ -93,6 +94,8 @@ pub struct Tracer<'a, V: Visibility = Accel> {
     pub max_depth: u32,
     /// Whether any material is transparent (then shadow rays are filtered, not just blocked).
     pub has_glass: bool,
+    /// Seed of the sampled effects (area lights); [`Tracer::trace`] draws from pixel (0, 0)'s.
+    pub seed: u64,
 }
 
 impl<'a, V: Visibility> Tracer<'a, V> {
@@ -103,21 +106,42 @@ impl<'a, V: Visibility> Tracer<'a, V> {
             accel,
             max_depth,
             has_glass: scene.materials.iter().any(|m| m.dielectric.is_some()),
+            seed: 0,
         }
+    }
+
+    /// The same tracer with the sampled effects seeded by `seed`.
+    pub fn with_seed(self, seed: u64) -> Tracer<'a, V> {
+        Tracer { seed, ..self }
     }
 }
 
 impl<V: Visibility> Tracer<'_, V> {
+    /// The generator of sample `index` of pixel `pixel`: a function of the seed, the pixel and
+    /// the index only, so the bytes do not depend on which thread shades it.
+    pub fn sample_rng(&self, pixel: (u32, u32), index: u32) -> PixelRng {
+        PixelRng::new(self.seed, pixel.0, pixel.1).stream(u64::from(index))
+    }
+
     /// Traces a camera ray: its closest hit, then [`Tracer::shade_sample`].
     pub fn trace(&self, ray: &Ray, counts: &mut RayCounts) -> Sample {
         counts.camera += 1;
-        self.shade_sample(ray, self.accel.intersect(ray).as_ref(), counts)
+        let mut rng = PixelRng::new(self.seed, 0, 0);
+        self.shade_sample(ray, self.accel.intersect(ray).as_ref(), &mut rng, counts)
     }
 
     /// What a camera sample brings back, given the first hit any visibility method found on its
     /// ray (`None`: the background): the surface point, its shading with shadow rays, and the
-    /// mirror rays up to the depth limit. The ray caster and the rasterizer both end here.
-    pub fn shade_sample(&self, ray: &Ray, hit: Option<&Hit>, counts: &mut RayCounts) -> Sample {
+    /// mirror rays up to the depth limit, the sampled effects drawn from `rng` (the camera
+    /// sample's own generator, see [`Tracer::sample_rng`]). The ray caster and the rasterizer
+    /// both end here.
+    pub fn shade_sample(
+        &self,
+        ray: &Ray,
+        hit: Option<&Hit>,
+        rng: &mut PixelRng,
+        counts: &mut RayCounts,
+    ) -> Sample {
         let Some(hit) = hit else {
             return Sample {
                 color: self.scene.settings.background,
@@ -126,7 +150,7 @@ impl<V: Visibility> Tracer<'_, V> {
             };
         };
         let mut first = None;
-        let color = self.radiance_at(ray, hit, Branch::CAMERA, counts, &mut first);
+        let color = self.radiance_at(ray, hit, Branch::CAMERA, rng, counts, &mut first);
         let (depth, normal) = first.unwrap_or((f32::INFINITY, Vec3::ZERO));
         Sample {
             color,
@@ -135,14 +159,19 @@ impl<V: Visibility> Tracer<'_, V> {
         }
     }
 
-    /// What a secondary ray sees, with the absorption of the medium it crossed to get there.
     /// Casts a secondary ray and returns what it sees, with the absorption of the medium it
     /// crossed to get there.
-    fn radiance(&self, ray: &Ray, branch: Branch, counts: &mut RayCounts) -> Vec3 {
+    fn radiance(
+        &self,
+        ray: &Ray,
+        branch: Branch,
+        rng: &mut PixelRng,
+        counts: &mut RayCounts,
+    ) -> Vec3 {
         let absorption = branch.media.current().map_or(Vec3::ZERO, |m| m.absorption);
         match self.accel.intersect(ray) {
             Some(hit) => {
-                let seen = self.radiance_at(ray, &hit, branch, counts, &mut None);
+                let seen = self.radiance_at(ray, &hit, branch, rng, counts, &mut None);
                 if absorption == Vec3::ZERO {
                     seen
                 } else {
@@ -211,6 +240,7 @@ impl<V: Visibility> Tracer<'_, V> {
         ray: &Ray,
         hit: &Hit,
         branch: Branch,
+        rng: &mut PixelRng,
         counts: &mut RayCounts,
         first: &mut Option<(f32, Vec3)>,
     ) -> Vec3 {
@@ -223,7 +253,7 @@ impl<V: Visibility> Tracer<'_, V> {
             position: ray.origin,
             path_length: branch.path_length,
         };
-        let mut color = shade(self.scene, &sp, &viewer, |shadow| {
+        let mut color = shade(self.scene, &sp, &viewer, rng, |shadow| {
             self.light_through(shadow, counts)
         });
         let material = &self.scene.materials[sp.material];
@@ -271,7 +301,7 @@ impl<V: Visibility> Tracer<'_, V> {
             if reflected_weight.max_element() >= CONTRIBUTION_CUTOFF {
                 let ray = Ray::spawn(sp.p, sp.p_error, n, mirror());
                 counts.reflection += 1;
-                let seen = self.radiance(&ray, next(reflected_weight, outside), counts);
+                let seen = self.radiance(&ray, next(reflected_weight, outside), rng, counts);
                 color += reflectance * seen;
             }
             let transmitted = (1.0 - reflectance) * glass.transmission;
@@ -281,7 +311,7 @@ impl<V: Visibility> Tracer<'_, V> {
             {
                 let ray = Ray::spawn(sp.p, sp.p_error, n, t);
                 counts.refraction += 1;
-                let seen = self.radiance(&ray, next(transmitted_weight, inside), counts);
+                let seen = self.radiance(&ray, next(transmitted_weight, inside), rng, counts);
                 color += transmitted * seen;
             }
             return color;
@@ -289,7 +319,7 @@ impl<V: Visibility> Tracer<'_, V> {
         if material.is_reflective() && deeper {
             let next_ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror());
             counts.reflection += 1;
-            let seen = self.radiance(&next_ray, next(branch.weight, branch.media), counts);
+            let seen = self.radiance(&next_ray, next(branch.weight, branch.media), rng, counts);
             let (_, kr) = material.tinted_specular_and_reflectivity(base_color(self.scene, &sp));
             color += kr * seen;
         }

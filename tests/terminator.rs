@@ -10,7 +10,7 @@ use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
 use raio::scene::Scene;
-use raio::shade::shadow_ray;
+use raio::shade::{LightTarget, shadow_ray};
 use raio::surface::surface_point;
 
 #[test]
@@ -48,8 +48,10 @@ fn smooth_shaded_coarse_sphere_does_not_shadow_itself_where_its_normals_face_the
                 continue;
             }
             lit_by_normal += 1;
-            naive_dark += usize::from(accel.occluded(&shadow_ray(&light, &sp, false)));
-            safe_dark += usize::from(accel.occluded(&shadow_ray(&light, &sp, true)));
+            naive_dark +=
+                usize::from(accel.occluded(&shadow_ray(LightTarget::of(&light), &sp, false)));
+            safe_dark +=
+                usize::from(accel.occluded(&shadow_ray(LightTarget::of(&light), &sp, true)));
         }
     }
     println!(

@@ -189,6 +189,11 @@ pub struct JobArgs {
     /// locally (for a pure visibility comparison).
     #[arg(long)]
     pub no_secondary: bool,
+    /// Shadow rays per area light and camera sample, stratified over the light, for every area
+    /// light the scene samples that way (a light on a regular `grid` keeps its grid).
+    /// Default: each light's `samples`, else 16.
+    #[arg(long, value_name = "N")]
+    pub light_samples: Option<u32>,
     /// Pose the scene's glTF animations at this time, seconds (default: the rest pose).
     #[arg(long, value_name = "SECONDS", value_parser = parse_time)]
     pub time: Option<f32>,
@@ -269,6 +274,7 @@ impl JobArgs {
             progress: !self.quiet,
             shard: None,
             time: self.time,
+            light_samples: self.light_samples,
         })
     }
 }

@@ -10,7 +10,7 @@ use crate::material::Shading;
 use crate::measure::reference::Reference;
 use crate::sampler::pixel_center;
 use crate::scene::Scene;
-use crate::shade::shadow_ray;
+use crate::shade::{LightTarget, shadow_ray};
 use crate::surface::surface_point;
 
 /// Quantiles of a set of non-negative errors.
@@ -112,7 +112,7 @@ pub fn measure(
                 let sp = surface_point(scene, accel, &ray, &hit);
                 let smooth = scene.shading_of(sp.material) != Shading::Flat;
                 for light in scene.lights.iter().filter(|l| l.casts_shadows) {
-                    let shadow = shadow_ray(light, &sp, smooth);
+                    let shadow = shadow_ray(LightTarget::of(light), &sp, smooth);
                     report.shadow_rays += 1;
                     report.shadow_mismatch +=
                         u64::from(accel.occluded(&shadow) != reference.any_hit(&shadow));

@@ -428,7 +428,7 @@ pub fn raster(
     let window = options.window(camera);
     let pool = options.thread_pool()?;
     let samples = options.samples();
-    let tracer = Tracer::new(scene, accel, options.max_depth);
+    let tracer = Tracer::new(scene, accel, options.max_depth).with_seed(options.seed);
     let (film, stats) = pool.install(|| {
         let (zbuffer, mut stats) = draw(scene, camera, window, &samples, raster_options);
         let start = Instant::now();

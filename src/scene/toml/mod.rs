@@ -6,6 +6,7 @@
 //! numbers and fields that have no effect where they are written are errors naming the file and
 //! the table (with its line).
 
+mod area_light;
 mod camera;
 mod mesh;
 mod objects;

@@ -4,7 +4,7 @@ use glam::{Vec3, Vec4};
 use toml::Spanned;
 
 use super::schema::{LightTable, LightType, MaterialTable, PlaneTable, SphereTable, vec3};
-use super::{Builder, non_negative, paths, positive, reject, unit};
+use super::{Builder, area_light, non_negative, paths, positive, reject, unit};
 use crate::light::{Light, LightKind};
 use crate::material::{Dielectric, Material};
 use crate::scene::{Plane, Sphere};
@@ -18,6 +18,17 @@ pub const DEFAULT_IOR: f32 = 1.5;
 pub const DEFAULT_OUTER_ANGLE: f32 = 45.0;
 /// Default direction of spot and directional lights (straight down).
 pub const DEFAULT_LIGHT_DIRECTION: Vec3 = Vec3::NEG_Y;
+
+/// A point, spot or directional light's `intensity` (default 1).
+fn point_intensity(what: &str, t: &LightTable) -> Result<f32, String> {
+    let intensity = t.intensity.map_or(1.0, |i| i.0);
+    if intensity < 0.0 {
+        return Err(format!(
+            "{what}: `intensity` must be ≥ 0, found {intensity}"
+        ));
+    }
+    Ok(intensity)
+}
 
 /// The transparent part of a material table: `transmission` (the colour light keeps crossing the
 /// surface) makes it a dielectric of index `ior` (default 1.5), with Beer–Lambert absorption that
@@ -191,11 +202,15 @@ impl Builder<'_> {
             reject(&what, "outer_angle", t.outer_angle.is_some(), spot)?;
         }
         match kind {
-            LightType::Point => reject(
+            LightType::Point | LightType::Rect | LightType::Sphere => reject(
                 &what,
                 "direction",
                 t.direction.is_some(),
-                "a point light shines in every direction",
+                match kind {
+                    LightType::Point => "a point light shines in every direction",
+                    LightType::Sphere => "a sphere light shines in every direction",
+                    _ => "a rect light faces the side axis1 × axis2 points to",
+                },
             )?,
             LightType::Directional => reject(
                 &what,
@@ -203,11 +218,20 @@ impl Builder<'_> {
                 t.position.is_some(),
                 "a directional light is infinitely far away",
             )?,
-            LightType::Spot => {}
+            LightType::Spot | LightType::Disk => {}
         }
-        let kind = match kind {
-            LightType::Point => LightKind::Point,
-            LightType::Directional => LightKind::Directional,
+        if !kind.is_area() {
+            area_light::reject_area_fields(&what, &t)?;
+        }
+        let color = non_negative(&what, "color", t.color.map_or(Vec3::ONE, |c| c.0))?;
+        let direction = unit(
+            &what,
+            "direction",
+            t.direction.map_or(DEFAULT_LIGHT_DIRECTION, vec3),
+        )?;
+        let (kind, intensity) = match kind {
+            LightType::Point => (LightKind::Point, point_intensity(&what, &t)?),
+            LightType::Directional => (LightKind::Directional, point_intensity(&what, &t)?),
             LightType::Spot => {
                 let inner = t.inner_angle.map_or(DEFAULT_INNER_ANGLE, |a| a.0);
                 let outer = t.outer_angle.map_or(DEFAULT_OUTER_ANGLE, |a| a.0);
@@ -217,28 +241,22 @@ impl Builder<'_> {
                          degrees, found {inner} and {outer}"
                     ));
                 }
-                LightKind::Spot {
+                let kind = LightKind::Spot {
                     cos_inner: inner.to_radians().cos(),
                     cos_outer: outer.to_radians().cos(),
-                }
+                };
+                (kind, point_intensity(&what, &t)?)
+            }
+            LightType::Rect | LightType::Disk | LightType::Sphere => {
+                let (area, intensity) = area_light::area_light(&what, kind, direction, &t)?;
+                (LightKind::Area(area), intensity)
             }
         };
-        let color = non_negative(&what, "color", t.color.map_or(Vec3::ONE, |c| c.0))?;
-        let intensity = t.intensity.map_or(1.0, |i| i.0);
-        if intensity < 0.0 {
-            return Err(format!(
-                "{what}: `intensity` must be ≥ 0, found {intensity}"
-            ));
-        }
         let light = Light {
             name: t.name.unwrap_or_else(|| format!("light {index}")),
             kind,
             position: t.position.map_or(Vec3::ZERO, vec3),
-            direction: unit(
-                &what,
-                "direction",
-                t.direction.map_or(DEFAULT_LIGHT_DIRECTION, vec3),
-            )?,
+            direction,
             intensity: color * intensity,
             casts_shadows: t.shadows.unwrap_or(true),
         };

@@ -264,6 +264,19 @@ pub enum LightType {
     Spot,
     /// Parallel light from infinitely far.
     Directional,
+    /// A rectangular area light.
+    Rect,
+    /// A disk area light.
+    Disk,
+    /// A spherical area light.
+    Sphere,
+}
+
+impl LightType {
+    /// True for the area lights.
+    pub fn is_area(self) -> bool {
+        matches!(self, LightType::Rect | LightType::Disk | LightType::Sphere)
+    }
 }
 
 /// `[[light]]`.
@@ -280,6 +293,13 @@ pub struct LightTable {
     pub inner_angle: Option<Num>,
     pub outer_angle: Option<Num>,
     pub shadows: Option<bool>,
+    pub axis1: Option<Xyz>,
+    pub axis2: Option<Xyz>,
+    pub radius: Option<Num>,
+    pub radiance: Option<Num>,
+    pub power: Option<Num>,
+    pub samples: Option<u32>,
+    pub grid: Option<[u32; 2]>,
 }
 
 /// The procedural `shape` names.

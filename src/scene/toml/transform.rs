@@ -7,8 +7,9 @@
 
 use glam::{Mat3, Mat4, Vec3};
 
+use crate::area_light::AreaShape;
 use crate::camera::CameraSpec;
-use crate::light::Light;
+use crate::light::{Light, LightKind};
 use crate::projection::Projection;
 use crate::scene::{Mesh, Plane, Sphere};
 
@@ -96,10 +97,31 @@ impl Transform {
         plane.normal = self.normal(plane.normal);
     }
 
-    /// Transforms a light's position and direction; its intensity is kept.
+    /// Transforms a light's position and direction, and an area light's surface (its edges as
+    /// vectors, a disk's normal, radii by [`Transform::mean_scale`]); its intensity is kept.
     pub fn apply_light(&self, light: &mut Light) {
         light.position = self.point(light.position);
         light.direction = self.vector(light.direction).normalize_or_zero();
+        if let LightKind::Area(area) = &mut light.kind {
+            area.shape = match area.shape {
+                // A mirroring would turn the emitting side (axis1 × axis2) away: swap the edges.
+                AreaShape::Rect { axis1, axis2 } if self.det < 0.0 => AreaShape::Rect {
+                    axis1: self.vector(axis2),
+                    axis2: self.vector(axis1),
+                },
+                AreaShape::Rect { axis1, axis2 } => AreaShape::Rect {
+                    axis1: self.vector(axis1),
+                    axis2: self.vector(axis2),
+                },
+                AreaShape::Disk { normal, radius } => AreaShape::Disk {
+                    normal: self.normal(normal),
+                    radius: radius * self.mean_scale(),
+                },
+                AreaShape::Sphere { radius } => AreaShape::Sphere {
+                    radius: radius * self.mean_scale(),
+                },
+            };
+        }
     }
 
     /// Moves and turns a camera with the geometry; the camera frame stays orthonormal and the
