@@ -1,10 +1,11 @@
 //! The camera: a world-from-camera transform and a clip-from-camera projection matrix. Rays are
 //! made by unprojecting a raster position at two depths, so every projection works unchanged.
 
-use glam::{DMat3, DMat4, DVec3, DVec4, Mat4, Vec3};
+use glam::{DMat3, DMat4, DVec3, DVec4, Mat4, Vec2, Vec3};
 
 use crate::projection::Projection;
 use crate::ray::Ray;
+use crate::sampler::concentric_disk;
 
 /// A camera as a scene describes it: where it is and how it projects.
 #[derive(Clone, Debug, PartialEq)]
@@ -21,6 +22,20 @@ pub struct CameraSpec {
     pub znear: f32,
     /// Far plane distance; `None` is infinitely far.
     pub zfar: Option<f32>,
+    /// A thin lens for depth of field; `None` is a pinhole (everything sharp).
+    pub lens: Option<ThinLens>,
+}
+
+/// A thin lens in front of a perspective camera's centre of projection: a camera ray leaves from a
+/// point of the lens disk towards where the pinhole ray meets the plane in focus, so points on that
+/// plane stay sharp and a point at depth z blurs to a circle of confusion of diameter
+/// A·|z − F|/z on it (A the aperture, F the focus distance).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThinLens {
+    /// Lens diameter A, world units (> 0).
+    pub aperture: f32,
+    /// Distance F from the lens to the plane in focus, along the view direction (> 0).
+    pub focus_distance: f32,
 }
 
 /// A camera fixed to an image size.
@@ -34,6 +49,8 @@ pub struct Camera {
     pub width: u32,
     /// Image height in pixels.
     pub height: u32,
+    /// The thin lens, if any (perspective cameras only; see [`Camera::lens_ray`]).
+    pub lens: Option<ThinLens>,
     clip_from_world: DMat4,
     world_from_clip: DMat4,
     center_of_projection: Option<DVec3>,
@@ -46,7 +63,10 @@ impl Camera {
         let clip_from_camera = spec
             .projection
             .clip_from_camera(aspect, spec.znear, spec.zfar);
-        Camera::from_matrices(spec.world_from_camera, clip_from_camera, width, height)
+        let mut camera =
+            Camera::from_matrices(spec.world_from_camera, clip_from_camera, width, height);
+        camera.lens = spec.lens;
+        camera
     }
 
     /// A camera from explicit matrices.
@@ -62,6 +82,7 @@ impl Camera {
             clip_from_camera,
             width,
             height,
+            lens: None,
             clip_from_world,
             world_from_clip: clip_from_world.inverse(),
             center_of_projection: center_of_projection(&clip_from_world),
@@ -117,6 +138,45 @@ impl Camera {
             dir: dir.as_vec3(),
             t_min: (near - origin).length() as f32,
             t_max,
+        }
+    }
+}
+
+impl Camera {
+    /// The ray through raster position (x, y) from lens point `lens` (the unit square, mapped
+    /// onto the lens disk by the concentric map): aimed at where the pinhole ray [`Camera::ray`]
+    /// meets the plane in focus, with the same near and far planes. Without a lens, or for a
+    /// parallel projection (which has no centre to put a lens at), the pinhole ray.
+    pub fn lens_ray(&self, x: f64, y: f64, lens: Vec2) -> Ray {
+        let pinhole = self.ray(x, y);
+        let Some(ThinLens {
+            aperture,
+            focus_distance,
+        }) = self.lens
+        else {
+            return pinhole;
+        };
+        if self.center_of_projection.is_none() {
+            return pinhole;
+        }
+        let forward = -self.world_from_camera.z_axis.truncate().normalize_or_zero();
+        let right = self.world_from_camera.x_axis.truncate().normalize_or_zero();
+        let up = self.world_from_camera.y_axis.truncate().normalize_or_zero();
+        let cos = pinhole.dir.dot(forward);
+        if cos.is_nan() || cos <= 0.0 {
+            return pinhole;
+        }
+        let in_focus = pinhole.origin + pinhole.dir * (focus_distance / cos);
+        let d = concentric_disk(lens) * (0.5 * aperture);
+        let origin = pinhole.origin + d.x * right + d.y * up;
+        let dir = (in_focus - origin).normalize_or_zero();
+        let new_cos = dir.dot(forward).max(f32::MIN_POSITIVE);
+        // The same near and far planes: depths along the view axis carried over.
+        Ray {
+            origin,
+            dir,
+            t_min: pinhole.t_min * cos / new_cos,
+            t_max: pinhole.t_max * cos / new_cos,
         }
     }
 }

@@ -7,11 +7,12 @@ use std::path::{Path, PathBuf};
 
 use crate::accel::{Accel, BuildPreset};
 use crate::area_light::{AreaSampling, MAX_AREA_SAMPLES};
-use crate::camera::{Camera, CameraSpec};
+use crate::camera::{Camera, CameraSpec, ThinLens};
 use crate::error::{Error, Result};
 use crate::light::LightKind;
 use crate::limits::{DEFAULT_HEIGHT, DEFAULT_WIDTH, check_size};
 use crate::options::RenderOptions;
+use crate::projection::Projection;
 use crate::sampler::{PixelFilter, SamplePattern};
 use crate::scene::{Scene, builtin};
 use crate::shard::Shard;
@@ -60,6 +61,11 @@ pub struct JobSpec {
     /// Stratified shadow rays per area light and camera sample, for every area light sampled
     /// that way (lights on a regular grid keep theirs).
     pub light_samples: Option<u32>,
+    /// Depth of field for the camera: the lens diameter, replacing the scene camera's lens.
+    pub aperture: Option<f32>,
+    /// Where that lens focuses (distance along the view direction); default: the scene camera's
+    /// focus, else the distance to the centre of the scene's bounds.
+    pub focus_distance: Option<f32>,
 }
 
 /// Everything a render needs, resolved from a [`JobSpec`] and the scene.
@@ -119,11 +125,12 @@ impl Job {
             None => None,
         };
         let aspect = width as f32 / height as f32;
-        let camera_spec = match (&spec.projection, chosen) {
+        let mut camera_spec = match (&spec.projection, chosen) {
             (Some(kind), base) => kind.framing_camera(&scene.bounds(), aspect, base),
             (None, Some(chosen)) => chosen.clone(),
             (None, None) => framing_camera(&scene.bounds(), aspect),
         };
+        camera_spec.lens = lens(spec, &camera_spec, &scene)?;
         let camera = Camera::new(&camera_spec, width, height);
         let mut max_depth = spec.max_depth.unwrap_or(settings.max_depth);
         if spec.no_secondary {
@@ -155,6 +162,59 @@ impl Job {
             source,
         })
     }
+}
+
+impl Job {
+    /// Takes the lens off the camera, for the methods that draw through a pinhole (the
+    /// rasterizer, and so `compare`); true when there was one.
+    pub fn pinhole(&mut self) -> bool {
+        self.camera_spec.lens = None;
+        self.camera.lens.take().is_some()
+    }
+}
+
+/// The camera's lens: the scene's, with `--aperture` and `--focus-distance` applied.
+fn lens(spec: &JobSpec, camera: &CameraSpec, scene: &Scene) -> Result<Option<ThinLens>> {
+    if spec.aperture.is_none() && spec.focus_distance.is_none() {
+        return Ok(camera.lens);
+    }
+    if !matches!(camera.projection, Projection::Perspective { .. }) {
+        return Err(Error::invalid(format!(
+            "--aperture / --focus-distance: depth of field needs a perspective camera, and '{}' \
+             is not one",
+            camera.name
+        )));
+    }
+    let Some(aperture) = spec.aperture.or(camera.lens.map(|l| l.aperture)) else {
+        return Err(Error::invalid(
+            "--focus-distance needs a lens: give --aperture too (the scene's camera has none)",
+        ));
+    };
+    let eye = camera.world_from_camera.w_axis.truncate();
+    let forward = -camera
+        .world_from_camera
+        .z_axis
+        .truncate()
+        .normalize_or_zero();
+    let to_centre = (scene.bounds().center() - eye).dot(forward);
+    let focus_distance = spec
+        .focus_distance
+        .or(camera.lens.map(|l| l.focus_distance))
+        .unwrap_or(to_centre);
+    for (name, value) in [
+        ("--aperture", aperture),
+        ("--focus-distance", focus_distance),
+    ] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(Error::invalid(format!(
+                "{name} {value}: expected a distance > 0 (a focus in front of the camera)"
+            )));
+        }
+    }
+    Ok(Some(ThinLens {
+        aperture,
+        focus_distance,
+    }))
 }
 
 /// Gives every stratified area light of `scene` `count` samples.

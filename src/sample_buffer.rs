@@ -7,13 +7,17 @@ use rayon::prelude::*;
 
 use crate::camera::Camera;
 use crate::ray::Ray;
-use crate::sampler::Samples;
+use crate::sampler::{PixelRng, Samples, stratified_unit_square};
 use crate::scene::Hit;
 
 /// Buffers of at least this many samples are filled in parallel.
 const PARALLEL_SAMPLES: usize = 1 << 16;
 /// Pixels placed per parallel task.
 const PIXEL_CHUNK: usize = 1024;
+
+/// The stream of a pixel's generator its lens points are drawn from (the shading streams are
+/// the sample indices).
+const LENS_STREAM: u64 = u64::MAX;
 
 /// No primitive: the sample sees the background.
 pub const NO_PRIM: u32 = u32::MAX;
@@ -36,9 +40,30 @@ pub struct SampleBuffer {
 
 impl SampleBuffer {
     /// The samples of `pixels` placed by `samples`, with their camera rays, seeing nothing yet.
+    /// Through a thin lens each sample's ray leaves from its own lens point: per pixel, the
+    /// lens is stratified over the pixel's samples and the strata shuffled among them, so lens
+    /// and pixel positions are not correlated.
     pub fn new(camera: &Camera, pixels: Vec<(u32, u32)>, samples: &Samples) -> SampleBuffer {
         let positions = sample_positions(&pixels, samples);
-        SampleBuffer::with_positions(camera, pixels, samples.spp.max(1), positions)
+        let spp = samples.spp.max(1);
+        let mut buffer = SampleBuffer::with_positions(camera, pixels, spp, positions);
+        if camera.lens.is_some() {
+            let mut lens = Vec::with_capacity(spp as usize);
+            for (k, &(x, y)) in buffer.pixels.iter().enumerate() {
+                let mut rng = PixelRng::new(samples.seed, x, y).stream(LENS_STREAM);
+                lens.clear();
+                stratified_unit_square(&mut rng, spp, &mut lens);
+                for i in (1..lens.len()).rev() {
+                    lens.swap(i, rng.below(i as u32 + 1) as usize);
+                }
+                let first = k * spp as usize;
+                for (i, u) in lens.iter().enumerate() {
+                    let p = buffer.positions[first + i];
+                    buffer.rays[first + i] = camera.lens_ray(p.x, p.y, *u);
+                }
+            }
+        }
+        buffer
     }
 
     /// The samples at `positions` (`spp` per pixel of `pixels`, in order), with their camera

@@ -312,6 +312,7 @@ impl ProjectionKind {
                 aspect: Some(aspect),
                 znear: (distance - radius).max(distance * 1e-4) * 0.5,
                 zfar: None,
+                lens: None,
             };
         }
         // A sphere of radius r seen along an oblique direction spreads over r·√(1 + l²).
@@ -329,6 +330,7 @@ impl ProjectionKind {
             znear: radius,
             // Far enough that an infinite floor reaches past the picture's edge.
             zfar: Some(distance + 100.0 * radius),
+            lens: None,
         }
     }
 

@@ -166,6 +166,7 @@ fn camera(eye: Vec3, target: Vec3, up: Vec3, yfov_deg: f32, znear: f32, size: u3
         aspect: None,
         znear,
         zfar: None,
+        lens: None,
     };
     Camera::new(&spec, size, size)
 }

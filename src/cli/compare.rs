@@ -82,7 +82,13 @@ fn metrics(args: &CompareArgs, job: &Job, c: &Comparison) -> serde_json::Value {
 /// Runs `raio compare`.
 pub fn run(args: &CompareArgs) -> Result<()> {
     let raster_options = args.raster.options()?;
-    let job = prepare(&args.job.spec(false)?, args.job.quiet)?;
+    let mut job = prepare(&args.job.spec(false)?, args.job.quiet)?;
+    if job.pinhole() && !args.job.quiet {
+        eprintln!(
+            "raio: warning: depth of field is a ray-tracing effect; the rasterizer draws through \
+             the pinhole"
+        );
+    }
     let comparison = compare(
         &job.scene,
         &job.accel,

@@ -60,7 +60,13 @@ pub fn run(args: &RasterArgs) -> Result<()> {
         .stereo
         .check(&args.render.output, args.render.aov)?;
     let spec = args.render.job.spec(args.render.aov)?;
-    let job = prepare(&spec, args.render.job.quiet)?;
+    let mut job = prepare(&spec, args.render.job.quiet)?;
+    if job.pinhole() && !args.render.job.quiet {
+        eprintln!(
+            "raio: warning: depth of field is a ray-tracing effect; the rasterizer draws through \
+             the pinhole"
+        );
+    }
     let (film, stats) = args
         .render
         .stereo

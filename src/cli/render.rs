@@ -194,6 +194,14 @@ pub struct JobArgs {
     /// Default: each light's `samples`, else 16.
     #[arg(long, value_name = "N")]
     pub light_samples: Option<u32>,
+    /// Depth of field: a thin lens of this diameter (scene units) in front of the perspective
+    /// camera, replacing the scene camera's lens (default: the scene's, else a pinhole).
+    #[arg(long, value_name = "DIAMETER")]
+    pub aperture: Option<f32>,
+    /// Distance along the view direction to the plane the lens keeps sharp (default: the
+    /// scene camera's, else the centre of the scene).
+    #[arg(long, value_name = "DISTANCE")]
+    pub focus_distance: Option<f32>,
     /// Pose the scene's glTF animations at this time, seconds (default: the rest pose).
     #[arg(long, value_name = "SECONDS", value_parser = parse_time)]
     pub time: Option<f32>,
@@ -275,6 +283,8 @@ impl JobArgs {
             shard: None,
             time: self.time,
             light_samples: self.light_samples,
+            aperture: self.aperture,
+            focus_distance: self.focus_distance,
         })
     }
 }

@@ -70,6 +70,7 @@ pub fn perspective_camera(eye: Vec3, target: Vec3, yfov_deg: f32) -> CameraSpec 
         aspect: None,
         znear: 0.01,
         zfar: None,
+        lens: None,
     }
 }
 
@@ -82,6 +83,7 @@ pub fn orthographic_camera(eye: Vec3, target: Vec3, height: f32) -> CameraSpec {
         aspect: None,
         znear: 0.01,
         zfar: Some(100.0),
+        lens: None,
     }
 }
 

@@ -61,6 +61,7 @@ pub fn camera_spec(
                 znear: p.znear,
                 // An unusable far plane is taken as infinitely far.
                 zfar: p.zfar.filter(|&f| f.is_finite() && f > p.znear),
+                lens: None,
             })
         }
         (Checked::Valid(Type::Orthographic), _, Some(o)) => {
@@ -90,6 +91,7 @@ pub fn camera_spec(
                 aspect: Some(o.xmag.abs() / o.ymag.abs()),
                 znear,
                 zfar: Some(o.zfar),
+                lens: None,
             })
         }
         _ => Err(bad(

@@ -7,7 +7,7 @@ use glam::Vec3;
 
 use super::schema::{CameraTable, Num, ProjectionName, ViewName, vec3};
 use super::{positive, reject};
-use crate::camera::{CameraSpec, look_at};
+use crate::camera::{CameraSpec, ThinLens, look_at};
 use crate::projection::{CABINET_LENGTH, CAVALIER_LENGTH, OBLIQUE_PRESET_ANGLE};
 use crate::view::{
     Axonometric, DEFAULT_DIMETRIC_ELEVATION_DEG, DEFAULT_FOV_DEG, DEFAULT_TRIMETRIC_AZIMUTH_DEG,
@@ -39,6 +39,9 @@ fn reject_inapplicable(t: &CameraTable, what: &str, name: ProjectionName) -> Res
         ("plane_distance", t.plane_distance.is_some(), conical),
         ("window_height", t.window_height.is_some(), conical),
         ("vanishing_points", t.vanishing_points.is_some(), conical),
+        ("aperture", t.aperture.is_some(), conical),
+        ("focus_distance", t.focus_distance.is_some(), conical),
+        ("focal_point", t.focal_point.is_some(), conical),
         ("height", t.height.is_some(), !conical),
         ("view", t.view.is_some(), name == P::Orthographic),
         ("elevation", t.elevation.is_some(), angled),
@@ -189,6 +192,7 @@ pub fn camera(t: CameraTable, what: &str, name: String) -> Result<CameraSpec, St
         }
         far => far.map(|f| f.0),
     };
+    let lens = lens(&t, what, eye, forward)?;
     Ok(CameraSpec {
         name: t.name.unwrap_or(name),
         world_from_camera: look_at(eye, target, up),
@@ -196,5 +200,42 @@ pub fn camera(t: CameraTable, what: &str, name: String) -> Result<CameraSpec, St
         aspect: None,
         znear,
         zfar,
+        lens,
     })
+}
+
+/// The thin lens of a perspective camera at `eye` looking along `forward`: `aperture` (the lens
+/// diameter) focused at `focus_distance`, or at the depth of `focal_point` (POV-Ray's), else at
+/// the target.
+fn lens(t: &CameraTable, what: &str, eye: Vec3, forward: Vec3) -> Result<Option<ThinLens>, String> {
+    let Some(aperture) = t.aperture else {
+        let why = "it only applies to a camera with an `aperture` (depth of field)";
+        reject(what, "focus_distance", t.focus_distance.is_some(), why)?;
+        reject(what, "focal_point", t.focal_point.is_some(), why)?;
+        return Ok(None);
+    };
+    let aperture = positive(what, "aperture", aperture.0)?;
+    let axis = forward.normalize();
+    let focus_distance = match (t.focus_distance, t.focal_point) {
+        (Some(_), Some(_)) => {
+            return Err(format!(
+                "{what}: give `focus_distance` or `focal_point`, not both"
+            ));
+        }
+        (Some(d), None) => positive(what, "focus_distance", d.0)?,
+        (None, Some(p)) => {
+            let depth = (vec3(p) - eye).dot(axis);
+            if depth.is_nan() || depth <= 0.0 {
+                return Err(format!(
+                    "{what}: `focal_point` must lie in front of the eye"
+                ));
+            }
+            depth
+        }
+        (None, None) => forward.length(),
+    };
+    Ok(Some(ThinLens {
+        aperture,
+        focus_distance,
+    }))
 }

@@ -165,6 +165,7 @@ mod tests {
                 aspect: None,
                 znear: 0.1,
                 zfar: Some(10.0),
+                lens: None,
             }],
             warnings: vec!["skipped a line".into()],
             ..Scene::default()

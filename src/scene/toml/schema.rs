@@ -215,6 +215,9 @@ pub struct CameraTable {
     pub elevation: Option<Num>,
     pub oblique_length: Option<Num>,
     pub oblique_angle: Option<Num>,
+    pub aperture: Option<Num>,
+    pub focus_distance: Option<Num>,
+    pub focal_point: Option<Xyz>,
 }
 
 /// `[[material]]`.
