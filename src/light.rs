@@ -29,13 +29,21 @@ pub struct Light {
     pub position: Vec3,
     /// Unit direction the light travels in (spot and directional).
     pub direction: Vec3,
-    /// I_p per colour channel (glTF: colour × intensity, in candela or lux).
+    /// I_p per colour channel (glTF: colour × intensity in candela or lux, over π; see
+    /// [`Light::from_photometric`]).
     pub intensity: Vec3,
     /// Whether shadow rays are traced towards this light.
     pub casts_shadows: bool,
 }
 
 impl Light {
+    /// The lecture's I_p of a physical intensity (candela for point and spot lights, lux for
+    /// directional ones, per channel): I/π, because the model multiplies I_p by k_d, the fraction
+    /// of light reflected, where physics multiplies I by the Lambert BRDF albedo/π.
+    pub fn from_photometric(intensity: Vec3) -> Vec3 {
+        intensity * std::f32::consts::FRAC_1_PI
+    }
+
     /// The cone factor of a spot light towards a point lit along `to_point` (unit, light → point).
     pub fn cone_factor(&self, to_point: Vec3) -> f32 {
         match self.kind {

@@ -103,8 +103,10 @@ impl Material {
 
     /// Maps a glTF metallic-roughness material onto the lecture's model (documented in README.md).
     ///
-    /// metallic 0 and roughness 1 is pure Lambert: k_d = albedo/π, no specular, no mirror, so a
-    /// point light of I candela gives L = albedo/π · I · max(0, n·l) / r².
+    /// In the lecture's units k_d is the fraction of light reflected and a glTF light of I
+    /// candela is I_p = I/π (see [`crate::light::Light::from_photometric`]), so metallic 0 and
+    /// roughness 1 is pure Lambert, k_d = albedo, no specular, no mirror, and a point light of I
+    /// candela gives L = albedo · (I/π) · max(0, n·l) / r², glTF's albedo/π BRDF.
     pub fn from_metallic_roughness(
         name: String,
         base_color: Vec3,
@@ -113,16 +115,17 @@ impl Material {
     ) -> Material {
         let metallic = metallic.clamp(0.0, 1.0);
         let roughness = roughness.clamp(0.0, 1.0);
-        let diffuse = base_color * (1.0 - metallic) / std::f32::consts::PI;
+        let diffuse = base_color * (1.0 - metallic);
         let f0 = Vec3::splat(0.04).lerp(base_color, metallic);
         let (specular, shininess) = if metallic == 0.0 && roughness == 1.0 {
             (Vec3::ZERO, 1.0)
         } else {
             // Beckmann roughness alpha = roughness², the Blinn/Phong exponent that matches it is
-            // 2/alpha² - 2; the (n + 2)/(2π) factor normalises the Phong lobe.
+            // 2/alpha² - 2; the (n + 2)/2π factor normalises the Phong lobe, and I_p carries
+            // the 1/π.
             let alpha = (roughness * roughness).max(1e-3);
             let n = (2.0 / (alpha * alpha) - 2.0).clamp(1.0, 1.0e4);
-            (f0 * (n + 2.0) / (2.0 * std::f32::consts::PI), n)
+            (f0 * (n + 2.0) / 2.0, n)
         };
         let smooth = (1.0 - roughness) * (1.0 - roughness);
         Material {

@@ -183,8 +183,9 @@ fn lights_punctual_lamp_has_its_five_point_lights() {
     );
     assert!(!scene.warnings.iter().any(|w| w.contains("no lights")));
     let first = scene.lights.iter().find(|l| l.name == "Point").unwrap();
+    // 15 cd of that colour, in the lecture's units (I/π).
     assert!(
-        (first.intensity - Vec3::new(1.0, 0.631_875, 0.239_1) * 15.0)
+        (first.intensity * std::f32::consts::PI - Vec3::new(1.0, 0.631_875, 0.239_1) * 15.0)
             .abs()
             .max_element()
             < 1e-3

@@ -56,7 +56,7 @@ pub fn light(root: &json::Root, node: usize, light: usize, world: Mat4) -> Resul
         direction: world
             .transform_vector3(Vec3::NEG_Z)
             .normalize_or(Vec3::NEG_Z),
-        intensity: Vec3::from_array(json.color) * json.intensity,
+        intensity: Light::from_photometric(Vec3::from_array(json.color) * json.intensity),
         casts_shadows: true,
     })
 }
@@ -74,7 +74,7 @@ pub fn default_light(world_from_camera: &Mat4) -> Light {
         kind: LightKind::Directional,
         position: Vec3::ZERO,
         direction,
-        intensity: Vec3::splat(DEFAULT_LUX),
+        intensity: Light::from_photometric(Vec3::splat(DEFAULT_LUX)),
         casts_shadows: true,
     }
 }
