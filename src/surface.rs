@@ -40,7 +40,8 @@ pub struct SurfacePoint {
     /// The triangle, for meshes.
     pub face: Option<Face>,
     /// True when the ray hit the surface's front (its outward side: the side a mesh's
-    /// counter-clockwise normal, a sphere's radius or a plane's normal points to).
+    /// counter-clockwise normal, a sphere's radius, a curved shape's outward normal — a disk's
+    /// given normal — or a plane's normal points to).
     pub front_face: bool,
 }
 
@@ -153,6 +154,27 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 uv,
                 vertex_color: Vec3::ONE,
                 material: s.material,
+                face: None,
+                front_face: true,
+            }
+        }
+        PrimRef::Curved(i) => {
+            let c = &scene.curved[i];
+            let hit_point = ray.origin.as_dvec3() + f64::from(hit.t) * ray.dir.as_dvec3();
+            // Projected onto the surface in f64: the error is the rounding to f32 and of the
+            // frame's f32 numbers, not t's.
+            let point = c.shape.surface_at(hit_point);
+            let p = point.p.as_vec3();
+            let p_error = gamma(5) * (p.abs() + c.shape.origin.abs());
+            let normal = point.normal.as_vec3().normalize_or(c.shape.axes[1]);
+            SurfacePoint {
+                p,
+                p_error,
+                geometric_normal: normal,
+                shading_normal: normal,
+                uv: textured(scene, c.material).then(|| point.uv.as_vec2()),
+                vertex_color: Vec3::ONE,
+                material: c.material,
                 face: None,
                 front_face: true,
             }

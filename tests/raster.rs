@@ -414,6 +414,9 @@ fn sphere_tessellation_follows_the_projected_size() {
         visibility(&s, &camera, whole(&camera), &centres(), &r)
             .1
             .spheres
+            .into_iter()
+            .map(|lod| lod.level)
+            .collect::<Vec<_>>()
     };
     let coarse = lods(0.2);
     for lod in &coarse {

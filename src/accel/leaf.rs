@@ -1,5 +1,5 @@
 //! What a BVH leaf holds: up to four triangles with their vertices in SoA (one SIMD lane per
-//! triangle), or a short run of spheres.
+//! triangle), or a short run of analytic shapes (spheres, and curved shapes kept beside the leaves).
 
 use glam::{Vec3, Vec4};
 
@@ -52,13 +52,26 @@ impl Tri4 {
     }
 }
 
-/// A sphere in a leaf.
+/// An analytic shape in a leaf: a sphere inline (compact, as the hot path of sphere scenes
+/// wants it), a curved shape by its index into `Bvh4::curved`.
 #[derive(Clone, Copy, Debug)]
-pub struct SphereRecord {
-    /// Centre.
-    pub center: Vec3,
-    /// Radius.
-    pub radius: f32,
+pub enum Analytic {
+    /// A sphere.
+    Sphere {
+        /// Centre.
+        center: Vec3,
+        /// Radius.
+        radius: f32,
+    },
+    /// `Bvh4::curved[i]`.
+    Curved(u32),
+}
+
+/// An analytic shape with its primitive id.
+#[derive(Clone, Copy, Debug)]
+pub struct AnalyticRecord {
+    /// The shape.
+    pub shape: Analytic,
     /// Primitive id.
     pub id: u32,
 }

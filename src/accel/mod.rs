@@ -1,5 +1,5 @@
 //! The acceleration structure and the only code that talks to obvhs: obvhs builds a binary PLOC
-//! BVH over the scene's triangles and spheres, raio collapses it into its own four-wide BVH
+//! BVH over the scene's triangles, spheres and curved shapes, raio collapses it into its own four-wide BVH
 //! (infinite planes are tested beside it) and answers closest-hit and any-hit queries with its
 //! own robust primitive and node tests.
 
@@ -139,7 +139,7 @@ impl Accel {
     }
 
     /// Moves the BVH to `scene`, whose primitives must be numbered as the built scene's (the
-    /// same meshes, triangle counts, spheres and planes; only positions may differ), by
+    /// same meshes, triangle counts, spheres, curved shapes and planes; only positions may differ), by
     /// refitting instead of rebuilding. Returns false, changing nothing, when they are not.
     pub fn refit(&mut self, scene: &Scene) -> bool {
         let prims = Primitives::new(scene);

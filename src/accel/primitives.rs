@@ -1,10 +1,12 @@
 //! The scene's primitives by id, as the BVH indexes them: the triangles of every mesh in mesh
-//! order, then the spheres (infinite planes come after both and stay outside the BVH).
+//! order, then the spheres, then the curved shapes (infinite planes come after them all and stay
+//! outside the BVH).
 
 use glam::Vec3;
 use obvhs::aabb::Aabb;
 use rayon::prelude::*;
 
+use crate::curved::CurvedShape;
 use crate::scene::{PrimNumbering, Scene};
 
 /// A primitive's geometry.
@@ -19,6 +21,13 @@ pub enum Shape {
         /// Radius.
         radius: f32,
     },
+    /// A cylinder, cone, disk or torus: `Scene::curved[index]`.
+    Curved {
+        /// Index into `Scene::curved`.
+        index: u32,
+        /// Its geometry.
+        shape: CurvedShape,
+    },
 }
 
 impl Shape {
@@ -29,6 +38,10 @@ impl Shape {
             Shape::Sphere { center, radius } => {
                 let r = Vec3::splat(radius);
                 Aabb::new((center - r).into(), (center + r).into())
+            }
+            Shape::Curved { shape, .. } => {
+                let (lo, hi) = shape.bounds();
+                Aabb::new(lo.into(), hi.into())
             }
         }
     }
@@ -42,32 +55,35 @@ pub struct Primitives<'a> {
     pub numbering: PrimNumbering,
     /// The id of the first sphere (the number of triangles), kept at hand for the hot path.
     first_sphere: u32,
+    /// The id of the first curved shape (triangles and spheres).
+    first_curved: u32,
 }
 
 impl<'a> Primitives<'a> {
-    /// Numbers the triangles and spheres of `scene`.
+    /// Numbers the triangles, spheres and curved shapes of `scene`.
     pub fn new(scene: &'a Scene) -> Primitives<'a> {
         let numbering = PrimNumbering::new(scene);
         Primitives {
             scene,
             first_sphere: numbering.first_sphere(),
+            first_curved: numbering.first_sphere() + scene.spheres.len() as u32,
             numbering,
         }
     }
 
-    /// Triangles and spheres.
+    /// Triangles, spheres and curved shapes.
     pub fn len(&self) -> usize {
-        self.first_sphere as usize + self.scene.spheres.len()
+        self.first_curved as usize + self.scene.curved.len()
     }
 
-    /// True when there is no triangle and no sphere.
+    /// True when there is no triangle, sphere or curved shape.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
 
-    /// True when `id` is a sphere.
+    /// True when `id` is an analytic shape (a sphere or a curved shape), not a triangle.
     #[inline(always)]
-    pub fn is_sphere(&self, id: u32) -> bool {
+    pub fn is_analytic(&self, id: u32) -> bool {
         id >= self.first_sphere
     }
 
@@ -78,7 +94,14 @@ impl<'a> Primitives<'a> {
 
     /// The geometry of primitive `id`.
     pub fn shape(&self, id: u32) -> Shape {
-        if self.is_sphere(id) {
+        if id >= self.first_curved {
+            let index = id - self.first_curved;
+            return Shape::Curved {
+                index,
+                shape: self.scene.curved[index as usize].shape,
+            };
+        }
+        if self.is_analytic(id) {
             let s = &self.scene.spheres[(id - self.first_sphere) as usize];
             return Shape::Sphere {
                 center: s.center,
@@ -88,6 +111,11 @@ impl<'a> Primitives<'a> {
         let (mesh, triangle) = self.triangle(id);
         let mesh = &self.scene.meshes[mesh];
         Shape::Triangle(mesh.triangles[triangle].map(|i| mesh.positions[i as usize]))
+    }
+
+    /// The scene's curved shapes, by `Scene::curved` index.
+    pub fn curved(&self) -> Vec<CurvedShape> {
+        self.scene.curved.iter().map(|c| c.shape).collect()
     }
 
     /// Every primitive's bounding box, by id, in parallel on the current rayon pool.
@@ -104,6 +132,13 @@ impl<'a> Primitives<'a> {
             Shape::Sphere {
                 center: s.center,
                 radius: s.radius,
+            }
+            .bounds()
+        }));
+        out.extend(self.scene.curved.iter().enumerate().map(|(i, c)| {
+            Shape::Curved {
+                index: i as u32,
+                shape: c.shape,
             }
             .bounds()
         }));

@@ -1,11 +1,12 @@
 //! Refitting the four-wide BVH to moved geometry: the same tree and the same leaves, with the
-//! leaves' vertices and spheres read again and every box recomputed bottom-up as the exact union
+//! leaves' vertices, spheres and curved shapes read again and every box recomputed bottom-up as the exact union
 //! of what it holds. For a scene whose primitives keep their numbering and only move (the frames
 //! of a node animation) this replaces a rebuild; the boxes are as tight as a build's for the same
 //! tree, though the tree itself is the old pose's.
 
 use obvhs::aabb::Aabb;
 
+use super::leaf::Analytic;
 use super::primitives::{Primitives, Shape};
 use super::wide::{Bvh4, Child, EMPTY, decode};
 
@@ -20,12 +21,12 @@ impl Bvh4 {
                 }
             }
         }
-        for sphere in &mut self.spheres {
-            if let Shape::Sphere { center, radius } = prims.shape(sphere.id) {
-                sphere.center = center;
-                sphere.radius = radius;
+        for record in &mut self.analytic {
+            if let Shape::Sphere { center, radius } = prims.shape(record.id) {
+                record.shape = Analytic::Sphere { center, radius };
             }
         }
+        self.curved = prims.curved();
         if self.root == EMPTY || !matches!(decode(self.root), Child::Node(_)) {
             return;
         }
@@ -58,16 +59,19 @@ impl Bvh4 {
                             b.union(&Shape::Triangle(self.triangles[block].get(lane).0).bounds())
                         })
                     }
-                    Child::Spheres { first, count } => self.spheres[first..first + count]
+                    Child::Analytic { first, count } => self.analytic[first..first + count]
                         .iter()
-                        .fold(Aabb::empty(), |b, s| {
-                            b.union(
-                                &Shape::Sphere {
-                                    center: s.center,
-                                    radius: s.radius,
+                        .fold(Aabb::empty(), |b, record| {
+                            b.union(&match record.shape {
+                                Analytic::Sphere { center, radius } => {
+                                    Shape::Sphere { center, radius }.bounds()
+                                }
+                                Analytic::Curved(i) => Shape::Curved {
+                                    index: i,
+                                    shape: self.curved[i as usize],
                                 }
                                 .bounds(),
-                            )
+                            })
                         }),
                 };
                 node.set_child(lane, &aabb, child);

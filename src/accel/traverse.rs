@@ -6,6 +6,7 @@ use std::cmp::Ordering;
 
 use glam::{Vec3, Vec4};
 
+use super::leaf::{Analytic, AnalyticRecord};
 use super::node::{NodeRay, T_FAR_SCALE, intersect_node4};
 use super::sphere::intersect_sphere;
 use super::triangle4::{ShearedRay4, intersect_tri4};
@@ -142,6 +143,17 @@ pub fn consider(best: &mut Hit, t: f32, prim: u32, bary: impl FnOnce() -> [f32; 
     }
 }
 
+/// The nearest t in (t_min, t_max) where the ray meets an analytic shape of a leaf.
+#[inline(always)]
+fn intersect_analytic(bvh: &Bvh4, q: &LeafRay, record: &AnalyticRecord) -> Option<f32> {
+    match record.shape {
+        Analytic::Sphere { center, radius } => {
+            intersect_sphere(q.origin, q.dir, center, radius, q.t_min, q.t_max)
+        }
+        Analytic::Curved(i) => bvh.curved[i as usize].intersect(q.origin, q.dir, q.t_min, q.t_max),
+    }
+}
+
 /// Tests one leaf for the closest hit.
 #[inline(always)]
 pub fn closest_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child, best: &mut Hit) {
@@ -158,12 +170,10 @@ pub fn closest_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child, be
                 }
             }
         }
-        Child::Spheres { first, count } => {
-            for s in &bvh.spheres[first..first + count] {
-                if let Some(t) =
-                    intersect_sphere(q.origin, q.dir, s.center, s.radius, q.t_min, q.t_max)
-                {
-                    consider(best, t, s.id, || [0.0; 3]);
+        Child::Analytic { first, count } => {
+            for record in &bvh.analytic[first..first + count] {
+                if let Some(t) = intersect_analytic(bvh, q, record) {
+                    consider(best, t, record.id, || [0.0; 3]);
                 }
             }
         }
@@ -179,9 +189,9 @@ fn any_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child) -> bool {
             let tri = &bvh.triangles[block];
             intersect_tri4::<KZ>(&q.tri, tri, count, q.t_min, q.t_max, f32::INFINITY).is_some()
         }
-        Child::Spheres { first, count } => bvh.spheres[first..first + count].iter().any(|s| {
-            intersect_sphere(q.origin, q.dir, s.center, s.radius, q.t_min, q.t_max).is_some()
-        }),
+        Child::Analytic { first, count } => bvh.analytic[first..first + count]
+            .iter()
+            .any(|record| intersect_analytic(bvh, q, record).is_some()),
         Child::Node(_) => unreachable!("not a leaf"),
     }
 }

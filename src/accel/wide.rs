@@ -7,13 +7,14 @@ use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use rayon::prelude::*;
 
-use super::leaf::{SphereRecord, Tri4};
+use super::leaf::{Analytic, AnalyticRecord, Tri4};
 use super::primitives::{Primitives, Shape};
+use crate::curved::CurvedShape;
 
 /// A child slot with nothing in it (its box is empty, so no ray ever enters it).
 pub const EMPTY: u32 = u32::MAX;
 const LEAF: u32 = 1 << 31;
-const SPHERES: u32 = 1 << 30;
+const ANALYTIC: u32 = 1 << 30;
 const COUNT_SHIFT: u32 = 28;
 const INDEX_MASK: u32 = (1 << COUNT_SHIFT) - 1;
 /// The most primitives in one leaf: one SIMD block.
@@ -31,11 +32,11 @@ pub enum Child {
         /// Triangles in the block.
         count: usize,
     },
-    /// A leaf: `Bvh4::spheres[first..first + count]`.
-    Spheres {
-        /// First sphere.
+    /// A leaf: `Bvh4::analytic[first..first + count]`.
+    Analytic {
+        /// First record.
         first: usize,
-        /// Spheres in the leaf.
+        /// Shapes in the leaf.
         count: usize,
     },
 }
@@ -48,22 +49,22 @@ pub fn decode(child: u32) -> Child {
     }
     let index = (child & INDEX_MASK) as usize;
     let count = ((child >> COUNT_SHIFT) & 3) as usize + 1;
-    if child & SPHERES == 0 {
+    if child & ANALYTIC == 0 {
         Child::Triangles {
             block: index,
             count,
         }
     } else {
-        Child::Spheres {
+        Child::Analytic {
             first: index,
             count,
         }
     }
 }
 
-fn encode_leaf(index: usize, count: usize, spheres: bool) -> u32 {
+fn encode_leaf(index: usize, count: usize, analytic: bool) -> u32 {
     assert!(index <= INDEX_MASK as usize, "too many leaves for the BVH");
-    let kind = if spheres { SPHERES } else { 0 };
+    let kind = if analytic { ANALYTIC } else { 0 };
     LEAF | kind | ((count as u32 - 1) << COUNT_SHIFT) | index as u32
 }
 
@@ -101,8 +102,10 @@ pub struct Bvh4 {
     pub nodes: Vec<Node4>,
     /// Triangle leaves.
     pub triangles: Vec<Tri4>,
-    /// Sphere leaves (contiguous runs).
-    pub spheres: Vec<SphereRecord>,
+    /// Analytic leaves (contiguous runs).
+    pub analytic: Vec<AnalyticRecord>,
+    /// The curved shapes the analytic records point at, by `Scene::curved` index.
+    pub curved: Vec<CurvedShape>,
 }
 
 impl Default for Bvh4 {
@@ -112,7 +115,8 @@ impl Default for Bvh4 {
             root: EMPTY,
             nodes: Vec::new(),
             triangles: Vec::new(),
-            spheres: Vec::new(),
+            analytic: Vec::new(),
+            curved: Vec::new(),
         }
     }
 }
@@ -124,7 +128,8 @@ impl Bvh4 {
             root: EMPTY,
             nodes: Vec::with_capacity(prims / 5 + 16),
             triangles: Vec::with_capacity(prims / 3 + 16),
-            spheres: Vec::new(),
+            analytic: Vec::new(),
+            curved: Vec::new(),
         }
     }
 }
@@ -162,8 +167,8 @@ fn leaf_prims(bvh2: &Bvh2, prims_of: &Primitives, i: usize) -> Option<LeafPrims>
             len += 2;
         }
     }
-    let spheres = |p: &u32| prims_of.is_sphere(*p);
-    let uniform = prims[..n].iter().all(spheres) || !prims[..n].iter().any(spheres);
+    let analytic = |p: &u32| prims_of.is_analytic(*p);
+    let uniform = prims[..n].iter().all(analytic) || !prims[..n].iter().any(analytic);
     uniform.then_some((prims, n))
 }
 
@@ -185,6 +190,7 @@ impl Bvh4 {
     /// not depend on the thread count.
     pub fn collapse(bvh2: &Bvh2, shapes: &Primitives) -> Bvh4 {
         let mut out = Bvh4::with_capacity(shapes.len());
+        out.curved = shapes.curved();
         if bvh2.nodes.is_empty() {
             return out;
         }
@@ -279,8 +285,8 @@ impl Bvh4 {
 
     /// Appends the nodes and leaves of `part`, and returns its root's reference here.
     fn append(&mut self, part: Bvh4) -> u32 {
-        let (nodes, triangles, spheres) =
-            (self.nodes.len(), self.triangles.len(), self.spheres.len());
+        let (nodes, triangles, analytic) =
+            (self.nodes.len(), self.triangles.len(), self.analytic.len());
         let relocate = |child: u32| {
             if child == EMPTY {
                 return EMPTY;
@@ -288,7 +294,7 @@ impl Bvh4 {
             match decode(child) {
                 Child::Node(i) => (i + nodes) as u32,
                 Child::Triangles { block, count } => encode_leaf(block + triangles, count, false),
-                Child::Spheres { first, count } => encode_leaf(first + spheres, count, true),
+                Child::Analytic { first, count } => encode_leaf(first + analytic, count, true),
             }
         };
         self.nodes.extend(part.nodes.iter().map(|n| Node4 {
@@ -296,7 +302,7 @@ impl Bvh4 {
             children: n.children.map(relocate),
         }));
         self.triangles.extend_from_slice(&part.triangles);
-        self.spheres.extend_from_slice(&part.spheres);
+        self.analytic.extend_from_slice(&part.analytic);
         relocate(part.root)
     }
 
@@ -316,7 +322,7 @@ impl Bvh4 {
                 let t = &self.triangles[block];
                 t.v[0][0].x.to_bits() ^ t.v[1][1].x.to_bits() ^ t.v[2][2].x.to_bits() ^ t.ids[0]
             }
-            Child::Spheres { .. } => 0,
+            Child::Analytic { .. } => 0,
         }
     }
 
@@ -324,24 +330,23 @@ impl Bvh4 {
     fn leaf(&mut self, shapes: &Primitives, (mut prims, n): LeafPrims) -> u32 {
         let prims = &mut prims[..n];
         prims.sort_unstable();
-        if shapes.is_sphere(prims[0]) {
-            let first = self.spheres.len();
-            self.spheres
-                .extend(prims.iter().map(|&p| match shapes.shape(p) {
-                    Shape::Sphere { center, radius } => SphereRecord {
-                        center,
-                        radius,
-                        id: p,
-                    },
+        if shapes.is_analytic(prims[0]) {
+            let first = self.analytic.len();
+            self.analytic.extend(prims.iter().map(|&p| AnalyticRecord {
+                shape: match shapes.shape(p) {
+                    Shape::Sphere { center, radius } => Analytic::Sphere { center, radius },
+                    Shape::Curved { index, .. } => Analytic::Curved(index),
                     Shape::Triangle(_) => unreachable!("a leaf holds one kind"),
-                }));
+                },
+                id: p,
+            }));
             encode_leaf(first, n, true)
         } else {
             let block = self.triangles.len();
             self.triangles
                 .push(Tri4::new(prims.iter().map(|&p| match shapes.shape(p) {
                     Shape::Triangle(v) => (v, p),
-                    Shape::Sphere { .. } => unreachable!("a leaf holds one kind"),
+                    _ => unreachable!("a leaf holds one kind"),
                 })));
             encode_leaf(block, n, false)
         }

@@ -5,6 +5,7 @@ use anyhow::{Result, bail};
 use clap::Args;
 
 use raio::raster::{Method, RasterOptions, RasterStats, raster};
+use raio::tessellate::Level;
 
 use super::render::{RenderArgs, check_output, prepare};
 
@@ -114,7 +115,20 @@ pub fn summary(stats: &RasterStats) -> String {
     )
 }
 
-/// One line per tessellated sphere (the first ten), with its level of detail and error.
+/// A level of detail in words: its size, its error and how big the shape looks.
+fn level_text(level: &Level) -> String {
+    let size = match (level.projected_radius_px, level.error_px) {
+        (Some(r), Some(e)) => format!("projected radius {r:.1} px, error {e:.3} px"),
+        _ => "reaches the eye plane: finest level".to_string(),
+    };
+    format!(
+        "({} triangles), geometric error {:.3e}, {size}",
+        level.triangles, level.error
+    )
+}
+
+/// One line per tessellated sphere and curved shape (the first ten of each), with its level of
+/// detail and error.
 pub fn sphere_lines(stats: &RasterStats) -> Vec<String> {
     const SHOWN: usize = 10;
     let mut lines: Vec<String> = stats
@@ -122,13 +136,12 @@ pub fn sphere_lines(stats: &RasterStats) -> Vec<String> {
         .iter()
         .take(SHOWN)
         .map(|lod| {
-            let size = match (lod.projected_radius_px, lod.error_px) {
-                (Some(r), Some(e)) => format!("projected radius {r:.1} px, error {e:.3} px"),
-                _ => "reaches the eye plane: finest level".to_string(),
-            };
             format!(
-                "sphere {}: {} segments x {} rings ({} triangles), geometric error {:.3e}, {size}",
-                lod.sphere, lod.segments, lod.rings, lod.triangles, lod.error
+                "sphere {}: {} segments x {} rings {}",
+                lod.sphere,
+                lod.level.segments,
+                lod.level.rings,
+                level_text(&lod.level)
             )
         })
         .collect();
@@ -136,11 +149,31 @@ pub fn sphere_lines(stats: &RasterStats) -> Vec<String> {
         let worst = stats
             .spheres
             .iter()
-            .filter_map(|l| l.error_px)
+            .filter_map(|l| l.level.error_px)
             .fold(0.0f64, f64::max);
         lines.push(format!(
             "... and {} more spheres (largest error {worst:.3} px)",
             stats.spheres.len() - SHOWN
+        ));
+    }
+    lines.extend(stats.curved.iter().take(SHOWN).map(|lod| {
+        let tube = if lod.level.rings > 1 {
+            format!(" x {} around the tube", lod.level.rings)
+        } else {
+            String::new()
+        };
+        format!(
+            "{} (curved shape {}): {} segments{tube} {}",
+            lod.kind,
+            lod.curved,
+            lod.level.segments,
+            level_text(&lod.level)
+        )
+    }));
+    if stats.curved.len() > SHOWN {
+        lines.push(format!(
+            "... and {} more curved shapes",
+            stats.curved.len() - SHOWN
         ));
     }
     lines

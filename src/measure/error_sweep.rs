@@ -220,10 +220,14 @@ impl Bench<'_> {
             let worst_px = stats
                 .spheres
                 .iter()
-                .filter_map(|s| s.error_px)
+                .filter_map(|s| s.level.error_px)
                 .fold(0.0f64, f64::max);
-            let worst = stats.spheres.iter().map(|s| s.error).fold(0.0f64, f64::max);
-            let triangles: usize = stats.spheres.iter().map(|s| s.triangles).sum();
+            let worst = stats
+                .spheres
+                .iter()
+                .map(|s| s.level.error)
+                .fold(0.0f64, f64::max);
+            let triangles: usize = stats.spheres.iter().map(|s| s.level.triangles).sum();
             rows.push(Row {
                 section: "raster",
                 setting: format!("{tolerance} px"),

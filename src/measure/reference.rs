@@ -5,11 +5,14 @@
 //! each run of 32 consecutive primitives (and around each group of 32 runs), padded by 1e-9
 //! relative, far beyond its rounding; a run whose box the ray misses is skipped. Meshes come in
 //! spatially coherent order, so the knot's million triangles cost a few thousand box tests per
-//! ray instead of a million triangle tests.
+//! ray instead of a million triangle tests. Curved shapes (cylinders, cones, disks, tori) are
+//! already f64 in the BVH path: the reference calls the same code
+//! ([`CurvedShape::intersect_f64`]) on the exact f64 ray.
 
 use glam::DVec3;
 
 use crate::accel::triangle::intersect_triangle_f64;
+use crate::curved::CurvedShape;
 use crate::ray::Ray;
 use crate::scene::Scene;
 use crate::scene::{Hit, PrimNumbering, PrimRef};
@@ -26,6 +29,7 @@ const BOX_MARGIN: f64 = 1e-9;
 enum Shape {
     Triangle([DVec3; 3]),
     Sphere { center: DVec3, radius: f64 },
+    Curved(CurvedShape),
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -50,6 +54,13 @@ impl Bounds64 {
                 min: center - DVec3::splat(radius),
                 max: center + DVec3::splat(radius),
             },
+            Shape::Curved(shape) => {
+                let (min, max) = shape.bounds();
+                Bounds64 {
+                    min: min.as_dvec3(),
+                    max: max.as_dvec3(),
+                }
+            }
         }
     }
 
@@ -153,9 +164,10 @@ fn intersect_sphere_f64(ray: &Ray64, center: DVec3, radius: f64, t_max: f64) -> 
 }
 
 impl Reference {
-    /// Converts the scene's triangles, spheres and planes to f64.
+    /// Converts the scene's triangles, spheres, curved shapes and planes to f64.
     pub fn new(scene: &Scene) -> Reference {
-        let mut shapes = Vec::with_capacity(scene.triangle_count() + scene.spheres.len());
+        let mut shapes =
+            Vec::with_capacity(scene.triangle_count() + scene.spheres.len() + scene.curved.len());
         for mesh in &scene.meshes {
             shapes.extend(
                 mesh.triangles
@@ -167,6 +179,7 @@ impl Reference {
             center: s.center.as_dvec3(),
             radius: f64::from(s.radius),
         }));
+        shapes.extend(scene.curved.iter().map(|c| Shape::Curved(c.shape)));
         let run_bounds: Vec<Bounds64> = shapes
             .chunks(RUN)
             .map(|run| {
@@ -199,6 +212,9 @@ impl Reference {
             Shape::Sphere { center, radius } => {
                 intersect_sphere_f64(ray, center, radius, t_max).map(|t| (t, [0.0; 3]))
             }
+            Shape::Curved(shape) => shape
+                .intersect_f64(ray.origin, ray.dir, ray.t_min, t_max)
+                .map(|t| (t, [0.0; 3])),
         }
     }
 

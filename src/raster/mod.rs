@@ -1,6 +1,6 @@
 //! The z-buffer rasterizer, the independent cross-check of what the ray tracer sees. Every
-//! triangle — mesh triangles, analytic spheres tessellated at a level of detail chosen from their
-//! projected size, infinite planes as four triangles with vertices at infinity — goes through
+//! triangle — mesh triangles, analytic spheres and curved shapes tessellated at a level of detail
+//! chosen from their projected size, infinite planes as four triangles with vertices at infinity — goes through
 //! the camera's clip-from-world matrix, is clipped in homogeneous space against the near plane
 //! and the frustum (widened by the sample filter's reach) before the divide, and covers the same
 //! sample positions the tracer traces under a top-left fill rule. A reversed-Z float depth
@@ -12,9 +12,9 @@
 //! sees and where (perspective-correct barycentrics; for planes, plane coordinates turned into a
 //! ray parameter). From there on the code is the tracer's: [`crate::develop::shade`] builds the
 //! surface point and shades it, with shadow and reflection rays through the shared BVH. Triangles
-//! and planes take their point from the rasterizer's interpolation; a sphere takes it from the
-//! exact sphere under the sample (its tessellation decides only what is visible, and its
-//! geometric error is reported).
+//! and planes take their point from the rasterizer's interpolation; a sphere or curved shape takes
+//! it from the exact surface under the sample (its tessellation decides only what is visible, and
+//! its geometric error is reported).
 
 mod clip;
 mod scanline;
@@ -40,7 +40,9 @@ use crate::ray::Ray;
 use crate::sample_buffer::{NO_PRIM, SampleBuffer, sample_positions};
 use crate::sampler::Samples;
 use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
-use crate::tessellate::{SphereLod, choose_lod, tessellate};
+use crate::tessellate::{
+    CurvedLod, SphereLod, choose_curved_lod, choose_lod, tessellate, tessellate_curved,
+};
 use crate::trace::{RayCounts, Tracer};
 use crate::window::PixelWindow;
 use clip::view_volume;
@@ -131,6 +133,8 @@ pub struct RasterStats {
     pub areas: AreaCounts,
     /// The level of detail and error of each sphere.
     pub spheres: Vec<SphereLod>,
+    /// The level of detail and error of each curved shape.
+    pub curved: Vec<CurvedLod>,
     /// Shadow and reflection rays cast while shading.
     pub rays: RayCounts,
     /// Wall time of visibility (z-buffer) work.
@@ -198,6 +202,16 @@ fn draw(
             choose_lod(i, radius, size, options.sphere_tolerance_px)
         })
         .collect();
+    let curved: Vec<CurvedLod> = scene
+        .curved
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let (center, radius) = c.shape.bounding_sphere();
+            let size = projected_radius_px(camera, &clip_from_world, center, radius);
+            choose_curved_lod(i, &c.shape, size, options.sphere_tolerance_px)
+        })
+        .collect();
     let viewer = match camera.center_of_projection() {
         Some(eye) => Viewer::Eye(eye.as_dvec3()),
         None => {
@@ -225,7 +239,15 @@ fn draw(
             .spheres
             .iter()
             .zip(&spheres)
-            .map(|(s, lod)| tessellate(s.center.as_dvec3(), f64::from(s.radius), lod.segments))
+            .map(|(s, lod)| {
+                tessellate(s.center.as_dvec3(), f64::from(s.radius), lod.level.segments)
+            })
+            .collect(),
+        curved: scene
+            .curved
+            .iter()
+            .zip(&curved)
+            .map(|(c, lod)| tessellate_curved(&c.shape, lod.level.segments, lod.level.rings))
             .collect(),
     };
     let spp = samples.spp.max(1) as usize;
@@ -269,6 +291,7 @@ fn draw(
         .collect();
     let mut stats = RasterStats {
         spheres,
+        curved,
         method: options.method,
         threads: rayon::current_num_threads(),
         ..RasterStats::default()
@@ -380,7 +403,8 @@ impl ZBuffer {
 }
 
 /// The rasterizer's answer for one sample in the tracer's terms: the ray parameter of the
-/// rasterized point on triangles and planes, of the exact sphere under the sample on spheres.
+/// rasterized point on triangles and planes, of the exact surface under the sample on spheres
+/// and curved shapes.
 fn resolve(scene: &Scene, numbering: &PrimNumbering, ray: &Ray, prim: u32, bary: [f32; 3]) -> Hit {
     let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
     let along = |q: DVec3| (q - o).dot(d) / d.length_squared();
@@ -401,6 +425,12 @@ fn resolve(scene: &Scene, numbering: &PrimNumbering, ray: &Ray, prim: u32, bary:
                 ray.origin, ray.dir, s.center, s.radius, ray.t_min, ray.t_max,
             )
             .map_or_else(|| along(s.center.as_dvec3()), f64::from)
+        }
+        PrimRef::Curved(k) => {
+            let shape = &scene.curved[k].shape;
+            shape
+                .intersect(ray.origin, ray.dir, ray.t_min, ray.t_max)
+                .map_or_else(|| along(shape.bounding_sphere().0), f64::from)
         }
         PrimRef::Plane(k) => {
             let (point, tangent, bitangent) = plane_frame(&scene.planes[k]);

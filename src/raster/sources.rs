@@ -1,5 +1,5 @@
 //! What the rasterizer draws: every primitive of the scene as clip-space triangles tagged with the
-//! scene's primitive ids — mesh triangles, sphere tessellations, infinite planes as fans reaching
+//! scene's primitive ids — mesh triangles, sphere and curved-shape tessellations, infinite planes as fans reaching
 //! to infinity — and the back-face test.
 
 use glam::{DMat4, DVec3, DVec4};
@@ -45,12 +45,14 @@ pub(super) struct Frame<'a> {
     pub viewer: Viewer,
     pub cull: bool,
     pub spheres: Vec<(Vec<DVec3>, Vec<[u32; 3]>)>,
+    pub curved: Vec<(Vec<DVec3>, Vec<[u32; 3]>)>,
 }
 
 impl Frame<'_> {
     /// Calls `draw` with every triangle of the scene, each tagged with the id the scene's
-    /// [`PrimNumbering`] gives its primitive (a sphere's tessellation and a plane's fan share
-    /// their primitive's id).
+    /// [`PrimNumbering`] gives its primitive (a sphere's or curved shape's tessellation and a
+    /// plane's fan share their primitive's id). Open cylinders and cones and disks are seen from
+    /// both sides, so their triangles are never removed as back faces.
     pub(super) fn for_each_source(&self, mut draw: impl FnMut(&Source)) {
         let mut solid = |prim: u32, vertices: [DVec4; 3]| {
             draw(&Source {
@@ -76,6 +78,18 @@ impl Frame<'_> {
             let id = self.numbering.id(PrimRef::Sphere(s));
             for tri in triangles {
                 solid(id, tri.map(|i| positions[i as usize].extend(1.0)));
+            }
+        }
+        for (c, (positions, triangles)) in self.curved.iter().enumerate() {
+            let id = self.numbering.id(PrimRef::Curved(c));
+            let cullable = self.scene.curved[c].shape.kind.is_closed();
+            for tri in triangles {
+                draw(&Source {
+                    prim: id,
+                    vertices: tri.map(|i| positions[i as usize].extend(1.0)),
+                    attributes: BARYCENTRIC,
+                    cullable,
+                });
             }
         }
         for (k, plane) in self.scene.planes.iter().enumerate() {

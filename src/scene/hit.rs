@@ -8,6 +8,8 @@ pub enum PrimRef {
     Triangle { mesh: usize, triangle: usize },
     /// `Scene::spheres[i]`.
     Sphere(usize),
+    /// `Scene::curved[i]`.
+    Curved(usize),
     /// `Scene::planes[i]`.
     Plane(usize),
 }
@@ -17,7 +19,7 @@ pub enum PrimRef {
 pub struct Hit {
     /// Ray parameter.
     pub t: f32,
-    /// Primitive id (triangles first, in mesh order, then spheres, then planes).
+    /// Primitive id (triangles first, in mesh order, then spheres, curved shapes, planes).
     pub prim: u32,
     /// Barycentric weights of a triangle's vertices 0, 1, 2 (zero for other primitives).
     pub bary: [f32; 3],

@@ -15,6 +15,7 @@ use glam::{Vec2, Vec3};
 
 use crate::bounds::Bounds;
 use crate::camera::CameraSpec;
+use crate::curved::CurvedShape;
 use crate::error::{Error, Result};
 use crate::light::{Attenuation, Light};
 use crate::limits::DEFAULT_MAX_DEPTH;
@@ -52,6 +53,15 @@ pub struct Sphere {
     pub center: Vec3,
     /// Radius (> 0).
     pub radius: f32,
+    /// Index into `Scene::materials`.
+    pub material: usize,
+}
+
+/// An analytic cylinder, cone, disk or torus.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curved {
+    /// The shape, placed in world space.
+    pub shape: CurvedShape,
     /// Index into `Scene::materials`.
     pub material: usize,
 }
@@ -116,6 +126,8 @@ pub struct Scene {
     pub meshes: Vec<Mesh>,
     /// Analytic spheres.
     pub spheres: Vec<Sphere>,
+    /// Analytic cylinders, cones, disks and tori.
+    pub curved: Vec<Curved>,
     /// Infinite planes.
     pub planes: Vec<Plane>,
     /// Materials; every primitive's material index is valid.
@@ -173,7 +185,8 @@ impl Scene {
         Ok(scene)
     }
 
-    /// The bounds of the finite geometry (meshes and spheres; planes are unbounded).
+    /// The bounds of the finite geometry (meshes, spheres and curved shapes; planes are
+    /// unbounded).
     pub fn bounds(&self) -> Bounds {
         let mut b = Bounds::EMPTY;
         for mesh in &self.meshes {
@@ -184,6 +197,11 @@ impl Scene {
         for s in &self.spheres {
             b.grow(s.center - Vec3::splat(s.radius));
             b.grow(s.center + Vec3::splat(s.radius));
+        }
+        for c in &self.curved {
+            let (lo, hi) = c.shape.bounds();
+            b.grow(lo);
+            b.grow(hi);
         }
         b
     }
@@ -251,6 +269,15 @@ impl Scene {
                     "sphere {i}: needs a finite centre, a radius > 0 and a material"
                 ));
             }
+        }
+        for (i, c) in self.curved.iter().enumerate() {
+            let name = c.shape.kind.name();
+            if c.material >= nmat {
+                return Err(format!("{name} (curved shape {i}) uses a missing material"));
+            }
+            c.shape
+                .check()
+                .map_err(|e| format!("{name} (curved shape {i}): {e}"))?;
         }
         for (i, p) in self.planes.iter().enumerate() {
             if p.material >= nmat

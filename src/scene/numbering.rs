@@ -1,5 +1,6 @@
 //! The primitive ids every visibility query answers with: a scene's triangles first, mesh by
-//! mesh, then its spheres, then its planes. The BVH and the f64 reference number alike.
+//! mesh, then its spheres, its curved shapes, its planes. The BVH and the f64 reference number
+//! alike.
 
 use super::{PrimRef, Scene};
 
@@ -10,7 +11,9 @@ pub struct PrimNumbering {
     mesh_first_id: Vec<u32>,
     /// The id of the first sphere (the number of triangles).
     first_sphere: u32,
-    /// The id of the first plane (triangles plus spheres).
+    /// The id of the first curved shape (triangles plus spheres).
+    first_curved: u32,
+    /// The id of the first plane (triangles, spheres and curved shapes).
     first_plane: u32,
 }
 
@@ -23,10 +26,12 @@ impl PrimNumbering {
             mesh_first_id.push(next);
             next += mesh.triangles.len() as u32;
         }
+        let first_curved = next + scene.spheres.len() as u32;
         PrimNumbering {
             mesh_first_id,
             first_sphere: next,
-            first_plane: next + scene.spheres.len() as u32,
+            first_curved,
+            first_plane: first_curved + scene.curved.len() as u32,
         }
     }
 
@@ -35,7 +40,7 @@ impl PrimNumbering {
         self.first_sphere
     }
 
-    /// The id of the first plane (the number of triangles and spheres).
+    /// The id of the first plane (the number of triangles, spheres and curved shapes).
     pub fn first_plane(&self) -> u32 {
         self.first_plane
     }
@@ -51,8 +56,10 @@ impl PrimNumbering {
         if id < self.first_sphere {
             let (mesh, triangle) = self.triangle(id);
             PrimRef::Triangle { mesh, triangle }
-        } else if id < self.first_plane {
+        } else if id < self.first_curved {
             PrimRef::Sphere((id - self.first_sphere) as usize)
+        } else if id < self.first_plane {
+            PrimRef::Curved((id - self.first_curved) as usize)
         } else {
             PrimRef::Plane((id - self.first_plane) as usize)
         }
@@ -63,6 +70,7 @@ impl PrimNumbering {
         match prim {
             PrimRef::Triangle { mesh, triangle } => self.mesh_first_id[mesh] + triangle as u32,
             PrimRef::Sphere(i) => self.first_sphere + i as u32,
+            PrimRef::Curved(i) => self.first_curved + i as u32,
             PrimRef::Plane(i) => self.first_plane + i as u32,
         }
     }

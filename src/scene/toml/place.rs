@@ -52,6 +52,7 @@ fn merge(scene: &mut Scene, placed: Scene, transform: &Transform, keep: Keep, fi
     let Scene {
         meshes,
         spheres,
+        curved,
         planes,
         mut materials,
         mut textures,
@@ -84,6 +85,11 @@ fn merge(scene: &mut Scene, placed: Scene, transform: &Transform, keep: Keep, fi
         sphere.material = material_of(sphere.material);
         transform.apply_sphere(&mut sphere);
         scene.spheres.push(sphere);
+    }
+    for mut c in curved {
+        c.material = material_of(c.material);
+        transform.apply_curved(&mut c.shape);
+        scene.curved.push(c);
     }
     for mut plane in planes {
         plane.material = material_of(plane.material);

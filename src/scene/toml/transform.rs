@@ -1,5 +1,5 @@
-//! `translate`, `rotate` and `scale` of meshes and placed glTF files, and applying the resulting
-//! affine transform to geometry, lights and cameras.
+//! `translate`, `rotate` and `scale` of meshes and placed glTF files (and `rotate` of a torus),
+//! and applying the resulting affine transform to geometry, lights and cameras.
 //!
 //! The transform is M = T · Rz · Ry · Rx · S: scale first, then rotate about the world X axis,
 //! then about Y, then about Z (angles in degrees, counter-clockwise looking down the axis
@@ -8,6 +8,7 @@
 use glam::{Mat3, Mat4, Vec3};
 
 use crate::camera::CameraSpec;
+use crate::curved::CurvedShape;
 use crate::light::Light;
 use crate::projection::Projection;
 use crate::scene::{Mesh, Plane, Sphere};
@@ -88,6 +89,22 @@ impl Transform {
     pub fn apply_sphere(&self, sphere: &mut Sphere) {
         sphere.center = self.point(sphere.center);
         sphere.radius *= self.mean_scale();
+    }
+
+    /// Transforms a curved shape: its frame moves and turns with M (kept orthonormal and
+    /// right-handed: the shapes are symmetric about their axis, so a mirroring changes nothing
+    /// but the frame's handedness), its lengths scale by [`Transform::mean_scale`], as a
+    /// sphere's radius does.
+    pub fn apply_curved(&self, shape: &mut CurvedShape) {
+        if self.is_identity() {
+            return;
+        }
+        let y = self.vector(shape.axes[1]).normalize_or_zero();
+        let x = self.vector(shape.axes[0]);
+        let x = (x - x.dot(y) * y).normalize_or_zero();
+        shape.origin = self.point(shape.origin);
+        shape.axes = [x, y, x.cross(y)];
+        shape.kind = shape.kind.scaled(self.mean_scale());
     }
 
     /// Transforms a plane.
