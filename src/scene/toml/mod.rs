@@ -1,12 +1,13 @@
 //! The TOML scene format (documented field by field in `scenes/README.md`): render settings, a
-//! camera, materials of the lecture's model, spheres, planes, lights, inline and procedural
-//! meshes, and glTF files placed with a transform.
+//! camera, materials of the lecture's model, spheres, cylinders, cones, disks, tori, planes,
+//! lights, inline and procedural meshes, and glTF files placed with a transform.
 //!
 //! Every field has a default, so an empty file is an empty scene; unknown fields, non-finite
 //! numbers and fields that have no effect where they are written are errors naming the file and
 //! the table (with its line).
 
 mod camera;
+mod curved;
 mod mesh;
 mod objects;
 mod paths;
@@ -94,6 +95,18 @@ impl Builder<'_> {
         }
         for (i, t) in d.sphere.into_iter().enumerate() {
             self.sphere(i + 1, t)?;
+        }
+        for (i, t) in d.cylinder.into_iter().enumerate() {
+            self.cylinder(i + 1, t)?;
+        }
+        for (i, t) in d.cone.into_iter().enumerate() {
+            self.cone(i + 1, t)?;
+        }
+        for (i, t) in d.disk.into_iter().enumerate() {
+            self.disk(i + 1, t)?;
+        }
+        for (i, t) in d.torus.into_iter().enumerate() {
+            self.torus(i + 1, t)?;
         }
         for (i, t) in d.plane.into_iter().enumerate() {
             self.plane(i + 1, t)?;

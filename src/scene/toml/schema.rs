@@ -120,6 +120,14 @@ pub struct Document {
     pub material: Vec<Spanned<MaterialTable>>,
     /// `[[sphere]]`.
     pub sphere: Vec<Spanned<SphereTable>>,
+    /// `[[cylinder]]`.
+    pub cylinder: Vec<Spanned<CylinderTable>>,
+    /// `[[cone]]`.
+    pub cone: Vec<Spanned<ConeTable>>,
+    /// `[[disk]]`.
+    pub disk: Vec<Spanned<DiskTable>>,
+    /// `[[torus]]`.
+    pub torus: Vec<Spanned<TorusTable>>,
     /// `[[plane]]`.
     pub plane: Vec<Spanned<PlaneTable>>,
     /// `[[light]]`.
@@ -241,6 +249,51 @@ pub struct MaterialTable {
 pub struct SphereTable {
     pub center: Option<Xyz>,
     pub radius: Option<Num>,
+    pub material: Option<String>,
+}
+
+/// `[[cylinder]]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CylinderTable {
+    pub base: Option<Xyz>,
+    pub cap: Option<Xyz>,
+    pub radius: Option<Num>,
+    pub open: Option<bool>,
+    pub material: Option<String>,
+}
+
+/// `[[cone]]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ConeTable {
+    pub base: Option<Xyz>,
+    pub base_radius: Option<Num>,
+    pub cap: Option<Xyz>,
+    pub cap_radius: Option<Num>,
+    pub open: Option<bool>,
+    pub material: Option<String>,
+}
+
+/// `[[disk]]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DiskTable {
+    pub center: Option<Xyz>,
+    pub normal: Option<Xyz>,
+    pub radius: Option<Num>,
+    pub hole_radius: Option<Num>,
+    pub material: Option<String>,
+}
+
+/// `[[torus]]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TorusTable {
+    pub center: Option<Xyz>,
+    pub major_radius: Option<Num>,
+    pub minor_radius: Option<Num>,
+    pub rotate: Option<Xyz>,
     pub material: Option<String>,
 }
 
