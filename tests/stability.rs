@@ -2,7 +2,8 @@
 //! it makes an image, the real integrator ([`render`]); every case also runs a naive method on
 //! the same input in the same test — Möller–Trumbore (obvhs's own `Triangle::intersect` and
 //! `intersect_embree`), the textbook plane-then-inside triangle test, a fixed 1e-4 offset, the
-//! textbook quadratic, obvhs's own CWBVH traversal — and asserts that the naive method fails
+//! textbook quadratic, the textbook closed-form (Ferrari–Cardano) torus quartic on unshifted
+//! coefficients, obvhs's own CWBVH traversal — and asserts that the naive method fails
 //! there, so the suite has teeth. Exact answers come from the f64 reference ([`Reference`]).
 //!
 //! Not here: z-fighting in the rasterizer (faces 1e-4 apart at distance 100), which needs the
@@ -14,10 +15,11 @@ use std::collections::HashSet;
 use std::time::Duration;
 
 use common::{icosphere, lambert, quad};
-use glam::{Vec3, Vec3A};
+use glam::{DVec3, Vec3, Vec3A};
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::CameraSpec;
 use raio::camera::{Camera, look_at};
+use raio::curved::{CurvedKind, CurvedShape};
 use raio::light::{Attenuation, Light, LightKind};
 use raio::material::Material;
 use raio::measure::reference::Reference;
@@ -26,8 +28,8 @@ use raio::projection::Projection;
 use raio::ray::{Ray, SHADOW_EPSILON};
 use raio::render::render;
 use raio::sampler::PixelRng;
+use raio::scene::{Curved, Mesh, Plane, Scene, Sphere};
 use raio::scene::{Hit, PrimRef};
-use raio::scene::{Mesh, Plane, Scene, Sphere};
 use raio::surface::surface_point;
 
 /// The fixed offset of the naive spawn: 1e-4 along the normal.
@@ -1079,5 +1081,183 @@ fn grazing_reflections_do_not_hit_their_own_surface() {
     assert!(
         naive_self_hits > 0,
         "the naive reflection offset should self-hit"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// The torus's quartic.
+
+/// The textbook torus test: the quartic in t formed from the ray as given (origin unshifted,
+/// direction not normalised), solved in closed form — Ferrari's depressed quartic, its resolvent
+/// cubic by Cardano, two quadratics — in f64. The nearest root above `t_min`.
+fn textbook_torus(ray: &Ray, centre: Vec3, major: f64, minor: f64) -> Option<f64> {
+    let o = (ray.origin - centre).as_dvec3();
+    let d = ray.dir.as_dvec3();
+    let (dd, od) = (d.dot(d), o.dot(d));
+    let k = o.dot(o) + major * major - minor * minor;
+    let big = 4.0 * major * major;
+    let e = [
+        k * k - big * (o.x * o.x + o.z * o.z),
+        4.0 * od * k - 2.0 * big * (o.x * d.x + o.z * d.z),
+        2.0 * dd * k + 4.0 * od * od - big * (d.x * d.x + d.z * d.z),
+        4.0 * dd * od,
+        dd * dd,
+    ];
+    let (a, b, c, dc) = (e[3] / e[4], e[2] / e[4], e[1] / e[4], e[0] / e[4]);
+    // x = y − a/4: y⁴ + p y² + q y + r = 0.
+    let p = b - 3.0 * a * a / 8.0;
+    let q = c - a * b / 2.0 + a * a * a / 8.0;
+    let r = dc - a * c / 4.0 + a * a * b / 16.0 - 3.0 * a.powi(4) / 256.0;
+    // Resolvent m³ + p m² + (p²/4 − r) m − q²/8 = 0, its largest real root by Cardano.
+    let (ca, cb, cc) = (p, p * p / 4.0 - r, -q * q / 8.0);
+    let pp = cb - ca * ca / 3.0;
+    let qq = 2.0 * ca.powi(3) / 27.0 - ca * cb / 3.0 + cc;
+    let disc = (qq / 2.0).powi(2) + (pp / 3.0).powi(3);
+    let z = if disc > 0.0 {
+        (-qq / 2.0 + disc.sqrt()).cbrt() + (-qq / 2.0 - disc.sqrt()).cbrt()
+    } else {
+        let rr = (-pp / 3.0).sqrt();
+        2.0 * rr * ((-qq / (2.0 * rr.powi(3))).clamp(-1.0, 1.0).acos() / 3.0).cos()
+    };
+    let m = z - ca / 3.0;
+    let mut roots = Vec::new();
+    let mut quadratic = |b: f64, c: f64| {
+        let disc = b * b - 4.0 * c;
+        if disc >= 0.0 {
+            roots.push((-b - disc.sqrt()) / 2.0);
+            roots.push((-b + disc.sqrt()) / 2.0);
+        }
+    };
+    if m > 0.0 {
+        // (y² + p/2 + m)² = 2m (y − q/(4m))².
+        let s = (2.0 * m).sqrt();
+        quadratic(-s, p / 2.0 + m + q / (2.0 * s));
+        quadratic(s, p / 2.0 + m - q / (2.0 * s));
+    } else {
+        // Biquadratic: y² = (−p ± √(p² − 4r)) / 2.
+        let disc = p * p - 4.0 * r;
+        if disc >= 0.0 {
+            for y2 in [(-p - disc.sqrt()) / 2.0, (-p + disc.sqrt()) / 2.0] {
+                if y2 >= 0.0 {
+                    roots.extend([-y2.sqrt(), y2.sqrt()]);
+                }
+            }
+        }
+    }
+    roots
+        .into_iter()
+        .map(|y| y - a / 4.0)
+        .filter(|&t| t > f64::from(ray.t_min))
+        .min_by(f64::total_cmp)
+}
+
+/// How far a point lies from the torus (R, r) around the y axis through `centre`.
+fn torus_distance(p: DVec3, centre: Vec3, major: f64, minor: f64) -> f64 {
+    let q = p - centre.as_dvec3();
+    ((q.x.hypot(q.z) - major).hypot(q.y) - minor).abs()
+}
+
+/// A torus (R = 1, r = 0.25) seen from 1e3 and 1e4 away, and rays grazing its tube from close by:
+/// raio's hit points lie on the surface to 1e-9 of r (f64) and its f32 t within 1e-6 relative of
+/// them, its hit/miss answer right on every grazing ray; the textbook closed form on the
+/// unshifted quartic must put points off the surface by more than 1e-3·r or miss hits.
+#[test]
+fn the_torus_quartic_stays_exact_where_the_closed_form_fails() {
+    let (major, minor) = (1.0f64, 0.25f64);
+    let centre = Vec3::new(2.0, -1.0, 3.0);
+    let shape = CurvedShape::new(
+        CurvedKind::Torus {
+            major: major as f32,
+            minor: minor as f32,
+        },
+        centre,
+        Vec3::Y,
+    );
+    let mut scene = scene_of(vec![], vec![], vec![]);
+    scene.curved.push(Curved { shape, material: 0 });
+    let accel = accel_of(&scene);
+    for distance in [1.0e3f32, 1.0e4] {
+        let eye = centre + Vec3::new(0.3, 0.5, 0.8).normalize() * distance;
+        let forward = (centre - eye).normalize();
+        let side = forward.any_orthonormal_vector();
+        let up = forward.cross(side);
+        let spread = 1.3 * (major + minor) as f32 / distance;
+        let (mut hits, mut worst, mut worst_t) = (0, 0.0f64, 0.0f64);
+        let (mut naive_worst, mut naive_missed) = (0.0f64, 0);
+        for j in 0..48 {
+            for i in 0..48 {
+                let (u, v) = ((i as f32 + 0.5) / 24.0 - 1.0, (j as f32 + 0.5) / 24.0 - 1.0);
+                let ray = Ray::new(eye, forward + (side * u + up * v) * spread);
+                let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
+                let Some(t) = shape.intersect_f64(o, d, 0.0, f64::INFINITY) else {
+                    continue;
+                };
+                hits += 1;
+                worst = worst.max(torus_distance(o + d * t, centre, major, minor) / minor);
+                let fast = accel
+                    .intersect(&ray)
+                    .map_or(f64::INFINITY, |h| f64::from(h.t));
+                worst_t = worst_t.max((fast - t).abs() / t);
+                match textbook_torus(&ray, centre, major, minor) {
+                    Some(tn) => {
+                        let off = torus_distance(o + d * tn, centre, major, minor) / minor;
+                        naive_worst = naive_worst.max(off);
+                    }
+                    None => naive_missed += 1,
+                }
+            }
+        }
+        println!(
+            "torus from {distance:e}: {hits} hits; surface distance / r: raio {worst:.2e} (f32 t within {worst_t:.1e}), textbook {naive_worst:.2e} with {naive_missed} hits missed"
+        );
+        assert!(hits > 400, "{distance}: {hits} hits");
+        assert!(
+            worst <= 1e-9,
+            "{distance}: raio's points are {worst:e} r off"
+        );
+        assert!(
+            worst_t <= 1e-6,
+            "{distance}: the BVH's t is {worst_t:e} off"
+        );
+        assert!(
+            naive_worst > 1e-3 || naive_missed > 0,
+            "{distance}: the closed form should fail"
+        );
+    }
+    // Grazing the outer equator from 3 units away: the ray in the major plane at distance
+    // R + r ∓ ε from the axis hits (just inside) or misses (just outside).
+    let (mut wrong, mut naive_wrong, mut rays) = (0, 0, 0);
+    for k in 1..=40 {
+        let eps = 10f64.powf(-1.0 - 4.0 * f64::from(k) / 40.0);
+        for (offset, inside) in [(major + minor - eps, true), (major + minor + eps, false)] {
+            let ray = Ray::new(
+                centre + Vec3::new(-3.0, 0.0, offset as f32),
+                Vec3::new(1.0, 0.0, 0.0),
+            );
+            let truth = f64::from(ray.origin.z) - f64::from(centre.z) < major + minor;
+            assert_eq!(
+                truth, inside,
+                "the offset {offset} rounds across the silhouette"
+            );
+            rays += 1;
+            if accel.intersect(&ray).is_some() != truth {
+                wrong += 1;
+            }
+            let naive = textbook_torus(&ray, centre, major, minor).filter(|&t| {
+                let p = ray.origin.as_dvec3() + ray.dir.as_dvec3() * t;
+                torus_distance(p, centre, major, minor) < 1e-6
+            });
+            if naive.is_some() != truth {
+                naive_wrong += 1;
+            }
+        }
+    }
+    println!(
+        "grazing the tube: {rays} rays, raio wrong on {wrong}, the closed form on {naive_wrong}"
+    );
+    assert_eq!(wrong, 0, "raio misjudges grazing rays");
+    assert!(
+        naive_wrong > 0,
+        "the closed form should misjudge grazing rays"
     );
 }
