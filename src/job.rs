@@ -8,12 +8,14 @@ use std::path::{Path, PathBuf};
 use crate::accel::{Accel, BuildPreset};
 use crate::area_light::{AreaSampling, MAX_AREA_SAMPLES};
 use crate::camera::{Camera, CameraSpec, ThinLens};
+use crate::environment::MAX_ENVIRONMENT_SAMPLES;
 use crate::error::{Error, Result};
 use crate::light::LightKind;
 use crate::limits::{DEFAULT_HEIGHT, DEFAULT_WIDTH, check_size};
 use crate::options::RenderOptions;
 use crate::projection::Projection;
 use crate::sampler::{PixelFilter, SamplePattern};
+use crate::scene::environment_map::{EnvironmentRadianceSource, environment, parse_source};
 use crate::scene::{Scene, builtin};
 use crate::shard::Shard;
 use crate::view::{ProjectionKind, framing_camera};
@@ -63,6 +65,10 @@ pub struct JobSpec {
     pub light_samples: Option<u32>,
     /// Depth of field for the camera: the lens diameter, replacing the scene camera's lens.
     pub aperture: Option<f32>,
+    /// Light from all around, replacing the scene's: `R,G,B` (or one number) or a map file.
+    pub environment: Option<String>,
+    /// Environment rays per shading point and camera sample.
+    pub environment_samples: Option<u32>,
     /// Where that lens focuses (distance along the view direction); default: the scene camera's
     /// focus, else the distance to the centre of the scene's bounds.
     pub focus_distance: Option<f32>,
@@ -137,6 +143,7 @@ impl Job {
             scene.settings.shadows = false;
             max_depth = 0;
         }
+        set_environment(spec, &mut scene)?;
         if let Some(count) = spec.light_samples {
             set_light_samples(&mut scene, count)?;
         }
@@ -215,6 +222,37 @@ fn lens(spec: &JobSpec, camera: &CameraSpec, scene: &Scene) -> Result<Option<Thi
         aperture,
         focus_distance,
     }))
+}
+
+/// Applies `--environment` and `--environment-samples`.
+fn set_environment(spec: &JobSpec, scene: &mut Scene) -> Result<()> {
+    if let Some(text) = &spec.environment {
+        let source = match parse_source(text) {
+            Some(color) => EnvironmentRadianceSource::Color(color),
+            None => EnvironmentRadianceSource::File(Path::new(text)),
+        };
+        let samples =
+            spec.environment_samples
+                .or(scene.settings.environment.as_ref().map(|e| e.samples));
+        let environment = environment(source, 1.0, 0.0, samples)
+            .map_err(|e| Error::invalid(format!("--environment {text}: {e}")))?;
+        scene.settings.environment = Some(environment);
+    } else if let Some(samples) = spec.environment_samples {
+        if samples == 0 || samples > MAX_ENVIRONMENT_SAMPLES {
+            return Err(Error::invalid(format!(
+                "--environment-samples {samples}: expected 1 to {MAX_ENVIRONMENT_SAMPLES}"
+            )));
+        }
+        match &mut scene.settings.environment {
+            Some(e) => e.samples = samples,
+            None => {
+                return Err(Error::invalid(
+                    "--environment-samples: the scene has no environment (give --environment)",
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Gives every stratified area light of `scene` `count` samples.

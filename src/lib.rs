@@ -18,6 +18,7 @@ pub mod compare;
 pub mod curved;
 pub mod develop;
 pub mod dielectric;
+pub mod environment;
 pub mod error;
 pub mod farm;
 pub mod film;

@@ -121,16 +121,26 @@ pub fn shadow_ray(target: LightTarget, sp: &SurfacePoint, smooth: bool) -> Ray {
     }
 }
 
+/// What a shading point's occlusion ray is for (they are counted apart).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Occlusion {
+    /// A shadow ray towards a light (or a point of an area light).
+    Light,
+    /// A ray towards the environment.
+    Environment,
+}
+
 /// The local (direct) intensity at `sp`: ambient plus every light, each times the fraction of
 /// it that reaches `sp` along its shadow ray (`light_through`: zero when occluded, one when
-/// free, a colour through transparent surfaces). Area lights are sampled at points drawn from
-/// `rng` (the camera sample's generator).
+/// free, a colour through transparent surfaces), plus the environment's light on the diffuse
+/// term. Area lights and the environment are sampled by numbers drawn from `rng` (the camera
+/// sample's generator).
 pub fn shade(
     scene: &Scene,
     sp: &SurfacePoint,
     viewer: &Viewer,
     rng: &mut PixelRng,
-    mut light_through: impl FnMut(&Ray) -> Vec3,
+    mut light_through: impl FnMut(&Ray, Occlusion) -> Vec3,
 ) -> Vec3 {
     let material = &scene.materials[sp.material];
     let base = base_color(scene, sp);
@@ -169,7 +179,8 @@ pub fn shade(
             return;
         }
         if settings.shadows && emitter.light.casts_shadows {
-            let through = light_through(&shadow_ray(emitter.target, sp, method != Shading::Flat));
+            let shadow = shadow_ray(emitter.target, sp, method != Shading::Flat);
+            let through = light_through(&shadow, Occlusion::Light);
             if through == Vec3::ZERO {
                 return;
             }
@@ -197,6 +208,27 @@ pub fn shade(
                 intensity: light.intensity,
             }),
         }
+    }
+    if let Some(environment) = &settings.environment
+        && kd.max_element() > 0.0
+    {
+        let smooth = method != Shading::Flat;
+        let n = if smooth {
+            sp.shading_normal
+        } else {
+            sp.geometric_normal
+        };
+        let mut seen = Vec3::ZERO;
+        environment.for_each_sample(n, rng, |sample| {
+            let through = if settings.shadows {
+                let ray = shadow_ray(LightTarget::Direction(sample.direction), sp, smooth);
+                light_through(&ray, Occlusion::Environment)
+            } else {
+                Vec3::ONE
+            };
+            seen += sample.radiance * through;
+        });
+        color += kd * seen;
     }
     color
 }

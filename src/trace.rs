@@ -13,7 +13,7 @@ use crate::ray::Ray;
 use crate::sampler::PixelRng;
 use crate::scene::Hit;
 use crate::scene::Scene;
-use crate::shade::{Viewer, base_color, shade};
+use crate::shade::{Occlusion, Viewer, base_color, shade};
 use crate::surface::surface_point;
 use crate::visibility::Visibility;
 
@@ -28,12 +28,14 @@ pub struct RayCounts {
     pub reflection: u64,
     /// Refraction (transmission) rays.
     pub refraction: u64,
+    /// Occlusion rays towards the environment light.
+    pub environment: u64,
 }
 
 impl RayCounts {
     /// All rays.
     pub fn total(&self) -> u64 {
-        self.camera + self.shadow + self.reflection + self.refraction
+        self.camera + self.shadow + self.reflection + self.refraction + self.environment
     }
 
     /// Adds another tally.
@@ -42,6 +44,7 @@ impl RayCounts {
         self.shadow += other.shadow;
         self.reflection += other.reflection;
         self.refraction += other.refraction;
+        self.environment += other.environment;
     }
 }
 
@@ -144,7 +147,7 @@ impl<V: Visibility> Tracer<'_, V> {
     ) -> Sample {
         let Some(hit) = hit else {
             return Sample {
-                color: self.scene.settings.background,
+                color: self.escaped(ray),
                 depth: f32::INFINITY,
                 normal: Vec3::ZERO,
             };
@@ -181,6 +184,14 @@ impl<V: Visibility> Tracer<'_, V> {
             }
             // A ray that leaves through nothing while inside an absorbing medium is absorbed.
             None if absorption != Vec3::ZERO => Vec3::ZERO,
+            None => self.escaped(ray),
+        }
+    }
+
+    /// What a ray that leaves the scene sees: the environment along it, else the background.
+    fn escaped(&self, ray: &Ray) -> Vec3 {
+        match &self.scene.settings.environment {
+            Some(environment) => environment.radiance(ray.dir.normalize_or_zero()),
             None => self.scene.settings.background,
         }
     }
@@ -190,8 +201,12 @@ impl<V: Visibility> Tracer<'_, V> {
     /// absorption over each chord crossed (a filtered shadow, as POV-Ray makes it: the light is
     /// not bent on its way, so this is not a caustic). Scenes without
     /// a transparent material ask only whether anything is in the way.
-    fn light_through(&self, shadow: &Ray, counts: &mut RayCounts) -> Vec3 {
-        counts.shadow += 1;
+    fn light_through(&self, shadow: &Ray, kind: Occlusion, counts: &mut RayCounts) -> Vec3 {
+        let count = |counts: &mut RayCounts| match kind {
+            Occlusion::Light => counts.shadow += 1,
+            Occlusion::Environment => counts.environment += 1,
+        };
+        count(counts);
         if !self.has_glass {
             return if self.accel.occluded(shadow) {
                 Vec3::ZERO
@@ -230,7 +245,7 @@ impl<V: Visibility> Tracer<'_, V> {
             } else {
                 Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, ray.dir)
             };
-            counts.shadow += 1;
+            count(counts);
         }
         Vec3::ZERO
     }
@@ -253,8 +268,8 @@ impl<V: Visibility> Tracer<'_, V> {
             position: ray.origin,
             path_length: branch.path_length,
         };
-        let mut color = shade(self.scene, &sp, &viewer, rng, |shadow| {
-            self.light_through(shadow, counts)
+        let mut color = shade(self.scene, &sp, &viewer, rng, |shadow, kind| {
+            self.light_through(shadow, kind, counts)
         });
         let material = &self.scene.materials[sp.material];
         let deeper = branch.depth < self.max_depth;

@@ -202,6 +202,14 @@ pub struct JobArgs {
     /// scene camera's, else the centre of the scene).
     #[arg(long, value_name = "DISTANCE")]
     pub focus_distance: Option<f32>,
+    /// Light from all around for any scene: a uniform colour (R,G,B, or one number for a grey)
+    /// or an equirectangular radiance map (.hdr, .exr); it replaces the scene's environment and
+    /// background, and lights diffuse surfaces through importance-sampled occlusion rays.
+    #[arg(long, value_name = "FILE|COLOR")]
+    pub environment: Option<String>,
+    /// Environment rays per shading point and camera sample (default: the scene's, else 16).
+    #[arg(long, value_name = "N")]
+    pub environment_samples: Option<u32>,
     /// Pose the scene's glTF animations at this time, seconds (default: the rest pose).
     #[arg(long, value_name = "SECONDS", value_parser = parse_time)]
     pub time: Option<f32>,
@@ -285,6 +293,8 @@ impl JobArgs {
             light_samples: self.light_samples,
             aperture: self.aperture,
             focus_distance: self.focus_distance,
+            environment: self.environment.clone(),
+            environment_samples: self.environment_samples,
         })
     }
 }
@@ -416,11 +426,14 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             rays.camera,
             rays.shadow,
             rays.reflection,
-            if rays.refraction > 0 {
-                format!(", refraction {}", rays.refraction)
-            } else {
-                String::new()
-            },
+            [
+                ("refraction", rays.refraction),
+                ("environment", rays.environment)
+            ]
+            .iter()
+            .filter(|(_, n)| *n > 0)
+            .map(|(kind, n)| format!(", {kind} {n}"))
+            .collect::<String>(),
             stats.time.as_secs_f64(),
             stats.threads,
             stats.mrays_per_s(),

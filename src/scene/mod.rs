@@ -2,6 +2,7 @@
 //! independent of the file format it came from.
 
 pub mod builtin;
+pub mod environment_map;
 pub mod gltf;
 mod hit;
 mod normals;
@@ -16,6 +17,7 @@ use glam::{Vec2, Vec3};
 use crate::bounds::Bounds;
 use crate::camera::CameraSpec;
 use crate::curved::CurvedShape;
+use crate::environment::Environment;
 use crate::error::{Error, Result};
 use crate::light::{Attenuation, Light};
 use crate::limits::DEFAULT_MAX_DEPTH;
@@ -100,6 +102,9 @@ pub struct Settings {
     pub shadows: bool,
     /// Sample pattern, if the scene states one.
     pub pattern: Option<SamplePattern>,
+    /// Light from all around: what rays leaving the scene see (instead of `background`) and
+    /// light on diffuse surfaces.
+    pub environment: Option<Environment>,
 }
 
 impl Default for Settings {
@@ -115,6 +120,7 @@ impl Default for Settings {
             shading: Shading::Phong,
             shadows: true,
             pattern: None,
+            environment: None,
         }
     }
 }

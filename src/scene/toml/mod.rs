@@ -9,6 +9,7 @@
 mod area_light;
 mod camera;
 mod curved;
+mod environment;
 mod mesh;
 mod objects;
 mod paths;
@@ -77,6 +78,9 @@ struct Builder<'a> {
 impl Builder<'_> {
     fn build(&mut self, d: Document) -> std::result::Result<(), String> {
         self.scene.settings = settings::settings(d.render)?;
+        if let Some(t) = d.environment {
+            self.scene.settings.environment = Some(self.environment(t)?);
+        }
         for (i, t) in d.material.into_iter().enumerate() {
             self.material_table(i + 1, t)?;
         }

@@ -114,6 +114,8 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
 pub struct Document {
     /// `[render]`.
     pub render: Option<RenderTable>,
+    /// `[environment]`.
+    pub environment: Option<EnvironmentTable>,
     /// `[camera]` or `[[camera]]`.
     pub camera: Option<OneOrMany<CameraTable>>,
     /// `[[material]]`.
@@ -148,6 +150,17 @@ pub enum AttenuationName {
     InverseSquare,
     /// No falloff.
     None,
+}
+
+/// `[environment]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvironmentTable {
+    pub color: Option<Triple>,
+    pub file: Option<String>,
+    pub intensity: Option<Num>,
+    pub rotate: Option<Num>,
+    pub samples: Option<u32>,
 }
 
 /// `[render]`.

@@ -78,5 +78,7 @@ pub fn settings(table: Option<RenderTable>) -> Result<Settings, String> {
             }
             (p, _) => p,
         },
+        // `[environment]` is its own table (see `environment.rs`).
+        environment: None,
     })
 }
