@@ -62,6 +62,9 @@ pub struct Dielectric {
     pub transmission: Vec3,
     /// Beer–Lambert absorption coefficient σ inside (per unit length; zero is clear).
     pub absorption: Vec3,
+    /// A thin wall (a soap film, a window pane seen as one surface; glTF's transmission without
+    /// a volume): light splits by Fresnel at the surface but crosses it unbent, into no medium.
+    pub thin_walled: bool,
 }
 
 impl Default for Material {

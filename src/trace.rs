@@ -299,7 +299,10 @@ impl<V: Visibility> Tracer<'_, V> {
             // Which media lie on either side: entering the front of the surface goes into the
             // material's medium, leaving through its back returns to the one around it.
             let outside = branch.media;
-            let inside = if sp.front_face {
+            let inside = if glass.thin_walled {
+                // Nothing lies behind a thin wall but what was in front.
+                outside
+            } else if sp.front_face {
                 outside.entering(Medium {
                     material: sp.material,
                     ior: glass.ior,
@@ -308,7 +311,11 @@ impl<V: Visibility> Tracer<'_, V> {
             } else {
                 outside.leaving(sp.material)
             };
-            let (n1, n2) = (outside.ior(), inside.ior());
+            let (n1, n2) = if glass.thin_walled {
+                (outside.ior(), glass.ior)
+            } else {
+                (outside.ior(), inside.ior())
+            };
             let n = sp.geometric_normal;
             let cos_i = -d.dot(n);
             let reflectance = fresnel_reflectance(cos_i, n1, n2);
@@ -321,7 +328,12 @@ impl<V: Visibility> Tracer<'_, V> {
             }
             let transmitted = (1.0 - reflectance) * glass.transmission;
             let transmitted_weight = branch.weight * transmitted;
-            if let Some(t) = refract(d, n, n1, n2)
+            let crossing = if glass.thin_walled {
+                Some(d)
+            } else {
+                refract(d, n, n1, n2)
+            };
+            if let Some(t) = crossing
                 && transmitted_weight.max_element() >= CONTRIBUTION_CUTOFF
             {
                 let ray = Ray::spawn(sp.p, sp.p_error, n, t);

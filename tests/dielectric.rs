@@ -16,6 +16,7 @@ use raio::options::RenderOptions;
 use raio::ray::Ray;
 use raio::render::render;
 use raio::scene::{Scene, Sphere};
+use raio::trace::{RayCounts, Tracer};
 
 use common::{orthographic_camera, perspective_camera, quad};
 
@@ -134,6 +135,7 @@ fn glass(ior: f32, absorption: Vec3) -> Material {
             ior,
             transmission: Vec3::ONE,
             absorption,
+            thin_walled: false,
         }),
         ..Material::default()
     }
@@ -336,7 +338,6 @@ fn nested_media_give_each_interface_the_indices_of_its_two_sides() {
 #[test]
 fn shadows_through_glass_are_filtered_by_its_transmission_and_absorption() {
     use raio::light::{Light, LightKind};
-    use raio::trace::{RayCounts, Tracer};
     let transmission = Vec3::new(0.5, 0.8, 1.0);
     let sigma = Vec3::new(0.7, 0.2, 0.05);
     let (bottom, top, s) = (1.0f32, 1.4f32, 1.0f32);
@@ -410,4 +411,113 @@ fn shadows_through_glass_are_filtered_by_its_transmission_and_absorption() {
     // An opaque slab blocks the light: the filter is what a blocked shadow would lose.
     let blocked = floor_seen(vec![floor, slab_top, slab_bottom], lit.clone());
     assert_eq!(blocked, Vec3::ZERO);
+}
+
+/// A one-triangle glTF (large, facing +Z at z = 0) whose material has `extensions`.
+fn transmissive_gltf(dir: &std::path::Path, extensions: &str) -> std::path::PathBuf {
+    let mut json: serde_json::Value = serde_json::from_str(&common::gltf_files::embedded(
+        [[-5.0, -5.0, 0.0], [5.0, -5.0, 0.0], [0.0, 5.0, 0.0]],
+        [0, 1, 2],
+    ))
+    .unwrap();
+    json["materials"] = serde_json::from_str(&format!(
+        r#"[{{"pbrMetallicRoughness": {{"baseColorFactor": [1.0, 0.5, 0.25, 1.0],
+            "metallicFactor": 0.0, "roughnessFactor": 1.0}}, "extensions": {extensions}}}]"#
+    ))
+    .unwrap();
+    json["meshes"][0]["primitives"][0]["material"] = 0.into();
+    let path = dir.join("glass.gltf");
+    std::fs::write(&path, json.to_string()).unwrap();
+    path
+}
+
+#[test]
+fn gltf_transmission_is_a_thin_wall_and_a_volume_a_refracting_absorbing_medium() {
+    let dir = tempfile::tempdir().unwrap();
+    // Transmission alone: a thin wall. At normal incidence R = 0.04 sees the background
+    // behind the camera, and 0.96 × the base colour crosses unbent to the background behind.
+    let path = transmissive_gltf(
+        dir.path(),
+        r#"{"KHR_materials_transmission": {"transmissionFactor": 1.0}}"#,
+    );
+    let mut scene = Scene::load(&path).unwrap();
+    let glass = scene.materials[0].dielectric.unwrap();
+    assert!(glass.thin_walled && glass.ior == 1.5 && glass.absorption == Vec3::ZERO);
+    assert_eq!(
+        scene.materials[0].diffuse,
+        Vec3::ZERO,
+        "all of the diffuse lobe transmits"
+    );
+    let background = Vec3::new(0.2, 0.6, 1.0);
+    scene.settings.background = background;
+    let accel = Accel::build(&scene, BuildPreset::Medium);
+    let tracer = Tracer::new(&scene, &accel, 4);
+    let ray = Ray::new(Vec3::new(0.3, -0.2, 3.0), Vec3::NEG_Z);
+    let got = tracer.trace(&ray, &mut RayCounts::default()).color;
+    let expected = background * 0.04 + background * Vec3::new(1.0, 0.5, 0.25) * 0.96;
+    assert!(
+        (got - expected).abs().max_element() < 1e-6,
+        "{got} against {expected}"
+    );
+    // An oblique ray crosses too: one transmission ray, into no medium.
+    let oblique = Ray::new(
+        Vec3::new(0.0, 0.0, 3.0),
+        Vec3::new(0.5, 0.0, -1.0).normalize(),
+    );
+    let mut counts = RayCounts::default();
+    tracer.trace(&oblique, &mut counts);
+    assert_eq!(counts.refraction, 1);
+
+    // With a volume and an index: refracting, absorbing by σ = −ln(c)/d.
+    let path = transmissive_gltf(
+        dir.path(),
+        r#"{"KHR_materials_transmission": {"transmissionFactor": 0.5},
+            "KHR_materials_ior": {"ior": 1.33},
+            "KHR_materials_volume": {"thicknessFactor": 1.0,
+                "attenuationColor": [0.5, 0.25, 1.0], "attenuationDistance": 2.0}}"#,
+    );
+    let scene = Scene::load(&path).unwrap();
+    let material = &scene.materials[0];
+    let glass = material.dielectric.unwrap();
+    assert!(!glass.thin_walled && glass.ior == 1.33);
+    let sigma = Vec3::new(2f32.ln() / 2.0, 4f32.ln() / 2.0, 0.0);
+    assert!((glass.absorption - sigma).abs().max_element() < 1e-6);
+    assert!(
+        (glass.transmission - Vec3::new(0.5, 0.25, 0.125))
+            .abs()
+            .max_element()
+            < 1e-6
+    );
+    assert!(
+        (material.diffuse - Vec3::new(0.5, 0.25, 0.125))
+            .abs()
+            .max_element()
+            < 1e-6
+    );
+    // A bad volume is refused by name.
+    let path = transmissive_gltf(
+        dir.path(),
+        r#"{"KHR_materials_transmission": {"transmissionFactor": 1.0},
+            "KHR_materials_volume": {"thicknessFactor": 1.0, "attenuationColor": [0.0, 1.0, 1.0]}}"#,
+    );
+    let err = Scene::load(&path).unwrap_err().to_string();
+    assert!(
+        err.contains("glass.gltf") && err.contains("KHR_materials_volume"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_lamp_sample_loads_its_glass() {
+    let Some(root) = common::shared_scenes() else {
+        return;
+    };
+    let path = root.join("khronos/LightsPunctualLamp/glTF/LightsPunctualLamp.gltf");
+    let scene = Scene::load(&path).unwrap();
+    let glass: Vec<_> = scene
+        .materials
+        .iter()
+        .filter_map(|m| m.dielectric)
+        .collect();
+    assert!(!glass.is_empty() && glass.iter().all(|g| g.thin_walled));
 }

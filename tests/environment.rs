@@ -178,6 +178,7 @@ fn a_clear_glass_sphere_renders_the_environment() {
             ior: 1.5,
             transmission: Vec3::ONE,
             absorption: Vec3::ZERO,
+            thin_walled: false,
         }),
         ..Material::default()
     };

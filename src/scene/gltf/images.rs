@@ -114,9 +114,9 @@ impl Loader<'_> {
         Ok((label, bytes))
     }
 
-    /// The mean (roughness, metallic) of a metallic-roughness texture: its green and blue
-    /// channels, which glTF stores linearly (not sRGB).
-    pub(super) fn mean_metallic_roughness(&self, texture: usize) -> Res<(f32, f32)> {
+    /// The mean texel of a texture that glTF stores linearly (not sRGB): metallic-roughness
+    /// (roughness in green, metallic in blue), transmission (red).
+    pub(super) fn mean_texel(&self, texture: usize) -> Res<Vec4> {
         let json = self
             .root
             .textures
@@ -125,12 +125,10 @@ impl Loader<'_> {
         let (label, bytes) = self.image_bytes(json.source.value())?;
         let (width, height, texels) = decode(&bytes, false).map_err(|e| format!("{label}: {e}"))?;
         let count = f64::from(width) * f64::from(height);
-        let (mut roughness, mut metallic) = (0.0f64, 0.0f64);
-        for t in &texels {
-            roughness += f64::from(t.y);
-            metallic += f64::from(t.z);
-        }
-        Ok(((roughness / count) as f32, (metallic / count) as f32))
+        let sum = texels
+            .iter()
+            .fold(glam::DVec4::ZERO, |s, t| s + t.as_dvec4());
+        Ok((sum / count).as_vec4())
     }
 
     /// Decodes glTF image `index` into a texture (repeat, bilinear).

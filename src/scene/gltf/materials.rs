@@ -1,13 +1,13 @@
 //! glTF metallic-roughness materials mapped onto the lecture's model, with their base-colour texture.
 //!
-//! baseColorFactor, metallicFactor, roughnessFactor and the base-colour texture are used, and a
-//! metallic-roughness map through its mean; normal, occlusion and emissive maps, alpha and
-//! doubleSided are ignored on purpose (the model has no terms for them), without warnings.
+//! baseColorFactor, metallicFactor, roughnessFactor and the base-colour texture are used, a
+//! metallic-roughness map through its mean, and KHR_materials_transmission / ior / volume as a
+//! dielectric; normal, occlusion and emissive maps, alpha and doubleSided are not yet used.
 
 use glam::Vec3;
 
 use super::{Loader, Res};
-use crate::material::Material;
+use crate::material::{Dielectric, Material};
 
 impl Loader<'_> {
     /// The TEXCOORD set the base-colour texture of glTF material `material` uses, when it has one.
@@ -63,17 +63,28 @@ impl Loader<'_> {
         // A metallic-roughness map scales the factors per texel; the lecture's model has one
         // k_s and n per material, so the map's mean stands in for it.
         let (roughness_scale, metallic_scale) = match &pbr.metallic_roughness_texture {
-            Some(info) => self
-                .mean_metallic_roughness(info.index.value())
-                .map_err(|e| format!("material '{name}': {e}"))?,
+            Some(info) => {
+                let mean = self
+                    .mean_texel(info.index.value())
+                    .map_err(|e| format!("material '{name}': {e}"))?;
+                (mean.y, mean.z)
+            }
             None => (1.0, 1.0),
         };
+        let metallic = (pbr.metallic_factor.0 * metallic_scale).clamp(0.0, 1.0);
+        let base = Vec3::new(r, g, b);
+        let dielectric = self.transmission(json, &name, base, metallic)?;
         let mut material = Material::from_metallic_roughness(
             name,
-            Vec3::new(r, g, b),
-            pbr.metallic_factor.0 * metallic_scale,
+            base,
+            metallic,
             pbr.roughness_factor.0 * roughness_scale,
         );
+        if let Some((glass, transmission)) = dielectric {
+            // The transmitted share takes its part of the diffuse lobe (glTF's mix).
+            material.diffuse *= 1.0 - transmission;
+            material.dielectric = Some(glass);
+        }
         if textured && let Some(info) = &pbr.base_color_texture {
             let texture = self
                 .texture(info.index.value())
@@ -81,5 +92,68 @@ impl Loader<'_> {
             material.base_color_texture = Some(texture);
         }
         Ok(material)
+    }
+
+    /// KHR_materials_transmission (factor × the mean of its texture's red channel; metals do not
+    /// transmit), with KHR_materials_ior and KHR_materials_volume: a thin wall without a volume
+    /// (glTF's default), else a refracting medium whose attenuation colour c remains after the
+    /// attenuation distance d (σ = −ln c / d). `None` for an opaque material; with the glass,
+    /// the share of light transmitted.
+    fn transmission(
+        &self,
+        json: &gltf::json::Material,
+        name: &str,
+        base: Vec3,
+        metallic: f32,
+    ) -> Res<Option<(Dielectric, f32)>> {
+        let Some(ext) = json.extensions.as_ref() else {
+            return Ok(None);
+        };
+        let Some(t) = ext.transmission.as_ref() else {
+            return Ok(None);
+        };
+        let scale = match &t.transmission_texture {
+            Some(info) => {
+                self.mean_texel(info.index.value())
+                    .map_err(|e| format!("material '{name}': {e}"))?
+                    .x
+            }
+            None => 1.0,
+        };
+        let share = (t.transmission_factor.0 * scale * (1.0 - metallic)).clamp(0.0, 1.0);
+        if !share.is_finite() || share <= 0.0 {
+            return Ok(None);
+        }
+        let ior = ext.ior.as_ref().map_or(1.5, |i| i.ior.0);
+        if !(ior.is_finite() && ior >= 1.0) {
+            return Err(format!(
+                "material '{name}': KHR_materials_ior's ior must be ≥ 1, found {ior}"
+            ));
+        }
+        let (thin_walled, absorption) = match &ext.volume {
+            Some(v) if v.thickness_factor.0 > 0.0 => {
+                let c = Vec3::from_array(v.attenuation_color.0);
+                let d = v.attenuation_distance.0;
+                if !(c.is_finite() && c.cmpgt(Vec3::ZERO).all() && c.cmple(Vec3::ONE).all())
+                    || d.is_nan()
+                    || d <= 0.0
+                {
+                    return Err(format!(
+                        "material '{name}': KHR_materials_volume needs an attenuationColor in \
+                         (0, 1] and an attenuationDistance > 0"
+                    ));
+                }
+                // An infinite distance is clear.
+                (false, -c.map(f32::ln) / d)
+            }
+            _ => (true, Vec3::ZERO),
+        };
+        let glass = Dielectric {
+            ior,
+            transmission: base.clamp(Vec3::ZERO, Vec3::ONE) * share,
+            absorption,
+            thin_walled,
+        };
+        Ok(Some((glass, share)))
     }
 }

@@ -39,6 +39,7 @@ fn dielectric(what: &str, t: &MaterialTable) -> Result<Option<Dielectric>, Strin
             ("ior", t.ior.is_some()),
             ("absorption", t.absorption.is_some()),
             ("absorption_distance", t.absorption_distance.is_some()),
+            ("thin_walled", t.thin_walled.is_some()),
         ] {
             reject(
                 what,
@@ -77,6 +78,7 @@ fn dielectric(what: &str, t: &MaterialTable) -> Result<Option<Dielectric>, Strin
         ior,
         transmission,
         absorption: -remaining.map(f32::ln) / distance,
+        thin_walled: t.thin_walled.unwrap_or(false),
     }))
 }
 

@@ -257,6 +257,7 @@ pub struct MaterialTable {
     pub transmission: Option<Triple>,
     pub absorption: Option<Triple>,
     pub absorption_distance: Option<Num>,
+    pub thin_walled: Option<bool>,
 }
 
 /// `[[sphere]]`.
