@@ -36,7 +36,7 @@ light_source { <-3, 6, 4> color rgb <1, 1, 1>
 }
 plane { y, 0
   clipped_by { box { <-10, -1, -12>, <10, 1, 14> } }
-  texture { pigment { checker rgb <0.85, 0.85, 0.8>, rgb <0.12, 0.16, 0.3> translate <0.001, -0.5, 0.001> }
+  texture { pigment { checker rgb <0.85, 0.85, 0.8>, rgb <0.12, 0.16, 0.3> translate <0, -0.5, 0> }
     finish { ambient 0.1 diffuse 0.7 } }
 }
 mesh { triangle { <-4, 0, -3.5>, <4, 0, -3.5>, <4, 3, -3.5> } triangle { <-4, 0, -3.5>, <4, 3, -3.5>, <-4, 3, -3.5> }

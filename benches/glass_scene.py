@@ -99,12 +99,14 @@ def write_pov(path):
     o.append(f"light_source {{ {vec(LIGHT['center'])} color rgb {vec(LIGHT['color'])}")
     o.append(f"  area_light {vec(LIGHT['axis1'])}, {vec(LIGHT['axis2'])}, {n1}, {n2}  area_illumination on")
     o.append("}")
-    # checker evaluates floor(x + 0.001) + floor(y + 0.001) + floor(z + 0.001): the translation
-    # puts the square edges exactly on the integers and keeps y = 0 inside one layer.
+    # checker's colour is the parity of floor(x) + floor(y) + floor(z); moving it down by 0.5 keeps
+    # the floor (y = 0) inside one layer of cubes, so square (i, k) takes colour (i + k) % 2. (An
+    # x and z offset of 0.001, against the Small_Tolerance of POV-Ray 3.6's checker, made the
+    # images differ along the square edges: 3.7 has no such offset.)
     o.append("plane { y, 0")
     o.append(f"  clipped_by {{ box {{ <{X0}, -1, {Z0}>, <{X1}, 1, {Z1}> }} }}")
     o.append(f"  texture {{ pigment {{ checker rgb {vec(CHECKER[0])}, rgb {vec(CHECKER[1])} "
-             "translate <0.001, -0.5, 0.001> }")
+             "translate <0, -0.5, 0> }")
     o.append(f"    finish {{ ambient {fmt(FLOOR_FINISH['ambient'])} diffuse {fmt(FLOOR_FINISH['diffuse'])} }} }}")
     o.append("}")
     (xa, xb), (ya, yb), z = MIRROR["x"], MIRROR["y"], MIRROR["z"]
