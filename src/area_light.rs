@@ -40,8 +40,9 @@ pub enum Emission {
 pub enum AreaSampling {
     /// `count` points, jittered on the most nearly square k1 × k2 grid, seeded per camera sample.
     Stratified { count: u32 },
-    /// A regular n1 × n2 grid over the rectangle, corners included and no jitter: POV-Ray's
-    /// `area_light axis1, axis2, n1, n2` without `jitter` or `adaptive`.
+    /// A regular n1 × n2 grid over the rectangle, corners included and no jitter: the points of
+    /// POV-Ray's `area_light axis1, axis2, n1, n2` without `jitter` (whose weights are equal only
+    /// for powers of two; see scenes/README.md).
     Grid { n1: u32, n2: u32 },
 }
 

@@ -10,6 +10,7 @@ use crate::area_light::{AreaSampling, MAX_AREA_SAMPLES};
 use crate::camera::{Camera, CameraSpec, ThinLens};
 use crate::environment::MAX_ENVIRONMENT_SAMPLES;
 use crate::error::{Error, Result};
+use crate::glossy::MAX_GLOSSY_SAMPLES;
 use crate::light::LightKind;
 use crate::limits::{DEFAULT_HEIGHT, DEFAULT_WIDTH, check_size};
 use crate::options::RenderOptions;
@@ -69,6 +70,8 @@ pub struct JobSpec {
     pub environment: Option<String>,
     /// Environment rays per shading point and camera sample.
     pub environment_samples: Option<u32>,
+    /// Glossy reflection rays per camera-ray hit.
+    pub glossy_samples: Option<u32>,
     /// Where that lens focuses (distance along the view direction); default: the scene camera's
     /// focus, else the distance to the centre of the scene's bounds.
     pub focus_distance: Option<f32>,
@@ -144,6 +147,14 @@ impl Job {
             max_depth = 0;
         }
         set_environment(spec, &mut scene)?;
+        if let Some(count) = spec.glossy_samples {
+            if count == 0 || count > MAX_GLOSSY_SAMPLES {
+                return Err(Error::invalid(format!(
+                    "--glossy-samples {count}: expected 1 to {MAX_GLOSSY_SAMPLES}"
+                )));
+            }
+            scene.settings.glossy_samples = count;
+        }
         if let Some(count) = spec.light_samples {
             set_light_samples(&mut scene, count)?;
         }

@@ -22,6 +22,7 @@ pub mod environment;
 pub mod error;
 pub mod farm;
 pub mod film;
+pub mod glossy;
 pub mod job;
 pub mod light;
 pub mod limits;

@@ -41,6 +41,9 @@ pub struct Material {
     pub shininess: f32,
     /// k_r: mirror reflectivity; zero means no reflection rays are traced.
     pub reflectivity: Vec3,
+    /// How rough the reflection is (glTF's perceptual roughness r, GGX α = r²): at or below
+    /// [`crate::glossy::MIRROR_ROUGHNESS`] a mirror, above it glossy (sampled rays).
+    pub roughness: f32,
     /// How much of the base colour (texture × vertex colour) tints k_s and k_r: 0 leaves them as
     /// given, 1 multiplies them by it (glTF's metallic, where the mirror colour is the albedo).
     pub specular_tint: f32,
@@ -76,6 +79,7 @@ impl Default for Material {
             specular: Vec3::ZERO,
             shininess: 32.0,
             reflectivity: Vec3::ZERO,
+            roughness: 0.0,
             specular_tint: 0.0,
             base_color_texture: None,
             shading: None,
@@ -130,14 +134,16 @@ impl Material {
             let n = (2.0 / (alpha * alpha) - 2.0).clamp(1.0, 1.0e4);
             (f0 * (n + 2.0) / 2.0, n)
         };
-        let smooth = (1.0 - roughness) * (1.0 - roughness);
         Material {
             name,
             ambient: Vec3::ZERO,
             diffuse,
             specular,
             shininess,
-            reflectivity: base_color * metallic * smooth,
+            // A metal reflects its base colour; its roughness spreads the reflection into the
+            // GGX lobe (sampled rays) instead of dimming a mirror.
+            reflectivity: base_color * metallic,
+            roughness,
             specular_tint: metallic,
             base_color_texture: None,
             shading: None,

@@ -5,12 +5,13 @@
 //! interface its two indices) and attenuated by Beer–Lambert absorption inside, up to the depth
 //! limit and down to a contribution cut-off.
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use crate::accel::Accel;
 use crate::dielectric::{Media, Medium, fresnel_reflectance, refract};
+use crate::glossy::{MIRROR_ROUGHNESS, sample_visible_normal, smith_masking};
 use crate::ray::Ray;
-use crate::sampler::PixelRng;
+use crate::sampler::{PixelRng, grid_factors};
 use crate::scene::Hit;
 use crate::scene::Scene;
 use crate::shade::{Occlusion, Viewer, base_color, shade};
@@ -344,11 +345,48 @@ impl<V: Visibility> Tracer<'_, V> {
             return color;
         }
         if material.is_reflective() && deeper {
-            let next_ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror());
-            counts.reflection += 1;
-            let seen = self.radiance(&next_ray, next(branch.weight, branch.media), rng, counts);
             let (_, kr) = material.tinted_specular_and_reflectivity(base_color(self.scene, &sp));
-            color += kr * seen;
+            if material.roughness <= MIRROR_ROUGHNESS {
+                let next_ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror());
+                counts.reflection += 1;
+                let seen = self.radiance(&next_ray, next(branch.weight, branch.media), rng, counts);
+                color += kr * seen;
+            } else {
+                let count = if branch.depth == 0 {
+                    self.scene.settings.glossy_samples.max(1)
+                } else {
+                    1
+                };
+                let alpha = material.roughness * material.roughness;
+                let n = sp.shading_normal;
+                let (t, b) = n.any_orthonormal_pair();
+                let to_viewer = -d;
+                let v = Vec3::new(to_viewer.dot(t), to_viewer.dot(b), to_viewer.dot(n));
+                let share = 1.0 / count as f32;
+                let weight = next(branch.weight * kr * share, branch.media);
+                let (k1, k2) = grid_factors(count);
+                let mut seen = Vec3::ZERO;
+                for j in 0..k2 {
+                    for i in 0..k1 {
+                        let u = Vec2::new(
+                            (i as f32 + rng.next_f32()) / k1 as f32,
+                            (j as f32 + rng.next_f32()) / k2 as f32,
+                        );
+                        let h = sample_visible_normal(v.with_z(v.z.max(1e-4)), alpha, u);
+                        let l = 2.0 * v.dot(h) * h - v;
+                        let masking = smith_masking(l.z, alpha);
+                        let l = l.x * t + l.y * b + l.z * n;
+                        // Directions under the surface (or masked) are lost to the lobe.
+                        if masking <= 0.0 || l.dot(sp.geometric_normal) <= 0.0 {
+                            continue;
+                        }
+                        let ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, l);
+                        counts.reflection += 1;
+                        seen += masking * self.radiance(&ray, weight, rng, counts);
+                    }
+                }
+                color += kr * seen * share;
+            }
         }
         color
     }

@@ -150,7 +150,7 @@ fn a_sphere_light_by_radiance_or_by_power_gives_its_analytic_irradiance() {
 }
 
 #[test]
-fn the_regular_grid_is_exactly_povrays_point_lights_corners_included() {
+fn the_regular_grid_is_exactly_its_point_lights_corners_included() {
     let (n1, n2) = (3u32, 4u32);
     let (axis1, axis2) = (Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 0.0, 1.5));
     let centre = Vec3::new(0.3, 3.0, -0.2);

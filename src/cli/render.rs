@@ -210,6 +210,10 @@ pub struct JobArgs {
     /// Environment rays per shading point and camera sample (default: the scene's, else 16).
     #[arg(long, value_name = "N")]
     pub environment_samples: Option<u32>,
+    /// Glossy reflection rays per camera-ray hit on a rough reflective material (GGX lobe;
+    /// one per hit deeper in the tree). Default: the scene's, else 8.
+    #[arg(long, value_name = "N")]
+    pub glossy_samples: Option<u32>,
     /// Pose the scene's glTF animations at this time, seconds (default: the rest pose).
     #[arg(long, value_name = "SECONDS", value_parser = parse_time)]
     pub time: Option<f32>,
@@ -295,6 +299,7 @@ impl JobArgs {
             focus_distance: self.focus_distance,
             environment: self.environment.clone(),
             environment_samples: self.environment_samples,
+            glossy_samples: self.glossy_samples,
         })
     }
 }

@@ -19,6 +19,7 @@ use crate::camera::CameraSpec;
 use crate::curved::CurvedShape;
 use crate::environment::Environment;
 use crate::error::{Error, Result};
+use crate::glossy::DEFAULT_GLOSSY_SAMPLES;
 use crate::light::{Attenuation, Light};
 use crate::limits::DEFAULT_MAX_DEPTH;
 use crate::material::{Material, Shading};
@@ -102,6 +103,9 @@ pub struct Settings {
     pub shadows: bool,
     /// Sample pattern, if the scene states one.
     pub pattern: Option<SamplePattern>,
+    /// Glossy reflection rays per camera-ray hit on a rough reflective material (one per hit
+    /// deeper in the tree).
+    pub glossy_samples: u32,
     /// Light from all around: what rays leaving the scene see (instead of `background`) and
     /// light on diffuse surfaces.
     pub environment: Option<Environment>,
@@ -120,6 +124,7 @@ impl Default for Settings {
             shading: Shading::Phong,
             shadows: true,
             pattern: None,
+            glossy_samples: DEFAULT_GLOSSY_SAMPLES,
             environment: None,
         }
     }

@@ -105,11 +105,18 @@ impl Builder<'_> {
             specular: color("specular", t.specular, d.specular)?,
             shininess: t.shininess.map_or(d.shininess, |n| n.0),
             reflectivity: color("reflectivity", t.reflectivity, d.reflectivity)?,
+            roughness: t.roughness.map_or(0.0, |r| r.0),
             specular_tint: 0.0,
             base_color_texture: None,
             shading: t.shading,
             dielectric: dielectric(&what, &t)?,
         };
+        if !(0.0..=1.0).contains(&m.roughness) {
+            return Err(format!(
+                "{what}: `roughness` must lie in [0, 1], found {}",
+                m.roughness
+            ));
+        }
         if m.shininess < 0.0 {
             return Err(format!(
                 "{what}: `shininess` must be ≥ 0, found {}",

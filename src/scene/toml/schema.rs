@@ -175,6 +175,7 @@ pub struct RenderTable {
     pub ambient: Option<Triple>,
     pub attenuation: Option<AttenuationName>,
     pub attenuation_k: Option<Num>,
+    pub glossy_samples: Option<u32>,
     pub shading: Option<Shading>,
     pub shadows: Option<bool>,
     pub pattern: Option<SamplePattern>,
@@ -257,6 +258,7 @@ pub struct MaterialTable {
     pub transmission: Option<Triple>,
     pub absorption: Option<Triple>,
     pub absorption_distance: Option<Num>,
+    pub roughness: Option<Num>,
     pub thin_walled: Option<bool>,
 }
 

@@ -5,6 +5,7 @@ use glam::Vec3;
 
 use super::schema::{AttenuationName, RenderTable};
 use super::{non_negative, reject};
+use crate::glossy::{DEFAULT_GLOSSY_SAMPLES, MAX_GLOSSY_SAMPLES};
 use crate::light::Attenuation;
 use crate::limits::{DEFAULT_MAX_DEPTH, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SPP};
 use crate::material::Shading;
@@ -78,6 +79,14 @@ pub fn settings(table: Option<RenderTable>) -> Result<Settings, String> {
             }
             (p, _) => p,
         },
+        glossy_samples: in_range(
+            what,
+            "glossy_samples",
+            t.glossy_samples,
+            1,
+            MAX_GLOSSY_SAMPLES,
+        )?
+        .unwrap_or(DEFAULT_GLOSSY_SAMPLES),
         // `[environment]` is its own table (see `environment.rs`).
         environment: None,
     })
