@@ -11,7 +11,7 @@ use crate::camera::{Camera, CameraSpec, ThinLens};
 use crate::error::{Error, Result};
 use crate::light::LightKind;
 use crate::limits::{DEFAULT_HEIGHT, DEFAULT_WIDTH, check_size};
-use crate::options::RenderOptions;
+use crate::options::{RenderOptions, check_adaptive};
 use crate::projection::Projection;
 use crate::sampler::{PixelFilter, SamplePattern};
 use crate::scene::{Scene, builtin};
@@ -66,6 +66,8 @@ pub struct JobSpec {
     /// Where that lens focuses (distance along the view direction); default: the scene camera's
     /// focus, else the distance to the centre of the scene's bounds.
     pub focus_distance: Option<f32>,
+    /// Adaptive anti-aliasing threshold (default: the scene's, else every pixel gets `spp`).
+    pub adaptive: Option<f32>,
 }
 
 /// Everything a render needs, resolved from a [`JobSpec`] and the scene.
@@ -120,6 +122,10 @@ impl Job {
         check_size(width, height, spp)?;
         let pattern = spec.pattern.or(settings.pattern).unwrap_or_default();
         pattern.check(spp).map_err(Error::invalid)?;
+        let adaptive = spec.adaptive.or(settings.adaptive);
+        if let Some(threshold) = adaptive {
+            check_adaptive(threshold, spp)?;
+        }
         let crop = match &spec.crop {
             Some(c) => Some(PixelWindow::from_fractions(*c, width, height)?),
             None => None,
@@ -152,6 +158,7 @@ impl Job {
             filter: spec.filter,
             progress: spec.progress,
             shard: spec.shard,
+            adaptive,
         };
         Ok(Job {
             scene,
@@ -170,6 +177,12 @@ impl Job {
     pub fn pinhole(&mut self) -> bool {
         self.camera_spec.lens = None;
         self.camera.lens.take().is_some()
+    }
+
+    /// Turns adaptive anti-aliasing off, for the rasterizer (and so `compare`), which gives every
+    /// pixel its samples; true when it was on.
+    pub fn every_pixel(&mut self) -> bool {
+        self.options.adaptive.take().is_some()
     }
 }
 

@@ -54,7 +54,7 @@ pub fn fingerprint(job: &Job) -> String {
     let o = &job.options;
     let _ = write!(
         h,
-        "{:?}|{:?}|{:?}|{}x{}|{} {} {:?} {} {} {:?} {:?}",
+        "{:?}|{:?}|{:?}|{}x{}|{} {} {:?} {} {} {:?} {:?} {:?}",
         job.scene,
         job.camera.world_from_camera,
         job.camera.clip_from_camera,
@@ -66,7 +66,8 @@ pub fn fingerprint(job: &Job) -> String {
         o.max_depth,
         o.aov,
         o.pattern,
-        o.filter
+        o.filter,
+        o.adaptive
     );
     format!("{:016x}{:016x}", h.0[0], h.0[1])
 }

@@ -31,6 +31,11 @@ pub struct RenderOptions {
     pub progress: bool,
     /// Render only this shard's tiles (the rest of the film stays black).
     pub shard: Option<Shard>,
+    /// Adaptive anti-aliasing: one sample at each pixel centre first, then the full `spp` only
+    /// for the pixels that differ from a 4-neighbour by more than this threshold
+    /// (|Δr| + |Δg| + |Δb| of colours clamped to [0, 1], POV-Ray's `+AM1` rule; 0 refines every
+    /// pixel). `None` gives every pixel `spp` samples.
+    pub adaptive: Option<f32>,
 }
 
 impl Default for RenderOptions {
@@ -46,6 +51,7 @@ impl Default for RenderOptions {
             filter: PixelFilter::default(),
             progress: false,
             shard: None,
+            adaptive: None,
         }
     }
 }
@@ -67,10 +73,15 @@ impl RenderOptions {
         }
     }
 
-    /// Checks the image size, the sample count and that the pattern can place it.
+    /// Checks the image size, the sample count, that the pattern can place it and the adaptive
+    /// threshold.
     pub fn check(&self, camera: &Camera) -> Result<()> {
         check_size(camera.width, camera.height, self.spp)?;
-        self.pattern.check(self.spp).map_err(Error::invalid)
+        self.pattern.check(self.spp).map_err(Error::invalid)?;
+        if let Some(threshold) = self.adaptive {
+            check_adaptive(threshold, self.spp)?;
+        }
+        Ok(())
     }
 
     /// A thread pool with the requested number of threads (0: one per core).
@@ -80,4 +91,21 @@ impl RenderOptions {
             .build()
             .map_err(|e| Error::invalid(format!("cannot start {} threads: {e}", self.threads)))
     }
+}
+
+/// Checks an adaptive anti-aliasing threshold and the sample count of the pixels it refines.
+pub fn check_adaptive(threshold: f32, spp: u32) -> Result<()> {
+    if !(threshold.is_finite() && (0.0..=3.0).contains(&threshold)) {
+        return Err(Error::invalid(format!(
+            "adaptive anti-aliasing threshold {threshold}: expected 0 to 3 (the summed \
+             |Δr| + |Δg| + |Δb| of two neighbouring pixels; POV-Ray's default is 0.3)"
+        )));
+    }
+    if spp < 2 {
+        return Err(Error::invalid(format!(
+            "adaptive anti-aliasing needs at least 2 samples per pixel for the pixels it refines \
+             (--spp or [render] spp), not {spp}"
+        )));
+    }
+    Ok(())
 }

@@ -63,6 +63,11 @@ impl PixelWindow {
         self.y1 - self.y0
     }
 
+    /// True when pixel (x, y) lies inside the window.
+    pub fn contains(&self, x: u32, y: u32) -> bool {
+        (self.x0..self.x1).contains(&x) && (self.y0..self.y1).contains(&y)
+    }
+
     /// Pixels covered.
     pub fn pixel_count(&self) -> usize {
         self.width() as usize * self.height() as usize

@@ -1,5 +1,6 @@
 //! Sharded renders: `raio render --shard K/N` parts merged by `raio merge` give the bytes of one
-//! render, for N = 1, 3 and 8 and for PNG and EXR (with depth and normal layers); merge refuses a
+//! render, for N = 1, 3 and 8 and for PNG and EXR (with depth and normal layers), with adaptive
+//! anti-aliasing too (its neighbours cross the shards' tiles); merge refuses a
 //! missing, duplicated or foreign shard, and a file that is no shard, naming it, with no output.
 
 mod common;
@@ -54,6 +55,46 @@ fn merged_shards_are_byte_identical_to_one_render() {
             assert!(part != std::fs::read(d.join("whole.exr")).unwrap());
         }
     }
+}
+
+#[test]
+fn merged_adaptive_shards_are_byte_identical_to_one_adaptive_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let adaptive = ["--adaptive", "0.1"];
+    render(d, &adaptive, "whole.exr");
+    for n in [3u32, 8] {
+        let mut args = vec!["merge".to_string(), "--quiet".into(), "-o".into()];
+        args.push(format!("merged-{n}.exr"));
+        for k in 0..n {
+            let part = format!("part-{n}-{k}.exr");
+            let shard = format!("{k}/{n}");
+            render(d, &[adaptive[0], adaptive[1], "--shard", &shard], &part);
+            args.push(part);
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        assert_success(&raio(&args, d), "merge");
+        let merged = std::fs::read(d.join(format!("merged-{n}.exr"))).unwrap();
+        assert!(
+            merged == std::fs::read(d.join("whole.exr")).unwrap(),
+            "{n} shards"
+        );
+    }
+    // A part of another threshold belongs to another render.
+    render(d, &["--adaptive", "0.2", "--shard", "2/3"], "other-2.exr");
+    let out = raio(
+        &[
+            "merge",
+            "-o",
+            "x.exr",
+            "part-3-0.exr",
+            "part-3-1.exr",
+            "other-2.exr",
+        ],
+        d,
+    );
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("belongs to another render"));
 }
 
 #[test]

@@ -89,6 +89,12 @@ pub fn run(args: &CompareArgs) -> Result<()> {
              the pinhole"
         );
     }
+    if job.every_pixel() && !args.job.quiet {
+        eprintln!(
+            "raio: warning: adaptive anti-aliasing is the ray tracer's; the rasterizer gives \
+             every pixel its samples"
+        );
+    }
     let comparison = compare(
         &job.scene,
         &job.accel,

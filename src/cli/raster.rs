@@ -68,6 +68,12 @@ pub fn run(args: &RasterArgs) -> Result<()> {
              the pinhole"
         );
     }
+    if job.every_pixel() && !args.render.job.quiet {
+        eprintln!(
+            "raio: warning: adaptive anti-aliasing is the ray tracer's; the rasterizer gives \
+             every pixel its samples"
+        );
+    }
     let (film, stats) = args
         .render
         .stereo

@@ -209,6 +209,12 @@ pub struct JobArgs {
     /// POV-Ray's 5-ray pattern at spp 5). Default: the scene's, else stratified.
     #[arg(long, value_parser = ["stratified", "center-grid"])]
     pub pattern: Option<String>,
+    /// Adaptive anti-aliasing as POV-Ray's +AM1 +A<THRESHOLD>: trace each pixel centre, then
+    /// give the full --spp (placed by --pattern) only to the pixels whose colour differs from a
+    /// 4-neighbour's by more than THRESHOLD in |Δr|+|Δg|+|Δb| (0.3 is POV-Ray's default; 0
+    /// refines every pixel). Default: the scene's `adaptive`, else off.
+    #[arg(long, value_name = "THRESHOLD")]
+    pub adaptive: Option<f32>,
     /// Pixel reconstruction filter when spp > 1.
     #[arg(long, value_parser = ["tent", "box"], default_value = "tent")]
     pub filter: String,
@@ -285,6 +291,7 @@ impl JobArgs {
             light_samples: self.light_samples,
             aperture: self.aperture,
             focus_distance: self.focus_distance,
+            adaptive: self.adaptive,
         })
     }
 }
@@ -408,10 +415,17 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if !args.job.quiet {
         let rays = stats.rays;
         eprintln!(
-            "raio: {}x{} px, {} spp, {} rays (camera {}, shadow {}, reflection {}{}), {:.3} s on {} threads, {:.2} Mrays/s; BVH ({}, {} primitives) {:.3} s -> {}",
+            "raio: {}x{} px, {} spp{}, {} rays (camera {}, shadow {}, reflection {}{}), {:.3} s on {} threads, {:.2} Mrays/s; BVH ({}, {} primitives) {:.3} s -> {}",
             film.width,
             film.height,
             job.options.spp,
+            match (job.options.adaptive, stats.refined) {
+                (Some(threshold), Some(refined)) => format!(
+                    " in {refined} of {} pixels (adaptive, threshold {threshold}), 1 elsewhere",
+                    film.color.len()
+                ),
+                _ => String::new(),
+            },
             rays.total(),
             rays.camera,
             rays.shadow,

@@ -100,6 +100,8 @@ pub struct Settings {
     pub shadows: bool,
     /// Sample pattern, if the scene states one.
     pub pattern: Option<SamplePattern>,
+    /// Adaptive anti-aliasing threshold, if the scene states one.
+    pub adaptive: Option<f32>,
 }
 
 impl Default for Settings {
@@ -115,6 +117,7 @@ impl Default for Settings {
             shading: Shading::Phong,
             shadows: true,
             pattern: None,
+            adaptive: None,
         }
     }
 }

@@ -165,6 +165,7 @@ pub struct RenderTable {
     pub shading: Option<Shading>,
     pub shadows: Option<bool>,
     pub pattern: Option<SamplePattern>,
+    pub adaptive: Option<Num>,
 }
 
 /// The `projection` names.

@@ -78,5 +78,14 @@ pub fn settings(table: Option<RenderTable>) -> Result<Settings, String> {
             }
             (p, _) => p,
         },
+        adaptive: match t.adaptive.map(|n| n.0) {
+            Some(a) if !(a.is_finite() && (0.0..=3.0).contains(&a)) => {
+                return Err(format!(
+                    "{what}: `adaptive` is the anti-aliasing threshold |Δr| + |Δg| + |Δb|, from 0 \
+                     to 3 (POV-Ray's default 0.3), found {a}"
+                ));
+            }
+            a => a,
+        },
     })
 }
