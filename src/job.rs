@@ -231,7 +231,7 @@ fn lens(spec: &JobSpec, camera: &CameraSpec, scene: &Scene) -> Result<Option<Thi
 }
 
 /// Gives every stratified area light of `scene` `count` samples.
-fn set_light_samples(scene: &mut Scene, count: u32) -> Result<()> {
+pub fn set_light_samples(scene: &mut Scene, count: u32) -> Result<()> {
     if count == 0 || count > MAX_AREA_SAMPLES {
         return Err(Error::invalid(format!(
             "--light-samples {count}: expected 1 to {MAX_AREA_SAMPLES}"

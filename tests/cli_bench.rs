@@ -1,5 +1,6 @@
 //! `raio bench error` end to end on the built-in scene at a small size: the table, the CSV files,
-//! the SVG plot and the f64 report, the numbers they must show, and its errors on bad input.
+//! the SVG plot and the f64 report, the numbers they must show (adaptive rows included), the
+//! area-light rows on the soft-shadow scene, and its errors on bad input.
 
 mod common;
 
@@ -86,6 +87,37 @@ fn bench_error_writes_the_table_csv_and_plot() {
     );
     // Noise falls with the sample count: 16 spp has at most 60% of the RMSE of 1 spp.
     assert!(number(spp[4], "rmse") <= 0.6 * number(spp[0], "rmse"));
+    // Adaptive anti-aliasing: fewer pixels refined at higher thresholds; at 0 every pixel is, and
+    // the image is the 16-spp row's exactly (same samples), for the first pass's rays more.
+    let adaptive = section("adaptive");
+    assert_eq!(
+        adaptive
+            .iter()
+            .map(|r| r["setting"].as_str())
+            .collect::<Vec<_>>(),
+        ["T 0.3", "T 0.1", "T 0.03", "T 0.01", "T 0"]
+    );
+    let refined = |r: &std::collections::HashMap<String, String>| -> u64 {
+        r["note"]
+            .split(' ')
+            .next()
+            .unwrap()
+            .trim_matches('"')
+            .parse()
+            .unwrap()
+    };
+    assert!(adaptive.windows(2).all(|w| refined(w[0]) <= refined(w[1])));
+    assert!(refined(adaptive[0]) < refined(adaptive[4]));
+    assert!(
+        adaptive[4]["note"].contains("5184 of 5184 pixels"),
+        "{adaptive:?}"
+    );
+    assert_eq!(adaptive[4]["rmse"], spp[4]["rmse"]);
+    assert_eq!(
+        number(adaptive[4], "rays"),
+        number(spp[4], "rays") + number(spp[0], "rays")
+    );
+    assert!(number(adaptive[0], "rays") < number(adaptive[4], "rays"));
     // Every preset builds a BVH that sees the same image.
     let bvh = section("bvh");
     assert_eq!(bvh.len(), 6);
@@ -127,6 +159,66 @@ fn bench_error_writes_the_table_csv_and_plot() {
     let svg = std::fs::read_to_string(folder.join("error.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("samples per pixel"));
     assert!(svg.contains("BVH build preset") && svg.contains("gouraud"));
+    assert!(svg.contains("adaptive threshold"));
+}
+
+#[test]
+fn bench_error_light_rows_vary_the_area_light_samples() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/soft_shadows.toml");
+    let args = [
+        "bench",
+        "error",
+        scene,
+        "--width",
+        "64",
+        "--height",
+        "36",
+        "--reference-spp",
+        "64",
+        "--row-spp",
+        "2",
+        "--sections",
+        "lights",
+        "--out-dir",
+        "out",
+        "--quiet",
+    ];
+    let out = raio(&args, dir.path());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let folder = dir.path().join("out");
+    let rows = csv_rows(&std::fs::read_to_string(folder.join("error.csv")).unwrap());
+    assert_eq!(
+        rows.iter()
+            .map(|r| r["setting"].as_str())
+            .collect::<Vec<_>>(),
+        ["1", "4", "16", "64"]
+    );
+    assert!(
+        rows.iter()
+            .all(|r| r["section"] == "lights" && r["spp"] == "2")
+    );
+    // More shadow rays, less penumbra noise.
+    assert!(
+        rows.windows(2)
+            .all(|w| number(&w[0], "rays") < number(&w[1], "rays"))
+    );
+    assert!(
+        number(&rows[3], "rmse") < 0.7 * number(&rows[0], "rmse"),
+        "{rows:?}"
+    );
+    let svg = std::fs::read_to_string(folder.join("error.svg")).unwrap();
+    assert!(svg.contains("area-light samples"));
+
+    // The built-in scene has no area light: refused before anything is rendered.
+    let out = raio(&["bench", "error", "--sections", "lights"], dir.path());
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no area light"));
+    assert!(!dir.path().join("bench-error").exists());
 }
 
 #[test]

@@ -1,16 +1,20 @@
 //! The speed-against-error sweeps of `raio bench error`: against a high-quality reference render
-//! of the scene, the time and error (RMSE, mean FLIP) of samples per pixel 1, 2, 4, …, of each
-//! BVH build preset, of each shading method and of the rasterizer's sphere tessellation, and the
-//! f32 path against the f64 reference; as rows for a table, CSV and the plot.
+//! of the scene, the time and error (RMSE, mean FLIP) of samples per pixel 1, 2, 4, …, of adaptive
+//! anti-aliasing thresholds, of area-light sample counts, of each BVH build preset, of each shading
+//! method and of the rasterizer's sphere tessellation, and the f32 path against the f64
+//! reference; as rows for a table, CSV and the plot.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
 use crate::accel::{Accel, BuildPreset};
+use crate::area_light::AreaSampling;
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::film::Film;
+use crate::job::set_light_samples;
+use crate::light::LightKind;
 use crate::material::Shading;
 use crate::measure::image_metrics::{ImageError, compare};
 use crate::measure::precision::{PrecisionReport, measure};
@@ -22,7 +26,7 @@ use crate::scene::Scene;
 
 /// One measured configuration.
 pub struct Row {
-    /// "spp", "bvh", "shading", "raster" or "f64".
+    /// "spp", "adaptive", "lights", "bvh", "shading", "raster" or "f64".
     pub section: &'static str,
     /// The value varied: the spp, the preset, the method, the path.
     pub setting: String,
@@ -47,8 +51,10 @@ pub struct SweepSettings {
     pub reference_spp: u32,
     /// Largest samples per pixel of the sweep 1, 2, 4, … .
     pub max_spp: u32,
-    /// Samples per pixel of the BVH-preset, shading-method and raster rows.
+    /// Samples per pixel of the BVH-preset, shading-method, raster and light-sample rows.
     pub row_spp: u32,
+    /// Samples per pixel of the pixels the adaptive rows refine.
+    pub adaptive_spp: u32,
     /// Camera rays compared with the f64 reference.
     pub f64_rays: usize,
     /// Renders per timed row; the median time is reported.
@@ -99,11 +105,20 @@ impl Bench<'_> {
         spp: u32,
         seed: u64,
     ) -> Result<(Film, RenderStats)> {
-        let options = self.options(spp, seed);
-        let (film, mut stats) = render(scene, accel, &self.camera, &options)?;
+        self.render_with_options(scene, accel, &self.options(spp, seed))
+    }
+
+    /// [`Bench::render`] with any options.
+    fn render_with_options(
+        &self,
+        scene: &Scene,
+        accel: &Accel,
+        options: &RenderOptions,
+    ) -> Result<(Film, RenderStats)> {
+        let (film, mut stats) = render(scene, accel, &self.camera, options)?;
         let mut times = vec![stats.time];
         for _ in 1..self.settings.reps {
-            times.push(render(scene, accel, &self.camera, &options)?.1.time);
+            times.push(render(scene, accel, &self.camera, options)?.1.time);
         }
         times.sort();
         stats.time = times[times.len() / 2];
@@ -136,6 +151,94 @@ impl Bench<'_> {
             });
             self.say(&format!("{spp} spp: {:.3} s", stats.time.as_secs_f64()));
             spp *= 2;
+        }
+        Ok(())
+    }
+
+    /// Adaptive anti-aliasing at thresholds from POV-Ray's default 0.3 down to 0 (every pixel
+    /// refined: the full render plus the first pass), the refined pixels at `adaptive_spp`.
+    pub fn adaptive_rows(&self, reference: &Film, rows: &mut Vec<Row>) -> Result<()> {
+        let spp = self.settings.adaptive_spp;
+        for threshold in ADAPTIVE_THRESHOLDS {
+            let options = RenderOptions {
+                adaptive: Some(threshold),
+                ..self.options(spp, self.options.seed)
+            };
+            let (film, stats) = self.render_with_options(&self.scene, &self.accel, &options)?;
+            rows.push(Row {
+                section: "adaptive",
+                setting: format!("T {threshold}"),
+                spp,
+                build_s: None,
+                render_s: stats.time.as_secs_f64(),
+                rays: stats.rays.total(),
+                error: Some(compare(&film, reference)?),
+                note: format!(
+                    "{} of {} pixels refined",
+                    stats.refined.unwrap_or(0),
+                    film.color.len()
+                ),
+            });
+            self.say(&format!("adaptive {threshold}"));
+        }
+        Ok(())
+    }
+
+    /// Shadow rays per area light and camera sample 1, 4, 16, 64 at `row_spp`, against the
+    /// reference (which keeps the scene's own count); an error when the scene has no area light
+    /// sampled that way.
+    pub fn light_rows(&self, reference: &Film, rows: &mut Vec<Row>) -> Result<()> {
+        self.check_light_rows()?;
+        self.count_rows(reference, "lights", &LIGHT_SAMPLES, rows, set_light_samples)
+    }
+
+    /// Checks that the scene has an area light whose samples the light rows can vary.
+    pub fn check_light_rows(&self) -> Result<()> {
+        let area_lights = self
+            .scene
+            .lights
+            .iter()
+            .filter(|l| {
+                matches!(&l.kind, LightKind::Area(a)
+                    if matches!(a.sampling, AreaSampling::Stratified { .. }))
+            })
+            .count();
+        if area_lights == 0 {
+            return Err(Error::invalid(
+                "--sections lights varies area-light samples, and this scene has no area light \
+                 sampled that way (not on a `grid`; try scenes/soft_shadows.toml)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Rows for a sample count other than the pixels': for each of `counts`, the scene with
+    /// `set` applied, rendered at `row_spp` and measured against the reference. A new kind of
+    /// sample (an environment light's rays, say) is one more caller with its own `set`.
+    fn count_rows(
+        &self,
+        reference: &Film,
+        section: &'static str,
+        counts: &[u32],
+        rows: &mut Vec<Row>,
+        set: impl Fn(&mut Scene, u32) -> Result<()>,
+    ) -> Result<()> {
+        let spp = self.settings.row_spp;
+        for &count in counts {
+            let mut scene = self.scene.clone();
+            set(&mut scene, count)?;
+            let (film, stats) = self.render(&scene, &self.accel, spp, self.options.seed)?;
+            rows.push(Row {
+                section,
+                setting: count.to_string(),
+                spp,
+                build_s: None,
+                render_s: stats.time.as_secs_f64(),
+                rays: stats.rays.total(),
+                error: Some(compare(&film, reference)?),
+                note: format!("{count} samples per light and camera sample"),
+            });
+            self.say(&format!("{section} {count}"));
         }
         Ok(())
     }
@@ -301,6 +404,12 @@ impl Bench<'_> {
         Ok(report)
     }
 }
+
+/// The thresholds of the adaptive rows: POV-Ray's default down to every pixel.
+const ADAPTIVE_THRESHOLDS: [f32; 5] = [0.3, 0.1, 0.03, 0.01, 0.0];
+
+/// The area-light sample counts of the light rows.
+const LIGHT_SAMPLES: [u32; 4] = [1, 4, 16, 64];
 
 fn milliseconds(s: Option<f64>) -> String {
     s.map_or_else(|| "-".to_string(), |s| format!("{:.3}", s * 1e3))

@@ -1,7 +1,7 @@
 //! The time-against-error plot of `raio bench error`, drawn with plotters' SVG backend: mean FLIP
-//! and RMSE against render time (log-log) for the spp sweep and the BVH presets, both against
-//! the high-quality reference, and mean FLIP against time for the shading methods, against the
-//! Phong-shaded render.
+//! and RMSE against render time (log-log) for the spp sweep, the adaptive thresholds, the
+//! area-light sample counts and the BVH presets, all against the high-quality reference, and
+//! mean FLIP against time for the shading methods, against the Phong-shaded render.
 
 use std::path::Path;
 
@@ -21,6 +21,17 @@ type Metric = fn(&Row) -> Option<f64>;
 type Panel<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
 const GREEN: RGBColor = RGBColor(0, 140, 60);
+const ORANGE: RGBColor = RGBColor(230, 120, 0);
+const PURPLE: RGBColor = RGBColor(130, 40, 170);
+
+/// The sections drawn against the reference: (section, colour, legend, joined by a line). A new
+/// row kind is one more entry.
+const SWEEPS: [(&str, RGBColor, &str, bool); 4] = [
+    ("spp", BLUE, "samples per pixel", true),
+    ("adaptive", ORANGE, "adaptive threshold", true),
+    ("lights", PURPLE, "area-light samples", true),
+    ("bvh", RED, "BVH build preset", false),
+];
 
 fn points(rows: &[Row], section: &str, metric: Metric, positive: bool) -> Vec<Point> {
     rows.iter()
@@ -84,12 +95,14 @@ macro_rules! dots {
     };
 }
 
-/// One log-log panel: the spp curve and the BVH presets against the reference.
+/// One log-log panel: every section of [`SWEEPS`] against the reference.
 fn sweep_panel(panel: &Panel, path: &Path, rows: &[Row], name: &str, metric: Metric) -> Result<()> {
-    let spp = points(rows, "spp", metric, true);
-    let bvh = points(rows, "bvh", metric, true);
-    let (x0, x1) = log_range(spp.iter().chain(&bvh).map(|p| p.0));
-    let (y0, y1) = log_range(spp.iter().chain(&bvh).map(|p| p.1));
+    let series: Vec<Vec<Point>> = SWEEPS
+        .iter()
+        .map(|s| points(rows, s.0, metric, true))
+        .collect();
+    let (x0, x1) = log_range(series.iter().flatten().map(|p| p.0));
+    let (y0, y1) = log_range(series.iter().flatten().map(|p| p.1));
     let mut chart = ChartBuilder::on(panel)
         .caption(format!("{name} against the reference"), ("sans-serif", 16))
         .margin(12)
@@ -107,18 +120,19 @@ fn sweep_panel(panel: &Panel, path: &Path, rows: &[Row], name: &str, metric: Met
         .y_label_formatter(&|v| format!("{v:.1e}"))
         .draw()
         .map_err(|e| failed(path, "grid", e))?;
-    if !spp.is_empty() {
-        chart
-            .draw_series(LineSeries::new(spp.iter().map(|p| (p.0, p.1)), BLUE))
-            .map_err(|e| failed(path, "curve", e))?;
-        dots!(chart, spp, BLUE, path)?
-            .label("samples per pixel")
-            .legend(|(x, y)| Circle::new((x + 10, y), 4, BLUE.filled()));
-    }
-    if !bvh.is_empty() {
-        dots!(chart, bvh, RED, path)?
-            .label("BVH build preset")
-            .legend(|(x, y)| Circle::new((x + 10, y), 4, RED.filled()));
+    for ((_, colour, legend, joined), pts) in SWEEPS.iter().zip(&series) {
+        if pts.is_empty() {
+            continue;
+        }
+        if *joined {
+            chart
+                .draw_series(LineSeries::new(pts.iter().map(|p| (p.0, p.1)), colour))
+                .map_err(|e| failed(path, "curve", e))?;
+        }
+        let colour = *colour;
+        dots!(chart, pts, colour, path)?
+            .label(*legend)
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, colour.filled()));
     }
     chart
         .configure_series_labels()

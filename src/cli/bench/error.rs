@@ -20,6 +20,12 @@ use super::super::render::{ViewArgs, prepare};
 pub enum Section {
     /// Samples per pixel 1, 2, 4, … against the reference render.
     Spp,
+    /// Adaptive anti-aliasing thresholds 0.3 … 0 (refined pixels at --adaptive-spp) against the
+    /// reference render.
+    Adaptive,
+    /// Area-light samples 1, 4, 16, 64 at --row-spp against the reference render (a scene with
+    /// an area light, e.g. scenes/soft_shadows.toml).
+    Lights,
     /// Every BVH build preset: build time, render time, same image?
     Bvh,
     /// Flat, Gouraud and Phong shading against the Phong-shaded render.
@@ -41,9 +47,12 @@ pub struct ErrorArgs {
     /// Largest samples per pixel of the sweep 1, 2, 4, … .
     #[arg(long, default_value_t = 256)]
     pub max_spp: u32,
-    /// Samples per pixel of the BVH-preset and shading-method rows.
+    /// Samples per pixel of the BVH-preset, shading-method and light-sample rows.
     #[arg(long, default_value_t = 4)]
     pub row_spp: u32,
+    /// Samples per pixel of the pixels the adaptive rows refine.
+    #[arg(long, default_value_t = 16)]
+    pub adaptive_spp: u32,
     /// Camera rays (through evenly spread pixel centres) compared with the f64 reference.
     #[arg(long, default_value_t = 100_000)]
     pub f64_rays: usize,
@@ -52,7 +61,7 @@ pub struct ErrorArgs {
         long,
         value_enum,
         value_delimiter = ',',
-        default_value = "spp,bvh,shading,f64,raster"
+        default_value = "spp,adaptive,bvh,shading,f64,raster"
     )]
     pub sections: Vec<Section>,
     /// Worker threads (0 = all cores).
@@ -86,9 +95,17 @@ pub fn run(args: &ErrorArgs) -> Result<()> {
     if args.max_spp == 0 || args.row_spp == 0 || args.reference_spp == 0 || args.reps == 0 {
         bail!("--reference-spp, --max-spp, --row-spp and --reps must be at least 1");
     }
+    if args.adaptive_spp < 2 {
+        bail!("--adaptive-spp must be at least 2: the refined pixels get that many samples");
+    }
     let spec = JobSpec {
         scene: args.view.scene.clone(),
-        spp: Some(args.reference_spp.max(args.max_spp).max(args.row_spp)),
+        spp: Some(
+            args.reference_spp
+                .max(args.max_spp)
+                .max(args.row_spp)
+                .max(args.adaptive_spp),
+        ),
         threads: args.threads,
         seed: args.seed,
         width: args.view.width,
@@ -97,13 +114,14 @@ pub fn run(args: &ErrorArgs) -> Result<()> {
         max_depth: args.max_depth,
         ..JobSpec::default()
     };
-    let job = prepare(&spec, true)?;
-    std::fs::create_dir_all(&args.out_dir)
-        .with_context(|| format!("{}: cannot create the folder", args.out_dir.display()))?;
+    let mut job = prepare(&spec, true)?;
+    // The adaptive rows set their own thresholds; every other row samples every pixel.
+    job.every_pixel();
     let settings = SweepSettings {
         reference_spp: args.reference_spp,
         max_spp: args.max_spp,
         row_spp: args.row_spp,
+        adaptive_spp: args.adaptive_spp,
         f64_rays: args.f64_rays,
         reps: args.reps,
         threads: args.threads,
@@ -119,10 +137,27 @@ pub fn run(args: &ErrorArgs) -> Result<()> {
     };
     let wants = |s: Section| args.sections.contains(&s);
     let mut rows = Vec::new();
-    if wants(Section::Spp) || wants(Section::Bvh) {
+    let against_reference = [
+        Section::Spp,
+        Section::Adaptive,
+        Section::Lights,
+        Section::Bvh,
+    ];
+    if wants(Section::Lights) {
+        bench.check_light_rows()?;
+    }
+    std::fs::create_dir_all(&args.out_dir)
+        .with_context(|| format!("{}: cannot create the folder", args.out_dir.display()))?;
+    if against_reference.into_iter().any(wants) {
         let reference = bench.reference_render()?;
         if wants(Section::Spp) {
             bench.spp_rows(&reference, &mut rows)?;
+        }
+        if wants(Section::Adaptive) {
+            bench.adaptive_rows(&reference, &mut rows)?;
+        }
+        if wants(Section::Lights) {
+            bench.light_rows(&reference, &mut rows)?;
         }
         if wants(Section::Bvh) {
             bench.bvh_rows(&reference, &mut rows)?;
@@ -169,7 +204,7 @@ pub fn run(args: &ErrorArgs) -> Result<()> {
         plot::draw(&rows, &args.out_dir.join("error.svg"), &title)?;
         written.push("error.svg");
     }
-    if wants(Section::Spp) || wants(Section::Bvh) {
+    if against_reference.into_iter().any(wants) {
         written.push("reference.png");
     }
     if precision.is_some() {
