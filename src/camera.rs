@@ -143,6 +143,14 @@ impl Camera {
 }
 
 impl Camera {
+    /// The same camera without its lens (everything sharp).
+    pub fn pinhole(&self) -> Camera {
+        Camera {
+            lens: None,
+            ..self.clone()
+        }
+    }
+
     /// The ray through raster position (x, y) from lens point `lens` (the unit square, mapped
     /// onto the lens disk by the concentric map): aimed at where the pinhole ray [`Camera::ray`]
     /// meets the plane in focus, with the same near and far planes. Without a lens, or for a

@@ -244,6 +244,13 @@ pub fn compare(
     options: &RenderOptions,
     raster_options: &RasterOptions,
 ) -> Result<Comparison> {
+    // A cross-check of visibility: the tracer draws as the rasterizer can, through the pinhole
+    // and with every pixel's full sample set.
+    let camera = &camera.pinhole();
+    let options = &RenderOptions {
+        adaptive: None,
+        ..options.clone()
+    };
     let (trace_film, trace_stats) = render(scene, accel, camera, options)?;
     let (raster_film, raster_stats) = raster(scene, accel, camera, options, raster_options)?;
     let window = options.window(camera);

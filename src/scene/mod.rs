@@ -109,6 +109,8 @@ pub struct Settings {
     /// Light from all around: what rays leaving the scene see (instead of `background`) and
     /// light on diffuse surfaces.
     pub environment: Option<Environment>,
+    /// Adaptive anti-aliasing threshold, if the scene states one.
+    pub adaptive: Option<f32>,
 }
 
 impl Default for Settings {
@@ -126,6 +128,7 @@ impl Default for Settings {
             pattern: None,
             glossy_samples: DEFAULT_GLOSSY_SAMPLES,
             environment: None,
+            adaptive: None,
         }
     }
 }
