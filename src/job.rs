@@ -19,7 +19,7 @@ use crate::sampler::{PixelFilter, SamplePattern};
 use crate::scene::environment_map::{EnvironmentRadianceSource, environment, parse_source};
 use crate::scene::{Scene, builtin};
 use crate::shard::Shard;
-use crate::view::{ProjectionKind, framing_camera};
+use crate::view::{ProjectionKind, framing_camera_along};
 use crate::window::PixelWindow;
 
 /// What to render and how, as asked; `None` takes the scene's value, else raio's default.
@@ -137,7 +137,9 @@ impl Job {
         let mut camera_spec = match (&spec.projection, chosen) {
             (Some(kind), base) => kind.framing_camera(&scene.bounds(), aspect, base),
             (None, Some(chosen)) => chosen.clone(),
-            (None, None) => framing_camera(&scene.bounds(), aspect),
+            (None, None) => {
+                framing_camera_along(&scene.bounds(), aspect, scene.settings.framing_direction)
+            }
         };
         camera_spec.lens = lens(spec, &camera_spec, &scene)?;
         let camera = Camera::new(&camera_spec, width, height);

@@ -13,6 +13,7 @@ pub mod accel;
 pub mod area_light;
 pub mod atomic_write;
 pub mod bounds;
+pub mod brdf;
 pub mod camera;
 pub mod compare;
 pub mod curved;

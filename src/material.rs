@@ -1,4 +1,4 @@
-//! Surface materials in the lecture's terms: k_a, k_d, k_s, n, k_r per colour channel, and the shading method.
+//! Surface materials: the lecture's k_a, k_d, k_s, n, k_r per colour channel and shading method, or glTF's metallic-roughness parameters.
 
 use glam::Vec3;
 
@@ -41,12 +41,9 @@ pub struct Material {
     pub shininess: f32,
     /// k_r: mirror reflectivity; zero means no reflection rays are traced.
     pub reflectivity: Vec3,
-    /// How rough the reflection is (glTF's perceptual roughness r, GGX α = r²): at or below
+    /// How rough the reflection is (perceptual roughness r, GGX α = r²): at or below
     /// [`crate::glossy::MIRROR_ROUGHNESS`] a mirror, above it glossy (sampled rays).
     pub roughness: f32,
-    /// How much of the base colour (texture × vertex colour) tints k_s and k_r: 0 leaves them as
-    /// given, 1 multiplies them by it (glTF's metallic, where the mirror colour is the albedo).
-    pub specular_tint: f32,
     /// Index into `Scene::textures` of a base-colour texture that multiplies k_d and k_a.
     pub base_color_texture: Option<usize>,
     /// Shading method; `None` takes the scene's default.
@@ -54,6 +51,66 @@ pub struct Material {
     /// A transparent material (glass, water): light refracts into it by Snell's law and splits
     /// by Fresnel at its surface; `None` is opaque.
     pub dielectric: Option<Dielectric>,
+    /// Which illumination model shades it: the lecture's (the fields above) or glTF's.
+    pub model: Model,
+}
+
+/// The illumination model of a material.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Model {
+    /// The lecture's ambient + Lambert + Phong terms and k_r mirror (TOML materials).
+    #[default]
+    Lecture,
+    /// glTF 2.0's metallic-roughness BRDF (Appendix B, [`crate::brdf`]); of the lecture's
+    /// fields only `base_color_texture` and `dielectric` apply.
+    MetallicRoughness(MetallicRoughness),
+}
+
+/// glTF's metallic-roughness material with the KHR_materials_specular, _ior, _emissive_strength
+/// and _unlit parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MetallicRoughness {
+    /// baseColorFactor (linear RGB), multiplied at a point by the texture and vertex colour.
+    pub base_color: Vec3,
+    /// Metallic, 0 to 1.
+    pub metallic: f32,
+    /// Perceptual roughness r, 0 to 1 (GGX α = r²).
+    pub roughness: f32,
+    /// Index of refraction of the dielectric: f0 = ((ior − 1)/(ior + 1))².
+    pub ior: f32,
+    /// KHR_materials_specular's specularFactor (times its texture's mean alpha): the strength
+    /// of the dielectric's specular layer.
+    pub specular: f32,
+    /// KHR_materials_specular's specularColorFactor (times its texture's mean colour): tints
+    /// the dielectric's f0.
+    pub specular_color: Vec3,
+    /// The share of the diffuse base that KHR_materials_transmission turns into transmission
+    /// (traced through `dielectric`).
+    pub transmission: f32,
+    /// emissiveFactor × emissive strength: radiance emitted (times `emissive_texture`).
+    pub emission: Vec3,
+    /// Index into `Scene::textures` of an emissive texture (sRGB) that multiplies `emission`.
+    pub emissive_texture: Option<usize>,
+    /// KHR_materials_unlit: the point shows its base colour, unlit.
+    pub unlit: bool,
+}
+
+impl Default for MetallicRoughness {
+    /// glTF's default material: white, metallic 1, roughness 1, ior 1.5, no emission.
+    fn default() -> Self {
+        MetallicRoughness {
+            base_color: Vec3::ONE,
+            metallic: 1.0,
+            roughness: 1.0,
+            ior: 1.5,
+            specular: 1.0,
+            specular_color: Vec3::ONE,
+            transmission: 0.0,
+            emission: Vec3::ZERO,
+            emissive_texture: None,
+            unlit: false,
+        }
+    }
 }
 
 /// What makes a material transparent.
@@ -80,24 +137,15 @@ impl Default for Material {
             shininess: 32.0,
             reflectivity: Vec3::ZERO,
             roughness: 0.0,
-            specular_tint: 0.0,
             base_color_texture: None,
             shading: None,
             dielectric: None,
+            model: Model::Lecture,
         }
     }
 }
 
 impl Material {
-    /// k_s and k_r at a point whose base colour (texture × vertex colour) is `base`.
-    pub fn tinted_specular_and_reflectivity(&self, base: Vec3) -> (Vec3, Vec3) {
-        if self.specular_tint == 0.0 {
-            return (self.specular, self.reflectivity);
-        }
-        let tint = Vec3::ONE.lerp(base, self.specular_tint);
-        (self.specular * tint, self.reflectivity * tint)
-    }
-
     /// True when a hit on this material spawns a reflection ray.
     pub fn is_reflective(&self) -> bool {
         self.reflectivity.max_element() > 0.0
@@ -108,46 +156,23 @@ impl Material {
         self.specular.max_element() > 0.0
     }
 
-    /// Maps a glTF metallic-roughness material onto the lecture's model (documented in README.md).
-    ///
-    /// In the lecture's units k_d is the fraction of light reflected and a glTF light of I
-    /// candela is I_p = I/π (see [`crate::light::Light::from_photometric`]), so metallic 0 and
-    /// roughness 1 is pure Lambert, k_d = albedo, no specular, no mirror, and a point light of I
-    /// candela gives L = albedo · (I/π) · max(0, n·l) / r², glTF's albedo/π BRDF.
-    pub fn from_metallic_roughness(
-        name: String,
-        base_color: Vec3,
-        metallic: f32,
-        roughness: f32,
-    ) -> Material {
-        let metallic = metallic.clamp(0.0, 1.0);
-        let roughness = roughness.clamp(0.0, 1.0);
-        let diffuse = base_color * (1.0 - metallic);
-        let f0 = Vec3::splat(0.04).lerp(base_color, metallic);
-        let (specular, shininess) = if metallic == 0.0 && roughness == 1.0 {
-            (Vec3::ZERO, 1.0)
-        } else {
-            // Beckmann roughness alpha = roughness², the Blinn/Phong exponent that matches it is
-            // 2/alpha² - 2; the (n + 2)/2π factor normalises the Phong lobe, and I_p carries
-            // the 1/π.
-            let alpha = (roughness * roughness).max(1e-3);
-            let n = (2.0 / (alpha * alpha) - 2.0).clamp(1.0, 1.0e4);
-            (f0 * (n + 2.0) / 2.0, n)
-        };
+    /// A glTF material shaded by the metallic-roughness BRDF.
+    pub fn metallic_roughness(name: String, parameters: MetallicRoughness) -> Material {
         Material {
             name,
             ambient: Vec3::ZERO,
-            diffuse,
-            specular,
-            shininess,
-            // A metal reflects its base colour; its roughness spreads the reflection into the
-            // GGX lobe (sampled rays) instead of dimming a mirror.
-            reflectivity: base_color * metallic,
-            roughness,
-            specular_tint: metallic,
-            base_color_texture: None,
-            shading: None,
-            dielectric: None,
+            diffuse: Vec3::ZERO,
+            roughness: parameters.roughness,
+            model: Model::MetallicRoughness(parameters),
+            ..Material::default()
+        }
+    }
+
+    /// The metallic-roughness parameters, for glTF materials.
+    pub fn gltf(&self) -> Option<&MetallicRoughness> {
+        match &self.model {
+            Model::MetallicRoughness(m) => Some(m),
+            Model::Lecture => None,
         }
     }
 }

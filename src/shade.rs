@@ -1,14 +1,18 @@
-//! The lecture's illumination model, per colour channel:
+//! Local (direct) shading. TOML materials use the lecture's illumination model, per colour channel:
 //! I = I_a·k_a + Σ_lights I_p·att · [k_d·(L·N) + k_s·(R·V)^n], with a light's term dropped where a
 //! shadow ray finds it occluded. Constant, Gouraud and Phong shading differ only in where the
 //! bracket is evaluated: once per face, at the vertices (then interpolated), or at the point.
-//! The shadow test is a closure (how much of a light gets through), so this module never sees the
-//! acceleration structure.
+//! glTF materials use the spec's BRDF ([`crate::brdf`]) at every hit: L = E + Σ f·π·I_p·att·(N·L),
+//! π·I_p being the light's candela (or lux). The shadow test is a closure (how much of a light
+//! gets through), so this module never sees the acceleration structure.
+
+use std::f32::consts::PI;
 
 use glam::Vec3;
 
+use crate::brdf;
 use crate::light::{Attenuation, Light, LightKind};
-use crate::material::{Material, Shading};
+use crate::material::{Material, MetallicRoughness, Model, Shading};
 use crate::ray::Ray;
 use crate::sampler::PixelRng;
 use crate::scene::Scene;
@@ -130,6 +134,145 @@ pub enum Occlusion {
     Environment,
 }
 
+/// What a light's unshadowed `contribution` adds at `sp` once its shadow ray has been traced
+/// (`smooth`: from the terminator-safe point): nothing when occluded, the contribution times the
+/// colour that gets through.
+fn unshadowed(
+    scene: &Scene,
+    emitter: &Emitter,
+    contribution: Vec3,
+    sp: &SurfacePoint,
+    smooth: bool,
+    light_through: &mut impl FnMut(&Ray, Occlusion) -> Vec3,
+) -> Option<Vec3> {
+    if contribution.max_element() <= 0.0 {
+        return None;
+    }
+    if scene.settings.shadows && emitter.light.casts_shadows {
+        let shadow = shadow_ray(emitter.target, sp, smooth);
+        let through = light_through(&shadow, Occlusion::Light);
+        if through == Vec3::ZERO {
+            return None;
+        }
+        if through != Vec3::ONE {
+            return Some(contribution * through);
+        }
+    }
+    Some(contribution)
+}
+
+/// Calls `each` for every point or directional emitter lighting `sp`: each punctual light, and
+/// the points an area light is sampled by (drawn from `rng`).
+fn for_each_emitter(
+    scene: &Scene,
+    sp: &SurfacePoint,
+    rng: &mut PixelRng,
+    mut each: impl FnMut(&Emitter),
+) {
+    for light in &scene.lights {
+        match light.kind {
+            LightKind::Area(area) => {
+                area.for_each_point(light.position, light.intensity, sp.p, rng, |p, i_p| {
+                    each(&Emitter {
+                        light,
+                        target: LightTarget::Point(p),
+                        intensity: i_p,
+                    })
+                });
+            }
+            _ => each(&Emitter {
+                light,
+                target: LightTarget::of(light),
+                intensity: light.intensity,
+            }),
+        }
+    }
+}
+
+/// The environment's light (1/π)∫L·cos over the hemisphere of `n` at `sp`, sampled from `rng`,
+/// each direction's share times what gets through its occlusion ray.
+fn environment_light(
+    scene: &Scene,
+    sp: &SurfacePoint,
+    n: Vec3,
+    smooth: bool,
+    rng: &mut PixelRng,
+    light_through: &mut impl FnMut(&Ray, Occlusion) -> Vec3,
+) -> Vec3 {
+    let settings = &scene.settings;
+    let mut seen = Vec3::ZERO;
+    if let Some(environment) = &settings.environment {
+        environment.for_each_sample(n, rng, |sample| {
+            let through = if settings.shadows {
+                let ray = shadow_ray(LightTarget::Direction(sample.direction), sp, smooth);
+                light_through(&ray, Occlusion::Environment)
+            } else {
+                Vec3::ONE
+            };
+            seen += sample.radiance * through;
+        });
+    }
+    seen
+}
+
+/// The light a glTF material emits at `sp`: emissiveFactor × strength × the emissive texture.
+pub fn emission(scene: &Scene, sp: &SurfacePoint, m: &MetallicRoughness) -> Vec3 {
+    match (m.emissive_texture, sp.emissive_uv) {
+        (Some(t), Some(uv)) => m.emission * scene.textures[t].sample(uv).truncate(),
+        _ => m.emission,
+    }
+}
+
+/// The local intensity at `sp` of a glTF material `m`: its emission, the ambient term as an
+/// unoccluded uniform radiance (the diffuse albedo plus the mirror's Fresnel weight), every
+/// light through the spec's BRDF, and the environment on the diffuse lobe.
+fn shade_metallic_roughness(
+    scene: &Scene,
+    sp: &SurfacePoint,
+    m: &MetallicRoughness,
+    viewer: &Viewer,
+    rng: &mut PixelRng,
+    mut light_through: impl FnMut(&Ray, Occlusion) -> Vec3,
+) -> Vec3 {
+    let base = m.base_color * base_color(scene, sp);
+    let mut color = emission(scene, sp, m);
+    if m.unlit {
+        return color + base;
+    }
+    let settings = &scene.settings;
+    let n = sp.shading_normal;
+    let to_viewer = viewer.position - sp.p;
+    let viewer_distance = to_viewer.length();
+    let v = to_viewer / viewer_distance.max(f32::MIN_POSITIVE);
+    let r = viewer.path_length + viewer_distance;
+    let n_dot_v = n.dot(v).max(0.0);
+    if settings.ambient != Vec3::ZERO {
+        let albedo = brdf::diffuse_albedo(m, base, n_dot_v) + brdf::mirror_weight(m, base, n_dot_v);
+        color += settings.ambient * albedo;
+    }
+    for_each_emitter(scene, sp, rng, |emitter| {
+        let (l, light_distance) = emitter.target.from(sp.p);
+        let n_dot_l = n.dot(l);
+        if n_dot_l.is_nan() || n_dot_l <= 0.0 {
+            return;
+        }
+        // π·I_p is the light's own intensity (candela, or lux): f·I·cos/d² exactly.
+        let intensity = emitter.intensity
+            * PI
+            * emitter.light.cone_factor(-l)
+            * settings.attenuation.factor(r, light_distance);
+        let contribution = brdf::evaluate(m, base, n, v, l) * intensity * n_dot_l;
+        if let Some(c) = unshadowed(scene, emitter, contribution, sp, true, &mut light_through) {
+            color += c;
+        }
+    });
+    let diffuse = brdf::diffuse_albedo(m, base, n_dot_v);
+    if diffuse.max_element() > 0.0 {
+        color += diffuse * environment_light(scene, sp, n, true, rng, &mut light_through);
+    }
+    color
+}
+
 /// The local (direct) intensity at `sp`: ambient plus every light, each times the fraction of
 /// it that reaches `sp` along its shadow ray (`light_through`: zero when occluded, one when
 /// free, a colour through transparent surfaces), plus the environment's light on the diffuse
@@ -143,6 +286,9 @@ pub fn shade(
     mut light_through: impl FnMut(&Ray, Occlusion) -> Vec3,
 ) -> Vec3 {
     let material = &scene.materials[sp.material];
+    if let Model::MetallicRoughness(m) = &material.model {
+        return shade_metallic_roughness(scene, sp, m, viewer, rng, light_through);
+    }
     let base = base_color(scene, sp);
     let settings = &scene.settings;
     let mut color = settings.ambient * material.ambient * base;
@@ -152,8 +298,8 @@ pub fn shade(
         None => Shading::Phong,
     };
     let kd = material.diffuse * base;
-    let (ks, _) = material.tinted_specular_and_reflectivity(base);
-    let mut add = |emitter: &Emitter| {
+    let ks = material.specular;
+    for_each_emitter(scene, sp, rng, |emitter| {
         let weights =
             |q: Vec3, n: Vec3| light_weights(emitter, settings.attenuation, material, q, n, viewer);
         let (diffuse, specular) = match (method, sp.face) {
@@ -175,60 +321,19 @@ pub fn shade(
             _ => weights(sp.p, sp.shading_normal),
         };
         let contribution = kd * diffuse + ks * specular;
-        if contribution.max_element() <= 0.0 {
-            return;
+        let smooth = method != Shading::Flat;
+        if let Some(c) = unshadowed(scene, emitter, contribution, sp, smooth, &mut light_through) {
+            color += c;
         }
-        if settings.shadows && emitter.light.casts_shadows {
-            let shadow = shadow_ray(emitter.target, sp, method != Shading::Flat);
-            let through = light_through(&shadow, Occlusion::Light);
-            if through == Vec3::ZERO {
-                return;
-            }
-            if through != Vec3::ONE {
-                color += contribution * through;
-                return;
-            }
-        }
-        color += contribution;
-    };
-    for light in &scene.lights {
-        match light.kind {
-            LightKind::Area(area) => {
-                area.for_each_point(light.position, light.intensity, sp.p, rng, |p, i_p| {
-                    add(&Emitter {
-                        light,
-                        target: LightTarget::Point(p),
-                        intensity: i_p,
-                    })
-                });
-            }
-            _ => add(&Emitter {
-                light,
-                target: LightTarget::of(light),
-                intensity: light.intensity,
-            }),
-        }
-    }
-    if let Some(environment) = &settings.environment
-        && kd.max_element() > 0.0
-    {
+    });
+    if settings.environment.is_some() && kd.max_element() > 0.0 {
         let smooth = method != Shading::Flat;
         let n = if smooth {
             sp.shading_normal
         } else {
             sp.geometric_normal
         };
-        let mut seen = Vec3::ZERO;
-        environment.for_each_sample(n, rng, |sample| {
-            let through = if settings.shadows {
-                let ray = shadow_ray(LightTarget::Direction(sample.direction), sp, smooth);
-                light_through(&ray, Occlusion::Environment)
-            } else {
-                Vec3::ONE
-            };
-            seen += sample.radiance * through;
-        });
-        color += kd * seen;
+        color += kd * environment_light(scene, sp, n, smooth, rng, &mut light_through);
     }
     color
 }

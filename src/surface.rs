@@ -33,6 +33,8 @@ pub struct SurfacePoint {
     pub shading_normal: Vec3,
     /// Texture coordinates, when the material is textured.
     pub uv: Option<Vec2>,
+    /// The emissive texture's coordinates, when a glTF material has one.
+    pub emissive_uv: Option<Vec2>,
     /// Vertex colour, white when the mesh has none.
     pub vertex_color: Vec3,
     /// Index into `Scene::materials`.
@@ -80,7 +82,8 @@ impl SurfacePoint {
 
 /// True when `material` samples a texture (only then are texture coordinates worth computing).
 fn textured(scene: &Scene, material: usize) -> bool {
-    scene.materials[material].base_color_texture.is_some()
+    let m = &scene.materials[material];
+    m.base_color_texture.is_some() || m.gltf().is_some_and(|g| g.emissive_texture.is_some())
 }
 
 /// Completes a preliminary hit of `ray` into a shading point.
@@ -119,6 +122,10 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                     .texcoords
                     .as_ref()
                     .map(|uv| weighted(idx.map(|i| uv[i]), b)),
+                emissive_uv: mesh
+                    .emissive_texcoords
+                    .as_ref()
+                    .map(|uv| weighted(idx.map(|i| uv[i]), b)),
                 vertex_color: mesh
                     .colors
                     .as_ref()
@@ -152,6 +159,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 geometric_normal: normal,
                 shading_normal: normal,
                 uv,
+                emissive_uv: uv,
                 vertex_color: Vec3::ONE,
                 material: s.material,
                 face: None,
@@ -173,6 +181,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 geometric_normal: normal,
                 shading_normal: normal,
                 uv: textured(scene, c.material).then(|| point.uv.as_vec2()),
+                emissive_uv: textured(scene, c.material).then(|| point.uv.as_vec2()),
                 vertex_color: Vec3::ONE,
                 material: c.material,
                 face: None,
@@ -196,6 +205,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 geometric_normal: plane.normal,
                 shading_normal: plane.normal,
                 uv,
+                emissive_uv: uv,
                 vertex_color: Vec3::ONE,
                 material: plane.material,
                 face: None,

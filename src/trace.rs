@@ -8,14 +8,16 @@
 use glam::{Vec2, Vec3};
 
 use crate::accel::Accel;
+use crate::brdf;
 use crate::dielectric::{Media, Medium, fresnel_reflectance, refract};
 use crate::glossy::{MIRROR_ROUGHNESS, sample_visible_normal, smith_masking};
+use crate::material::Model;
 use crate::ray::Ray;
 use crate::sampler::{PixelRng, grid_factors};
 use crate::scene::Hit;
 use crate::scene::Scene;
 use crate::shade::{Occlusion, Viewer, base_color, shade};
-use crate::surface::surface_point;
+use crate::surface::{SurfacePoint, surface_point};
 use crate::visibility::Visibility;
 
 /// Rays cast, by kind.
@@ -344,50 +346,124 @@ impl<V: Visibility> Tracer<'_, V> {
             }
             return color;
         }
-        if material.is_reflective() && deeper {
-            let (_, kr) = material.tinted_specular_and_reflectivity(base_color(self.scene, &sp));
-            if material.roughness <= MIRROR_ROUGHNESS {
-                let next_ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror());
-                counts.reflection += 1;
-                let seen = self.radiance(&next_ray, next(branch.weight, branch.media), rng, counts);
-                color += kr * seen;
-            } else {
-                let count = if branch.depth == 0 {
-                    self.scene.settings.glossy_samples.max(1)
-                } else {
-                    1
-                };
-                let alpha = material.roughness * material.roughness;
-                let n = sp.shading_normal;
-                let (t, b) = n.any_orthonormal_pair();
-                let to_viewer = -d;
-                let v = Vec3::new(to_viewer.dot(t), to_viewer.dot(b), to_viewer.dot(n));
-                let share = 1.0 / count as f32;
-                let weight = next(branch.weight * kr * share, branch.media);
-                let (k1, k2) = grid_factors(count);
-                let mut seen = Vec3::ZERO;
-                for j in 0..k2 {
-                    for i in 0..k1 {
-                        let u = Vec2::new(
-                            (i as f32 + rng.next_f32()) / k1 as f32,
-                            (j as f32 + rng.next_f32()) / k2 as f32,
-                        );
-                        let h = sample_visible_normal(v.with_z(v.z.max(1e-4)), alpha, u);
-                        let l = 2.0 * v.dot(h) * h - v;
-                        let masking = smith_masking(l.z, alpha);
-                        let l = l.x * t + l.y * b + l.z * n;
-                        // Directions under the surface (or masked) are lost to the lobe.
-                        if masking <= 0.0 || l.dot(sp.geometric_normal) <= 0.0 {
-                            continue;
-                        }
-                        let ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, l);
-                        counts.reflection += 1;
-                        seen += masking * self.radiance(&ray, weight, rng, counts);
-                    }
-                }
-                color += kr * seen * share;
+        if !deeper {
+            return color;
+        }
+        match &material.model {
+            Model::Lecture if material.is_reflective() => {
+                let kr = material.reflectivity;
+                color += self.reflection(
+                    &sp,
+                    d,
+                    mirror(),
+                    kr,
+                    material.roughness,
+                    |_| Vec3::ONE,
+                    branch,
+                    &next,
+                    rng,
+                    counts,
+                );
             }
+            Model::MetallicRoughness(m) if !m.unlit => {
+                let base = m.base_color * base_color(self.scene, &sp);
+                if m.roughness <= MIRROR_ROUGHNESS {
+                    // A smooth surface mirrors by its Fresnel weight at H = N.
+                    let n_dot_v = (-d).dot(sp.shading_normal).max(0.0);
+                    let kr = brdf::mirror_weight(m, base, n_dot_v);
+                    color += self.reflection(
+                        &sp,
+                        d,
+                        mirror(),
+                        kr,
+                        0.0,
+                        |_| Vec3::ONE,
+                        branch,
+                        &next,
+                        rng,
+                        counts,
+                    );
+                } else if m.metallic > 0.0 {
+                    // A rough metal reflects through the GGX lobe, each ray by conductor_fresnel
+                    // at its microfacet; a rough dielectric's specular layer reflects only lights.
+                    let fresnel = |v_dot_h: f32| m.metallic * brdf::schlick(base, v_dot_h);
+                    color += self.reflection(
+                        &sp,
+                        d,
+                        mirror(),
+                        Vec3::ONE,
+                        m.roughness,
+                        fresnel,
+                        branch,
+                        &next,
+                        rng,
+                        counts,
+                    );
+                }
+            }
+            _ => {}
         }
         color
+    }
+
+    /// What the reflection rays of `sp` (hit along unit `d`) bring back, times `kr`: one ray
+    /// along `mirror` at roughness ≤ [`MIRROR_ROUGHNESS`], else rays drawn from the GGX normals
+    /// visible from the viewer, each weighted by Smith's G1 of its direction and by `fresnel`
+    /// of its V·H.
+    #[allow(clippy::too_many_arguments)]
+    fn reflection(
+        &self,
+        sp: &SurfacePoint,
+        d: Vec3,
+        mirror: Vec3,
+        kr: Vec3,
+        roughness: f32,
+        fresnel: impl Fn(f32) -> Vec3,
+        branch: Branch,
+        next: &impl Fn(Vec3, Media) -> Branch,
+        rng: &mut PixelRng,
+        counts: &mut RayCounts,
+    ) -> Vec3 {
+        if roughness <= MIRROR_ROUGHNESS {
+            let next_ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror);
+            counts.reflection += 1;
+            let seen = self.radiance(&next_ray, next(branch.weight, branch.media), rng, counts);
+            return kr * seen;
+        }
+        let count = if branch.depth == 0 {
+            self.scene.settings.glossy_samples.max(1)
+        } else {
+            1
+        };
+        let alpha = roughness * roughness;
+        let n = sp.shading_normal;
+        let (t, b) = n.any_orthonormal_pair();
+        let to_viewer = -d;
+        let v = Vec3::new(to_viewer.dot(t), to_viewer.dot(b), to_viewer.dot(n));
+        let share = 1.0 / count as f32;
+        let weight = next(branch.weight * kr * share, branch.media);
+        let (k1, k2) = grid_factors(count);
+        let mut seen = Vec3::ZERO;
+        for j in 0..k2 {
+            for i in 0..k1 {
+                let u = Vec2::new(
+                    (i as f32 + rng.next_f32()) / k1 as f32,
+                    (j as f32 + rng.next_f32()) / k2 as f32,
+                );
+                let h = sample_visible_normal(v.with_z(v.z.max(1e-4)), alpha, u);
+                let l = 2.0 * v.dot(h) * h - v;
+                let masking = smith_masking(l.z, alpha);
+                let f = fresnel(v.dot(h));
+                let l = l.x * t + l.y * b + l.z * n;
+                // Directions under the surface (or masked) are lost to the lobe.
+                if masking <= 0.0 || l.dot(sp.geometric_normal) <= 0.0 {
+                    continue;
+                }
+                let ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, l);
+                counts.reflection += 1;
+                seen += masking * self.radiance(&ray, weight, rng, counts) * f;
+            }
+        }
+        kr * seen * share
     }
 }

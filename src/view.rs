@@ -20,6 +20,9 @@ pub const DEFAULT_DIMETRIC_ELEVATION_DEG: f32 = 20.0;
 /// The direction, from the target towards the eye, of framed views whose kind and scene fix none:
 /// from the front, a little to the right and above.
 pub const FRAMING_DIRECTION: Vec3 = Vec3::new(0.35, 0.45, 1.0);
+/// The direction, from the target towards the eye, of a glTF file's framed view: from the front
+/// (+Z, glTF's forward-facing side) and slightly above (about 17°), as glTF viewers look.
+pub const GLTF_FRAMING_DIRECTION: Vec3 = Vec3::new(0.0, 0.3, 1.0);
 /// How much room a framed view leaves around the scene's bounding sphere.
 const FRAMING_MARGIN: f32 = 1.05;
 /// Azimuth of a trimetric view when none is given, degrees.
@@ -287,11 +290,6 @@ impl ProjectionKind {
         aspect: f32,
         base: Option<&CameraSpec>,
     ) -> CameraSpec {
-        let (center, radius) = if bounds.is_empty() {
-            (Vec3::ZERO, 1.0)
-        } else {
-            (bounds.center(), bounds.radius().max(1e-6))
-        };
         let (toward_eye, up) = self.preset_direction().unwrap_or_else(|| match base {
             Some(c) => (
                 c.world_from_camera.z_axis.truncate().normalize_or(Vec3::Z),
@@ -299,6 +297,17 @@ impl ProjectionKind {
             ),
             None => (FRAMING_DIRECTION.normalize(), Vec3::Y),
         });
+        self.framed_along(bounds, aspect, toward_eye, up)
+    }
+
+    /// A view of this kind framing `bounds` for an image of `aspect`, its eye along unit
+    /// `toward_eye` from the centre, `up` upwards.
+    fn framed_along(&self, bounds: &Bounds, aspect: f32, toward_eye: Vec3, up: Vec3) -> CameraSpec {
+        let (center, radius) = if bounds.is_empty() {
+            (Vec3::ZERO, 1.0)
+        } else {
+            (bounds.center(), bounds.radius().max(1e-6))
+        };
         let margin = FRAMING_MARGIN;
         if self.is_conical() {
             let projection = self.projection(1.0, 1.0);
@@ -366,10 +375,15 @@ impl ProjectionKind {
 /// The camera of a scene that has none: the default perspective view, framed to fit `bounds` for
 /// an image of `aspect`, looking along [`FRAMING_DIRECTION`]; named "framing".
 pub fn framing_camera(bounds: &Bounds, aspect: f32) -> CameraSpec {
+    framing_camera_along(bounds, aspect, FRAMING_DIRECTION)
+}
+
+/// [`framing_camera`] with its eye along `toward_eye` (any length) from the scene's centre.
+pub fn framing_camera_along(bounds: &Bounds, aspect: f32, toward_eye: Vec3) -> CameraSpec {
     let kind = ProjectionKind::Perspective(PerspectiveSize::Fov(None));
     CameraSpec {
         name: "framing".to_string(),
-        ..kind.framing_camera(bounds, aspect, None)
+        ..kind.framed_along(bounds, aspect, toward_eye.normalize_or(Vec3::Z), Vec3::Y)
     }
 }
 

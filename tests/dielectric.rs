@@ -444,12 +444,15 @@ fn gltf_transmission_is_a_thin_wall_and_a_volume_a_refracting_absorbing_medium()
     let glass = scene.materials[0].dielectric.unwrap();
     assert!(glass.thin_walled && glass.ior == 1.5 && glass.absorption == Vec3::ZERO);
     assert_eq!(
-        scene.materials[0].diffuse,
-        Vec3::ZERO,
+        scene.materials[0].gltf().unwrap().transmission,
+        1.0,
         "all of the diffuse lobe transmits"
     );
     let background = Vec3::new(0.2, 0.6, 1.0);
     scene.settings.background = background;
+    // Only the background: the default light's reflection in the specular layer is the BRDF's.
+    scene.lights.clear();
+    scene.settings.ambient = Vec3::ZERO;
     let accel = Accel::build(&scene, BuildPreset::Medium);
     let tracer = Tracer::new(&scene, &accel, 4);
     let ray = Ray::new(Vec3::new(0.3, -0.2, 3.0), Vec3::NEG_Z);
@@ -488,12 +491,9 @@ fn gltf_transmission_is_a_thin_wall_and_a_volume_a_refracting_absorbing_medium()
             .max_element()
             < 1e-6
     );
-    assert!(
-        (material.diffuse - Vec3::new(0.5, 0.25, 0.125))
-            .abs()
-            .max_element()
-            < 1e-6
-    );
+    // Half of the diffuse base transmits; the BRDF keeps the rest.
+    let gltf = material.gltf().unwrap();
+    assert!(gltf.transmission == 0.5 && gltf.ior == 1.33);
     // A bad volume is refused by name.
     let path = transmissive_gltf(
         dir.path(),

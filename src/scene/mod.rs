@@ -25,6 +25,7 @@ use crate::limits::DEFAULT_MAX_DEPTH;
 use crate::material::{Material, Shading};
 use crate::sampler::SamplePattern;
 use crate::texture::Texture;
+use crate::view::FRAMING_DIRECTION;
 
 pub use hit::{Hit, PrimRef};
 pub use normals::averaged_vertex_normals;
@@ -43,6 +44,8 @@ pub struct Mesh {
     pub normals: Option<Vec<Vec3>>,
     /// Texture coordinates (only kept when the material has a texture).
     pub texcoords: Option<Vec<Vec2>>,
+    /// The texture coordinates of a glTF material's emissive texture (only kept when it has one).
+    pub emissive_texcoords: Option<Vec<Vec2>>,
     /// Linear vertex colours multiplying the material's colours.
     pub colors: Option<Vec<Vec3>>,
     /// Index into `Scene::materials`.
@@ -109,6 +112,8 @@ pub struct Settings {
     /// Light from all around: what rays leaving the scene see (instead of `background`) and
     /// light on diffuse surfaces.
     pub environment: Option<Environment>,
+    /// From the scene's centre towards the eye of the view framed when it has no camera.
+    pub framing_direction: Vec3,
 }
 
 impl Default for Settings {
@@ -126,6 +131,7 @@ impl Default for Settings {
             pattern: None,
             glossy_samples: DEFAULT_GLOSSY_SAMPLES,
             environment: None,
+            framing_direction: FRAMING_DIRECTION,
         }
     }
 }
@@ -256,9 +262,11 @@ impl Scene {
                     mesh.name
                 ));
             }
-            if let Some(uv) = &mesh.texcoords
-                && (!attribute_ok(uv.len()) || uv.iter().any(|v| !v.is_finite()))
-            {
+            let bad_uv = |uv: &Option<Vec<Vec2>>| {
+                uv.as_ref()
+                    .is_some_and(|uv| !attribute_ok(uv.len()) || uv.iter().any(|v| !v.is_finite()))
+            };
+            if bad_uv(&mesh.texcoords) || bad_uv(&mesh.emissive_texcoords) {
                 return Err(format!(
                     "mesh '{}': texture coordinates are missing or not finite",
                     mesh.name
@@ -309,6 +317,25 @@ impl Scene {
                     m.name
                 ));
             }
+            if let Some(g) = m.gltf() {
+                let unit = |x: f32| (0.0..=1.0).contains(&x);
+                let valid = [g.base_color, g.specular_color, g.emission]
+                    .iter()
+                    .all(|v| finite3(*v) && v.min_element() >= 0.0)
+                    && [g.metallic, g.roughness, g.specular, g.transmission]
+                        .into_iter()
+                        .all(unit)
+                    && g.ior.is_finite()
+                    && g.ior >= 1.0
+                    && g.emissive_texture.is_none_or(|t| t < self.textures.len());
+                if !valid {
+                    return Err(format!(
+                        "material '{}': a glTF material needs finite colours ≥ 0, metallic, \
+                         roughness, specular and transmission in [0, 1] and ior ≥ 1",
+                        m.name
+                    ));
+                }
+            }
             if let Some(glass) = &m.dielectric {
                 let unit = |v: Vec3| v.is_finite() && v.cmpge(Vec3::ZERO).all();
                 let valid = glass.ior.is_finite()
@@ -350,16 +377,24 @@ impl Scene {
     }
 
     /// Fills what shading needs and the file did not give: vertex normals averaged from the
-    /// adjacent faces (the lecture's Gouraud step) for meshes shaded smoothly, and drops
-    /// attributes nothing reads (texture coordinates of untextured meshes).
+    /// adjacent faces (the lecture's Gouraud step) for meshes of the lecture's model shaded
+    /// smoothly (a glTF mesh without normals is flat, glTF 2.0 §3.7.2.1: its faces' own
+    /// normals), and drops attributes nothing reads (texture coordinates of untextured meshes).
     pub fn prepare(&mut self) {
         for i in 0..self.meshes.len() {
-            let material = self.meshes[i].material;
-            let smooth = self.shading_of(material) != Shading::Flat;
-            let textured = self.materials[material].base_color_texture.is_some();
+            let material = &self.materials[self.meshes[i].material];
+            let lecture = material.gltf().is_none();
+            let smooth = lecture && self.shading_of(self.meshes[i].material) != Shading::Flat;
+            let textured = material.base_color_texture.is_some();
+            let emissive = material
+                .gltf()
+                .is_some_and(|m| m.emissive_texture.is_some());
             let mesh = &mut self.meshes[i];
             if !textured {
                 mesh.texcoords = None;
+            }
+            if !emissive {
+                mesh.emissive_texcoords = None;
             }
             if smooth && mesh.normals.is_none() {
                 mesh.normals = Some(averaged_vertex_normals(&mesh.positions, &mesh.triangles));

@@ -114,16 +114,17 @@ impl Loader<'_> {
         Ok((label, bytes))
     }
 
-    /// The mean texel of a texture that glTF stores linearly (not sRGB): metallic-roughness
-    /// (roughness in green, metallic in blue), transmission (red).
-    pub(super) fn mean_texel(&self, texture: usize) -> Res<Vec4> {
+    /// The mean texel of a texture, its colour decoded from sRGB when `srgb` is set (specular
+    /// colour) and linear otherwise (metallic-roughness: roughness in green, metallic in blue;
+    /// transmission in red; specular strength in alpha).
+    pub(super) fn mean_texel(&self, texture: usize, srgb: bool) -> Res<Vec4> {
         let json = self
             .root
             .textures
             .get(texture)
             .ok_or_else(|| format!("texture {texture} does not exist"))?;
         let (label, bytes) = self.image_bytes(json.source.value())?;
-        let (width, height, texels) = decode(&bytes, false).map_err(|e| format!("{label}: {e}"))?;
+        let (width, height, texels) = decode(&bytes, srgb).map_err(|e| format!("{label}: {e}"))?;
         let count = f64::from(width) * f64::from(height);
         let sum = texels
             .iter()

@@ -1,4 +1,4 @@
-//! KHR_lights_punctual lights (point, spot, directional) placed by their node, and the default light.
+//! KHR_lights_punctual lights (point, spot, directional) placed by their node, and the default light and ambient term.
 
 use glam::{Mat4, Vec3};
 use gltf::json::{self, extensions::scene::khr_lights_punctual::Type, validation::Checked};
@@ -9,6 +9,11 @@ use crate::light::{Light, LightKind};
 /// The direction the default light travels in, in camera space: right, down and away from the
 /// viewer, as from a lamp over their left shoulder.
 const DEFAULT_DIRECTION: Vec3 = Vec3::new(0.35, -0.5, -1.0);
+
+/// Radiance of the uniform, unoccluded ambient light added with the default light (glTF
+/// materials take it through their BRDF's albedo): faces the key light misses show at a quarter
+/// of their base colour.
+pub const DEFAULT_AMBIENT: f32 = 0.25;
 
 /// Illuminance of the default directional light, in lux (glTF's unit for directional lights):
 /// a white Lambert surface facing it has radiance 3/π ≈ 1.

@@ -1,13 +1,24 @@
-//! glTF metallic-roughness materials mapped onto the lecture's model, with their base-colour texture.
+//! glTF metallic-roughness materials for the spec's BRDF, with their base-colour and emissive textures.
 //!
-//! baseColorFactor, metallicFactor, roughnessFactor and the base-colour texture are used, a
-//! metallic-roughness map through its mean, and KHR_materials_transmission / ior / volume as a
-//! dielectric; normal, occlusion and emissive maps, alpha and doubleSided are not yet used.
+//! baseColorFactor, metallicFactor, roughnessFactor, emissiveFactor, the base-colour and emissive
+//! textures are used per texel; a metallic-roughness map through its mean; KHR_materials_specular
+//! (factor, colour, their textures through their means), _ior, _emissive_strength and _unlit; and
+//! KHR_materials_transmission / ior / volume as a dielectric. Normal and occlusion maps, alpha and
+//! doubleSided are not yet used.
 
 use glam::Vec3;
 
 use super::{Loader, Res};
-use crate::material::{Dielectric, Material};
+use crate::material::{Dielectric, Material, MetallicRoughness};
+
+/// Which textures of a material its primitive can apply (it has their texture coordinates).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Textured {
+    /// The base-colour texture.
+    pub base: bool,
+    /// The emissive texture.
+    pub emissive: bool,
+}
 
 impl Loader<'_> {
     /// The TEXCOORD set the base-colour texture of glTF material `material` uses, when it has one.
@@ -19,22 +30,25 @@ impl Loader<'_> {
             .map(|info| info.tex_coord)
     }
 
-    /// The scene material for glTF material `material` (`None`: the default material), with or
-    /// without its base-colour texture; converted once per combination.
-    pub(super) fn material(&mut self, material: Option<usize>, textured: bool) -> Res<usize> {
+    /// The TEXCOORD set the emissive texture of glTF material `material` uses, when it has one.
+    pub(super) fn emissive_texcoord(&self, material: Option<usize>) -> Option<u32> {
+        let json = self.root.materials.get(material?)?;
+        json.emissive_texture.as_ref().map(|info| info.tex_coord)
+    }
+
+    /// The scene material for glTF material `material` (`None`: glTF's default material), with
+    /// the textures `textured` allows; converted once per combination.
+    pub(super) fn material(&mut self, material: Option<usize>, textured: Textured) -> Res<usize> {
         let key = (material, textured);
         if let Some(&(_, index)) = self.material_cache.iter().find(|(k, _)| *k == key) {
             return Ok(index);
         }
         let converted = match material {
-            // glTF's default material is base colour 1, metallic 1, roughness 1: a rough white
-            // metal, which renders nearly black under the lecture's model. A light grey Lambert
-            // surface (0.8, metallic 0, roughness 1) looks like what the file's author saw.
-            None => Material::from_metallic_roughness(
+            // glTF 2.0 §3.9.6: a primitive without a material gets the defaults (white,
+            // metallic 1, roughness 1).
+            None => Material::metallic_roughness(
                 "default (glTF)".to_string(),
-                Vec3::splat(0.8),
-                0.0,
-                1.0,
+                MetallicRoughness::default(),
             ),
             Some(index) => self.convert_material(index, textured)?,
         };
@@ -44,7 +58,7 @@ impl Loader<'_> {
         Ok(index)
     }
 
-    fn convert_material(&mut self, index: usize, textured: bool) -> Res<Material> {
+    fn convert_material(&mut self, index: usize, textured: Textured) -> Res<Material> {
         let root = self.root;
         let json = root
             .materials
@@ -56,36 +70,84 @@ impl Loader<'_> {
             .unwrap_or_else(|| format!("material {index}"));
         let pbr = &json.pbr_metallic_roughness;
         let [r, g, b, _alpha] = pbr.base_color_factor.0;
+        let ext = json.extensions.as_ref();
+        let strength = ext
+            .and_then(|e| e.emissive_strength.as_ref())
+            .map_or(1.0, |s| s.emissive_strength.0);
+        let emission = Vec3::from_array(json.emissive_factor.0) * strength;
         let factors = [r, g, b, pbr.metallic_factor.0, pbr.roughness_factor.0];
-        if factors.iter().any(|f| !f.is_finite()) {
+        if factors.iter().any(|f| !f.is_finite()) || !emission.is_finite() || strength < 0.0 {
             return Err(format!("material '{name}' has a non-finite factor"));
         }
-        // A metallic-roughness map scales the factors per texel; the lecture's model has one
-        // k_s and n per material, so the map's mean stands in for it.
+        let mean = |this: &Self, info: &gltf::json::texture::Info, srgb: bool| {
+            this.mean_texel(info.index.value(), srgb)
+                .map_err(|e| format!("material '{name}': {e}"))
+        };
+        // A metallic-roughness map scales the factors per texel; its mean stands in for it.
         let (roughness_scale, metallic_scale) = match &pbr.metallic_roughness_texture {
             Some(info) => {
-                let mean = self
-                    .mean_texel(info.index.value())
-                    .map_err(|e| format!("material '{name}': {e}"))?;
-                (mean.y, mean.z)
+                let m = mean(self, info, false)?;
+                (m.y, m.z)
             }
             None => (1.0, 1.0),
         };
         let metallic = (pbr.metallic_factor.0 * metallic_scale).clamp(0.0, 1.0);
-        let base = Vec3::new(r, g, b);
-        let dielectric = self.transmission(json, &name, base, metallic)?;
-        let mut material = Material::from_metallic_roughness(
-            name,
-            base,
-            metallic,
-            pbr.roughness_factor.0 * roughness_scale,
-        );
-        if let Some((glass, transmission)) = dielectric {
-            // The transmitted share takes its part of the diffuse lobe (glTF's mix).
-            material.diffuse *= 1.0 - transmission;
-            material.dielectric = Some(glass);
+        let roughness = (pbr.roughness_factor.0 * roughness_scale).clamp(0.0, 1.0);
+        let base = Vec3::new(r, g, b).max(Vec3::ZERO);
+        let ior = ext.and_then(|e| e.ior.as_ref()).map_or(1.5, |i| i.ior.0);
+        if !(ior.is_finite() && ior >= 1.0) {
+            return Err(format!(
+                "material '{name}': KHR_materials_ior's ior must be ≥ 1, found {ior}"
+            ));
         }
-        if textured && let Some(info) = &pbr.base_color_texture {
+        // KHR_materials_specular: the strength (alpha of its texture) and colour (sRGB texture)
+        // of the dielectric's specular layer, textures through their means.
+        let (specular, specular_color) = match ext.and_then(|e| e.specular.as_ref()) {
+            Some(s) => {
+                let strength = match &s.specular_texture {
+                    Some(info) => mean(self, info, false)?.w,
+                    None => 1.0,
+                };
+                let colour = match &s.specular_color_texture {
+                    Some(info) => mean(self, info, true)?.truncate(),
+                    None => Vec3::ONE,
+                };
+                let factor = s.specular_factor.0 * strength;
+                let tint = Vec3::from_array(s.specular_color_factor.0) * colour;
+                if !factor.is_finite() || !tint.is_finite() {
+                    return Err(format!(
+                        "material '{name}': KHR_materials_specular has a non-finite factor"
+                    ));
+                }
+                (factor.clamp(0.0, 1.0), tint.max(Vec3::ZERO))
+            }
+            None => (1.0, Vec3::ONE),
+        };
+        let dielectric = self.transmission(json, &name, base, metallic, ior)?;
+        let emissive_texture = match (&json.emissive_texture, textured.emissive) {
+            (Some(info), true) => Some(
+                self.texture(info.index.value())
+                    .map_err(|e| format!("material '{name}': {e}"))?,
+            ),
+            _ => None,
+        };
+        let parameters = MetallicRoughness {
+            base_color: base,
+            metallic,
+            roughness,
+            ior,
+            specular,
+            specular_color,
+            transmission: dielectric.map_or(0.0, |(_, share)| share),
+            emission: emission.max(Vec3::ZERO),
+            emissive_texture,
+            unlit: ext.is_some_and(|e| e.unlit.is_some()),
+        };
+        let mut material = Material::metallic_roughness(name, parameters);
+        material.dielectric = dielectric.map(|(glass, _)| glass);
+        if textured.base
+            && let Some(info) = &pbr.base_color_texture
+        {
             let texture = self
                 .texture(info.index.value())
                 .map_err(|e| format!("material '{}': {e}", material.name))?;
@@ -105,6 +167,7 @@ impl Loader<'_> {
         name: &str,
         base: Vec3,
         metallic: f32,
+        ior: f32,
     ) -> Res<Option<(Dielectric, f32)>> {
         let Some(ext) = json.extensions.as_ref() else {
             return Ok(None);
@@ -114,7 +177,7 @@ impl Loader<'_> {
         };
         let scale = match &t.transmission_texture {
             Some(info) => {
-                self.mean_texel(info.index.value())
+                self.mean_texel(info.index.value(), false)
                     .map_err(|e| format!("material '{name}': {e}"))?
                     .x
             }
@@ -123,12 +186,6 @@ impl Loader<'_> {
         let share = (t.transmission_factor.0 * scale * (1.0 - metallic)).clamp(0.0, 1.0);
         if !share.is_finite() || share <= 0.0 {
             return Ok(None);
-        }
-        let ior = ext.ior.as_ref().map_or(1.5, |i| i.ior.0);
-        if !(ior.is_finite() && ior >= 1.0) {
-            return Err(format!(
-                "material '{name}': KHR_materials_ior's ior must be ≥ 1, found {ior}"
-            ));
         }
         let (thin_walled, absorption) = match &ext.volume {
             Some(v) if v.thickness_factor.0 > 0.0 => {

@@ -18,7 +18,7 @@ mod glb;
 mod graph;
 mod images;
 mod lights;
-mod materials;
+pub(super) mod materials;
 mod primitives;
 mod uri;
 
@@ -33,7 +33,7 @@ use crate::error::{Error, Result};
 use crate::light::Attenuation;
 use crate::limits::DEFAULT_ASPECT;
 use crate::material::Shading;
-use crate::view::framing_camera;
+use crate::view::{GLTF_FRAMING_DIRECTION, framing_camera_along};
 
 /// The result type inside the loader: the message is later prefixed with the file's path.
 type Res<T> = std::result::Result<T, String>;
@@ -60,7 +60,7 @@ struct Loader<'a> {
     /// The scene being built.
     scene: Scene,
     /// Scene material index by (glTF material index or `None` for the default, textured).
-    material_cache: Vec<((Option<usize>, bool), usize)>,
+    material_cache: Vec<((Option<usize>, materials::Textured), usize)>,
     /// Scene texture index by glTF texture index.
     texture_cache: Vec<(usize, usize)>,
     /// Scene texture index by (image, wrap u, wrap v, filter): decoded texels are reused.
@@ -164,10 +164,18 @@ impl Loader<'_> {
         if self.scene.lights.is_empty() {
             let view = match self.scene.cameras.first() {
                 Some(camera) => camera.world_from_camera,
-                None => framing_camera(&self.scene.bounds(), DEFAULT_ASPECT).world_from_camera,
+                None => {
+                    let bounds = self.scene.bounds();
+                    framing_camera_along(&bounds, DEFAULT_ASPECT, GLTF_FRAMING_DIRECTION)
+                        .world_from_camera
+                }
             };
             self.scene.lights.push(lights::default_light(&view));
-            self.warn("no lights in file: added a default light");
+            self.scene.settings.ambient = Vec3::splat(lights::DEFAULT_AMBIENT);
+            self.warn(
+                "no lights in file: added the default light (a key light over the viewer's \
+                 shoulder and a uniform ambient radiance)",
+            );
         }
         if self.scene.meshes.is_empty() {
             self.warn("the default scene has no triangles to render");
@@ -198,6 +206,7 @@ fn settings() -> Settings {
         ambient: Vec3::ZERO,
         attenuation: Attenuation::InverseSquare,
         shading: Shading::Phong,
+        framing_direction: GLTF_FRAMING_DIRECTION,
         ..Settings::default()
     }
 }

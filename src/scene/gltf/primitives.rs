@@ -6,13 +6,14 @@
 //! counter-clockwise. Missing normals are left to `Scene::prepare`. Morph targets and skins are
 //! ignored: the rest pose is placed by the node's own transform.
 
-use glam::{Mat3, Mat4, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3};
 use gltf::json::{
     self,
     mesh::{Mode, Semantic},
     validation::Checked,
 };
 
+use super::materials::Textured;
 use super::{Loader, Res, accessor};
 use crate::scene::Mesh;
 
@@ -194,29 +195,33 @@ impl Loader<'_> {
         };
 
         let material = primitive.material.map(|m| m.value());
-        let texcoords = match self.base_color_texcoord(material) {
-            Some(set) => match attribute(Semantic::TexCoords(set)) {
-                Some(a) => {
-                    let uv = accessor::read_texcoords(root, &self.buffers, a)
-                        .map_err(|e| format!("{label}: TEXCOORD_{set}: {e}"))?;
-                    same_count(&format!("TEXCOORD_{set}"), uv.len())?;
-                    if let Some((i, _)) = first_non_finite(&uv, |v| v.is_finite()) {
-                        return Err(format!(
-                            "{label}: TEXCOORD_{set} of vertex {i} is not finite"
-                        ));
-                    }
-                    Some(uv)
-                }
-                None => {
-                    self.warn(format!(
-                        "{label}: its base-colour texture uses TEXCOORD_{set}, which the \
-                         primitive lacks: the texture is not applied"
-                    ));
-                    None
-                }
-            },
-            None => None,
+        let sets = (
+            self.base_color_texcoord(material),
+            self.emissive_texcoord(material),
+        );
+        let mut read_texcoords = |set: Option<u32>, what: &str| -> Res<Option<Vec<Vec2>>> {
+            let Some(set) = set else {
+                return Ok(None);
+            };
+            let Some(a) = attribute(Semantic::TexCoords(set)) else {
+                self.warn(format!(
+                    "{label}: its {what} texture uses TEXCOORD_{set}, which the primitive \
+                     lacks: the texture is not applied"
+                ));
+                return Ok(None);
+            };
+            let uv = accessor::read_texcoords(root, &self.buffers, a)
+                .map_err(|e| format!("{label}: TEXCOORD_{set}: {e}"))?;
+            same_count(&format!("TEXCOORD_{set}"), uv.len())?;
+            if let Some((i, _)) = first_non_finite(&uv, |v| v.is_finite()) {
+                return Err(format!(
+                    "{label}: TEXCOORD_{set} of vertex {i} is not finite"
+                ));
+            }
+            Ok(Some(uv))
         };
+        let texcoords = read_texcoords(sets.0, "base-colour")?;
+        let emissive_texcoords = read_texcoords(sets.1, "emissive")?;
 
         let colors = match attribute(Semantic::Colors(0)) {
             Some(a) => {
@@ -255,7 +260,11 @@ impl Loader<'_> {
             self.warn(format!("{label}: no triangles, skipped"));
             return Ok(None);
         }
-        let material = self.material(material, texcoords.is_some())?;
+        let textured = Textured {
+            base: texcoords.is_some(),
+            emissive: emissive_texcoords.is_some(),
+        };
+        let material = self.material(material, textured)?;
 
         let positions = positions
             .into_iter()
@@ -269,12 +278,12 @@ impl Loader<'_> {
                     .collect();
                 if moved.is_none() {
                     self.warn(format!(
-                        "{label}: some normals have zero length: normals recomputed from the faces"
+                        "{label}: some normals have zero length: the primitive is shaded flat"
                     ));
                 }
                 moved
             }
-            // A singular matrix flattens the geometry; normals are recomputed from the faces.
+            // A singular matrix flattens the geometry; the primitive is shaded flat.
             _ => None,
         };
         if placement.mirrors {
@@ -288,6 +297,7 @@ impl Loader<'_> {
             triangles,
             normals,
             texcoords,
+            emissive_texcoords,
             colors,
             material,
         }))

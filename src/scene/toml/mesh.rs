@@ -180,6 +180,7 @@ impl Builder<'_> {
             triangles: geometry.triangles,
             normals: geometry.normals,
             texcoords: geometry.uvs,
+            emissive_texcoords: None,
             colors: None,
             material,
         };

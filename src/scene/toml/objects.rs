@@ -6,7 +6,7 @@ use toml::Spanned;
 use super::schema::{LightTable, LightType, MaterialTable, PlaneTable, SphereTable, vec3};
 use super::{Builder, area_light, non_negative, paths, positive, reject, unit};
 use crate::light::{Light, LightKind};
-use crate::material::{Dielectric, Material};
+use crate::material::{Dielectric, Material, Model};
 use crate::scene::{Plane, Sphere};
 use crate::texture::{Filter, Texture, Wrap, srgb_to_linear};
 
@@ -106,10 +106,10 @@ impl Builder<'_> {
             shininess: t.shininess.map_or(d.shininess, |n| n.0),
             reflectivity: color("reflectivity", t.reflectivity, d.reflectivity)?,
             roughness: t.roughness.map_or(0.0, |r| r.0),
-            specular_tint: 0.0,
             base_color_texture: None,
             shading: t.shading,
             dielectric: dielectric(&what, &t)?,
+            model: Model::Lecture,
         };
         if !(0.0..=1.0).contains(&m.roughness) {
             return Err(format!(

@@ -1,6 +1,7 @@
 //! `[render]`: image size, samples, bounces, background, the ambient term I_a, attenuation,
 //! default shading and shadows.
 
+use crate::view::FRAMING_DIRECTION;
 use glam::Vec3;
 
 use super::schema::{AttenuationName, RenderTable};
@@ -87,6 +88,7 @@ pub fn settings(table: Option<RenderTable>) -> Result<Settings, String> {
             MAX_GLOSSY_SAMPLES,
         )?
         .unwrap_or(DEFAULT_GLOSSY_SAMPLES),
+        framing_direction: FRAMING_DIRECTION,
         // `[environment]` is its own table (see `environment.rs`).
         environment: None,
     })

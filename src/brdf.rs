@@ -1,0 +1,101 @@
+//! glTF 2.0's metallic-roughness BRDF (Appendix B) with KHR_materials_specular and _ior: GGX D, the separable Smith V, Schlick Fresnel, fresnel_mix and conductor_fresnel.
+//!
+//! ```text
+//! f = mix(dielectric, metal, metallic)
+//! dielectric = (1 − s·max(F_d))·(1 − transmission)·base/π + s·F_d·D·V
+//! metal      = F_m·D·V
+//! F_d = f0_d + (1 − f0_d)(1 − |V·H|)⁵,  f0_d = min(((ior − 1)/(ior + 1))²·specularColor, 1)
+//! F_m = base + (1 − base)(1 − |V·H|)⁵
+//! D = α²·χ⁺(N·H) / (π((N·H)²(α² − 1) + 1)²),  α = roughness²
+//! V = χ⁺(H·L)/(|N·L| + √(α² + (1 − α²)(N·L)²)) · χ⁺(H·V)/(|N·V| + √(α² + (1 − α²)(N·V)²))
+//! ```
+//!
+//! s is specularFactor (1 without the extension, where f0_d = 0.04 and max(F_d) = F_d: the core
+//! spec's fresnel_mix). A smooth surface's (roughness 0) D is a delta: α is kept at least
+//! [`MIN_ALPHA`] for point lights, whose reflection of a delta lobe would otherwise be nothing.
+
+use std::f32::consts::PI;
+
+use glam::Vec3;
+
+use crate::material::MetallicRoughness;
+
+/// The smallest α the lobe is evaluated with (roughness 0.01): D stays finite for point lights.
+pub const MIN_ALPHA: f32 = 1e-4;
+
+/// Schlick's Fresnel from f0 towards 1 at `cos` (= |V·H|).
+pub fn schlick(f0: Vec3, cos: f32) -> Vec3 {
+    let m = (1.0 - cos.abs()).clamp(0.0, 1.0);
+    let m2 = m * m;
+    f0 + (Vec3::ONE - f0) * (m2 * m2 * m)
+}
+
+/// The dielectric's f0: ((ior − 1)/(ior + 1))² tinted by the specular colour, at most 1.
+pub fn dielectric_f0(m: &MetallicRoughness) -> Vec3 {
+    let r = (m.ior - 1.0) / (m.ior + 1.0);
+    (r * r * m.specular_color).min(Vec3::ONE)
+}
+
+/// GGX D of the half vector at `n_dot_h` from the normal.
+pub fn distribution(n_dot_h: f32, alpha: f32) -> f32 {
+    if n_dot_h <= 0.0 {
+        return 0.0;
+    }
+    let a2 = alpha * alpha;
+    let d = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
+    a2 / (PI * d * d)
+}
+
+/// The visibility term V = G/(4|N·L||N·V|) of the separable Smith G, as the spec writes it.
+pub fn visibility(n_dot_l: f32, n_dot_v: f32, h_dot_l: f32, h_dot_v: f32, alpha: f32) -> f32 {
+    if h_dot_l <= 0.0 || h_dot_v <= 0.0 {
+        return 0.0;
+    }
+    let a2 = alpha * alpha;
+    let one = |c: f32| 1.0 / (c.abs() + (a2 + (1.0 - a2) * c * c).sqrt());
+    one(n_dot_l) * one(n_dot_v)
+}
+
+/// The BRDF f(v, l) (per steradian) at a point of base colour `base` (factor × texture × vertex
+/// colour), unit normal `n`, unit directions `v` to the viewer and `l` to the light; zero where
+/// either lies below the surface.
+pub fn evaluate(m: &MetallicRoughness, base: Vec3, n: Vec3, v: Vec3, l: Vec3) -> Vec3 {
+    let n_dot_l = n.dot(l);
+    let n_dot_v = n.dot(v);
+    if n_dot_l.is_nan() || n_dot_l <= 0.0 || n_dot_v.is_nan() || n_dot_v <= 0.0 {
+        return Vec3::ZERO;
+    }
+    let h = (v + l).normalize_or(n);
+    let v_dot_h = v.dot(h);
+    let alpha = (m.roughness * m.roughness).max(MIN_ALPHA);
+    let specular =
+        distribution(n.dot(h), alpha) * visibility(n_dot_l, n_dot_v, l.dot(h), v_dot_h, alpha);
+    let diffuse = base * ((1.0 - m.transmission) / PI);
+    let mut f = Vec3::ZERO;
+    if m.metallic < 1.0 {
+        let fr = schlick(dielectric_f0(m), v_dot_h);
+        let dielectric =
+            (1.0 - m.specular * fr.max_element()) * diffuse + m.specular * fr * specular;
+        f += (1.0 - m.metallic) * dielectric;
+    }
+    if m.metallic > 0.0 {
+        f += m.metallic * schlick(base, v_dot_h) * specular;
+    }
+    f
+}
+
+/// What multiplies the light a smooth surface mirrors towards a viewer at `n_dot_v` from its
+/// normal (H = N): the mix of the dielectric's s·F_d and the metal's F_m.
+pub fn mirror_weight(m: &MetallicRoughness, base: Vec3, n_dot_v: f32) -> Vec3 {
+    (1.0 - m.metallic) * m.specular * schlick(dielectric_f0(m), n_dot_v)
+        + m.metallic * schlick(base, n_dot_v)
+}
+
+/// The diffuse share of light from all around (an environment, an ambient term) at a viewer at
+/// `n_dot_v`: (1 − metallic)(1 − s·max F_d(N·V))(1 − transmission)·base, the diffuse lobe's
+/// albedo with the Fresnel of its layer taken at H = N (exact for a smooth surface, an
+/// approximation for a rough one).
+pub fn diffuse_albedo(m: &MetallicRoughness, base: Vec3, n_dot_v: f32) -> Vec3 {
+    let fr = schlick(dielectric_f0(m), n_dot_v).max_element();
+    (1.0 - m.metallic) * (1.0 - m.specular * fr) * (1.0 - m.transmission) * base
+}
