@@ -17,7 +17,7 @@ fn scenes_dir() -> PathBuf {
 }
 
 /// Scenes that place glTF files, which need the glTF loader.
-const NEEDS_GLTF: &[&str] = &["gltf_placed.toml"];
+const NEEDS_GLTF: &[&str] = &["gltf_placed.toml", "showcase.toml"];
 
 fn ok(text: &str) -> Scene {
     parse(text, Path::new("test.toml")).unwrap_or_else(|e| panic!("{e}"))
