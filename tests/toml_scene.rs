@@ -17,8 +17,6 @@ fn scenes_dir() -> PathBuf {
 }
 
 /// Scenes that place glTF files, which need the glTF loader.
-const NEEDS_GLTF: &[&str] = &["gltf_placed.toml", "showcase.toml"];
-
 fn ok(text: &str) -> Scene {
     parse(text, Path::new("test.toml")).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -54,7 +52,7 @@ fn every_shipped_scene_loads() {
     for entry in std::fs::read_dir(scenes_dir()).unwrap() {
         let path = entry.unwrap().path();
         let name = path.file_name().unwrap().to_str().unwrap().to_string();
-        if path.extension().is_none_or(|e| e != "toml") || NEEDS_GLTF.contains(&name.as_str()) {
+        if path.extension().is_none_or(|e| e != "toml") {
             continue;
         }
         // spheres_mesh.toml places the generated benchmark knot, which is not in the repository.

@@ -38,6 +38,10 @@ use crate::view::{GLTF_FRAMING_DIRECTION, framing_camera_along};
 /// The result type inside the loader: the message is later prefixed with the file's path.
 type Res<T> = std::result::Result<T, String>;
 
+/// The warning of a file that has no lights (the loader then adds the default light).
+pub const NO_LIGHTS_WARNING: &str = "no lights in file: added the default light (a key light over \
+                                     the viewer's shoulder and a uniform ambient radiance)";
+
 /// Loads a .gltf or .glb file: the default scene (or scene 0) in world space, with a default
 /// light when the file has none; in its rest pose, or with its animations sampled at `time`
 /// seconds. Every failure is an [`Error::File`] naming `path`.
@@ -172,10 +176,7 @@ impl Loader<'_> {
             };
             self.scene.lights.push(lights::default_light(&view));
             self.scene.settings.ambient = Vec3::splat(lights::DEFAULT_AMBIENT);
-            self.warn(
-                "no lights in file: added the default light (a key light over the viewer's \
-                 shoulder and a uniform ambient radiance)",
-            );
+            self.warn(NO_LIGHTS_WARNING);
         }
         if self.scene.meshes.is_empty() {
             self.warn("the default scene has no triangles to render");

@@ -9,6 +9,7 @@ use super::schema::GltfTable;
 use super::transform::Transform;
 use super::{Builder, paths};
 use crate::scene::Scene;
+use crate::scene::gltf::NO_LIGHTS_WARNING;
 
 impl Builder<'_> {
     pub(super) fn place_gltf(&mut self, index: usize, t: Spanned<GltfTable>) -> Result<(), String> {
@@ -110,9 +111,16 @@ fn merge(scene: &mut Scene, placed: Scene, transform: &Transform, keep: Keep, fi
             scene.cameras.push(camera);
         }
     }
+    // The loader's own warnings already name the file; a dropped default light is no news.
+    let moot = |w: &String| !keep.lights && w.ends_with(NO_LIGHTS_WARNING);
     scene
         .warnings
-        .extend(warnings.into_iter().map(|w| format!("{file}: {w}")));
+        .extend(warnings.into_iter().filter(|w| !moot(w)).map(|w| {
+            match w.strip_prefix(&format!("{file}: ")) {
+                Some(_) => w,
+                None => format!("{file}: {w}"),
+            }
+        }));
 }
 
 #[cfg(test)]
