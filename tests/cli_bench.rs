@@ -264,3 +264,53 @@ fn bench_error_rejects_bad_input() {
         "no output on error"
     );
 }
+
+#[test]
+fn bench_rays_reports_hits_bvh_bytes_and_peak_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("quad.toml"),
+        "[[mesh]]\nshape = \"quad\"\nscale = 2.0\n",
+    )
+    .unwrap();
+    // Four rays towards −Z: two through the 2 × 2 quad at z = 0, two beside it.
+    let origins = [
+        [0.0f32, 0.0, 5.0],
+        [0.5, -0.5, 5.0],
+        [3.0, 0.0, 5.0],
+        [0.0, 3.0, 5.0],
+    ];
+    let mut bytes = 4u32.to_le_bytes().to_vec();
+    for o in origins.iter().flatten() {
+        bytes.extend_from_slice(&o.to_le_bytes());
+    }
+    for _ in 0..4 {
+        for c in [0.0f32, 0.0, -1.0] {
+            bytes.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    std::fs::write(dir.path().join("rays.bin"), bytes).unwrap();
+    let out = raio(
+        &[
+            "bench",
+            "rays",
+            "--mesh",
+            "quad.toml",
+            "--rays",
+            "rays.bin",
+            "--json",
+            "--reps",
+            "1",
+        ],
+        dir.path(),
+    );
+    common::assert_success(&out, "bench rays");
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json["hits"], 2, "{json}");
+    assert_eq!(json["triangles"], 2);
+    // One leaf of four triangle lanes (9 coordinate vectors and 4 ids, 32-byte aligned).
+    assert_eq!(json["bvh_bytes"], 160, "{json}");
+    if cfg!(target_os = "linux") {
+        assert!(json["peak_rss_mb"].as_f64().unwrap() > 1.0, "{json}");
+    }
+}

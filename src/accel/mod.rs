@@ -170,6 +170,17 @@ impl Accel {
         self.bvh.nodes.len()
     }
 
+    /// Bytes the traversal reads: the nodes, the four-triangle leaves (with their vertices and
+    /// ids), the analytic records and shapes, and the infinite planes.
+    pub fn bvh_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(self.bvh.nodes.as_slice())
+            + size_of_val(self.bvh.triangles.as_slice())
+            + size_of_val(self.bvh.analytic.as_slice())
+            + size_of_val(self.bvh.curved.as_slice())
+            + size_of_val(self.planes.as_slice())
+    }
+
     /// What a primitive id refers to.
     pub fn prim_ref(&self, prim: u32) -> PrimRef {
         self.numbering.prim_ref(prim)

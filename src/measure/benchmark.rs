@@ -101,3 +101,12 @@ pub fn median(mut times: Vec<Duration>) -> Duration {
         .copied()
         .unwrap_or_default()
 }
+
+/// The process's peak resident memory so far, in MiB (Linux's `VmHWM`); `None` where the
+/// system does not report it.
+pub fn peak_rss_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}

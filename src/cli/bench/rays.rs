@@ -1,5 +1,5 @@
 //! `raio bench rays`: builds the BVH of a mesh and casts exactly the rays of a ray file (the
-//! peers' format), reporting build time, hits and Mrays/s.
+//! peers' format), reporting build time, BVH bytes, hits, Mrays/s and peak memory.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -8,7 +8,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use raio::accel::{Accel, BuildPreset};
-use raio::measure::benchmark::{Query, cast, median, read_ray_file};
+use raio::measure::benchmark::{Query, cast, median, peak_rss_mb, read_ray_file};
 use raio::scene::Scene;
 
 /// The arguments of `raio bench rays`.
@@ -70,9 +70,12 @@ pub fn run(args: &RaysArgs) -> Result<()> {
     let mrays = rays.len() as f64 / time.as_secs_f64().max(1e-9) / 1e6;
     let threads = pool.current_num_threads();
     let mode = if args.any_hit { "any-hit" } else { "closest" };
+    let bvh_bytes = accel.bvh_bytes();
+    let peak = peak_rss_mb();
     if args.json {
+        let peak = peak.map_or("null".to_string(), |mb| format!("{mb:.1}"));
         println!(
-            "{{\"mesh\": {:?}, \"rays_file\": {:?}, \"mode\": \"{mode}\", \"threads\": {threads}, \"bvh\": \"{}\", \"triangles\": {}, \"rays\": {}, \"hits\": {}, \"hit_fraction\": {:.6}, \"build_ms\": {:.3}, \"trace_ms\": {:.3}, \"mrays_per_s\": {:.4}}}",
+            "{{\"mesh\": {:?}, \"rays_file\": {:?}, \"mode\": \"{mode}\", \"threads\": {threads}, \"bvh\": \"{}\", \"triangles\": {}, \"rays\": {}, \"hits\": {}, \"hit_fraction\": {:.6}, \"build_ms\": {:.3}, \"trace_ms\": {:.3}, \"mrays_per_s\": {:.4}, \"bvh_bytes\": {bvh_bytes}, \"peak_rss_mb\": {peak}}}",
             args.mesh.display().to_string(),
             args.rays.display().to_string(),
             preset.name(),
@@ -86,17 +89,20 @@ pub fn run(args: &RaysArgs) -> Result<()> {
         );
     } else {
         println!(
-            "{}: {} triangles, BVH ({}) {:.1} ms; {}: {} {mode} rays, {} hits ({:.2}%), median of {} {:.1} ms, {mrays:.2} Mrays/s on {threads} threads",
+            "{}: {} triangles, BVH ({}) {:.1} ms, {:.1} MiB ({:.1} B per triangle); {}: {} {mode} rays, {} hits ({:.2}%), median of {} {:.1} ms, {mrays:.2} Mrays/s on {threads} threads{}",
             args.mesh.display(),
             scene.triangle_count(),
             preset.name(),
             build.as_secs_f64() * 1e3,
+            bvh_bytes as f64 / (1024.0 * 1024.0),
+            bvh_bytes as f64 / scene.triangle_count().max(1) as f64,
             args.rays.display(),
             rays.len(),
             warm.hits,
             100.0 * warm.hits as f64 / rays.len().max(1) as f64,
             args.reps,
             time.as_secs_f64() * 1e3,
+            peak.map_or(String::new(), |mb| format!("; peak RSS {mb:.0} MiB")),
         );
     }
     Ok(())
