@@ -429,15 +429,155 @@ fn accessor_beyond_its_buffer_view_is_an_error() {
     );
 }
 
+/// Loads a one-triangle `.gltf` edited by `edit`, expecting success.
+fn load_edited(name: &str, edit: impl Fn(String) -> String) -> Scene {
+    let json = edit(embedded(TRIANGLE, [0, 1, 2]));
+    let (_dir, result) = load_files(&[(name, json.as_bytes())]);
+    result.unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+// The Khronos validator's rules for valid files that a strict reader refuses, one test each.
+
 #[test]
-fn sparse_accessor_is_an_error() {
-    let json = embedded(TRIANGLE, [0, 1, 2]).replace(
+fn accessor_without_buffer_view_is_zeros() {
+    let scene = load_edited("zeros.gltf", |json| {
+        json.replace(
+            r#""attributes": {"POSITION": 0}"#,
+            r#""attributes": {"POSITION": 0, "COLOR_0": 2}"#,
+        )
+        .replace(
+            r#""type": "SCALAR"}"#,
+            r#""type": "SCALAR"}, {"componentType": 5126, "count": 3, "type": "VEC3"}"#,
+        )
+    });
+    assert_eq!(scene.meshes[0].colors, Some(vec![Vec3::ZERO; 3]));
+    assert_eq!(scene.meshes[0].positions[1], Vec3::X);
+}
+
+/// A one-triangle file whose POSITION accessor is sparse: vertex 2 becomes (0, 2, 0); `accessor`
+/// edits its JSON.
+fn sparse_triangle(edit: impl Fn(String) -> String) -> String {
+    use base64::Engine as _;
+    let mut bin = triangle_bin(TRIANGLE, [0, 1, 2]);
+    bin.extend_from_slice(&[2, 0, 0, 0]);
+    for v in [0.0f32, 2.0, 0.0] {
+        bin.extend_from_slice(&v.to_le_bytes());
+    }
+    let data = base64::engine::general_purpose::STANDARD.encode(&bin);
+    let json = triangle_json(
+        Some(&format!("data:application/octet-stream;base64,{data}")),
+        bin.len(),
+    )
+    .replace(
+        r#"{"buffer": 0, "byteOffset": 36, "byteLength": 6}"#,
+        r#"{"buffer": 0, "byteOffset": 36, "byteLength": 6}, {"buffer": 0, "byteOffset": 44, "byteLength": 2}, {"buffer": 0, "byteOffset": 48, "byteLength": 12}"#,
+    )
+    .replace(
         r#""count": 3, "type": "VEC3","#,
-        r#""count": 3, "type": "VEC3", "sparse": {"count": 1, "indices": {"bufferView": 1, "componentType": 5123}, "values": {"bufferView": 0}},"#,
+        r#""count": 3, "type": "VEC3", "sparse": {"count": 1, "indices": {"bufferView": 2, "componentType": 5123}, "values": {"bufferView": 3}},"#,
     );
-    assert_error(
-        &[("sparse.gltf", json.as_bytes())],
-        &["sparse", "not support"],
+    edit(json)
+}
+
+#[test]
+fn sparse_accessor_replaces_the_elements_it_names() {
+    let json = sparse_triangle(|j| j);
+    let (_dir, result) = load_files(&[("sparse.gltf", json.as_bytes())]);
+    let scene = result.unwrap();
+    assert_eq!(
+        scene.meshes[0].positions,
+        vec![Vec3::ZERO, Vec3::X, Vec3::new(0.0, 2.0, 0.0)]
+    );
+    // Without a bufferView, the elements it does not name are zeros.
+    let json = sparse_triangle(|j| j.replacen(r#""bufferView": 0, "#, "", 1));
+    let (_dir, result) = load_files(&[("sparse.gltf", json.as_bytes())]);
+    assert_eq!(
+        result.unwrap().meshes[0].positions,
+        vec![Vec3::ZERO, Vec3::ZERO, Vec3::new(0.0, 2.0, 0.0)]
+    );
+    // A sparse index past the accessor's end is an error, not a panic.
+    let json =
+        sparse_triangle(|j| j.replace(r#""count": 1, "indices""#, r#""count": 2, "indices""#));
+    assert_error(&[("far.gltf", json.as_bytes())], &["accessor 0", "sparse"]);
+}
+
+#[test]
+fn texture_without_source_is_skipped_with_a_warning() {
+    let scene = load_edited("nosource.gltf", |json| {
+        json.replace(
+            r#""indices": 1}"#,
+            r#""indices": 1, "material": 0}"#,
+        )
+        .replace(
+            r#""asset": {"version": "2.0"},"#,
+            r#""asset": {"version": "2.0"}, "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicRoughnessTexture": {"index": 0}}}], "textures": [{}],"#,
+        )
+    });
+    assert!(scene.textures.is_empty());
+    assert!(
+        scene
+            .warnings
+            .iter()
+            .any(|w| w.contains("texture 0 has no image")),
+        "{:?}",
+        scene.warnings
+    );
+}
+
+#[test]
+fn integers_written_as_floats_load() {
+    let scene = load_edited("floats.gltf", |json| {
+        json.replace(r#""componentType": 5126"#, r#""componentType": 5126.0"#)
+            .replace(r#""count": 3"#, r#""count": 3.0"#)
+            .replace(r#""mesh": 0"#, r#""mesh": 0e0"#)
+            .replace(r#""indices": 1"#, r#""indices": 1.0"#)
+    });
+    assert_eq!(scene.triangle_count(), 1);
+    assert_eq!(scene.meshes[0].positions[1], Vec3::X);
+}
+
+#[test]
+fn extras_that_are_not_objects_load() {
+    let scene = load_edited("extras.gltf", |json| {
+        json.replace(
+            r#""asset": {"version": "2.0"}"#,
+            r#""asset": {"version": "2.0", "extras": "a note"}"#,
+        )
+        .replace(r#""name": "tri"}]"#, r#""name": "tri", "extras": [1, 2]}]"#)
+        .replace(
+            r#""scenes": [{"nodes": [0]}]"#,
+            r#""scenes": [{"nodes": [0], "extras": 7}]"#,
+        )
+    });
+    assert_eq!(scene.triangle_count(), 1);
+}
+
+#[test]
+fn scene_without_nodes_is_empty() {
+    let scene = load_edited("empty.gltf", |json| {
+        json.replace(r#""scenes": [{"nodes": [0]}]"#, r#""scenes": [{}]"#)
+    });
+    assert_eq!(scene.triangle_count(), 0);
+}
+
+#[test]
+fn animation_channel_without_a_node_is_skipped() {
+    let json = embedded(TRIANGLE, [0, 1, 2]).replace(
+        r#""asset": {"version": "2.0"},"#,
+        r#""asset": {"version": "2.0"}, "animations": [{"channels": [{"sampler": 0, "target": {"path": "translation"}}], "samplers": [{"input": 1, "output": 0}]}],"#,
+    );
+    let path_dir = tempfile::tempdir().unwrap();
+    let path = path_dir.path().join("anim.gltf");
+    std::fs::write(&path, json).unwrap();
+    let scene = Scene::load_at(&path, Some(0.5)).unwrap();
+    assert_eq!(scene.triangle_count(), 1);
+    assert!(
+        scene
+            .warnings
+            .iter()
+            .any(|w| w.contains("animation 0: 1 channel(s) target no node")),
+        "{:?}",
+        scene.warnings
     );
 }
 
@@ -501,6 +641,27 @@ fn unsupported_required_extension_is_an_error() {
             "does not support",
         ],
     );
+}
+
+#[test]
+fn compressed_primitive_without_a_fallback_names_its_extension() {
+    // Draco listed only as used, its accessors without data: the error names the extension,
+    // not an accessor.
+    let json = embedded(TRIANGLE, [0, 1, 2])
+        .replace(
+            r#""asset": {"version": "2.0"},"#,
+            r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_draco_mesh_compression"],"#,
+        )
+        .replace(
+            r#""indices": 1}"#,
+            r#""indices": 1, "extensions": {"KHR_draco_mesh_compression": {"bufferView": 0, "attributes": {"POSITION": 0}}}}"#,
+        )
+        .replace(r#""bufferView": 0, "componentType": 5126"#, r#""componentType": 5126"#);
+    let message = assert_error(
+        &[("draco.gltf", json.as_bytes())],
+        &["KHR_draco_mesh_compression"],
+    );
+    assert!(!message.contains("bufferView"), "{message}");
 }
 
 #[test]

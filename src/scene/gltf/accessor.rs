@@ -2,19 +2,28 @@
 //!
 //! Before any element is read, the accessor's whole span — byteOffset + stride·(count − 1) +
 //! element size — is checked to lie inside its buffer view, and the view inside its buffer; the
-//! element loop then only slices with `get`, so no input can make it index out of range.
+//! element loop then only slices with `get`, so no input can make it index out of range. An
+//! accessor without a bufferView is zeros; a sparse accessor's values then replace the elements
+//! its (strictly increasing) indices name.
+
+use std::borrow::Cow;
 
 use glam::{Vec2, Vec3};
 use gltf::json::{
     self,
-    accessor::{ComponentType, GenericComponentType, Type},
+    accessor::{ComponentType, GenericComponentType, IndexComponentType, Type, sparse::Sparse},
     validation::Checked,
 };
+
+use super::buffers::Buffers;
+
+/// Largest accessor raio builds itself (zeros, or a sparse accessor's copy), in bytes.
+const MAX_BUILT_BYTES: u64 = 1 << 30;
 
 /// The checked layout of one accessor's elements.
 struct Elements<'a> {
     /// The bytes from the first element's start to the last element's end.
-    bytes: &'a [u8],
+    bytes: Cow<'a, [u8]>,
     /// Number of elements.
     count: usize,
     /// Bytes from one element's start to the next's.
@@ -55,18 +64,13 @@ fn component_name(c: ComponentType, normalized: bool) -> &'static str {
 /// Looks accessor `index` up and checks that all its elements lie inside its buffer view.
 fn elements<'a>(
     root: &json::Root,
-    buffers: &'a [Vec<u8>],
+    buffers: &'a Buffers,
     index: usize,
 ) -> Result<(Elements<'a>, Type), String> {
     let accessor = root
         .accessors
         .get(index)
         .ok_or_else(|| format!("accessor {index} does not exist"))?;
-    if accessor.sparse.is_some() {
-        return Err(format!(
-            "accessor {index} is sparse, which raio does not support"
-        ));
-    }
     let (Checked::Valid(GenericComponentType(component)), Checked::Valid(kind)) =
         (accessor.component_type, accessor.type_)
     else {
@@ -77,29 +81,75 @@ fn elements<'a>(
     let size = component.size() * kind.multiplicity();
     let count = usize::try_from(accessor.count.0)
         .map_err(|_| format!("accessor {index}: count {} is too large", accessor.count.0))?;
-    let Some(view_index) = accessor.buffer_view.map(|v| v.value()) else {
-        return Err(format!("accessor {index} has no bufferView"));
+    let bytes = match accessor.buffer_view.map(|v| v.value()) {
+        Some(view_index) => {
+            let offset = accessor.byte_offset.map_or(0, |o| o.0);
+            let (bytes, stride) = strided(root, buffers, view_index, offset, (count, size), false)
+                .map_err(|e| format!("accessor {index}: {e}"))?;
+            if stride < size {
+                return Err(format!(
+                    "accessor {index}: buffer view {view_index}'s byteStride {stride} is smaller                      than one {} {} element ({size} bytes)",
+                    component_name(component, accessor.normalized),
+                    type_name(kind)
+                ));
+            }
+            (Cow::Borrowed(bytes), stride)
+        }
+        None => (
+            Cow::Owned(zeros(count, size).map_err(|e| format!("accessor {index}: {e}"))?),
+            size,
+        ),
     };
-    let view_bytes = super::buffers::view_bytes(root, buffers, view_index)
-        .map_err(|e| format!("accessor {index}: {e}"))?;
+    let mut elements = Elements {
+        bytes: bytes.0,
+        count,
+        stride: bytes.1,
+        size,
+        component,
+        normalized: accessor.normalized,
+    };
+    if let Some(sparse) = &accessor.sparse {
+        elements
+            .apply_sparse(root, buffers, sparse)
+            .map_err(|e| format!("accessor {index}: sparse: {e}"))?;
+    }
+    Ok((elements, kind))
+}
+
+/// `count` zeroed elements of `size` bytes, within [`MAX_BUILT_BYTES`].
+fn zeros(count: usize, size: usize) -> Result<Vec<u8>, String> {
+    let total = (count as u64).saturating_mul(size as u64);
+    if total > MAX_BUILT_BYTES {
+        return Err(format!(
+            "{count} elements of {size} bytes take {total} bytes, more than raio builds for an \
+             accessor ({MAX_BUILT_BYTES})"
+        ));
+    }
+    // At most MAX_BUILT_BYTES, so it fits in usize.
+    Ok(vec![0; total as usize])
+}
+
+/// The bytes of `count` elements of `size` bytes from byte `offset` of buffer view `view_index`,
+/// with the view's stride (`size` when it has none, or when `packed`, as sparse data is).
+fn strided<'a>(
+    root: &json::Root,
+    buffers: &'a Buffers,
+    view_index: usize,
+    offset: u64,
+    (count, size): (usize, usize),
+    packed: bool,
+) -> Result<(&'a [u8], usize), String> {
+    let view_bytes = buffers.view(root, view_index)?;
     let stride = root
         .buffer_views
         .get(view_index)
         .and_then(|v| v.byte_stride)
+        .filter(|_| !packed)
         .map_or(size, |s| s.0);
-    if stride < size {
-        return Err(format!(
-            "accessor {index}: buffer view {view_index}'s byteStride {stride} is smaller than \
-             one {} {} element ({size} bytes)",
-            component_name(component, accessor.normalized),
-            type_name(kind)
-        ));
-    }
-    let offset = accessor.byte_offset.map_or(0, |o| o.0);
     let span = if count == 0 {
         Some(0)
     } else {
-        (stride as u64)
+        (stride.max(size) as u64)
             .checked_mul(count as u64 - 1)
             .and_then(|s| s.checked_add(size as u64))
     };
@@ -108,27 +158,89 @@ fn elements<'a>(
         let end = usize::try_from(offset.checked_add(span)?).ok()?;
         view_bytes.get(start..end)
     });
-    let Some(bytes) = bytes else {
-        return Err(format!(
-            "accessor {index}: {count} elements of {size} bytes (stride {stride}) from byte \
-             {offset} need more than the {} bytes of buffer view {view_index}",
+    match bytes {
+        Some(bytes) => Ok((bytes, stride)),
+        None => Err(format!(
+            "{count} elements of {size} bytes (stride {stride}) from byte {offset} need more \
+             than the {} bytes of buffer view {view_index}",
             view_bytes.len()
-        ));
-    };
-    Ok((
-        Elements {
-            bytes,
-            count,
-            stride,
-            size,
-            component,
-            normalized: accessor.normalized,
-        },
-        kind,
-    ))
+        )),
+    }
 }
 
 impl Elements<'_> {
+    /// Replaces the elements a sparse accessor names by its values, in a packed copy.
+    fn apply_sparse(
+        &mut self,
+        root: &json::Root,
+        buffers: &Buffers,
+        sparse: &Sparse,
+    ) -> Result<(), String> {
+        let n = usize::try_from(sparse.count.0)
+            .ok()
+            .filter(|&n| n <= self.count)
+            .ok_or_else(|| {
+                format!(
+                    "count {} is more than the accessor's {} elements",
+                    sparse.count.0, self.count
+                )
+            })?;
+        let Checked::Valid(IndexComponentType(index_type)) = sparse.indices.component_type else {
+            return Err("the indices have an invalid component type".to_string());
+        };
+        let index_size = index_type.size();
+        let (indices, _) = strided(
+            root,
+            buffers,
+            sparse.indices.buffer_view.value(),
+            sparse.indices.byte_offset.0,
+            (n, index_size),
+            true,
+        )
+        .map_err(|e| format!("indices: {e}"))?;
+        let (values, _) = strided(
+            root,
+            buffers,
+            sparse.values.buffer_view.value(),
+            sparse.values.byte_offset.0,
+            (n, self.size),
+            true,
+        )
+        .map_err(|e| format!("values: {e}"))?;
+        let mut packed = Vec::with_capacity(self.count.saturating_mul(self.size));
+        self.for_each(|element| packed.extend_from_slice(element));
+        let mut previous = None;
+        for (k, (index, value)) in indices
+            .chunks_exact(index_size)
+            .zip(values.chunks_exact(self.size))
+            .enumerate()
+        {
+            let i = match *index {
+                [a] => usize::from(a),
+                [a, b] => usize::from(u16::from_le_bytes([a, b])),
+                [a, b, c, d] => u32::from_le_bytes([a, b, c, d]) as usize,
+                _ => usize::MAX,
+            };
+            if previous.is_some_and(|p| i <= p) {
+                return Err(format!("index {k} ({i}) does not increase"));
+            }
+            previous = Some(i);
+            let target = i
+                .checked_mul(self.size)
+                .and_then(|start| packed.get_mut(start..start.checked_add(self.size)?))
+                .ok_or_else(|| {
+                    format!(
+                        "index {k} ({i}) is past the accessor's {} elements",
+                        self.count
+                    )
+                })?;
+            target.copy_from_slice(value);
+        }
+        self.bytes = Cow::Owned(packed);
+        self.stride = self.size;
+        Ok(())
+    }
+
     /// Calls `f` with each element's bytes, in order.
     fn for_each(&self, mut f: impl FnMut(&[u8])) {
         if self.count == 0 {
@@ -173,11 +285,7 @@ fn decode(c: &[u8], component: ComponentType, normalized: bool) -> f32 {
 }
 
 /// Reads a float VEC3 accessor (POSITION, NORMAL).
-pub fn read_vec3(
-    root: &json::Root,
-    buffers: &[Vec<u8>],
-    index: usize,
-) -> Result<Vec<Vec3>, String> {
+pub fn read_vec3(root: &json::Root, buffers: &Buffers, index: usize) -> Result<Vec<Vec3>, String> {
     let (e, kind) = elements(root, buffers, index)?;
     if kind != Type::Vec3 || e.component != ComponentType::F32 {
         return Err(format!(
@@ -202,7 +310,7 @@ fn float_or_unorm(e: &Elements) -> bool {
 /// Reads a TEXCOORD accessor: VEC2 of float, or normalized unsigned byte or short.
 pub fn read_texcoords(
     root: &json::Root,
-    buffers: &[Vec<u8>],
+    buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<Vec2>, String> {
     let (e, kind) = elements(root, buffers, index)?;
@@ -220,7 +328,7 @@ pub fn read_texcoords(
 /// unsigned byte or short.
 pub fn read_colors(
     root: &json::Root,
-    buffers: &[Vec<u8>],
+    buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<Vec3>, String> {
     let (e, kind) = elements(root, buffers, index)?;
@@ -238,7 +346,7 @@ pub fn read_colors(
 /// Reads an index accessor: SCALAR of unsigned byte, short or int.
 pub fn read_indices(
     root: &json::Root,
-    buffers: &[Vec<u8>],
+    buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<u32>, String> {
     let (e, kind) = elements(root, buffers, index)?;
@@ -269,7 +377,7 @@ pub fn read_indices(
 /// Reads an animation sampler's input: SCALAR float key times.
 pub fn read_scalars(
     root: &json::Root,
-    buffers: &[Vec<u8>],
+    buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<f32>, String> {
     let (e, kind) = elements(root, buffers, index)?;
@@ -287,7 +395,7 @@ pub fn read_scalars(
 /// rotation): float, or for rotations normalized byte or short, as glTF allows.
 pub fn read_keyframes(
     root: &json::Root,
-    buffers: &[Vec<u8>],
+    buffers: &Buffers,
     index: usize,
     expected: Type,
 ) -> Result<Vec<[f32; 4]>, String> {

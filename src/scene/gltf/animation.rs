@@ -15,6 +15,7 @@ use gltf::json::{
 
 use super::Res;
 use super::accessor::{read_keyframes, read_scalars};
+use super::buffers::Buffers;
 
 /// What a channel moves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -67,7 +68,7 @@ pub struct Pose {
 /// Every node-moving channel of the file, checked; warnings for what is not animated.
 pub fn channels(
     root: &json::Root,
-    buffers: &[Vec<u8>],
+    buffers: &Buffers,
     warnings: &mut Vec<String>,
 ) -> Res<Vec<Channel>> {
     let mut out = Vec::new();

@@ -4,11 +4,17 @@ use std::path::Path;
 
 use gltf::json;
 
+/// The document's binary data: every buffer's bytes.
+pub struct Buffers {
+    /// Buffer bytes by buffer index, each exactly `byteLength` long.
+    data: Vec<Vec<u8>>,
+}
+
 /// Loads every buffer of the document, each cut to exactly its `byteLength`.
 ///
 /// A buffer without a uri is the GLB BIN chunk (only buffer 0 may be); a buffer shorter than its
 /// `byteLength` is an error.
-pub fn load(root: &json::Root, dir: &Path, bin: Option<&[u8]>) -> Result<Vec<Vec<u8>>, String> {
+pub fn load(root: &json::Root, dir: &Path, bin: Option<&[u8]>) -> Result<Buffers, String> {
     let mut buffers = Vec::with_capacity(root.buffers.len());
     for (i, buffer) in root.buffers.iter().enumerate() {
         let declared = buffer.byte_length.0;
@@ -36,11 +42,18 @@ pub fn load(root: &json::Root, dir: &Path, bin: Option<&[u8]>) -> Result<Vec<Vec
         data.truncate(declared as usize);
         buffers.push(data);
     }
-    Ok(buffers)
+    Ok(Buffers { data: buffers })
+}
+
+impl Buffers {
+    /// The bytes of buffer view `index`, bounds-checked against its buffer.
+    pub fn view<'a>(&'a self, root: &json::Root, index: usize) -> Result<&'a [u8], String> {
+        view_bytes(root, &self.data, index)
+    }
 }
 
 /// The bytes of buffer view `index`, bounds-checked against its buffer.
-pub fn view_bytes<'a>(
+fn view_bytes<'a>(
     root: &json::Root,
     buffers: &'a [Vec<u8>],
     index: usize,

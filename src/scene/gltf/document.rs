@@ -1,6 +1,11 @@
-//! The glTF JSON document: parsing, the required extensions raio accepts, and reference validation.
+//! The glTF JSON document: lenient parsing of valid files, the required extensions raio accepts, and reference validation.
+//!
+//! The `gltf` crate's types are stricter than the glTF schema in a few places; a document they
+//! refuse is normalised first (integers written as floats, `extras` that are not objects, scenes
+//! without `nodes`, animation channels that target no node) and deserialised again.
 
 use gltf::json::{self, mesh::Semantic, validation::Checked, validation::Validate};
+use serde_json::Value;
 
 /// Required extensions raio implements.
 const SUPPORTED: &[&str] = &["KHR_lights_punctual"];
@@ -11,17 +16,83 @@ const IGNORABLE: &[&str] = &["KHR_materials_emissive_strength", "KHR_texture_tra
 /// Validation errors listed in a message before "and N more".
 const ERRORS_SHOWN: usize = 5;
 
-/// Parses and validates the JSON of a glTF asset.
-pub fn parse(bytes: &[u8]) -> Result<json::Root, String> {
+/// Parses and validates the JSON of a glTF asset; with it, warnings about what was left out.
+pub fn parse(bytes: &[u8]) -> Result<(json::Root, Vec<String>), String> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     if bytes.iter().all(u8::is_ascii_whitespace) {
         return Err("the glTF JSON is empty".to_string());
     }
-    let mut root = json::Root::from_slice(bytes).map_err(|e| format!("invalid glTF JSON: {e}"))?;
+    let mut warnings = Vec::new();
+    let root = match json::Root::from_slice(bytes) {
+        Ok(root) => root,
+        Err(strict) => {
+            lenient(bytes, &mut warnings).ok_or_else(|| format!("invalid glTF JSON: {strict}"))?
+        }
+    };
     check_version(&root)?;
-    check_extensions(&mut root)?;
+    check_extensions(&root)?;
     validate(&root)?;
-    Ok(root)
+    Ok((root, warnings))
+}
+
+/// The document deserialised after normalising what the glTF schema allows and the `gltf`
+/// crate's types do not; `None` when it is invalid all the same.
+fn lenient(bytes: &[u8], warnings: &mut Vec<String>) -> Option<json::Root> {
+    let mut value: Value = serde_json::from_slice(bytes).ok()?;
+    normalise(&mut value);
+    let object = value.as_object_mut()?;
+    if let Some(Value::Array(scenes)) = object.get_mut("scenes") {
+        for scene in scenes.iter_mut().filter_map(Value::as_object_mut) {
+            scene
+                .entry("nodes")
+                .or_insert_with(|| Value::Array(Vec::new()));
+        }
+    }
+    if let Some(Value::Array(animations)) = object.get_mut("animations") {
+        for (a, animation) in animations.iter_mut().enumerate() {
+            if let Some(Value::Array(channels)) = animation.get_mut("channels") {
+                let before = channels.len();
+                channels.retain(|c| c.get("target").is_none_or(|t| t.get("node").is_some()));
+                if channels.len() < before {
+                    warnings.push(format!(
+                        "animation {a}: {} channel(s) target no node and are skipped",
+                        before - channels.len()
+                    ));
+                }
+            }
+        }
+    }
+    serde_json::from_value(value).ok()
+}
+
+/// Integers written as floats (`1.0`) become integers, and `extras` that are not objects (which
+/// raio does not read) are dropped, everywhere in the document. serde_json limits the nesting
+/// to 128 levels, which bounds the recursion.
+fn normalise(value: &mut Value) {
+    // Integers up to 2^53 are exact in a float.
+    const EXACT: f64 = 9_007_199_254_740_992.0;
+    match value {
+        Value::Number(n) if n.is_f64() => {
+            if let Some(f) = n.as_f64()
+                && f.fract() == 0.0
+                && f.abs() <= EXACT
+            {
+                *value = if f >= 0.0 {
+                    Value::from(f as u64)
+                } else {
+                    Value::from(f as i64)
+                };
+            }
+        }
+        Value::Array(items) => items.iter_mut().for_each(normalise),
+        Value::Object(map) => {
+            if map.get("extras").is_some_and(|e| !e.is_object()) {
+                map.remove("extras");
+            }
+            map.values_mut().for_each(normalise);
+        }
+        _ => {}
+    }
 }
 
 fn check_version(root: &json::Root) -> Result<(), String> {
@@ -39,9 +110,8 @@ fn check_version(root: &json::Root) -> Result<(), String> {
     Ok(())
 }
 
-/// Rejects required extensions raio cannot honour, and drops the ignorable ones from the list so
-/// that the `gltf` crate (built without them) validates the rest.
-fn check_extensions(root: &mut json::Root) -> Result<(), String> {
+/// Rejects required extensions raio cannot honour.
+fn check_extensions(root: &json::Root) -> Result<(), String> {
     if let Some(unknown) = root
         .extensions_required
         .iter()
@@ -51,16 +121,16 @@ fn check_extensions(root: &mut json::Root) -> Result<(), String> {
             "requires extension {unknown}, which raio does not support"
         ));
     }
-    root.extensions_required
-        .retain(|e| !IGNORABLE.contains(&e.as_str()));
     Ok(())
 }
 
-/// Index errors the loader tolerates: a primitive without POSITION is skipped with a warning, and
-/// POSITION's min/max are never used.
+/// Validation errors the loader tolerates: a primitive without POSITION is skipped with a
+/// warning, POSITION's min/max are never used, and the required extensions are checked by raio
+/// itself (an accessor without a bufferView, zeros, is let through where the errors are listed).
 fn tolerated(path: &str) -> bool {
     const POSITION: &str = "attributes[\"POSITION\"]";
     path.ends_with(POSITION)
+        || path.starts_with("extensionsRequired")
         || path
             .strip_suffix(".min")
             .or_else(|| path.strip_suffix(".max"))
@@ -95,7 +165,11 @@ fn validate(root: &json::Root) -> Result<(), String> {
     let mut errors = Vec::new();
     root.validate(root, json::Path::new, &mut |path, error| {
         let path = path();
-        if !tolerated(path.as_str()) {
+        // An accessor without a bufferView is zeros (then its sparse values).
+        let zeros = error == json::validation::Error::Missing
+            && path.as_str().starts_with("accessors[")
+            && path.as_str().ends_with("].bufferView");
+        if !zeros && !tolerated(path.as_str()) {
             errors.push(format!("{path}: {}", describe(error)));
         }
     });

@@ -42,18 +42,52 @@ fn image_label(image: &json::Image, index: usize) -> String {
     }
 }
 
+/// The image each texture shows (`None`: none raio can decode, with a warning): its
+/// EXT_texture_webp image where it has one, else its `source`.
+pub(super) fn texture_images(root: &json::Root) -> (Vec<Option<usize>>, Vec<String>) {
+    let mut warnings = Vec::new();
+    let images = root
+        .textures
+        .iter()
+        .enumerate()
+        .map(|(t, texture)| {
+            let extension =
+                |name: &str| texture.extensions.as_ref().and_then(|e| e.others.get(name));
+            let webp = extension("EXT_texture_webp")
+                .and_then(|w| w.get("source"))
+                .and_then(serde_json::Value::as_u64);
+            // Without `source`, the gltf crate reads u32::MAX.
+            let source = Some(texture.source.value() as u64).filter(|&s| s != u64::from(u32::MAX));
+            let image = webp.or(source).and_then(|i| usize::try_from(i).ok());
+            if image.is_none() {
+                let why = if extension("KHR_texture_basisu").is_some() {
+                    "only a KHR_texture_basisu (KTX2) image, which raio does not decode"
+                } else {
+                    "no image"
+                };
+                warnings.push(format!("texture {t} has {why}: it is not applied"));
+            }
+            image
+        })
+        .collect();
+    (images, warnings)
+}
+
 impl Loader<'_> {
-    /// The scene texture for glTF texture `index`, decoding its image on first use.
-    pub(super) fn texture(&mut self, index: usize) -> Res<usize> {
+    /// The scene texture for glTF texture `index`, decoding its image on first use; `None` for a
+    /// texture without an image raio can decode.
+    pub(super) fn texture(&mut self, index: usize) -> Res<Option<usize>> {
         if let Some(&(_, t)) = self.texture_cache.iter().find(|(k, _)| *k == index) {
-            return Ok(t);
+            return Ok(Some(t));
         }
         let root = self.root;
         let json = root
             .textures
             .get(index)
             .ok_or_else(|| format!("texture {index} does not exist"))?;
-        let image = json.source.value();
+        let Some(image) = self.texture_images.get(index).copied().flatten() else {
+            return Ok(None);
+        };
         let sampler = match json.sampler {
             Some(s) => Some(
                 root.samplers
@@ -91,7 +125,7 @@ impl Loader<'_> {
             t
         };
         self.texture_cache.push((index, scene_index));
-        Ok(scene_index)
+        Ok(Some(scene_index))
     }
 
     /// The encoded bytes of glTF image `index` and a label naming it in messages.
@@ -106,7 +140,9 @@ impl Loader<'_> {
             (Some(u), _) => uri::load(&self.dir, u)
                 .map_err(|e| format!("{label}: {e}"))?
                 .into(),
-            (None, Some(view)) => super::buffers::view_bytes(root, &self.buffers, view.value())
+            (None, Some(view)) => self
+                .buffers
+                .view(root, view.value())
                 .map_err(|e| format!("{label}: {e}"))?
                 .into(),
             (None, None) => return Err(format!("{label} has neither a uri nor a bufferView")),
@@ -115,14 +151,16 @@ impl Loader<'_> {
     }
 
     /// The mean texel of a texture that glTF stores linearly (not sRGB): metallic-roughness
-    /// (roughness in green, metallic in blue), transmission (red).
+    /// (roughness in green, metallic in blue), transmission (red). A texture without an image
+    /// raio can decode is skipped: its mean is 1, which leaves the factor it scales alone.
     pub(super) fn mean_texel(&self, texture: usize) -> Res<Vec4> {
-        let json = self
-            .root
-            .textures
-            .get(texture)
-            .ok_or_else(|| format!("texture {texture} does not exist"))?;
-        let (label, bytes) = self.image_bytes(json.source.value())?;
+        if texture >= self.root.textures.len() {
+            return Err(format!("texture {texture} does not exist"));
+        }
+        let Some(image) = self.texture_images.get(texture).copied().flatten() else {
+            return Ok(Vec4::ONE);
+        };
+        let (label, bytes) = self.image_bytes(image)?;
         let (width, height, texels) = decode(&bytes, false).map_err(|e| format!("{label}: {e}"))?;
         let count = f64::from(width) * f64::from(height);
         let sum = texels

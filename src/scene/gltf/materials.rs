@@ -86,10 +86,9 @@ impl Loader<'_> {
             material.dielectric = Some(glass);
         }
         if textured && let Some(info) = &pbr.base_color_texture {
-            let texture = self
+            material.base_color_texture = self
                 .texture(info.index.value())
                 .map_err(|e| format!("material '{}': {e}", material.name))?;
-            material.base_color_texture = Some(texture);
         }
         Ok(material)
     }

@@ -55,12 +55,14 @@ struct Loader<'a> {
     dir: PathBuf,
     /// The validated glTF document.
     root: &'a json::Root,
-    /// Buffer bytes by buffer index, each exactly `byteLength` long.
-    buffers: Vec<Vec<u8>>,
+    /// The buffers' bytes.
+    buffers: buffers::Buffers,
     /// The scene being built.
     scene: Scene,
     /// Scene material index by (glTF material index or `None` for the default, textured).
     material_cache: Vec<((Option<usize>, bool), usize)>,
+    /// The glTF image of each glTF texture (`None`: none raio decodes).
+    texture_images: Vec<Option<usize>>,
     /// Scene texture index by glTF texture index.
     texture_cache: Vec<(usize, usize)>,
     /// Scene texture index by (image, wrap u, wrap v, filter): decoded texels are reused.
@@ -89,13 +91,14 @@ fn load_bytes(path: &Path, bytes: &[u8], time: Option<f32>) -> Res<Scene> {
     } else {
         (bytes, None)
     };
-    let root = document::parse(json_bytes)?;
+    let (root, warnings) = document::parse(json_bytes)?;
     uri::check_all(&root)?;
     let dir = match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent.to_path_buf(),
         _ => PathBuf::from("."),
     };
     let buffers = buffers::load(&root, &dir, bin)?;
+    let (texture_images, texture_warnings) = images::texture_images(&root);
 
     let mut loader = Loader {
         file_name: path
@@ -107,10 +110,14 @@ fn load_bytes(path: &Path, bytes: &[u8], time: Option<f32>) -> Res<Scene> {
         buffers,
         scene: Scene::default(),
         material_cache: Vec::new(),
+        texture_images,
         texture_cache: Vec::new(),
         image_cache: Vec::new(),
     };
     loader.scene.settings = settings();
+    for w in warnings.into_iter().chain(texture_warnings) {
+        loader.warn(w);
+    }
     loader.build(time)?;
     Ok(loader.scene)
 }
