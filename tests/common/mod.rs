@@ -93,7 +93,15 @@ pub const IDENTITY: Mat4 = Mat4::IDENTITY;
 /// `../shared/scenes`, or `None` (outside CI) when it is absent. In CI (CI=true) a missing folder
 /// fails the test.
 pub fn shared_scenes() -> Option<std::path::PathBuf> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes");
+    shared_folder("scenes")
+}
+
+/// `../shared/NAME`, or `None` (outside CI) when it is absent. In CI (CI=true) a missing folder
+/// fails the test.
+pub fn shared_folder(name: &str) -> Option<std::path::PathBuf> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared")
+        .join(name);
     if dir.is_dir() {
         return Some(dir);
     }

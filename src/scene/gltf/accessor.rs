@@ -284,17 +284,59 @@ fn decode(c: &[u8], component: ComponentType, normalized: bool) -> f32 {
     }
 }
 
-/// Reads a float VEC3 accessor (POSITION, NORMAL).
-pub fn read_vec3(root: &json::Root, buffers: &Buffers, index: usize) -> Result<Vec<Vec3>, String> {
+/// Reads a VEC3 accessor whose components `allowed` accepts, as floats; `expected` names them.
+fn read_vec3(
+    root: &json::Root,
+    buffers: &Buffers,
+    index: usize,
+    allowed: fn(&Elements) -> bool,
+    expected: &str,
+) -> Result<Vec<Vec3>, String> {
     let (e, kind) = elements(root, buffers, index)?;
-    if kind != Type::Vec3 || e.component != ComponentType::F32 {
+    if kind != Type::Vec3 || !allowed(&e) {
         return Err(format!(
-            "accessor {index} is {} {}, expected float VEC3",
+            "accessor {index} is {} {}, expected VEC3 of {expected}",
             component_name(e.component, e.normalized),
             type_name(kind)
         ));
     }
     Ok(e.floats::<3>().into_iter().map(Vec3::from_array).collect())
+}
+
+/// Reads a POSITION accessor: VEC3 of float, or (KHR_mesh_quantization) of byte or short,
+/// signed or not, normalized or not — the node's transform dequantizes.
+pub fn read_positions(
+    root: &json::Root,
+    buffers: &Buffers,
+    index: usize,
+) -> Result<Vec<Vec3>, String> {
+    read_vec3(
+        root,
+        buffers,
+        index,
+        |e| e.component != ComponentType::U32,
+        "float, or byte or short (KHR_mesh_quantization)",
+    )
+}
+
+/// Reads a NORMAL accessor: VEC3 of float, or (KHR_mesh_quantization) of normalized byte or
+/// short.
+pub fn read_normals(
+    root: &json::Root,
+    buffers: &Buffers,
+    index: usize,
+) -> Result<Vec<Vec3>, String> {
+    read_vec3(
+        root,
+        buffers,
+        index,
+        |e| match e.component {
+            ComponentType::F32 => true,
+            ComponentType::I8 | ComponentType::I16 => e.normalized,
+            _ => false,
+        },
+        "float, or normalized byte or short (KHR_mesh_quantization)",
+    )
 }
 
 /// Whether a texture-coordinate or colour accessor's components are float or normalized
@@ -307,16 +349,17 @@ fn float_or_unorm(e: &Elements) -> bool {
     }
 }
 
-/// Reads a TEXCOORD accessor: VEC2 of float, or normalized unsigned byte or short.
+/// Reads a TEXCOORD accessor: VEC2 of float, or normalized unsigned byte or short, or
+/// (KHR_mesh_quantization) byte or short, signed or not, normalized or not.
 pub fn read_texcoords(
     root: &json::Root,
     buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<Vec2>, String> {
     let (e, kind) = elements(root, buffers, index)?;
-    if kind != Type::Vec2 || !float_or_unorm(&e) {
+    if kind != Type::Vec2 || e.component == ComponentType::U32 {
         return Err(format!(
-            "accessor {index} is {} {}, expected VEC2 of float or normalized unsigned byte/short",
+            "accessor {index} is {} {}, expected VEC2 of float, or byte or short",
             component_name(e.component, e.normalized),
             type_name(kind)
         ));

@@ -1,13 +1,27 @@
-//! Buffer bytes: the GLB BIN chunk, data: URIs and external .bin files, checked against byteLength.
+//! Buffer bytes: the GLB BIN chunk, data: URIs and external .bin files, checked against byteLength; meshopt-compressed views decoded.
 
 use std::path::Path;
 
 use gltf::json;
 
-/// The document's binary data: every buffer's bytes.
+/// The document's binary data: every buffer's bytes, and the decoded compressed views.
 pub struct Buffers {
-    /// Buffer bytes by buffer index, each exactly `byteLength` long.
+    /// Buffer bytes by buffer index, each exactly `byteLength` long (empty for a fallback buffer
+    /// of EXT_meshopt_compression, which holds no data).
     data: Vec<Vec<u8>>,
+    /// The decoded bytes of each buffer view compressed with EXT_meshopt_compression.
+    decoded: Vec<Option<Vec<u8>>>,
+}
+
+/// Whether a buffer is EXT_meshopt_compression's fallback: its bytes come from decoding.
+fn is_fallback(buffer: &json::Buffer) -> bool {
+    buffer
+        .extensions
+        .as_ref()
+        .and_then(|e| e.others.get("EXT_meshopt_compression"))
+        .and_then(|e| e.get("fallback"))
+        .and_then(serde_json::Value::as_bool)
+        .unwrap_or(false)
 }
 
 /// Loads every buffer of the document, each cut to exactly its `byteLength`.
@@ -18,6 +32,10 @@ pub fn load(root: &json::Root, dir: &Path, bin: Option<&[u8]>) -> Result<Buffers
     let mut buffers = Vec::with_capacity(root.buffers.len());
     for (i, buffer) in root.buffers.iter().enumerate() {
         let declared = buffer.byte_length.0;
+        if buffer.uri.is_none() && is_fallback(buffer) {
+            buffers.push(Vec::new());
+            continue;
+        }
         let mut data = match (&buffer.uri, bin) {
             (Some(uri), _) => super::uri::load(dir, uri).map_err(|e| format!("buffer {i}: {e}"))?,
             (None, Some(bin)) if i == 0 => bin.to_vec(),
@@ -42,13 +60,21 @@ pub fn load(root: &json::Root, dir: &Path, bin: Option<&[u8]>) -> Result<Buffers
         data.truncate(declared as usize);
         buffers.push(data);
     }
-    Ok(Buffers { data: buffers })
+    let decoded = super::meshopt::decode_views(root, &buffers)?;
+    Ok(Buffers {
+        data: buffers,
+        decoded,
+    })
 }
 
 impl Buffers {
-    /// The bytes of buffer view `index`, bounds-checked against its buffer.
+    /// The bytes of buffer view `index`: decoded when it is compressed, else bounds-checked
+    /// against its buffer.
     pub fn view<'a>(&'a self, root: &json::Root, index: usize) -> Result<&'a [u8], String> {
-        view_bytes(root, &self.data, index)
+        match self.decoded.get(index) {
+            Some(Some(decoded)) => Ok(decoded),
+            _ => view_bytes(root, &self.data, index),
+        }
     }
 }
 

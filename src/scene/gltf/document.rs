@@ -8,7 +8,12 @@ use gltf::json::{self, mesh::Semantic, validation::Checked, validation::Validate
 use serde_json::Value;
 
 /// Required extensions raio implements.
-const SUPPORTED: &[&str] = &["KHR_lights_punctual"];
+const SUPPORTED: &[&str] = &[
+    "KHR_lights_punctual",
+    "KHR_mesh_quantization",
+    "EXT_meshopt_compression",
+    "EXT_texture_webp",
+];
 
 /// Required extensions raio may ignore and still render a faithful enough picture.
 const IGNORABLE: &[&str] = &["KHR_materials_emissive_strength", "KHR_texture_transform"];

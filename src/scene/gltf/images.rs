@@ -1,4 +1,4 @@
-//! Base-colour textures: PNG/JPEG images decoded from files, data: URIs or buffer views, to linear RGBA.
+//! Base-colour textures: PNG, JPEG and WebP (EXT_texture_webp) images decoded from files, data: URIs or buffer views, to linear RGBA.
 //!
 //! Each image is decoded once; textures that share it with other sampler settings copy its texels.
 
@@ -191,7 +191,7 @@ impl Loader<'_> {
     }
 }
 
-/// Decodes PNG or JPEG bytes into (width, height, RGBA texels from the top row), converting
+/// Decodes PNG, JPEG or WebP bytes into (width, height, RGBA texels from the top row), converting
 /// the colour channels from sRGB to linear when `srgb` is set.
 fn decode(bytes: &[u8], srgb: bool) -> Res<(u32, u32, Vec<Vec4>)> {
     let reader = || {
@@ -201,7 +201,7 @@ fn decode(bytes: &[u8], srgb: bool) -> Res<(u32, u32, Vec<Vec4>)> {
     };
     let probe = reader()?;
     if probe.format().is_none() {
-        return Err("not a PNG or JPEG image".to_string());
+        return Err("not a PNG, JPEG or WebP image".to_string());
     }
     let (width, height) = probe
         .into_dimensions()

@@ -19,6 +19,7 @@ mod graph;
 mod images;
 mod lights;
 mod materials;
+mod meshopt;
 mod primitives;
 mod uri;
 

@@ -169,7 +169,7 @@ impl Loader<'_> {
             self.warn(format!("{label}: no POSITION attribute, skipped"));
             return Ok(None);
         };
-        let positions = accessor::read_vec3(root, &self.buffers, position_accessor)
+        let positions = accessor::read_positions(root, &self.buffers, position_accessor)
             .map_err(|e| format!("{label}: POSITION: {e}"))?;
         if let Some((i, p)) = first_non_finite(&positions, |p| p.is_finite()) {
             return Err(format!(
@@ -190,7 +190,7 @@ impl Loader<'_> {
 
         let normals = match attribute(Semantic::Normals) {
             Some(a) => {
-                let normals = accessor::read_vec3(root, &self.buffers, a)
+                let normals = accessor::read_normals(root, &self.buffers, a)
                     .map_err(|e| format!("{label}: NORMAL: {e}"))?;
                 same_count("NORMAL", normals.len())?;
                 if let Some((i, n)) = first_non_finite(&normals, |n| n.is_finite()) {
