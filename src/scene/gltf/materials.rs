@@ -125,10 +125,9 @@ impl Loader<'_> {
         };
         let dielectric = self.transmission(json, &name, base, metallic, ior)?;
         let emissive_texture = match (&json.emissive_texture, textured.emissive) {
-            (Some(info), true) => Some(
-                self.texture(info.index.value())
-                    .map_err(|e| format!("material '{name}': {e}"))?,
-            ),
+            (Some(info), true) => self
+                .texture(info.index.value())
+                .map_err(|e| format!("material '{name}': {e}"))?,
             _ => None,
         };
         let parameters = MetallicRoughness {
@@ -148,10 +147,9 @@ impl Loader<'_> {
         if textured.base
             && let Some(info) = &pbr.base_color_texture
         {
-            let texture = self
+            material.base_color_texture = self
                 .texture(info.index.value())
                 .map_err(|e| format!("material '{}': {e}", material.name))?;
-            material.base_color_texture = Some(texture);
         }
         Ok(material)
     }

@@ -149,6 +149,17 @@ impl Loader<'_> {
             ));
             return Ok(None);
         }
+        if primitive
+            .extensions
+            .as_ref()
+            .is_some_and(|e| e.others.contains_key("KHR_draco_mesh_compression"))
+            && !self.has_uncompressed_copy(primitive)
+        {
+            return Err(format!(
+                "{label} is compressed with KHR_draco_mesh_compression, which raio does not \
+                 decode, and the file has no uncompressed copy of it"
+            ));
+        }
         let attribute = |s: Semantic| {
             primitive
                 .attributes
@@ -159,7 +170,7 @@ impl Loader<'_> {
             self.warn(format!("{label}: no POSITION attribute, skipped"));
             return Ok(None);
         };
-        let positions = accessor::read_vec3(root, &self.buffers, position_accessor)
+        let positions = accessor::read_positions(root, &self.buffers, position_accessor)
             .map_err(|e| format!("{label}: POSITION: {e}"))?;
         if let Some((i, p)) = first_non_finite(&positions, |p| p.is_finite()) {
             return Err(format!(
@@ -180,7 +191,7 @@ impl Loader<'_> {
 
         let normals = match attribute(Semantic::Normals) {
             Some(a) => {
-                let normals = accessor::read_vec3(root, &self.buffers, a)
+                let normals = accessor::read_normals(root, &self.buffers, a)
                     .map_err(|e| format!("{label}: NORMAL: {e}"))?;
                 same_count("NORMAL", normals.len())?;
                 if let Some((i, n)) = first_non_finite(&normals, |n| n.is_finite()) {
@@ -301,6 +312,23 @@ impl Loader<'_> {
             colors,
             material,
         }))
+    }
+}
+
+impl Loader<'_> {
+    /// Whether every accessor of a primitive has data of its own (a bufferView or sparse
+    /// values), as the fallback of a compressed primitive that is not required to be decoded.
+    fn has_uncompressed_copy(&self, primitive: &json::mesh::Primitive) -> bool {
+        primitive
+            .attributes
+            .values()
+            .chain(primitive.indices.as_ref())
+            .all(|a| {
+                self.root
+                    .accessors
+                    .get(a.value())
+                    .is_some_and(|a| a.buffer_view.is_some() || a.sparse.is_some())
+            })
     }
 }
 
