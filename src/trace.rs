@@ -356,7 +356,7 @@ impl<V: Visibility> Tracer<'_, V> {
                     &sp,
                     d,
                     mirror(),
-                    kr,
+                    (kr, self.scene.settings.glossy_samples),
                     material.roughness,
                     |_| Vec3::ONE,
                     branch,
@@ -375,7 +375,7 @@ impl<V: Visibility> Tracer<'_, V> {
                         &sp,
                         d,
                         mirror(),
-                        kr,
+                        (kr, 1),
                         0.0,
                         |_| Vec3::ONE,
                         branch,
@@ -383,22 +383,38 @@ impl<V: Visibility> Tracer<'_, V> {
                         rng,
                         counts,
                     );
-                } else if m.metallic > 0.0 {
-                    // A rough metal reflects through the GGX lobe, each ray by conductor_fresnel
-                    // at its microfacet; a rough dielectric's specular layer reflects only lights.
-                    let fresnel = |v_dot_h: f32| m.metallic * brdf::schlick(base, v_dot_h);
-                    color += self.reflection(
-                        &sp,
-                        d,
-                        mirror(),
-                        Vec3::ONE,
-                        m.roughness,
-                        fresnel,
-                        branch,
-                        &next,
-                        rng,
-                        counts,
-                    );
+                } else {
+                    // A rough surface reflects through the GGX lobe, each ray by the Fresnel
+                    // mix of both layers at its microfacet (conductor_fresnel for the metal,
+                    // the dielectric's specular layer for the rest). A dielectric's lobe carries
+                    // a few per cent of the light: one ray per hit is enough for it, and its
+                    // tree stops at the contribution cut-off like glass.
+                    let n_dot_v = (-d).dot(sp.shading_normal).max(0.0);
+                    let expected = brdf::mirror_weight(m, base, n_dot_v);
+                    if (branch.weight * expected).max_element() >= CONTRIBUTION_CUTOFF {
+                        let fresnel = |v_dot_h: f32| brdf::mirror_weight(m, base, v_dot_h);
+                        let rays = if m.metallic > 0.0 {
+                            self.scene.settings.glossy_samples
+                        } else {
+                            1
+                        };
+                        let lobe = Branch {
+                            weight: branch.weight * expected,
+                            ..branch
+                        };
+                        color += self.reflection(
+                            &sp,
+                            d,
+                            mirror(),
+                            (Vec3::ONE, rays),
+                            m.roughness,
+                            fresnel,
+                            lobe,
+                            &next,
+                            rng,
+                            counts,
+                        );
+                    }
                 }
             }
             _ => {}
@@ -407,16 +423,16 @@ impl<V: Visibility> Tracer<'_, V> {
     }
 
     /// What the reflection rays of `sp` (hit along unit `d`) bring back, times `kr`: one ray
-    /// along `mirror` at roughness ≤ [`MIRROR_ROUGHNESS`], else rays drawn from the GGX normals
-    /// visible from the viewer, each weighted by Smith's G1 of its direction and by `fresnel`
-    /// of its V·H.
+    /// along `mirror` at roughness ≤ [`MIRROR_ROUGHNESS`], else `rays` rays (one deeper in the
+    /// tree) drawn from the GGX normals visible from the viewer, each weighted by Smith's G1 of
+    /// its direction and by `fresnel` of its V·H.
     #[allow(clippy::too_many_arguments)]
     fn reflection(
         &self,
         sp: &SurfacePoint,
         d: Vec3,
         mirror: Vec3,
-        kr: Vec3,
+        (kr, rays): (Vec3, u32),
         roughness: f32,
         fresnel: impl Fn(f32) -> Vec3,
         branch: Branch,
@@ -430,11 +446,7 @@ impl<V: Visibility> Tracer<'_, V> {
             let seen = self.radiance(&next_ray, next(branch.weight, branch.media), rng, counts);
             return kr * seen;
         }
-        let count = if branch.depth == 0 {
-            self.scene.settings.glossy_samples.max(1)
-        } else {
-            1
-        };
+        let count = if branch.depth == 0 { rays.max(1) } else { 1 };
         let alpha = roughness * roughness;
         let n = sp.shading_normal;
         let (t, b) = n.any_orthonormal_pair();

@@ -10,7 +10,7 @@ use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::environment::{Environment, EnvironmentRadiance, RadianceMap};
 use raio::glossy::MIRROR_ROUGHNESS;
-use raio::material::Material;
+use raio::material::{Material, MetallicRoughness};
 use raio::ray::Ray;
 use raio::scene::{Plane, Scene};
 use raio::trace::{RayCounts, Tracer};
@@ -31,6 +31,19 @@ fn sky(l: [f64; 3]) -> f64 {
 
 /// A reflective plane (k_r = 1, nothing else) of `roughness` under the half-bright sky.
 fn scene(roughness: f32, glossy_samples: u32) -> Scene {
+    let material = Material {
+        name: "rough".into(),
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::ZERO,
+        reflectivity: Vec3::ONE,
+        roughness,
+        ..Material::default()
+    };
+    scene_of(material, glossy_samples)
+}
+
+/// The plane of `material` under the half-bright sky.
+fn scene_of(material: Material, glossy_samples: u32) -> Scene {
     // An equirectangular map whose right half (u > 0.5) is the +X half of the sphere.
     let texels = (0..8)
         .map(|i| Vec3::splat(if i % 4 >= 2 { BRIGHT } else { DIM }))
@@ -41,14 +54,7 @@ fn scene(roughness: f32, glossy_samples: u32) -> Scene {
             normal: Vec3::Y,
             material: 0,
         }],
-        materials: vec![Material {
-            name: "rough".into(),
-            ambient: Vec3::ZERO,
-            diffuse: Vec3::ZERO,
-            reflectivity: Vec3::ONE,
-            roughness,
-            ..Material::default()
-        }],
+        materials: vec![material],
         ..Scene::default()
     };
     scene.settings.ambient = Vec3::ZERO;
@@ -75,8 +81,8 @@ fn reflected(scene: &Scene, seeds: u64) -> f64 {
     sum / seeds as f64
 }
 
-/// ∫ L(l)·D(h)·G1(v)·G1(l)/(4 cos θv cos θl)·cos θl dω over the upper hemisphere, in f64.
-fn quadrature(roughness: f64) -> f64 {
+/// ∫ L(l)·F(v·h)·D(h)·G1(v)·G1(l)/(4 cos θv cos θl)·cos θl dω over the upper hemisphere, in f64.
+fn quadrature(roughness: f64, fresnel: impl Fn(f64) -> f64) -> f64 {
     let alpha = roughness * roughness;
     let a2 = alpha * alpha;
     let d = |c: f64| a2 / (PI * (c * c * (a2 - 1.0) + 1.0).powi(2));
@@ -97,7 +103,8 @@ fn quadrature(roughness: f64) -> f64 {
             let h = [v[0] + l[0], v[1] + l[1], v[2] + l[2]];
             let len = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
             let cos_h = h[1] / len;
-            let f = d(cos_h) * g1(v[1]) * g1(l[1]) / (4.0 * v[1] * l[1]);
+            let v_dot_h = (v[0] * h[0] + v[1] * h[1] + v[2] * h[2]) / len;
+            let f = fresnel(v_dot_h) * d(cos_h) * g1(v[1]) * g1(l[1]) / (4.0 * v[1] * l[1]);
             let solid = theta.sin() * (PI / 2.0 / nt as f64) * (2.0 * PI / np as f64);
             sum += sky(l) * f * l[1] * solid;
         }
@@ -108,7 +115,7 @@ fn quadrature(roughness: f64) -> f64 {
 #[test]
 fn a_rough_plane_reflects_what_the_ggx_integral_gives() {
     for roughness in [0.2f32, 0.5, 0.8] {
-        let expected = quadrature(roughness.into());
+        let expected = quadrature(roughness.into(), |_| 1.0);
         let got = reflected(&scene(roughness, 1024), 8);
         assert!(
             (got / expected - 1.0).abs() < 0.01,
@@ -141,4 +148,28 @@ fn at_the_mirror_threshold_the_lobe_is_a_mirror() {
     // Nearly smooth: nearly the mirror (some of the lobe is masked).
     let near = reflected(&s, 4);
     assert!((near / f64::from(BRIGHT) - 1.0).abs() < 0.01, "{near}");
+}
+
+#[test]
+fn a_rough_gltf_dielectric_reflects_its_specular_layer_of_the_scene() {
+    // Black base colour: nothing but the dielectric's specular layer, F = Schlick with
+    // f0 = ((1.5 − 1)/(1.5 + 1))² = 0.04, one glossy ray per hit.
+    let material = Material::metallic_roughness(
+        "rough plastic".into(),
+        MetallicRoughness {
+            base_color: Vec3::ZERO,
+            metallic: 0.0,
+            roughness: 0.5,
+            ..MetallicRoughness::default()
+        },
+    );
+    let schlick = |c: f64| 0.04 + 0.96 * (1.0 - c).powi(5);
+    let expected = quadrature(0.5, schlick);
+    let got = reflected(&scene_of(material, 64), 8192);
+    assert!(
+        (got / expected - 1.0).abs() < 0.02,
+        "{got} against {expected}"
+    );
+    // Without the lobe (what rough dielectrics did before), the sky is not reflected at all.
+    assert!(expected > 0.05, "{expected}");
 }
