@@ -13,10 +13,11 @@ const SUPPORTED: &[&str] = &[
     "KHR_mesh_quantization",
     "EXT_meshopt_compression",
     "EXT_texture_webp",
+    "KHR_texture_transform",
 ];
 
 /// Required extensions raio may ignore and still render a faithful enough picture.
-const IGNORABLE: &[&str] = &["KHR_materials_emissive_strength", "KHR_texture_transform"];
+const IGNORABLE: &[&str] = &["KHR_materials_emissive_strength"];
 
 /// Validation errors listed in a message before "and N more".
 const ERRORS_SHOWN: usize = 5;

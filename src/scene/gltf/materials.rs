@@ -6,7 +6,7 @@
 //! KHR_materials_transmission / ior / volume as a dielectric. Normal and occlusion maps, alpha and
 //! doubleSided are not yet used.
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use super::{Loader, Res};
 use crate::material::{Dielectric, Material, MetallicRoughness};
@@ -20,20 +20,95 @@ pub(super) struct Textured {
     pub emissive: bool,
 }
 
+/// A texture reference's KHR_texture_transform: uv ↦ offset + R(rotation)·(scale ⊙ uv), the
+/// rotation turning the UVs counter-clockwise in the image's y-down frame (u' = cos·u + sin·v,
+/// v' = −sin·u + cos·v; the extension's example, offset (0, 1), rotation 90° and scale ½, then
+/// maps the unit square onto the lower-left quadrant). Affine, so it is applied to a mesh's
+/// texture coordinates once, at load, and interpolates exactly.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvTransform {
+    offset: Vec2,
+    rotation: f32,
+    scale: Vec2,
+}
+
+impl UvTransform {
+    /// The transform of a textureInfo (identity without the extension); `None` when a value is
+    /// not finite.
+    fn of(info: &gltf::json::texture::Info) -> Option<UvTransform> {
+        let Some(t) = info
+            .extensions
+            .as_ref()
+            .and_then(|e| e.texture_transform.as_ref())
+        else {
+            return Some(UvTransform::IDENTITY);
+        };
+        let transform = UvTransform {
+            offset: Vec2::from_array(t.offset.0),
+            rotation: t.rotation.0,
+            scale: Vec2::from_array(t.scale.0),
+        };
+        (transform.offset.is_finite()
+            && transform.rotation.is_finite()
+            && transform.scale.is_finite())
+        .then_some(transform)
+    }
+
+    /// No change.
+    pub const IDENTITY: UvTransform = UvTransform {
+        offset: Vec2::ZERO,
+        rotation: 0.0,
+        scale: Vec2::ONE,
+    };
+
+    /// The transformed coordinates of `uv`.
+    pub fn apply(&self, uv: Vec2) -> Vec2 {
+        let s = uv * self.scale;
+        let (sin, cos) = self.rotation.sin_cos();
+        self.offset + Vec2::new(cos * s.x + sin * s.y, -sin * s.x + cos * s.y)
+    }
+}
+
+/// A texture reference's TEXCOORD set (the extension's `texCoord` overrides it) and transform.
+fn texcoord_of(info: &gltf::json::texture::Info) -> Res<(u32, UvTransform)> {
+    let set = info
+        .extensions
+        .as_ref()
+        .and_then(|e| e.texture_transform.as_ref())
+        .and_then(|t| t.tex_coord)
+        .unwrap_or(info.tex_coord);
+    let transform = UvTransform::of(info)
+        .ok_or_else(|| "KHR_texture_transform has a non-finite value".to_string())?;
+    Ok((set, transform))
+}
+
 impl Loader<'_> {
-    /// The TEXCOORD set the base-colour texture of glTF material `material` uses, when it has one.
-    pub(super) fn base_color_texcoord(&self, material: Option<usize>) -> Option<u32> {
-        let json = self.root.materials.get(material?)?;
+    /// The TEXCOORD set and transform the base-colour texture of glTF material `material` uses,
+    /// when it has one.
+    pub(super) fn base_color_texcoord(
+        &self,
+        material: Option<usize>,
+    ) -> Res<Option<(u32, UvTransform)>> {
+        let Some(json) = material.and_then(|m| self.root.materials.get(m)) else {
+            return Ok(None);
+        };
         json.pbr_metallic_roughness
             .base_color_texture
             .as_ref()
-            .map(|info| info.tex_coord)
+            .map(texcoord_of)
+            .transpose()
     }
 
-    /// The TEXCOORD set the emissive texture of glTF material `material` uses, when it has one.
-    pub(super) fn emissive_texcoord(&self, material: Option<usize>) -> Option<u32> {
-        let json = self.root.materials.get(material?)?;
-        json.emissive_texture.as_ref().map(|info| info.tex_coord)
+    /// The TEXCOORD set and transform the emissive texture of glTF material `material` uses,
+    /// when it has one.
+    pub(super) fn emissive_texcoord(
+        &self,
+        material: Option<usize>,
+    ) -> Res<Option<(u32, UvTransform)>> {
+        let Some(json) = material.and_then(|m| self.root.materials.get(m)) else {
+            return Ok(None);
+        };
+        json.emissive_texture.as_ref().map(texcoord_of).transpose()
     }
 
     /// The scene material for glTF material `material` (`None`: glTF's default material), with
@@ -210,5 +285,57 @@ impl Loader<'_> {
             thin_walled,
         };
         Ok(Some((glass, share)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_extensions_example_maps_the_square_onto_the_lower_left_quadrant() {
+        // offset (0, 1), rotation 90°, scale ½: "only the lower left quadrant of the source
+        // image, rotated clockwise 90°".
+        let t = UvTransform {
+            offset: Vec2::new(0.0, 1.0),
+            rotation: std::f32::consts::FRAC_PI_2,
+            scale: Vec2::splat(0.5),
+        };
+        for (uv, expected) in [
+            ((0.0, 0.0), (0.0, 1.0)),
+            ((1.0, 0.0), (0.0, 0.5)),
+            ((0.0, 1.0), (0.5, 1.0)),
+            ((1.0, 1.0), (0.5, 0.5)),
+        ] {
+            let got = t.apply(Vec2::new(uv.0, uv.1));
+            assert!(
+                (got - Vec2::new(expected.0, expected.1)).length() < 1e-6,
+                "{uv:?} -> {got}"
+            );
+        }
+        // The other reading of the rotation sends (1, 0) outside the image.
+        let (sin, cos) = t.rotation.sin_cos();
+        let s = Vec2::new(0.5, 0.0);
+        let other = t.offset + Vec2::new(cos * s.x - sin * s.y, sin * s.x + cos * s.y);
+        assert!(other.y > 1.0, "{other}");
+        assert_eq!(
+            UvTransform::IDENTITY.apply(Vec2::new(0.3, 0.7)),
+            Vec2::new(0.3, 0.7)
+        );
+    }
+
+    #[test]
+    fn a_transform_and_its_texcoord_override_are_read_from_the_texture_info() {
+        let info: gltf::json::texture::Info = serde_json::from_str(
+            r#"{"index": 0, "texCoord": 0, "extensions": {"KHR_texture_transform":
+                {"offset": [0.25, 0.5], "scale": [2, 2], "texCoord": 1}}}"#,
+        )
+        .unwrap();
+        let (set, t) = texcoord_of(&info).unwrap();
+        assert_eq!(set, 1);
+        assert_eq!(t.apply(Vec2::new(0.5, 0.25)), Vec2::new(1.25, 1.0));
+        let plain: gltf::json::texture::Info =
+            serde_json::from_str(r#"{"index": 0, "texCoord": 2}"#).unwrap();
+        assert_eq!(texcoord_of(&plain).unwrap(), (2, UvTransform::IDENTITY));
     }
 }

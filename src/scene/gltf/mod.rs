@@ -1,12 +1,11 @@
 //! glTF 2.0 loading (.gltf with external or embedded data, and .glb): the default scene in world space.
 //!
 //! What is read: the default scene's node tree (TRS or matrix transforms), triangle primitives
-//! (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN) with POSITION, NORMAL, the base-colour texture's
-//! TEXCOORD set and COLOR_0, metallic-roughness material factors with the base-colour texture,
-//! cameras and KHR_lights_punctual lights, and node animations sampled at a given time (the rest
-//! pose without one). What is ignored on purpose: skins and morph targets, normal, emissive, occlusion and metallic-roughness maps,
-//! alpha, KHR_texture_transform and KHR_materials_emissive_strength. Points and lines are skipped
-//! with a warning. Nothing here panics on a malformed file: every problem becomes an error that
+//! (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN) with POSITION, NORMAL, the base-colour and emissive
+//! textures' TEXCOORD sets (through KHR_texture_transform) and COLOR_0, the spec's materials
+//! (see `materials.rs`), cameras and KHR_lights_punctual lights, and node animations sampled at a
+//! given time (the rest pose without one). What is not used yet: skins and morph targets, normal
+//! and occlusion maps, alpha. Points and lines are skipped with a warning. Nothing here panics on a malformed file: every problem becomes an error that
 //! names the file.
 
 mod accessor;

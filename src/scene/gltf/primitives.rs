@@ -13,7 +13,7 @@ use gltf::json::{
     validation::Checked,
 };
 
-use super::materials::Textured;
+use super::materials::{Textured, UvTransform};
 use super::{Loader, Res, accessor};
 use crate::scene::Mesh;
 
@@ -207,30 +207,36 @@ impl Loader<'_> {
 
         let material = primitive.material.map(|m| m.value());
         let sets = (
-            self.base_color_texcoord(material),
-            self.emissive_texcoord(material),
+            self.base_color_texcoord(material)
+                .map_err(|e| format!("{label}: base-colour texture: {e}"))?,
+            self.emissive_texcoord(material)
+                .map_err(|e| format!("{label}: emissive texture: {e}"))?,
         );
-        let mut read_texcoords = |set: Option<u32>, what: &str| -> Res<Option<Vec<Vec2>>> {
-            let Some(set) = set else {
-                return Ok(None);
-            };
-            let Some(a) = attribute(Semantic::TexCoords(set)) else {
-                self.warn(format!(
-                    "{label}: its {what} texture uses TEXCOORD_{set}, which the primitive \
+        let mut read_texcoords =
+            |set: Option<(u32, UvTransform)>, what: &str| -> Res<Option<Vec<Vec2>>> {
+                let Some((set, transform)) = set else {
+                    return Ok(None);
+                };
+                let Some(a) = attribute(Semantic::TexCoords(set)) else {
+                    self.warn(format!(
+                        "{label}: its {what} texture uses TEXCOORD_{set}, which the primitive \
                      lacks: the texture is not applied"
-                ));
-                return Ok(None);
+                    ));
+                    return Ok(None);
+                };
+                let uv = accessor::read_texcoords(root, &self.buffers, a)
+                    .map_err(|e| format!("{label}: TEXCOORD_{set}: {e}"))?;
+                same_count(&format!("TEXCOORD_{set}"), uv.len())?;
+                if let Some((i, _)) = first_non_finite(&uv, |v| v.is_finite()) {
+                    return Err(format!(
+                        "{label}: TEXCOORD_{set} of vertex {i} is not finite"
+                    ));
+                }
+                if transform == UvTransform::IDENTITY {
+                    return Ok(Some(uv));
+                }
+                Ok(Some(uv.into_iter().map(|t| transform.apply(t)).collect()))
             };
-            let uv = accessor::read_texcoords(root, &self.buffers, a)
-                .map_err(|e| format!("{label}: TEXCOORD_{set}: {e}"))?;
-            same_count(&format!("TEXCOORD_{set}"), uv.len())?;
-            if let Some((i, _)) = first_non_finite(&uv, |v| v.is_finite()) {
-                return Err(format!(
-                    "{label}: TEXCOORD_{set} of vertex {i} is not finite"
-                ));
-            }
-            Ok(Some(uv))
-        };
         let texcoords = read_texcoords(sets.0, "base-colour")?;
         let emissive_texcoords = read_texcoords(sets.1, "emissive")?;
 
