@@ -10,7 +10,7 @@ use std::f32::consts::{PI, TAU};
 
 use glam::{Vec2, Vec3};
 
-use crate::sampler::{PixelRng, concentric_disk, grid_factors};
+use crate::sampler::{PixelRng, concentric_disk, jittered_grid};
 
 /// The emitting surface, centred on the light's position.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -134,16 +134,7 @@ impl AreaLight {
                     }
                 }
             }
-            AreaSampling::Stratified { count } => {
-                let (k1, k2) = grid_factors(count);
-                for j in 0..k2 {
-                    for i in 0..k1 {
-                        let u = (i as f32 + rng.next_f32()) / k1 as f32;
-                        let v = (j as f32 + rng.next_f32()) / k2 as f32;
-                        emit(Vec2::new(u, v));
-                    }
-                }
-            }
+            AreaSampling::Stratified { count } => jittered_grid(rng, count, |u, _| emit(u)),
         }
     }
 
@@ -196,20 +187,15 @@ fn sphere_cone_points(
     // 1 − cos θ_max without the cancellation of a small cone.
     let one_minus_cos_max = sin2_max / (1.0 + cos_max);
     let solid_angle = TAU * one_minus_cos_max;
-    let (k1, k2) = grid_factors(count);
-    for j in 0..k2 {
-        for i in 0..k1 {
-            let u = (i as f32 + rng.next_f32()) / k1 as f32;
-            let v = (j as f32 + rng.next_f32()) / k2 as f32;
-            let one_minus_cos = u * one_minus_cos_max;
-            let cos = 1.0 - one_minus_cos;
-            let sin2 = (one_minus_cos * (2.0 - one_minus_cos)).max(0.0);
-            let sin = sin2.sqrt();
-            let phi = TAU * v;
-            let dir = cos * w + sin * (phi.cos() * t + phi.sin() * b);
-            // The nearer root of |q + s·dir − center| = radius.
-            let s = d * cos - (radius * radius - d * d * sin2).max(0.0).sqrt();
-            each(q + s * dir, radiance_share * (s * s * solid_angle / PI));
-        }
-    }
+    jittered_grid(rng, count, |u, _| {
+        let one_minus_cos = u.x * one_minus_cos_max;
+        let cos = 1.0 - one_minus_cos;
+        let sin2 = (one_minus_cos * (2.0 - one_minus_cos)).max(0.0);
+        let sin = sin2.sqrt();
+        let phi = TAU * u.y;
+        let dir = cos * w + sin * (phi.cos() * t + phi.sin() * b);
+        // The nearer root of |q + s·dir − center| = radius.
+        let s = d * cos - (radius * radius - d * d * sin2).max(0.0).sqrt();
+        each(q + s * dir, radiance_share * (s * s * solid_angle / PI));
+    });
 }

@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
 
-use crate::sampler::{PixelRng, concentric_disk, grid_factors};
+use crate::sampler::{PixelRng, concentric_disk, jittered_grid};
 
 /// Default number of environment rays per shading point and camera sample.
 pub const DEFAULT_ENVIRONMENT_SAMPLES: u32 = 16;
@@ -67,40 +67,31 @@ impl Environment {
     ) {
         let count = self.samples.max(1);
         let share = 1.0 / count as f32;
-        let (k1, k2) = grid_factors(count);
         let (t, b) = n.any_orthonormal_pair();
-        for j in 0..k2 {
-            for i in 0..k1 {
-                let u = Vec2::new(
-                    (i as f32 + rng.next_f32()) / k1 as f32,
-                    (j as f32 + rng.next_f32()) / k2 as f32,
-                );
-                match &self.radiance {
-                    EnvironmentRadiance::Uniform(l) => {
-                        // Malley: a uniform point of the disk lifted onto the hemisphere is
-                        // cosine-distributed, and L·cos/(π·cos/π) = L.
-                        let d = concentric_disk(u);
-                        let z = (1.0 - d.length_squared()).max(0.0).sqrt();
-                        let direction = (d.x * t + d.y * b + z * n).normalize_or_zero();
-                        each(EnvironmentSample {
-                            direction,
-                            radiance: *l * share,
-                        });
-                    }
-                    EnvironmentRadiance::Map(map) => {
-                        let (direction, pdf) = map.sample(u);
-                        let cos = direction.dot(n);
-                        if cos > 0.0 && pdf > 0.0 {
-                            let weight = cos / (PI * pdf) * share;
-                            each(EnvironmentSample {
-                                direction,
-                                radiance: map.lookup(direction) * weight,
-                            });
-                        }
-                    }
+        jittered_grid(rng, count, |u, _| match &self.radiance {
+            EnvironmentRadiance::Uniform(l) => {
+                // Malley: a uniform point of the disk lifted onto the hemisphere is
+                // cosine-distributed, and L·cos/(π·cos/π) = L.
+                let d = concentric_disk(u);
+                let z = (1.0 - d.length_squared()).max(0.0).sqrt();
+                let direction = (d.x * t + d.y * b + z * n).normalize_or_zero();
+                each(EnvironmentSample {
+                    direction,
+                    radiance: *l * share,
+                });
+            }
+            EnvironmentRadiance::Map(map) => {
+                let (direction, pdf) = map.sample(u);
+                let cos = direction.dot(n);
+                if cos > 0.0 && pdf > 0.0 {
+                    let weight = cos / (PI * pdf) * share;
+                    each(EnvironmentSample {
+                        direction,
+                        radiance: map.lookup(direction) * weight,
+                    });
                 }
             }
-        }
+        });
     }
 }
 

@@ -139,9 +139,23 @@ pub fn stratified_unit_square(rng: &mut PixelRng, n: u32, out: &mut Vec<Vec2>) {
     }
 }
 
-/// The most nearly square factorisation k1 × k2 = n (k1 ≤ k2): the grid a count of `n`
-/// stratified samples is jittered on without allocating.
-pub fn grid_factors(n: u32) -> (u32, u32) {
+/// Calls `each(u, rng)` for `count` points of the unit square jittered on the most nearly
+/// square k1 × k2 grid, row by row, drawing a point's two numbers from `rng` before `each`
+/// (which may draw more) sees it: the stratified samples of area lights, the environment and
+/// glossy lobes, without allocating.
+pub fn jittered_grid(rng: &mut PixelRng, count: u32, mut each: impl FnMut(Vec2, &mut PixelRng)) {
+    let (k1, k2) = grid_factors(count);
+    for j in 0..k2 {
+        for i in 0..k1 {
+            let u = (i as f32 + rng.next_f32()) / k1 as f32;
+            let v = (j as f32 + rng.next_f32()) / k2 as f32;
+            each(Vec2::new(u, v), rng);
+        }
+    }
+}
+
+/// The most nearly square factorisation k1 × k2 = n (k1 ≤ k2).
+fn grid_factors(n: u32) -> (u32, u32) {
     let n = n.max(1);
     let mut k1 = (f64::from(n)).sqrt() as u32;
     while k1 > 1 && !n.is_multiple_of(k1) {

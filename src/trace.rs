@@ -5,7 +5,7 @@
 //! interface its two indices) and attenuated by Beer–Lambert absorption inside, up to the depth
 //! limit and down to a contribution cut-off.
 
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
 use crate::accel::Accel;
 use crate::brdf;
@@ -13,7 +13,7 @@ use crate::dielectric::{Media, Medium, fresnel_reflectance, refract};
 use crate::glossy::{MIRROR_ROUGHNESS, sample_visible_normal, smith_masking};
 use crate::material::Model;
 use crate::ray::Ray;
-use crate::sampler::{PixelRng, grid_factors};
+use crate::sampler::{PixelRng, jittered_grid};
 use crate::scene::Hit;
 use crate::scene::Scene;
 use crate::shade::{Occlusion, Viewer, base_color, shade};
@@ -454,28 +454,21 @@ impl<V: Visibility> Tracer<'_, V> {
         let v = Vec3::new(to_viewer.dot(t), to_viewer.dot(b), to_viewer.dot(n));
         let share = 1.0 / count as f32;
         let weight = next(branch.weight * kr * share, branch.media);
-        let (k1, k2) = grid_factors(count);
         let mut seen = Vec3::ZERO;
-        for j in 0..k2 {
-            for i in 0..k1 {
-                let u = Vec2::new(
-                    (i as f32 + rng.next_f32()) / k1 as f32,
-                    (j as f32 + rng.next_f32()) / k2 as f32,
-                );
-                let h = sample_visible_normal(v.with_z(v.z.max(1e-4)), alpha, u);
-                let l = 2.0 * v.dot(h) * h - v;
-                let masking = smith_masking(l.z, alpha);
-                let f = fresnel(v.dot(h));
-                let l = l.x * t + l.y * b + l.z * n;
-                // Directions under the surface (or masked) are lost to the lobe.
-                if masking <= 0.0 || l.dot(sp.geometric_normal) <= 0.0 {
-                    continue;
-                }
-                let ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, l);
-                counts.reflection += 1;
-                seen += masking * self.radiance(&ray, weight, rng, counts) * f;
+        jittered_grid(rng, count, |u, rng| {
+            let h = sample_visible_normal(v.with_z(v.z.max(1e-4)), alpha, u);
+            let l = 2.0 * v.dot(h) * h - v;
+            let masking = smith_masking(l.z, alpha);
+            let f = fresnel(v.dot(h));
+            let l = l.x * t + l.y * b + l.z * n;
+            // Directions under the surface (or masked) are lost to the lobe.
+            if masking <= 0.0 || l.dot(sp.geometric_normal) <= 0.0 {
+                return;
             }
-        }
+            let ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, l);
+            counts.reflection += 1;
+            seen += masking * self.radiance(&ray, weight, rng, counts) * f;
+        });
         kr * seen * share
     }
 }
