@@ -175,12 +175,12 @@ fn node_cycle() {
 fn required_extension_raio_lacks() {
     let json = embedded(TRIANGLE, [0, 1, 2]).replace(
         r#""asset": {"version": "2.0"},"#,
-        r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_draco_mesh_compression"], "extensionsRequired": ["KHR_draco_mesh_compression"],"#,
+        r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_texture_basisu"], "extensionsRequired": ["KHR_texture_basisu"],"#,
     );
     refused(
-        &[text("draco.gltf", &json)],
+        &[text("basisu.gltf", &json)],
         &[],
-        &["KHR_draco_mesh_compression"],
+        &["KHR_texture_basisu"],
     );
 }
 

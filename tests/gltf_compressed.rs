@@ -53,17 +53,6 @@ fn compressed_files_render_like_their_originals() {
         for variant in ["meshopt", "quantized", "webp", "draco"] {
             let file = compressed.join(format!("{name}-{variant}.glb"));
             assert!(file.is_file(), "{} is missing", file.display());
-            if variant == "draco" {
-                // No decoder is linked: the file is refused by the extension's name.
-                let out = common::raio(
-                    &["render", file.to_str().unwrap(), "-o", "refused.png"],
-                    dir.path(),
-                );
-                let stderr = String::from_utf8_lossy(&out.stderr);
-                assert!(!out.status.success());
-                assert!(stderr.contains("KHR_draco_mesh_compression"), "{stderr}");
-                continue;
-            }
             let image = render(&file, &dir.path().join(format!("{name}-{variant}.png")));
             let (width, height) = image.dimensions();
             let mut coverage_differs = 0u32;
@@ -108,5 +97,169 @@ fn compressed_files_render_like_their_originals() {
             compared += 1;
         }
     }
-    assert_eq!(compared, 6);
+    assert_eq!(compared, 8);
+}
+
+/// A change made to a GLB file's JSON and BIN chunks.
+type Damage = Box<dyn Fn(&mut serde_json::Value, &mut Vec<u8>)>;
+
+/// The JSON chunk and the BIN chunk of a GLB file.
+fn split_glb(bytes: &[u8]) -> (serde_json::Value, Vec<u8>) {
+    let json_length = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let json = serde_json::from_slice(&bytes[20..20 + json_length]).unwrap();
+    (json, bytes[20 + json_length + 8..].to_vec())
+}
+
+#[test]
+fn a_damaged_draco_stream_is_an_error_naming_the_extension() {
+    let Some(compressed) = common::shared_folder("scenes-compressed") else {
+        return;
+    };
+    let (json, bin) = split_glb(&std::fs::read(compressed.join("Duck-draco.glb")).unwrap());
+    let view =
+        json["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["bufferView"]
+            .as_u64()
+            .unwrap() as usize;
+    let offset = json["bufferViews"][view]["byteOffset"]
+        .as_u64()
+        .unwrap_or(0) as usize;
+    let length = json["bufferViews"][view]["byteLength"].as_u64().unwrap() as usize;
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&str, Damage, &str); 3] = [
+        (
+            "truncated",
+            Box::new(move |json, _| json["bufferViews"][view]["byteLength"] = (length / 3).into()),
+            "does not decode",
+        ),
+        (
+            "scrambled",
+            Box::new(move |_, bin| {
+                for b in &mut bin[offset + 16..offset + length] {
+                    *b = b.wrapping_mul(31).wrapping_add(7);
+                }
+            }),
+            "KHR_draco_mesh_compression",
+        ),
+        (
+            "miscounted",
+            Box::new(|json, _| json["accessors"][2]["count"] = 17.into()),
+            "has count 17, but the stream decodes 2399",
+        ),
+    ];
+    for (name, damage, message) in cases {
+        let (mut json, mut bin) = (json.clone(), bin.clone());
+        damage(&mut json, &mut bin);
+        let file = dir.path().join(format!("{name}.glb"));
+        std::fs::write(&file, common::gltf_files::glb(&json.to_string(), &bin)).unwrap();
+        let out = common::raio(
+            &["render", file.to_str().unwrap(), "-o", "out.png"],
+            dir.path(),
+        );
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{name}: rendered");
+        assert!(
+            stderr.contains(message) && stderr.contains(&format!("{name}.glb")),
+            "{name}: {stderr}"
+        );
+        assert!(
+            !dir.path().join("out.png").exists(),
+            "{name}: half-written output"
+        );
+    }
+    // The file rewritten undamaged renders, so the cases above fail for their damage alone.
+    let file = dir.path().join("intact.glb");
+    std::fs::write(&file, common::gltf_files::glb(&json.to_string(), &bin)).unwrap();
+    common::assert_success(
+        &common::raio(
+            &["render", file.to_str().unwrap(), "-o", "intact.png", "-q"],
+            dir.path(),
+        ),
+        "intact",
+    );
+}
+
+/// Every vertex of `a` within `tolerance` of some vertex of `b`; the largest distance.
+fn farthest_nearest(a: &[glam::Vec3], b: &[glam::Vec3]) -> f32 {
+    a.iter()
+        .map(|p| {
+            b.iter()
+                .map(|q| p.distance(*q))
+                .fold(f32::INFINITY, f32::min)
+        })
+        .fold(0.0, f32::max)
+}
+
+/// The triangles' total area and their area-weighted normal.
+fn area_and_normal(scene: &raio::scene::Scene) -> (f32, glam::Vec3) {
+    let mut area = 0.0;
+    let mut normal = glam::Vec3::ZERO;
+    for mesh in &scene.meshes {
+        for t in &mesh.triangles {
+            let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+            let n = (b - a).cross(c - a);
+            area += n.length() / 2.0;
+            normal += n / 2.0;
+        }
+    }
+    (area, normal)
+}
+
+#[test]
+fn draco_decodes_the_original_geometry_within_its_quantization_step() {
+    let (Some(compressed), Some(scenes)) = (
+        common::shared_folder("scenes-compressed"),
+        common::shared_scenes(),
+    ) else {
+        return;
+    };
+    let pairs = [
+        ("Duck", scenes.join("khronos/Duck/glTF-Binary/Duck.glb")),
+        ("Suzanne", scenes.join("khronos/Suzanne/glTF/Suzanne.gltf")),
+    ];
+    for (name, original) in pairs {
+        let original = raio::scene::Scene::load(&original).unwrap();
+        let decoded =
+            raio::scene::Scene::load(&compressed.join(format!("{name}-draco.glb"))).unwrap();
+        let vertices = |s: &raio::scene::Scene| -> Vec<glam::Vec3> {
+            s.meshes
+                .iter()
+                .flat_map(|m| m.positions.iter().copied())
+                .collect()
+        };
+        let (a, b) = (vertices(&original), vertices(&decoded));
+        let triangles =
+            |s: &raio::scene::Scene| s.meshes.iter().map(|m| m.triangles.len()).sum::<usize>();
+        assert_eq!(
+            triangles(&original),
+            triangles(&decoded),
+            "{name}: triangle count"
+        );
+        // glTF-Transform's default for Draco positions: 14-bit quantization over the largest
+        // extent of the bounding box, so a vertex moves at most half a step per axis.
+        let (lo, hi) = a.iter().fold(
+            (glam::Vec3::INFINITY, glam::Vec3::NEG_INFINITY),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        let step = (hi - lo).max_element() / 16383.0;
+        let tolerance = 0.5 * step * 3f32.sqrt() * 1.01;
+        let (there, back) = (farthest_nearest(&b, &a), farthest_nearest(&a, &b));
+        println!(
+            "{name}: step {step:.3e}, farthest decoded vertex {there:.3e}, farthest original {back:.3e}"
+        );
+        assert!(
+            there <= tolerance && back <= tolerance,
+            "{name}: {there} / {back} > {tolerance}"
+        );
+        // Same winding and the same surface: the area-weighted normals agree.
+        let ((area_a, normal_a), (area_b, normal_b)) =
+            (area_and_normal(&original), area_and_normal(&decoded));
+        assert!(
+            (area_a - area_b).abs() <= 2e-3 * area_a,
+            "{name}: area {area_a} vs {area_b}"
+        );
+        assert!(
+            (normal_a - normal_b).length() <= 2e-3 * area_a,
+            "{name}: normal {normal_a} vs {normal_b}"
+        );
+    }
 }

@@ -632,12 +632,12 @@ fn deep_node_chain_loads_without_overflowing_the_stack() {
 fn unsupported_required_extension_is_an_error() {
     let json = embedded(TRIANGLE, [0, 1, 2]).replace(
         r#""asset": {"version": "2.0"},"#,
-        r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_draco_mesh_compression"], "extensionsRequired": ["KHR_draco_mesh_compression"],"#,
+        r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_texture_basisu"], "extensionsRequired": ["KHR_texture_basisu"],"#,
     );
     assert_error(
-        &[("draco.gltf", json.as_bytes())],
+        &[("basisu.gltf", json.as_bytes())],
         &[
-            "requires extension KHR_draco_mesh_compression",
+            "requires extension KHR_texture_basisu",
             "does not support",
         ],
     );

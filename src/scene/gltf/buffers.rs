@@ -68,6 +68,11 @@ pub fn load(root: &json::Root, dir: &Path, bin: Option<&[u8]>) -> Result<Buffers
 }
 
 impl Buffers {
+    /// Appends a buffer the loader made itself (decoded data), as the next buffer index.
+    pub fn push(&mut self, bytes: Vec<u8>) {
+        self.data.push(bytes);
+    }
+
     /// The bytes of buffer view `index`: decoded when it is compressed, else bounds-checked
     /// against its buffer.
     pub fn view<'a>(&'a self, root: &json::Root, index: usize) -> Result<&'a [u8], String> {

@@ -12,6 +12,7 @@ const SUPPORTED: &[&str] = &[
     "KHR_lights_punctual",
     "KHR_mesh_quantization",
     "EXT_meshopt_compression",
+    "KHR_draco_mesh_compression",
     "EXT_texture_webp",
     "KHR_texture_transform",
 ];

@@ -13,6 +13,7 @@ mod animation;
 mod buffers;
 mod cameras;
 mod document;
+mod draco;
 mod glb;
 mod graph;
 mod images;
@@ -95,13 +96,14 @@ fn load_bytes(path: &Path, bytes: &[u8], time: Option<f32>) -> Res<Scene> {
     } else {
         (bytes, None)
     };
-    let (root, warnings) = document::parse(json_bytes)?;
+    let (mut root, warnings) = document::parse(json_bytes)?;
     uri::check_all(&root)?;
     let dir = match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let buffers = buffers::load(&root, &dir, bin)?;
+    let mut buffers = buffers::load(&root, &dir, bin)?;
+    draco::decode_primitives(&mut root, &mut buffers)?;
     let (texture_images, texture_warnings) = images::texture_images(&root);
 
     let mut loader = Loader {

@@ -149,17 +149,6 @@ impl Loader<'_> {
             ));
             return Ok(None);
         }
-        if primitive
-            .extensions
-            .as_ref()
-            .is_some_and(|e| e.others.contains_key("KHR_draco_mesh_compression"))
-            && !self.has_uncompressed_copy(primitive)
-        {
-            return Err(format!(
-                "{label} is compressed with KHR_draco_mesh_compression, which raio does not \
-                 decode, and the file has no uncompressed copy of it"
-            ));
-        }
         let attribute = |s: Semantic| {
             primitive
                 .attributes
@@ -318,23 +307,6 @@ impl Loader<'_> {
             colors,
             material,
         }))
-    }
-}
-
-impl Loader<'_> {
-    /// Whether every accessor of a primitive has data of its own (a bufferView or sparse
-    /// values), as the fallback of a compressed primitive that is not required to be decoded.
-    fn has_uncompressed_copy(&self, primitive: &json::mesh::Primitive) -> bool {
-        primitive
-            .attributes
-            .values()
-            .chain(primitive.indices.as_ref())
-            .all(|a| {
-                self.root
-                    .accessors
-                    .get(a.value())
-                    .is_some_and(|a| a.buffer_view.is_some() || a.sparse.is_some())
-            })
     }
 }
 
