@@ -93,6 +93,27 @@ pub struct MetallicRoughness {
     pub emissive_texture: Option<usize>,
     /// KHR_materials_unlit: the point shows its base colour, unlit.
     pub unlit: bool,
+    /// baseColorFactor's alpha, multiplied at a point by the texture's alpha and COLOR_0's.
+    pub base_alpha: f32,
+    /// What the alpha means (glTF's alphaMode).
+    pub alpha_mode: AlphaMode,
+    /// glTF's doubleSided: false hides the back faces from viewing rays.
+    pub double_sided: bool,
+}
+
+/// glTF's alphaMode: how a surface's alpha (factor × texture × vertex alpha) is read.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum AlphaMode {
+    /// Alpha is ignored; the surface is fully opaque.
+    #[default]
+    Opaque,
+    /// The surface is there where alpha ≥ the cutoff and not at all elsewhere.
+    Mask {
+        /// alphaCutoff (0.5 by default).
+        cutoff: f32,
+    },
+    /// The surface covers the fraction alpha of what lies behind it.
+    Blend,
 }
 
 impl Default for MetallicRoughness {
@@ -109,6 +130,9 @@ impl Default for MetallicRoughness {
             emission: Vec3::ZERO,
             emissive_texture: None,
             unlit: false,
+            base_alpha: 1.0,
+            alpha_mode: AlphaMode::Opaque,
+            double_sided: false,
         }
     }
 }

@@ -23,6 +23,7 @@ use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
 use obvhs::ploc::PlocBuilder;
 
 use crate::ray::Ray;
+use crate::scene::alpha::Cutout;
 use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
 use primitives::Primitives;
 use traverse::RayQuery;
@@ -117,7 +118,8 @@ impl Accel {
     pub fn build(scene: &Scene, preset: BuildPreset) -> Accel {
         let start = Instant::now();
         let prims = Primitives::new(scene);
-        let bvh = build_bvh4(&prims, preset.params());
+        let mut bvh = build_bvh4(&prims, preset.params());
+        bvh.cutout = Cutout::new(scene, &prims.numbering);
         let first_plane = prims.numbering.first_plane();
         let planes = scene
             .planes

@@ -195,7 +195,9 @@ impl Packet {
                     while lanes != 0 {
                         let lane = lanes.trailing_zeros() as usize;
                         lanes &= lanes - 1;
-                        consider(&mut best[r], t[lane], tri.ids[lane], || h.bary(lane));
+                        if !bvh.passes_through(tri.ids[lane], || h.bary(lane)) {
+                            consider(&mut best[r], t[lane], tri.ids[lane], || h.bary(lane));
+                        }
                     }
                     if best[r].t < before {
                         improved = true;

@@ -166,7 +166,9 @@ pub fn closest_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child, be
                 while bits != 0 {
                     let lane = bits.trailing_zeros() as usize;
                     bits &= bits - 1;
-                    consider(best, t[lane], tri.ids[lane], || h.bary(lane));
+                    if !bvh.passes_through(tri.ids[lane], || h.bary(lane)) {
+                        consider(best, t[lane], tri.ids[lane], || h.bary(lane));
+                    }
                 }
             }
         }
@@ -187,7 +189,15 @@ fn any_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child) -> bool {
     match leaf {
         Child::Triangles { block, count } => {
             let tri = &bvh.triangles[block];
-            intersect_tri4::<KZ>(&q.tri, tri, count, q.t_min, q.t_max, f32::INFINITY).is_some()
+            intersect_tri4::<KZ>(&q.tri, tri, count, q.t_min, q.t_max, f32::INFINITY).is_some_and(
+                |h| {
+                    bvh.cutout.is_none()
+                        || (0..4).any(|lane| {
+                            h.mask >> lane & 1 != 0
+                                && !bvh.passes_through(tri.ids[lane], || h.bary(lane))
+                        })
+                },
+            )
         }
         Child::Analytic { first, count } => bvh.analytic[first..first + count]
             .iter()

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use super::leaf::{Analytic, AnalyticRecord, Tri4};
 use super::primitives::{Primitives, Shape};
 use crate::curved::CurvedShape;
+use crate::scene::alpha::Cutout;
 
 /// A child slot with nothing in it (its box is empty, so no ray ever enters it).
 pub const EMPTY: u32 = u32::MAX;
@@ -106,6 +107,8 @@ pub struct Bvh4 {
     pub analytic: Vec<AnalyticRecord>,
     /// The curved shapes the analytic records point at, by `Scene::curved` index.
     pub curved: Vec<CurvedShape>,
+    /// The triangles of MASK materials, which the any-hit filter tests (`None`: there are none).
+    pub cutout: Option<Cutout>,
 }
 
 impl Default for Bvh4 {
@@ -117,11 +120,22 @@ impl Default for Bvh4 {
             triangles: Vec::new(),
             analytic: Vec::new(),
             curved: Vec::new(),
+            cutout: None,
         }
     }
 }
 
 impl Bvh4 {
+    /// The any-hit filter: true when a candidate hit of `prim` (barycentrics from `bary`) falls
+    /// on a cut-out texel of a MASK material, so the ray goes on. Only flagged triangles pay
+    /// for more than a test of `None`.
+    #[inline(always)]
+    pub fn passes_through(&self, prim: u32, bary: impl FnOnce() -> [f32; 3]) -> bool {
+        self.cutout
+            .as_ref()
+            .is_some_and(|c| c.is_flagged(prim) && c.cuts_out(prim, bary()))
+    }
+
     /// An empty tree with room for about `prims` primitives.
     fn with_capacity(prims: usize) -> Bvh4 {
         Bvh4 {
@@ -130,6 +144,7 @@ impl Bvh4 {
             triangles: Vec::with_capacity(prims / 3 + 16),
             analytic: Vec::new(),
             curved: Vec::new(),
+            cutout: None,
         }
     }
 }

@@ -39,6 +39,7 @@ use crate::options::RenderOptions;
 use crate::ray::Ray;
 use crate::sample_buffer::{NO_PRIM, SampleBuffer, sample_positions};
 use crate::sampler::Samples;
+use crate::scene::alpha::Cutout;
 use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
 use crate::tessellate::{
     CurvedLod, SphereLod, choose_curved_lod, choose_lod, tessellate, tessellate_curved,
@@ -235,6 +236,7 @@ fn draw(
         planes: view_volume(gx, gy),
         viewer,
         cull: options.cull_back_faces,
+        cutout: Cutout::new(scene, &PrimNumbering::new(scene)),
         spheres: scene
             .spheres
             .iter()
@@ -349,6 +351,12 @@ fn draw_band(frame: &Frame, band: &mut Band, reach: f64, method: Method) -> Band
     }
     let mut polygons = Vec::new();
     let triangles = screen_triangles(frame, band_rows(band, reach), |t| polygons.push(t));
+    // Triangles of MASK materials need a depth test per fragment (a discarded fragment shows
+    // what lies behind): the z-buffer draws them over the method's result.
+    let cutout = frame.cutout.as_ref();
+    let (masked, polygons): (Vec<_>, Vec<_>) = polygons
+        .into_iter()
+        .partition(|t| cutout.is_some_and(|c| c.is_flagged(t.prim)));
     let mut counts = BandCounts {
         triangles,
         ..BandCounts::default()
@@ -356,6 +364,9 @@ fn draw_band(frame: &Frame, band: &mut Band, reach: f64, method: Method) -> Band
     match method {
         Method::ScanLine => counts.scan = scanline::scan_band(&polygons, band),
         _ => counts.areas = warnock::subdivide_band(&polygons, band),
+    }
+    for t in &masked {
+        band.draw(t, reach, cutout);
     }
     counts
 }

@@ -4,6 +4,7 @@
 
 use glam::{DMat4, DVec3, DVec4};
 
+use crate::scene::alpha::Cutout;
 use crate::scene::{Plane, PrimNumbering, PrimRef, Scene};
 
 /// A triangle to draw: its primitive id, homogeneous world vertices, the attribute each vertex
@@ -44,6 +45,8 @@ pub(super) struct Frame<'a> {
     pub planes: [DVec4; 6],
     pub viewer: Viewer,
     pub cull: bool,
+    /// The MASK triangles, whose cut-out fragments are discarded.
+    pub cutout: Option<Cutout>,
     pub spheres: Vec<(Vec<DVec3>, Vec<[u32; 3]>)>,
     pub curved: Vec<(Vec<DVec3>, Vec<[u32; 3]>)>,
 }

@@ -6,6 +6,7 @@ use glam::DVec2;
 
 use super::sources::Frame;
 use super::triangle::{ScreenTriangle, TriangleCounts, screen_triangles};
+use crate::scene::alpha::Cutout;
 use crate::window::PixelWindow;
 
 /// One band of the z-buffer: samples of rows y0..y1 of the window.
@@ -21,8 +22,8 @@ pub(super) struct Band<'a> {
 }
 
 impl Band<'_> {
-    /// Draws one screen triangle.
-    fn draw(&mut self, t: &ScreenTriangle, reach: f64) {
+    /// Draws one screen triangle, discarding the fragments `cutout` cuts out.
+    pub(super) fn draw(&mut self, t: &ScreenTriangle, reach: f64, cutout: Option<&Cutout>) {
         let (min, max) = t.bounds();
         let w = self.window;
         // Pixel (x, y)'s samples lie within `reach` of (x + 0.5, y + 0.5).
@@ -45,10 +46,15 @@ impl Band<'_> {
                     if depth < stored || (depth == stored && t.prim >= self.prim[i]) {
                         continue;
                     }
+                    let weights = t.weights(&e);
+                    // A fragment on a cut-out texel of a MASK material is discarded.
+                    if cutout.is_some_and(|c| c.is_flagged(t.prim) && c.cuts_out(t.prim, weights)) {
+                        continue;
+                    }
                     self.depth_writes += 1;
                     self.depth[i] = depth;
                     self.prim[i] = t.prim;
-                    self.bary[i] = t.weights(&e);
+                    self.bary[i] = weights;
                 }
             }
         }
@@ -66,5 +72,5 @@ pub(super) fn band_rows(band: &Band, reach: f64) -> (f64, f64) {
 /// Clips, projects and draws every triangle of the frame into `band`.
 pub(super) fn rasterize_band(frame: &Frame, band: &mut Band, reach: f64) -> TriangleCounts {
     let rows = band_rows(band, reach);
-    screen_triangles(frame, rows, |t| band.draw(&t, reach))
+    screen_triangles(frame, rows, |t| band.draw(&t, reach, frame.cutout.as_ref()))
 }

@@ -1,6 +1,7 @@
 //! The renderable scene: world-space geometry, materials, lights, cameras and render settings,
 //! independent of the file format it came from.
 
+pub mod alpha;
 pub mod builtin;
 pub mod environment_map;
 pub mod gltf;
@@ -22,7 +23,7 @@ use crate::error::{Error, Result};
 use crate::glossy::DEFAULT_GLOSSY_SAMPLES;
 use crate::light::{Attenuation, Light};
 use crate::limits::DEFAULT_MAX_DEPTH;
-use crate::material::{Material, Shading};
+use crate::material::{AlphaMode, Material, Shading};
 use crate::sampler::SamplePattern;
 use crate::texture::Texture;
 use crate::view::FRAMING_DIRECTION;
@@ -48,6 +49,8 @@ pub struct Mesh {
     pub emissive_texcoords: Option<Vec<Vec2>>,
     /// Linear vertex colours multiplying the material's colours.
     pub colors: Option<Vec<Vec3>>,
+    /// Vertex alphas (glTF's COLOR_0 alpha), only kept when the material reads alpha.
+    pub alphas: Option<Vec<f32>>,
     /// Index into `Scene::materials`.
     pub material: usize,
 }
@@ -283,6 +286,14 @@ impl Scene {
                     mesh.name
                 ));
             }
+            if let Some(a) = &mesh.alphas
+                && (!attribute_ok(a.len()) || a.iter().any(|v| !v.is_finite()))
+            {
+                return Err(format!(
+                    "mesh '{}': vertex alphas are missing or not finite",
+                    mesh.name
+                ));
+            }
         }
         for (i, s) in self.spheres.iter().enumerate() {
             if s.material >= nmat || !finite3(s.center) || !(s.radius.is_finite() && s.radius > 0.0)
@@ -392,12 +403,18 @@ impl Scene {
             let emissive = material
                 .gltf()
                 .is_some_and(|m| m.emissive_texture.is_some());
+            let reads_alpha = material
+                .gltf()
+                .is_some_and(|m| m.alpha_mode != AlphaMode::Opaque);
             let mesh = &mut self.meshes[i];
             if !textured {
                 mesh.texcoords = None;
             }
             if !emissive {
                 mesh.emissive_texcoords = None;
+            }
+            if !reads_alpha {
+                mesh.alphas = None;
             }
             if smooth && mesh.normals.is_none() {
                 mesh.normals = Some(averaged_vertex_normals(&mesh.positions, &mesh.triangles));

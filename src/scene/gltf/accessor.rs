@@ -367,13 +367,13 @@ pub fn read_texcoords(
     Ok(e.floats::<2>().into_iter().map(Vec2::from_array).collect())
 }
 
-/// Reads a COLOR accessor as linear RGB (alpha dropped): VEC3 or VEC4 of float, or normalized
-/// unsigned byte or short.
+/// Reads a COLOR accessor as linear RGB and, for VEC4, its alpha: VEC3 or VEC4 of float, or
+/// normalized unsigned byte or short.
 pub fn read_colors(
     root: &json::Root,
     buffers: &Buffers,
     index: usize,
-) -> Result<Vec<Vec3>, String> {
+) -> Result<(Vec<Vec3>, Option<Vec<f32>>), String> {
     let (e, kind) = elements(root, buffers, index)?;
     if !matches!(kind, Type::Vec3 | Type::Vec4) || !float_or_unorm(&e) {
         return Err(format!(
@@ -383,7 +383,15 @@ pub fn read_colors(
             type_name(kind)
         ));
     }
-    Ok(e.floats::<3>().into_iter().map(Vec3::from_array).collect())
+    if kind == Type::Vec3 {
+        return Ok((
+            e.floats::<3>().into_iter().map(Vec3::from_array).collect(),
+            None,
+        ));
+    }
+    let rgba = e.floats::<4>();
+    let rgb = rgba.iter().map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+    Ok((rgb, Some(rgba.iter().map(|c| c[3]).collect())))
 }
 
 /// Reads an index accessor: SCALAR of unsigned byte, short or int.

@@ -3,13 +3,16 @@
 //! baseColorFactor, metallicFactor, roughnessFactor, emissiveFactor, the base-colour and emissive
 //! textures are used per texel; a metallic-roughness map through its mean; KHR_materials_specular
 //! (factor, colour, their textures through their means), _ior, _emissive_strength and _unlit; and
-//! KHR_materials_transmission / ior / volume as a dielectric. Normal and occlusion maps, alpha and
-//! doubleSided are not yet used.
+//! KHR_materials_transmission / ior / volume as a dielectric; alphaMode (with alphaCutoff and the
+//! factor's alpha) and doubleSided. Normal and occlusion maps are not yet used.
 
 use glam::{Vec2, Vec3};
 
+use gltf::json::material::AlphaMode as JsonAlphaMode;
+use gltf::json::validation::Checked;
+
 use super::{Loader, Res};
-use crate::material::{Dielectric, Material, MetallicRoughness};
+use crate::material::{AlphaMode, Dielectric, Material, MetallicRoughness};
 
 /// Which textures of a material its primitive can apply (it has their texture coordinates).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -144,13 +147,22 @@ impl Loader<'_> {
             .clone()
             .unwrap_or_else(|| format!("material {index}"));
         let pbr = &json.pbr_metallic_roughness;
-        let [r, g, b, _alpha] = pbr.base_color_factor.0;
+        let [r, g, b, alpha] = pbr.base_color_factor.0;
         let ext = json.extensions.as_ref();
         let strength = ext
             .and_then(|e| e.emissive_strength.as_ref())
             .map_or(1.0, |s| s.emissive_strength.0);
         let emission = Vec3::from_array(json.emissive_factor.0) * strength;
-        let factors = [r, g, b, pbr.metallic_factor.0, pbr.roughness_factor.0];
+        let cutoff = json.alpha_cutoff.map_or(0.5, |c| c.0);
+        let factors = [
+            r,
+            g,
+            b,
+            alpha,
+            cutoff,
+            pbr.metallic_factor.0,
+            pbr.roughness_factor.0,
+        ];
         if factors.iter().any(|f| !f.is_finite()) || !emission.is_finite() || strength < 0.0 {
             return Err(format!("material '{name}' has a non-finite factor"));
         }
@@ -198,6 +210,16 @@ impl Loader<'_> {
             }
             None => (1.0, Vec3::ONE),
         };
+        let alpha_mode = match json.alpha_mode {
+            Checked::Valid(JsonAlphaMode::Opaque) => AlphaMode::Opaque,
+            Checked::Valid(JsonAlphaMode::Mask) => AlphaMode::Mask { cutoff },
+            Checked::Valid(JsonAlphaMode::Blend) => AlphaMode::Blend,
+            Checked::Invalid => {
+                return Err(format!(
+                    "material '{name}': alphaMode must be OPAQUE, MASK or BLEND"
+                ));
+            }
+        };
         let dielectric = self.transmission(json, &name, base, metallic, ior)?;
         let emissive_texture = match (&json.emissive_texture, textured.emissive) {
             (Some(info), true) => self
@@ -216,6 +238,9 @@ impl Loader<'_> {
             emission: emission.max(Vec3::ZERO),
             emissive_texture,
             unlit: ext.is_some_and(|e| e.unlit.is_some()),
+            base_alpha: alpha.clamp(0.0, 1.0),
+            alpha_mode,
+            double_sided: json.double_sided,
         };
         let mut material = Material::metallic_roughness(name, parameters);
         material.dielectric = dielectric.map(|(glass, _)| glass);

@@ -240,17 +240,24 @@ impl Loader<'_> {
         let texcoords = read_texcoords(sets.0, "base-colour")?;
         let emissive_texcoords = read_texcoords(sets.1, "emissive")?;
 
-        let colors = match attribute(Semantic::Colors(0)) {
+        let (colors, alphas) = match attribute(Semantic::Colors(0)) {
             Some(a) => {
-                let colors = accessor::read_colors(root, &self.buffers, a)
+                let (colors, alphas) = accessor::read_colors(root, &self.buffers, a)
                     .map_err(|e| format!("{label}: COLOR_0: {e}"))?;
                 same_count("COLOR_0", colors.len())?;
                 if let Some((i, _)) = first_non_finite(&colors, |c| c.is_finite()) {
                     return Err(format!("{label}: COLOR_0 of vertex {i} is not finite"));
                 }
-                Some(colors)
+                if let Some((i, _)) =
+                    first_non_finite(alphas.as_deref().unwrap_or(&[]), |a| a.is_finite())
+                {
+                    return Err(format!(
+                        "{label}: the alpha of COLOR_0 of vertex {i} is not finite"
+                    ));
+                }
+                (Some(colors), alphas)
             }
-            None => None,
+            None => (None, None),
         };
 
         let indices = match primitive.indices {
@@ -316,6 +323,7 @@ impl Loader<'_> {
             texcoords,
             emissive_texcoords,
             colors,
+            alphas,
             material,
         }))
     }

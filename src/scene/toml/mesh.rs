@@ -182,6 +182,7 @@ impl Builder<'_> {
             texcoords: geometry.uvs,
             emissive_texcoords: None,
             colors: None,
+            alphas: None,
             material,
         };
         transform.apply_mesh(&mut mesh);
