@@ -37,6 +37,8 @@ pub struct SurfacePoint {
     pub emissive_uv: Option<Vec2>,
     /// Vertex colour, white when the mesh has none.
     pub vertex_color: Vec3,
+    /// Vertex alpha (kept for materials that read alpha), 1 when the mesh has none.
+    pub vertex_alpha: f32,
     /// Index into `Scene::materials`.
     pub material: usize,
     /// The triangle, for meshes.
@@ -130,6 +132,10 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                     .colors
                     .as_ref()
                     .map_or(Vec3::ONE, |c| weighted(idx.map(|i| c[i]), b)),
+                vertex_alpha: mesh
+                    .alphas
+                    .as_ref()
+                    .map_or(1.0, |a| weighted(idx.map(|i| a[i]), b)),
                 material: mesh.material,
                 face: Some(Face {
                     positions,
@@ -161,6 +167,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 uv,
                 emissive_uv: uv,
                 vertex_color: Vec3::ONE,
+                vertex_alpha: 1.0,
                 material: s.material,
                 face: None,
                 front_face: true,
@@ -183,6 +190,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 uv: textured(scene, c.material).then(|| point.uv.as_vec2()),
                 emissive_uv: textured(scene, c.material).then(|| point.uv.as_vec2()),
                 vertex_color: Vec3::ONE,
+                vertex_alpha: 1.0,
                 material: c.material,
                 face: None,
                 front_face: true,
@@ -207,6 +215,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 uv,
                 emissive_uv: uv,
                 vertex_color: Vec3::ONE,
+                vertex_alpha: 1.0,
                 material: plane.material,
                 face: None,
                 front_face: true,

@@ -3,7 +3,8 @@
 //! (dielectric) surface, split by the exact Fresnel reflectance into a reflected and a refracted
 //! ray (Snell's law; total internal reflection), each media-aware (nested media give each
 //! interface its two indices) and attenuated by Beer–Lambert absorption inside, up to the depth
-//! limit and down to a contribution cut-off.
+//! limit and down to a contribution cut-off. A glTF BLEND surface shows alpha × its radiance plus
+//! (1 − alpha) × what the ray finds past it; a single-sided glTF surface is not seen from behind.
 
 use glam::Vec3;
 
@@ -11,11 +12,12 @@ use crate::accel::Accel;
 use crate::brdf;
 use crate::dielectric::{Media, Medium, fresnel_reflectance, refract};
 use crate::glossy::{MIRROR_ROUGHNESS, sample_visible_normal, smith_masking};
-use crate::material::Model;
+use crate::material::{AlphaMode, Material, Model};
 use crate::ray::Ray;
 use crate::sampler::{PixelRng, jittered_grid};
 use crate::scene::Hit;
 use crate::scene::Scene;
+use crate::scene::alpha::alpha_at;
 use crate::shade::{Occlusion, Viewer, base_color, shade};
 use crate::surface::{SurfacePoint, surface_point};
 use crate::visibility::Visibility;
@@ -54,19 +56,25 @@ impl RayCounts {
 /// A shadow ray passes at most this many transparent surfaces; more count as opaque.
 pub const MAX_FILTERING_SURFACES: u32 = 16;
 
+/// A viewing ray passes at most this many surfaces it sees through (BLEND surfaces, hidden back
+/// faces); past them it brings back nothing.
+pub const MAX_SEE_THROUGH_LAYERS: u32 = 16;
+
 /// A branch of a dielectric's ray tree is traced only while the share of the pixel it can bring
 /// back, the product of the Fresnel and transmission weights above it, is at least this (in every
 /// channel's largest). Mirrors of opaque materials keep only the depth limit.
 pub const CONTRIBUTION_CUTOFF: f32 = 1e-3;
 
 /// Where a ray of the tree stands: its bounce depth, the light path's length so far (for the
-/// 1/(r+K) attenuation), the media it travels in, and its weight in the pixel.
+/// 1/(r+K) attenuation), the media it travels in, its weight in the pixel, and how many
+/// surfaces it has passed through on its way.
 #[derive(Clone, Copy, Debug)]
 struct Branch {
     depth: u32,
     path_length: f32,
     media: Media,
     weight: Vec3,
+    layers: u32,
 }
 
 impl Branch {
@@ -75,6 +83,7 @@ impl Branch {
         path_length: 0.0,
         media: Media::AIR,
         weight: Vec3::ONE,
+        layers: 0,
     };
 }
 
@@ -98,7 +107,8 @@ pub struct Tracer<'a, V: Visibility = Accel> {
     pub accel: &'a V,
     /// Maximum number of reflection bounces.
     pub max_depth: u32,
-    /// Whether any material is transparent (then shadow rays are filtered, not just blocked).
+    /// Whether any material is transparent, glass or BLEND (then shadow rays are filtered, not
+    /// just blocked).
     pub has_glass: bool,
     /// Seed of the sampled effects (area lights); [`Tracer::trace`] draws from pixel (0, 0)'s.
     pub seed: u64,
@@ -111,7 +121,9 @@ impl<'a, V: Visibility> Tracer<'a, V> {
             scene,
             accel,
             max_depth,
-            has_glass: scene.materials.iter().any(|m| m.dielectric.is_some()),
+            has_glass: scene.materials.iter().any(|m| {
+                m.dielectric.is_some() || m.gltf().is_some_and(|g| g.alpha_mode == AlphaMode::Blend)
+            }),
             seed: 0,
         }
     }
@@ -166,18 +178,19 @@ impl<V: Visibility> Tracer<'_, V> {
     }
 
     /// Casts a secondary ray and returns what it sees, with the absorption of the medium it
-    /// crossed to get there.
+    /// crossed to get there (`first`: as in [`Tracer::radiance_at`]).
     fn radiance(
         &self,
         ray: &Ray,
         branch: Branch,
         rng: &mut PixelRng,
         counts: &mut RayCounts,
+        first: &mut Option<(f32, Vec3)>,
     ) -> Vec3 {
         let absorption = branch.media.current().map_or(Vec3::ZERO, |m| m.absorption);
         match self.accel.intersect(ray) {
             Some(hit) => {
-                let seen = self.radiance_at(ray, &hit, branch, rng, counts, &mut None);
+                let seen = self.radiance_at(ray, &hit, branch, rng, counts, first);
                 if absorption == Vec3::ZERO {
                     seen
                 } else {
@@ -226,16 +239,23 @@ impl<V: Visibility> Tracer<'_, V> {
                 return filter;
             };
             let sp = surface_point(self.scene, self.accel, &ray, &hit);
-            let Some(glass) = self.scene.materials[sp.material].dielectric else {
-                return Vec3::ZERO;
-            };
-            filter *= glass.transmission;
+            let material = &self.scene.materials[sp.material];
+            // A BLEND surface lets 1 − alpha of the light through besides what its glass does.
+            let alpha = self.blend_alpha(material, &sp);
+            match material.dielectric {
+                Some(glass) => filter *= alpha * glass.transmission + (1.0 - alpha),
+                None if alpha < 1.0 => filter *= 1.0 - alpha,
+                None => return Vec3::ZERO,
+            }
             match entered {
-                Some((material, entry)) if !sp.front_face && material == sp.material => {
-                    filter *= (-glass.absorption * (sp.p - entry).length()).exp();
+                Some((inside, entry)) if !sp.front_face && inside == sp.material => {
+                    let absorption = material.dielectric.map_or(Vec3::ZERO, |g| g.absorption);
+                    filter *= (-absorption * (sp.p - entry).length()).exp();
                     entered = None;
                 }
-                _ if sp.front_face => entered = Some((sp.material, sp.p)),
+                _ if sp.front_face && material.dielectric.is_some() => {
+                    entered = Some((sp.material, sp.p));
+                }
                 _ => {}
             }
             if filter.max_element() < CONTRIBUTION_CUTOFF {
@@ -253,6 +273,21 @@ impl<V: Visibility> Tracer<'_, V> {
         Vec3::ZERO
     }
 
+    /// The alpha a BLEND material shows at `sp`; 1 for every other material.
+    fn blend_alpha(&self, material: &Material, sp: &SurfacePoint) -> f32 {
+        match material.gltf() {
+            Some(m) if m.alpha_mode == AlphaMode::Blend => {
+                alpha_at(self.scene, material, sp.uv, sp.vertex_alpha).clamp(0.0, 1.0)
+            }
+            _ => 1.0,
+        }
+    }
+
+    /// What `ray` brings back from its hit `hit`: the surface's radiance, mixed by a BLEND
+    /// material's alpha with what lies past it, or only what lies past it where a single-sided
+    /// glTF surface is seen from behind (glass is exempt: its inside is seen through its back
+    /// faces). `first` receives the distance from the camera and the normal of the first surface
+    /// a camera ray sees (depth 0).
     fn radiance_at(
         &self,
         ray: &Ray,
@@ -263,10 +298,80 @@ impl<V: Visibility> Tracer<'_, V> {
         first: &mut Option<(f32, Vec3)>,
     ) -> Vec3 {
         let sp = surface_point(self.scene, self.accel, ray, hit);
-        let dir_len = ray.dir.length();
-        if branch.depth == 0 {
-            *first = Some((hit.t * dir_len, sp.shading_normal));
+        let material = &self.scene.materials[sp.material];
+        let hidden = !sp.front_face
+            && sp.face.is_some()
+            && material.dielectric.is_none()
+            && material.gltf().is_some_and(|m| !m.double_sided);
+        if hidden {
+            return self.past(ray, hit, &sp, branch, rng, counts, first);
         }
+        let dir_len = ray.dir.length();
+        if branch.depth == 0 && first.is_none() {
+            *first = Some((branch.path_length + hit.t * dir_len, sp.shading_normal));
+        }
+        let alpha = self.blend_alpha(material, &sp);
+        if alpha >= 1.0 {
+            return self.surface_radiance(ray, sp, branch, rng, counts);
+        }
+        let mut color = Vec3::ZERO;
+        let seen = branch.weight * alpha;
+        if seen.max_element() >= CONTRIBUTION_CUTOFF {
+            let surface = Branch {
+                weight: seen,
+                ..branch
+            };
+            color += alpha * self.surface_radiance(ray, sp, surface, rng, counts);
+        }
+        let through = branch.weight * (1.0 - alpha);
+        if through.max_element() >= CONTRIBUTION_CUTOFF {
+            let beyond = Branch {
+                weight: through,
+                ..branch
+            };
+            color += (1.0 - alpha) * self.past(ray, hit, &sp, beyond, rng, counts, first);
+        }
+        color
+    }
+
+    /// What `ray` (hit `hit` at `sp`) finds past the surface: the same ray, continued from just
+    /// behind it as one more layer of its branch.
+    #[allow(clippy::too_many_arguments)]
+    fn past(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        sp: &SurfacePoint,
+        branch: Branch,
+        rng: &mut PixelRng,
+        counts: &mut RayCounts,
+        first: &mut Option<(f32, Vec3)>,
+    ) -> Vec3 {
+        if branch.layers >= MAX_SEE_THROUGH_LAYERS {
+            return Vec3::ZERO;
+        }
+        let mut next = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, ray.dir);
+        next.t_max = ray.t_max - hit.t;
+        let beyond = Branch {
+            layers: branch.layers + 1,
+            path_length: branch.path_length + (sp.p - ray.origin).length(),
+            ..branch
+        };
+        counts.refraction += 1;
+        self.radiance(&next, beyond, rng, counts, first)
+    }
+
+    /// The radiance of the surface at `sp` towards `ray`'s origin: its shading, and the
+    /// reflected and refracted rays of its branch.
+    fn surface_radiance(
+        &self,
+        ray: &Ray,
+        sp: SurfacePoint,
+        branch: Branch,
+        rng: &mut PixelRng,
+        counts: &mut RayCounts,
+    ) -> Vec3 {
+        let dir_len = ray.dir.length();
         let viewer = Viewer {
             position: ray.origin,
             path_length: branch.path_length,
@@ -282,6 +387,7 @@ impl<V: Visibility> Tracer<'_, V> {
             path_length: branch.path_length + (sp.p - ray.origin).length(),
             media,
             weight,
+            layers: branch.layers,
         };
         // The mirror direction about the shading normal, or about the face's where a smoothed
         // normal would send it into the surface.
@@ -326,7 +432,13 @@ impl<V: Visibility> Tracer<'_, V> {
             if reflected_weight.max_element() >= CONTRIBUTION_CUTOFF {
                 let ray = Ray::spawn(sp.p, sp.p_error, n, mirror());
                 counts.reflection += 1;
-                let seen = self.radiance(&ray, next(reflected_weight, outside), rng, counts);
+                let seen = self.radiance(
+                    &ray,
+                    next(reflected_weight, outside),
+                    rng,
+                    counts,
+                    &mut None,
+                );
                 color += reflectance * seen;
             }
             let transmitted = (1.0 - reflectance) * glass.transmission;
@@ -341,7 +453,13 @@ impl<V: Visibility> Tracer<'_, V> {
             {
                 let ray = Ray::spawn(sp.p, sp.p_error, n, t);
                 counts.refraction += 1;
-                let seen = self.radiance(&ray, next(transmitted_weight, inside), rng, counts);
+                let seen = self.radiance(
+                    &ray,
+                    next(transmitted_weight, inside),
+                    rng,
+                    counts,
+                    &mut None,
+                );
                 color += transmitted * seen;
             }
             return color;
@@ -443,7 +561,13 @@ impl<V: Visibility> Tracer<'_, V> {
         if roughness <= MIRROR_ROUGHNESS {
             let next_ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror);
             counts.reflection += 1;
-            let seen = self.radiance(&next_ray, next(branch.weight, branch.media), rng, counts);
+            let seen = self.radiance(
+                &next_ray,
+                next(branch.weight, branch.media),
+                rng,
+                counts,
+                &mut None,
+            );
             return kr * seen;
         }
         let count = if branch.depth == 0 { rays.max(1) } else { 1 };
@@ -467,7 +591,7 @@ impl<V: Visibility> Tracer<'_, V> {
             }
             let ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, l);
             counts.reflection += 1;
-            seen += masking * self.radiance(&ray, weight, rng, counts) * f;
+            seen += masking * self.radiance(&ray, weight, rng, counts, &mut None) * f;
         });
         kr * seen * share
     }
