@@ -7,11 +7,13 @@ use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
 use raio::compare::{raster_ids, trace_ids};
+use raio::measure::reference::Reference;
 use raio::raster::{Method, RasterOptions};
 use raio::ray::Ray;
 use raio::sample_buffer::NO_PRIM;
 use raio::scene::{PrimRef, Scene};
 use raio::trace::{RayCounts, Tracer};
+use raio::visibility::Visibility;
 use raio::window::PixelWindow;
 use serde_json::{Value, json};
 
@@ -187,6 +189,21 @@ fn a_masked_checkerboard_covers_its_opaque_fraction_and_so_does_its_shadow() {
         let (camera, window) = (top_camera(), PixelWindow::whole(128, 128));
         let covered = pixels_on(&accel, &trace_ids(&accel, &camera, window), 0);
         assert_eq!(covered, expected, "{mode}: camera rays");
+        // The f64 reference behind the same integrator cuts out the same texels.
+        let reference = Reference::new(&scene);
+        let by_reference = (0..128u32)
+            .flat_map(|j| (0..128u32).map(move |i| (i, j)))
+            .filter(|&(i, j)| {
+                let ray = camera.ray(f64::from(i) + 0.5, f64::from(j) + 0.5);
+                reference.intersect(&ray).is_some_and(|h| {
+                    matches!(
+                        reference.prim_ref(h.prim),
+                        PrimRef::Triangle { mesh: 0, .. }
+                    )
+                })
+            })
+            .count();
+        assert_eq!(by_reference, expected, "{mode}: the f64 reference");
         // The shadow on the floor, seen by rays that come in from the side under the quad: a
         // floor point is lit (albedo/π·E·cos > 0) or black (nothing else lights it).
         let tracer = Tracer::new(&scene, &accel, 5);

@@ -15,6 +15,7 @@ use crate::accel::triangle::intersect_triangle_f64;
 use crate::curved::CurvedShape;
 use crate::ray::Ray;
 use crate::scene::Scene;
+use crate::scene::alpha::Cutout;
 use crate::scene::{Hit, PrimNumbering, PrimRef};
 use crate::visibility::Visibility;
 
@@ -138,6 +139,8 @@ pub struct Reference {
     group_bounds: Vec<Bounds64>,
     planes: Vec<(DVec3, DVec3)>,
     numbering: PrimNumbering,
+    /// The triangles of MASK materials, whose cut-out points are not there.
+    cutout: Option<Cutout>,
 }
 
 /// The smallest t of the f64 ray/sphere intersection in (t_min, t_max), in the stable form
@@ -203,10 +206,20 @@ impl Reference {
                 .map(|p| (p.point.as_dvec3(), p.normal.as_dvec3()))
                 .collect(),
             numbering: PrimNumbering::new(scene),
+            cutout: Cutout::new(scene, &PrimNumbering::new(scene)),
         }
     }
 
+    /// The hit of primitive `id` in (t_min, t_max), unless it falls on a cut-out texel.
     fn shape_hit(&self, id: usize, ray: &Ray64, t_max: f64) -> Option<(f64, [f64; 3])> {
+        let hit = self.surface_hit(id, ray, t_max)?;
+        let cut = self.cutout.as_ref().is_some_and(|c| {
+            c.is_flagged(id as u32) && c.cuts_out(id as u32, hit.1.map(|b| b as f32))
+        });
+        (!cut).then_some(hit)
+    }
+
+    fn surface_hit(&self, id: usize, ray: &Ray64, t_max: f64) -> Option<(f64, [f64; 3])> {
         match self.shapes[id] {
             Shape::Triangle(p) => intersect_triangle_f64(ray.origin, ray.dir, &p, ray.t_min, t_max),
             Shape::Sphere { center, radius } => {
