@@ -137,3 +137,62 @@ impl Cutout {
         coverage(mesh.base_alpha, texture, uv, vertex_alpha) < mesh.cutoff
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::*;
+    use crate::material::MetallicRoughness;
+    use crate::scene::Mesh;
+
+    /// One triangle whose vertex alphas are 1, 0, 0, with a MASK material of factor alpha
+    /// `base_alpha` and cutoff 0.5.
+    fn triangle(base_alpha: f32) -> Scene {
+        let parameters = MetallicRoughness {
+            base_alpha,
+            alpha_mode: AlphaMode::Mask { cutoff: 0.5 },
+            ..MetallicRoughness::default()
+        };
+        Scene {
+            meshes: vec![Mesh {
+                positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+                triangles: vec![[0, 1, 2]],
+                alphas: Some(vec![1.0, 0.0, 0.0]),
+                ..Mesh::default()
+            }],
+            materials: vec![Material::metallic_roughness("m".into(), parameters)],
+            ..Scene::default()
+        }
+    }
+
+    #[test]
+    fn the_cutoff_compares_the_factor_times_the_interpolated_vertex_alpha() {
+        let scene = triangle(1.0);
+        let cutout = Cutout::new(&scene, &PrimNumbering::new(&scene)).unwrap();
+        assert!(cutout.is_flagged(0) && !cutout.is_flagged(1));
+        // alpha = the first barycentric weight.
+        assert!(!cutout.cuts_out(0, [0.6, 0.2, 0.2]));
+        assert!(cutout.cuts_out(0, [0.4, 0.3, 0.3]));
+        // Halved by the factor: 0.9 × 0.5 < 0.5, and exactly the cutoff stays.
+        let half = triangle(0.5);
+        let cutout = Cutout::new(&half, &PrimNumbering::new(&half)).unwrap();
+        assert!(cutout.cuts_out(0, [0.9, 0.05, 0.05]));
+        assert!(!cutout.cuts_out(0, [1.0, 0.0, 0.0]));
+        let m = &half.materials[0];
+        assert_eq!(alpha_at(&half, m, None, 0.5), 0.25);
+    }
+
+    #[test]
+    fn opaque_and_blend_materials_are_not_flagged() {
+        for mode in [AlphaMode::Opaque, AlphaMode::Blend] {
+            let mut scene = triangle(0.0);
+            if let crate::material::Model::MetallicRoughness(m) = &mut scene.materials[0].model {
+                m.alpha_mode = mode;
+            }
+            assert!(Cutout::new(&scene, &PrimNumbering::new(&scene)).is_none());
+            let expected = if mode == AlphaMode::Opaque { 1.0 } else { 0.0 };
+            assert_eq!(alpha_at(&scene, &scene.materials[0], None, 1.0), expected);
+        }
+    }
+}
