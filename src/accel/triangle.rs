@@ -193,7 +193,12 @@ fn on_an_edge(
 /// whose vertices are exactly collinear (zero area) is never hit.
 #[cold]
 #[inline(never)]
-fn refined(ray: &ShearedRay, p: &[Vec3; 3], t_min: f32, t_max: f32) -> Option<TriangleHit> {
+pub(super) fn refined(
+    ray: &ShearedRay,
+    p: &[Vec3; 3],
+    t_min: f32,
+    t_max: f32,
+) -> Option<TriangleHit> {
     let p64 = p.map(|v| v.as_dvec3());
     if (p64[1] - p64[0]).cross(p64[2] - p64[0]) == DVec3::ZERO {
         return None;

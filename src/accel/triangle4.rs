@@ -6,7 +6,7 @@
 use glam::{Vec3, Vec4};
 
 use super::leaf::Tri4;
-use super::triangle::{REFINE_ABOVE, ShearedRay, TINY, intersect_triangle};
+use super::triangle::{REFINE_ABOVE, ShearedRay, TINY, intersect_triangle, refined};
 use crate::robust::gamma;
 
 /// The sheared ray (`super::triangle::ShearedRay`) splatted across the four lanes.
@@ -120,6 +120,7 @@ pub fn intersect_relative<const KZ: usize>(
     let t = t_scaled * inv_det;
     let in_range = t.cmpgt(Vec4::splat(t_min)) & t.cmplt(Vec4::splat(t_max));
     let mut mask = regular & representable.bitmask() & in_range.bitmask();
+    let mut imprecise = 0;
     if mask != 0 {
         // pbrt-v4's bound on the rounding error of t; where it is not small against t, the
         // one-triangle test recomputes t in f64.
@@ -135,8 +136,7 @@ pub fn intersect_relative<const KZ: usize>(
         let delta_t = Vec4::splat(3.0)
             * (Vec4::splat(gamma(3)) * max_e * max_z + delta_e * max_z + delta_z * max_e)
             * inv_det.abs();
-        let imprecise = delta_t.cmpgt(Vec4::splat(REFINE_ABOVE) * t).bitmask() & mask;
-        special |= imprecise;
+        imprecise = delta_t.cmpgt(Vec4::splat(REFINE_ABOVE) * t).bitmask() & mask;
         mask &= !imprecise;
     }
     mask &= t.cmple(Vec4::splat(t_best)).bitmask();
@@ -146,11 +146,11 @@ pub fn intersect_relative<const KZ: usize>(
         e: [e0, e1, e2],
         inv_det,
     };
-    if special != 0 {
+    if special | imprecise != 0 {
         settle_one_by_one::<KZ>(
             tri,
             (origin, dir),
-            special,
+            [special, imprecise],
             [t_min, t_max, t_best],
             &mut hits,
         );
@@ -158,14 +158,15 @@ pub fn intersect_relative<const KZ: usize>(
     (hits.mask != 0).then_some(hits)
 }
 
-/// Runs the one-triangle test on the lanes in `lanes` and writes their answers into `hits`
+/// Runs the one-triangle test on the lanes in `special`, and its f64 refinement (where the test
+/// would end for them) on the lanes in `imprecise`, and writes their answers into `hits`
 /// (barycentrics as edge functions with an inverse determinant of 1).
 #[cold]
 #[inline(never)]
 fn settle_one_by_one<const KZ: usize>(
     tri: &Tri4,
     (origin, dir): (Vec3, Vec3),
-    lanes: u32,
+    [special, imprecise]: [u32; 2],
     [t_min, t_max, t_best]: [f32; 3],
     hits: &mut Tri4Hits,
 ) {
@@ -184,13 +185,18 @@ fn settle_one_by_one<const KZ: usize>(
     let mut t = hits.t.to_array();
     let mut e = hits.e.map(|v| v.to_array());
     let mut inv_det = hits.inv_det.to_array();
-    let mut bits = lanes;
+    let mut bits = special | imprecise;
     while bits != 0 {
         let lane = bits.trailing_zeros() as usize;
         bits &= bits - 1;
         let vertex = |k: usize| Vec3::new(tri.v[k][0][lane], tri.v[k][1][lane], tri.v[k][2][lane]);
         let p = [vertex(0), vertex(1), vertex(2)];
-        match intersect_triangle(&ray, &p, t_min, t_max) {
+        let answer = if imprecise & (1 << lane) != 0 {
+            refined(&ray, &p, t_min, t_max)
+        } else {
+            intersect_triangle(&ray, &p, t_min, t_max)
+        };
+        match answer {
             Some(h) if h.t <= t_best => {
                 hits.mask |= 1 << lane;
                 t[lane] = h.t;
