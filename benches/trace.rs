@@ -1,7 +1,8 @@
 //! Criterion benchmarks: BVH build (100k and 1M knot), primary, shadow and incoherent rays on the
-//! 1M knot, a full frame of the default scene and of the Whitted spheres scene, and thread
-//! scaling. The knots and ray files are the peers' (`../shared/peers`); they are generated with
-//! `gen_mesh.py` and `dump_rays.py` (Python 3 + numpy) into `$RAIO_BENCH_DATA` (default
+//! 1M knot (with each SIMD kernel set: portable and the CPU's best), a full frame of the default
+//! scene and of the Whitted spheres scene, and thread scaling. The knots and ray files are the
+//! peers' (`../shared/peers`); they are generated with `gen_mesh.py` and `dump_rays.py` (Python 3
+//! + numpy) into `$RAIO_BENCH_DATA` (default
 //! `/tmp/peers-data`, where `../shared/peers/run-all.sh` leaves them) when missing.
 
 use std::path::{Path, PathBuf};
@@ -17,6 +18,7 @@ use raio::options::RenderOptions;
 use raio::ray::Ray;
 use raio::render::render;
 use raio::scene::{Scene, builtin};
+use raio::simd::Kernels;
 
 fn data_dir() -> PathBuf {
     std::env::var_os("RAIO_BENCH_DATA")
@@ -105,7 +107,7 @@ fn shadow_rays(accel: &Accel, primary: &[Ray], light: Vec3) -> Vec<Ray> {
 fn rays_on_the_1m_knot(c: &mut Criterion) {
     let mesh = knot("1m");
     let scene = Scene::load(&mesh).unwrap();
-    let accel = Accel::build(&scene, BuildPreset::default());
+    let mut accel = Accel::build(&scene, BuildPreset::default());
     let dir = data_dir();
     let primary = read_ray_file(&dir.join("rays_primary.bin")).unwrap();
     let incoherent = read_ray_file(&dir.join("rays_incoherent_knot_1m.bin")).unwrap();
@@ -119,13 +121,18 @@ fn rays_on_the_1m_knot(c: &mut Criterion) {
         ("shadow", &shadow, Query::Any),
         ("incoherent", &incoherent, Query::Closest),
     ];
-    for threads in [1, 2] {
-        let pool = pool(threads);
-        for (name, rays, query) in cases {
-            group.throughput(Throughput::Elements(rays.len() as u64));
-            group.bench_function(BenchmarkId::new(name, format!("{threads}T")), |b| {
-                b.iter(|| cast(&accel, rays, query, &pool))
-            });
+    // Each kernel set (`RAIO_SIMD`): the portable one and the CPU's best, where they differ.
+    let mut kernel_sets = vec![Kernels::Portable, Kernels::detect()];
+    kernel_sets.dedup();
+    for kernels in kernel_sets {
+        accel.set_kernels(kernels);
+        for threads in [1, 2] {
+            let pool = pool(threads);
+            for (name, rays, query) in cases {
+                group.throughput(Throughput::Elements(rays.len() as u64));
+                let id = BenchmarkId::new(name, format!("{}-{threads}T", kernels.name()));
+                group.bench_function(id, |b| b.iter(|| cast(&accel, rays, query, &pool)));
+            }
         }
     }
     group.finish();

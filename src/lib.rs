@@ -7,7 +7,7 @@
 //! its hits ([`render`]: the BVH; [`raster`]: the z-buffer) → [`develop::shade`] (the tracer's
 //! [`trace::Tracer::shade_sample`] per sample, averaged per pixel) → [`film::Film`]. README's
 //! "How it works" lists the layers, which `tests/layers.rs` checks.
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 
 pub mod accel;
 pub mod area_light;
@@ -42,6 +42,7 @@ pub mod sampler;
 pub mod scene;
 pub mod shade;
 pub mod shard;
+pub mod simd;
 pub mod stereo;
 pub mod surface;
 pub mod tessellate;

@@ -68,6 +68,10 @@ fn stop_cleanly_on_signals() {}
 fn main() -> ExitCode {
     stop_cleanly_on_signals();
     let parsed = Cli::parse();
+    if let Err(e) = raio::simd::Kernels::check_env() {
+        eprintln!("raio: error: {e}");
+        return ExitCode::FAILURE;
+    }
     let result = match parsed.command {
         Some(Command::Render(args)) => cli::render::run(&args),
         Some(Command::Bench(args)) => cli::bench::run(&args),

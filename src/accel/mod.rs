@@ -24,6 +24,7 @@ use obvhs::ploc::PlocBuilder;
 
 use crate::ray::Ray;
 use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
+use crate::simd::Kernels;
 use primitives::Primitives;
 use traverse::RayQuery;
 use wide::Bvh4;
@@ -110,6 +111,7 @@ pub struct Accel {
     numbering: PrimNumbering,
     preset: BuildPreset,
     build_time: Duration,
+    kernels: Kernels,
 }
 
 impl Accel {
@@ -135,6 +137,7 @@ impl Accel {
             numbering: prims.numbering,
             preset,
             build_time: start.elapsed(),
+            kernels: Kernels::selected(),
         }
     }
 
@@ -153,6 +156,17 @@ impl Accel {
         }
         self.build_time = start.elapsed();
         true
+    }
+
+    /// The kernels the queries run (`RAIO_SIMD`'s choice unless set here); every choice finds
+    /// the same hits.
+    pub fn kernels(&self) -> Kernels {
+        self.kernels
+    }
+
+    /// Runs the queries with `kernels` from now on.
+    pub fn set_kernels(&mut self, kernels: Kernels) {
+        self.kernels = kernels;
     }
 
     /// The preset the BVH was built with.
@@ -215,8 +229,9 @@ impl Accel {
             batch.clear();
             for (p, run) in rays.chunks(packet::PACKET).enumerate() {
                 let first = p * packet::PACKET;
-                let packed = <&[Ray; packet::PACKET]>::try_from(run)
-                    .is_ok_and(|run| packet::closest_packet(&self.bvh, run, &mut found));
+                let packed = <&[Ray; packet::PACKET]>::try_from(run).is_ok_and(|run| {
+                    packet::closest_packet(self.kernels, &self.bvh, run, &mut found)
+                });
                 if packed {
                     for (k, (ray, &best)) in run.iter().zip(&found).enumerate() {
                         hits[first + k] = self.with_planes(ray, best);
@@ -240,9 +255,24 @@ impl Accel {
                 let queries = &batch.queries[kz];
                 let out = &mut batch.closest[..queries.len()];
                 match kz {
-                    0 => stream::stream::<traverse::Closest, 0>(&self.bvh, queries, out),
-                    1 => stream::stream::<traverse::Closest, 1>(&self.bvh, queries, out),
-                    _ => stream::stream::<traverse::Closest, 2>(&self.bvh, queries, out),
+                    0 => stream::stream::<traverse::Closest, 0>(
+                        self.kernels,
+                        &self.bvh,
+                        queries,
+                        out,
+                    ),
+                    1 => stream::stream::<traverse::Closest, 1>(
+                        self.kernels,
+                        &self.bvh,
+                        queries,
+                        out,
+                    ),
+                    _ => stream::stream::<traverse::Closest, 2>(
+                        self.kernels,
+                        &self.bvh,
+                        queries,
+                        out,
+                    ),
                 }
                 for (&i, &best) in batch.index[kz].iter().zip(out.iter()) {
                     hits[i] = self.with_planes(&rays[i], best);
@@ -271,9 +301,9 @@ impl Accel {
                 let queries = &batch.queries[kz];
                 let out = &mut batch.any[..queries.len()];
                 match kz {
-                    0 => stream::stream::<traverse::Any, 0>(&self.bvh, queries, out),
-                    1 => stream::stream::<traverse::Any, 1>(&self.bvh, queries, out),
-                    _ => stream::stream::<traverse::Any, 2>(&self.bvh, queries, out),
+                    0 => stream::stream::<traverse::Any, 0>(self.kernels, &self.bvh, queries, out),
+                    1 => stream::stream::<traverse::Any, 1>(self.kernels, &self.bvh, queries, out),
+                    _ => stream::stream::<traverse::Any, 2>(self.kernels, &self.bvh, queries, out),
                 }
                 for (&i, &hit) in batch.index[kz].iter().zip(out.iter()) {
                     blocked[i] = hit;

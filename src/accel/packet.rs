@@ -20,6 +20,7 @@ use super::triangle4::{ShearedRay4, intersect_relative, relative};
 use super::wide::{Bvh4, Child, EMPTY, Node4, decode};
 use crate::ray::Ray;
 use crate::scene::Hit;
+use crate::simd::Kernels;
 
 /// Rays in a packet.
 pub const PACKET: usize = 16;
@@ -281,21 +282,32 @@ struct Entry {
 const STACK: usize = 64;
 
 /// The closest hits of sixteen rays into `best` (prim `u32::MAX` where none); false (and `best`
-/// untouched) when the rays are not coherent enough for a packet.
-pub fn closest_packet(bvh: &Bvh4, rays: &[Ray; PACKET], best: &mut [Hit; PACKET]) -> bool {
+/// untouched) when the rays are not coherent enough for a packet; run with `kernels`.
+pub fn closest_packet(
+    kernels: Kernels,
+    bvh: &Bvh4,
+    rays: &[Ray; PACKET],
+    best: &mut [Hit; PACKET],
+) -> bool {
     let Some(mut packet) = Packet::new(rays) else {
         return false;
     };
     *best = [NO_HIT; PACKET];
-    match packet.kz {
-        0 => closest::<0>(bvh, &mut packet, best),
-        1 => closest::<1>(bvh, &mut packet, best),
-        _ => closest::<2>(bvh, &mut packet, best),
-    }
+    kernels.run(|| match packet.kz {
+        0 => closest::<0>(kernels, bvh, &mut packet, best),
+        1 => closest::<1>(kernels, bvh, &mut packet, best),
+        _ => closest::<2>(kernels, bvh, &mut packet, best),
+    });
     true
 }
 
-fn closest<const KZ: usize>(bvh: &Bvh4, packet: &mut Packet, best: &mut [Hit; PACKET]) {
+#[inline(always)]
+fn closest<const KZ: usize>(
+    kernels: Kernels,
+    bvh: &Bvh4,
+    packet: &mut Packet,
+    best: &mut [Hit; PACKET],
+) {
     if bvh.root == EMPTY {
         return;
     }
@@ -348,6 +360,7 @@ fn closest<const KZ: usize>(bvh: &Bvh4, packet: &mut Packet, best: &mut [Hit; PA
                 }
                 if n > 0 {
                     for &entry in &order[..n - 1] {
+                        bvh.prefetch(kernels, entry.child);
                         if len < STACK {
                             stack[len] = entry;
                             len += 1;

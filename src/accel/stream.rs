@@ -4,13 +4,30 @@
 
 use super::traverse::{RayQuery, Walk};
 use super::wide::{Bvh4, EMPTY};
+use crate::simd::Kernels;
 
 /// Traversals in flight at once.
 const IN_FLIGHT: usize = 8;
 
 /// The answer of each query, `out[i]` for `queries[i]`, traversed as `W` (closest hit or any
-/// hit). All queries must have dominant axis `KZ`.
-pub fn stream<W: Walk, const KZ: usize>(bvh: &Bvh4, queries: &[RayQuery], out: &mut [W::Answer]) {
+/// hit), with `kernels`. All queries must have dominant axis `KZ`.
+pub fn stream<W: Walk, const KZ: usize>(
+    kernels: Kernels,
+    bvh: &Bvh4,
+    queries: &[RayQuery],
+    out: &mut [W::Answer],
+) {
+    kernels.run(|| interleave::<W, KZ>(kernels, bvh, queries, out));
+}
+
+/// The loop of `stream`, inlined into the kernels' instruction set.
+#[inline(always)]
+fn interleave<W: Walk, const KZ: usize>(
+    kernels: Kernels,
+    bvh: &Bvh4,
+    queries: &[RayQuery],
+    out: &mut [W::Answer],
+) {
     if bvh.root == EMPTY {
         out.fill(W::new().answer());
         return;
@@ -33,7 +50,7 @@ pub fn stream<W: Walk, const KZ: usize>(bvh: &Bvh4, queries: &[RayQuery], out: &
                 continue;
             }
             state.step::<KZ>(bvh, &queries[*ray]);
-            sink ^= bvh.touch(state.current());
+            sink ^= bvh.fetch(kernels, state.current());
             if state.is_done() {
                 out[*ray] = state.answer();
                 if next < queries.len() {

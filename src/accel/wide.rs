@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use super::leaf::{Analytic, AnalyticRecord, Tri4};
 use super::primitives::{Primitives, Shape};
 use crate::curved::CurvedShape;
+use crate::simd::Kernels;
 
 /// A child slot with nothing in it (its box is empty, so no ray ever enters it).
 pub const EMPTY: u32 = u32::MAX;
@@ -306,10 +307,10 @@ impl Bvh4 {
         relocate(part.root)
     }
 
-    /// Reads a word from each cache line of what `child` points at, so that the fetch starts now;
-    /// the result means nothing.
+    /// Reads a word from each cache line of what `child` points at, so that the fetch starts now
+    /// (the portable kernels' prefetch); the result means nothing and is to be folded into a sink.
     #[inline(always)]
-    pub fn touch(&self, child: u32) -> u32 {
+    fn touch(&self, child: u32) -> u32 {
         if child == EMPTY {
             return 0;
         }
@@ -324,6 +325,41 @@ impl Bvh4 {
             }
             Child::Analytic { .. } => 0,
         }
+    }
+
+    /// Prefetches every cache line of what `child` points at (nothing with the portable kernels).
+    #[inline(always)]
+    pub fn prefetch(&self, kernels: Kernels, child: u32) {
+        if child == EMPTY || kernels == Kernels::Portable {
+            return;
+        }
+        match decode(child) {
+            Child::Node(i) => {
+                let n = &self.nodes[i];
+                kernels.prefetch(&n.bounds[0][0]);
+                kernels.prefetch(&n.children);
+            }
+            Child::Triangles { block, .. } => {
+                let t = &self.triangles[block];
+                kernels.prefetch(&t.v[0][0]);
+                kernels.prefetch(&t.v[1][1]);
+                kernels.prefetch(&t.v[2][2]);
+                kernels.prefetch(&t.ids);
+            }
+            Child::Analytic { .. } => {}
+        }
+    }
+
+    /// Starts the fetch of what `child` points at, so that it is in cache when the walk gets
+    /// there: a prefetch, or with the portable kernels a read of each cache line whose result
+    /// (which means nothing) is to be folded into a sink.
+    #[inline(always)]
+    pub fn fetch(&self, kernels: Kernels, child: u32) -> u32 {
+        if kernels == Kernels::Portable {
+            return self.touch(child);
+        }
+        self.prefetch(kernels, child);
+        0
     }
 
     /// Makes a leaf block of `prims` (sorted by id).

@@ -72,10 +72,11 @@ pub fn run(args: &RaysArgs) -> Result<()> {
     let mode = if args.any_hit { "any-hit" } else { "closest" };
     let bvh_bytes = accel.bvh_bytes();
     let peak = peak_rss_mb();
+    let simd = accel.kernels().name();
     if args.json {
         let peak = peak.map_or("null".to_string(), |mb| format!("{mb:.1}"));
         println!(
-            "{{\"mesh\": {:?}, \"rays_file\": {:?}, \"mode\": \"{mode}\", \"threads\": {threads}, \"bvh\": \"{}\", \"triangles\": {}, \"rays\": {}, \"hits\": {}, \"hit_fraction\": {:.6}, \"build_ms\": {:.3}, \"trace_ms\": {:.3}, \"mrays_per_s\": {:.4}, \"bvh_bytes\": {bvh_bytes}, \"peak_rss_mb\": {peak}}}",
+            "{{\"mesh\": {:?}, \"rays_file\": {:?}, \"mode\": \"{mode}\", \"threads\": {threads}, \"bvh\": \"{}\", \"simd\": \"{simd}\", \"triangles\": {}, \"rays\": {}, \"hits\": {}, \"hit_fraction\": {:.6}, \"build_ms\": {:.3}, \"trace_ms\": {:.3}, \"mrays_per_s\": {:.4}, \"bvh_bytes\": {bvh_bytes}, \"peak_rss_mb\": {peak}}}",
             args.mesh.display().to_string(),
             args.rays.display().to_string(),
             preset.name(),
