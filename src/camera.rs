@@ -3,6 +3,7 @@
 
 use glam::{DMat3, DMat4, DVec3, DVec4, Mat4, Vec2, Vec3};
 
+use crate::differential::RayDifferential;
 use crate::projection::Projection;
 use crate::ray::Ray;
 use crate::sampler::concentric_disk;
@@ -139,6 +140,44 @@ impl Camera {
             t_min: (near - origin).length() as f32,
             t_max,
         }
+    }
+}
+
+impl Camera {
+    /// The differentials of the ray through raster position (x, y): the pinhole rays one pixel to
+    /// the right and one below, as offsets from the pinhole ray, times `scale` (see
+    /// [`crate::differential::spp_scale`]). Any projection the camera's matrices hold gets its
+    /// own; a thin lens's rays get the pinhole's (as pbrt-v4 gives them).
+    pub fn ray_differential(&self, x: f64, y: f64, scale: f32) -> RayDifferential {
+        let ray = self.ray(x, y);
+        RayDifferential::between(&ray, &self.ray(x + 1.0, y), &self.ray(x, y + 1.0), scale)
+    }
+
+    /// The raster position world point `p` projects to, `None` behind a conical camera or where
+    /// the projection is not finite.
+    pub fn raster_position(&self, p: Vec3) -> Option<glam::DVec2> {
+        let clip = self.clip_from_world * p.as_dvec3().extend(1.0);
+        if clip.w.is_nan() || clip.w <= 0.0 {
+            return None;
+        }
+        let ndc = clip.truncate().truncate() / clip.w;
+        let raster = glam::DVec2::new(
+            0.5 * (ndc.x + 1.0) * f64::from(self.width),
+            0.5 * (1.0 - ndc.y) * f64::from(self.height),
+        );
+        raster.is_finite().then_some(raster)
+    }
+
+    /// pbrt-v4's fallback for a ray without differentials (after a glossy bounce): the offsets
+    /// (dp/dx, dp/dy) on the tangent plane at `p` (normal `n`) of the camera ray that sees `p`
+    /// directly, its differentials scaled by `scale`.
+    pub fn approximate_footprint(&self, p: Vec3, n: Vec3, scale: f32) -> Option<(Vec3, Vec3)> {
+        let raster = self.raster_position(p)?;
+        self.ray_differential(raster.x, raster.y, scale).on_plane(
+            &self.ray(raster.x, raster.y),
+            p,
+            n,
+        )
     }
 }
 

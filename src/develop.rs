@@ -51,7 +51,10 @@ pub fn shade<V: Visibility>(
         for (index, s) in (k * spp..(k + 1) * spp).enumerate() {
             let mut rng = tracer.sample_rng(buffer.pixels[k], index as u32);
             let hit = buffer.hits[s].as_ref();
-            let sample = tracer.shade_sample(&buffer.rays[s], hit, &mut rng, &mut rays);
+            let differential =
+                hit.and_then(|_| tracer.sample_differential(buffer.positions[s], buffer.spp));
+            let ray = &buffer.rays[s];
+            let sample = tracer.shade_sample(ray, differential, hit, &mut rng, &mut rays);
             color += sample.color;
             if sample.depth.is_finite() {
                 depth_sum += sample.depth;

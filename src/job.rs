@@ -19,6 +19,7 @@ use crate::sampler::{PixelFilter, SamplePattern};
 use crate::scene::environment_map::{EnvironmentRadianceSource, environment, parse_source};
 use crate::scene::{Scene, builtin};
 use crate::shard::Shard;
+use crate::texture::TextureFilter;
 use crate::view::{ProjectionKind, framing_camera_along};
 use crate::window::PixelWindow;
 
@@ -77,6 +78,8 @@ pub struct JobSpec {
     pub focus_distance: Option<f32>,
     /// Adaptive anti-aliasing threshold (default: the scene's, else every pixel gets `spp`).
     pub adaptive: Option<f32>,
+    /// How textures are sampled (default: the scene's, else over the footprint).
+    pub texture_filter: Option<TextureFilter>,
 }
 
 /// Everything a render needs, resolved from a [`JobSpec`] and the scene.
@@ -179,6 +182,10 @@ impl Job {
             progress: spec.progress,
             shard: spec.shard,
             adaptive,
+            texture_filter: spec
+                .texture_filter
+                .or(scene.settings.texture_filter)
+                .unwrap_or_default(),
         };
         Ok(Job {
             scene,

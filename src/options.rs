@@ -5,7 +5,11 @@ use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::limits::{DEFAULT_MAX_DEPTH, check_size};
 use crate::sampler::{PixelFilter, SamplePattern, Samples};
+use crate::scene::Scene;
 use crate::shard::Shard;
+use crate::texture::TextureFilter;
+use crate::trace::Tracer;
+use crate::visibility::Visibility;
 use crate::window::PixelWindow;
 
 /// How to render.
@@ -36,6 +40,8 @@ pub struct RenderOptions {
     /// (|Δr| + |Δg| + |Δb| of colours clamped to [0, 1], POV-Ray's `+AM1` rule; 0 refines every
     /// pixel). `None` gives every pixel `spp` samples.
     pub adaptive: Option<f32>,
+    /// How textures are sampled.
+    pub texture_filter: TextureFilter,
 }
 
 impl Default for RenderOptions {
@@ -52,6 +58,7 @@ impl Default for RenderOptions {
             progress: false,
             shard: None,
             adaptive: None,
+            texture_filter: TextureFilter::default(),
         }
     }
 }
@@ -70,6 +77,21 @@ impl RenderOptions {
             seed: self.seed,
             pattern: self.pattern,
             filter: self.filter,
+        }
+    }
+
+    /// A tracer of `scene` through `accel` for these options, seen through `camera` (whose ray
+    /// differentials give textures their footprints).
+    pub fn tracer<'a, V: Visibility>(
+        &self,
+        scene: &'a Scene,
+        accel: &'a V,
+        camera: &'a Camera,
+    ) -> Tracer<'a, V> {
+        let tracer = Tracer::new(scene, accel, self.max_depth).with_seed(self.seed);
+        match self.texture_filter {
+            TextureFilter::Footprint => tracer.with_footprints(camera),
+            TextureFilter::Bilinear => tracer,
         }
     }
 

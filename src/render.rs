@@ -74,7 +74,7 @@ pub fn render_with<V: Visibility>(
     let mine: Vec<usize> = (0..tile_count)
         .filter(|&t| options.shard.is_none_or(|s| s.owns(t)))
         .collect();
-    let tracer = Tracer::new(scene, accel, options.max_depth).with_seed(options.seed);
+    let tracer = options.tracer(scene, accel, camera);
     let samples = options.samples();
     let start = Instant::now();
     let (tiles, rays, refined) = match options.adaptive {

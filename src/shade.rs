@@ -8,7 +8,7 @@
 
 use std::f32::consts::PI;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use crate::brdf;
 use crate::light::{Attenuation, Light, LightKind};
@@ -17,6 +17,7 @@ use crate::ray::Ray;
 use crate::sampler::PixelRng;
 use crate::scene::Scene;
 use crate::surface::SurfacePoint;
+use crate::texture::Texture;
 
 /// Where the viewer is: the origin of the ray that found the point, and how far light has already
 /// travelled to reach that origin (non-zero for reflected rays), for the 1/(r+K) attenuation.
@@ -101,11 +102,24 @@ fn light_weights(
     (intensity * n_dot_l, specular)
 }
 
+/// The colour of `texture` at `uv`: filtered over the footprint (du, dv along x and along y)
+/// where the point has one, else at the point.
+fn texel(texture: &Texture, uv: Vec2, footprint: Option<(Vec2, Vec2)>) -> Vec3 {
+    match footprint {
+        Some((duv_dx, duv_dy)) => texture.sample_footprint(uv, duv_dx, duv_dy),
+        None => texture.sample(uv),
+    }
+    .truncate()
+}
+
 /// The base colour factor at the point: texture × vertex colour.
 pub fn base_color(scene: &Scene, sp: &SurfacePoint) -> Vec3 {
     let material = &scene.materials[sp.material];
     let texel = match (material.base_color_texture, sp.uv) {
-        (Some(t), Some(uv)) => scene.textures[t].sample(uv).truncate(),
+        (Some(t), Some(uv)) => {
+            let footprint = sp.footprint.map(|f| (f.duv_dx, f.duv_dy));
+            texel(&scene.textures[t], uv, footprint)
+        }
         _ => Vec3::ONE,
     };
     texel * sp.vertex_color
@@ -218,7 +232,10 @@ fn environment_light(
 /// The light a glTF material emits at `sp`: emissiveFactor × strength × the emissive texture.
 pub fn emission(scene: &Scene, sp: &SurfacePoint, m: &MetallicRoughness) -> Vec3 {
     match (m.emissive_texture, sp.emissive_uv) {
-        (Some(t), Some(uv)) => m.emission * scene.textures[t].sample(uv).truncate(),
+        (Some(t), Some(uv)) => {
+            let footprint = sp.footprint.map(|f| (f.emissive_duv_dx, f.emissive_duv_dy));
+            m.emission * texel(&scene.textures[t], uv, footprint)
+        }
         _ => m.emission,
     }
 }

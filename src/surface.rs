@@ -3,6 +3,7 @@
 
 use glam::{Vec2, Vec3};
 
+use crate::differential::SurfaceFootprint;
 use crate::ray::Ray;
 use crate::robust::gamma;
 use crate::scene::Scene;
@@ -45,6 +46,9 @@ pub struct SurfacePoint {
     /// counter-clockwise normal, a sphere's radius, a curved shape's outward normal — a disk's
     /// given normal — or a plane's normal points to).
     pub front_face: bool,
+    /// What the ray's differentials span here, when the tracer filters textures over it (filled
+    /// by [`crate::footprint::surface_footprint`]; `None` samples textures at the point).
+    pub footprint: Option<SurfaceFootprint>,
 }
 
 fn weighted<T>(values: [T; 3], b: [f32; 3]) -> T
@@ -78,6 +82,20 @@ impl SurfacePoint {
         let q = self.p + shifted;
         (q, self.p_error + gamma(4) * q.abs())
     }
+}
+
+/// A sphere's texture coordinates at unit normal `normal`: longitude and colatitude over [0, 1].
+pub fn sphere_uv(normal: Vec3) -> Vec2 {
+    Vec2::new(
+        0.5 + normal.z.atan2(normal.x) / std::f32::consts::TAU,
+        normal.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI,
+    )
+}
+
+/// The axes of an infinite plane's texture coordinates (unit, perpendicular to `normal`).
+pub fn plane_axes(normal: Vec3) -> (Vec3, Vec3) {
+    let tangent = normal.any_orthonormal_vector();
+    (tangent, normal.cross(tangent))
 }
 
 /// True when `material` samples a texture (only then are texture coordinates worth computing).
@@ -137,6 +155,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                     bary: b,
                 }),
                 front_face: true,
+                footprint: None,
             }
         }
         PrimRef::Sphere(i) => {
@@ -147,12 +166,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
             let offset = normal * s.radius;
             let p = s.center + offset;
             let p_error = gamma(5) * (offset.abs() + s.center.abs());
-            let uv = textured(scene, s.material).then(|| {
-                Vec2::new(
-                    0.5 + normal.z.atan2(normal.x) / std::f32::consts::TAU,
-                    normal.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI,
-                )
-            });
+            let uv = textured(scene, s.material).then(|| sphere_uv(normal));
             SurfacePoint {
                 p,
                 p_error,
@@ -164,6 +178,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 material: s.material,
                 face: None,
                 front_face: true,
+                footprint: None,
             }
         }
         PrimRef::Curved(i) => {
@@ -186,6 +201,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 material: c.material,
                 face: None,
                 front_face: true,
+                footprint: None,
             }
         }
         PrimRef::Plane(i) => {
@@ -194,8 +210,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
             let p = raw - (raw - plane.point).dot(plane.normal) * plane.normal;
             let p_error = gamma(6) * (p.abs() + plane.point.abs());
             let uv = textured(scene, plane.material).then(|| {
-                let tangent = plane.normal.any_orthonormal_vector();
-                let bitangent = plane.normal.cross(tangent);
+                let (tangent, bitangent) = plane_axes(plane.normal);
                 let rel = p - plane.point;
                 Vec2::new(rel.dot(tangent), rel.dot(bitangent))
             });
@@ -210,6 +225,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 material: plane.material,
                 face: None,
                 front_face: true,
+                footprint: None,
             }
         }
     };

@@ -1,6 +1,9 @@
-//! Images used as textures: linear RGBA texels and bilinear sampling with glTF's wrap modes.
+//! Images used as textures: linear RGBA texels with their mip pyramid, sampled bilinearly at a
+//! point or trilinearly over a footprint, with glTF's wrap modes and filters.
 
 use glam::{Vec2, Vec4};
+
+use crate::mipmap::{MipLevel, pyramid};
 
 /// How texture coordinates outside [0, 1] are mapped back into the image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -24,6 +27,40 @@ pub enum Filter {
     Bilinear,
 }
 
+/// How a footprint wider than a texel picks among the pyramid's levels (glTF's minification
+/// filter: `*_MIPMAP_NEAREST` or `*_MIPMAP_LINEAR`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum MipFilter {
+    /// The level whose texels are nearest the footprint's size.
+    Nearest,
+    /// A blend of the two levels around the footprint's size (trilinear filtering).
+    #[default]
+    Linear,
+}
+
+/// How the renderer samples textures: filtered over each ray's footprint (its differentials, a
+/// mip pyramid), or bilinearly at the hit point alone.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TextureFilter {
+    /// Trilinear over the footprint of the ray's differentials (pbrt-v4's).
+    #[default]
+    Footprint,
+    /// At the point, by the texture's magnification filter, however much of it a pixel covers.
+    Bilinear,
+}
+
+impl TextureFilter {
+    /// The filter called `name` (`footprint`, `bilinear`).
+    pub fn from_name(name: &str) -> Option<TextureFilter> {
+        match name {
+            "footprint" => Some(TextureFilter::Footprint),
+            "bilinear" => Some(TextureFilter::Bilinear),
+            _ => None,
+        }
+    }
+}
+
 /// A decoded texture: row 0 is the top of the image, as in glTF (uv (0,0) is the top-left corner).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
@@ -39,8 +76,12 @@ pub struct Texture {
     pub wrap_u: Wrap,
     /// Wrap mode along v.
     pub wrap_v: Wrap,
-    /// Reconstruction filter.
+    /// Reconstruction filter where the texture is magnified (a texel covers more than a pixel).
     pub filter: Filter,
+    /// How levels are chosen where it is minified.
+    pub mip_filter: MipFilter,
+    /// The levels below the image: half its size each, down to 1 × 1 (see [`crate::mipmap`]).
+    pub mips: Vec<MipLevel>,
 }
 
 fn wrap_index(i: i64, n: u32, wrap: Wrap) -> usize {
@@ -60,20 +101,27 @@ fn wrap_index(i: i64, n: u32, wrap: Wrap) -> usize {
     wrapped as usize
 }
 
-impl Texture {
+/// One image of a texture (the texture itself or a level of its pyramid) with the wrap modes.
+struct Image<'a> {
+    width: u32,
+    height: u32,
+    texels: &'a [Vec4],
+    wrap: (Wrap, Wrap),
+}
+
+impl Image<'_> {
     fn texel(&self, x: i64, y: i64) -> Vec4 {
-        let xi = wrap_index(x, self.width, self.wrap_u);
-        let yi = wrap_index(y, self.height, self.wrap_v);
+        let xi = wrap_index(x, self.width, self.wrap.0);
+        let yi = wrap_index(y, self.height, self.wrap.1);
         self.texels[yi * self.width as usize + xi]
     }
 
-    /// Samples the texture at `uv`; non-finite coordinates give the texel at (0, 0).
-    pub fn sample(&self, uv: Vec2) -> Vec4 {
-        let uv = if uv.is_finite() { uv } else { Vec2::ZERO };
+    /// The image at `uv` (finite) reconstructed by `filter`.
+    fn sample(&self, uv: Vec2, filter: Filter) -> Vec4 {
         // Keep the coordinates in a range where f32 → i64 is exact and the wrap is cheap.
         let x = f64::from(uv.x).clamp(-1.0e9, 1.0e9) * f64::from(self.width);
         let y = f64::from(uv.y).clamp(-1.0e9, 1.0e9) * f64::from(self.height);
-        match self.filter {
+        match filter {
             Filter::Nearest => self.texel(x.floor() as i64, y.floor() as i64),
             Filter::Bilinear => {
                 let (xs, ys) = (x - 0.5, y - 0.5);
@@ -83,6 +131,91 @@ impl Texture {
                 let top = self.texel(x0, y0).lerp(self.texel(x0 + 1, y0), fx);
                 let bottom = self.texel(x0, y0 + 1).lerp(self.texel(x0 + 1, y0 + 1), fx);
                 top.lerp(bottom, fy)
+            }
+        }
+    }
+}
+
+impl Texture {
+    /// A texture of `width` × `height` linear texels (repeat, bilinear, trilinear between
+    /// levels), its pyramid built.
+    pub fn new(name: String, width: u32, height: u32, texels: Vec<Vec4>) -> Texture {
+        let mips = pyramid(width, height, &texels);
+        Texture {
+            name,
+            width,
+            height,
+            texels,
+            wrap_u: Wrap::Repeat,
+            wrap_v: Wrap::Repeat,
+            filter: Filter::Bilinear,
+            mip_filter: MipFilter::Linear,
+            mips,
+        }
+    }
+
+    /// Level `level` of the pyramid (0 the texture itself).
+    fn level(&self, level: usize) -> Image<'_> {
+        let wrap = (self.wrap_u, self.wrap_v);
+        match level.checked_sub(1).and_then(|l| self.mips.get(l)) {
+            Some(m) => Image {
+                width: m.width,
+                height: m.height,
+                texels: &m.texels,
+                wrap,
+            },
+            None => Image {
+                width: self.width,
+                height: self.height,
+                texels: &self.texels,
+                wrap,
+            },
+        }
+    }
+
+    /// Samples the texture at `uv` by its magnification filter, without regard to how much of
+    /// it a pixel covers; non-finite coordinates give the texel at (0, 0).
+    pub fn sample(&self, uv: Vec2) -> Vec4 {
+        let uv = if uv.is_finite() { uv } else { Vec2::ZERO };
+        self.level(0).sample(uv, self.filter)
+    }
+
+    /// The pyramid level (fractional; 0 is the texture itself) whose texels are as wide as the
+    /// footprint spanned by `duv_dx` and `duv_dy`, the changes of the texture coordinates from
+    /// one pixel (sample spacing) to the next: log2 of the longer of the two, measured in
+    /// texels of the full-size image. Negative where the texture is magnified.
+    pub fn footprint_level(&self, duv_dx: Vec2, duv_dy: Vec2) -> f32 {
+        let size = Vec2::new(self.width as f32, self.height as f32);
+        let width = (duv_dx * size).length().max((duv_dy * size).length());
+        width.log2()
+    }
+
+    /// Samples the texture at `uv` filtered over the footprint of `duv_dx` and `duv_dy` (see
+    /// [`Texture::footprint_level`]): where a texel covers more than the footprint, exactly
+    /// [`Texture::sample`] (the magnification filter); where the footprint covers more, bilinear
+    /// in the level(s) of the pyramid its width picks, blended between the two around it
+    /// ([`MipFilter::Linear`], trilinear filtering) or the nearest one. A non-finite footprint
+    /// is treated as a point.
+    pub fn sample_footprint(&self, uv: Vec2, duv_dx: Vec2, duv_dy: Vec2) -> Vec4 {
+        let level = self.footprint_level(duv_dx, duv_dy);
+        if level.is_nan() || level <= 0.0 {
+            return self.sample(uv);
+        }
+        let uv = if uv.is_finite() { uv } else { Vec2::ZERO };
+        let coarsest = self.mips.len() as f32;
+        let level = level.min(coarsest);
+        match self.mip_filter {
+            MipFilter::Nearest => self
+                .level(level.round() as usize)
+                .sample(uv, Filter::Bilinear),
+            MipFilter::Linear => {
+                let below = level.floor();
+                let fine = self.level(below as usize).sample(uv, Filter::Bilinear);
+                if below == level {
+                    return fine;
+                }
+                let coarse = self.level(below as usize + 1).sample(uv, Filter::Bilinear);
+                fine.lerp(coarse, level - below)
             }
         }
     }

@@ -9,7 +9,10 @@ use glam::Vec3;
 
 use crate::accel::Accel;
 use crate::brdf;
+use crate::camera::Camera;
 use crate::dielectric::{Media, Medium, fresnel_reflectance, refract};
+use crate::differential::{RayDifferential, SurfaceFootprint, spp_scale};
+use crate::footprint::surface_footprint;
 use crate::glossy::{MIRROR_ROUGHNESS, sample_visible_normal, smith_masking};
 use crate::material::Model;
 use crate::ray::Ray;
@@ -60,13 +63,17 @@ pub const MAX_FILTERING_SURFACES: u32 = 16;
 pub const CONTRIBUTION_CUTOFF: f32 = 1e-3;
 
 /// Where a ray of the tree stands: its bounce depth, the light path's length so far (for the
-/// 1/(r+K) attenuation), the media it travels in, and its weight in the pixel.
+/// 1/(r+K) attenuation), the media it travels in, its weight in the pixel, and, when textures
+/// are filtered over footprints, its differentials (camera and mirror rays; `None` after a
+/// glossy bounce) and the camera sample's spacing they were scaled by.
 #[derive(Clone, Copy, Debug)]
 struct Branch {
     depth: u32,
     path_length: f32,
     media: Media,
     weight: Vec3,
+    differential: Option<RayDifferential>,
+    spacing: f32,
 }
 
 impl Branch {
@@ -75,7 +82,19 @@ impl Branch {
         path_length: 0.0,
         media: Media::AIR,
         weight: Vec3::ONE,
+        differential: None,
+        spacing: 1.0,
     };
+}
+
+/// A camera sample's ray differentials and the spacing of its pixel's samples (see
+/// [`spp_scale`]), which also scales the camera's fallback for rays that lose theirs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleDifferential {
+    /// The camera ray's differentials, already scaled.
+    pub differential: RayDifferential,
+    /// The scale.
+    pub spacing: f32,
 }
 
 /// What one camera ray brings back.
@@ -102,6 +121,9 @@ pub struct Tracer<'a, V: Visibility = Accel> {
     pub has_glass: bool,
     /// Seed of the sampled effects (area lights); [`Tracer::trace`] draws from pixel (0, 0)'s.
     pub seed: u64,
+    /// The camera whose ray differentials give textures their footprints; `None` samples them
+    /// at the point (bilinearly).
+    pub footprint_camera: Option<&'a Camera>,
 }
 
 impl<'a, V: Visibility> Tracer<'a, V> {
@@ -113,12 +135,23 @@ impl<'a, V: Visibility> Tracer<'a, V> {
             max_depth,
             has_glass: scene.materials.iter().any(|m| m.dielectric.is_some()),
             seed: 0,
+            footprint_camera: None,
         }
     }
 
     /// The same tracer with the sampled effects seeded by `seed`.
     pub fn with_seed(self, seed: u64) -> Tracer<'a, V> {
         Tracer { seed, ..self }
+    }
+
+    /// The same tracer filtering textures over the footprints of `camera`'s ray differentials
+    /// (when the scene has textures: without, nothing changes).
+    pub fn with_footprints(self, camera: &'a Camera) -> Tracer<'a, V> {
+        let footprint_camera = (!self.scene.textures.is_empty()).then_some(camera);
+        Tracer {
+            footprint_camera,
+            ..self
+        }
     }
 }
 
@@ -129,21 +162,45 @@ impl<V: Visibility> Tracer<'_, V> {
         PixelRng::new(self.seed, pixel.0, pixel.1).stream(u64::from(index))
     }
 
-    /// Traces a camera ray: its closest hit, then [`Tracer::shade_sample`].
+    /// The differentials of the camera sample at raster `position` of a pixel with `spp`
+    /// samples, when the tracer filters textures over footprints.
+    pub fn sample_differential(
+        &self,
+        position: glam::DVec2,
+        spp: u32,
+    ) -> Option<SampleDifferential> {
+        let camera = self.footprint_camera?;
+        let spacing = spp_scale(spp);
+        Some(SampleDifferential {
+            differential: camera.ray_differential(position.x, position.y, spacing),
+            spacing,
+        })
+    }
+
+    /// Traces a camera ray (without differentials): its closest hit, then
+    /// [`Tracer::shade_sample`].
     pub fn trace(&self, ray: &Ray, counts: &mut RayCounts) -> Sample {
         counts.camera += 1;
         let mut rng = PixelRng::new(self.seed, 0, 0);
-        self.shade_sample(ray, self.accel.intersect(ray).as_ref(), &mut rng, counts)
+        self.shade_sample(
+            ray,
+            None,
+            self.accel.intersect(ray).as_ref(),
+            &mut rng,
+            counts,
+        )
     }
 
     /// What a camera sample brings back, given the first hit any visibility method found on its
     /// ray (`None`: the background): the surface point, its shading with shadow rays, and the
     /// mirror rays up to the depth limit, the sampled effects drawn from `rng` (the camera
-    /// sample's own generator, see [`Tracer::sample_rng`]). The ray caster and the rasterizer
-    /// both end here.
+    /// sample's own generator, see [`Tracer::sample_rng`]), textures filtered over the footprint
+    /// of `differential` (see [`Tracer::sample_differential`]). The ray caster and the
+    /// rasterizer both end here.
     pub fn shade_sample(
         &self,
         ray: &Ray,
+        differential: Option<SampleDifferential>,
         hit: Option<&Hit>,
         rng: &mut PixelRng,
         counts: &mut RayCounts,
@@ -156,7 +213,15 @@ impl<V: Visibility> Tracer<'_, V> {
             };
         };
         let mut first = None;
-        let color = self.radiance_at(ray, hit, Branch::CAMERA, rng, counts, &mut first);
+        let branch = match differential {
+            Some(d) => Branch {
+                differential: Some(d.differential),
+                spacing: d.spacing,
+                ..Branch::CAMERA
+            },
+            None => Branch::CAMERA,
+        };
+        let color = self.radiance_at(ray, hit, branch, rng, counts, &mut first);
         let (depth, normal) = first.unwrap_or((f32::INFINITY, Vec3::ZERO));
         Sample {
             color,
@@ -262,7 +327,10 @@ impl<V: Visibility> Tracer<'_, V> {
         counts: &mut RayCounts,
         first: &mut Option<(f32, Vec3)>,
     ) -> Vec3 {
-        let sp = surface_point(self.scene, self.accel, ray, hit);
+        let mut sp = surface_point(self.scene, self.accel, ray, hit);
+        if let Some(camera) = self.footprint_camera {
+            sp.footprint = self.footprint(camera, ray, hit, &sp, &branch);
+        }
         let dir_len = ray.dir.length();
         if branch.depth == 0 {
             *first = Some((hit.t * dir_len, sp.shading_normal));
@@ -282,6 +350,8 @@ impl<V: Visibility> Tracer<'_, V> {
             path_length: branch.path_length + (sp.p - ray.origin).length(),
             media,
             weight,
+            differential: None,
+            spacing: branch.spacing,
         };
         // The mirror direction about the shading normal, or about the face's where a smoothed
         // normal would send it into the surface.
@@ -324,9 +394,14 @@ impl<V: Visibility> Tracer<'_, V> {
             let reflectance = fresnel_reflectance(cos_i, n1, n2);
             let reflected_weight = branch.weight * reflectance;
             if reflected_weight.max_element() >= CONTRIBUTION_CUTOFF {
-                let ray = Ray::spawn(sp.p, sp.p_error, n, mirror());
+                let dir = mirror();
+                let ray = Ray::spawn(sp.p, sp.p_error, n, dir);
                 counts.reflection += 1;
-                let seen = self.radiance(&ray, next(reflected_weight, outside), rng, counts);
+                let next = Branch {
+                    differential: mirrored(&branch, &sp, d, dir),
+                    ..next(reflected_weight, outside)
+                };
+                let seen = self.radiance(&ray, next, rng, counts);
                 color += reflectance * seen;
             }
             let transmitted = (1.0 - reflectance) * glass.transmission;
@@ -341,7 +416,12 @@ impl<V: Visibility> Tracer<'_, V> {
             {
                 let ray = Ray::spawn(sp.p, sp.p_error, n, t);
                 counts.refraction += 1;
-                let seen = self.radiance(&ray, next(transmitted_weight, inside), rng, counts);
+                let eta = if glass.thin_walled { 1.0 } else { n2 / n1 };
+                let next = Branch {
+                    differential: refracted(&branch, &sp, (d, t), eta),
+                    ..next(transmitted_weight, inside)
+                };
+                let seen = self.radiance(&ray, next, rng, counts);
                 color += transmitted * seen;
             }
             return color;
@@ -443,7 +523,11 @@ impl<V: Visibility> Tracer<'_, V> {
         if roughness <= MIRROR_ROUGHNESS {
             let next_ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror);
             counts.reflection += 1;
-            let seen = self.radiance(&next_ray, next(branch.weight, branch.media), rng, counts);
+            let next = Branch {
+                differential: mirrored(&branch, sp, d, mirror),
+                ..next(branch.weight, branch.media)
+            };
+            let seen = self.radiance(&next_ray, next, rng, counts);
             return kr * seen;
         }
         let count = if branch.depth == 0 { rays.max(1) } else { 1 };
@@ -471,4 +555,60 @@ impl<V: Visibility> Tracer<'_, V> {
         });
         kr * seen * share
     }
+
+    /// The footprint at `sp` (found by `ray`'s `hit`) that its textures are filtered over, and
+    /// that the differentials of its mirror and refracted rays start from: where the branch's
+    /// differentials meet the tangent plane, else (after a glossy bounce) the camera's
+    /// approximation. Only textured points, and points reached by rays with differentials,
+    /// get one.
+    fn footprint(
+        &self,
+        camera: &Camera,
+        ray: &Ray,
+        hit: &Hit,
+        sp: &SurfacePoint,
+        branch: &Branch,
+    ) -> Option<SurfaceFootprint> {
+        let textured = sp.uv.is_some() || sp.emissive_uv.is_some();
+        let spans = match &branch.differential {
+            Some(differential) => differential.on_plane(ray, sp.p, sp.geometric_normal),
+            None if textured => {
+                camera.approximate_footprint(sp.p, sp.geometric_normal, branch.spacing)
+            }
+            None => None,
+        }?;
+        surface_footprint(self.scene, self.accel, hit, sp, spans)
+    }
+}
+
+/// The differentials of the ray mirrored at `sp` into `mirror` (the incoming ray along unit
+/// `d`, with the branch's differentials): about the shading normal, with its changes, or about
+/// the face's where [`Tracer`] fell back to it.
+fn mirrored(branch: &Branch, sp: &SurfacePoint, d: Vec3, mirror: Vec3) -> Option<RayDifferential> {
+    let (differential, f) = (branch.differential?, sp.footprint?);
+    let n = sp.shading_normal;
+    let about_shading = mirror == d - 2.0 * d.dot(n) * n;
+    let (n, dn) = if about_shading {
+        (n, (f.dndx, f.dndy))
+    } else {
+        (sp.geometric_normal, (Vec3::ZERO, Vec3::ZERO))
+    };
+    Some(differential.reflected(d, n, &f, dn))
+}
+
+/// The differentials of the ray refracted at `sp` from unit `d` into `t`, `eta` the ratio of
+/// the indices: about the geometric normal the refraction uses, which changes only on analytic
+/// surfaces (a triangle's is constant).
+fn refracted(
+    branch: &Branch,
+    sp: &SurfacePoint,
+    (d, t): (Vec3, Vec3),
+    eta: f32,
+) -> Option<RayDifferential> {
+    let (differential, f) = (branch.differential?, sp.footprint?);
+    let dn = match sp.face {
+        Some(_) => (Vec3::ZERO, Vec3::ZERO),
+        None => (f.dndx, f.dndy),
+    };
+    Some(differential.refracted((d, t.normalize_or_zero()), sp.geometric_normal, eta, &f, dn))
 }

@@ -17,6 +17,7 @@ use raio::render::render;
 use raio::sampler::{PixelFilter, SamplePattern};
 use raio::shard::Shard;
 use raio::stereo::{StereoLayout, StereoRig, anaglyph, side_by_side};
+use raio::texture::TextureFilter;
 use raio::view::ProjectionKind;
 
 /// `raio render`'s arguments: what to render, and where to write it.
@@ -227,6 +228,10 @@ pub struct JobArgs {
     /// refines every pixel). Default: the scene's `adaptive`, else off.
     #[arg(long, value_name = "THRESHOLD")]
     pub adaptive: Option<f32>,
+    /// How textures are sampled: filtered over each ray's footprint (ray differentials and a
+    /// mip pyramid), or bilinearly at the hit alone. Default: the scene's, else footprint.
+    #[arg(long, value_parser = ["footprint", "bilinear"])]
+    pub texture_filter: Option<String>,
     /// Pixel reconstruction filter when spp > 1.
     #[arg(long, value_parser = ["tent", "box"], default_value = "tent")]
     pub filter: String,
@@ -307,6 +312,10 @@ impl JobArgs {
             environment_samples: self.environment_samples,
             glossy_samples: self.glossy_samples,
             adaptive: self.adaptive,
+            texture_filter: self
+                .texture_filter
+                .as_deref()
+                .and_then(TextureFilter::from_name),
         })
     }
 }

@@ -43,7 +43,7 @@ use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
 use crate::tessellate::{
     CurvedLod, SphereLod, choose_curved_lod, choose_lod, tessellate, tessellate_curved,
 };
-use crate::trace::{RayCounts, Tracer};
+use crate::trace::RayCounts;
 use crate::window::PixelWindow;
 use clip::view_volume;
 pub use scanline::ScanCounts;
@@ -458,7 +458,7 @@ pub fn raster(
     let window = options.window(camera);
     let pool = options.thread_pool()?;
     let samples = options.samples();
-    let tracer = Tracer::new(scene, accel, options.max_depth).with_seed(options.seed);
+    let tracer = options.tracer(scene, accel, camera);
     let (film, stats) = pool.install(|| {
         let (zbuffer, mut stats) = draw(scene, camera, window, &samples, raster_options);
         let start = Instant::now();

@@ -24,7 +24,7 @@ use crate::light::{Attenuation, Light};
 use crate::limits::DEFAULT_MAX_DEPTH;
 use crate::material::{Material, Shading};
 use crate::sampler::SamplePattern;
-use crate::texture::Texture;
+use crate::texture::{Texture, TextureFilter};
 use crate::view::FRAMING_DIRECTION;
 
 pub use hit::{Hit, PrimRef};
@@ -114,6 +114,8 @@ pub struct Settings {
     pub environment: Option<Environment>,
     /// Adaptive anti-aliasing threshold, if the scene states one.
     pub adaptive: Option<f32>,
+    /// How textures are sampled, if the scene states it.
+    pub texture_filter: Option<TextureFilter>,
     /// From the scene's centre towards the eye of the view framed when it has no camera.
     pub framing_direction: Vec3,
 }
@@ -134,6 +136,7 @@ impl Default for Settings {
             glossy_samples: DEFAULT_GLOSSY_SAMPLES,
             environment: None,
             adaptive: None,
+            texture_filter: None,
             framing_direction: FRAMING_DIRECTION,
         }
     }

@@ -7,13 +7,13 @@ use std::io::Cursor;
 use glam::Vec4;
 use gltf::json::{
     self,
-    texture::{MagFilter, WrappingMode},
+    texture::{MagFilter, MinFilter, WrappingMode},
     validation::Checked,
 };
 use image::{DynamicImage, ImageReader, Limits};
 
 use super::{Loader, Res, uri};
-use crate::texture::{Filter, Texture, Wrap, srgb_to_linear};
+use crate::texture::{Filter, MipFilter, Texture, Wrap, srgb_to_linear};
 
 /// Largest accepted image side, in pixels.
 const MAX_SIDE: u32 = 16_384;
@@ -22,7 +22,7 @@ const MAX_SIDE: u32 = 16_384;
 const MAX_PIXELS: u64 = 256 * 1024 * 1024;
 
 /// What makes two scene textures identical: the image and the sampler settings.
-pub(super) type ImageKey = (usize, Wrap, Wrap, Filter);
+pub(super) type ImageKey = (usize, Wrap, Wrap, Filter, MipFilter);
 
 fn wrap(mode: Checked<WrappingMode>) -> Wrap {
     match mode {
@@ -103,7 +103,16 @@ impl Loader<'_> {
             Some(Checked::Valid(MagFilter::Nearest)) => Filter::Nearest,
             _ => Filter::Bilinear,
         };
-        let key = (image, wrap_u, wrap_v, filter);
+        // Minification always filters over the footprint (a file without mipmaps in its
+        // minification filter still asks for a picture, not for aliasing); `*_MIPMAP_NEAREST`
+        // keeps to one level.
+        let mip_filter = match sampler.and_then(|s| s.min_filter) {
+            Some(Checked::Valid(
+                MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest,
+            )) => MipFilter::Nearest,
+            _ => MipFilter::Linear,
+        };
+        let key = (image, wrap_u, wrap_v, filter, mip_filter);
         let scene_index = if let Some(&(_, t)) = self.image_cache.iter().find(|(k, _)| *k == key) {
             t
         } else {
@@ -119,6 +128,7 @@ impl Loader<'_> {
             texture.wrap_u = wrap_u;
             texture.wrap_v = wrap_v;
             texture.filter = filter;
+            texture.mip_filter = mip_filter;
             let t = self.scene.textures.len();
             self.scene.textures.push(texture);
             self.image_cache.push((key, t));
@@ -170,7 +180,7 @@ impl Loader<'_> {
         Ok((sum / count).as_vec4())
     }
 
-    /// Decodes glTF image `index` into a texture (repeat, bilinear).
+    /// Decodes glTF image `index` into a texture (repeat, bilinear, trilinear) with its pyramid.
     fn decode_image(&self, index: usize) -> Res<Texture> {
         let (label, bytes) = self.image_bytes(index)?;
         let image = &self.root.images[index];
@@ -180,15 +190,7 @@ impl Loader<'_> {
             .clone()
             .or_else(|| image.uri.as_deref().map(uri::shown))
             .unwrap_or_else(|| format!("image {index}"));
-        Ok(Texture {
-            name,
-            width: decoded.0,
-            height: decoded.1,
-            texels: decoded.2,
-            wrap_u: Wrap::Repeat,
-            wrap_v: Wrap::Repeat,
-            filter: Filter::Bilinear,
-        })
+        Ok(Texture::new(name, decoded.0, decoded.1, decoded.2))
     }
 }
 

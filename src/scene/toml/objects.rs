@@ -8,7 +8,7 @@ use super::{Builder, area_light, non_negative, paths, positive, reject, unit};
 use crate::light::{Light, LightKind};
 use crate::material::{Dielectric, Material, Model};
 use crate::scene::{Plane, Sphere};
-use crate::texture::{Filter, Texture, Wrap, srgb_to_linear};
+use crate::texture::{Texture, srgb_to_linear};
 
 /// Default inner cone angle of a spot light, degrees.
 pub const DEFAULT_INNER_ANGLE: f32 = 0.0;
@@ -162,15 +162,9 @@ impl Builder<'_> {
                 )
             })
             .collect();
-        self.scene.textures.push(Texture {
-            name: file.to_string(),
-            width,
-            height,
-            texels,
-            wrap_u: Wrap::Repeat,
-            wrap_v: Wrap::Repeat,
-            filter: Filter::Bilinear,
-        });
+        self.scene
+            .textures
+            .push(Texture::new(file.to_string(), width, height, texels));
         let i = self.scene.textures.len() - 1;
         self.textures.insert(path, i);
         Ok(i)

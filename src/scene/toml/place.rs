@@ -152,15 +152,7 @@ mod tests {
                     ..Material::default()
                 },
             ],
-            textures: vec![Texture {
-                name: "t".into(),
-                width: 1,
-                height: 1,
-                texels: vec![Vec4::ONE],
-                wrap_u: Default::default(),
-                wrap_v: Default::default(),
-                filter: Default::default(),
-            }],
+            textures: vec![Texture::new("t".into(), 1, 1, vec![Vec4::ONE])],
             lights: vec![Light {
                 name: "l".into(),
                 kind: LightKind::Spot {

@@ -180,6 +180,7 @@ pub struct RenderTable {
     pub shadows: Option<bool>,
     pub pattern: Option<SamplePattern>,
     pub adaptive: Option<Num>,
+    pub texture_filter: Option<crate::texture::TextureFilter>,
 }
 
 /// The `projection` names.

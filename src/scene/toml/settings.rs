@@ -91,6 +91,7 @@ pub fn settings(table: Option<RenderTable>) -> Result<Settings, String> {
         framing_direction: FRAMING_DIRECTION,
         // `[environment]` is its own table (see `environment.rs`).
         environment: None,
+        texture_filter: t.texture_filter,
         adaptive: match t.adaptive.map(|n| n.0) {
             Some(a) if !(a.is_finite() && (0.0..=3.0).contains(&a)) => {
                 return Err(format!(

@@ -1,0 +1,155 @@
+//! Mip pyramids: each level the one above box-filtered to half its size (odd sizes by exact
+//! fractional coverage, so every level keeps the image's mean).
+
+use glam::Vec4;
+
+/// One level of a pyramid: linear RGBA texels, row-major from the top row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MipLevel {
+    /// Width in texels (≥ 1).
+    pub width: u32,
+    /// Height in texels (≥ 1).
+    pub height: u32,
+    /// Linear RGBA, row-major from the top row.
+    pub texels: Vec<Vec4>,
+}
+
+/// The taps that make output texel `i` of a row of `n` texels box-filtered down to `m`: output
+/// texel i covers input [i·n/m, (i+1)·n/m), each input texel weighted by the share of that span
+/// it covers. For even n these are two taps of ½ (the 2×2 box); an odd n gives up to three.
+fn box_taps(n: u32, m: u32, i: u32) -> impl Iterator<Item = (usize, f32)> {
+    let scale = f64::from(n) / f64::from(m);
+    let (lo, hi) = (f64::from(i) * scale, f64::from(i + 1) * scale);
+    let first = lo.floor() as u32;
+    let last = (hi.ceil() as u32).min(n);
+    (first..last).map(move |j| {
+        let covered = hi.min(f64::from(j + 1)) - lo.max(f64::from(j));
+        (j as usize, (covered / scale) as f32)
+    })
+}
+
+/// The size of the level below one `n` texels wide: half, rounded down, at least 1.
+fn halved(n: u32) -> u32 {
+    (n / 2).max(1)
+}
+
+impl MipLevel {
+    /// This level box-filtered to half its width and height (rounded down, at least 1 texel).
+    pub fn downsampled(&self) -> MipLevel {
+        let (w, h) = (self.width, self.height);
+        let (w2, h2) = (halved(w), halved(h));
+        // Along x, then along y: the box filter is separable.
+        let mut rows = Vec::with_capacity(w2 as usize * h as usize);
+        for y in 0..h as usize {
+            let row = &self.texels[y * w as usize..(y + 1) * w as usize];
+            for x in 0..w2 {
+                rows.push(box_taps(w, w2, x).map(|(j, k)| row[j] * k).sum::<Vec4>());
+            }
+        }
+        let mut texels = Vec::with_capacity(w2 as usize * h2 as usize);
+        for y in 0..h2 {
+            let taps: Vec<(usize, f32)> = box_taps(h, h2, y).collect();
+            for x in 0..w2 as usize {
+                let at = |j: usize| rows[j * w2 as usize + x];
+                texels.push(taps.iter().map(|&(j, k)| at(j) * k).sum::<Vec4>());
+            }
+        }
+        MipLevel {
+            width: w2,
+            height: h2,
+            texels,
+        }
+    }
+}
+
+/// The levels below a `width` × `height` image, from half its size down to 1 × 1 (empty for a
+/// single texel).
+pub fn pyramid(width: u32, height: u32, texels: &[Vec4]) -> Vec<MipLevel> {
+    let mut levels: Vec<MipLevel> = Vec::new();
+    let (mut w, mut h) = (width, height);
+    while w > 1 || h > 1 {
+        let next = match levels.last() {
+            Some(level) => level.downsampled(),
+            None => MipLevel {
+                width,
+                height,
+                texels: texels.to_vec(),
+            }
+            .downsampled(),
+        };
+        (w, h) = (next.width, next.height);
+        levels.push(next);
+    }
+    levels
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mean(texels: &[Vec4]) -> glam::DVec4 {
+        texels.iter().map(|t| t.as_dvec4()).sum::<glam::DVec4>() / texels.len() as f64
+    }
+
+    /// Every level of an odd-sized (and an even-sized) random image has the image's mean: the
+    /// box filter with fractional coverage loses and double-counts nothing. Dropping the odd
+    /// row and column instead (plain 2×2 boxes over the even part) misses the mean by far more
+    /// than the tolerance.
+    #[test]
+    fn every_level_keeps_the_mean() {
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for (w, h) in [(37u32, 23u32), (64, 16), (5, 1), (1, 9)] {
+            let texels: Vec<Vec4> = (0..w * h)
+                .map(|_| Vec4::new(next(), next(), next(), next()))
+                .collect();
+            let want = mean(&texels);
+            let levels = pyramid(w, h, &texels);
+            let last = levels.last().expect("levels");
+            assert_eq!((last.width, last.height), (1, 1));
+            for level in &levels {
+                let got = mean(&level.texels);
+                assert!(
+                    (got - want).abs().max_element() < 2e-6,
+                    "{w}x{h} level {}x{}: {got} vs {want}",
+                    level.width,
+                    level.height
+                );
+            }
+            if w % 2 == 1 && h % 2 == 1 {
+                // The naive halving of the even part.
+                let (w2, h2) = (w / 2, h / 2);
+                let naive: Vec<Vec4> = (0..w2 * h2)
+                    .map(|i| {
+                        let (x, y) = ((2 * (i % w2)) as usize, (2 * (i / w2)) as usize);
+                        let at = |dx: usize, dy: usize| texels[(y + dy) * w as usize + x + dx];
+                        (at(0, 0) + at(1, 0) + at(0, 1) + at(1, 1)) * 0.25
+                    })
+                    .collect();
+                assert!((mean(&naive) - want).abs().max_element() > 1e-4);
+            }
+        }
+    }
+
+    /// An even level is exactly the 2×2 box: each texel the mean of its four parents.
+    #[test]
+    fn even_sizes_are_the_two_by_two_box() {
+        let texels: Vec<Vec4> = (0..16).map(|i| Vec4::splat(i as f32)).collect();
+        let level = MipLevel {
+            width: 4,
+            height: 4,
+            texels,
+        }
+        .downsampled();
+        assert_eq!((level.width, level.height), (2, 2));
+        let want = [2.5, 4.5, 10.5, 12.5];
+        for (got, want) in level.texels.iter().zip(want) {
+            assert_eq!(got.x, want);
+        }
+    }
+}
