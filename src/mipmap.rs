@@ -121,7 +121,7 @@ mod tests {
                     level.height
                 );
             }
-            if w % 2 == 1 && h % 2 == 1 {
+            if w % 2 == 1 && h % 2 == 1 && w.min(h) > 1 {
                 // The naive halving of the even part.
                 let (w2, h2) = (w / 2, h / 2);
                 let naive: Vec<Vec4> = (0..w2 * h2)

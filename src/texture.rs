@@ -27,6 +27,10 @@ pub enum Filter {
     Bilinear,
 }
 
+/// The most probes a footprint is filtered by along its longer axis: footprints more elongated
+/// than this are blurred across to keep the cost bounded.
+pub const MAX_ANISOTROPY: f32 = 16.0;
+
 /// How a footprint wider than a texel picks among the pyramid's levels (glTF's minification
 /// filter: `*_MIPMAP_NEAREST` or `*_MIPMAP_LINEAR`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -180,30 +184,59 @@ impl Texture {
         self.level(0).sample(uv, self.filter)
     }
 
-    /// The pyramid level (fractional; 0 is the texture itself) whose texels are as wide as the
-    /// footprint spanned by `duv_dx` and `duv_dy`, the changes of the texture coordinates from
-    /// one pixel (sample spacing) to the next: log2 of the longer of the two, measured in
-    /// texels of the full-size image. Negative where the texture is magnified.
-    pub fn footprint_level(&self, duv_dx: Vec2, duv_dy: Vec2) -> f32 {
+    /// The footprint spanned by `duv_dx` and `duv_dy`, the changes of the texture coordinates
+    /// from one sample to the next along x and y, in texels of the full-size image: its longer
+    /// axis (as a texture-coordinate vector) and the lengths of both (longer, shorter).
+    fn footprint_axes(&self, duv_dx: Vec2, duv_dy: Vec2) -> (Vec2, f32, f32) {
         let size = Vec2::new(self.width as f32, self.height as f32);
-        let width = (duv_dx * size).length().max((duv_dy * size).length());
-        width.log2()
+        let (x, y) = ((duv_dx * size).length(), (duv_dy * size).length());
+        if x >= y {
+            (duv_dx, x, y)
+        } else {
+            (duv_dy, y, x)
+        }
     }
 
-    /// Samples the texture at `uv` filtered over the footprint of `duv_dx` and `duv_dy` (see
-    /// [`Texture::footprint_level`]): where a texel covers more than the footprint, exactly
-    /// [`Texture::sample`] (the magnification filter); where the footprint covers more, bilinear
-    /// in the level(s) of the pyramid its width picks, blended between the two around it
-    /// ([`MipFilter::Linear`], trilinear filtering) or the nearest one. A non-finite footprint
-    /// is treated as a point.
+    /// The pyramid level (fractional; 0 is the texture itself) whose texels are as wide as the
+    /// footprint of `duv_dx` and `duv_dy` is across (see [`Texture::sample_footprint`]): log2 of
+    /// its shorter axis in texels, or of the longer over [`MAX_ANISOTROPY`] where it is more
+    /// elongated than that. Negative where the texture is magnified.
+    pub fn footprint_level(&self, duv_dx: Vec2, duv_dy: Vec2) -> f32 {
+        let (_, longer, shorter) = self.footprint_axes(duv_dx, duv_dy);
+        shorter.max(longer / MAX_ANISOTROPY).log2()
+    }
+
+    /// Samples the texture at `uv` filtered over the footprint of `duv_dx` and `duv_dy`: where
+    /// a texel covers all of it, exactly [`Texture::sample`] (the magnification filter); else
+    /// the mean of probes spread evenly along the footprint's longer axis, as many as it is
+    /// longer than across (up to [`MAX_ANISOTROPY`]), each bilinear in the level(s) of the
+    /// pyramid of [`Texture::footprint_level`], blended between the two around it
+    /// ([`MipFilter::Linear`], trilinear) or from the nearest one. A non-finite footprint is
+    /// treated as a point.
     pub fn sample_footprint(&self, uv: Vec2, duv_dx: Vec2, duv_dy: Vec2) -> Vec4 {
-        let level = self.footprint_level(duv_dx, duv_dy);
-        if level.is_nan() || level <= 0.0 {
+        let (axis, longer, shorter) = self.footprint_axes(duv_dx, duv_dy);
+        if longer.is_nan() || longer <= 1.0 || !longer.is_finite() {
             return self.sample(uv);
         }
         let uv = if uv.is_finite() { uv } else { Vec2::ZERO };
-        let coarsest = self.mips.len() as f32;
-        let level = level.min(coarsest);
+        let level = shorter
+            .max(longer / MAX_ANISOTROPY)
+            .log2()
+            .clamp(0.0, self.mips.len() as f32);
+        let probes = (longer / shorter.max(f32::MIN_POSITIVE))
+            .ceil()
+            .clamp(1.0, MAX_ANISOTROPY) as u32;
+        let mut sum = Vec4::ZERO;
+        for i in 0..probes {
+            let along = (i as f32 + 0.5) / probes as f32 - 0.5;
+            sum += self.sample_level(uv + axis * along, level);
+        }
+        sum / probes as f32
+    }
+
+    /// The texture at `uv` (finite) bilinear in fractional pyramid level `level` (within the
+    /// pyramid), by the mip filter.
+    fn sample_level(&self, uv: Vec2, level: f32) -> Vec4 {
         match self.mip_filter {
             MipFilter::Nearest => self
                 .level(level.round() as usize)
