@@ -28,6 +28,7 @@ pub mod job;
 pub mod light;
 pub mod limits;
 pub mod material;
+pub mod material_textures;
 pub mod measure;
 pub mod merge;
 pub mod options;

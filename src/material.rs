@@ -57,6 +57,8 @@ pub struct Material {
 
 /// The illumination model of a material.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+// One per material, and read at every hit: a box would only add an indirection there.
+#[allow(clippy::large_enum_variant)]
 pub enum Model {
     /// The lecture's ambient + Lambert + Phong terms and k_r mirror (TOML materials).
     #[default]
@@ -78,14 +80,14 @@ pub struct MetallicRoughness {
     pub roughness: f32,
     /// Index of refraction of the dielectric: f0 = ((ior − 1)/(ior + 1))².
     pub ior: f32,
-    /// KHR_materials_specular's specularFactor (times its texture's mean alpha): the strength
-    /// of the dielectric's specular layer.
+    /// KHR_materials_specular's specularFactor (times its texture's alpha at a point): the
+    /// strength of the dielectric's specular layer.
     pub specular: f32,
-    /// KHR_materials_specular's specularColorFactor (times its texture's mean colour): tints
-    /// the dielectric's f0.
+    /// KHR_materials_specular's specularColorFactor (times its texture's colour at a point):
+    /// tints the dielectric's f0.
     pub specular_color: Vec3,
     /// The share of the diffuse base that KHR_materials_transmission turns into transmission
-    /// (traced through `dielectric`).
+    /// (traced through `dielectric`; times its texture's red channel at a point).
     pub transmission: f32,
     /// emissiveFactor × emissive strength: radiance emitted (times `emissive_texture`).
     pub emission: Vec3,
@@ -93,6 +95,56 @@ pub struct MetallicRoughness {
     pub emissive_texture: Option<usize>,
     /// KHR_materials_unlit: the point shows its base colour, unlit.
     pub unlit: bool,
+    /// The textures read at every hit besides the base-colour and emissive ones.
+    pub maps: Maps,
+}
+
+/// A texture a glTF material reads at every hit: the scene texture and which of the mesh's
+/// `map_texcoords` arrays addresses it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Map {
+    /// Index into `Scene::textures` (linear texels).
+    pub texture: usize,
+    /// Index into the hit mesh's `Mesh::map_texcoords`.
+    pub texcoords: usize,
+}
+
+/// How many kinds of per-hit map a material has (the fields of [`Maps`]): the most texture
+/// coordinate arrays they can need.
+pub const MAP_KINDS: usize = 6;
+
+/// A material's per-hit textures (normal, occlusion, metallic-roughness, specular,
+/// transmission); `None` where it has none.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Maps {
+    /// normalTexture with its scale: the tangent-space normal (2·rgb − 1)·(scale, scale, 1).
+    pub normal: Option<(Map, f32)>,
+    /// occlusionTexture with its strength: light from all around times 1 + strength·(R − 1).
+    pub occlusion: Option<(Map, f32)>,
+    /// metallicRoughnessTexture: roughness (G) and metallic (B) scale their factors.
+    pub metallic_roughness: Option<Map>,
+    /// KHR_materials_specular's specularTexture: its alpha scales specularFactor.
+    pub specular: Option<Map>,
+    /// KHR_materials_specular's specularColorTexture (sRGB): its colour scales the factor.
+    pub specular_color: Option<Map>,
+    /// KHR_materials_transmission's transmissionTexture: its red channel scales the share.
+    pub transmission: Option<Map>,
+}
+
+impl Maps {
+    /// Every map that is set, for validation.
+    pub fn all(&self) -> impl Iterator<Item = Map> {
+        [
+            self.normal.map(|(m, _)| m),
+            self.occlusion.map(|(m, _)| m),
+            self.metallic_roughness,
+            self.specular,
+            self.specular_color,
+            self.transmission,
+        ]
+        .into_iter()
+        .flatten()
+    }
 }
 
 impl Default for MetallicRoughness {
@@ -109,6 +161,7 @@ impl Default for MetallicRoughness {
             emission: Vec3::ZERO,
             emissive_texture: None,
             unlit: false,
+            maps: Maps::default(),
         }
     }
 }

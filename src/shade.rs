@@ -12,7 +12,8 @@ use glam::Vec3;
 
 use crate::brdf;
 use crate::light::{Attenuation, Light, LightKind};
-use crate::material::{Material, MetallicRoughness, Model, Shading};
+use crate::material::{Dielectric, Material, MetallicRoughness, Model, Shading};
+use crate::material_textures;
 use crate::ray::Ray;
 use crate::sampler::PixelRng;
 use crate::scene::Scene;
@@ -103,12 +104,28 @@ fn light_weights(
 
 /// The base colour factor at the point: texture × vertex colour.
 pub fn base_color(scene: &Scene, sp: &SurfacePoint) -> Vec3 {
+    material_textures::base_color(&scene.textures, &scene.materials[sp.material], sp.uv)
+        * sp.vertex_color
+}
+
+/// A glTF material's parameters at `sp`: `m` with its textures read there.
+pub fn parameters_at(scene: &Scene, sp: &SurfacePoint, m: &MetallicRoughness) -> MetallicRoughness {
+    material_textures::parameters_at(&scene.textures, m, &sp.map_uvs)
+}
+
+/// The transparent medium at `sp`, if its material has one: a glTF material's transmission
+/// colour scaled by its transmission texture there.
+pub fn glass_at(scene: &Scene, sp: &SurfacePoint) -> Option<Dielectric> {
     let material = &scene.materials[sp.material];
-    let texel = match (material.base_color_texture, sp.uv) {
-        (Some(t), Some(uv)) => scene.textures[t].sample(uv).truncate(),
-        _ => Vec3::ONE,
+    let glass = material.dielectric?;
+    let Some(m) = material.gltf() else {
+        return Some(glass);
     };
-    texel * sp.vertex_color
+    let scale = material_textures::transmission(&scene.textures, m, &sp.map_uvs);
+    Some(Dielectric {
+        transmission: glass.transmission * scale,
+        ..glass
+    })
 }
 
 /// The shadow ray from `sp` towards `target`. Smoothly shaded triangles start it from
@@ -215,17 +232,10 @@ fn environment_light(
     seen
 }
 
-/// The light a glTF material emits at `sp`: emissiveFactor × strength × the emissive texture.
-pub fn emission(scene: &Scene, sp: &SurfacePoint, m: &MetallicRoughness) -> Vec3 {
-    match (m.emissive_texture, sp.emissive_uv) {
-        (Some(t), Some(uv)) => m.emission * scene.textures[t].sample(uv).truncate(),
-        _ => m.emission,
-    }
-}
-
 /// The local intensity at `sp` of a glTF material `m`: its emission, the ambient term as an
 /// unoccluded uniform radiance (the diffuse albedo plus the mirror's Fresnel weight), every
-/// light through the spec's BRDF, and the environment on the diffuse lobe.
+/// light through the spec's BRDF, and the environment on the diffuse lobe; the occlusion map
+/// darkens the ambient term and the environment, never a light.
 fn shade_metallic_roughness(
     scene: &Scene,
     sp: &SurfacePoint,
@@ -235,10 +245,12 @@ fn shade_metallic_roughness(
     mut light_through: impl FnMut(&Ray, Occlusion) -> Vec3,
 ) -> Vec3 {
     let base = m.base_color * base_color(scene, sp);
-    let mut color = emission(scene, sp, m);
+    let mut color = material_textures::emission(&scene.textures, m, sp.emissive_uv);
     if m.unlit {
         return color + base;
     }
+    let m = &parameters_at(scene, sp, m);
+    let occlusion = material_textures::occlusion(&scene.textures, m, &sp.map_uvs);
     let settings = &scene.settings;
     let n = sp.shading_normal;
     let to_viewer = viewer.position - sp.p;
@@ -248,7 +260,7 @@ fn shade_metallic_roughness(
     let n_dot_v = n.dot(v).max(0.0);
     if settings.ambient != Vec3::ZERO {
         let albedo = brdf::diffuse_albedo(m, base, n_dot_v) + brdf::mirror_weight(m, base, n_dot_v);
-        color += settings.ambient * albedo;
+        color += settings.ambient * albedo * occlusion;
     }
     for_each_emitter(scene, sp, rng, |emitter| {
         let (l, light_distance) = emitter.target.from(sp.p);
@@ -268,7 +280,8 @@ fn shade_metallic_roughness(
     });
     let diffuse = brdf::diffuse_albedo(m, base, n_dot_v);
     if diffuse.max_element() > 0.0 {
-        color += diffuse * environment_light(scene, sp, n, true, rng, &mut light_through);
+        color +=
+            diffuse * occlusion * environment_light(scene, sp, n, true, rng, &mut light_through);
     }
     color
 }

@@ -1,8 +1,10 @@
 //! The full description of a hit surface point — position with its error bound, normals, texture
 //! coordinates, colour — computed only for the hit that shading actually uses.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 
+use crate::material::MAP_KINDS;
+use crate::material_textures::tangent_space_normal;
 use crate::ray::Ray;
 use crate::robust::gamma;
 use crate::scene::Scene;
@@ -35,6 +37,8 @@ pub struct SurfacePoint {
     pub uv: Option<Vec2>,
     /// The emissive texture's coordinates, when a glTF material has one.
     pub emissive_uv: Option<Vec2>,
+    /// The coordinates of a glTF material's per-hit maps (see `Mesh::map_texcoords`).
+    pub map_uvs: [Option<Vec2>; MAP_KINDS],
     /// Vertex colour, white when the mesh has none.
     pub vertex_color: Vec3,
     /// Index into `Scene::materials`.
@@ -80,6 +84,44 @@ impl SurfacePoint {
     }
 }
 
+/// A mapped normal is kept at least this cosine from the plane the viewer sees it edge-on in
+/// (≈ 87°): a texel tilted past it would face away from the viewer and shade black.
+pub const MAPPED_NORMAL_MIN_COS: f32 = 0.05;
+
+/// The normal a normal map's tangent-space normal `local` gives at a point with barycentrics
+/// `b` of a triangle with corner tangents `corners` and shading normal `n`:
+/// normalize(T·x + B·y + N·z), T made perpendicular to N and B = w·(N × T). Where it would face
+/// away from the viewer (`to_viewer`, on the side of `geometric` the ray came from), it is
+/// turned towards the viewer in the plane of both until its cosine is
+/// [`MAPPED_NORMAL_MIN_COS`].
+fn mapped_normal(
+    corners: [Vec4; 3],
+    b: [f32; 3],
+    n: Vec3,
+    local: Vec3,
+    geometric: Vec3,
+    to_viewer: Vec3,
+) -> Vec3 {
+    let t = weighted(corners.map(|c| c.truncate()), b);
+    let t = (t - n * n.dot(t)).normalize_or(n.any_orthonormal_vector());
+    let w = weighted(corners.map(|c| c.w), b);
+    let bitangent = if w < 0.0 { -n.cross(t) } else { n.cross(t) };
+    let mapped = (t * local.x + bitangent * local.y + n * local.z).normalize_or(n);
+    // The viewer's side of the surface.
+    let v = if geometric.dot(to_viewer) < 0.0 {
+        -to_viewer
+    } else {
+        to_viewer
+    };
+    let cos = mapped.dot(v);
+    if cos >= MAPPED_NORMAL_MIN_COS {
+        return mapped;
+    }
+    let across = (mapped - cos * v).normalize_or(geometric);
+    let sin = (1.0 - MAPPED_NORMAL_MIN_COS * MAPPED_NORMAL_MIN_COS).sqrt();
+    (sin * across + MAPPED_NORMAL_MIN_COS * v).normalize_or(n)
+}
+
 /// True when `material` samples a texture (only then are texture coordinates worth computing).
 fn textured(scene: &Scene, material: usize) -> bool {
     let m = &scene.materials[material];
@@ -113,6 +155,23 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 None => [geometric_normal; 3],
             };
             let shading_normal = weighted(normals, b).normalize_or(geometric_normal);
+            let mut map_uvs = [None; MAP_KINDS];
+            for (slot, uv) in map_uvs.iter_mut().zip(&mesh.map_texcoords) {
+                *slot = Some(weighted(idx.map(|i| uv[i]), b));
+            }
+            let material = scene.materials[mesh.material].gltf();
+            let local = material.and_then(|m| tangent_space_normal(&scene.textures, m, &map_uvs));
+            let shading_normal = match (local, &mesh.tangents) {
+                (Some(local), Some(tangents)) => mapped_normal(
+                    tangents[triangle],
+                    b,
+                    shading_normal,
+                    local,
+                    geometric_normal,
+                    -ray.dir.normalize_or(Vec3::Z),
+                ),
+                _ => shading_normal,
+            };
             SurfacePoint {
                 p,
                 p_error,
@@ -126,6 +185,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                     .emissive_texcoords
                     .as_ref()
                     .map(|uv| weighted(idx.map(|i| uv[i]), b)),
+                map_uvs,
                 vertex_color: mesh
                     .colors
                     .as_ref()
@@ -160,6 +220,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 shading_normal: normal,
                 uv,
                 emissive_uv: uv,
+                map_uvs: [None; MAP_KINDS],
                 vertex_color: Vec3::ONE,
                 material: s.material,
                 face: None,
@@ -182,6 +243,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 shading_normal: normal,
                 uv: textured(scene, c.material).then(|| point.uv.as_vec2()),
                 emissive_uv: textured(scene, c.material).then(|| point.uv.as_vec2()),
+                map_uvs: [None; MAP_KINDS],
                 vertex_color: Vec3::ONE,
                 material: c.material,
                 face: None,
@@ -206,6 +268,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 shading_normal: plane.normal,
                 uv,
                 emissive_uv: uv,
+                map_uvs: [None; MAP_KINDS],
                 vertex_color: Vec3::ONE,
                 material: plane.material,
                 face: None,

@@ -16,7 +16,7 @@ use crate::ray::Ray;
 use crate::sampler::{PixelRng, jittered_grid};
 use crate::scene::Hit;
 use crate::scene::Scene;
-use crate::shade::{Occlusion, Viewer, base_color, shade};
+use crate::shade::{Occlusion, Viewer, base_color, glass_at, parameters_at, shade};
 use crate::surface::{SurfacePoint, surface_point};
 use crate::visibility::Visibility;
 
@@ -226,7 +226,7 @@ impl<V: Visibility> Tracer<'_, V> {
                 return filter;
             };
             let sp = surface_point(self.scene, self.accel, &ray, &hit);
-            let Some(glass) = self.scene.materials[sp.material].dielectric else {
+            let Some(glass) = glass_at(self.scene, &sp) else {
                 return Vec3::ZERO;
             };
             filter *= glass.transmission;
@@ -295,7 +295,7 @@ impl<V: Visibility> Tracer<'_, V> {
                 d - 2.0 * d.dot(n) * n
             }
         };
-        if let Some(glass) = material.dielectric {
+        if let Some(glass) = glass_at(self.scene, &sp) {
             if !deeper {
                 return color;
             }
@@ -367,6 +367,7 @@ impl<V: Visibility> Tracer<'_, V> {
             }
             Model::MetallicRoughness(m) if !m.unlit => {
                 let base = m.base_color * base_color(self.scene, &sp);
+                let m = &parameters_at(self.scene, &sp, m);
                 if m.roughness <= MIRROR_ROUGHNESS {
                     // A smooth surface mirrors by its Fresnel weight at H = N.
                     let n_dot_v = (-d).dot(sp.shading_normal).max(0.0);

@@ -18,26 +18,7 @@ use raio::texture::linear_to_srgb;
 use raio::trace::{RayCounts, Tracer};
 use raio::view::framing_camera_along;
 
-/// Appendix B's f(v, l) in f64, from the spec's formulas (no KHR_materials_specular, ior 1.5).
-fn spec_brdf(base: DVec3, metallic: f64, roughness: f64, n: DVec3, v: DVec3, l: DVec3) -> DVec3 {
-    let alpha = roughness * roughness;
-    let a2 = alpha * alpha;
-    let h = (v + l).normalize();
-    let (nl, nv, nh, vh, hl) = (n.dot(l), n.dot(v), n.dot(h), v.dot(h), h.dot(l));
-    let d = a2 / (PI * (nh * nh * (a2 - 1.0) + 1.0).powi(2));
-    let g1 = |c: f64| 1.0 / (c.abs() + (a2 + (1.0 - a2) * c * c).sqrt());
-    let vis = if hl > 0.0 && vh > 0.0 {
-        g1(nl) * g1(nv)
-    } else {
-        0.0
-    };
-    let specular = vis * d;
-    let schlick = |f0: DVec3| f0 + (DVec3::ONE - f0) * (1.0 - vh.abs()).powi(5);
-    let metal = schlick(base) * specular;
-    let fr = schlick(DVec3::splat(0.04));
-    let dielectric = (DVec3::ONE - fr) * base / PI + fr * specular;
-    dielectric.lerp(metal, metallic)
-}
+use common::appendix_b::spec_brdf;
 
 fn gltf_material(base: Vec3, metallic: f32, roughness: f32) -> Material {
     Material::metallic_roughness(
@@ -166,14 +147,7 @@ fn square_gltf(dir: &std::path::Path, material: &str, light: Option<([f32; 3], f
         "KHR_lights_punctual"
     ]);
     if let Some((at, candela)) = light {
-        json["extensions"] = serde_json::json!({"KHR_lights_punctual": {"lights": [
-            {"type": "point", "intensity": candela, "color": [1.0, 1.0, 1.0]}]}});
-        json["nodes"]
-            .as_array_mut()
-            .unwrap()
-            .push(serde_json::json!({"translation": at,
-                "extensions": {"KHR_lights_punctual": {"light": 0}}}));
-        json["scenes"][0]["nodes"] = serde_json::json!([0, 1]);
+        common::gltf_files::add_point_light(&mut json, at, candela);
     }
     let path = dir.join("square.gltf");
     std::fs::write(&path, json.to_string()).unwrap();

@@ -12,7 +12,7 @@ pub mod toml;
 
 use std::path::Path;
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 
 use crate::bounds::Bounds;
 use crate::camera::CameraSpec;
@@ -46,6 +46,13 @@ pub struct Mesh {
     pub texcoords: Option<Vec<Vec2>>,
     /// The texture coordinates of a glTF material's emissive texture (only kept when it has one).
     pub emissive_texcoords: Option<Vec<Vec2>>,
+    /// The texture coordinates of a glTF material's per-hit maps (normal, occlusion,
+    /// metallic-roughness...), one array per distinct TEXCOORD set and transform they use, in
+    /// the order their [`crate::material::Map::texcoords`] count.
+    pub map_texcoords: Vec<Vec<Vec2>>,
+    /// Unit tangents (xyz, world space) with the bitangent's handedness w (B = w·(N × T)) at
+    /// each triangle's three corners, for a normal-mapped glTF material.
+    pub tangents: Option<Vec<[Vec4; 3]>>,
     /// Linear vertex colours multiplying the material's colours.
     pub colors: Option<Vec<Vec3>>,
     /// Index into `Scene::materials`.
@@ -265,13 +272,23 @@ impl Scene {
                     mesh.name
                 ));
             }
-            let bad_uv = |uv: &Option<Vec<Vec2>>| {
-                uv.as_ref()
-                    .is_some_and(|uv| !attribute_ok(uv.len()) || uv.iter().any(|v| !v.is_finite()))
-            };
-            if bad_uv(&mesh.texcoords) || bad_uv(&mesh.emissive_texcoords) {
+            let bad_uvs =
+                |uv: &[Vec2]| !attribute_ok(uv.len()) || uv.iter().any(|v| !v.is_finite());
+            let bad_uv = |uv: &Option<Vec<Vec2>>| uv.as_deref().is_some_and(bad_uvs);
+            if bad_uv(&mesh.texcoords)
+                || bad_uv(&mesh.emissive_texcoords)
+                || mesh.map_texcoords.iter().any(|uv| bad_uvs(uv))
+            {
                 return Err(format!(
                     "mesh '{}': texture coordinates are missing or not finite",
+                    mesh.name
+                ));
+            }
+            if let Some(t) = &mesh.tangents
+                && (t.len() != mesh.triangles.len() || t.iter().flatten().any(|v| !v.is_finite()))
+            {
+                return Err(format!(
+                    "mesh '{}': tangents are missing or not finite",
                     mesh.name
                 ));
             }
@@ -330,11 +347,17 @@ impl Scene {
                         .all(unit)
                     && g.ior.is_finite()
                     && g.ior >= 1.0
-                    && g.emissive_texture.is_none_or(|t| t < self.textures.len());
+                    && g.emissive_texture.is_none_or(|t| t < self.textures.len())
+                    && g.maps.all().all(|map| map.texture < self.textures.len())
+                    && [g.maps.normal, g.maps.occlusion]
+                        .iter()
+                        .flatten()
+                        .all(|(_, factor)| factor.is_finite());
                 if !valid {
                     return Err(format!(
                         "material '{}': a glTF material needs finite colours ≥ 0, metallic, \
-                         roughness, specular and transmission in [0, 1] and ior ≥ 1",
+                         roughness, specular and transmission in [0, 1], ior ≥ 1, finite map \
+                         scales and existing textures",
                         m.name
                     ));
                 }

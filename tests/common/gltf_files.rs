@@ -74,3 +74,16 @@ pub fn triangle_glb() -> Vec<u8> {
     let bin = triangle_bin(TRIANGLE, [0, 1, 2]);
     glb(&triangle_json(None, bin.len()), &bin)
 }
+
+/// Adds a white KHR_lights_punctual point light of `candela` at `at` to a one-node glTF file's
+/// JSON, on a node of its own in scene 0.
+pub fn add_point_light(json: &mut serde_json::Value, at: [f32; 3], candela: f32) {
+    json["extensions"] = serde_json::json!({"KHR_lights_punctual": {"lights": [
+        {"type": "point", "intensity": candela, "color": [1.0, 1.0, 1.0]}]}});
+    json["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({"translation": at,
+            "extensions": {"KHR_lights_punctual": {"light": 0}}}));
+    json["scenes"][0]["nodes"] = serde_json::json!([0, 1]);
+}

@@ -1,6 +1,7 @@
 //! Small scene builders shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod appendix_b;
 pub mod gltf_files;
 pub mod knot;
 

@@ -8,7 +8,7 @@
 
 use std::borrow::Cow;
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use gltf::json::{
     self,
     accessor::{ComponentType, GenericComponentType, IndexComponentType, Type, sparse::Sparse},
@@ -330,13 +330,38 @@ pub fn read_normals(
         root,
         buffers,
         index,
-        |e| match e.component {
-            ComponentType::F32 => true,
-            ComponentType::I8 | ComponentType::I16 => e.normalized,
-            _ => false,
-        },
+        float_or_snorm,
         "float, or normalized byte or short (KHR_mesh_quantization)",
     )
+}
+
+/// Whether a normal or tangent accessor's components are float or (KHR_mesh_quantization)
+/// normalized signed byte or short.
+fn float_or_snorm(e: &Elements) -> bool {
+    match e.component {
+        ComponentType::F32 => true,
+        ComponentType::I8 | ComponentType::I16 => e.normalized,
+        _ => false,
+    }
+}
+
+/// Reads a TANGENT accessor: VEC4 (xyz and the handedness w) of float, or
+/// (KHR_mesh_quantization) of normalized byte or short.
+pub fn read_tangents(
+    root: &json::Root,
+    buffers: &Buffers,
+    index: usize,
+) -> Result<Vec<Vec4>, String> {
+    let (e, kind) = elements(root, buffers, index)?;
+    if kind != Type::Vec4 || !float_or_snorm(&e) {
+        return Err(format!(
+            "accessor {index} is {} {}, expected VEC4 of float, or normalized byte or short \
+             (KHR_mesh_quantization)",
+            component_name(e.component, e.normalized),
+            type_name(kind)
+        ));
+    }
+    Ok(e.floats::<4>().into_iter().map(Vec4::from_array).collect())
 }
 
 /// Whether a texture-coordinate or colour accessor's components are float or normalized

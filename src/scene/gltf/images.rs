@@ -1,6 +1,8 @@
-//! Base-colour textures: PNG, JPEG and WebP (EXT_texture_webp) images decoded from files, data: URIs or buffer views, to linear RGBA.
+//! Material textures: PNG, JPEG and WebP (EXT_texture_webp) images decoded from files, data: URIs or buffer views, to linear RGBA.
 //!
-//! Each image is decoded once; textures that share it with other sampler settings copy its texels.
+//! Colour textures (base colour, emissive, specular colour) are decoded from sRGB, the others
+//! (normal, occlusion, metallic-roughness...) read as stored. Each image is decoded once per
+//! encoding; textures that share it with other sampler settings copy its texels.
 
 use std::io::Cursor;
 
@@ -21,8 +23,9 @@ const MAX_SIDE: u32 = 16_384;
 /// Largest accepted image area, in pixels (256 Mpx).
 const MAX_PIXELS: u64 = 256 * 1024 * 1024;
 
-/// What makes two scene textures identical: the image and the sampler settings.
-pub(super) type ImageKey = (usize, Wrap, Wrap, Filter);
+/// What makes two scene textures identical: the image, its encoding (sRGB or linear) and the
+/// sampler settings.
+pub(super) type ImageKey = (usize, bool, Wrap, Wrap, Filter);
 
 fn wrap(mode: Checked<WrappingMode>) -> Wrap {
     match mode {
@@ -74,10 +77,11 @@ pub(super) fn texture_images(root: &json::Root) -> (Vec<Option<usize>>, Vec<Stri
 }
 
 impl Loader<'_> {
-    /// The scene texture for glTF texture `index`, decoding its image on first use; `None` for a
-    /// texture without an image raio can decode.
-    pub(super) fn texture(&mut self, index: usize) -> Res<Option<usize>> {
-        if let Some(&(_, t)) = self.texture_cache.iter().find(|(k, _)| *k == index) {
+    /// The scene texture for glTF texture `index`, its colour decoded from sRGB when `srgb` is
+    /// set, decoding its image on first use; `None` for a texture without an image raio can
+    /// decode.
+    pub(super) fn texture(&mut self, index: usize, srgb: bool) -> Res<Option<usize>> {
+        if let Some(&(_, t)) = self.texture_cache.iter().find(|(k, _)| *k == (index, srgb)) {
             return Ok(Some(t));
         }
         let root = self.root;
@@ -103,18 +107,18 @@ impl Loader<'_> {
             Some(Checked::Valid(MagFilter::Nearest)) => Filter::Nearest,
             _ => Filter::Bilinear,
         };
-        let key = (image, wrap_u, wrap_v, filter);
+        let key = (image, srgb, wrap_u, wrap_v, filter);
         let scene_index = if let Some(&(_, t)) = self.image_cache.iter().find(|(k, _)| *k == key) {
             t
         } else {
             let decoded_before = self
                 .image_cache
                 .iter()
-                .find(|(k, _)| k.0 == image)
+                .find(|(k, _)| (k.0, k.1) == (image, srgb))
                 .and_then(|&(_, t)| self.scene.textures.get(t).cloned());
             let mut texture = match decoded_before {
                 Some(texture) => texture,
-                None => self.decode_image(image)?,
+                None => self.decode_image(image, srgb)?,
             };
             texture.wrap_u = wrap_u;
             texture.wrap_v = wrap_v;
@@ -124,7 +128,7 @@ impl Loader<'_> {
             self.image_cache.push((key, t));
             t
         };
-        self.texture_cache.push((index, scene_index));
+        self.texture_cache.push(((index, srgb), scene_index));
         Ok(Some(scene_index))
     }
 
@@ -150,31 +154,12 @@ impl Loader<'_> {
         Ok((label, bytes))
     }
 
-    /// The mean texel of a texture, its colour decoded from sRGB when `srgb` is set (specular
-    /// colour) and linear otherwise (metallic-roughness: roughness in green, metallic in blue;
-    /// transmission in red; specular strength in alpha). A texture without an image raio can
-    /// decode is skipped: its mean is 1, which leaves the factor it scales alone.
-    pub(super) fn mean_texel(&self, texture: usize, srgb: bool) -> Res<Vec4> {
-        if texture >= self.root.textures.len() {
-            return Err(format!("texture {texture} does not exist"));
-        }
-        let Some(image) = self.texture_images.get(texture).copied().flatten() else {
-            return Ok(Vec4::ONE);
-        };
-        let (label, bytes) = self.image_bytes(image)?;
-        let (width, height, texels) = decode(&bytes, srgb).map_err(|e| format!("{label}: {e}"))?;
-        let count = f64::from(width) * f64::from(height);
-        let sum = texels
-            .iter()
-            .fold(glam::DVec4::ZERO, |s, t| s + t.as_dvec4());
-        Ok((sum / count).as_vec4())
-    }
-
-    /// Decodes glTF image `index` into a texture (repeat, bilinear).
-    fn decode_image(&self, index: usize) -> Res<Texture> {
+    /// Decodes glTF image `index` into a texture (repeat, bilinear), its colour from sRGB when
+    /// `srgb` is set.
+    fn decode_image(&self, index: usize, srgb: bool) -> Res<Texture> {
         let (label, bytes) = self.image_bytes(index)?;
         let image = &self.root.images[index];
-        let decoded = decode(&bytes, true).map_err(|e| format!("{label}: {e}"))?;
+        let decoded = decode(&bytes, srgb).map_err(|e| format!("{label}: {e}"))?;
         let name = image
             .name
             .clone()

@@ -1,15 +1,16 @@
-//! glTF metallic-roughness materials for the spec's BRDF, with their base-colour and emissive textures.
+//! glTF metallic-roughness materials for the spec's BRDF, with their textures.
 //!
-//! baseColorFactor, metallicFactor, roughnessFactor, emissiveFactor, the base-colour and emissive
-//! textures are used per texel; a metallic-roughness map through its mean; KHR_materials_specular
-//! (factor, colour, their textures through their means), _ior, _emissive_strength and _unlit; and
-//! KHR_materials_transmission / ior / volume as a dielectric. Normal and occlusion maps, alpha and
-//! doubleSided are not yet used.
+//! baseColorFactor, metallicFactor, roughnessFactor, emissiveFactor and every texture are used
+//! per texel: base colour, emissive, normal (with its scale), occlusion (with its strength),
+//! metallic-roughness, KHR_materials_specular's two and KHR_materials_transmission's; with
+//! KHR_materials_ior, _emissive_strength and _unlit, and KHR_materials_transmission / ior /
+//! volume as a dielectric. Alpha and doubleSided are not yet used.
 
 use glam::{Vec2, Vec3};
+use gltf::json::texture::Info;
 
 use super::{Loader, Res};
-use crate::material::{Dielectric, Material, MetallicRoughness};
+use crate::material::{Dielectric, MAP_KINDS, Map, Maps, Material, MetallicRoughness};
 
 /// Which textures of a material its primitive can apply (it has their texture coordinates).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,6 +19,88 @@ pub(super) struct Textured {
     pub base: bool,
     /// The emissive texture.
     pub emissive: bool,
+    /// For each kind of per-hit map, in the order of [`Maps`]' fields, the index of the mesh's
+    /// `map_texcoords` array it reads (`None`: no such map, or not its coordinates).
+    pub maps: [Option<usize>; MAP_KINDS],
+}
+
+/// The per-hit maps' names, in the order of [`Maps`]' fields, for messages.
+const MAP_NAMES: [&str; MAP_KINDS] = [
+    "normal",
+    "occlusion",
+    "metallic-roughness",
+    "specular",
+    "specular-colour",
+    "transmission",
+];
+
+/// Which per-hit maps' texels are sRGB colours (the specular colour), in the same order.
+const MAP_IS_SRGB: [bool; MAP_KINDS] = [false, false, false, false, true, false];
+
+/// The texture coordinate arrays a primitive keeps for its material's per-hit maps.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub(super) struct MapTexcoords {
+    /// The distinct (TEXCOORD set, transform) pairs the maps read, in the order of the mesh's
+    /// `map_texcoords`.
+    pub arrays: Vec<(u32, UvTransform)>,
+    /// Which array each kind of map reads (see [`Textured::maps`]).
+    pub of_map: [Option<usize>; MAP_KINDS],
+}
+
+/// A normal or occlusion texture reference as a textureInfo, its KHR_texture_transform read
+/// from the extensions the gltf crate leaves untyped there.
+fn as_info(
+    index: gltf::json::Index<gltf::json::Texture>,
+    tex_coord: u32,
+    extensions: Option<&serde_json::Map<String, serde_json::Value>>,
+) -> Res<Info> {
+    let transform = match extensions.and_then(|e| e.get("KHR_texture_transform")) {
+        Some(value) => Some(
+            serde_json::from_value(value.clone())
+                .map_err(|e| format!("KHR_texture_transform: {e}"))?,
+        ),
+        None => None,
+    };
+    Ok(Info {
+        index,
+        tex_coord,
+        extensions: transform.map(|t| gltf::json::extensions::texture::Info {
+            texture_transform: Some(t),
+            others: Default::default(),
+        }),
+        extras: Default::default(),
+    })
+}
+
+/// The texture references of a material's per-hit maps, in the order of [`Maps`]' fields.
+fn map_infos(json: &gltf::json::Material) -> Res<[Option<Info>; MAP_KINDS]> {
+    let normal = json.normal_texture.as_ref().map(|t| {
+        as_info(
+            t.index,
+            t.tex_coord,
+            t.extensions.as_ref().map(|e| &e.others),
+        )
+    });
+    let occlusion = json.occlusion_texture.as_ref().map(|t| {
+        as_info(
+            t.index,
+            t.tex_coord,
+            t.extensions.as_ref().map(|e| &e.others),
+        )
+    });
+    let ext = json.extensions.as_ref();
+    let specular = ext.and_then(|e| e.specular.as_ref());
+    Ok([
+        normal.transpose()?,
+        occlusion.transpose()?,
+        json.pbr_metallic_roughness
+            .metallic_roughness_texture
+            .clone(),
+        specular.and_then(|s| s.specular_texture.clone()),
+        specular.and_then(|s| s.specular_color_texture.clone()),
+        ext.and_then(|e| e.transmission.as_ref())
+            .and_then(|t| t.transmission_texture.clone()),
+    ])
 }
 
 /// A texture reference's KHR_texture_transform: uv ↦ offset + R(rotation)·(scale ⊙ uv), the
@@ -111,6 +194,44 @@ impl Loader<'_> {
         json.emissive_texture.as_ref().map(texcoord_of).transpose()
     }
 
+    /// The texture coordinate arrays the per-hit maps of glTF material `material` read, on a
+    /// primitive that has the TEXCOORD sets `has_set` accepts (a map whose set it lacks is not
+    /// applied, with a warning naming `label`).
+    pub(super) fn map_texcoords(
+        &mut self,
+        material: Option<usize>,
+        has_set: impl Fn(u32) -> bool,
+        label: &str,
+    ) -> Res<MapTexcoords> {
+        let mut out = MapTexcoords::default();
+        let Some(json) = material.and_then(|m| self.root.materials.get(m)) else {
+            return Ok(out);
+        };
+        let infos = map_infos(json)?;
+        for (kind, info) in infos.iter().enumerate() {
+            let Some(info) = info else { continue };
+            let (set, transform) =
+                texcoord_of(info).map_err(|e| format!("{} texture: {e}", MAP_NAMES[kind]))?;
+            if !has_set(set) {
+                self.warn(format!(
+                    "{label}: its {} texture uses TEXCOORD_{set}, which the primitive lacks: \
+                     the texture is not applied",
+                    MAP_NAMES[kind]
+                ));
+                continue;
+            }
+            let array = match out.arrays.iter().position(|a| *a == (set, transform)) {
+                Some(i) => i,
+                None => {
+                    out.arrays.push((set, transform));
+                    out.arrays.len() - 1
+                }
+            };
+            out.of_map[kind] = Some(array);
+        }
+        Ok(out)
+    }
+
     /// The scene material for glTF material `material` (`None`: glTF's default material), with
     /// the textures `textured` allows; converted once per combination.
     pub(super) fn material(&mut self, material: Option<usize>, textured: Textured) -> Res<usize> {
@@ -154,20 +275,9 @@ impl Loader<'_> {
         if factors.iter().any(|f| !f.is_finite()) || !emission.is_finite() || strength < 0.0 {
             return Err(format!("material '{name}' has a non-finite factor"));
         }
-        let mean = |this: &Self, info: &gltf::json::texture::Info, srgb: bool| {
-            this.mean_texel(info.index.value(), srgb)
-                .map_err(|e| format!("material '{name}': {e}"))
-        };
-        // A metallic-roughness map scales the factors per texel; its mean stands in for it.
-        let (roughness_scale, metallic_scale) = match &pbr.metallic_roughness_texture {
-            Some(info) => {
-                let m = mean(self, info, false)?;
-                (m.y, m.z)
-            }
-            None => (1.0, 1.0),
-        };
-        let metallic = (pbr.metallic_factor.0 * metallic_scale).clamp(0.0, 1.0);
-        let roughness = (pbr.roughness_factor.0 * roughness_scale).clamp(0.0, 1.0);
+        // Textures scale the factors per texel (`material_textures`).
+        let metallic = pbr.metallic_factor.0.clamp(0.0, 1.0);
+        let roughness = pbr.roughness_factor.0.clamp(0.0, 1.0);
         let base = Vec3::new(r, g, b).max(Vec3::ZERO);
         let ior = ext.and_then(|e| e.ior.as_ref()).map_or(1.5, |i| i.ior.0);
         if !(ior.is_finite() && ior >= 1.0) {
@@ -175,20 +285,12 @@ impl Loader<'_> {
                 "material '{name}': KHR_materials_ior's ior must be ≥ 1, found {ior}"
             ));
         }
-        // KHR_materials_specular: the strength (alpha of its texture) and colour (sRGB texture)
-        // of the dielectric's specular layer, textures through their means.
+        // KHR_materials_specular: the strength and colour of the dielectric's specular layer
+        // (their textures, alpha and sRGB colour, scale them per texel).
         let (specular, specular_color) = match ext.and_then(|e| e.specular.as_ref()) {
             Some(s) => {
-                let strength = match &s.specular_texture {
-                    Some(info) => mean(self, info, false)?.w,
-                    None => 1.0,
-                };
-                let colour = match &s.specular_color_texture {
-                    Some(info) => mean(self, info, true)?.truncate(),
-                    None => Vec3::ONE,
-                };
-                let factor = s.specular_factor.0 * strength;
-                let tint = Vec3::from_array(s.specular_color_factor.0) * colour;
+                let factor = s.specular_factor.0;
+                let tint = Vec3::from_array(s.specular_color_factor.0);
                 if !factor.is_finite() || !tint.is_finite() {
                     return Err(format!(
                         "material '{name}': KHR_materials_specular has a non-finite factor"
@@ -201,10 +303,13 @@ impl Loader<'_> {
         let dielectric = self.transmission(json, &name, base, metallic, ior)?;
         let emissive_texture = match (&json.emissive_texture, textured.emissive) {
             (Some(info), true) => self
-                .texture(info.index.value())
+                .texture(info.index.value(), true)
                 .map_err(|e| format!("material '{name}': {e}"))?,
             _ => None,
         };
+        let maps = self
+            .maps(json, textured)
+            .map_err(|e| format!("material '{name}': {e}"))?;
         let parameters = MetallicRoughness {
             base_color: base,
             metallic,
@@ -216,6 +321,7 @@ impl Loader<'_> {
             emission: emission.max(Vec3::ZERO),
             emissive_texture,
             unlit: ext.is_some_and(|e| e.unlit.is_some()),
+            maps,
         };
         let mut material = Material::metallic_roughness(name, parameters);
         material.dielectric = dielectric.map(|(glass, _)| glass);
@@ -223,14 +329,46 @@ impl Loader<'_> {
             && let Some(info) = &pbr.base_color_texture
         {
             material.base_color_texture = self
-                .texture(info.index.value())
+                .texture(info.index.value(), true)
                 .map_err(|e| format!("material '{}': {e}", material.name))?;
         }
         Ok(material)
     }
 
-    /// KHR_materials_transmission (factor × the mean of its texture's red channel; metals do not
-    /// transmit), with KHR_materials_ior and KHR_materials_volume: a thin wall without a volume
+    /// The per-hit maps of material `json` that `textured` lets its primitive apply.
+    fn maps(&mut self, json: &gltf::json::Material, textured: Textured) -> Res<Maps> {
+        let infos = map_infos(json)?;
+        let mut map = |kind: usize| -> Res<Option<Map>> {
+            let (Some(info), Some(texcoords)) = (&infos[kind], textured.maps[kind]) else {
+                return Ok(None);
+            };
+            let texture = self
+                .texture(info.index.value(), MAP_IS_SRGB[kind])
+                .map_err(|e| format!("{} texture: {e}", MAP_NAMES[kind]))?;
+            Ok(texture.map(|texture| Map { texture, texcoords }))
+        };
+        let scale = json.normal_texture.as_ref().map_or(1.0, |t| t.scale);
+        let strength = json
+            .occlusion_texture
+            .as_ref()
+            .map_or(1.0, |t| t.strength.0);
+        if !scale.is_finite() || !strength.is_finite() {
+            return Err(
+                "the normal texture's scale or the occlusion's strength is not finite".to_string(),
+            );
+        }
+        Ok(Maps {
+            normal: map(0)?.map(|m| (m, scale)),
+            occlusion: map(1)?.map(|m| (m, strength.clamp(0.0, 1.0))),
+            metallic_roughness: map(2)?,
+            specular: map(3)?,
+            specular_color: map(4)?,
+            transmission: map(5)?,
+        })
+    }
+
+    /// KHR_materials_transmission (its factor; metals do not transmit, and its texture's red
+    /// channel scales the share per texel), with KHR_materials_ior and KHR_materials_volume: a thin wall without a volume
     /// (glTF's default), else a refracting medium whose attenuation colour c remains after the
     /// attenuation distance d (σ = −ln c / d). `None` for an opaque material; with the glass,
     /// the share of light transmitted.
@@ -248,15 +386,7 @@ impl Loader<'_> {
         let Some(t) = ext.transmission.as_ref() else {
             return Ok(None);
         };
-        let scale = match &t.transmission_texture {
-            Some(info) => {
-                self.mean_texel(info.index.value(), false)
-                    .map_err(|e| format!("material '{name}': {e}"))?
-                    .x
-            }
-            None => 1.0,
-        };
-        let share = (t.transmission_factor.0 * scale * (1.0 - metallic)).clamp(0.0, 1.0);
+        let share = (t.transmission_factor.0 * (1.0 - metallic)).clamp(0.0, 1.0);
         if !share.is_finite() || share <= 0.0 {
             return Ok(None);
         }

@@ -20,6 +20,7 @@ mod lights;
 pub(super) mod materials;
 mod meshopt;
 mod primitives;
+mod tangents;
 mod uri;
 
 use std::path::{Path, PathBuf};
@@ -67,9 +68,9 @@ struct Loader<'a> {
     material_cache: Vec<((Option<usize>, materials::Textured), usize)>,
     /// The glTF image of each glTF texture (`None`: none raio decodes).
     texture_images: Vec<Option<usize>>,
-    /// Scene texture index by glTF texture index.
-    texture_cache: Vec<(usize, usize)>,
-    /// Scene texture index by (image, wrap u, wrap v, filter): decoded texels are reused.
+    /// Scene texture index by (glTF texture index, decoded from sRGB).
+    texture_cache: Vec<((usize, bool), usize)>,
+    /// Scene texture index by (image, sRGB, wrap u, wrap v, filter): decoded texels are reused.
     image_cache: Vec<(images::ImageKey, usize)>,
 }
 

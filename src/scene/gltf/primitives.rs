@@ -14,7 +14,7 @@ use gltf::json::{
 };
 
 use super::materials::{Textured, UvTransform};
-use super::{Loader, Res, accessor};
+use super::{Loader, Res, accessor, tangents};
 use crate::scene::Mesh;
 
 /// How a node's world matrix moves geometry.
@@ -212,6 +212,11 @@ impl Loader<'_> {
             self.emissive_texcoord(material)
                 .map_err(|e| format!("{label}: emissive texture: {e}"))?,
         );
+        let map_sets = self.map_texcoords(
+            material,
+            |set| attribute(Semantic::TexCoords(set)).is_some(),
+            label,
+        )?;
         let mut read_texcoords =
             |set: Option<(u32, UvTransform)>, what: &str| -> Res<Option<Vec<Vec2>>> {
                 let Some((set, transform)) = set else {
@@ -239,6 +244,24 @@ impl Loader<'_> {
             };
         let texcoords = read_texcoords(sets.0, "base-colour")?;
         let emissive_texcoords = read_texcoords(sets.1, "emissive")?;
+        let mut map_texcoords = Vec::with_capacity(map_sets.arrays.len());
+        for &array in &map_sets.arrays {
+            // The primitive has every set in `arrays`.
+            map_texcoords.push(read_texcoords(Some(array), "map")?.unwrap_or_default());
+        }
+        let file_tangents = match (map_sets.of_map[0], attribute(Semantic::Tangents)) {
+            // glTF 2.0 §3.7.2.1: without NORMAL the faces are flat and TANGENT is ignored.
+            (Some(_), Some(a)) if normals.is_some() => {
+                let tangents = accessor::read_tangents(root, &self.buffers, a)
+                    .map_err(|e| format!("{label}: TANGENT: {e}"))?;
+                same_count("TANGENT", tangents.len())?;
+                if let Some((i, _)) = first_non_finite(&tangents, |t| t.is_finite()) {
+                    return Err(format!("{label}: the TANGENT of vertex {i} is not finite"));
+                }
+                Some(tangents)
+            }
+            _ => None,
+        };
 
         let colors = match attribute(Semantic::Colors(0)) {
             Some(a) => {
@@ -280,10 +303,11 @@ impl Loader<'_> {
         let textured = Textured {
             base: texcoords.is_some(),
             emissive: emissive_texcoords.is_some(),
+            maps: map_sets.of_map,
         };
         let material = self.material(material, textured)?;
 
-        let positions = positions
+        let positions: Vec<Vec3> = positions
             .into_iter()
             .map(|p| placement.world.transform_point3(p))
             .collect();
@@ -308,6 +332,21 @@ impl Loader<'_> {
                 t.swap(1, 2);
             }
         }
+        let tangents = map_sets.of_map[0].map(|array| match (&file_tangents, &normals) {
+            (Some(file), Some(normals)) => tangents::from_attribute(
+                file,
+                normals,
+                &triangles,
+                Mat3::from_mat4(placement.world),
+                placement.mirrors,
+            ),
+            _ => tangents::generate(
+                &positions,
+                normals.as_deref(),
+                &map_texcoords[array],
+                &triangles,
+            ),
+        });
         Ok(Some(Mesh {
             name,
             positions,
@@ -315,6 +354,8 @@ impl Loader<'_> {
             normals,
             texcoords,
             emissive_texcoords,
+            map_texcoords,
+            tangents,
             colors,
             material,
         }))

@@ -181,6 +181,8 @@ impl Builder<'_> {
             normals: geometry.normals,
             texcoords: geometry.uvs,
             emissive_texcoords: None,
+            map_texcoords: Vec::new(),
+            tangents: None,
             colors: None,
             material,
         };

@@ -78,8 +78,20 @@ impl Transform {
                 *n = self.normal(*n);
             }
         }
-        if self.det < 0.0 {
+        let mirrors = self.det < 0.0;
+        if let Some(tangents) = &mut mesh.tangents {
+            // A mirror flips the bitangent N × T would give: the handedness turns too.
+            let handedness = if mirrors { -1.0 } else { 1.0 };
+            for t in tangents.iter_mut().flatten() {
+                let along = self.vector(t.truncate()).normalize_or(t.truncate());
+                *t = along.extend(t.w * handedness);
+            }
+        }
+        if mirrors {
             for t in &mut mesh.triangles {
+                t.swap(1, 2);
+            }
+            for t in mesh.tangents.iter_mut().flatten() {
                 t.swap(1, 2);
             }
         }
