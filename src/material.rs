@@ -221,11 +221,73 @@ impl Material {
         }
     }
 
+    /// Adds `offset` to every texture index the material holds (its scene's textures appended
+    /// after `offset` others).
+    pub fn offset_textures(&mut self, offset: usize) {
+        if let Some(t) = &mut self.base_color_texture {
+            *t += offset;
+        }
+        if let Model::MetallicRoughness(m) = &mut self.model {
+            if let Some(t) = &mut m.emissive_texture {
+                *t += offset;
+            }
+            let maps = &mut m.maps;
+            let scaled = [&mut maps.normal, &mut maps.occlusion];
+            for (map, _) in scaled.into_iter().flatten() {
+                map.texture += offset;
+            }
+            let plain = [
+                &mut maps.metallic_roughness,
+                &mut maps.specular,
+                &mut maps.specular_color,
+                &mut maps.transmission,
+            ];
+            for map in plain.into_iter().flatten() {
+                map.texture += offset;
+            }
+        }
+    }
+
     /// The metallic-roughness parameters, for glTF materials.
     pub fn gltf(&self) -> Option<&MetallicRoughness> {
         match &self.model {
             Model::MetallicRoughness(m) => Some(m),
             Model::Lecture => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offsetting_moves_every_texture_index() {
+        let map = |texture| Map {
+            texture,
+            texcoords: 0,
+        };
+        let mut material = Material::metallic_roughness(
+            "m".into(),
+            MetallicRoughness {
+                emissive_texture: Some(1),
+                maps: Maps {
+                    normal: Some((map(2), 1.0)),
+                    occlusion: Some((map(3), 1.0)),
+                    metallic_roughness: Some(map(4)),
+                    specular: Some(map(5)),
+                    specular_color: Some(map(6)),
+                    transmission: Some(map(7)),
+                },
+                ..MetallicRoughness::default()
+            },
+        );
+        material.base_color_texture = Some(0);
+        material.offset_textures(10);
+        let m = material.gltf().unwrap();
+        assert_eq!(material.base_color_texture, Some(10));
+        assert_eq!(m.emissive_texture, Some(11));
+        let moved: Vec<usize> = m.maps.all().map(|map| map.texture).collect();
+        assert_eq!(moved, (12..18).collect::<Vec<_>>());
     }
 }

@@ -70,14 +70,15 @@ fn merge(scene: &mut Scene, placed: Scene, transform: &Transform, keep: Keep, fi
     let texture_base = scene.textures.len();
     let material_of = |own: usize| keep.material.unwrap_or(own + material_base);
     for m in &mut materials {
-        if let Some(t) = &mut m.base_color_texture {
-            *t += texture_base;
-        }
+        m.offset_textures(texture_base);
     }
     for mut mesh in meshes {
         mesh.material = material_of(mesh.material);
         if keep.material.is_some() {
             mesh.texcoords = None;
+            mesh.emissive_texcoords = None;
+            mesh.map_texcoords.clear();
+            mesh.tangents = None;
         }
         transform.apply_mesh(&mut mesh);
         scene.meshes.push(mesh);
