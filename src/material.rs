@@ -86,8 +86,9 @@ pub struct MetallicRoughness {
     /// KHR_materials_specular's specularColorFactor (times its texture's colour at a point):
     /// tints the dielectric's f0.
     pub specular_color: Vec3,
-    /// The share of the diffuse base that KHR_materials_transmission turns into transmission
-    /// (traced through `dielectric`; times its texture's red channel at a point).
+    /// KHR_materials_transmission's factor (0 for an opaque material): the share of the diffuse
+    /// base turned into transmission (traced through `dielectric`) is factor × its texture's
+    /// red channel × (1 − metallic) at a point ([`crate::material_textures::parameters_at`]).
     pub transmission: f32,
     /// emissiveFactor × emissive strength: radiance emitted (times `emissive_texture`).
     pub emission: Vec3,

@@ -95,8 +95,9 @@ pub fn transmission(textures: &[Texture], m: &MetallicRoughness, uvs: &[Option<V
     map_texel(textures, m.maps.transmission, uvs).map_or(1.0, |t| t.x.clamp(0.0, 1.0))
 }
 
-/// The material's parameters at a point: `m` with metallic, roughness, specular, specular
-/// colour and transmission read from their textures.
+/// The material's parameters at a point: `m` with metallic, roughness, specular and specular
+/// colour read from their textures, and the share transmitted there (factor × texture ×
+/// (1 − metallic)).
 pub fn parameters_at(
     textures: &[Texture],
     m: &MetallicRoughness,
@@ -108,7 +109,8 @@ pub fn parameters_at(
         roughness,
         specular: specular(textures, m, uvs),
         specular_color: specular_color(textures, m, uvs),
-        transmission: (m.transmission * transmission(textures, m, uvs)).clamp(0.0, 1.0),
+        transmission: (m.transmission * transmission(textures, m, uvs) * (1.0 - metallic))
+            .clamp(0.0, 1.0),
         ..*m
     }
 }

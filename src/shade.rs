@@ -114,16 +114,20 @@ pub fn parameters_at(scene: &Scene, sp: &SurfacePoint, m: &MetallicRoughness) ->
 }
 
 /// The transparent medium at `sp`, if its material has one: a glTF material's transmission
-/// colour scaled by its transmission texture there.
+/// colour, base × the share transmitted, is per texel where a metallic-roughness or
+/// transmission texture varies the share.
 pub fn glass_at(scene: &Scene, sp: &SurfacePoint) -> Option<Dielectric> {
     let material = &scene.materials[sp.material];
     let glass = material.dielectric?;
     let Some(m) = material.gltf() else {
         return Some(glass);
     };
-    let scale = material_textures::transmission(&scene.textures, m, &sp.map_uvs);
+    if m.maps.metallic_roughness.is_none() && m.maps.transmission.is_none() {
+        return Some(glass);
+    }
+    let share = parameters_at(scene, sp, m).transmission;
     Some(Dielectric {
-        transmission: glass.transmission * scale,
+        transmission: m.base_color.clamp(Vec3::ZERO, Vec3::ONE) * share,
         ..glass
     })
 }

@@ -210,6 +210,62 @@ fn a_normal_map_gives_the_lambert_value_of_the_tilted_normal_through_tangent_and
     }
 }
 
+#[test]
+fn a_mapped_normal_facing_away_from_the_viewer_is_turned_towards_it_instead_of_shading_black() {
+    let dir = tempfile::tempdir().unwrap();
+    // 80° towards +x, seen from the −x side at 63° from the face's normal: n·v < 0.
+    let tilt = 80f64.to_radians();
+    let local = DVec3::new(tilt.sin(), 0.0, tilt.cos());
+    let texel = ((local + 1.0) / 2.0 * 255.0).round();
+    let mapped = (texel / 255.0 * 2.0 - 1.0).normalize();
+    let [r, g, b] = texel.to_array().map(|c| c as u8);
+    let material = serde_json::json!({
+        "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1.0],
+            "metallicFactor": 0.0, "roughnessFactor": 0.5},
+        "normalTexture": {"index": 0},
+        "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}}});
+    let (light, candela) = (DVec3::new(4.0, 0.0, 3.0), 50.0);
+    let map = png_rgba8(1, 1, &[[r, g, b, 255]]);
+    let scene = quad_scene(
+        dir.path(),
+        material,
+        &[map],
+        true,
+        Some((light.as_vec3().to_array(), candela as f32)),
+    );
+    let accel = Accel::build(&scene, BuildPreset::Medium);
+    let tracer = Tracer::new(&scene, &accel, 0);
+    let v = DVec3::new(-1.0, 0.0, 0.5).normalize();
+    let p = DVec3::new(0.5, 0.5, 0.0);
+    let ray = Ray::new((p + 4.0 * v).as_vec3(), (-v).as_vec3());
+    let got = tracer
+        .trace(&ray, &mut RayCounts::default())
+        .color
+        .as_dvec3();
+    // The naive shading normal faces away: the BRDF is zero there, a black texel.
+    assert!(mapped.dot(v) < 0.0);
+    let l = (light - p).normalize();
+    let m = raio::material::MetallicRoughness {
+        base_color: Vec3::splat(0.8),
+        metallic: 0.0,
+        specular: 0.0,
+        ..Default::default()
+    };
+    let naive = raio::brdf::evaluate(&m, m.base_color, mapped.as_vec3(), v.as_vec3(), l.as_vec3());
+    assert_eq!(naive, Vec3::ZERO);
+    // Turned in the plane of n and v until n·v = MAPPED_NORMAL_MIN_COS.
+    let cos = f64::from(raio::surface::MAPPED_NORMAL_MIN_COS);
+    let across = (mapped - mapped.dot(v) * v).normalize();
+    let turned = (1.0 - cos * cos).sqrt() * across + cos * v;
+    let to_light = light - p;
+    let expected = DVec3::splat(0.8) / PI * candela * turned.dot(l) / to_light.length_squared();
+    println!("got {got}, expected {expected}, the naive BRDF {naive}");
+    assert!(
+        relative(got, expected) < 1e-4,
+        "got {got}, expected {expected}"
+    );
+}
+
 /// An orthographic view along −Z over the scene's bounds, `n`×`n` rays: the colour each sees
 /// (`None`: nothing hit).
 fn front_view(scene: &Scene, n: usize) -> Vec<Option<Vec3>> {

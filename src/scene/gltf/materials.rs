@@ -317,7 +317,7 @@ impl Loader<'_> {
             ior,
             specular,
             specular_color,
-            transmission: dielectric.map_or(0.0, |(_, share)| share),
+            transmission: dielectric.map_or(0.0, |(_, factor)| factor),
             emission: emission.max(Vec3::ZERO),
             emissive_texture,
             unlit: ext.is_some_and(|e| e.unlit.is_some()),
@@ -367,11 +367,12 @@ impl Loader<'_> {
         })
     }
 
-    /// KHR_materials_transmission (its factor; metals do not transmit, and its texture's red
-    /// channel scales the share per texel), with KHR_materials_ior and KHR_materials_volume: a thin wall without a volume
-    /// (glTF's default), else a refracting medium whose attenuation colour c remains after the
-    /// attenuation distance d (σ = −ln c / d). `None` for an opaque material; with the glass,
-    /// the share of light transmitted.
+    /// KHR_materials_transmission (its factor; metals do not transmit: the share is
+    /// factor × (1 − metallic), per texel where a metallic-roughness or transmission texture
+    /// varies it), with KHR_materials_ior and KHR_materials_volume: a thin wall without a
+    /// volume (glTF's default), else a refracting medium whose attenuation colour c remains
+    /// after the attenuation distance d (σ = −ln c / d). `None` for an opaque material (no
+    /// texel transmits); with the glass (its colour at the factors), transmissionFactor.
     fn transmission(
         &self,
         json: &gltf::json::Material,
@@ -386,8 +387,14 @@ impl Loader<'_> {
         let Some(t) = ext.transmission.as_ref() else {
             return Ok(None);
         };
-        let share = (t.transmission_factor.0 * (1.0 - metallic)).clamp(0.0, 1.0);
-        if !share.is_finite() || share <= 0.0 {
+        let factor = t.transmission_factor.0;
+        let share = (factor * (1.0 - metallic)).clamp(0.0, 1.0);
+        // A metallic-roughness texture can make a texel less metallic than the factor.
+        let varies = json
+            .pbr_metallic_roughness
+            .metallic_roughness_texture
+            .is_some();
+        if !share.is_finite() || !(share > 0.0 || varies && factor > 0.0) {
             return Ok(None);
         }
         let (thin_walled, absorption) = match &ext.volume {
@@ -414,7 +421,7 @@ impl Loader<'_> {
             absorption,
             thin_walled,
         };
-        Ok(Some((glass, share)))
+        Ok(Some((glass, factor.clamp(0.0, 1.0))))
     }
 }
 
