@@ -4,6 +4,7 @@
 
 use glam::{Vec2, Vec3};
 
+use crate::material::MAP_KINDS;
 use crate::ray::Ray;
 
 /// The offset of a neighbouring ray from a ray: its origin minus the ray's, its direction minus
@@ -73,6 +74,8 @@ pub struct SurfaceFootprint {
     pub emissive_duv_dx: Vec2,
     /// The same for the emissive texture's coordinates.
     pub emissive_duv_dy: Vec2,
+    /// The same for each of the mesh's `map_texcoords` arrays (glTF materials' other maps).
+    pub map_duv: [(Vec2, Vec2); MAP_KINDS],
 }
 
 impl RayDifferential {

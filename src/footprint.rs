@@ -80,6 +80,10 @@ pub fn surface_footprint(
                 let uv = idx.map(|i| uv[i]);
                 (f.duv_dx, f.duv_dy) = (interpolated_change(uv, bx), interpolated_change(uv, by));
             }
+            for (change, uv) in f.map_duv.iter_mut().zip(&mesh.map_texcoords) {
+                let uv = idx.map(|i| uv[i]);
+                *change = (interpolated_change(uv, bx), interpolated_change(uv, by));
+            }
             if let Some(uv) = &mesh.emissive_texcoords {
                 let uv = idx.map(|i| uv[i]);
                 f.emissive_duv_dx = interpolated_change(uv, bx);
@@ -122,6 +126,7 @@ pub fn surface_footprint(
     let finite = [f.dndx, f.dndy].iter().all(|v| v.is_finite())
         && [f.duv_dx, f.duv_dy, f.emissive_duv_dx, f.emissive_duv_dy]
             .iter()
-            .all(|v| v.is_finite());
+            .all(|v| v.is_finite())
+        && f.map_duv.iter().all(|(x, y)| x.is_finite() && y.is_finite());
     finite.then_some(f)
 }

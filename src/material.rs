@@ -57,6 +57,8 @@ pub struct Material {
 
 /// The illumination model of a material.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+// One per material, and read at every hit: a box would only add an indirection there.
+#[allow(clippy::large_enum_variant)]
 pub enum Model {
     /// The lecture's ambient + Lambert + Phong terms and k_r mirror (TOML materials).
     #[default]
@@ -78,14 +80,15 @@ pub struct MetallicRoughness {
     pub roughness: f32,
     /// Index of refraction of the dielectric: f0 = ((ior − 1)/(ior + 1))².
     pub ior: f32,
-    /// KHR_materials_specular's specularFactor (times its texture's mean alpha): the strength
-    /// of the dielectric's specular layer.
+    /// KHR_materials_specular's specularFactor (times its texture's alpha at a point): the
+    /// strength of the dielectric's specular layer.
     pub specular: f32,
-    /// KHR_materials_specular's specularColorFactor (times its texture's mean colour): tints
-    /// the dielectric's f0.
+    /// KHR_materials_specular's specularColorFactor (times its texture's colour at a point):
+    /// tints the dielectric's f0.
     pub specular_color: Vec3,
-    /// The share of the diffuse base that KHR_materials_transmission turns into transmission
-    /// (traced through `dielectric`).
+    /// KHR_materials_transmission's factor (0 for an opaque material): the share of the diffuse
+    /// base turned into transmission (traced through `dielectric`) is factor × its texture's
+    /// red channel × (1 − metallic) at a point ([`crate::material_textures::parameters_at`]).
     pub transmission: f32,
     /// emissiveFactor × emissive strength: radiance emitted (times `emissive_texture`).
     pub emission: Vec3,
@@ -99,6 +102,8 @@ pub struct MetallicRoughness {
     pub alpha_mode: AlphaMode,
     /// glTF's doubleSided: false hides the back faces from viewing rays.
     pub double_sided: bool,
+    /// The textures read at every hit besides the base-colour and emissive ones.
+    pub maps: Maps,
 }
 
 /// glTF's alphaMode: how a surface's alpha (factor × texture × vertex alpha) is read.
@@ -114,6 +119,54 @@ pub enum AlphaMode {
     },
     /// The surface covers the fraction alpha of what lies behind it.
     Blend,
+}
+
+/// A texture a glTF material reads at every hit: the scene texture and which of the mesh's
+/// `map_texcoords` arrays addresses it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Map {
+    /// Index into `Scene::textures` (linear texels).
+    pub texture: usize,
+    /// Index into the hit mesh's `Mesh::map_texcoords`.
+    pub texcoords: usize,
+}
+
+/// How many kinds of per-hit map a material has (the fields of [`Maps`]): the most texture
+/// coordinate arrays they can need.
+pub const MAP_KINDS: usize = 6;
+
+/// A material's per-hit textures (normal, occlusion, metallic-roughness, specular,
+/// transmission); `None` where it has none.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Maps {
+    /// normalTexture with its scale: the tangent-space normal (2·rgb − 1)·(scale, scale, 1).
+    pub normal: Option<(Map, f32)>,
+    /// occlusionTexture with its strength: light from all around times 1 + strength·(R − 1).
+    pub occlusion: Option<(Map, f32)>,
+    /// metallicRoughnessTexture: roughness (G) and metallic (B) scale their factors.
+    pub metallic_roughness: Option<Map>,
+    /// KHR_materials_specular's specularTexture: its alpha scales specularFactor.
+    pub specular: Option<Map>,
+    /// KHR_materials_specular's specularColorTexture (sRGB): its colour scales the factor.
+    pub specular_color: Option<Map>,
+    /// KHR_materials_transmission's transmissionTexture: its red channel scales the share.
+    pub transmission: Option<Map>,
+}
+
+impl Maps {
+    /// Every map that is set, for validation.
+    pub fn all(&self) -> impl Iterator<Item = Map> {
+        [
+            self.normal.map(|(m, _)| m),
+            self.occlusion.map(|(m, _)| m),
+            self.metallic_roughness,
+            self.specular,
+            self.specular_color,
+            self.transmission,
+        ]
+        .into_iter()
+        .flatten()
+    }
 }
 
 impl Default for MetallicRoughness {
@@ -133,6 +186,7 @@ impl Default for MetallicRoughness {
             base_alpha: 1.0,
             alpha_mode: AlphaMode::Opaque,
             double_sided: false,
+            maps: Maps::default(),
         }
     }
 }
@@ -192,11 +246,73 @@ impl Material {
         }
     }
 
+    /// Adds `offset` to every texture index the material holds (its scene's textures appended
+    /// after `offset` others).
+    pub fn offset_textures(&mut self, offset: usize) {
+        if let Some(t) = &mut self.base_color_texture {
+            *t += offset;
+        }
+        if let Model::MetallicRoughness(m) = &mut self.model {
+            if let Some(t) = &mut m.emissive_texture {
+                *t += offset;
+            }
+            let maps = &mut m.maps;
+            let scaled = [&mut maps.normal, &mut maps.occlusion];
+            for (map, _) in scaled.into_iter().flatten() {
+                map.texture += offset;
+            }
+            let plain = [
+                &mut maps.metallic_roughness,
+                &mut maps.specular,
+                &mut maps.specular_color,
+                &mut maps.transmission,
+            ];
+            for map in plain.into_iter().flatten() {
+                map.texture += offset;
+            }
+        }
+    }
+
     /// The metallic-roughness parameters, for glTF materials.
     pub fn gltf(&self) -> Option<&MetallicRoughness> {
         match &self.model {
             Model::MetallicRoughness(m) => Some(m),
             Model::Lecture => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offsetting_moves_every_texture_index() {
+        let map = |texture| Map {
+            texture,
+            texcoords: 0,
+        };
+        let mut material = Material::metallic_roughness(
+            "m".into(),
+            MetallicRoughness {
+                emissive_texture: Some(1),
+                maps: Maps {
+                    normal: Some((map(2), 1.0)),
+                    occlusion: Some((map(3), 1.0)),
+                    metallic_roughness: Some(map(4)),
+                    specular: Some(map(5)),
+                    specular_color: Some(map(6)),
+                    transmission: Some(map(7)),
+                },
+                ..MetallicRoughness::default()
+            },
+        );
+        material.base_color_texture = Some(0);
+        material.offset_textures(10);
+        let m = material.gltf().unwrap();
+        assert_eq!(material.base_color_texture, Some(10));
+        assert_eq!(m.emissive_texture, Some(11));
+        let moved: Vec<usize> = m.maps.all().map(|map| map.texture).collect();
+        assert_eq!(moved, (12..18).collect::<Vec<_>>());
     }
 }

@@ -8,16 +8,16 @@
 
 use std::f32::consts::PI;
 
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
 use crate::brdf;
 use crate::light::{Attenuation, Light, LightKind};
-use crate::material::{Material, MetallicRoughness, Model, Shading};
+use crate::material::{Dielectric, Material, MetallicRoughness, Model, Shading};
+use crate::material_textures::{self, MapCoordinates};
 use crate::ray::Ray;
 use crate::sampler::PixelRng;
 use crate::scene::Scene;
 use crate::surface::SurfacePoint;
-use crate::texture::Texture;
 
 /// Where the viewer is: the origin of the ray that found the point, and how far light has already
 /// travelled to reach that origin (non-zero for reflected rays), for the 1/(r+K) attenuation.
@@ -102,27 +102,43 @@ fn light_weights(
     (intensity * n_dot_l, specular)
 }
 
-/// The colour of `texture` at `uv`: filtered over the footprint (du, dv along x and along y)
-/// where the point has one, else at the point.
-fn texel(texture: &Texture, uv: Vec2, footprint: Option<(Vec2, Vec2)>) -> Vec3 {
-    match footprint {
-        Some((duv_dx, duv_dy)) => texture.sample_footprint(uv, duv_dx, duv_dy),
-        None => texture.sample(uv),
-    }
-    .truncate()
-}
-
 /// The base colour factor at the point: texture × vertex colour.
 pub fn base_color(scene: &Scene, sp: &SurfacePoint) -> Vec3 {
+    let change = sp.footprint.map(|f| (f.duv_dx, f.duv_dy));
+    material_textures::base_color(&scene.textures, &scene.materials[sp.material], sp.uv, change)
+        * sp.vertex_color
+}
+
+/// A glTF material's parameters at `sp`: `m` with its textures read there.
+pub fn parameters_at(scene: &Scene, sp: &SurfacePoint, m: &MetallicRoughness) -> MetallicRoughness {
+    material_textures::parameters_at(&scene.textures, m, map_coordinates(sp))
+}
+
+/// Where `sp` reads its material's per-hit maps.
+fn map_coordinates(sp: &SurfacePoint) -> MapCoordinates<'_> {
+    MapCoordinates {
+        uvs: &sp.map_uvs,
+        changes: sp.footprint.as_ref().map(|f| &f.map_duv),
+    }
+}
+
+/// The transparent medium at `sp`, if its material has one: a glTF material's transmission
+/// colour, base × the share transmitted, is per texel where a metallic-roughness or
+/// transmission texture varies the share.
+pub fn glass_at(scene: &Scene, sp: &SurfacePoint) -> Option<Dielectric> {
     let material = &scene.materials[sp.material];
-    let texel = match (material.base_color_texture, sp.uv) {
-        (Some(t), Some(uv)) => {
-            let footprint = sp.footprint.map(|f| (f.duv_dx, f.duv_dy));
-            texel(&scene.textures[t], uv, footprint)
-        }
-        _ => Vec3::ONE,
+    let glass = material.dielectric?;
+    let Some(m) = material.gltf() else {
+        return Some(glass);
     };
-    texel * sp.vertex_color
+    if m.maps.metallic_roughness.is_none() && m.maps.transmission.is_none() {
+        return Some(glass);
+    }
+    let share = parameters_at(scene, sp, m).transmission;
+    Some(Dielectric {
+        transmission: m.base_color.clamp(Vec3::ZERO, Vec3::ONE) * share,
+        ..glass
+    })
 }
 
 /// The shadow ray from `sp` towards `target`. Smoothly shaded triangles start it from
@@ -229,20 +245,10 @@ fn environment_light(
     seen
 }
 
-/// The light a glTF material emits at `sp`: emissiveFactor × strength × the emissive texture.
-pub fn emission(scene: &Scene, sp: &SurfacePoint, m: &MetallicRoughness) -> Vec3 {
-    match (m.emissive_texture, sp.emissive_uv) {
-        (Some(t), Some(uv)) => {
-            let footprint = sp.footprint.map(|f| (f.emissive_duv_dx, f.emissive_duv_dy));
-            m.emission * texel(&scene.textures[t], uv, footprint)
-        }
-        _ => m.emission,
-    }
-}
-
 /// The local intensity at `sp` of a glTF material `m`: its emission, the ambient term as an
 /// unoccluded uniform radiance (the diffuse albedo plus the mirror's Fresnel weight), every
-/// light through the spec's BRDF, and the environment on the diffuse lobe.
+/// light through the spec's BRDF, and the environment on the diffuse lobe; the occlusion map
+/// darkens the ambient term and the environment, never a light.
 fn shade_metallic_roughness(
     scene: &Scene,
     sp: &SurfacePoint,
@@ -252,10 +258,17 @@ fn shade_metallic_roughness(
     mut light_through: impl FnMut(&Ray, Occlusion) -> Vec3,
 ) -> Vec3 {
     let base = m.base_color * base_color(scene, sp);
-    let mut color = emission(scene, sp, m);
+    let mut color = material_textures::emission(
+        &scene.textures,
+        m,
+        sp.emissive_uv,
+        sp.footprint.map(|f| (f.emissive_duv_dx, f.emissive_duv_dy)),
+    );
     if m.unlit {
         return color + base;
     }
+    let m = &parameters_at(scene, sp, m);
+    let occlusion = material_textures::occlusion(&scene.textures, m, map_coordinates(sp));
     let settings = &scene.settings;
     let n = sp.shading_normal;
     let to_viewer = viewer.position - sp.p;
@@ -265,7 +278,7 @@ fn shade_metallic_roughness(
     let n_dot_v = n.dot(v).max(0.0);
     if settings.ambient != Vec3::ZERO {
         let albedo = brdf::diffuse_albedo(m, base, n_dot_v) + brdf::mirror_weight(m, base, n_dot_v);
-        color += settings.ambient * albedo;
+        color += settings.ambient * albedo * occlusion;
     }
     for_each_emitter(scene, sp, rng, |emitter| {
         let (l, light_distance) = emitter.target.from(sp.p);
@@ -285,7 +298,8 @@ fn shade_metallic_roughness(
     });
     let diffuse = brdf::diffuse_albedo(m, base, n_dot_v);
     if diffuse.max_element() > 0.0 {
-        color += diffuse * environment_light(scene, sp, n, true, rng, &mut light_through);
+        color +=
+            diffuse * occlusion * environment_light(scene, sp, n, true, rng, &mut light_through);
     }
     color
 }

@@ -21,7 +21,7 @@ use crate::sampler::{PixelRng, jittered_grid};
 use crate::scene::Hit;
 use crate::scene::Scene;
 use crate::scene::alpha::alpha_at;
-use crate::shade::{Occlusion, Viewer, base_color, shade};
+use crate::shade::{Occlusion, Viewer, base_color, glass_at, parameters_at, shade};
 use crate::surface::{SurfacePoint, surface_point};
 use crate::visibility::Visibility;
 
@@ -307,7 +307,7 @@ impl<V: Visibility> Tracer<'_, V> {
             let material = &self.scene.materials[sp.material];
             // A BLEND surface lets 1 − alpha of the light through besides what its glass does.
             let alpha = self.blend_alpha(material, &sp);
-            match material.dielectric {
+            match glass_at(self.scene, &sp) {
                 Some(glass) => filter *= alpha * glass.transmission + (1.0 - alpha),
                 None if alpha < 1.0 => filter *= 1.0 - alpha,
                 None => return Vec3::ZERO,
@@ -471,7 +471,7 @@ impl<V: Visibility> Tracer<'_, V> {
                 d - 2.0 * d.dot(n) * n
             }
         };
-        if let Some(glass) = material.dielectric {
+        if let Some(glass) = glass_at(self.scene, &sp) {
             if !deeper {
                 return color;
             }
@@ -553,6 +553,7 @@ impl<V: Visibility> Tracer<'_, V> {
             }
             Model::MetallicRoughness(m) if !m.unlit => {
                 let base = m.base_color * base_color(self.scene, &sp);
+                let m = &parameters_at(self.scene, &sp, m);
                 if m.roughness <= MIRROR_ROUGHNESS {
                     // A smooth surface mirrors by its Fresnel weight at H = N.
                     let n_dot_v = (-d).dot(sp.shading_normal).max(0.0);

@@ -1,0 +1,153 @@
+//! Every per-hit lookup of a material's textures, one function per channel: base colour, emission, normal, occlusion, metallic-roughness, specular, specular colour and transmission.
+//!
+//! All of them read a texel through [`texel`], the one place where a texture is sampled for
+//! shading: filtered over the pixel's footprint where the point carries one (the changes of its
+//! coordinates across the pixel), else bilinear at the point. The normal map is always read at
+//! the point, as pbrt-v4 reads it: averaging normals over a footprint would flatten the bumps.
+
+use glam::{Vec2, Vec3, Vec4};
+
+use crate::material::{MAP_KINDS, Map, Material, MetallicRoughness};
+use crate::texture::Texture;
+
+/// How a point's texture coordinates change across its pixel: (du, dv) along x and along y.
+pub type UvChange = (Vec2, Vec2);
+
+/// Where a point reads its per-hit maps: the coordinates of each of the mesh's
+/// `map_texcoords` arrays, and their changes across the pixel when the ray carried them.
+#[derive(Clone, Copy)]
+pub struct MapCoordinates<'a> {
+    /// The coordinates by `Map::texcoords`.
+    pub uvs: &'a [Option<Vec2>; MAP_KINDS],
+    /// Their changes across the pixel.
+    pub changes: Option<&'a [UvChange; MAP_KINDS]>,
+}
+
+/// The texel of `texture` at `uv`, filtered over the footprint `change` where given.
+fn texel(textures: &[Texture], texture: usize, uv: Vec2, change: Option<UvChange>) -> Vec4 {
+    match change {
+        Some((duv_dx, duv_dy)) => textures[texture].sample_footprint(uv, duv_dx, duv_dy),
+        None => textures[texture].sample(uv),
+    }
+}
+
+/// The texel of a per-hit map at a point (`None` when the point has no coordinates for it);
+/// filtered over the footprint when `filtered` and the point has one.
+fn map_texel(
+    textures: &[Texture],
+    map: Option<Map>,
+    at: MapCoordinates,
+    filtered: bool,
+) -> Option<Vec4> {
+    let map = map?;
+    let uv = at.uvs.get(map.texcoords).copied().flatten()?;
+    let change = at
+        .changes
+        .filter(|_| filtered)
+        .and_then(|c| c.get(map.texcoords).copied());
+    Some(texel(textures, map.texture, uv, change))
+}
+
+/// The base-colour texture's colour at `uv` (white without one).
+pub fn base_color(
+    textures: &[Texture],
+    material: &Material,
+    uv: Option<Vec2>,
+    change: Option<UvChange>,
+) -> Vec3 {
+    match (material.base_color_texture, uv) {
+        (Some(t), Some(uv)) => texel(textures, t, uv, change).truncate(),
+        _ => Vec3::ONE,
+    }
+}
+
+/// The light a glTF material emits at emissive coordinates `uv`: emissiveFactor × strength ×
+/// the emissive texture.
+pub fn emission(
+    textures: &[Texture],
+    m: &MetallicRoughness,
+    uv: Option<Vec2>,
+    change: Option<UvChange>,
+) -> Vec3 {
+    match (m.emissive_texture, uv) {
+        (Some(t), Some(uv)) => m.emission * texel(textures, t, uv, change).truncate(),
+        _ => m.emission,
+    }
+}
+
+/// The normal map's tangent-space normal (2·rgb − 1)·(scale, scale, 1), not normalised;
+/// `None` without a normal map.
+pub fn tangent_space_normal(
+    textures: &[Texture],
+    m: &MetallicRoughness,
+    at: MapCoordinates,
+) -> Option<Vec3> {
+    let (map, scale) = m.maps.normal?;
+    let rgb = map_texel(textures, Some(map), at, false)?.truncate();
+    Some((2.0 * rgb - Vec3::ONE) * Vec3::new(scale, scale, 1.0))
+}
+
+/// What the occlusion map leaves of light from all around: 1 + strength·(R − 1) (1 without
+/// one).
+pub fn occlusion(textures: &[Texture], m: &MetallicRoughness, at: MapCoordinates) -> f32 {
+    let Some((map, strength)) = m.maps.occlusion else {
+        return 1.0;
+    };
+    map_texel(textures, Some(map), at, true).map_or(1.0, |t| 1.0 + strength * (t.x - 1.0))
+}
+
+/// Metallic and roughness: the factors times the metallic-roughness texture's blue and green.
+pub fn metallic_roughness(
+    textures: &[Texture],
+    m: &MetallicRoughness,
+    at: MapCoordinates,
+) -> (f32, f32) {
+    match map_texel(textures, m.maps.metallic_roughness, at, true) {
+        Some(t) => (
+            (m.metallic * t.z).clamp(0.0, 1.0),
+            (m.roughness * t.y).clamp(0.0, 1.0),
+        ),
+        None => (m.metallic, m.roughness),
+    }
+}
+
+/// KHR_materials_specular's strength: specularFactor times its texture's alpha.
+pub fn specular(textures: &[Texture], m: &MetallicRoughness, at: MapCoordinates) -> f32 {
+    match map_texel(textures, m.maps.specular, at, true) {
+        Some(t) => (m.specular * t.w).clamp(0.0, 1.0),
+        None => m.specular,
+    }
+}
+
+/// KHR_materials_specular's colour: specularColorFactor times its (sRGB) texture's colour.
+pub fn specular_color(textures: &[Texture], m: &MetallicRoughness, at: MapCoordinates) -> Vec3 {
+    match map_texel(textures, m.maps.specular_color, at, true) {
+        Some(t) => (m.specular_color * t.truncate()).max(Vec3::ZERO),
+        None => m.specular_color,
+    }
+}
+
+/// What scales KHR_materials_transmission's share: its texture's red channel (1 without one).
+pub fn transmission(textures: &[Texture], m: &MetallicRoughness, at: MapCoordinates) -> f32 {
+    map_texel(textures, m.maps.transmission, at, true).map_or(1.0, |t| t.x.clamp(0.0, 1.0))
+}
+
+/// The material's parameters at a point: `m` with metallic, roughness, specular and specular
+/// colour read from their textures, and the share transmitted there (factor × texture ×
+/// (1 − metallic)).
+pub fn parameters_at(
+    textures: &[Texture],
+    m: &MetallicRoughness,
+    at: MapCoordinates,
+) -> MetallicRoughness {
+    let (metallic, roughness) = metallic_roughness(textures, m, at);
+    MetallicRoughness {
+        metallic,
+        roughness,
+        specular: specular(textures, m, at),
+        specular_color: specular_color(textures, m, at),
+        transmission: (m.transmission * transmission(textures, m, at) * (1.0 - metallic))
+            .clamp(0.0, 1.0),
+        ..*m
+    }
+}
