@@ -70,31 +70,64 @@ struct Emitter<'a> {
     intensity: Vec3,
 }
 
-/// The per-light weights that multiply k_d and k_s at point `q` with unit normal `n`:
+/// A point the lecture's bracket is evaluated at, with what it needs of the viewer, computed
+/// once per hit rather than once per light: the unit normal `n`, the unit vector `v` towards
+/// the viewer and the path length `r` from the eye (for the 1/(r+K) attenuation).
+#[derive(Clone, Copy)]
+struct Evaluated {
+    q: Vec3,
+    n: Vec3,
+    v: Vec3,
+    r: f32,
+}
+
+impl Evaluated {
+    fn new(q: Vec3, n: Vec3, viewer: &Viewer) -> Evaluated {
+        let to_viewer = viewer.position - q;
+        let viewer_distance = to_viewer.length();
+        Evaluated {
+            q,
+            n,
+            v: to_viewer / viewer_distance.max(f32::MIN_POSITIVE),
+            r: viewer.path_length + viewer_distance,
+        }
+    }
+}
+
+/// Where a shading method evaluates the bracket: at one point (constant shading: the face's
+/// centroid; Phong: the hit), or at the three vertices, blended by the barycentrics (Gouraud).
+enum Bracket {
+    At(Evaluated),
+    Vertices([Evaluated; 3], [f32; 3]),
+}
+
+/// The per-light weights that multiply k_d and k_s at `at`:
 /// (I_p·att·(L·N), I_p·att·(R·V)^n).
 fn light_weights(
     emitter: &Emitter,
     attenuation: Attenuation,
     material: &Material,
-    q: Vec3,
-    n: Vec3,
-    viewer: &Viewer,
+    at: &Evaluated,
 ) -> (Vec3, Vec3) {
-    let (l, light_distance) = emitter.target.from(q);
+    let (l, light_distance) = emitter.target.from(at.q);
+    let n = at.n;
     let n_dot_l = n.dot(l);
     if n_dot_l.is_nan() || n_dot_l <= 0.0 {
         return (Vec3::ZERO, Vec3::ZERO);
     }
-    let to_viewer = viewer.position - q;
-    let viewer_distance = to_viewer.length();
-    let r = viewer.path_length + viewer_distance;
-    let intensity =
-        emitter.intensity * emitter.light.cone_factor(-l) * attenuation.factor(r, light_distance);
+    let intensity = emitter.intensity
+        * emitter.light.cone_factor(-l)
+        * attenuation.factor(at.r, light_distance);
     let specular = if material.has_specular() {
-        let v = to_viewer / viewer_distance.max(f32::MIN_POSITIVE);
         let reflected = 2.0 * n_dot_l * n - l;
-        let r_dot_v = reflected.dot(v).max(0.0);
-        intensity * r_dot_v.powf(material.shininess)
+        let r_dot_v = reflected.dot(at.v).max(0.0);
+        // 0^n = 0 for n > 0: the power is only worth computing where R·V is positive.
+        let power = if r_dot_v > 0.0 || !(material.shininess > 0.0) {
+            r_dot_v.powf(material.shininess)
+        } else {
+            0.0
+        };
+        intensity * power
     } else {
         Vec3::ZERO
     };
@@ -299,26 +332,33 @@ pub fn shade(
     };
     let kd = material.diffuse * base;
     let ks = material.specular;
+    // Where the bracket is evaluated: the face's centroid, its vertices, or the point.
+    let bracket = match (method, sp.face) {
+        (Shading::Flat, Some(face)) => {
+            let centroid =
+                (face.positions[0] + face.positions[1] + face.positions[2]) * (1.0 / 3.0);
+            Bracket::At(Evaluated::new(centroid, sp.geometric_normal, viewer))
+        }
+        (Shading::Gouraud, Some(face)) => Bracket::Vertices(
+            [0, 1, 2].map(|k| Evaluated::new(face.positions[k], face.normals[k], viewer)),
+            face.bary,
+        ),
+        _ => Bracket::At(Evaluated::new(sp.p, sp.shading_normal, viewer)),
+    };
     for_each_emitter(scene, sp, rng, |emitter| {
-        let weights =
-            |q: Vec3, n: Vec3| light_weights(emitter, settings.attenuation, material, q, n, viewer);
-        let (diffuse, specular) = match (method, sp.face) {
-            (Shading::Flat, Some(face)) => {
-                let centroid =
-                    (face.positions[0] + face.positions[1] + face.positions[2]) * (1.0 / 3.0);
-                weights(centroid, sp.geometric_normal)
-            }
-            (Shading::Gouraud, Some(face)) => {
+        let weights = |at: &Evaluated| light_weights(emitter, settings.attenuation, material, at);
+        let (diffuse, specular) = match &bracket {
+            Bracket::At(at) => weights(at),
+            Bracket::Vertices(vertices, bary) => {
                 let mut d = Vec3::ZERO;
                 let mut s = Vec3::ZERO;
-                for k in 0..3 {
-                    let (dk, sk) = weights(face.positions[k], face.normals[k]);
-                    d += dk * face.bary[k];
-                    s += sk * face.bary[k];
+                for (at, &b) in vertices.iter().zip(bary) {
+                    let (dk, sk) = weights(at);
+                    d += dk * b;
+                    s += sk * b;
                 }
                 (d, s)
             }
-            _ => weights(sp.p, sp.shading_normal),
         };
         let contribution = kd * diffuse + ks * specular;
         let smooth = method != Shading::Flat;
