@@ -1,6 +1,6 @@
 //! Criterion benchmarks: BVH build (100k and 1M knot), primary, shadow and incoherent rays on the
 //! 1M knot, a full frame of the default scene and of the Whitted spheres scene, and thread
-//! scaling. The knots and ray files are the peers' (`../shared/peers`); they are generated with
+//! scaling, and rays on the 100k knot flat against through an instance. The knots and ray files are the peers' (`../shared/peers`); they are generated with
 //! `gen_mesh.py` and `dump_rays.py` (Python 3 + numpy) into `$RAIO_BENCH_DATA` (default
 //! `/tmp/peers-data`, where `../shared/peers/run-all.sh` leaves them) when missing.
 
@@ -16,7 +16,7 @@ use raio::measure::benchmark::{Query, cast, read_ray_file};
 use raio::options::RenderOptions;
 use raio::ray::Ray;
 use raio::render::render;
-use raio::scene::{Scene, builtin};
+use raio::scene::{Instance, Prototype, Scene, builtin};
 
 fn data_dir() -> PathBuf {
     std::env::var_os("RAIO_BENCH_DATA")
@@ -163,5 +163,51 @@ fn frames(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bvh_build, rays_on_the_1m_knot, frames);
+/// The 100k knot's meshes as one prototype drawn by a single instance (under the identity), so
+/// the same rays see the same triangles through the instance's ray transform and the two-level
+/// walk.
+fn as_one_instance(scene: &Scene) -> Scene {
+    let mut instanced = scene.clone();
+    instanced.prototypes.push(Prototype {
+        name: "knot".into(),
+        meshes: std::mem::take(&mut instanced.meshes),
+    });
+    instanced.instances.push(Instance {
+        prototype: 0,
+        world_from_object: glam::Mat4::IDENTITY,
+    });
+    instanced
+}
+
+/// Primary and incoherent rays on the 100k knot, flat and through one instance (two threads).
+fn instanced_rays(c: &mut Criterion) {
+    let flat = Scene::load(&knot("100k")).unwrap();
+    let instanced = as_one_instance(&flat);
+    let dir = data_dir();
+    let primary = read_ray_file(&dir.join("rays_primary.bin")).unwrap();
+    let incoherent = read_ray_file(&dir.join("rays_incoherent_knot_100k.bin")).unwrap();
+    let pool = pool(2);
+    let mut group = c.benchmark_group("rays_100k_knot_instanced");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(6));
+    for (layout, scene) in [("flat", &flat), ("one-instance", &instanced)] {
+        let accel = Accel::build(scene, BuildPreset::default());
+        for (name, rays) in [("primary", &primary), ("incoherent", &incoherent)] {
+            group.throughput(Throughput::Elements(rays.len() as u64));
+            group.bench_function(BenchmarkId::new(name, layout), |b| {
+                b.iter(|| cast(&accel, rays, Query::Closest, &pool))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    bvh_build,
+    rays_on_the_1m_knot,
+    frames,
+    instanced_rays
+);
 criterion_main!(benches);

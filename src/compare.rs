@@ -113,14 +113,9 @@ pub fn raster_ids(
 /// True when the two paths saw two triangles sharing an edge (two bit-identical vertices) and
 /// both hit points lie on it to rounding (weight at most [`EDGE_TIE`] on the third vertex).
 fn on_shared_edge(scene: &Scene, accel: &Accel, a: Seen, b: Seen) -> bool {
-    let corners = |prim: u32| match accel.prim_ref(prim) {
-        PrimRef::Triangle { mesh, triangle } => {
-            let m = &scene.meshes[mesh];
-            Some(
-                m.triangles[triangle].map(|k| m.positions[k as usize].to_array().map(f32::to_bits)),
-            )
-        }
-        _ => None,
+    let corners = |prim: u32| {
+        let corners = scene.triangle_corners(accel.prim_ref(prim))?;
+        Some(corners.map(|p| p.to_array().map(f32::to_bits)))
     };
     if a.0 == NO_PRIM || b.0 == NO_PRIM {
         return false;
@@ -140,6 +135,11 @@ fn on_shared_edge(scene: &Scene, accel: &Accel, a: Seen, b: Seen) -> bool {
 fn surface(accel: &Accel, prim: u32) -> Option<PrimRef> {
     (prim != NO_PRIM).then(|| match accel.prim_ref(prim) {
         PrimRef::Triangle { mesh, .. } => PrimRef::Triangle { mesh, triangle: 0 },
+        PrimRef::Instanced { instance, mesh, .. } => PrimRef::Instanced {
+            instance,
+            mesh,
+            triangle: 0,
+        },
         other => other,
     })
 }

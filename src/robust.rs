@@ -33,3 +33,23 @@ pub fn offset_ray_origin(p: Vec3, p_error: Vec3, n: Vec3, w: Vec3) -> Vec3 {
     }
     po
 }
+
+/// The affine map p ↦ L·p + t evaluated in f32 as `linear * p + translation` (three products
+/// summed in order, then the translation), with a per-component bound on the result's error when
+/// `p` itself is off by at most `p_error` (pbrt-v4's transform of an interval point). Four
+/// chained roundings per component: γ(4)·(|L|·|p| + |t|), plus (1 + γ(4))·|L|·p_error carried.
+pub fn transform_point_with_error(
+    linear: &glam::Mat3,
+    translation: Vec3,
+    p: Vec3,
+    p_error: Vec3,
+) -> (Vec3, Vec3) {
+    let abs = glam::Mat3::from_cols(
+        linear.x_axis.abs(),
+        linear.y_axis.abs(),
+        linear.z_axis.abs(),
+    );
+    let q = *linear * p + translation;
+    let error = gamma(4) * (abs * p.abs() + translation.abs()) + (1.0 + gamma(4)) * (abs * p_error);
+    (q, error)
+}

@@ -1,12 +1,12 @@
 //! The full description of a hit surface point — position with its error bound, normals, texture
 //! coordinates, colour — computed only for the hit that shading actually uses.
 
-use glam::{Vec2, Vec3};
+use glam::{Mat3, Vec2, Vec3};
 
 use crate::ray::Ray;
-use crate::robust::gamma;
-use crate::scene::Scene;
+use crate::robust::{gamma, transform_point_with_error};
 use crate::scene::{Hit, PrimRef};
+use crate::scene::{Instance, Mesh, Scene};
 use crate::visibility::Visibility;
 
 /// The triangle a point lies on, for shading methods that evaluate at the vertices.
@@ -86,58 +86,82 @@ fn textured(scene: &Scene, material: usize) -> bool {
     m.base_color_texture.is_some() || m.gltf().is_some_and(|g| g.emissive_texture.is_some())
 }
 
+/// The shading point at barycentrics `b` of triangle `triangle` of `mesh`, which lies in world
+/// space, or in the object space of `instance`. An instanced point is computed in object space
+/// and moved to world space with its error bound carried through the transform; its normals go
+/// through the inverse transpose (the geometric one in f64).
+fn triangle_point(
+    mesh: &Mesh,
+    triangle: usize,
+    b: [f32; 3],
+    instance: Option<&Instance>,
+) -> SurfacePoint {
+    let idx = mesh.triangles[triangle].map(|i| i as usize);
+    let object = idx.map(|i| mesh.positions[i]);
+    let mut p = weighted(object, b);
+    let mut p_error =
+        gamma(7) * ((object[0] * b[0]).abs() + (object[1] * b[1]).abs() + (object[2] * b[2]).abs());
+    let [p0, p1, p2] = object;
+    // In f64, where the edge differences and their products are (nearly) exact: the f32
+    // cross product of a sliver's long edges can point well off the true normal, and the
+    // spawned rays' offset relies on it.
+    let (q0, q1, q2) = (p0.as_dvec3(), p1.as_dvec3(), p2.as_dvec3());
+    let mut normal = (q1 - q0).cross(q2 - q0);
+    let mut positions = object;
+    let mut normals = mesh.normals.as_ref().map(|n| idx.map(|i| n[i]));
+    if let Some(instance) = instance {
+        let world = instance.world_from_object;
+        let linear = Mat3::from_mat4(world);
+        (p, p_error) = transform_point_with_error(&linear, world.w_axis.truncate(), p, p_error);
+        positions = object.map(|v| instance.point(v));
+        normal = linear.as_dmat3().inverse().transpose() * normal;
+        let normal_matrix = instance.normal_matrix();
+        normals = normals.map(|n| n.map(|v| (normal_matrix * v).normalize_or_zero()));
+    }
+    let geometric_normal = normal.normalize_or(glam::DVec3::Z).as_vec3();
+    let normals = normals.unwrap_or([geometric_normal; 3]);
+    let shading_normal = weighted(normals, b).normalize_or(geometric_normal);
+    SurfacePoint {
+        p,
+        p_error,
+        geometric_normal,
+        shading_normal,
+        uv: mesh
+            .texcoords
+            .as_ref()
+            .map(|uv| weighted(idx.map(|i| uv[i]), b)),
+        emissive_uv: mesh
+            .emissive_texcoords
+            .as_ref()
+            .map(|uv| weighted(idx.map(|i| uv[i]), b)),
+        vertex_color: mesh
+            .colors
+            .as_ref()
+            .map_or(Vec3::ONE, |c| weighted(idx.map(|i| c[i]), b)),
+        material: mesh.material,
+        face: Some(Face {
+            positions,
+            normals,
+            bary: b,
+        }),
+        front_face: true,
+    }
+}
+
 /// Completes a preliminary hit of `ray` into a shading point.
 pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hit) -> SurfacePoint {
     let mut sp = match accel.prim_ref(hit.prim) {
         PrimRef::Triangle { mesh, triangle } => {
-            let mesh = &scene.meshes[mesh];
-            let idx = mesh.triangles[triangle].map(|i| i as usize);
-            let positions = idx.map(|i| mesh.positions[i]);
-            let b = hit.bary;
-            let p = weighted(positions, b);
-            let p_error = gamma(7)
-                * ((positions[0] * b[0]).abs()
-                    + (positions[1] * b[1]).abs()
-                    + (positions[2] * b[2]).abs());
-            let [p0, p1, p2] = positions;
-            // In f64, where the edge differences and their products are (nearly) exact: the f32
-            // cross product of a sliver's long edges can point well off the true normal, and the
-            // spawned rays' offset relies on it.
-            let (q0, q1, q2) = (p0.as_dvec3(), p1.as_dvec3(), p2.as_dvec3());
-            let geometric_normal = (q1 - q0)
-                .cross(q2 - q0)
-                .normalize_or(glam::DVec3::Z)
-                .as_vec3();
-            let normals = match &mesh.normals {
-                Some(n) => idx.map(|i| n[i]),
-                None => [geometric_normal; 3],
-            };
-            let shading_normal = weighted(normals, b).normalize_or(geometric_normal);
-            SurfacePoint {
-                p,
-                p_error,
-                geometric_normal,
-                shading_normal,
-                uv: mesh
-                    .texcoords
-                    .as_ref()
-                    .map(|uv| weighted(idx.map(|i| uv[i]), b)),
-                emissive_uv: mesh
-                    .emissive_texcoords
-                    .as_ref()
-                    .map(|uv| weighted(idx.map(|i| uv[i]), b)),
-                vertex_color: mesh
-                    .colors
-                    .as_ref()
-                    .map_or(Vec3::ONE, |c| weighted(idx.map(|i| c[i]), b)),
-                material: mesh.material,
-                face: Some(Face {
-                    positions,
-                    normals,
-                    bary: b,
-                }),
-                front_face: true,
-            }
+            triangle_point(&scene.meshes[mesh], triangle, hit.bary, None)
+        }
+        PrimRef::Instanced {
+            instance,
+            mesh,
+            triangle,
+        } => {
+            let instance = &scene.instances[instance];
+            let mesh = &scene.prototypes[instance.prototype].meshes[mesh];
+            triangle_point(mesh, triangle, hit.bary, Some(instance))
         }
         PrimRef::Sphere(i) => {
             let s = &scene.spheres[i];

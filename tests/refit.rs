@@ -9,7 +9,6 @@ use common::mixed_scene;
 use glam::{Mat4, Quat, Vec3};
 use raio::accel::{Accel, BuildPreset};
 use raio::ray::Ray;
-use raio::sampler::PixelRng;
 use raio::scene::Scene;
 
 /// The scene with each mesh moved by its own rigid motion and scale, the spheres moved apart.
@@ -36,15 +35,7 @@ fn moved(scene: &Scene, t: f32) -> Scene {
 }
 
 fn rays(n: usize) -> Vec<Ray> {
-    let mut rng = PixelRng::new(11, 3, 5);
-    (0..n)
-        .map(|_| {
-            let mut r = || 2.0 * rng.next_f32() - 1.0;
-            let origin = Vec3::new(4.0 * r(), 3.0 * r(), 4.0 * r());
-            let dir = Vec3::new(r(), r(), r()).normalize_or(Vec3::X);
-            Ray::new(origin, dir)
-        })
-        .collect()
+    common::random_rays(n, (11, 3, 5))
 }
 
 #[test]

@@ -1262,3 +1262,108 @@ fn the_torus_quartic_stays_exact_where_the_closed_form_fails() {
         "the closed form should misjudge grazing rays"
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// Instancing.
+
+/// The icosphere at the origin drawn once, through an instance under `world_from_object`.
+fn instanced_sphere(world_from_object: glam::Mat4) -> Scene {
+    let mut scene = scene_of(vec![], vec![], vec![]);
+    scene.prototypes.push(raio::scene::Prototype {
+        name: "sphere".into(),
+        meshes: vec![icosphere(3, 1.0, Vec3::ZERO)],
+    });
+    scene.instances.push(raio::scene::Instance {
+        prototype: 0,
+        world_from_object,
+    });
+    scene.prepare();
+    scene
+}
+
+/// The watertight sphere test through an instance 1e5 from the origin (translated; translated,
+/// turned and scaled): rays from inside at its vertices and edge midpoints. Tolerance: 0 of 100k
+/// rays leak, and of the shadow rays spawned from each hit back towards the ray's origin (inside
+/// the convex sphere, so nothing lies between) 0 are blocked. The naive methods in the same
+/// test: Möller–Trumbore on the triangles moved to world space in f32 must leak; the shadow
+/// rays spawned with the fixed 1e-4 offset must self-intersect.
+#[test]
+fn an_instance_far_from_the_origin_stays_watertight_and_free_of_self_hits() {
+    use glam::{Mat4, Quat};
+    let transforms = [
+        (
+            "translated",
+            Mat4::from_translation(Vec3::new(1.0e5, -1.0e5, 1.0e5)),
+        ),
+        (
+            "translated, turned, scaled",
+            Mat4::from_scale_rotation_translation(
+                Vec3::new(1.5, 0.75, 1.25),
+                Quat::from_euler(glam::EulerRot::XYZ, 0.4, 1.1, -0.7),
+                Vec3::new(1.0e5, 3.0e4, -1.0e5),
+            ),
+        ),
+    ];
+    let (mut naive_leaks_total, mut naive_self_hits_total) = (0, 0);
+    for (what, world) in transforms {
+        let scene = instanced_sphere(world);
+        let accel = accel_of(&scene);
+        let flat = scene.flattened();
+        let world_mesh = &flat.meshes[0];
+        let center = world.transform_point3(Vec3::ZERO);
+        let rays = rays_at_vertices_and_edges(world_mesh, center, 0.75, 100_000);
+        let mut misses = 0;
+        let (mut self_hits, mut naive_self_hits, mut spawned) = (0, 0, 0);
+        for (k, ray) in rays.iter().enumerate() {
+            let Some(hit) = accel.intersect(ray) else {
+                misses += 1;
+                continue;
+            };
+            if k % 10 != 0 {
+                continue;
+            }
+            let sp = surface_point(&scene, &accel, ray, &hit);
+            let n = sp.geometric_normal;
+            spawned += 1;
+            let shadow = Ray::spawn_to(sp.p, sp.p_error, n, ray.origin);
+            self_hits += usize::from(accel.occluded(&shadow));
+            let origin = naive_origin(sp.p, n, ray.origin - sp.p);
+            let naive = Ray {
+                origin,
+                dir: ray.origin - origin,
+                t_min: 0.0,
+                t_max: 1.0 - SHADOW_EPSILON,
+            };
+            naive_self_hits += usize::from(accel.occluded(&naive));
+        }
+        let tris = mt_triangles(world_mesh);
+        let naive_leaks = rays
+            .iter()
+            .filter(|r| mt_closest(&tris, r).is_none())
+            .count();
+        println!(
+            "{what}: {} rays, {misses} leak through the instance (Möller–Trumbore on the \
+             world-space f32 triangles: {naive_leaks}); {spawned} shadow rays back inside: \
+             {self_hits} blocked (fixed 1e-4 offset: {naive_self_hits})",
+            rays.len()
+        );
+        assert_eq!(
+            misses, 0,
+            "{what}: rays leaked through the instanced sphere"
+        );
+        assert_eq!(
+            self_hits, 0,
+            "{what}: spawned shadow rays hit their own surface"
+        );
+        naive_leaks_total += naive_leaks;
+        naive_self_hits_total += naive_self_hits;
+    }
+    assert!(
+        naive_leaks_total > 0,
+        "Möller–Trumbore should leak (no teeth)"
+    );
+    assert!(
+        naive_self_hits_total > 0,
+        "the fixed offset should self-intersect (no teeth)"
+    );
+}

@@ -1,5 +1,6 @@
 //! What a BVH leaf holds: up to four triangles with their vertices in SoA (one SIMD lane per
-//! triangle), or a short run of analytic shapes (spheres, and curved shapes kept beside the leaves).
+//! triangle), or a short run of analytic shapes (spheres, and curved shapes and instances kept
+//! beside the leaves).
 
 use glam::{Vec3, Vec4};
 
@@ -65,6 +66,8 @@ pub enum Analytic {
     },
     /// `Bvh4::curved[i]`.
     Curved(u32),
+    /// `Bvh4::instances[i]` (top level only).
+    Instance(u32),
 }
 
 /// An analytic shape with its primitive id.

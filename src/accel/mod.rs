@@ -1,8 +1,10 @@
 //! The acceleration structure and the only code that talks to obvhs: obvhs builds a binary PLOC
 //! BVH over the scene's triangles, spheres and curved shapes, raio collapses it into its own four-wide BVH
-//! (infinite planes are tested beside it) and answers closest-hit and any-hit queries with its
+//! (infinite planes are tested beside it); instanced meshes get one such BVH per prototype, in
+//! object space, and the top level holds the instances as leaves and answers closest-hit and any-hit queries with its
 //! own robust primitive and node tests.
 
+mod instance;
 mod leaf;
 mod node;
 mod packet;
@@ -24,6 +26,7 @@ use obvhs::ploc::PlocBuilder;
 
 use crate::ray::Ray;
 use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
+use instance::InstanceRecord;
 use primitives::Primitives;
 use traverse::RayQuery;
 use wide::Bvh4;
@@ -113,12 +116,22 @@ pub struct Accel {
 }
 
 impl Accel {
-    /// Builds the BVH over the scene's geometry with the given preset.
+    /// Builds the BVH over the scene's geometry with the given preset: one BVH per prototype
+    /// (in parallel with nothing else: each build is itself parallel), then the top level over
+    /// the world-space primitives and the instances' boxes.
     pub fn build(scene: &Scene, preset: BuildPreset) -> Accel {
         let start = Instant::now();
-        let prims = Primitives::new(scene);
-        let bvh = build_bvh4(&prims, preset.params());
-        let first_plane = prims.numbering.first_plane();
+        let numbering = PrimNumbering::new(scene);
+        let prototypes: Vec<Bvh4> = scene
+            .prototypes
+            .iter()
+            .map(|p| build_bvh4(&Primitives::of_meshes(&p.meshes), preset.params()))
+            .collect();
+        let records = instance_records(scene, &numbering);
+        let prims = Primitives::new(&scene.meshes, &scene.spheres, &scene.curved, &records);
+        let mut bvh = build_bvh4(&prims, preset.params());
+        bvh.prototypes = prototypes;
+        let first_plane = numbering.first_plane();
         let planes = scene
             .planes
             .iter()
@@ -132,21 +145,38 @@ impl Accel {
         Accel {
             bvh,
             planes,
-            numbering: prims.numbering,
+            numbering,
             preset,
             build_time: start.elapsed(),
         }
     }
 
     /// Moves the BVH to `scene`, whose primitives must be numbered as the built scene's (the
-    /// same meshes, triangle counts, spheres, curved shapes and planes; only positions may differ), by
-    /// refitting instead of rebuilding. Returns false, changing nothing, when they are not.
+    /// same meshes, triangle counts, spheres, curved shapes, instances of the same prototypes
+    /// and planes; only positions and instance transforms may differ), by refitting instead of
+    /// rebuilding: every prototype's BVH, then the top level over the instances' new boxes.
+    /// Returns false, changing nothing, when they are not.
     pub fn refit(&mut self, scene: &Scene) -> bool {
-        let prims = Primitives::new(scene);
-        if prims.numbering != self.numbering || scene.planes.len() != self.planes.len() {
+        let numbering = PrimNumbering::new(scene);
+        let same_prototypes = self.bvh.instances.len() == scene.instances.len()
+            && self
+                .bvh
+                .instances
+                .iter()
+                .zip(&scene.instances)
+                .all(|(r, i)| r.prototype as usize == i.prototype);
+        if numbering != self.numbering
+            || !same_prototypes
+            || scene.planes.len() != self.planes.len()
+        {
             return false;
         }
         let start = Instant::now();
+        for (bvh, prototype) in self.bvh.prototypes.iter_mut().zip(&scene.prototypes) {
+            bvh.refit(&Primitives::of_meshes(&prototype.meshes));
+        }
+        let records = instance_records(scene, &numbering);
+        let prims = Primitives::new(&scene.meshes, &scene.spheres, &scene.curved, &records);
         self.bvh.refit(&prims);
         for (plane, p) in self.planes.iter_mut().zip(&scene.planes) {
             (plane.point, plane.normal) = (p.point, p.normal);
@@ -165,20 +195,27 @@ impl Accel {
         self.build_time
     }
 
-    /// Number of BVH nodes (four-wide).
+    /// Number of BVH nodes (four-wide), top level and prototypes'.
     pub fn node_count(&self) -> usize {
         self.bvh.nodes.len()
+            + self
+                .bvh
+                .prototypes
+                .iter()
+                .map(|p| p.nodes.len())
+                .sum::<usize>()
     }
 
     /// Bytes the traversal reads: the nodes, the four-triangle leaves (with their vertices and
-    /// ids), the analytic records and shapes, and the infinite planes.
+    /// ids), the analytic records and shapes, the instance records, every prototype's BVH once,
+    /// and the infinite planes.
     pub fn bvh_bytes(&self) -> usize {
-        use std::mem::size_of_val;
-        size_of_val(self.bvh.nodes.as_slice())
-            + size_of_val(self.bvh.triangles.as_slice())
-            + size_of_val(self.bvh.analytic.as_slice())
-            + size_of_val(self.bvh.curved.as_slice())
-            + size_of_val(self.planes.as_slice())
+        self.top_level_bytes() + self.bvh.prototypes.iter().map(tree_bytes).sum::<usize>()
+    }
+
+    /// [`Accel::bvh_bytes`] without the prototypes' BVHs: what grows with the instance count.
+    pub fn top_level_bytes(&self) -> usize {
+        tree_bytes(&self.bvh) + std::mem::size_of_val(self.planes.as_slice())
     }
 
     /// What a primitive id refers to.
@@ -353,6 +390,33 @@ impl Batch {
         self.queries[q.kz].push(q);
         self.index[q.kz].push(i);
     }
+}
+
+/// Bytes of one four-wide tree's nodes, leaves, analytic records, shapes and instance records.
+fn tree_bytes(bvh: &Bvh4) -> usize {
+    use std::mem::size_of_val;
+    size_of_val(bvh.nodes.as_slice())
+        + size_of_val(bvh.triangles.as_slice())
+        + size_of_val(bvh.analytic.as_slice())
+        + size_of_val(bvh.curved.as_slice())
+        + size_of_val(bvh.instances.as_slice())
+}
+
+/// The scene's instances as the top level holds them.
+fn instance_records(scene: &Scene, numbering: &PrimNumbering) -> Vec<InstanceRecord> {
+    let bounds: Vec<_> = scene.prototypes.iter().map(|p| p.bounds()).collect();
+    scene
+        .instances
+        .iter()
+        .enumerate()
+        .map(|(i, instance)| {
+            InstanceRecord::new(
+                instance,
+                bounds[instance.prototype],
+                numbering.instance_first_id(i),
+            )
+        })
+        .collect()
 }
 
 /// PLOC over the primitive boxes, reinsertion, then the collapse to four-wide nodes.

@@ -1,13 +1,15 @@
-//! The scene's primitives by id, as the BVH indexes them: the triangles of every mesh in mesh
-//! order, then the spheres, then the curved shapes (infinite planes come after them all and stay
-//! outside the BVH).
+//! The primitives one BVH indexes, by index: the triangles of every mesh in mesh order, then the
+//! spheres, then the curved shapes, then the instances. The indices of triangles, spheres and
+//! curved shapes are their primitive ids; instances (top level only) stand for their triangles'
+//! ids. Infinite planes come after them all and stay outside the BVH.
 
 use glam::Vec3;
 use obvhs::aabb::Aabb;
 use rayon::prelude::*;
 
+use super::instance::InstanceRecord;
 use crate::curved::CurvedShape;
-use crate::scene::{PrimNumbering, Scene};
+use crate::scene::{Curved, Mesh, Sphere};
 
 /// A primitive's geometry.
 #[derive(Clone, Copy, Debug)]
@@ -28,6 +30,13 @@ pub enum Shape {
         /// Its geometry.
         shape: CurvedShape,
     },
+    /// An instance: `Bvh4::instances[index]`.
+    Instance {
+        /// Index into the instance records.
+        index: u32,
+        /// Its world box.
+        bounds: Aabb,
+    },
 }
 
 impl Shape {
@@ -43,105 +52,132 @@ impl Shape {
                 let (lo, hi) = shape.bounds();
                 Aabb::new(lo.into(), hi.into())
             }
+            Shape::Instance { bounds, .. } => bounds,
         }
     }
 }
 
-/// The primitive ids of a scene.
+/// The primitives of one BVH.
 #[derive(Clone, Debug)]
 pub struct Primitives<'a> {
-    scene: &'a Scene,
-    /// The ids of the scene's primitives.
-    pub numbering: PrimNumbering,
-    /// The id of the first sphere (the number of triangles), kept at hand for the hot path.
+    meshes: &'a [Mesh],
+    spheres: &'a [Sphere],
+    curved: &'a [Curved],
+    instances: &'a [InstanceRecord],
+    /// The index of each mesh's first triangle.
+    mesh_first: Vec<u32>,
+    /// The index of the first sphere (the number of triangles), kept at hand for the hot path.
     first_sphere: u32,
-    /// The id of the first curved shape (triangles and spheres).
+    /// The index of the first curved shape (triangles and spheres).
     first_curved: u32,
+    /// The index of the first instance.
+    first_instance: u32,
 }
 
 impl<'a> Primitives<'a> {
-    /// Numbers the triangles, spheres and curved shapes of `scene`.
-    pub fn new(scene: &'a Scene) -> Primitives<'a> {
-        let numbering = PrimNumbering::new(scene);
+    /// Indexes the given triangles, spheres, curved shapes and instances.
+    pub fn new(
+        meshes: &'a [Mesh],
+        spheres: &'a [Sphere],
+        curved: &'a [Curved],
+        instances: &'a [InstanceRecord],
+    ) -> Primitives<'a> {
+        let mut mesh_first = Vec::with_capacity(meshes.len());
+        let mut next = 0u32;
+        for mesh in meshes {
+            mesh_first.push(next);
+            next += mesh.triangles.len() as u32;
+        }
+        let first_curved = next + spheres.len() as u32;
         Primitives {
-            scene,
-            first_sphere: numbering.first_sphere(),
-            first_curved: numbering.first_sphere() + scene.spheres.len() as u32,
-            numbering,
+            meshes,
+            spheres,
+            curved,
+            instances,
+            mesh_first,
+            first_sphere: next,
+            first_curved,
+            first_instance: first_curved + curved.len() as u32,
         }
     }
 
-    /// Triangles, spheres and curved shapes.
-    pub fn len(&self) -> usize {
-        self.first_curved as usize + self.scene.curved.len()
+    /// The triangles of `meshes` alone (a prototype's, in object space).
+    pub fn of_meshes(meshes: &'a [Mesh]) -> Primitives<'a> {
+        Primitives::new(meshes, &[], &[], &[])
     }
 
-    /// True when there is no triangle, sphere or curved shape.
+    /// Triangles, spheres, curved shapes and instances.
+    pub fn len(&self) -> usize {
+        self.first_instance as usize + self.instances.len()
+    }
+
+    /// True when there is nothing to index.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
 
-    /// True when `id` is an analytic shape (a sphere or a curved shape), not a triangle.
+    /// True when `index` is not a triangle (a sphere, curved shape or instance).
     #[inline(always)]
-    pub fn is_analytic(&self, id: u32) -> bool {
-        id >= self.first_sphere
+    pub fn is_analytic(&self, index: u32) -> bool {
+        index >= self.first_sphere
     }
 
-    /// The mesh of triangle `id` and the triangle's index in it.
-    pub fn triangle(&self, id: u32) -> (usize, usize) {
-        self.numbering.triangle(id)
+    /// The mesh of triangle `index` and the triangle's index in it.
+    fn triangle(&self, index: u32) -> (usize, usize) {
+        let mesh = self.mesh_first.partition_point(|&first| first <= index) - 1;
+        (mesh, (index - self.mesh_first[mesh]) as usize)
     }
 
-    /// The geometry of primitive `id`.
-    pub fn shape(&self, id: u32) -> Shape {
-        if id >= self.first_curved {
-            let index = id - self.first_curved;
-            return Shape::Curved {
-                index,
-                shape: self.scene.curved[index as usize].shape,
+    /// The geometry of primitive `index`.
+    pub fn shape(&self, index: u32) -> Shape {
+        if index >= self.first_instance {
+            let i = index - self.first_instance;
+            return Shape::Instance {
+                index: i,
+                bounds: self.instances[i as usize].bounds,
             };
         }
-        if self.is_analytic(id) {
-            let s = &self.scene.spheres[(id - self.first_sphere) as usize];
+        if index >= self.first_curved {
+            let i = index - self.first_curved;
+            return Shape::Curved {
+                index: i,
+                shape: self.curved[i as usize].shape,
+            };
+        }
+        if self.is_analytic(index) {
+            let s = &self.spheres[(index - self.first_sphere) as usize];
             return Shape::Sphere {
                 center: s.center,
                 radius: s.radius,
             };
         }
-        let (mesh, triangle) = self.triangle(id);
-        let mesh = &self.scene.meshes[mesh];
+        let (mesh, triangle) = self.triangle(index);
+        let mesh = &self.meshes[mesh];
         Shape::Triangle(mesh.triangles[triangle].map(|i| mesh.positions[i as usize]))
     }
 
-    /// The scene's curved shapes, by `Scene::curved` index.
+    /// The curved shapes, by `Scene::curved` index.
     pub fn curved(&self) -> Vec<CurvedShape> {
-        self.scene.curved.iter().map(|c| c.shape).collect()
+        self.curved.iter().map(|c| c.shape).collect()
     }
 
-    /// Every primitive's bounding box, by id, in parallel on the current rayon pool.
+    /// The instance records, by instance index.
+    pub fn instances(&self) -> Vec<InstanceRecord> {
+        self.instances.to_vec()
+    }
+
+    /// Every primitive's bounding box, by index, in parallel on the current rayon pool.
     pub fn bounds(&self) -> Vec<Aabb> {
         let mut out = Vec::with_capacity(self.len());
-        for mesh in &self.scene.meshes {
+        for mesh in self.meshes {
             out.par_extend(
                 mesh.triangles
                     .par_iter()
                     .map(|t| Shape::Triangle(t.map(|i| mesh.positions[i as usize])).bounds()),
             );
         }
-        out.extend(self.scene.spheres.iter().map(|s| {
-            Shape::Sphere {
-                center: s.center,
-                radius: s.radius,
-            }
-            .bounds()
-        }));
-        out.extend(self.scene.curved.iter().enumerate().map(|(i, c)| {
-            Shape::Curved {
-                index: i as u32,
-                shape: c.shape,
-            }
-            .bounds()
-        }));
+        out.extend((self.first_sphere..self.first_instance).map(|i| self.shape(i).bounds()));
+        out.extend(self.instances.iter().map(|r| r.bounds));
         out
     }
 }

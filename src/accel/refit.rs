@@ -1,5 +1,5 @@
 //! Refitting the four-wide BVH to moved geometry: the same tree and the same leaves, with the
-//! leaves' vertices, spheres and curved shapes read again and every box recomputed bottom-up as the exact union
+//! leaves' vertices, spheres, curved shapes and instance transforms read again and every box recomputed bottom-up as the exact union
 //! of what it holds. For a scene whose primitives keep their numbering and only move (the frames
 //! of a node animation) this replaces a rebuild; the boxes are as tight as a build's for the same
 //! tree, though the tree itself is the old pose's.
@@ -27,6 +27,7 @@ impl Bvh4 {
             }
         }
         self.curved = prims.curved();
+        self.instances = prims.instances();
         if self.root == EMPTY || !matches!(decode(self.root), Child::Node(_)) {
             return;
         }
@@ -71,6 +72,7 @@ impl Bvh4 {
                                     shape: self.curved[i as usize],
                                 }
                                 .bounds(),
+                                Analytic::Instance(i) => self.instances[i as usize].bounds,
                             })
                         }),
                 };

@@ -6,6 +6,7 @@ use std::cmp::Ordering;
 
 use glam::{Vec3, Vec4};
 
+use super::instance::InstanceRecord;
 use super::leaf::{Analytic, AnalyticRecord};
 use super::node::{NodeRay, T_FAR_SCALE, intersect_node4};
 use super::sphere::intersect_sphere;
@@ -151,6 +152,44 @@ fn intersect_analytic(bvh: &Bvh4, q: &LeafRay, record: &AnalyticRecord) -> Optio
             intersect_sphere(q.origin, q.dir, center, radius, q.t_min, q.t_max)
         }
         Analytic::Curved(i) => bvh.curved[i as usize].intersect(q.origin, q.dir, q.t_min, q.t_max),
+        // Instances are walked by `closest_in_instance` and `any_in_instance`.
+        Analytic::Instance(_) => None,
+    }
+}
+
+/// The closest hit in an instance: the ray moved into its object space walks its prototype's
+/// BVH (with the walk of every BVH), and the hit comes back with the world parameter and the
+/// instance's primitive id.
+#[inline(never)]
+fn closest_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &LeafRay, best: &mut Hit) {
+    let Some(ray) = instance.object_ray(q.origin, q.dir, q.t_min, q.t_max.min(best.t)) else {
+        return;
+    };
+    let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
+    let prototype = &bvh.prototypes[instance.prototype as usize];
+    let hit = match query.kz {
+        0 => closest::<0>(prototype, &query),
+        1 => closest::<1>(prototype, &query),
+        _ => closest::<2>(prototype, &query),
+    };
+    let t = hit.t + ray.shift;
+    if hit.prim != u32::MAX && t < q.t_max {
+        consider(best, t, instance.first_id + hit.prim, || hit.bary);
+    }
+}
+
+/// True when anything of an instance lies on the ray in (t_min, t_max).
+#[inline(never)]
+fn any_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &LeafRay) -> bool {
+    let Some(ray) = instance.object_ray(q.origin, q.dir, q.t_min, q.t_max) else {
+        return false;
+    };
+    let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
+    let prototype = &bvh.prototypes[instance.prototype as usize];
+    match query.kz {
+        0 => any::<0>(prototype, &query),
+        1 => any::<1>(prototype, &query),
+        _ => any::<2>(prototype, &query),
     }
 }
 
@@ -172,7 +211,9 @@ pub fn closest_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child, be
         }
         Child::Analytic { first, count } => {
             for record in &bvh.analytic[first..first + count] {
-                if let Some(t) = intersect_analytic(bvh, q, record) {
+                if let Analytic::Instance(i) = record.shape {
+                    closest_in_instance(bvh, &bvh.instances[i as usize], q, best);
+                } else if let Some(t) = intersect_analytic(bvh, q, record) {
                     consider(best, t, record.id, || [0.0; 3]);
                 }
             }
@@ -189,9 +230,14 @@ fn any_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child) -> bool {
             let tri = &bvh.triangles[block];
             intersect_tri4::<KZ>(&q.tri, tri, count, q.t_min, q.t_max, f32::INFINITY).is_some()
         }
-        Child::Analytic { first, count } => bvh.analytic[first..first + count]
-            .iter()
-            .any(|record| intersect_analytic(bvh, q, record).is_some()),
+        Child::Analytic { first, count } => {
+            bvh.analytic[first..first + count]
+                .iter()
+                .any(|record| match record.shape {
+                    Analytic::Instance(i) => any_in_instance(bvh, &bvh.instances[i as usize], q),
+                    _ => intersect_analytic(bvh, q, record).is_some(),
+                })
+        }
         Child::Node(_) => unreachable!("not a leaf"),
     }
 }

@@ -7,6 +7,7 @@ use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use rayon::prelude::*;
 
+use super::instance::InstanceRecord;
 use super::leaf::{Analytic, AnalyticRecord, Tri4};
 use super::primitives::{Primitives, Shape};
 use crate::curved::CurvedShape;
@@ -106,6 +107,11 @@ pub struct Bvh4 {
     pub analytic: Vec<AnalyticRecord>,
     /// The curved shapes the analytic records point at, by `Scene::curved` index.
     pub curved: Vec<CurvedShape>,
+    /// The instances the analytic records point at, by `Scene::instances` index.
+    pub instances: Vec<InstanceRecord>,
+    /// The BVHs of the prototypes the instances draw, in object space, by `Scene::prototypes`
+    /// index (empty below the top level: instances do not nest).
+    pub prototypes: Vec<Bvh4>,
 }
 
 impl Default for Bvh4 {
@@ -117,6 +123,8 @@ impl Default for Bvh4 {
             triangles: Vec::new(),
             analytic: Vec::new(),
             curved: Vec::new(),
+            instances: Vec::new(),
+            prototypes: Vec::new(),
         }
     }
 }
@@ -130,6 +138,8 @@ impl Bvh4 {
             triangles: Vec::with_capacity(prims / 3 + 16),
             analytic: Vec::new(),
             curved: Vec::new(),
+            instances: Vec::new(),
+            prototypes: Vec::new(),
         }
     }
 }
@@ -191,6 +201,7 @@ impl Bvh4 {
     pub fn collapse(bvh2: &Bvh2, shapes: &Primitives) -> Bvh4 {
         let mut out = Bvh4::with_capacity(shapes.len());
         out.curved = shapes.curved();
+        out.instances = shapes.instances();
         if bvh2.nodes.is_empty() {
             return out;
         }
@@ -336,6 +347,7 @@ impl Bvh4 {
                 shape: match shapes.shape(p) {
                     Shape::Sphere { center, radius } => Analytic::Sphere { center, radius },
                     Shape::Curved { index, .. } => Analytic::Curved(index),
+                    Shape::Instance { index, .. } => Analytic::Instance(index),
                     Shape::Triangle(_) => unreachable!("a leaf holds one kind"),
                 },
                 id: p,

@@ -457,7 +457,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             stats.threads,
             stats.mrays_per_s(),
             job.accel.preset().name(),
-            job.scene.triangle_count() + job.scene.spheres.len() + job.scene.curved.len(),
+            job.scene.primitive_count(),
             job.accel.build_time().as_secs_f64(),
             args.output.display()
         );

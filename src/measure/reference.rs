@@ -180,6 +180,22 @@ impl Reference {
             radius: f64::from(s.radius),
         }));
         shapes.extend(scene.curved.iter().map(|c| Shape::Curved(c.shape)));
+        for (k, instance) in scene.instances.iter().enumerate() {
+            for (m, mesh) in scene.prototypes[instance.prototype]
+                .meshes
+                .iter()
+                .enumerate()
+            {
+                shapes.extend((0..mesh.triangles.len()).filter_map(|t| {
+                    let prim = PrimRef::Instanced {
+                        instance: k,
+                        mesh: m,
+                        triangle: t,
+                    };
+                    scene.triangle_corners_f64(prim).map(Shape::Triangle)
+                }));
+            }
+        }
         let run_bounds: Vec<Bounds64> = shapes
             .chunks(RUN)
             .map(|run| {

@@ -409,13 +409,12 @@ fn resolve(scene: &Scene, numbering: &PrimNumbering, ray: &Ray, prim: u32, bary:
     let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
     let along = |q: DVec3| (q - o).dot(d) / d.length_squared();
     let t = match numbering.prim_ref(prim) {
-        PrimRef::Triangle { mesh, triangle } => {
-            let mesh = &scene.meshes[mesh];
-            let corners = mesh.triangles[triangle].map(|k| mesh.positions[k as usize]);
+        prim @ (PrimRef::Triangle { .. } | PrimRef::Instanced { .. }) => {
+            let corners = scene.triangle_corners_f64(prim).unwrap_or_default();
             let q = corners
                 .iter()
                 .zip(bary)
-                .map(|(c, b)| c.as_dvec3() * f64::from(b))
+                .map(|(c, b)| *c * f64::from(b))
                 .sum::<DVec3>();
             along(q)
         }

@@ -80,6 +80,38 @@ impl Frame<'_> {
                 solid(id, tri.map(|i| positions[i as usize].extend(1.0)));
             }
         }
+        for (k, instance) in self.scene.instances.iter().enumerate() {
+            let meshes = &self.scene.prototypes[instance.prototype].meshes;
+            let mirrors = instance.mirrors();
+            for (m, mesh) in meshes.iter().enumerate() {
+                let world: Vec<DVec4> = mesh
+                    .positions
+                    .iter()
+                    .map(|&p| instance.point_f64(p).extend(1.0))
+                    .collect();
+                for (t, tri) in mesh.triangles.iter().enumerate() {
+                    let id = self.numbering.id(PrimRef::Instanced {
+                        instance: k,
+                        mesh: m,
+                        triangle: t,
+                    });
+                    let mut vertices = tri.map(|i| world[i as usize]);
+                    let mut attributes = BARYCENTRIC;
+                    if mirrors {
+                        // The mirrored winding, turned back (as when the mesh is flattened),
+                        // with the barycentric attributes swapped along.
+                        vertices.swap(1, 2);
+                        attributes.swap(1, 2);
+                    }
+                    draw(&Source {
+                        prim: id,
+                        vertices,
+                        attributes,
+                        cullable: true,
+                    });
+                }
+            }
+        }
         for (c, (positions, triangles)) in self.curved.iter().enumerate() {
             let id = self.numbering.id(PrimRef::Curved(c));
             let cullable = self.scene.curved[c].shape.kind.is_closed();

@@ -6,6 +6,12 @@
 pub enum PrimRef {
     /// Triangle `triangle` of mesh `mesh`.
     Triangle { mesh: usize, triangle: usize },
+    /// Triangle `triangle` of mesh `mesh` of the prototype of `Scene::instances[instance]`.
+    Instanced {
+        instance: usize,
+        mesh: usize,
+        triangle: usize,
+    },
     /// `Scene::spheres[i]`.
     Sphere(usize),
     /// `Scene::curved[i]`.
@@ -19,7 +25,8 @@ pub enum PrimRef {
 pub struct Hit {
     /// Ray parameter.
     pub t: f32,
-    /// Primitive id (triangles first, in mesh order, then spheres, curved shapes, planes).
+    /// Primitive id (triangles first, in mesh order, then spheres, curved shapes, instanced
+    /// triangles instance by instance, planes).
     pub prim: u32,
     /// Barycentric weights of a triangle's vertices 0, 1, 2 (zero for other primitives).
     pub bary: [f32; 3],

@@ -5,6 +5,7 @@ pub mod builtin;
 pub mod environment_map;
 pub mod gltf;
 mod hit;
+mod instance;
 mod normals;
 mod numbering;
 pub mod shapes;
@@ -28,6 +29,7 @@ use crate::texture::Texture;
 use crate::view::FRAMING_DIRECTION;
 
 pub use hit::{Hit, PrimRef};
+pub use instance::{Instance, Prototype, mesh_in_world};
 pub use normals::averaged_vertex_normals;
 pub use numbering::PrimNumbering;
 
@@ -142,8 +144,12 @@ impl Default for Settings {
 /// Everything the renderer needs, in world space.
 #[derive(Clone, Debug, Default)]
 pub struct Scene {
-    /// Triangle meshes.
+    /// Triangle meshes, world space.
     pub meshes: Vec<Mesh>,
+    /// Meshes stored once in their own space, drawn by `instances`.
+    pub prototypes: Vec<Prototype>,
+    /// Prototypes placed in the world.
+    pub instances: Vec<Instance>,
     /// Analytic spheres.
     pub spheres: Vec<Sphere>,
     /// Analytic cylinders, cones, disks and tori.
@@ -214,6 +220,18 @@ impl Scene {
                 b.grow(p);
             }
         }
+        let prototype_bounds: Vec<(Vec3, Vec3)> =
+            self.prototypes.iter().map(Prototype::bounds).collect();
+        for instance in &self.instances {
+            let (lo, hi) = prototype_bounds[instance.prototype];
+            if lo.cmple(hi).all() {
+                for k in 0..8 {
+                    let corner =
+                        Vec3::select(glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0), hi, lo);
+                    b.grow(instance.point(corner));
+                }
+            }
+        }
         for s in &self.spheres {
             b.grow(s.center - Vec3::splat(s.radius));
             b.grow(s.center + Vec3::splat(s.radius));
@@ -237,7 +255,25 @@ impl Scene {
     pub fn validate(&self) -> std::result::Result<(), String> {
         let nmat = self.materials.len();
         let finite3 = |v: Vec3| v.is_finite();
-        for mesh in &self.meshes {
+        for (i, instance) in self.instances.iter().enumerate() {
+            if instance.prototype >= self.prototypes.len() {
+                return Err(format!("instance {i} uses a missing prototype"));
+            }
+            instance.check().map_err(|e| {
+                let name = &self.prototypes[instance.prototype].name;
+                format!("instance {i} (of '{name}'): {e}")
+            })?;
+        }
+        let primitives = self.primitive_count() + self.planes.len() as u64;
+        if primitives >= u64::from(u32::MAX) {
+            return Err(format!(
+                "the scene has {primitives} primitives (instanced triangles counted per \
+                 instance); at most {} are supported",
+                u32::MAX - 1
+            ));
+        }
+        let prototype_meshes = self.prototypes.iter().flat_map(|p| &p.meshes);
+        for mesh in self.meshes.iter().chain(prototype_meshes) {
             if mesh.material >= nmat {
                 return Err(format!("mesh '{}' uses a missing material", mesh.name));
             }
@@ -384,28 +420,46 @@ impl Scene {
     /// smoothly (a glTF mesh without normals is flat, glTF 2.0 §3.7.2.1: its faces' own
     /// normals), and drops attributes nothing reads (texture coordinates of untextured meshes).
     pub fn prepare(&mut self) {
-        for i in 0..self.meshes.len() {
-            let material = &self.materials[self.meshes[i].material];
-            let lecture = material.gltf().is_none();
-            let smooth = lecture && self.shading_of(self.meshes[i].material) != Shading::Flat;
-            let textured = material.base_color_texture.is_some();
-            let emissive = material
-                .gltf()
-                .is_some_and(|m| m.emissive_texture.is_some());
-            let mesh = &mut self.meshes[i];
-            if !textured {
-                mesh.texcoords = None;
-            }
-            if !emissive {
-                mesh.emissive_texcoords = None;
-            }
-            if smooth && mesh.normals.is_none() {
-                mesh.normals = Some(averaged_vertex_normals(&mesh.positions, &mesh.triangles));
-            }
+        let mut meshes = std::mem::take(&mut self.meshes);
+        let mut prototypes = std::mem::take(&mut self.prototypes);
+        let prototype_meshes = prototypes.iter_mut().flat_map(|p| &mut p.meshes);
+        for mesh in meshes.iter_mut().chain(prototype_meshes) {
+            self.prepare_mesh(mesh);
+        }
+        self.meshes = meshes;
+        self.prototypes = prototypes;
+    }
+
+    /// [`Scene::prepare`] for one mesh (world or object space alike: normals are averaged
+    /// where the mesh is, and moved with it).
+    fn prepare_mesh(&self, mesh: &mut Mesh) {
+        let material = &self.materials[mesh.material];
+        let lecture = material.gltf().is_none();
+        let smooth = lecture && self.shading_of(mesh.material) != Shading::Flat;
+        let textured = material.base_color_texture.is_some();
+        let emissive = material
+            .gltf()
+            .is_some_and(|m| m.emissive_texture.is_some());
+        if !textured {
+            mesh.texcoords = None;
+        }
+        if !emissive {
+            mesh.emissive_texcoords = None;
+        }
+        if smooth && mesh.normals.is_none() {
+            mesh.normals = Some(averaged_vertex_normals(&mesh.positions, &mesh.triangles));
         }
     }
 
-    /// Number of triangles over all meshes.
+    /// Triangles (instanced ones once per instance), spheres and curved shapes: what the BVH
+    /// answers for.
+    pub fn primitive_count(&self) -> u64 {
+        (self.triangle_count() + self.spheres.len() + self.curved.len()) as u64
+            + self.instanced_triangle_count()
+    }
+
+    /// Number of triangles over the world-space meshes (instanced ones are counted by
+    /// [`Scene::instanced_triangle_count`]).
     pub fn triangle_count(&self) -> usize {
         self.meshes.iter().map(|m| m.triangles.len()).sum()
     }

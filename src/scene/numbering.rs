@@ -1,8 +1,9 @@
 //! The primitive ids every visibility query answers with: a scene's triangles first, mesh by
-//! mesh, then its spheres, its curved shapes, its planes. The BVH and the f64 reference number
-//! alike.
+//! mesh, then its spheres, its curved shapes, the triangles of its instances (instance by
+//! instance, each in its prototype's mesh order), its planes. The BVH and the f64 reference
+//! number alike.
 
-use super::{PrimRef, Scene};
+use super::{Mesh, PrimRef, Scene};
 
 /// Where each kind of primitive starts in the id space of one scene.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -13,25 +14,59 @@ pub struct PrimNumbering {
     first_sphere: u32,
     /// The id of the first curved shape (triangles plus spheres).
     first_curved: u32,
-    /// The id of the first plane (triangles, spheres and curved shapes).
+    /// The id of the first instanced triangle (triangles, spheres and curved shapes).
+    first_instanced: u32,
+    /// The id of each instance's first triangle.
+    instance_first_id: Vec<u32>,
+    /// Each instance's prototype.
+    instance_prototype: Vec<usize>,
+    /// Per prototype, the offset of each mesh's first triangle in it.
+    prototype_mesh_first: Vec<Vec<u32>>,
+    /// The id of the first plane (everything else before it).
     first_plane: u32,
 }
 
+/// The offset of each mesh's first triangle, and the total.
+fn first_ids(meshes: &[Mesh]) -> (Vec<u32>, u32) {
+    let mut first = Vec::with_capacity(meshes.len());
+    let mut next = 0u32;
+    for mesh in meshes {
+        first.push(next);
+        next = next.saturating_add(mesh.triangles.len() as u32);
+    }
+    (first, next)
+}
+
 impl PrimNumbering {
-    /// Numbers the primitives of `scene`.
+    /// Numbers the primitives of `scene` (whose count `Scene::validate` bounds).
     pub fn new(scene: &Scene) -> PrimNumbering {
-        let mut mesh_first_id = Vec::with_capacity(scene.meshes.len());
-        let mut next = 0u32;
-        for mesh in &scene.meshes {
-            mesh_first_id.push(next);
-            next += mesh.triangles.len() as u32;
-        }
-        let first_curved = next + scene.spheres.len() as u32;
+        let (mesh_first_id, triangles) = first_ids(&scene.meshes);
+        let first_curved = triangles.saturating_add(scene.spheres.len() as u32);
+        let first_instanced = first_curved.saturating_add(scene.curved.len() as u32);
+        let (prototype_mesh_first, prototype_sizes): (Vec<_>, Vec<_>) = scene
+            .prototypes
+            .iter()
+            .map(|p| first_ids(&p.meshes))
+            .unzip();
+        let mut next = first_instanced;
+        let instance_first_id = scene
+            .instances
+            .iter()
+            .map(|i| {
+                let first = next;
+                next = next.saturating_add(prototype_sizes.get(i.prototype).copied().unwrap_or(0));
+                first
+            })
+            .collect();
         PrimNumbering {
             mesh_first_id,
-            first_sphere: next,
+            first_sphere: triangles,
             first_curved,
-            first_plane: first_curved + scene.curved.len() as u32,
+            first_instanced,
+            instance_first_id,
+            instance_prototype: scene.instances.iter().map(|i| i.prototype).collect(),
+            prototype_mesh_first,
+            first_plane: next,
         }
     }
 
@@ -40,15 +75,25 @@ impl PrimNumbering {
         self.first_sphere
     }
 
-    /// The id of the first plane (the number of triangles, spheres and curved shapes).
+    /// The id of the first instanced triangle.
+    pub fn first_instanced(&self) -> u32 {
+        self.first_instanced
+    }
+
+    /// The id of instance `i`'s first triangle.
+    pub fn instance_first_id(&self, i: usize) -> u32 {
+        self.instance_first_id[i]
+    }
+
+    /// The id of the first plane (the number of triangles, spheres, curved shapes and
+    /// instanced triangles).
     pub fn first_plane(&self) -> u32 {
         self.first_plane
     }
 
     /// The mesh of triangle `id` and the triangle's index in it.
     pub fn triangle(&self, id: u32) -> (usize, usize) {
-        let mesh = self.mesh_first_id.partition_point(|&first| first <= id) - 1;
-        (mesh, (id - self.mesh_first_id[mesh]) as usize)
+        mesh_and_triangle(&self.mesh_first_id, id)
     }
 
     /// What primitive `id` refers to.
@@ -58,8 +103,18 @@ impl PrimNumbering {
             PrimRef::Triangle { mesh, triangle }
         } else if id < self.first_curved {
             PrimRef::Sphere((id - self.first_sphere) as usize)
-        } else if id < self.first_plane {
+        } else if id < self.first_instanced {
             PrimRef::Curved((id - self.first_curved) as usize)
+        } else if id < self.first_plane {
+            let instance = self.instance_first_id.partition_point(|&first| first <= id) - 1;
+            let local = id - self.instance_first_id[instance];
+            let meshes = &self.prototype_mesh_first[self.instance_prototype[instance]];
+            let (mesh, triangle) = mesh_and_triangle(meshes, local);
+            PrimRef::Instanced {
+                instance,
+                mesh,
+                triangle,
+            }
         } else {
             PrimRef::Plane((id - self.first_plane) as usize)
         }
@@ -71,7 +126,21 @@ impl PrimNumbering {
             PrimRef::Triangle { mesh, triangle } => self.mesh_first_id[mesh] + triangle as u32,
             PrimRef::Sphere(i) => self.first_sphere + i as u32,
             PrimRef::Curved(i) => self.first_curved + i as u32,
+            PrimRef::Instanced {
+                instance,
+                mesh,
+                triangle,
+            } => {
+                let meshes = &self.prototype_mesh_first[self.instance_prototype[instance]];
+                self.instance_first_id[instance] + meshes[mesh] + triangle as u32
+            }
             PrimRef::Plane(i) => self.first_plane + i as u32,
         }
     }
+}
+
+/// The mesh whose range of `first` ids holds `id`, and `id`'s index in it.
+fn mesh_and_triangle(first: &[u32], id: u32) -> (usize, usize) {
+    let mesh = first.partition_point(|&f| f <= id) - 1;
+    (mesh, (id - first[mesh]) as usize)
 }

@@ -10,6 +10,8 @@ use raio::camera::look_at;
 use raio::light::{Light, LightKind};
 use raio::material::Material;
 use raio::projection::Projection;
+use raio::ray::Ray;
+use raio::sampler::PixelRng;
 use raio::scene::{Mesh, Plane, Scene, Sphere};
 
 /// An icosphere with shared, bit-identical vertices: a closed, watertight mesh.
@@ -175,4 +177,17 @@ pub fn mixed_scene() -> Scene {
         material: 0,
     });
     scene
+}
+
+/// `n` seeded rays from points in the box ±(4, 3, 4) in uniformly spread directions.
+pub fn random_rays(n: usize, seed: (u64, u32, u32)) -> Vec<Ray> {
+    let mut rng = PixelRng::new(seed.0, seed.1, seed.2);
+    (0..n)
+        .map(|_| {
+            let mut r = || 2.0 * rng.next_f32() - 1.0;
+            let origin = Vec3::new(4.0 * r(), 3.0 * r(), 4.0 * r());
+            let dir = Vec3::new(r(), r(), r()).normalize_or(Vec3::X);
+            Ray::new(origin, dir)
+        })
+        .collect()
 }

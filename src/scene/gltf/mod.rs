@@ -1,4 +1,5 @@
-//! glTF 2.0 loading (.gltf with external or embedded data, and .glb): the default scene in world space.
+//! glTF 2.0 loading (.gltf with external or embedded data, and .glb): the default scene in world
+//! space, a mesh that several nodes use stored once and instanced.
 //!
 //! What is read: the default scene's node tree (TRS or matrix transforms), triangle primitives
 //! (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN) with POSITION, NORMAL, the base-colour and emissive
@@ -152,12 +153,27 @@ impl Loader<'_> {
             self.warn(w);
         }
         let root = self.root;
+        // Meshes that several rendered nodes use are stored once and instanced.
+        let mut uses = vec![0usize; root.meshes.len()];
+        for (index, node) in root.nodes.iter().enumerate() {
+            if let (Some(Some(_)), Some(mesh)) = (world.get(index), node.mesh)
+                && let Some(count) = uses.get_mut(mesh.value())
+            {
+                *count += 1;
+            }
+        }
+        let mut prototypes = vec![None; root.meshes.len()];
         for (index, node) in root.nodes.iter().enumerate() {
             let Some(world) = world.get(index).copied().flatten() else {
                 continue;
             };
             if let Some(mesh) = node.mesh {
-                self.add_mesh(index, mesh.value(), world)?;
+                let mesh = mesh.value();
+                if uses.get(mesh).is_some_and(|&n| n > 1) {
+                    self.add_instance(index, mesh, world, &mut prototypes)?;
+                } else {
+                    self.add_mesh(index, mesh, world)?;
+                }
             }
             if let Some(camera) = node.camera {
                 let spec = cameras::camera_spec(root, index, camera.value(), world)?;
@@ -185,7 +201,7 @@ impl Loader<'_> {
             self.scene.settings.ambient = Vec3::splat(lights::DEFAULT_AMBIENT);
             self.warn(NO_LIGHTS_WARNING);
         }
-        if self.scene.meshes.is_empty() {
+        if self.scene.meshes.is_empty() && self.scene.instances.is_empty() {
             self.warn("the default scene has no triangles to render");
         }
         Ok(())

@@ -15,7 +15,7 @@ use gltf::json::{
 
 use super::materials::{Textured, UvTransform};
 use super::{Loader, Res, accessor};
-use crate::scene::Mesh;
+use crate::scene::{Instance, Mesh, Prototype};
 
 /// How a node's world matrix moves geometry.
 struct Placement {
@@ -101,28 +101,83 @@ fn first_non_finite<T: Copy + std::fmt::Debug>(
         .and_then(|i| values.get(i).map(|&v| (i, v)))
 }
 
+/// glTF mesh `mesh`, which node `node` uses.
+fn mesh_of(root: &json::Root, node: usize, mesh: usize) -> Res<&json::Mesh> {
+    root.meshes.get(mesh).ok_or_else(|| {
+        format!(
+            "{} uses mesh {mesh}, which does not exist",
+            super::graph::node_label(root, node)
+        )
+    })
+}
+
 impl Loader<'_> {
     /// Adds every triangle primitive of glTF mesh `mesh` as instanced by node `node`.
     pub(super) fn add_mesh(&mut self, node: usize, mesh: usize, world: Mat4) -> Res<()> {
         let root = self.root;
-        let json = root.meshes.get(mesh).ok_or_else(|| {
-            format!(
-                "{} uses mesh {mesh}, which does not exist",
-                super::graph::node_label(root, node)
-            )
-        })?;
+        let json = mesh_of(root, node, mesh)?;
         let name = super::graph::object_name(root, node, json.name.as_ref(), "mesh", mesh);
-        let placement = Placement::new(world);
+        let meshes = self.mesh_primitives(json, &name, &Placement::new(world))?;
+        self.scene.meshes.extend(meshes);
+        Ok(())
+    }
+
+    /// Every triangle primitive of `json` (named `name`) as a mesh placed by `placement`.
+    fn mesh_primitives(
+        &mut self,
+        json: &json::Mesh,
+        name: &str,
+        placement: &Placement,
+    ) -> Res<Vec<Mesh>> {
+        let mut meshes = Vec::new();
         for (p, primitive) in json.primitives.iter().enumerate() {
             let label = format!("mesh '{name}' primitive {p}");
             let mesh_name = if json.primitives.len() > 1 {
                 format!("{name} primitive {p}")
             } else {
-                name.clone()
+                name.to_string()
             };
-            if let Some(converted) = self.primitive(primitive, &label, mesh_name, &placement)? {
-                self.scene.meshes.push(converted);
+            if let Some(converted) = self.primitive(primitive, &label, mesh_name, placement)? {
+                meshes.push(converted);
             }
+        }
+        Ok(meshes)
+    }
+
+    /// Adds glTF mesh `mesh` as used by node `node`, one of several nodes that use it: its
+    /// primitives are converted once, in the mesh's own space, into a prototype (`prototypes`
+    /// keeps the prototype of each glTF mesh), and the node draws an instance of it. A node
+    /// whose transform cannot be inverted (a zero scale) gets its own flattened copy instead.
+    pub(super) fn add_instance(
+        &mut self,
+        node: usize,
+        mesh: usize,
+        world: Mat4,
+        prototypes: &mut [Option<usize>],
+    ) -> Res<()> {
+        let instance = |prototype| Instance {
+            prototype,
+            world_from_object: world,
+        };
+        if instance(0).check().is_err() {
+            return self.add_mesh(node, mesh, world);
+        }
+        let prototype = match prototypes.get(mesh).copied().flatten() {
+            Some(p) => p,
+            None => {
+                let json = mesh_of(self.root, node, mesh)?;
+                let name = json.name.clone().unwrap_or_else(|| format!("mesh {mesh}"));
+                let meshes = self.mesh_primitives(json, &name, &Placement::new(Mat4::IDENTITY))?;
+                self.scene.prototypes.push(Prototype { name, meshes });
+                let p = self.scene.prototypes.len() - 1;
+                if let Some(slot) = prototypes.get_mut(mesh) {
+                    *slot = Some(p);
+                }
+                p
+            }
+        };
+        if !self.scene.prototypes[prototype].meshes.is_empty() {
+            self.scene.instances.push(instance(prototype));
         }
         Ok(())
     }

@@ -4,12 +4,14 @@
 
 use toml::Spanned;
 
+use glam::{Mat4, Vec3};
+
 use super::mesh::transform;
-use super::schema::GltfTable;
+use super::schema::{ArrayTable, GltfTable, vec3};
 use super::transform::Transform;
 use super::{Builder, paths};
-use crate::scene::Scene;
 use crate::scene::gltf::NO_LIGHTS_WARNING;
+use crate::scene::{Instance, Prototype, Scene};
 
 impl Builder<'_> {
     pub(super) fn place_gltf(&mut self, index: usize, t: Spanned<GltfTable>) -> Result<(), String> {
@@ -20,6 +22,10 @@ impl Builder<'_> {
         };
         let path = paths::resolve(self.source, &format!("{what}: `file`"), file)?;
         let transform = transform(&what, t.translate, t.rotate, t.scale)?;
+        let copies = match t.array {
+            Some(array) => Some(array_offsets(&what, array)?),
+            None => None,
+        };
         let material = match t.material.as_deref() {
             Some(name) => Some(self.material_index(&what, Some(name))?),
             None => None,
@@ -33,9 +39,40 @@ impl Builder<'_> {
             cameras: t.cameras.unwrap_or(true),
             material,
         };
-        merge(&mut self.scene, placed, &transform, keep, file);
+        merge(
+            &mut self.scene,
+            placed,
+            &transform,
+            keep,
+            file,
+            copies.as_deref(),
+        );
         Ok(())
     }
+}
+
+/// The most copies one `array` may make.
+const MAX_ARRAY_COPIES: u64 = 1_000_000;
+
+/// The offsets of an `array`'s copies, x fastest: (i·dx, j·dy, k·dz) for i < nx, j < ny, k < nz.
+fn array_offsets(what: &str, array: ArrayTable) -> Result<Vec<Vec3>, String> {
+    let [nx, ny, nz] = array.count;
+    let copies = u64::from(nx) * u64::from(ny) * u64::from(nz);
+    if copies == 0 || copies > MAX_ARRAY_COPIES {
+        return Err(format!(
+            "{what}: `array.count` must make 1 to {MAX_ARRAY_COPIES} copies, found {nx} × {ny} × {nz}"
+        ));
+    }
+    let spacing = array.spacing.map_or(Vec3::ZERO, vec3);
+    let mut offsets = Vec::with_capacity(copies as usize);
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                offsets.push(Vec3::new(i as f32, j as f32, k as f32) * spacing);
+            }
+        }
+    }
+    Ok(offsets)
 }
 
 /// What of a placed file is kept besides its geometry, and which materials it is drawn with.
@@ -49,9 +86,21 @@ struct Keep {
 
 /// Appends `placed` to `scene` under `transform`: material and texture indices are offset,
 /// lights and cameras appended after the scene's own when kept, warnings prefixed with `file`.
-fn merge(scene: &mut Scene, placed: Scene, transform: &Transform, keep: Keep, file: &str) {
+/// With `copies` (an `array`'s offsets), the file's meshes are stored once as a prototype and
+/// drawn by one instance per copy, at `transform` · translate(offset); its own instances are
+/// drawn once per copy too. Without, its meshes are moved into world space.
+fn merge(
+    scene: &mut Scene,
+    placed: Scene,
+    transform: &Transform,
+    keep: Keep,
+    file: &str,
+    copies: Option<&[Vec3]>,
+) {
     let Scene {
         meshes,
+        prototypes,
+        instances,
         spheres,
         curved,
         planes,
@@ -74,13 +123,46 @@ fn merge(scene: &mut Scene, placed: Scene, transform: &Transform, keep: Keep, fi
             *t += texture_base;
         }
     }
-    for mut mesh in meshes {
+    let own_material = |mut mesh: crate::scene::Mesh| {
         mesh.material = material_of(mesh.material);
         if keep.material.is_some() {
             mesh.texcoords = None;
         }
-        transform.apply_mesh(&mut mesh);
-        scene.meshes.push(mesh);
+        mesh
+    };
+    let prototype_base = scene.prototypes.len();
+    for mut prototype in prototypes {
+        prototype.meshes = prototype.meshes.into_iter().map(own_material).collect();
+        scene.prototypes.push(prototype);
+    }
+    let placements: Vec<Mat4> = match copies {
+        Some(offsets) => offsets
+            .iter()
+            .map(|&o| transform.matrix * Mat4::from_translation(o))
+            .collect(),
+        None => vec![transform.matrix],
+    };
+    for &placement in &placements {
+        scene.instances.extend(instances.iter().map(|i| Instance {
+            prototype: prototype_base + i.prototype,
+            world_from_object: placement * i.world_from_object,
+        }));
+    }
+    let meshes: Vec<_> = meshes.into_iter().map(own_material).collect();
+    if copies.is_some() && !meshes.is_empty() {
+        scene.instances.extend(placements.iter().map(|&p| Instance {
+            prototype: scene.prototypes.len(),
+            world_from_object: p,
+        }));
+        scene.prototypes.push(Prototype {
+            name: file.to_string(),
+            meshes,
+        });
+    } else {
+        for mut mesh in meshes {
+            transform.apply_mesh(&mut mesh);
+            scene.meshes.push(mesh);
+        }
     }
     for mut sphere in spheres {
         sphere.material = material_of(sphere.material);
@@ -203,7 +285,7 @@ mod tests {
             material: Some(0),
         };
         let identity = Transform::new(Vec3::ZERO, Vec3::ZERO, Vec3::ONE);
-        merge(&mut scene, placed(), &identity, keep, "p.gltf");
+        merge(&mut scene, placed(), &identity, keep, "p.gltf", None);
         assert_eq!(
             scene.materials.len(),
             before,
@@ -228,7 +310,7 @@ mod tests {
             material: None,
         };
         let identity = Transform::new(Vec3::ZERO, Vec3::ZERO, Vec3::ONE);
-        merge(&mut scene, placed(), &identity, keep, "p.gltf");
+        merge(&mut scene, placed(), &identity, keep, "p.gltf", None);
         assert_eq!(scene.meshes[0].material, 2);
         assert_eq!(scene.materials[2].base_color_texture, Some(1));
         assert_eq!(
@@ -258,7 +340,7 @@ mod tests {
             Vec3::new(0.0, 90.0, 0.0),
             Vec3::new(-2.0, 2.0, 2.0),
         );
-        merge(&mut scene, placed(), &t, keep, "p.gltf");
+        merge(&mut scene, placed(), &t, keep, "p.gltf", None);
         let mesh = &scene.meshes[0];
         // x → −2x, then rotate about y: (x, y, z) → (z, y, −x).
         assert!(mesh.positions[1].abs_diff_eq(Vec3::new(0.0, 1.0, 2.0), 1e-5));
@@ -311,6 +393,7 @@ mod tests {
             &Transform::new(Vec3::ZERO, Vec3::ZERO, Vec3::ONE),
             keep,
             "p",
+            None,
         );
         assert!(scene.lights.is_empty() && scene.cameras.is_empty());
         assert_eq!(scene.meshes.len(), 1);

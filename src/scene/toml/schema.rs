@@ -140,6 +140,14 @@ pub struct Document {
     pub gltf: Vec<Spanned<GltfTable>>,
 }
 
+/// `array = { count = [nx, ny, nz], spacing = [dx, dy, dz] }` of a `[[gltf]]` table.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArrayTable {
+    pub count: [u32; 3],
+    pub spacing: Option<Xyz>,
+}
+
 /// The `attenuation` names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -424,6 +432,7 @@ pub struct MeshTable {
 #[serde(deny_unknown_fields, default)]
 pub struct GltfTable {
     pub file: Option<String>,
+    pub array: Option<ArrayTable>,
     pub translate: Option<Xyz>,
     pub rotate: Option<Xyz>,
     pub scale: Option<Triple>,

@@ -1,0 +1,231 @@
+//! Instancing: a mesh stored once and drawn by many instances answers every query as the same
+//! scene flattened into world-space triangles does (closest hits to the f64 reference,
+//! occlusion, packets and batches, refit of animated instance transforms), renders a glTF file
+//! whose mesh two nodes share as before, and costs the top level only per instance.
+
+mod common;
+
+use common::{icosphere, mixed_scene};
+use glam::{Mat4, Quat, Vec3};
+use raio::accel::{Accel, BuildPreset};
+use raio::camera::Camera;
+use raio::measure::reference::Reference;
+use raio::options::RenderOptions;
+use raio::ray::Ray;
+use raio::render::render;
+use raio::scene::{Instance, PrimRef, Prototype, Scene};
+
+/// `mixed_scene` plus a prototype of two icospheres drawn by `count` instances on a ring,
+/// turned, scaled (one in three mirrored) and lifted by `lift`.
+fn instanced_scene(count: usize, lift: f32) -> Scene {
+    let mut scene = mixed_scene();
+    scene.prototypes.push(Prototype {
+        name: "pair".into(),
+        meshes: vec![
+            icosphere(2, 0.3, Vec3::ZERO),
+            icosphere(1, 0.15, Vec3::new(0.35, 0.2, 0.0)),
+        ],
+    });
+    for k in 0..count {
+        let angle = k as f32 * std::f32::consts::TAU / count as f32;
+        let mirror = if k % 3 == 0 { -1.0 } else { 1.0 };
+        scene.instances.push(Instance {
+            prototype: 0,
+            world_from_object: Mat4::from_scale_rotation_translation(
+                Vec3::new(mirror, 1.0, 1.0) * (0.8 + 0.1 * (k % 4) as f32),
+                Quat::from_rotation_y(angle + lift),
+                Vec3::new(2.5 * angle.cos(), 0.8 + lift, 2.5 * angle.sin()),
+            ),
+        });
+    }
+    scene.prepare();
+    scene
+}
+
+fn rays(n: usize) -> Vec<Ray> {
+    common::random_rays(n, (3, 9, 27))
+}
+
+/// Tolerance: every ray's closest hit is the f64 reference's primitive at its t to 1e-5
+/// relative (or a tie within that); the flattened scene's BVH agrees too. Occlusion, batches
+/// and packets answer as single rays do.
+#[test]
+fn instances_answer_as_the_f64_reference_and_the_flattened_scene() {
+    let scene = instanced_scene(12, 0.0);
+    let accel = Accel::build(&scene, BuildPreset::default());
+    let flat = scene.flattened();
+    let reference = Reference::new(&scene);
+    let rays = rays(20_000);
+    let (mut hits, mut instanced) = (0, 0);
+    for ray in &rays {
+        let (bvh, exact) = (accel.intersect(ray), reference.closest(ray));
+        assert_eq!(
+            bvh.is_some(),
+            exact.is_some(),
+            "{ray:?}: {bvh:?} against {exact:?}"
+        );
+        let (Some(bvh), Some(exact)) = (bvh, exact) else {
+            continue;
+        };
+        hits += 1;
+        let close = (f64::from(bvh.t) - exact.t).abs() <= 1e-5 * exact.t;
+        assert!(close, "{ray:?}: t {} against {}", bvh.t, exact.t);
+        if matches!(accel.prim_ref(bvh.prim), PrimRef::Instanced { .. }) {
+            instanced += 1;
+        }
+        assert!(accel.occluded(ray), "{ray:?} hits but is not occluded");
+    }
+    assert!(
+        hits > 5000 && instanced > 1000,
+        "{hits} hits, {instanced} on instances"
+    );
+    // The flattened scene numbers its world-space copies first: compare t and occlusion.
+    let flat_accel = Accel::build(&flat, BuildPreset::default());
+    for ray in &rays {
+        let (a, b) = (accel.intersect(ray), flat_accel.intersect(ray));
+        assert_eq!(a.is_some(), b.is_some());
+        if let (Some(a), Some(b)) = (a, b) {
+            assert!(
+                (a.t - b.t).abs() <= 1e-5 * b.t,
+                "{ray:?}: {a:?} against {b:?}"
+            );
+        }
+    }
+    // Batches and packets (camera-like runs of sixteen rays from one origin).
+    let mut coherent = Vec::new();
+    for k in 0..4096 {
+        let (x, y) = ((k % 64) as f32 / 64.0 - 0.5, (k / 64) as f32 / 64.0 - 0.5);
+        coherent.push(Ray::new(
+            Vec3::new(0.0, 1.0, 6.0),
+            Vec3::new(x, y - 0.1, -1.0),
+        ));
+    }
+    for batch in [&rays, &coherent] {
+        let mut found = vec![None; batch.len()];
+        accel.intersect_batch(batch, &mut found);
+        let mut blocked = vec![false; batch.len()];
+        accel.occluded_batch(batch, &mut blocked);
+        for ((ray, hit), blocked) in batch.iter().zip(&found).zip(&blocked) {
+            assert_eq!(*hit, accel.intersect(ray), "{ray:?}");
+            assert_eq!(*blocked, accel.occluded(ray), "{ray:?}");
+        }
+    }
+}
+
+/// Moving the instances (an animation of their transforms) and refitting answers as a BVH
+/// built on the moved scene; the old tree alone would miss. A different instance count is
+/// refused.
+#[test]
+fn refitting_moved_instances_answers_as_a_rebuild() {
+    let rest = instanced_scene(12, 0.0);
+    let moved = instanced_scene(12, 0.7);
+    let mut refitted = Accel::build(&rest, BuildPreset::default());
+    let stale = Accel::build(&rest, BuildPreset::default());
+    assert!(refitted.refit(&moved));
+    let rebuilt = Accel::build(&moved, BuildPreset::default());
+    let mut differs_from_stale = 0;
+    for ray in &rays(20_000) {
+        let (a, b) = (refitted.intersect(ray), rebuilt.intersect(ray));
+        assert_eq!(
+            a.map(|h| (h.t, h.prim)),
+            b.map(|h| (h.t, h.prim)),
+            "{ray:?}"
+        );
+        assert_eq!(refitted.occluded(ray), rebuilt.occluded(ray));
+        differs_from_stale += usize::from(stale.intersect(ray) != a);
+    }
+    assert!(
+        differs_from_stale > 100,
+        "the instances moved: {differs_from_stale}"
+    );
+    assert!(!refitted.refit(&instanced_scene(11, 0.0)));
+}
+
+/// Tolerance: exact byte counts. N instances of one prototype cost one prototype BVH plus a top
+/// level that grows with N; the flattened scene's BVH grows with N triangles' worth (the naive
+/// way, shown growing about N times).
+#[test]
+fn bvh_bytes_grow_by_the_top_level_only() {
+    let bytes = |n: usize| {
+        let mut scene = Scene::default();
+        scene.materials.push(Default::default());
+        scene.prototypes.push(Prototype {
+            name: "ball".into(),
+            meshes: vec![icosphere(5, 1.0, Vec3::ZERO)],
+        });
+        for k in 0..n {
+            scene.instances.push(Instance {
+                prototype: 0,
+                world_from_object: Mat4::from_translation(Vec3::new(3.0 * k as f32, 0.0, 0.0)),
+            });
+        }
+        let accel = Accel::build(&scene, BuildPreset::default());
+        let flat = Accel::build(&scene.flattened(), BuildPreset::default());
+        (accel.bvh_bytes(), accel.top_level_bytes(), flat.bvh_bytes())
+    };
+    let (one, top_one, flat_one) = bytes(1);
+    let (many, top_many, flat_many) = bytes(200);
+    let ratio = many as f64 / one as f64;
+    let flat_ratio = flat_many as f64 / flat_one as f64;
+    println!(
+        "1 instance: {one} B (top level {top_one}); 200: {many} B (top level {top_many}), \
+         {ratio:.3}x; flattened: {flat_one} B and {flat_many} B, {flat_ratio:.1}x"
+    );
+    assert_eq!(many - one, top_many - top_one, "only the top level grows");
+    assert!(
+        ratio < 1.2,
+        "200 instances of a 20k-triangle mesh cost {ratio}x one"
+    );
+    assert!(
+        (top_many - top_one) / 199 < 256,
+        "per instance: {} B",
+        (top_many - top_one) / 199
+    );
+    assert!(
+        flat_ratio > 150.0,
+        "the flattened scene grows with its triangles"
+    );
+}
+
+/// SimpleMeshes.gltf draws one mesh from two nodes: it now loads as one prototype and two
+/// instances, and renders byte for byte as its flattened scene (what raio drew before).
+#[test]
+fn a_mesh_shared_by_two_nodes_renders_as_before() {
+    let Some(shared) = common::shared_scenes() else {
+        return;
+    };
+    let path = shared.join("khronos/SimpleMeshes/glTF/SimpleMeshes.gltf");
+    let scene = Scene::load(&path).expect("SimpleMeshes loads");
+    assert_eq!((scene.prototypes.len(), scene.instances.len()), (1, 2));
+    assert!(scene.meshes.is_empty());
+    let flat = scene.flattened();
+    let spec = raio::view::framing_camera_along(
+        &scene.bounds(),
+        16.0 / 9.0,
+        scene.settings.framing_direction,
+    );
+    let camera = Camera::new(&spec, 320, 180);
+    let options = RenderOptions {
+        spp: 4,
+        ..RenderOptions::default()
+    };
+    let image = |s: &Scene| {
+        let accel = Accel::build(s, BuildPreset::default());
+        render(s, &accel, &camera, &options)
+            .expect("renders")
+            .0
+            .color
+    };
+    let (instanced, flattened) = (image(&scene), image(&flat));
+    let differing = instanced
+        .iter()
+        .zip(&flattened)
+        .filter(|(a, b)| a != b)
+        .count();
+    let lit = instanced.iter().filter(|c| c.max_element() > 0.06).count();
+    assert!(lit > 1000, "the meshes are in view: {lit} lit pixels");
+    assert_eq!(
+        differing, 0,
+        "{differing} pixels differ from the flattened render"
+    );
+}
