@@ -211,8 +211,8 @@ impl Scene {
         Ok(scene)
     }
 
-    /// The bounds of the finite geometry (meshes, spheres and curved shapes; planes are
-    /// unbounded).
+    /// The bounds of the finite geometry (meshes, instances, spheres and curved shapes; planes
+    /// are unbounded).
     pub fn bounds(&self) -> Bounds {
         let mut b = Bounds::EMPTY;
         for mesh in &self.meshes {
@@ -220,15 +220,12 @@ impl Scene {
                 b.grow(p);
             }
         }
-        let prototype_bounds: Vec<(Vec3, Vec3)> =
-            self.prototypes.iter().map(Prototype::bounds).collect();
+        // Every instanced vertex moved as a flattened mesh's is, so the bounds (and the
+        // camera framed from them) are those of the scene drawn without instancing.
         for instance in &self.instances {
-            let (lo, hi) = prototype_bounds[instance.prototype];
-            if lo.cmple(hi).all() {
-                for k in 0..8 {
-                    let corner =
-                        Vec3::select(glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0), hi, lo);
-                    b.grow(instance.point(corner));
+            for mesh in &self.prototypes[instance.prototype].meshes {
+                for &p in &mesh.positions {
+                    b.grow(instance.point(p));
                 }
             }
         }
