@@ -61,7 +61,7 @@ fn every_sample_file_loads() {
         let scene = Scene::load(path).unwrap_or_else(|e| panic!("{e}"));
         let elapsed = start.elapsed();
         assert!(
-            scene.triangle_count() >= 1,
+            scene.primitive_count() >= 1,
             "{}: no triangles",
             path.display()
         );
@@ -129,10 +129,14 @@ fn simple_meshes_instances_its_mesh_twice() {
     let Some(scene) = sample("khronos/SimpleMeshes/glTF/SimpleMeshes.gltf") else {
         return;
     };
-    assert_eq!(scene.meshes.len(), 2);
-    assert_eq!(scene.meshes[0].triangles, scene.meshes[1].triangles);
+    // Stored once, drawn twice; flattened, the two copies are the same triangles moved apart.
+    assert!(scene.meshes.is_empty());
+    assert_eq!((scene.prototypes.len(), scene.instances.len()), (1, 2));
+    let flat = scene.flattened();
+    assert_eq!(flat.meshes.len(), 2);
+    assert_eq!(flat.meshes[0].triangles, flat.meshes[1].triangles);
     assert_ne!(
-        scene.meshes[0].positions, scene.meshes[1].positions,
+        flat.meshes[0].positions, flat.meshes[1].positions,
         "the second is moved"
     );
 }
