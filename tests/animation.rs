@@ -81,9 +81,10 @@ fn animated_gltf(channels: &[ChannelSpec]) -> String {
 }
 
 /// A node's pose read back from its triangle in world space: translation, the rotation about z
-/// (radians) and the scale along x.
+/// (radians) and the scale along x. Both nodes draw mesh 0, so it is instanced: its copies are
+/// read from the flattened scene.
 fn pose(scene: &Scene, mesh: usize) -> (Vec3, f32, f32) {
-    let p = &scene.meshes[mesh].positions;
+    let p = &scene.flattened().meshes[mesh].positions;
     let x_axis = p[1] - p[0];
     (p[0], x_axis.y.atan2(x_axis.x), x_axis.length())
 }
