@@ -63,9 +63,22 @@ pub fn surface_footprint(
     // The normal's orientation was turned to the ray: so are its changes.
     let side = if sp.front_face { 1.0 } else { -1.0 };
     match accel.prim_ref(hit.prim) {
-        PrimRef::Triangle { mesh, triangle } => {
+        prim @ (PrimRef::Triangle { .. } | PrimRef::Instanced { .. }) => {
+            // The face's corners and normals are in world space (an instance's moved there);
+            // its coordinates are the mesh's own.
             let face = sp.face.as_ref()?;
-            let mesh = &scene.meshes[mesh];
+            let (mesh, triangle) = match prim {
+                PrimRef::Instanced {
+                    instance,
+                    mesh,
+                    triangle,
+                } => {
+                    let prototype = scene.instances[instance].prototype;
+                    (&scene.prototypes[prototype].meshes[mesh], triangle)
+                }
+                PrimRef::Triangle { mesh, triangle } => (&scene.meshes[mesh], triangle),
+                _ => return None,
+            };
             let idx = mesh.triangles[triangle].map(|i| i as usize);
             let (bx, by) = (
                 barycentric_change(face, dpdx)?,

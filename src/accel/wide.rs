@@ -7,6 +7,7 @@ use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use rayon::prelude::*;
 
+use super::instance::InstanceRecord;
 use super::leaf::{Analytic, AnalyticRecord, Tri4};
 use super::primitives::{Primitives, Shape};
 use crate::curved::CurvedShape;
@@ -110,6 +111,11 @@ pub struct Bvh4 {
     pub curved: Vec<CurvedShape>,
     /// The triangles of MASK materials, which the any-hit filter tests (`None`: there are none).
     pub cutout: Option<Cutout>,
+    /// The instances the analytic records point at, by `Scene::instances` index.
+    pub instances: Vec<InstanceRecord>,
+    /// The BVHs of the prototypes the instances draw, in object space, by `Scene::prototypes`
+    /// index (empty below the top level: instances do not nest).
+    pub prototypes: Vec<Bvh4>,
 }
 
 impl Default for Bvh4 {
@@ -122,6 +128,8 @@ impl Default for Bvh4 {
             analytic: Vec::new(),
             curved: Vec::new(),
             cutout: None,
+            instances: Vec::new(),
+            prototypes: Vec::new(),
         }
     }
 }
@@ -146,6 +154,8 @@ impl Bvh4 {
             analytic: Vec::new(),
             curved: Vec::new(),
             cutout: None,
+            instances: Vec::new(),
+            prototypes: Vec::new(),
         }
     }
 }
@@ -207,6 +217,7 @@ impl Bvh4 {
     pub fn collapse(bvh2: &Bvh2, shapes: &Primitives) -> Bvh4 {
         let mut out = Bvh4::with_capacity(shapes.len());
         out.curved = shapes.curved();
+        out.instances = shapes.instances();
         if bvh2.nodes.is_empty() {
             return out;
         }
@@ -387,6 +398,7 @@ impl Bvh4 {
                 shape: match shapes.shape(p) {
                     Shape::Sphere { center, radius } => Analytic::Sphere { center, radius },
                     Shape::Curved { index, .. } => Analytic::Curved(index),
+                    Shape::Instance { index, .. } => Analytic::Instance(index),
                     Shape::Triangle(_) => unreachable!("a leaf holds one kind"),
                 },
                 id: p,

@@ -2,7 +2,7 @@
 
 use glam::Vec2;
 
-use super::{PrimNumbering, PrimRef, Scene};
+use super::{Mesh, PrimNumbering, PrimRef, Scene};
 use crate::material::{AlphaMode, Material};
 use crate::texture::Texture;
 
@@ -60,13 +60,38 @@ pub struct Cutout {
 impl Cutout {
     /// The cut-out set of `scene` numbered by `numbering`; `None` when no mesh has a MASK material.
     pub fn new(scene: &Scene, numbering: &PrimNumbering) -> Option<Cutout> {
+        Cutout::of_meshes(scene, &scene.meshes, |mesh| {
+            numbering.id(PrimRef::Triangle { mesh, triangle: 0 })
+        })
+    }
+
+    /// The cut-out set of a prototype's meshes (object space), numbered as the prototype's own
+    /// BVH numbers them: the triangles mesh after mesh from 0.
+    pub fn of_prototype(scene: &Scene, meshes: &[Mesh]) -> Option<Cutout> {
+        let firsts: Vec<u32> = meshes
+            .iter()
+            .scan(0u32, |next, mesh| {
+                let first = *next;
+                *next += mesh.triangles.len() as u32;
+                Some(first)
+            })
+            .collect();
+        Cutout::of_meshes(scene, meshes, |mesh| firsts[mesh])
+    }
+
+    /// The cut-out set of `meshes`, the first triangle of mesh `i` numbered `first_id(i)`.
+    fn of_meshes(
+        scene: &Scene,
+        meshes: &[Mesh],
+        first_id: impl Fn(usize) -> u32,
+    ) -> Option<Cutout> {
         let mut cutout = Cutout {
             flagged: Vec::new(),
             meshes: Vec::new(),
             textures: Vec::new(),
         };
         let mut texture_of: Vec<(usize, usize)> = Vec::new();
-        for (index, mesh) in scene.meshes.iter().enumerate() {
+        for (index, mesh) in meshes.iter().enumerate() {
             let material = &scene.materials[mesh.material];
             let Some(AlphaMode::Mask { cutoff }) = material.gltf().map(|m| m.alpha_mode) else {
                 continue;
@@ -82,10 +107,7 @@ impl Cutout {
                     cutout.textures.len() - 1
                 }
             });
-            let first_id = numbering.id(PrimRef::Triangle {
-                mesh: index,
-                triangle: 0,
-            });
+            let first_id = first_id(index);
             let end = first_id as usize + mesh.triangles.len();
             cutout.flagged.resize(end.div_ceil(64), 0);
             for id in first_id as usize..end {
