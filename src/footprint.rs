@@ -140,6 +140,8 @@ pub fn surface_footprint(
         && [f.duv_dx, f.duv_dy, f.emissive_duv_dx, f.emissive_duv_dy]
             .iter()
             .all(|v| v.is_finite())
-        && f.map_duv.iter().all(|(x, y)| x.is_finite() && y.is_finite());
+        && f.map_duv
+            .iter()
+            .all(|(x, y)| x.is_finite() && y.is_finite());
     finite.then_some(f)
 }

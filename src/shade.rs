@@ -123,7 +123,7 @@ fn light_weights(
         let reflected = 2.0 * n_dot_l * n - l;
         let r_dot_v = reflected.dot(at.v).max(0.0);
         // 0^n = 0 for n > 0: the power is only worth computing where R·V is positive.
-        let power = if r_dot_v > 0.0 || !(material.shininess > 0.0) {
+        let power = if r_dot_v > 0.0 || material.shininess <= 0.0 || material.shininess.is_nan() {
             r_dot_v.powf(material.shininess)
         } else {
             0.0
@@ -138,8 +138,12 @@ fn light_weights(
 /// The base colour factor at the point: texture × vertex colour.
 pub fn base_color(scene: &Scene, sp: &SurfacePoint) -> Vec3 {
     let change = sp.footprint.map(|f| (f.duv_dx, f.duv_dy));
-    material_textures::base_color(&scene.textures, &scene.materials[sp.material], sp.uv, change)
-        * sp.vertex_color
+    material_textures::base_color(
+        &scene.textures,
+        &scene.materials[sp.material],
+        sp.uv,
+        change,
+    ) * sp.vertex_color
 }
 
 /// A glTF material's parameters at `sp`: `m` with its textures read there.

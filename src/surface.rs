@@ -245,9 +245,13 @@ fn triangle_point(
 /// Completes a preliminary hit of `ray` into a shading point.
 pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hit) -> SurfacePoint {
     let mut sp = match accel.prim_ref(hit.prim) {
-        PrimRef::Triangle { mesh, triangle } => {
-            triangle_point(scene, &scene.meshes[mesh], (triangle, hit.bary), None, ray.dir)
-        }
+        PrimRef::Triangle { mesh, triangle } => triangle_point(
+            scene,
+            &scene.meshes[mesh],
+            (triangle, hit.bary),
+            None,
+            ray.dir,
+        ),
         PrimRef::Instanced {
             instance,
             mesh,

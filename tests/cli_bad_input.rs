@@ -177,11 +177,7 @@ fn required_extension_raio_lacks() {
         r#""asset": {"version": "2.0"},"#,
         r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_texture_basisu"], "extensionsRequired": ["KHR_texture_basisu"],"#,
     );
-    refused(
-        &[text("basisu.gltf", &json)],
-        &[],
-        &["KHR_texture_basisu"],
-    );
+    refused(&[text("basisu.gltf", &json)], &[], &["KHR_texture_basisu"]);
 }
 
 #[test]

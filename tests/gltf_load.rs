@@ -640,10 +640,7 @@ fn unsupported_required_extension_is_an_error() {
     );
     assert_error(
         &[("basisu.gltf", json.as_bytes())],
-        &[
-            "requires extension KHR_texture_basisu",
-            "does not support",
-        ],
+        &["requires extension KHR_texture_basisu", "does not support"],
     );
 }
 
