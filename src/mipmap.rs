@@ -2,6 +2,7 @@
 //! fractional coverage, so every level keeps the image's mean).
 
 use glam::Vec4;
+use rayon::prelude::*;
 
 /// One level of a pyramid: linear RGBA texels, row-major from the top row.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,29 +37,39 @@ fn halved(n: u32) -> u32 {
 impl MipLevel {
     /// This level box-filtered to half its width and height (rounded down, at least 1 texel).
     pub fn downsampled(&self) -> MipLevel {
-        let (w, h) = (self.width, self.height);
-        let (w2, h2) = (halved(w), halved(h));
-        // Along x, then along y: the box filter is separable.
-        let mut rows = Vec::with_capacity(w2 as usize * h as usize);
-        for y in 0..h as usize {
-            let row = &self.texels[y * w as usize..(y + 1) * w as usize];
-            for x in 0..w2 {
-                rows.push(box_taps(w, w2, x).map(|(j, k)| row[j] * k).sum::<Vec4>());
+        downsample(self.width, self.height, &self.texels)
+    }
+}
+
+/// A `w` × `h` image box-filtered to half its width and height (rounded down, at least 1
+/// texel): along x, then along y, since the box filter is separable. Rows are filtered in
+/// parallel; each output texel sums its taps in the same order whatever the thread count.
+fn downsample(w: u32, h: u32, texels: &[Vec4]) -> MipLevel {
+    let (w2, h2) = (halved(w), halved(h));
+    let x_taps: Vec<Vec<(usize, f32)>> = (0..w2).map(|x| box_taps(w, w2, x).collect()).collect();
+    let mut rows = vec![Vec4::ZERO; w2 as usize * h as usize];
+    rows.par_chunks_mut(w2 as usize)
+        .zip(texels.par_chunks(w as usize))
+        .for_each(|(out, row)| {
+            for (o, taps) in out.iter_mut().zip(&x_taps) {
+                *o = taps.iter().map(|&(j, k)| row[j] * k).sum::<Vec4>();
             }
-        }
-        let mut texels = Vec::with_capacity(w2 as usize * h2 as usize);
-        for y in 0..h2 {
-            let taps: Vec<(usize, f32)> = box_taps(h, h2, y).collect();
-            for x in 0..w2 as usize {
+        });
+    let mut filtered = vec![Vec4::ZERO; w2 as usize * h2 as usize];
+    filtered
+        .par_chunks_mut(w2 as usize)
+        .enumerate()
+        .for_each(|(y, out)| {
+            let taps: Vec<(usize, f32)> = box_taps(h, h2, y as u32).collect();
+            for (x, o) in out.iter_mut().enumerate() {
                 let at = |j: usize| rows[j * w2 as usize + x];
-                texels.push(taps.iter().map(|&(j, k)| at(j) * k).sum::<Vec4>());
+                *o = taps.iter().map(|&(j, k)| at(j) * k).sum::<Vec4>();
             }
-        }
-        MipLevel {
-            width: w2,
-            height: h2,
-            texels,
-        }
+        });
+    MipLevel {
+        width: w2,
+        height: h2,
+        texels: filtered,
     }
 }
 
@@ -70,12 +81,7 @@ pub fn pyramid(width: u32, height: u32, texels: &[Vec4]) -> Vec<MipLevel> {
     while w > 1 || h > 1 {
         let next = match levels.last() {
             Some(level) => level.downsampled(),
-            None => MipLevel {
-                width,
-                height,
-                texels: texels.to_vec(),
-            }
-            .downsampled(),
+            None => downsample(width, height, texels),
         };
         (w, h) = (next.width, next.height);
         levels.push(next);
