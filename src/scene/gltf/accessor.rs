@@ -284,23 +284,30 @@ fn decode(c: &[u8], component: ComponentType, normalized: bool) -> f32 {
     }
 }
 
-/// Reads a VEC3 accessor whose components `allowed` accepts, as floats; `expected` names them.
-fn read_vec3(
+/// Reads an accessor of `N`-component vectors (VEC2, VEC3 or VEC4) whose components `allowed`
+/// accepts, as floats; `expected` names them.
+fn read_vectors<const N: usize>(
     root: &json::Root,
     buffers: &Buffers,
     index: usize,
     allowed: fn(&Elements) -> bool,
     expected: &str,
-) -> Result<Vec<Vec3>, String> {
+) -> Result<Vec<[f32; N]>, String> {
+    let wanted = match N {
+        2 => Type::Vec2,
+        3 => Type::Vec3,
+        _ => Type::Vec4,
+    };
     let (e, kind) = elements(root, buffers, index)?;
-    if kind != Type::Vec3 || !allowed(&e) {
+    if kind != wanted || !allowed(&e) {
         return Err(format!(
-            "accessor {index} is {} {}, expected VEC3 of {expected}",
+            "accessor {index} is {} {}, expected {} of {expected}",
             component_name(e.component, e.normalized),
-            type_name(kind)
+            type_name(kind),
+            type_name(wanted)
         ));
     }
-    Ok(e.floats::<3>().into_iter().map(Vec3::from_array).collect())
+    Ok(e.floats::<N>())
 }
 
 /// Reads a POSITION accessor: VEC3 of float, or (KHR_mesh_quantization) of byte or short,
@@ -310,13 +317,14 @@ pub fn read_positions(
     buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<Vec3>, String> {
-    read_vec3(
+    let positions = read_vectors::<3>(
         root,
         buffers,
         index,
         |e| e.component != ComponentType::U32,
         "float, or byte or short (KHR_mesh_quantization)",
-    )
+    )?;
+    Ok(positions.into_iter().map(Vec3::from_array).collect())
 }
 
 /// Reads a NORMAL accessor: VEC3 of float, or (KHR_mesh_quantization) of normalized byte or
@@ -326,13 +334,14 @@ pub fn read_normals(
     buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<Vec3>, String> {
-    read_vec3(
+    let normals = read_vectors::<3>(
         root,
         buffers,
         index,
         float_or_snorm,
         "float, or normalized byte or short (KHR_mesh_quantization)",
-    )
+    )?;
+    Ok(normals.into_iter().map(Vec3::from_array).collect())
 }
 
 /// Whether a normal or tangent accessor's components are float or (KHR_mesh_quantization)
@@ -352,16 +361,14 @@ pub fn read_tangents(
     buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<Vec4>, String> {
-    let (e, kind) = elements(root, buffers, index)?;
-    if kind != Type::Vec4 || !float_or_snorm(&e) {
-        return Err(format!(
-            "accessor {index} is {} {}, expected VEC4 of float, or normalized byte or short \
-             (KHR_mesh_quantization)",
-            component_name(e.component, e.normalized),
-            type_name(kind)
-        ));
-    }
-    Ok(e.floats::<4>().into_iter().map(Vec4::from_array).collect())
+    let tangents = read_vectors::<4>(
+        root,
+        buffers,
+        index,
+        float_or_snorm,
+        "float, or normalized byte or short (KHR_mesh_quantization)",
+    )?;
+    Ok(tangents.into_iter().map(Vec4::from_array).collect())
 }
 
 /// Whether a texture-coordinate or colour accessor's components are float or normalized
@@ -381,15 +388,14 @@ pub fn read_texcoords(
     buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<Vec2>, String> {
-    let (e, kind) = elements(root, buffers, index)?;
-    if kind != Type::Vec2 || e.component == ComponentType::U32 {
-        return Err(format!(
-            "accessor {index} is {} {}, expected VEC2 of float, or byte or short",
-            component_name(e.component, e.normalized),
-            type_name(kind)
-        ));
-    }
-    Ok(e.floats::<2>().into_iter().map(Vec2::from_array).collect())
+    let texcoords = read_vectors::<2>(
+        root,
+        buffers,
+        index,
+        |e| e.component != ComponentType::U32,
+        "float, or byte or short",
+    )?;
+    Ok(texcoords.into_iter().map(Vec2::from_array).collect())
 }
 
 /// Reads a COLOR accessor as linear RGB and, for VEC4, its alpha: VEC3 or VEC4 of float, or
