@@ -285,14 +285,14 @@ fn decode(c: &[u8], component: ComponentType, normalized: bool) -> f32 {
 }
 
 /// Reads an accessor of `N`-component vectors (VEC2, VEC3 or VEC4) whose components `allowed`
-/// accepts, as floats; `expected` names them.
-fn read_vectors<const N: usize>(
+/// accepts, as floats in the vector type `V`; `expected` names them.
+fn read_vectors<const N: usize, V: From<[f32; N]>>(
     root: &json::Root,
     buffers: &Buffers,
     index: usize,
     allowed: fn(&Elements) -> bool,
     expected: &str,
-) -> Result<Vec<[f32; N]>, String> {
+) -> Result<Vec<V>, String> {
     let wanted = match N {
         2 => Type::Vec2,
         3 => Type::Vec3,
@@ -307,7 +307,7 @@ fn read_vectors<const N: usize>(
             type_name(wanted)
         ));
     }
-    Ok(e.floats::<N>())
+    Ok(e.floats::<N>().into_iter().map(V::from).collect())
 }
 
 /// Reads a POSITION accessor: VEC3 of float, or (KHR_mesh_quantization) of byte or short,
@@ -317,14 +317,13 @@ pub fn read_positions(
     buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<Vec3>, String> {
-    let positions = read_vectors::<3>(
+    read_vectors::<3, _>(
         root,
         buffers,
         index,
         |e| e.component != ComponentType::U32,
         "float, or byte or short (KHR_mesh_quantization)",
-    )?;
-    Ok(positions.into_iter().map(Vec3::from_array).collect())
+    )
 }
 
 /// Reads a NORMAL accessor: VEC3 of float, or (KHR_mesh_quantization) of normalized byte or
@@ -334,14 +333,13 @@ pub fn read_normals(
     buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<Vec3>, String> {
-    let normals = read_vectors::<3>(
+    read_vectors::<3, _>(
         root,
         buffers,
         index,
         float_or_snorm,
         "float, or normalized byte or short (KHR_mesh_quantization)",
-    )?;
-    Ok(normals.into_iter().map(Vec3::from_array).collect())
+    )
 }
 
 /// Whether a normal or tangent accessor's components are float or (KHR_mesh_quantization)
@@ -361,14 +359,13 @@ pub fn read_tangents(
     buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<Vec4>, String> {
-    let tangents = read_vectors::<4>(
+    read_vectors::<4, _>(
         root,
         buffers,
         index,
         float_or_snorm,
         "float, or normalized byte or short (KHR_mesh_quantization)",
-    )?;
-    Ok(tangents.into_iter().map(Vec4::from_array).collect())
+    )
 }
 
 /// Whether a texture-coordinate or colour accessor's components are float or normalized
@@ -388,14 +385,13 @@ pub fn read_texcoords(
     buffers: &Buffers,
     index: usize,
 ) -> Result<Vec<Vec2>, String> {
-    let texcoords = read_vectors::<2>(
+    read_vectors::<2, _>(
         root,
         buffers,
         index,
         |e| e.component != ComponentType::U32,
         "float, or byte or short",
-    )?;
-    Ok(texcoords.into_iter().map(Vec2::from_array).collect())
+    )
 }
 
 /// Reads a COLOR accessor as linear RGB and, for VEC4, its alpha: VEC3 or VEC4 of float, or
