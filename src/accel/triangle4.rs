@@ -6,7 +6,7 @@
 use glam::{Vec3, Vec4};
 
 use super::leaf::Tri4;
-use super::triangle::{REFINE_ABOVE, ShearedRay, TINY, intersect_triangle, refined};
+use super::triangle::{FEEDBACK_MAX, REFINE_ABOVE, ShearedRay, TINY, intersect_triangle, refined};
 use crate::robust::gamma;
 
 /// The sheared ray (`super::triangle::ShearedRay`) splatted across the four lanes.
@@ -122,21 +122,28 @@ pub fn intersect_relative<const KZ: usize>(
     let mut mask = regular & representable.bitmask() & in_range.bitmask();
     let mut imprecise = 0;
     if mask != 0 {
-        // pbrt-v4's bound on the rounding error of t; where it is not small against t, the
-        // one-triangle test recomputes t in f64.
+        // The one-triangle test's bound on the rounding error of t (`FEEDBACK_MAX` derives
+        // it); where it is not small against t, that test recomputes t in f64.
         let max_z = z[0].abs().max(z[1].abs()).max(z[2].abs());
         let max_x = zero.max(a[0].abs()).max(b[0].abs()).max(c[0].abs());
         let max_y = zero.max(a[1].abs()).max(b[1].abs()).max(c[1].abs());
-        let delta_z = Vec4::splat(gamma(3)) * max_z;
-        let delta_x = Vec4::splat(gamma(5)) * (max_x + max_z);
-        let delta_y = Vec4::splat(gamma(5)) * (max_y + max_z);
-        let delta_e = Vec4::splat(2.0)
-            * (Vec4::splat(gamma(2)) * max_x * max_y + delta_y * max_x + delta_x * max_y);
-        let max_e = e0.abs().max(e1.abs()).max(e2.abs());
-        let delta_t = Vec4::splat(3.0)
-            * (Vec4::splat(gamma(3)) * max_e * max_z + delta_e * max_z + delta_z * max_e)
-            * inv_det.abs();
-        imprecise = delta_t.cmpgt(Vec4::splat(REFINE_ABOVE) * t).bitmask() & mask;
+        let max_depth = rel[0][KZ].abs().max(rel[1][KZ].abs()).max(rel[2][KZ].abs());
+        let g = |n| Vec4::splat(gamma(n));
+        let delta_z = g(3) * max_z;
+        let delta_x = g(5) * (max_x + max_depth);
+        let delta_y = g(5) * (max_y + max_depth);
+        let delta_e = Vec4::splat(2.0) * (g(2) * max_x * max_y + delta_y * max_x + delta_x * max_y);
+        let spread = (z[0] - t).abs().max((z[1] - t).abs()).max((z[2] - t).abs());
+        let sum_e = e0.abs() + e1.abs() + e2.abs();
+        let inv_abs = inv_det.abs();
+        let three = Vec4::splat(3.0);
+        let feedback = (three * delta_e + g(2) * sum_e) * inv_abs;
+        let first = (three * delta_e * (spread + delta_z)
+            + sum_e * (delta_z + g(3) * max_z + g(2) * t))
+            * inv_abs;
+        let delta_t = Vec4::splat(2.0) * (first + g(3) * t);
+        let loose = !feedback.cmple(Vec4::splat(FEEDBACK_MAX));
+        imprecise = (loose | !delta_t.cmple(Vec4::splat(REFINE_ABOVE) * t)).bitmask() & mask;
         mask &= !imprecise;
     }
     mask &= t.cmple(Vec4::splat(t_best)).bitmask();
