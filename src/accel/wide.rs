@@ -198,6 +198,45 @@ fn leaf_prims(bvh2: &Bvh2, prims_of: &Primitives, i: usize) -> Option<LeafPrims>
     uniform.then_some((prims, n))
 }
 
+/// The map of a part's child references to the same children appended after `nodes` nodes,
+/// `triangles` triangle blocks and `analytic` analytic records.
+fn relocation((nodes, triangles, analytic): (usize, usize, usize)) -> impl Fn(u32) -> u32 {
+    move |child: u32| {
+        if child == EMPTY {
+            return EMPTY;
+        }
+        match decode(child) {
+            Child::Node(i) => (i + nodes) as u32,
+            Child::Triangles { block, count } => encode_leaf(block + triangles, count, false),
+            Child::Analytic { first, count } => encode_leaf(first + analytic, count, true),
+        }
+    }
+}
+
+/// `head` followed by every part, each element of part p passed through `map(p, _)`, built in
+/// parallel; `starts[p]` is where part p begins in the result.
+fn concatenate<T: Copy + Send + Sync>(
+    head: &[T],
+    parts: &[&[T]],
+    starts: &[usize],
+    map: impl Fn(usize, &T) -> T + Sync,
+) -> Vec<T> {
+    let total = head.len() + parts.iter().map(|p| p.len()).sum::<usize>();
+    let mut out = Vec::new();
+    (0..total)
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|i| {
+            if i < head.len() {
+                return head[i];
+            }
+            let p = starts.partition_point(|&s| s <= i) - 1;
+            map(p, &parts[p][i - starts[p]])
+        })
+        .collect_into_vec(&mut out);
+    out
+}
+
 /// Binary subtrees at this four-wide depth are collapsed in parallel.
 const PARALLEL_DEPTH: usize = 3;
 
@@ -239,8 +278,9 @@ impl Bvh4 {
                 part
             })
             .collect();
-        for (part, &(_, (node, lane))) in parts.into_iter().zip(&jobs) {
-            out.nodes[node].children[lane] = out.append(part);
+        let roots = out.append_all(&parts);
+        for (root, &(_, (node, lane))) in roots.into_iter().zip(&jobs) {
+            out.nodes[node].children[lane] = root;
         }
         out
     }
@@ -310,27 +350,34 @@ impl Bvh4 {
         top as u32
     }
 
-    /// Appends the nodes and leaves of `part`, and returns its root's reference here.
-    fn append(&mut self, part: Bvh4) -> u32 {
-        let (nodes, triangles, analytic) =
-            (self.nodes.len(), self.triangles.len(), self.analytic.len());
-        let relocate = |child: u32| {
-            if child == EMPTY {
-                return EMPTY;
-            }
-            match decode(child) {
-                Child::Node(i) => (i + nodes) as u32,
-                Child::Triangles { block, count } => encode_leaf(block + triangles, count, false),
-                Child::Analytic { first, count } => encode_leaf(first + analytic, count, true),
-            }
-        };
-        self.nodes.extend(part.nodes.iter().map(|n| Node4 {
-            bounds: n.bounds,
-            children: n.children.map(relocate),
-        }));
-        self.triangles.extend_from_slice(&part.triangles);
-        self.analytic.extend_from_slice(&part.analytic);
-        relocate(part.root)
+    /// Appends the nodes and leaves of every part, relocated, and returns the parts' roots as
+    /// references here. The copies are made in parallel, straight into the final arrays.
+    fn append_all(&mut self, parts: &[Bvh4]) -> Vec<u32> {
+        let mut starts = Vec::with_capacity(parts.len());
+        let mut end = (self.nodes.len(), self.triangles.len(), self.analytic.len());
+        for part in parts {
+            starts.push(end);
+            end.0 += part.nodes.len();
+            end.1 += part.triangles.len();
+            end.2 += part.analytic.len();
+        }
+        let node_starts: Vec<usize> = starts.iter().map(|s| s.0).collect();
+        let node_parts: Vec<&[Node4]> = parts.iter().map(|p| p.nodes.as_slice()).collect();
+        self.nodes = concatenate(&self.nodes, &node_parts, &node_starts, |p, node| Node4 {
+            bounds: node.bounds,
+            children: node.children.map(relocation(starts[p])),
+        });
+        let tri_starts: Vec<usize> = starts.iter().map(|s| s.1).collect();
+        let tri_parts: Vec<&[Tri4]> = parts.iter().map(|p| p.triangles.as_slice()).collect();
+        self.triangles = concatenate(&self.triangles, &tri_parts, &tri_starts, |_, t| *t);
+        for part in parts {
+            self.analytic.extend_from_slice(&part.analytic);
+        }
+        parts
+            .iter()
+            .zip(&starts)
+            .map(|(part, &start)| relocation(start)(part.root))
+            .collect()
     }
 
     /// Reads a word from each cache line of what `child` points at, so that the fetch starts now
