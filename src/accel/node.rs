@@ -6,7 +6,7 @@
 //! that the exact ray enters is never culled (pbrt-v4's `Bounds3::IntersectP` argument). The
 //! ray's own t_min is used (no fixed floor), and a NaN anywhere counts as a hit, never a miss.
 
-use glam::Vec4;
+use glam::{Vec3, Vec4};
 
 use super::wide::Node4;
 use crate::robust::gamma;
@@ -14,32 +14,34 @@ use crate::robust::gamma;
 /// 1 + 4γ(3): enough to cover (1 + γ(3)) / (1 − γ(3)) after its own rounding.
 pub const T_FAR_SCALE: f32 = 1.0 + 4.0 * gamma(3);
 
-/// The ray as the node test needs it.
+/// The ray as the node test needs it (splatted across the lanes where it is used).
 #[derive(Clone, Copy, Debug)]
 pub struct NodeRay {
-    /// Ray origin, per axis.
-    pub origin: [Vec4; 3],
-    /// Per-component reciprocal of the direction, per axis; zero components become ±1e30
-    /// (never ±∞, so that 0·∞ cannot make a NaN when the origin lies on a slab plane).
-    pub inv_dir: [Vec4; 3],
+    /// Ray origin.
+    pub origin: Vec3,
+    /// Per-component reciprocal of the direction; zero components become ±1e30 (never ±∞, so
+    /// that 0·∞ cannot make a NaN when the origin lies on a slab plane).
+    pub inv_dir: Vec3,
     /// Per axis: the direction is negative, so the ray meets the maximum plane first.
     pub negative: [bool; 3],
     /// Lower end of the parameter interval.
-    pub t_min: Vec4,
+    pub t_min: f32,
 }
 
 /// The children of `node` that the ray may enter at some t in [t_min, t_max], as a bit mask
 /// (bit k for child k), and the (rounded) entry distance of each.
 #[inline(always)]
 pub fn intersect_node4(node: &Node4, ray: &NodeRay, t_max: f32) -> (u32, Vec4) {
-    let mut t_near = ray.t_min;
+    let mut t_near = Vec4::splat(ray.t_min);
     let mut t_far = Vec4::splat(t_max);
     for axis in 0..3 {
         let near = usize::from(ray.negative[axis]);
         let far = usize::from(!ray.negative[axis]);
         let planes = &node.bounds[axis];
-        t_near = t_near.max((planes[near] - ray.origin[axis]) * ray.inv_dir[axis]);
-        t_far = t_far.min((planes[far] - ray.origin[axis]) * ray.inv_dir[axis]);
+        let origin = Vec4::splat(ray.origin[axis]);
+        let inv_dir = Vec4::splat(ray.inv_dir[axis]);
+        t_near = t_near.max((planes[near] - origin) * inv_dir);
+        t_far = t_far.min((planes[far] - origin) * inv_dir);
     }
     let entered = !t_near.cmpgt(t_far * Vec4::splat(T_FAR_SCALE));
     (entered.bitmask(), t_near)

@@ -147,16 +147,14 @@ impl Packet {
     #[inline(always)]
     fn leaf_ray(&self, r: usize) -> LeafRay {
         let (g, l) = (r / 4, r % 4);
-        let shear = self.shear[g].map(|v| Vec4::splat(v[l]));
+        let shear = self.shear[g].map(|v| v[l]);
         let origin = Vec3::new(self.origin[0].x, self.origin[1].x, self.origin[2].x);
         let dir = Vec3::new(self.dir[g][0][l], self.dir[g][1][l], self.dir[g][2][l]);
         LeafRay {
             tri: ShearedRay4 {
-                origin: self.origin,
-                sx: shear[0],
-                sy: shear[1],
-                sz: shear[2],
-                scalar: (origin, dir),
+                origin,
+                dir,
+                shear: Vec3::from_array(shear),
             },
             origin,
             dir,

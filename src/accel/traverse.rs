@@ -56,24 +56,20 @@ impl RayQuery {
         let (kx, ky) = ((kz + 1) % 3, (kz + 2) % 3);
         let d = dir.extend(1.0);
         let small = d.abs().cmplt(Vec4::splat(1e-30));
-        let inv = Vec4::select(small, Vec4::splat(1e30).copysign(d), Vec4::ONE / d);
+        let inv = Vec4::select(small, Vec4::splat(1e30).copysign(d), Vec4::ONE / d).truncate();
         let shear = Vec4::new(-dir[kx], -dir[ky], 1.0, 1.0) / Vec4::splat(dir[kz]);
-        let splat = |v: Vec3| [v.x, v.y, v.z].map(Vec4::splat);
-        let origin4 = splat(origin);
         RayQuery {
             node: NodeRay {
-                origin: origin4,
-                inv_dir: splat(inv.truncate()),
+                origin,
+                inv_dir: inv,
                 negative: [inv.x, inv.y, inv.z].map(f32::is_sign_negative),
-                t_min: Vec4::splat(t_min.max(0.0)),
+                t_min: t_min.max(0.0),
             },
             leaf: LeafRay {
                 tri: ShearedRay4 {
-                    origin: origin4,
-                    sx: Vec4::splat(shear.x),
-                    sy: Vec4::splat(shear.y),
-                    sz: Vec4::splat(shear.z),
-                    scalar: (origin, dir),
+                    origin,
+                    dir,
+                    shear: shear.truncate(),
                 },
                 origin,
                 dir,

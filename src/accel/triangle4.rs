@@ -9,19 +9,16 @@ use super::leaf::Tri4;
 use super::triangle::{FEEDBACK_MAX, REFINE_ABOVE, ShearedRay, TINY, intersect_triangle, refined};
 use crate::robust::gamma;
 
-/// The sheared ray (`super::triangle::ShearedRay`) splatted across the four lanes.
+/// The sheared ray of `super::triangle::ShearedRay` as the four-lane test needs it: its values
+/// are splatted across the lanes where they are used.
 #[derive(Clone, Copy, Debug)]
 pub struct ShearedRay4 {
-    /// Ray origin, per axis.
-    pub origin: [Vec4; 3],
-    /// Shear of x by z.
-    pub sx: Vec4,
-    /// Shear of y by z.
-    pub sy: Vec4,
-    /// Scale of z.
-    pub sz: Vec4,
-    /// The ray's origin and direction, for lanes the one-triangle test must settle.
-    pub scalar: (Vec3, Vec3),
+    /// Ray origin.
+    pub origin: Vec3,
+    /// Ray direction (for lanes the one-triangle test must settle).
+    pub dir: Vec3,
+    /// Shear of x by z, shear of y by z, scale of z.
+    pub shear: Vec3,
 }
 
 /// The lanes of a block that the ray hits, with what a hit needs.
@@ -66,9 +63,16 @@ pub fn intersect_tri4<const KZ: usize>(
     t_max: f32,
     t_best: f32,
 ) -> Option<Tri4Hits> {
-    let rel = relative(tri, &ray.origin);
-    let shear = [ray.sx, ray.sy, ray.sz];
-    intersect_relative::<KZ>(&rel, tri, ray.scalar, shear, count, [t_min, t_max, t_best])
+    let rel = relative(tri, &ray.origin.to_array().map(Vec4::splat));
+    let shear = ray.shear.to_array().map(Vec4::splat);
+    intersect_relative::<KZ>(
+        &rel,
+        tri,
+        (ray.origin, ray.dir),
+        shear,
+        count,
+        [t_min, t_max, t_best],
+    )
 }
 
 /// [`intersect_tri4`] on vertices already relative to the ray origin (`rel`, made from `tri`),
@@ -230,11 +234,9 @@ mod tests {
 
     fn lanes_of(ray: &ShearedRay) -> ShearedRay4 {
         ShearedRay4 {
-            origin: [0, 1, 2].map(|a| Vec4::splat(ray.origin[a])),
-            sx: Vec4::splat(ray.sx),
-            sy: Vec4::splat(ray.sy),
-            sz: Vec4::splat(ray.sz),
-            scalar: (ray.origin, ray.dir),
+            origin: ray.origin,
+            dir: ray.dir,
+            shear: Vec3::new(ray.sx, ray.sy, ray.sz),
         }
     }
 
