@@ -7,7 +7,7 @@ use super::wide::{Bvh4, EMPTY};
 use crate::simd::Kernels;
 
 /// Traversals in flight at once.
-const IN_FLIGHT: usize = 8;
+const IN_FLIGHT: usize = 16;
 
 /// The answer of each query, `out[i]` for `queries[i]`, traversed as `W` (closest hit or any
 /// hit), with `kernels`. All queries must have dominant axis `KZ`.
