@@ -320,27 +320,16 @@ impl Walk for Closest {
                     return;
                 }
                 if mask != 0 {
-                    // Sort the entered children far to near; descend into the nearest.
-                    let t = t_near.to_array();
-                    let mut order = [(0.0f32, EMPTY); 4];
-                    let mut n = 0;
-                    let mut bits = mask;
-                    while bits != 0 {
-                        let lane = bits.trailing_zeros() as usize;
-                        bits &= bits - 1;
-                        let entry = (t[lane], node.children[lane]);
-                        let mut k = n;
-                        while k > 0 && order[k - 1].0 < entry.0 {
-                            order[k] = order[k - 1];
-                            k -= 1;
-                        }
-                        order[k] = entry;
-                        n += 1;
+                    // Sort the entered children near to far without branches; descend into the
+                    // nearest and push the others far to near.
+                    let order = sort_by_entry(mask, t_near);
+                    let n = mask.count_ones() as usize;
+                    for &key in order[1..n].iter().rev() {
+                        let lane = (key & 3) as usize;
+                        self.stack
+                            .push(node.children[lane], f32::from_bits((key >> 32) as u32));
                     }
-                    for &(t, child) in &order[..n - 1] {
-                        self.stack.push(child, t);
-                    }
-                    self.current = order[n - 1].1;
+                    self.current = node.children[(order[0] & 3) as usize];
                     return;
                 }
             }
@@ -364,6 +353,27 @@ impl Walk for Closest {
     fn answer(&self) -> Hit {
         self.best
     }
+}
+
+/// The entered lanes of `mask` as keys (entry distance's bits above, lane below), nearest first;
+/// the lanes not entered sort last. Entry distances are non-negative (or NaN), so their bits
+/// order as the distances do.
+#[inline(always)]
+fn sort_by_entry(mask: u32, t_near: Vec4) -> [u64; 4] {
+    let t = t_near.to_array();
+    let mut k: [u64; 4] = std::array::from_fn(|lane| {
+        if mask >> lane & 1 != 0 {
+            u64::from(t[lane].to_bits()) << 32 | lane as u64
+        } else {
+            u64::MAX
+        }
+    });
+    for (a, b) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
+        let (lo, hi) = (k[a].min(k[b]), k[a].max(k[b]));
+        k[a] = lo;
+        k[b] = hi;
+    }
+    k
 }
 
 /// No hit yet.
