@@ -151,13 +151,11 @@ impl Packet {
         let origin = Vec3::new(self.origin[0].x, self.origin[1].x, self.origin[2].x);
         let dir = Vec3::new(self.dir[g][0][l], self.dir[g][1][l], self.dir[g][2][l]);
         LeafRay {
-            tri: ShearedRay4 {
+            sheared: ShearedRay4 {
                 origin,
                 dir,
                 shear: Vec3::from_array(shear),
             },
-            origin,
-            dir,
             t_min: self.t_min[g][l],
             t_max: self.t_max[g][l],
         }

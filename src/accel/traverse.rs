@@ -17,12 +17,8 @@ use crate::scene::Hit;
 /// A ray as the primitive tests of a leaf need it.
 #[derive(Clone, Copy, Debug)]
 pub struct LeafRay {
-    /// The sheared ray of the watertight triangle test.
-    pub tri: ShearedRay4,
-    /// Ray origin.
-    pub origin: Vec3,
-    /// Ray direction.
-    pub dir: Vec3,
+    /// The ray's origin and direction, with the shear of the watertight triangle test.
+    pub sheared: ShearedRay4,
     /// Lower end of the (open) parameter interval.
     pub t_min: f32,
     /// Upper end of the (open) parameter interval.
@@ -66,13 +62,11 @@ impl RayQuery {
                 t_min: t_min.max(0.0),
             },
             leaf: LeafRay {
-                tri: ShearedRay4 {
+                sheared: ShearedRay4 {
                     origin,
                     dir,
                     shear: shear.truncate(),
                 },
-                origin,
-                dir,
                 t_min,
                 t_max,
             },
@@ -144,10 +138,17 @@ pub fn consider(best: &mut Hit, t: f32, prim: u32, bary: impl FnOnce() -> [f32; 
 #[inline(always)]
 fn intersect_analytic(bvh: &Bvh4, q: &LeafRay, record: &AnalyticRecord) -> Option<f32> {
     match record.shape {
-        Analytic::Sphere { center, radius } => {
-            intersect_sphere(q.origin, q.dir, center, radius, q.t_min, q.t_max)
+        Analytic::Sphere { center, radius } => intersect_sphere(
+            q.sheared.origin,
+            q.sheared.dir,
+            center,
+            radius,
+            q.t_min,
+            q.t_max,
+        ),
+        Analytic::Curved(i) => {
+            bvh.curved[i as usize].intersect(q.sheared.origin, q.sheared.dir, q.t_min, q.t_max)
         }
-        Analytic::Curved(i) => bvh.curved[i as usize].intersect(q.origin, q.dir, q.t_min, q.t_max),
         // Instances are walked by `closest_in_instance` and `any_in_instance`.
         Analytic::Instance(_) => None,
     }
@@ -158,7 +159,12 @@ fn intersect_analytic(bvh: &Bvh4, q: &LeafRay, record: &AnalyticRecord) -> Optio
 /// instance's primitive id.
 #[inline(never)]
 fn closest_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &LeafRay, best: &mut Hit) {
-    let Some(ray) = instance.object_ray(q.origin, q.dir, q.t_min, q.t_max.min(best.t)) else {
+    let Some(ray) = instance.object_ray(
+        q.sheared.origin,
+        q.sheared.dir,
+        q.t_min,
+        q.t_max.min(best.t),
+    ) else {
         return;
     };
     let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
@@ -177,7 +183,7 @@ fn closest_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &LeafRay, best:
 /// True when anything of an instance lies on the ray in (t_min, t_max).
 #[inline(never)]
 fn any_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &LeafRay) -> bool {
-    let Some(ray) = instance.object_ray(q.origin, q.dir, q.t_min, q.t_max) else {
+    let Some(ray) = instance.object_ray(q.sheared.origin, q.sheared.dir, q.t_min, q.t_max) else {
         return false;
     };
     let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
@@ -195,7 +201,8 @@ pub fn closest_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child, be
     match leaf {
         Child::Triangles { block, count } => {
             let tri = &bvh.triangles[block];
-            if let Some(h) = intersect_tri4::<KZ>(&q.tri, tri, count, q.t_min, q.t_max, best.t) {
+            if let Some(h) = intersect_tri4::<KZ>(&q.sheared, tri, count, q.t_min, q.t_max, best.t)
+            {
                 let t = h.t.to_array();
                 let mut bits = h.mask;
                 while bits != 0 {
@@ -226,15 +233,14 @@ fn any_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child) -> bool {
     match leaf {
         Child::Triangles { block, count } => {
             let tri = &bvh.triangles[block];
-            intersect_tri4::<KZ>(&q.tri, tri, count, q.t_min, q.t_max, f32::INFINITY).is_some_and(
-                |h| {
+            intersect_tri4::<KZ>(&q.sheared, tri, count, q.t_min, q.t_max, f32::INFINITY)
+                .is_some_and(|h| {
                     bvh.cutout.is_none()
                         || (0..4).any(|lane| {
                             h.mask >> lane & 1 != 0
                                 && !bvh.passes_through(tri.ids[lane], || h.bary(lane))
                         })
-                },
-            )
+                })
         }
         Child::Analytic { first, count } => {
             bvh.analytic[first..first + count]

@@ -108,10 +108,11 @@ pub(super) const REFINE_ABOVE: f32 = 1e-4;
 /// rounding of the bound itself). Where A is larger the hit is refined.
 pub(super) const FEEDBACK_MAX: f32 = 0.49;
 
-/// The bound on |t̂ − t| derived at [`FEEDBACK_MAX`], from the sheared vertices, the largest
-/// |vertex − origin| along the dominant axis, the scaled depths, the edge functions (all of one sign), 1/det and t̂ = (Σ eᵢzᵢ)·(1/det) as the test
-/// computed them; `None` where the error of t feeds back too strongly to be bounded this way.
-/// `intersect_relative` computes the same, lane by lane.
+/// The bound on |t̂ − t| derived at [`FEEDBACK_MAX`], from what the test computed: the sheared
+/// vertices, the largest |vertex − origin| along the dominant axis, the scaled depths, the edge
+/// functions (all of one sign), 1/det and t̂ = (Σ eᵢzᵢ)·(1/det). `None` where the error of t
+/// feeds back too strongly to be bounded this way. `intersect_relative` computes the same, lane
+/// by lane.
 #[inline(always)]
 fn t_error_bound(
     sheared: [[f32; 2]; 3],
@@ -141,14 +142,30 @@ fn t_error_bound(
     (feedback <= FEEDBACK_MAX).then_some(2.0 * (first + gamma(3) * t))
 }
 
+/// The vertices relative to the ray origin, their sheared (x, y), and the three edge functions
+/// (unnormalized barycentrics of vertices 0, 1, 2), as the watertight test computes them.
+#[inline(always)]
+fn edge_functions(ray: &ShearedRay, p: &[Vec3; 3]) -> ([Vec3; 3], [[f32; 2]; 3], [f32; 3]) {
+    let (kx, ky, kz) = (ray.kx, ray.ky, ray.kz);
+    let rel = [p[0] - ray.origin, p[1] - ray.origin, p[2] - ray.origin];
+    let sheared = rel.map(|v| [v[kx] + ray.sx * v[kz], v[ky] + ray.sy * v[kz]]);
+    let [a, b, c] = sheared;
+    let e = [
+        b[0] * c[1] - b[1] * c[0],
+        c[0] * a[1] - c[1] * a[0],
+        a[0] * b[1] - a[1] * b[0],
+    ];
+    (rel, sheared, e)
+}
+
 /// Intersects the prepared ray with the triangle (p0, p1, p2) over the open interval
 /// (t_min, t_max). Both windings hit; degenerate triangles never do.
 ///
 /// The f32 edge test decides whether the ray passes through the triangle, so that neighbouring
 /// triangles agree on their shared edges. Where f32 cannot deliver t — products that round to
 /// zero, underflow (tiny triangles), overflow (huge ones), or a t whose error bound exceeds
-/// 1e-4·t (triangles that stretch far along the ray: seen obliquely from close by) — t and the barycentrics are recomputed
-/// in f64 instead of being dropped or kept inaccurate.
+/// 1e-4·t (triangles that stretch far along the ray: seen obliquely from close by) — t and the
+/// barycentrics are recomputed in f64 instead of being dropped or kept inaccurate.
 #[inline(always)]
 pub fn intersect_triangle(
     ray: &ShearedRay,
@@ -156,13 +173,8 @@ pub fn intersect_triangle(
     t_min: f32,
     t_max: f32,
 ) -> Option<TriangleHit> {
-    let (kx, ky, kz) = (ray.kx, ray.ky, ray.kz);
-    let rel = [p[0] - ray.origin, p[1] - ray.origin, p[2] - ray.origin];
-    let sheared = rel.map(|v| [v[kx] + ray.sx * v[kz], v[ky] + ray.sy * v[kz]]);
-    let [a, b, c] = sheared;
-    let e0 = b[0] * c[1] - b[1] * c[0];
-    let e1 = c[0] * a[1] - c[1] * a[0];
-    let e2 = a[0] * b[1] - a[1] * b[0];
+    let kz = ray.kz;
+    let (rel, sheared, [e0, e1, e2]) = edge_functions(ray, p);
     if (e0 < 0.0 || e1 < 0.0 || e2 < 0.0) && (e0 > 0.0 || e1 > 0.0 || e2 > 0.0) {
         return None;
     }
@@ -289,15 +301,8 @@ mod tests {
     /// What the f32 fast path computes before the bound decides: t̂ and the bound, or `None`
     /// where it takes another path (a miss, an edge, an unrepresentable value).
     fn fast_path(ray: &ShearedRay, p: &[Vec3; 3]) -> Option<(f32, Option<f32>)> {
-        let (kx, ky, kz) = (ray.kx, ray.ky, ray.kz);
-        let rel = [p[0] - ray.origin, p[1] - ray.origin, p[2] - ray.origin];
-        let sheared = rel.map(|v| [v[kx] + ray.sx * v[kz], v[ky] + ray.sy * v[kz]]);
-        let [a, b, c] = sheared;
-        let e = [
-            b[0] * c[1] - b[1] * c[0],
-            c[0] * a[1] - c[1] * a[0],
-            a[0] * b[1] - a[1] * b[0],
-        ];
+        let kz = ray.kz;
+        let (rel, sheared, e) = edge_functions(ray, p);
         if e.iter().any(|&v| v <= 0.0) && e.iter().any(|&v| v >= 0.0) {
             return None;
         }
@@ -314,15 +319,8 @@ mod tests {
 
     /// pbrt-v4's bound on t's error (the test's bound before this one), for comparison.
     fn pbrt_bound(ray: &ShearedRay, p: &[Vec3; 3]) -> f32 {
-        let (kx, ky, kz) = (ray.kx, ray.ky, ray.kz);
-        let rel = [p[0] - ray.origin, p[1] - ray.origin, p[2] - ray.origin];
-        let s = rel.map(|v| [v[kx] + ray.sx * v[kz], v[ky] + ray.sy * v[kz]]);
-        let e = [
-            s[1][0] * s[2][1] - s[1][1] * s[2][0],
-            s[2][0] * s[0][1] - s[2][1] * s[0][0],
-            s[0][0] * s[1][1] - s[0][1] * s[1][0],
-        ];
-        let z = rel.map(|v| (v[kz] * ray.sz).abs());
+        let (rel, s, e) = edge_functions(ray, p);
+        let z = rel.map(|v| (v[ray.kz] * ray.sz).abs());
         let max_z = z[0].max(z[1]).max(z[2]);
         let max_x = s.iter().fold(0.0f32, |m, v| m.max(v[0].abs()));
         let max_y = s.iter().fold(0.0f32, |m, v| m.max(v[1].abs()));
