@@ -80,18 +80,19 @@ impl Kernels {
         }
     }
 
-    /// Runs `kernel` compiled for these kernels' instruction set: everything `kernel` inlines is
-    /// compiled for AVX-512 under [`Kernels::Avx512`]. The work must be the same code either way.
+    /// Runs `kernel` compiled for these kernels' instruction set: everything `Kernel::run`
+    /// inlines is compiled for AVX-512 under [`Kernels::Avx512`]. The work must be the same code
+    /// either way.
     #[inline(always)]
-    pub fn run<R>(self, kernel: impl FnOnce() -> R) -> R {
+    pub fn run<K: Kernel>(self, kernel: K) -> K::Output {
         match self {
-            Kernels::Portable => kernel(),
+            Kernels::Portable => kernel.run(),
             #[cfg(target_arch = "x86_64")]
             // SAFETY: a `Detected` exists only where `detect` saw every feature `with_avx512`
             // enables, so its instructions run on this CPU.
             Kernels::Avx512(_) => unsafe { with_avx512(kernel) },
             #[cfg(not(target_arch = "x86_64"))]
-            Kernels::Avx512(_) => kernel(),
+            Kernels::Avx512(_) => kernel.run(),
         }
     }
 
@@ -109,6 +110,17 @@ impl Kernels {
     }
 }
 
+/// Work for [`Kernels::run`]. Its `run` must be `#[inline(always)]`, and so must everything hot
+/// it calls: only what is inlined into [`Kernels::run`]'s AVX-512 caller is compiled for
+/// AVX-512. (A closure would not do: the compiler keeps a large closure out of line, compiled
+/// for the baseline, and the AVX-512 caller would only jump to it.)
+pub trait Kernel {
+    /// What the work answers.
+    type Output;
+    /// Does the work.
+    fn run(self) -> Self::Output;
+}
+
 /// Calls `kernel` from a function compiled with the AVX-512 feature set, so that what it
 /// inlines uses it.
 ///
@@ -116,8 +128,8 @@ impl Kernels {
 /// The CPU must have every feature enabled here.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-unsafe fn with_avx512<R>(kernel: impl FnOnce() -> R) -> R {
-    kernel()
+unsafe fn with_avx512<K: Kernel>(kernel: K) -> K::Output {
+    kernel.run()
 }
 
 #[cfg(test)]
@@ -136,9 +148,20 @@ mod tests {
         assert!(err.contains("RAIO_SIMD") && err.contains("avx9"), "{err}");
     }
 
+    /// The sum of the square roots of 1..=100.
+    struct SquareRoots;
+
+    impl Kernel for SquareRoots {
+        type Output = f32;
+        #[inline(always)]
+        fn run(self) -> f32 {
+            (1..=100u32).map(|i| (i as f32).sqrt()).sum()
+        }
+    }
+
     #[test]
     fn both_kernels_run_the_same_work() {
-        let sum = |k: Kernels| k.run(|| (1..=100u32).map(|i| (i as f32).sqrt()).sum::<f32>());
+        let sum = |k: Kernels| k.run(SquareRoots);
         assert_eq!(
             sum(Kernels::Portable).to_bits(),
             sum(Kernels::detect()).to_bits()

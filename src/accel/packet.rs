@@ -20,7 +20,7 @@ use super::triangle4::{ShearedRay4, intersect_relative, relative};
 use super::wide::{Bvh4, Child, EMPTY, Node4, decode};
 use crate::ray::Ray;
 use crate::scene::Hit;
-use crate::simd::Kernels;
+use crate::simd::{Kernel, Kernels};
 
 /// Rays in a packet.
 pub const PACKET: usize = 16;
@@ -291,12 +291,40 @@ pub fn closest_packet(
         return false;
     };
     *best = [NO_HIT; PACKET];
-    kernels.run(|| match packet.kz {
-        0 => closest::<0>(kernels, bvh, &mut packet, best),
-        1 => closest::<1>(kernels, bvh, &mut packet, best),
-        _ => closest::<2>(kernels, bvh, &mut packet, best),
+    kernels.run(PacketWalk {
+        kernels,
+        bvh,
+        packet: &mut packet,
+        best,
     });
     true
+}
+
+/// The walk of `closest_packet`, as work compiled for the kernels' instruction set.
+struct PacketWalk<'a> {
+    kernels: Kernels,
+    bvh: &'a Bvh4,
+    packet: &'a mut Packet,
+    best: &'a mut [Hit; PACKET],
+}
+
+impl Kernel for PacketWalk<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run(self) {
+        let PacketWalk {
+            kernels,
+            bvh,
+            packet,
+            best,
+        } = self;
+        match packet.kz {
+            0 => closest::<0>(kernels, bvh, packet, best),
+            1 => closest::<1>(kernels, bvh, packet, best),
+            _ => closest::<2>(kernels, bvh, packet, best),
+        }
+    }
 }
 
 #[inline(always)]

@@ -4,7 +4,7 @@
 
 use super::traverse::{RayQuery, Walk};
 use super::wide::{Bvh4, EMPTY};
-use crate::simd::Kernels;
+use crate::simd::{Kernel, Kernels};
 
 /// Traversals in flight at once.
 const IN_FLIGHT: usize = 16;
@@ -17,10 +17,38 @@ pub fn stream<W: Walk, const KZ: usize>(
     queries: &[RayQuery],
     out: &mut [W::Answer],
 ) {
-    kernels.run(|| interleave::<W, KZ>(kernels, bvh, queries, out));
+    kernels.run(Interleave::<W, KZ> {
+        kernels,
+        bvh,
+        queries,
+        out,
+    });
 }
 
-/// The loop of `stream`, inlined into the kernels' instruction set.
+/// The loop of `stream`, as work compiled for the kernels' instruction set.
+struct Interleave<'a, W: Walk, const KZ: usize> {
+    kernels: Kernels,
+    bvh: &'a Bvh4,
+    queries: &'a [RayQuery],
+    out: &'a mut [W::Answer],
+}
+
+impl<W: Walk, const KZ: usize> Kernel for Interleave<'_, W, KZ> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run(self) {
+        let Interleave {
+            kernels,
+            bvh,
+            queries,
+            out,
+        } = self;
+        interleave::<W, KZ>(kernels, bvh, queries, out);
+    }
+}
+
+/// The loop of `stream`.
 #[inline(always)]
 fn interleave<W: Walk, const KZ: usize>(
     kernels: Kernels,
