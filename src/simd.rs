@@ -1,11 +1,13 @@
 //! The crate's only `unsafe`: CPU-feature dispatch of the ray-casting kernels and cache prefetch.
 //!
 //! [`Kernels`] says which code the traversal runs: [`Kernels::Portable`] is plain Rust for any
-//! CPU; [`Kernels::Avx512`] runs the same Rust compiled for AVX-512 (wider registers for the
-//! 16-ray packet lanes) and prefetches the nodes and leaves a walk will visit next. Both compute
+//! CPU; [`Kernels::Avx2`] runs the same Rust compiled for AVX2 with FMA and BMI (three-operand
+//! instructions, broadcasts from memory) and prefetches the nodes and leaves a walk will visit
+//! next. AVX-512 is not used: on this project's Xeon the same kernels compiled for it rendered
+//! `scenes/spheres.toml` 30 % slower (the 512-bit moves lower the core's clock). Both compute
 //! the same IEEE operations in the same order (Rust never contracts a multiply and an add into
 //! an FMA on its own), so they find the same hits, bit for bit. The choice is made at run time:
-//! `RAIO_SIMD=portable` forces the portable kernels, `auto` (the default) takes AVX-512 where
+//! `RAIO_SIMD=portable` forces the portable kernels, `auto` (the default) takes AVX2 where
 //! `is_x86_feature_detected!` finds it.
 #![allow(unsafe_code)]
 
@@ -16,12 +18,12 @@ use std::sync::OnceLock;
 pub enum Kernels {
     /// Plain Rust, the baseline instruction set; no prefetch.
     Portable,
-    /// AVX-512 (F, VL, BW, DQ) with AVX2, FMA and BMI, and prefetch. Only made where the CPU has
-    /// every one of those features, which is what makes [`Kernels::run`] sound.
-    Avx512(Detected),
+    /// AVX2 with FMA, BMI, LZCNT and POPCNT, and prefetch. Only made where the CPU has every
+    /// one of those features, which is what makes [`Kernels::run`] sound.
+    Avx2(Detected),
 }
 
-/// Proof that the running CPU has the AVX-512 feature set: only [`Kernels::detect`] makes one.
+/// Proof that the running CPU has the AVX2 feature set: only [`Kernels::detect`] makes one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Detected(());
 
@@ -32,18 +34,14 @@ impl Kernels {
     /// The fastest kernels the running CPU supports.
     pub fn detect() -> Kernels {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx512f")
-            && std::is_x86_feature_detected!("avx512vl")
-            && std::is_x86_feature_detected!("avx512bw")
-            && std::is_x86_feature_detected!("avx512dq")
-            && std::is_x86_feature_detected!("avx2")
+        if std::is_x86_feature_detected!("avx2")
             && std::is_x86_feature_detected!("fma")
             && std::is_x86_feature_detected!("bmi1")
             && std::is_x86_feature_detected!("bmi2")
             && std::is_x86_feature_detected!("lzcnt")
             && std::is_x86_feature_detected!("popcnt")
         {
-            return Kernels::Avx512(Detected(()));
+            return Kernels::Avx2(Detected(()));
         }
         Kernels::Portable
     }
@@ -76,32 +74,32 @@ impl Kernels {
     pub fn name(self) -> &'static str {
         match self {
             Kernels::Portable => "portable",
-            Kernels::Avx512(_) => "avx512",
+            Kernels::Avx2(_) => "avx2",
         }
     }
 
     /// Runs `kernel` compiled for these kernels' instruction set: everything `Kernel::run`
-    /// inlines is compiled for AVX-512 under [`Kernels::Avx512`]. The work must be the same code
+    /// inlines is compiled for AVX2 under [`Kernels::Avx2`]. The work must be the same code
     /// either way.
     #[inline(always)]
     pub fn run<K: Kernel>(self, kernel: K) -> K::Output {
         match self {
             Kernels::Portable => kernel.run(),
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: a `Detected` exists only where `detect` saw every feature `with_avx512`
+            // SAFETY: a `Detected` exists only where `detect` saw every feature `with_avx2`
             // enables, so its instructions run on this CPU.
-            Kernels::Avx512(_) => unsafe { with_avx512(kernel) },
+            Kernels::Avx2(_) => unsafe { with_avx2(kernel) },
             #[cfg(not(target_arch = "x86_64"))]
-            Kernels::Avx512(_) => kernel.run(),
+            Kernels::Avx2(_) => kernel.run(),
         }
     }
 
-    /// Starts fetching the cache line that holds `value` into every cache level (the AVX-512
+    /// Starts fetching the cache line that holds `value` into every cache level (the AVX2
     /// kernels only; the portable ones do nothing). Changes no result.
     #[inline(always)]
     pub fn prefetch<T>(self, value: &T) {
         #[cfg(target_arch = "x86_64")]
-        if let Kernels::Avx512(_) = self {
+        if let Kernels::Avx2(_) = self {
             use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
             // SAFETY: prefetching is a hint that never faults and reads nothing into the
             // program; the pointer comes from a live reference, and SSE is part of x86_64.
@@ -111,9 +109,9 @@ impl Kernels {
 }
 
 /// Work for [`Kernels::run`]. Its `run` must be `#[inline(always)]`, and so must everything hot
-/// it calls: only what is inlined into [`Kernels::run`]'s AVX-512 caller is compiled for
-/// AVX-512. (A closure would not do: the compiler keeps a large closure out of line, compiled
-/// for the baseline, and the AVX-512 caller would only jump to it.)
+/// it calls: only what is inlined into [`Kernels::run`]'s AVX2 caller is compiled for AVX2.
+/// (A closure would not do: the compiler keeps a large closure out of line, compiled for the
+/// baseline, and the AVX2 caller would only jump to it.)
 pub trait Kernel {
     /// What the work answers.
     type Output;
@@ -121,14 +119,14 @@ pub trait Kernel {
     fn run(self) -> Self::Output;
 }
 
-/// Calls `kernel` from a function compiled with the AVX-512 feature set, so that what it
+/// Calls `kernel` from a function compiled with the AVX2 feature set, so that what it
 /// inlines uses it.
 ///
 /// # Safety
 /// The CPU must have every feature enabled here.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-unsafe fn with_avx512<K: Kernel>(kernel: K) -> K::Output {
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+unsafe fn with_avx2<K: Kernel>(kernel: K) -> K::Output {
     kernel.run()
 }
 

@@ -17,11 +17,11 @@ use raio::sampler::PixelRng;
 use raio::scene::{Hit, Scene, builtin};
 use raio::simd::Kernels;
 
-/// Both kernel sets; on a CPU without AVX-512 both are the portable ones (said on stderr).
+/// Both kernel sets; on a CPU without AVX2 both are the portable ones (said on stderr).
 fn both() -> [Kernels; 2] {
     let best = Kernels::detect();
     if best == Kernels::Portable {
-        eprintln!("note: this CPU has no AVX-512; both paths are the portable kernels");
+        eprintln!("note: this CPU has no AVX2; both paths are the portable kernels");
     }
     [Kernels::Portable, best]
 }

@@ -252,11 +252,7 @@ impl Accel {
             return None;
         }
         let query = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
-        let best = match query.kz {
-            0 => traverse::closest::<0>(&self.bvh, &query),
-            1 => traverse::closest::<1>(&self.bvh, &query),
-            _ => traverse::closest::<2>(&self.bvh, &query),
-        };
+        let best = self.kernels.run(traverse::ClosestWalk(&self.bvh, &query));
         self.with_planes(ray, best)
     }
 
@@ -380,11 +376,7 @@ impl Accel {
             return true;
         }
         let query = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
-        match query.kz {
-            0 => traverse::any::<0>(&self.bvh, &query),
-            1 => traverse::any::<1>(&self.bvh, &query),
-            _ => traverse::any::<2>(&self.bvh, &query),
-        }
+        self.kernels.run(traverse::AnyWalk(&self.bvh, &query))
     }
 }
 
@@ -405,8 +397,8 @@ impl Batch {
     fn new(rays: usize) -> Batch {
         let n = rays.min(BATCH);
         Batch {
-            queries: Default::default(),
-            index: Default::default(),
+            queries: std::array::from_fn(|_| Vec::with_capacity(n)),
+            index: std::array::from_fn(|_| Vec::with_capacity(n)),
             closest: vec![traverse::NO_HIT; n],
             any: vec![false; n],
         }

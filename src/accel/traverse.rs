@@ -13,6 +13,7 @@ use super::sphere::intersect_sphere;
 use super::triangle4::{ShearedRay4, intersect_tri4};
 use super::wide::{Bvh4, Child, EMPTY, decode};
 use crate::scene::Hit;
+use crate::simd::Kernel;
 
 /// A ray as the primitive tests of a leaf need it.
 #[derive(Clone, Copy, Debug)]
@@ -390,6 +391,7 @@ pub const NO_HIT: Hit = Hit {
 };
 
 /// The closest hit in the BVH (ties to the lower primitive id); prim `u32::MAX` if none.
+#[inline(always)]
 pub fn closest<const KZ: usize>(bvh: &Bvh4, q: &RayQuery) -> Hit {
     let mut state = Closest::new();
     state.restart(bvh);
@@ -475,6 +477,7 @@ impl Walk for Any {
 }
 
 /// True when anything in the BVH lies on the ray in (t_min, t_max).
+#[inline(always)]
 pub fn any<const KZ: usize>(bvh: &Bvh4, q: &RayQuery) -> bool {
     let mut state = Any::new();
     state.restart(bvh);
@@ -482,4 +485,38 @@ pub fn any<const KZ: usize>(bvh: &Bvh4, q: &RayQuery) -> bool {
         state.step::<KZ>(bvh, q);
     }
     state.hit
+}
+
+/// One ray's closest-hit walk ([`closest`] on its dominant axis), as work for `Kernels::run`.
+pub struct ClosestWalk<'a>(pub &'a Bvh4, pub &'a RayQuery);
+
+impl Kernel for ClosestWalk<'_> {
+    type Output = Hit;
+
+    #[inline(always)]
+    fn run(self) -> Hit {
+        let ClosestWalk(bvh, query) = self;
+        match query.kz {
+            0 => closest::<0>(bvh, query),
+            1 => closest::<1>(bvh, query),
+            _ => closest::<2>(bvh, query),
+        }
+    }
+}
+
+/// One ray's any-hit walk ([`any`] on its dominant axis), as work for `Kernels::run`.
+pub struct AnyWalk<'a>(pub &'a Bvh4, pub &'a RayQuery);
+
+impl Kernel for AnyWalk<'_> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn run(self) -> bool {
+        let AnyWalk(bvh, query) = self;
+        match query.kz {
+            0 => any::<0>(bvh, query),
+            1 => any::<1>(bvh, query),
+            _ => any::<2>(bvh, query),
+        }
+    }
 }
