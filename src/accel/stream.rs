@@ -25,7 +25,8 @@ pub fn stream<W: Walk, const KZ: usize>(
     });
 }
 
-/// The loop of `stream`, as work compiled for the kernels' instruction set.
+/// The loop of `stream` (a few traversals advanced in turn), as work compiled for the kernels'
+/// instruction set.
 struct Interleave<'a, W: Walk, const KZ: usize> {
     kernels: Kernels,
     bvh: &'a Bvh4,
@@ -44,52 +45,41 @@ impl<W: Walk, const KZ: usize> Kernel for Interleave<'_, W, KZ> {
             queries,
             out,
         } = self;
-        interleave::<W, KZ>(kernels, bvh, queries, out);
-    }
-}
-
-/// The loop of `stream`.
-#[inline(always)]
-fn interleave<W: Walk, const KZ: usize>(
-    kernels: Kernels,
-    bvh: &Bvh4,
-    queries: &[RayQuery],
-    out: &mut [W::Answer],
-) {
-    if bvh.root == EMPTY {
-        out.fill(W::new().answer());
-        return;
-    }
-    let mut lanes: [(W, usize); IN_FLIGHT] = std::array::from_fn(|_| (W::new(), 0));
-    let mut next = 0;
-    let mut sink = 0;
-    let mut active = 0;
-    for (state, ray) in &mut lanes {
-        if next < queries.len() {
-            state.restart(bvh);
-            *ray = next;
-            next += 1;
-            active += 1;
+        if bvh.root == EMPTY {
+            out.fill(W::new().answer());
+            return;
         }
-    }
-    while active > 0 {
+        let mut lanes: [(W, usize); IN_FLIGHT] = std::array::from_fn(|_| (W::new(), 0));
+        let mut next = 0;
+        let mut sink = 0;
+        let mut active = 0;
         for (state, ray) in &mut lanes {
-            if state.is_done() {
-                continue;
+            if next < queries.len() {
+                state.restart(bvh);
+                *ray = next;
+                next += 1;
+                active += 1;
             }
-            state.step::<KZ>(bvh, &queries[*ray]);
-            sink ^= bvh.fetch(kernels, state.current());
-            if state.is_done() {
-                out[*ray] = state.answer();
-                if next < queries.len() {
-                    state.restart(bvh);
-                    *ray = next;
-                    next += 1;
-                } else {
-                    active -= 1;
+        }
+        while active > 0 {
+            for (state, ray) in &mut lanes {
+                if state.is_done() {
+                    continue;
+                }
+                state.step::<KZ>(bvh, &queries[*ray]);
+                sink ^= bvh.fetch(kernels, state.current());
+                if state.is_done() {
+                    out[*ray] = state.answer();
+                    if next < queries.len() {
+                        state.restart(bvh);
+                        *ray = next;
+                        next += 1;
+                    } else {
+                        active -= 1;
+                    }
                 }
             }
         }
+        std::hint::black_box(sink);
     }
-    std::hint::black_box(sink);
 }

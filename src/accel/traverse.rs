@@ -170,11 +170,7 @@ fn closest_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &LeafRay, best:
     };
     let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
     let prototype = &bvh.prototypes[instance.prototype as usize];
-    let hit = match query.kz {
-        0 => closest::<0>(prototype, &query),
-        1 => closest::<1>(prototype, &query),
-        _ => closest::<2>(prototype, &query),
-    };
+    let hit = ClosestWalk(prototype, &query).run();
     let t = hit.t + ray.shift;
     if hit.prim != u32::MAX && t < q.t_max {
         consider(best, t, instance.first_id + hit.prim, || hit.bary);
@@ -189,11 +185,7 @@ fn any_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &LeafRay) -> bool {
     };
     let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
     let prototype = &bvh.prototypes[instance.prototype as usize];
-    match query.kz {
-        0 => any::<0>(prototype, &query),
-        1 => any::<1>(prototype, &query),
-        _ => any::<2>(prototype, &query),
-    }
+    AnyWalk(prototype, &query).run()
 }
 
 /// Tests one leaf for the closest hit.
