@@ -105,11 +105,6 @@ impl Camera {
         self.world_from_camera.w_axis.truncate()
     }
 
-    fn unproject(&self, ndc_x: f64, ndc_y: f64, depth: f64) -> glam::DVec3 {
-        let p = self.world_from_clip * DVec4::new(ndc_x, ndc_y, depth, 1.0);
-        p.truncate() / p.w
-    }
-
     /// The centre of projection of a conical projection (the eye), `None` for parallel ones.
     pub fn center_of_projection(&self) -> Option<Vec3> {
         self.center_of_projection.map(|c| c.as_vec3())
@@ -124,9 +119,14 @@ impl Camera {
     pub fn ray(&self, x: f64, y: f64) -> Ray {
         let ndc_x = 2.0 * x / f64::from(self.width) - 1.0;
         let ndc_y = 1.0 - 2.0 * y / f64::from(self.height);
-        let near = self.unproject(ndc_x, ndc_y, 0.0);
-        let mid = self.unproject(ndc_x, ndc_y, 0.5);
-        let far = self.unproject(ndc_x, ndc_y, 1.0);
+        // The clip-space points differ only in depth, so one product serves all three.
+        let m = &self.world_from_clip;
+        let at_near = m.x_axis * ndc_x + m.y_axis * ndc_y + m.w_axis;
+        let per_depth = m.z_axis;
+        let point = |h: DVec4| h.truncate() / h.w;
+        let near = point(at_near);
+        let mid = point(at_near + 0.5 * per_depth);
+        let far = point(at_near + per_depth);
         let dir = (mid - near).normalize_or_zero();
         let origin = self.center_of_projection.unwrap_or(near);
         let t_max = if far.is_finite() {

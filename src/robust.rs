@@ -17,6 +17,7 @@ pub const fn gamma(n: i32) -> f32 {
 /// `p` is the computed hit point, `p_error` a per-component bound on its absolute error and `n`
 /// the geometric normal. The point is pushed along ±n by the error box's extent along n, then
 /// rounded one more ulp away from the surface.
+#[inline(always)]
 pub fn offset_ray_origin(p: Vec3, p_error: Vec3, n: Vec3, w: Vec3) -> Vec3 {
     let d = n.abs().dot(p_error);
     let mut offset = d * n;

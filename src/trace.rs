@@ -233,7 +233,7 @@ impl<V: Visibility> Tracer<'_, V> {
             },
             None => Branch::CAMERA,
         };
-        let color = self.radiance_at(ray, hit, branch, rng, counts, &mut first);
+        let color = self.radiance_at(ray, hit, &branch, rng, counts, &mut first);
         let (depth, normal) = first.unwrap_or((f32::INFINITY, Vec3::ZERO));
         Sample {
             color,
@@ -247,7 +247,7 @@ impl<V: Visibility> Tracer<'_, V> {
     fn radiance(
         &self,
         ray: &Ray,
-        branch: Branch,
+        branch: &Branch,
         rng: &mut PixelRng,
         counts: &mut RayCounts,
         first: &mut Option<(f32, Vec3)>,
@@ -357,7 +357,7 @@ impl<V: Visibility> Tracer<'_, V> {
         &self,
         ray: &Ray,
         hit: &Hit,
-        branch: Branch,
+        branch: &Branch,
         rng: &mut PixelRng,
         counts: &mut RayCounts,
         first: &mut Option<(f32, Vec3)>,
@@ -372,7 +372,7 @@ impl<V: Visibility> Tracer<'_, V> {
             return self.past(ray, hit, &sp, branch, rng, counts, first);
         }
         if let Some(camera) = self.footprint_camera {
-            sp.footprint = self.footprint(camera, ray, hit, &sp, &branch);
+            sp.footprint = self.footprint(camera, ray, hit, &sp, branch);
         }
         let dir_len = ray.dir.length();
         if branch.depth == 0 && first.is_none() {
@@ -380,24 +380,24 @@ impl<V: Visibility> Tracer<'_, V> {
         }
         let alpha = self.blend_alpha(material, &sp);
         if alpha >= 1.0 {
-            return self.surface_radiance(ray, sp, branch, rng, counts);
+            return self.surface_radiance(ray, &sp, branch, rng, counts);
         }
         let mut color = Vec3::ZERO;
         let seen = branch.weight * alpha;
         if seen.max_element() >= CONTRIBUTION_CUTOFF {
             let surface = Branch {
                 weight: seen,
-                ..branch
+                ..*branch
             };
-            color += alpha * self.surface_radiance(ray, sp, surface, rng, counts);
+            color += alpha * self.surface_radiance(ray, &sp, &surface, rng, counts);
         }
         let through = branch.weight * (1.0 - alpha);
         if through.max_element() >= CONTRIBUTION_CUTOFF {
             let beyond = Branch {
                 weight: through,
-                ..branch
+                ..*branch
             };
-            color += (1.0 - alpha) * self.past(ray, hit, &sp, beyond, rng, counts, first);
+            color += (1.0 - alpha) * self.past(ray, hit, &sp, &beyond, rng, counts, first);
         }
         color
     }
@@ -410,7 +410,7 @@ impl<V: Visibility> Tracer<'_, V> {
         ray: &Ray,
         hit: &Hit,
         sp: &SurfacePoint,
-        branch: Branch,
+        branch: &Branch,
         rng: &mut PixelRng,
         counts: &mut RayCounts,
         first: &mut Option<(f32, Vec3)>,
@@ -423,10 +423,10 @@ impl<V: Visibility> Tracer<'_, V> {
         let beyond = Branch {
             layers: branch.layers + 1,
             path_length: branch.path_length + (sp.p - ray.origin).length(),
-            ..branch
+            ..*branch
         };
         counts.refraction += 1;
-        self.radiance(&next, beyond, rng, counts, first)
+        self.radiance(&next, &beyond, rng, counts, first)
     }
 
     /// The radiance of the surface at `sp` towards `ray`'s origin: its shading, and the
@@ -434,8 +434,8 @@ impl<V: Visibility> Tracer<'_, V> {
     fn surface_radiance(
         &self,
         ray: &Ray,
-        sp: SurfacePoint,
-        branch: Branch,
+        sp: &SurfacePoint,
+        branch: &Branch,
         rng: &mut PixelRng,
         counts: &mut RayCounts,
     ) -> Vec3 {
@@ -444,7 +444,7 @@ impl<V: Visibility> Tracer<'_, V> {
             position: ray.origin,
             path_length: branch.path_length,
         };
-        let mut color = shade(self.scene, &sp, &viewer, rng, |shadow, kind| {
+        let mut color = shade(self.scene, sp, &viewer, rng, |shadow, kind| {
             self.light_through(shadow, kind, counts)
         });
         let material = &self.scene.materials[sp.material];
@@ -471,7 +471,7 @@ impl<V: Visibility> Tracer<'_, V> {
                 d - 2.0 * d.dot(n) * n
             }
         };
-        if let Some(glass) = glass_at(self.scene, &sp) {
+        if let Some(glass) = glass_at(self.scene, sp) {
             if !deeper {
                 return color;
             }
@@ -504,10 +504,10 @@ impl<V: Visibility> Tracer<'_, V> {
                 let ray = Ray::spawn(sp.p, sp.p_error, n, dir);
                 counts.reflection += 1;
                 let next = Branch {
-                    differential: mirrored(&branch, &sp, d, dir),
+                    differential: mirrored(branch, sp, d, dir),
                     ..next(reflected_weight, outside)
                 };
-                let seen = self.radiance(&ray, next, rng, counts, &mut None);
+                let seen = self.radiance(&ray, &next, rng, counts, &mut None);
                 color += reflectance * seen;
             }
             let transmitted = (1.0 - reflectance) * glass.transmission;
@@ -524,10 +524,10 @@ impl<V: Visibility> Tracer<'_, V> {
                 counts.refraction += 1;
                 let eta = if glass.thin_walled { 1.0 } else { n2 / n1 };
                 let next = Branch {
-                    differential: refracted(&branch, &sp, (d, t), eta),
+                    differential: refracted(branch, sp, (d, t), eta),
                     ..next(transmitted_weight, inside)
                 };
-                let seen = self.radiance(&ray, next, rng, counts, &mut None);
+                let seen = self.radiance(&ray, &next, rng, counts, &mut None);
                 color += transmitted * seen;
             }
             return color;
@@ -539,7 +539,7 @@ impl<V: Visibility> Tracer<'_, V> {
             Model::Lecture if material.is_reflective() => {
                 let kr = material.reflectivity;
                 color += self.reflection(
-                    &sp,
+                    sp,
                     d,
                     mirror(),
                     (kr, self.scene.settings.glossy_samples),
@@ -552,14 +552,14 @@ impl<V: Visibility> Tracer<'_, V> {
                 );
             }
             Model::MetallicRoughness(m) if !m.unlit => {
-                let base = m.base_color * base_color(self.scene, &sp);
-                let m = &parameters_at(self.scene, &sp, m);
+                let base = m.base_color * base_color(self.scene, sp);
+                let m = &parameters_at(self.scene, sp, m);
                 if m.roughness <= MIRROR_ROUGHNESS {
                     // A smooth surface mirrors by its Fresnel weight at H = N.
                     let n_dot_v = (-d).dot(sp.shading_normal).max(0.0);
                     let kr = brdf::mirror_weight(m, base, n_dot_v);
                     color += self.reflection(
-                        &sp,
+                        sp,
                         d,
                         mirror(),
                         (kr, 1),
@@ -587,16 +587,16 @@ impl<V: Visibility> Tracer<'_, V> {
                         };
                         let lobe = Branch {
                             weight: branch.weight * expected,
-                            ..branch
+                            ..*branch
                         };
                         color += self.reflection(
-                            &sp,
+                            sp,
                             d,
                             mirror(),
                             (Vec3::ONE, rays),
                             m.roughness,
                             fresnel,
-                            lobe,
+                            &lobe,
                             &next,
                             rng,
                             counts,
@@ -622,7 +622,7 @@ impl<V: Visibility> Tracer<'_, V> {
         (kr, rays): (Vec3, u32),
         roughness: f32,
         fresnel: impl Fn(f32) -> Vec3,
-        branch: Branch,
+        branch: &Branch,
         next: &impl Fn(Vec3, Media) -> Branch,
         rng: &mut PixelRng,
         counts: &mut RayCounts,
@@ -631,10 +631,10 @@ impl<V: Visibility> Tracer<'_, V> {
             let next_ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror);
             counts.reflection += 1;
             let next = Branch {
-                differential: mirrored(&branch, sp, d, mirror),
+                differential: mirrored(branch, sp, d, mirror),
                 ..next(branch.weight, branch.media)
             };
-            let seen = self.radiance(&next_ray, next, rng, counts, &mut None);
+            let seen = self.radiance(&next_ray, &next, rng, counts, &mut None);
             return kr * seen;
         }
         let count = if branch.depth == 0 { rays.max(1) } else { 1 };
@@ -658,7 +658,7 @@ impl<V: Visibility> Tracer<'_, V> {
             }
             let ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, l);
             counts.reflection += 1;
-            seen += masking * self.radiance(&ray, weight, rng, counts, &mut None) * f;
+            seen += masking * self.radiance(&ray, &weight, rng, counts, &mut None) * f;
         });
         kr * seen * share
     }

@@ -41,6 +41,7 @@ impl RayQuery {
     /// Prepares a ray with a finite, non-zero direction and t_min < t_max: the values of
     /// `ShearedRay::new` and of the node test's reciprocal (±1e30 for |d| < 1e-30), computed
     /// with the same correctly rounded operations, three lanes at a time.
+    #[inline(always)]
     pub fn new(origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> RayQuery {
         let abs = dir.abs();
         let kz = if abs.x > abs.y {
