@@ -104,6 +104,24 @@ fn batches_answer_as_single_rays_do() {
 }
 
 #[test]
+fn small_batches_answer_as_single_rays_do() {
+    // Fewer rays on an axis than the stream keeps in flight are walked one after another by a
+    // single traversal state; from 16 on they are interleaved. Both must give the single-ray hits.
+    let scene = mixed_scene();
+    let accel = Accel::build(&scene, BuildPreset::default());
+    // Ray 7 has no direction, so the short batches hold an invalid ray too.
+    let rays = incoherent_rays(400);
+    let mut hits = 0;
+    for n in 1..=60 {
+        hits += check(&accel, &rays[..n]);
+    }
+    assert!(
+        hits > 300,
+        "the rays meet the scene: {hits} hits over all prefixes"
+    );
+}
+
+#[test]
 fn empty_scenes_and_empty_batches() {
     let mut scene = Scene::default();
     let accel = Accel::build(&scene, BuildPreset::default());

@@ -49,6 +49,19 @@ impl<W: Walk, const KZ: usize> Kernel for Interleave<'_, W, KZ> {
             out.fill(W::new().answer());
             return;
         }
+        if queries.len() < IN_FLIGHT {
+            // Too few rays to interleave: setting up every lane would cost more than the walks
+            // it overlaps, so one state walks them one after another.
+            let mut state = W::new();
+            for (query, answer) in queries.iter().zip(out.iter_mut()) {
+                state.restart(bvh);
+                while !state.is_done() {
+                    state.step::<KZ>(bvh, query);
+                }
+                *answer = state.answer();
+            }
+            return;
+        }
         let mut lanes: [(W, usize); IN_FLIGHT] = std::array::from_fn(|_| (W::new(), 0));
         let mut next = 0;
         let mut sink = 0;
