@@ -2,7 +2,7 @@
 //! node or leaf each, so the cache misses of one overlap the work of the others. Incoherent rays
 //! spend most of their time waiting for memory; this keeps several fetches in flight.
 
-use super::traverse::{RayQuery, Walk};
+use super::traverse::{RayQuery, Walk, walk};
 use super::wide::{Bvh4, EMPTY};
 use crate::simd::{Kernel, Kernels};
 
@@ -54,11 +54,7 @@ impl<W: Walk, const KZ: usize> Kernel for Interleave<'_, W, KZ> {
             // it overlaps, so one state walks them one after another.
             let mut state = W::new();
             for (query, answer) in queries.iter().zip(out.iter_mut()) {
-                state.restart(bvh);
-                while !state.is_done() {
-                    state.step::<KZ>(bvh, query);
-                }
-                *answer = state.answer();
+                *answer = walk::<W, KZ>(&mut state, bvh, query);
             }
             return;
         }

@@ -386,12 +386,18 @@ pub const NO_HIT: Hit = Hit {
 /// The closest hit in the BVH (ties to the lower primitive id); prim `u32::MAX` if none.
 #[inline(always)]
 pub fn closest<const KZ: usize>(bvh: &Bvh4, q: &RayQuery) -> Hit {
-    let mut state = Closest::new();
+    walk::<Closest, KZ>(&mut Closest::new(), bvh, q)
+}
+
+/// One ray's walk from the root to its answer with `state` (which a caller may reuse from ray to
+/// ray, as its set-up is the costly part of a short walk).
+#[inline(always)]
+pub fn walk<W: Walk, const KZ: usize>(state: &mut W, bvh: &Bvh4, q: &RayQuery) -> W::Answer {
     state.restart(bvh);
     while !state.is_done() {
         state.step::<KZ>(bvh, q);
     }
-    state.best
+    state.answer()
 }
 
 /// The state of one ray's any-hit traversal.
@@ -472,12 +478,7 @@ impl Walk for Any {
 /// True when anything in the BVH lies on the ray in (t_min, t_max).
 #[inline(always)]
 pub fn any<const KZ: usize>(bvh: &Bvh4, q: &RayQuery) -> bool {
-    let mut state = Any::new();
-    state.restart(bvh);
-    while !state.is_done() {
-        state.step::<KZ>(bvh, q);
-    }
-    state.hit
+    walk::<Any, KZ>(&mut Any::new(), bvh, q)
 }
 
 /// One ray's closest-hit walk ([`closest`] on its dominant axis), as work for `Kernels::run`.
