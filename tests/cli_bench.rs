@@ -300,13 +300,20 @@ fn bench_rays_reports_hits_bvh_bytes_and_peak_memory() {
             "rays.bin",
             "--json",
             "--reps",
-            "1",
+            "3",
         ],
         dir.path(),
     );
     common::assert_success(&out, "bench rays");
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["hits"], 2, "{json}");
+    // The build is timed three times like the ray pass: the median, and the cold first build.
+    for key in ["build_ms", "first_build_ms", "trace_ms"] {
+        assert!(
+            json[key].as_f64().is_some_and(|ms| ms > 0.0),
+            "{key}: {json}"
+        );
+    }
     assert_eq!(json["triangles"], 2);
     // One leaf of four triangle lanes (9 coordinate vectors and 4 ids, 32-byte aligned).
     assert_eq!(json["bvh_bytes"], 160, "{json}");

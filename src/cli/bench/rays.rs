@@ -24,7 +24,7 @@ pub struct RaysArgs {
     /// Worker threads (0 = all cores).
     #[arg(long, default_value_t = 0)]
     threads: usize,
-    /// Timed repetitions; the median is reported.
+    /// Timed repetitions of the build and of the ray pass; the medians are reported.
     #[arg(long, default_value_t = 3)]
     reps: usize,
     /// Any-hit (shadow-ray) queries instead of closest hit.
@@ -51,9 +51,12 @@ pub fn run(args: &RaysArgs) -> Result<()> {
         .num_threads(args.threads)
         .build()
         .context("cannot start the thread pool")?;
-    let start = Instant::now();
-    let accel = pool.install(|| Accel::build(&scene, preset));
-    let build = start.elapsed();
+    let build_once = || {
+        let start = Instant::now();
+        let accel = pool.install(|| Accel::build(&scene, preset));
+        (accel, start.elapsed())
+    };
+    let (accel, first_build) = build_once();
     let query = if args.any_hit {
         Query::Any
     } else {
@@ -71,12 +74,20 @@ pub fn run(args: &RaysArgs) -> Result<()> {
     let threads = pool.current_num_threads();
     let mode = if args.any_hit { "any-hit" } else { "closest" };
     let bvh_bytes = accel.bvh_bytes();
-    let peak = peak_rss_mb();
     let simd = accel.kernels().name();
+    // The peak is that of one tree and the ray passes, measured before the rebuilds below, whose
+    // freed memory the allocator may keep.
+    let peak = peak_rss_mb();
+    drop(accel);
+    // The build is timed `reps` times as the peers' Embree benchmark times `rtcCommitScene`, each
+    // after the last tree is freed; the median is reported and the first (cold) one beside it.
+    let mut builds = vec![first_build];
+    builds.extend((1..args.reps).map(|_| build_once().1));
+    let build = median(builds);
     if args.json {
         let peak = peak.map_or("null".to_string(), |mb| format!("{mb:.1}"));
         println!(
-            "{{\"mesh\": {:?}, \"rays_file\": {:?}, \"mode\": \"{mode}\", \"threads\": {threads}, \"bvh\": \"{}\", \"simd\": \"{simd}\", \"triangles\": {}, \"rays\": {}, \"hits\": {}, \"hit_fraction\": {:.6}, \"build_ms\": {:.3}, \"trace_ms\": {:.3}, \"mrays_per_s\": {:.4}, \"bvh_bytes\": {bvh_bytes}, \"peak_rss_mb\": {peak}}}",
+            "{{\"mesh\": {:?}, \"rays_file\": {:?}, \"mode\": \"{mode}\", \"threads\": {threads}, \"bvh\": \"{}\", \"simd\": \"{simd}\", \"triangles\": {}, \"rays\": {}, \"hits\": {}, \"hit_fraction\": {:.6}, \"build_ms\": {:.3}, \"first_build_ms\": {:.3}, \"trace_ms\": {:.3}, \"mrays_per_s\": {:.4}, \"bvh_bytes\": {bvh_bytes}, \"peak_rss_mb\": {peak}}}",
             args.mesh.display().to_string(),
             args.rays.display().to_string(),
             preset.name(),
@@ -85,16 +96,19 @@ pub fn run(args: &RaysArgs) -> Result<()> {
             warm.hits,
             warm.hits as f64 / rays.len().max(1) as f64,
             build.as_secs_f64() * 1e3,
+            first_build.as_secs_f64() * 1e3,
             time.as_secs_f64() * 1e3,
             mrays
         );
     } else {
         println!(
-            "{}: {} triangles, BVH ({}) {:.1} ms, {:.1} MiB ({:.1} B per triangle); {}: {} {mode} rays, {} hits ({:.2}%), median of {} {:.1} ms, {mrays:.2} Mrays/s on {threads} threads{}",
+            "{}: {} triangles, BVH ({}) median of {} builds {:.1} ms (first {:.1}), {:.1} MiB ({:.1} B per triangle); {}: {} {mode} rays, {} hits ({:.2}%), median of {} {:.1} ms, {mrays:.2} Mrays/s on {threads} threads{}",
             args.mesh.display(),
             scene.triangle_count(),
             preset.name(),
+            args.reps,
             build.as_secs_f64() * 1e3,
+            first_build.as_secs_f64() * 1e3,
             bvh_bytes as f64 / (1024.0 * 1024.0),
             bvh_bytes as f64 / scene.triangle_count().max(1) as f64,
             args.rays.display(),
