@@ -66,6 +66,7 @@ fn stop_cleanly_on_signals() {
 fn stop_cleanly_on_signals() {}
 
 fn main() -> ExitCode {
+    cli::huge_pages::rerun_with_huge_pages();
     stop_cleanly_on_signals();
     let parsed = Cli::parse();
     if let Err(e) = raio::simd::Kernels::check_env() {

@@ -321,3 +321,50 @@ fn bench_rays_reports_hits_bvh_bytes_and_peak_memory() {
         assert!(json["peak_rss_mb"].as_f64().unwrap() > 1.0, "{json}");
     }
 }
+
+#[test]
+fn bench_rays_runs_with_malloc_asked_for_huge_pages_unless_told_not_to() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("quad.toml"), "[[mesh]]\nshape = \"quad\"\n").unwrap();
+    let mut bytes = 1u32.to_le_bytes().to_vec();
+    for c in [0.0f32, 0.0, 5.0, 0.0, 0.0, -1.0] {
+        bytes.extend_from_slice(&c.to_le_bytes());
+    }
+    std::fs::write(dir.path().join("one ray.bin"), bytes).unwrap();
+    let huge_pages = |env: &[(&str, &str)]| {
+        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_raio"));
+        command
+            .args([
+                "bench",
+                "rays",
+                "--mesh",
+                "quad.toml",
+                "--rays",
+                "one ray.bin",
+            ])
+            .args(["--reps", "1", "--json"])
+            .current_dir(dir.path())
+            .env_remove("GLIBC_TUNABLES")
+            .env_remove("RAIO_HUGE_PAGES");
+        for (key, value) in env {
+            command.env(key, value);
+        }
+        let out = command.output().unwrap();
+        common::assert_success(&out, "bench rays");
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(json["hits"], 1, "the second run kept the arguments: {json}");
+        json["huge_pages"].as_bool().unwrap()
+    };
+    // Where it applies (Linux, glibc, transparent huge pages not off) raio runs itself again
+    // with the tunable; the switch and a user's own setting of the tunable are obeyed.
+    let applies = cfg!(all(target_os = "linux", target_env = "gnu"))
+        && std::fs::read_to_string("/sys/kernel/mm/transparent_hugepage/enabled")
+            .is_ok_and(|modes| !modes.contains("[never]"));
+    assert_eq!(huge_pages(&[]), applies);
+    assert!(!huge_pages(&[("RAIO_HUGE_PAGES", "0")]));
+    assert!(!huge_pages(&[("GLIBC_TUNABLES", "glibc.malloc.hugetlb=0")]));
+    assert_eq!(
+        huge_pages(&[("GLIBC_TUNABLES", "glibc.malloc.arena_max=2")]),
+        applies
+    );
+}

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod compare;
 pub mod farm;
+pub mod huge_pages;
 pub mod merge;
 pub mod project;
 pub mod raster;

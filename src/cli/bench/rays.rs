@@ -87,7 +87,7 @@ pub fn run(args: &RaysArgs) -> Result<()> {
     if args.json {
         let peak = peak.map_or("null".to_string(), |mb| format!("{mb:.1}"));
         println!(
-            "{{\"mesh\": {:?}, \"rays_file\": {:?}, \"mode\": \"{mode}\", \"threads\": {threads}, \"bvh\": \"{}\", \"simd\": \"{simd}\", \"triangles\": {}, \"rays\": {}, \"hits\": {}, \"hit_fraction\": {:.6}, \"build_ms\": {:.3}, \"first_build_ms\": {:.3}, \"trace_ms\": {:.3}, \"mrays_per_s\": {:.4}, \"bvh_bytes\": {bvh_bytes}, \"peak_rss_mb\": {peak}}}",
+            "{{\"mesh\": {:?}, \"rays_file\": {:?}, \"mode\": \"{mode}\", \"threads\": {threads}, \"bvh\": \"{}\", \"simd\": \"{simd}\", \"triangles\": {}, \"rays\": {}, \"hits\": {}, \"hit_fraction\": {:.6}, \"build_ms\": {:.3}, \"first_build_ms\": {:.3}, \"trace_ms\": {:.3}, \"mrays_per_s\": {:.4}, \"bvh_bytes\": {bvh_bytes}, \"peak_rss_mb\": {peak}, \"huge_pages\": {}}}",
             args.mesh.display().to_string(),
             args.rays.display().to_string(),
             preset.name(),
@@ -98,7 +98,8 @@ pub fn run(args: &RaysArgs) -> Result<()> {
             build.as_secs_f64() * 1e3,
             first_build.as_secs_f64() * 1e3,
             time.as_secs_f64() * 1e3,
-            mrays
+            mrays,
+            crate::cli::huge_pages::asked()
         );
     } else {
         println!(
