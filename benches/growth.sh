@@ -7,9 +7,10 @@
 # For each size the knot comes from the peers' gen_mesh.py (T x R segments, 2·T·R triangles) and
 # its rays from dump_rays.py (the same 1920x1080 primary rays for every size; 2,073,600 incoherent
 # rays in that mesh's bounding box), cached in $PEERS_DATA/growth. Each row: BVH build time,
-# raio's BVH bytes per triangle, peak resident memory of the whole process (mesh and rays
-# included, for both), and Mrays/s for primary and incoherent rays, raio beside Embree
-# rtcIntersect1. The last row is the slope of each column against the triangle count on log-log
+# raio's BVH bytes per triangle, peak resident memory (mesh and rays included, for both: raio's
+# after its first build and the ray passes, as `bench rays` reports it, and of its whole process,
+# REPS rebuilds included, which glibc's retained heap can raise; Embree's whole process), and
+# Mrays/s for primary and incoherent rays, raio beside Embree rtcIntersect1. The last row is the slope of each column against the triangle count on log-log
 # axes (least squares): 1 means linear growth, 0 means none; for Mrays/s it is the slope of the
 # time per ray.
 set -euo pipefail
@@ -62,7 +63,7 @@ def load(name):
     return json.load(open(f"{out}/{name}.json"))
 def rss_mib(name):
     return int(open(f"{out}/{name}.rss").read().split()[-1]) / 1024
-cols = ["build ms raio", "build ms Embree", "BVH B/tri raio", "peak MiB raio", "peak MiB Embree",
+cols = ["build ms raio", "build ms Embree", "BVH B/tri raio", "peak MiB raio", "peak MiB raio, all builds", "peak MiB Embree",
         "primary Mrays/s raio", "primary Embree", "incoherent Mrays/s raio", "incoherent Embree"]
 rows = []
 for s in sizes:
@@ -70,6 +71,7 @@ for s in sizes:
     ep, ei = load(f"embree_{s}_primary"), load(f"embree_{s}_incoherent")
     tris = rp["triangles"]
     rows.append((tris, [rp["build_ms"], ep["median_commit_s"] * 1e3, rp["bvh_bytes"] / tris,
+                        max(rp["peak_rss_mb"], ri["peak_rss_mb"]),
                         max(rss_mib(f"raio_{s}_primary"), rss_mib(f"raio_{s}_incoherent")),
                         max(rss_mib(f"embree_{s}_primary"), rss_mib(f"embree_{s}_incoherent")),
                         rp["mrays_per_s"], ep["mrays_per_s"], ri["mrays_per_s"], ei["mrays_per_s"]]))
@@ -87,7 +89,7 @@ if len(rows) > 1:
     slopes = []
     for i, c in enumerate(cols):
         ys = [v[i] for _, v in rows]
-        # The throughput columns (from the sixth on): the slope of the time per ray, 1 / Mrays/s.
-        slopes.append(slope(xs, [1 / y for y in ys] if i >= 5 else ys))
+        # The throughput columns (from the seventh on): the slope of the time per ray, 1 / Mrays/s.
+        slopes.append(slope(xs, [1 / y for y in ys] if i >= 6 else ys))
     print("| slope (log-log) | " + " | ".join(f"{s:.2f}" for s in slopes) + " |")
 PY
