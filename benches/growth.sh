@@ -10,9 +10,9 @@
 # raio's BVH bytes per triangle, peak resident memory (mesh and rays included, for both: raio's
 # after its first build and the ray passes, as `bench rays` reports it, and of its whole process,
 # REPS rebuilds included, which glibc's retained heap can raise; Embree's whole process), and
-# Mrays/s for primary and incoherent rays, raio beside Embree rtcIntersect1. The last row is the slope of each column against the triangle count on log-log
-# axes (least squares): 1 means linear growth, 0 means none; for Mrays/s it is the slope of the
-# time per ray.
+# Mrays/s for primary and incoherent rays, raio beside Embree rtcIntersect1. The last row is the
+# slope of each column against the triangle count on log-log axes (least squares): 1 means linear
+# growth, 0 means none; for Mrays/s it is the slope of the time per ray.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPS=${1:-3}
@@ -87,9 +87,10 @@ for tris, vals in rows:
 if len(rows) > 1:
     xs = [t for t, _ in rows]
     slopes = []
+    throughput = cols.index("primary Mrays/s raio")
     for i, c in enumerate(cols):
         ys = [v[i] for _, v in rows]
-        # The throughput columns (from the seventh on): the slope of the time per ray, 1 / Mrays/s.
-        slopes.append(slope(xs, [1 / y for y in ys] if i >= 6 else ys))
+        # The throughput columns (the Mrays/s ones, last): the slope of the time per ray.
+        slopes.append(slope(xs, [1 / y for y in ys] if i >= throughput else ys))
     print("| slope (log-log) | " + " | ".join(f"{s:.2f}" for s in slopes) + " |")
 PY
