@@ -1,5 +1,6 @@
-//! The acceleration structure and the only code that talks to obvhs: obvhs builds a binary PLOC
-//! BVH over the scene's triangles, spheres and curved shapes, raio collapses it into its own four-wide BVH
+//! The acceleration structure and the only code that talks to obvhs: raio's PLOC builds a binary
+//! BVH in obvhs's layout over the scene's triangles, spheres and curved shapes, obvhs's
+//! reinsertion refines it (in the slower presets), raio collapses it into its own four-wide BVH
 //! (infinite planes are tested beside it); instanced meshes get one such BVH per prototype, in
 //! object space, and the top level holds the instances as leaves and answers closest-hit and any-hit queries with its
 //! own robust primitive and node tests.
@@ -8,6 +9,7 @@ mod instance;
 mod leaf;
 mod node;
 mod packet;
+mod ploc;
 mod primitives;
 mod refit;
 pub mod sphere;
@@ -22,7 +24,6 @@ use std::time::{Duration, Instant};
 use glam::Vec3;
 use obvhs::BvhBuildParams;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
-use obvhs::ploc::PlocBuilder;
 
 use crate::ray::Ray;
 use crate::scene::alpha::Cutout;
@@ -33,9 +34,10 @@ use primitives::Primitives;
 use traverse::RayQuery;
 use wide::Bvh4;
 
-/// The obvhs build presets of the binary BVH that raio collapses, from fastest build to (in
-/// obvhs's own traversal) fastest trace. After the collapse to raio's four-wide BVH they all
-/// trace the 1M knot within a few percent of each other, so the fastest build is the default.
+/// obvhs's build presets (search radius, sort keys, reinsertion) of the binary BVH that raio's
+/// PLOC builds and raio collapses, from fastest build to (in obvhs's own traversal) fastest
+/// trace. After the collapse to raio's four-wide BVH they all trace the 1M knot within a few
+/// percent of each other, so the fastest build is the default.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BuildPreset {
     /// PLOC with the smallest search radius, no reinsertion.
@@ -447,19 +449,34 @@ fn instance_records(scene: &Scene, numbering: &PrimNumbering) -> Vec<InstanceRec
         .collect()
 }
 
-/// PLOC over the primitive boxes, reinsertion, then the collapse to four-wide nodes.
+/// The PLOC settings of an obvhs preset.
+fn ploc_params(params: &BvhBuildParams) -> ploc::PlocParams {
+    use obvhs::ploc::{PlocSearchDistance as D, SortPrecision};
+    ploc::PlocParams {
+        radius: match params.ploc_search_distance {
+            D::Minimum => 1,
+            D::VeryLow => 2,
+            D::Low => 6,
+            D::Medium => 14,
+            D::High => 24,
+            D::VeryHigh => 32,
+        },
+        adjacent_passes: params.search_depth_threshold,
+        keys: match params.sort_precision {
+            SortPrecision::U64 => ploc::SortKeys::Bits64,
+            SortPrecision::U128 => ploc::SortKeys::Bits128,
+        },
+    }
+}
+
+/// raio's PLOC over the primitive boxes, obvhs's reinsertion, then the collapse to four-wide
+/// nodes.
 fn build_bvh4(prims: &Primitives, params: BvhBuildParams) -> Bvh4 {
     if prims.is_empty() {
         return Bvh4::default();
     }
     let aabbs = prims.bounds();
-    let mut bvh2 = PlocBuilder::with_capacity(aabbs.len()).build(
-        params.ploc_search_distance,
-        &aabbs,
-        (0..aabbs.len() as u32).collect(),
-        params.sort_precision,
-        params.search_depth_threshold,
-    );
+    let mut bvh2 = ploc::build(&aabbs, ploc_params(&params));
     drop(aabbs);
     ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
     Bvh4::collapse(&bvh2, prims)

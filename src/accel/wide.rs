@@ -1,4 +1,5 @@
-//! The four-wide BVH that raio traverses, collapsed from obvhs's binary PLOC tree: every node
+//! The four-wide BVH that raio traverses, collapsed from the binary PLOC tree (in obvhs's `Bvh2`
+//! layout): every node
 //! holds its four children's boxes as exact f32 planes in SoA (one SIMD lane per child), and a
 //! leaf is one block of up to four primitives of one kind.
 
