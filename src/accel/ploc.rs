@@ -607,6 +607,38 @@ mod tests {
     }
 
     #[test]
+    fn boxes_with_nan_or_infinite_corners_still_give_a_tree_of_every_primitive() {
+        let mut aabbs = soup(10_000, 11);
+        for i in (0..aabbs.len()).step_by(7) {
+            aabbs[i].min.x = f32::NAN;
+        }
+        for i in (3..aabbs.len()).step_by(11) {
+            aabbs[i].max = Vec3A::INFINITY;
+        }
+        for params in [
+            FASTEST,
+            PlocParams {
+                radius: 6,
+                adjacent_passes: 0,
+                keys: SortKeys::Bits128,
+            },
+        ] {
+            let bvh = build(&aabbs, params);
+            let mut seen = vec![false; aabbs.len()];
+            let mut stack = vec![0usize];
+            while let Some(i) = stack.pop() {
+                let node = &bvh.nodes[i];
+                if node.is_leaf() {
+                    seen[bvh.primitive_indices[node.first_index as usize] as usize] = true;
+                } else {
+                    stack.extend([node.first_index as usize, node.first_index as usize + 1]);
+                }
+            }
+            assert!(seen.iter().all(|&s| s), "every primitive in a leaf");
+        }
+    }
+
+    #[test]
     fn one_box_and_none() {
         let one = vec![Aabb::new(Vec3A::ZERO, Vec3A::ONE)];
         let bvh = build(&one, FASTEST);
