@@ -268,6 +268,15 @@ impl Bvh4 {
         // The top levels, with the subtrees below them left as jobs: (binary node, slot).
         let mut jobs = Vec::new();
         out.root = out.subtree(bvh2, shapes, 0, PARALLEL_DEPTH, &mut jobs);
+        if rayon::current_num_threads() == 1 {
+            // One job after another straight into `out`: the layout the parts below would be
+            // appended in, without their copies (and the fresh pages the copies touch).
+            for &(index, (node, lane)) in &jobs {
+                out.nodes[node].children[lane] =
+                    out.subtree(bvh2, shapes, index, usize::MAX, &mut Vec::new());
+            }
+            return out;
+        }
         let parts: Vec<Bvh4> = jobs
             .par_iter()
             .map(|&(index, _)| {
@@ -461,5 +470,82 @@ impl Bvh4 {
                 })));
             encode_leaf(block, n, false)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::ploc::{self, PlocParams, SortKeys};
+    use crate::scene::{Mesh, Sphere};
+    use glam::Vec3;
+
+    /// The tree as numbers, to compare layouts exactly.
+    fn words(bvh: &Bvh4) -> Vec<u32> {
+        let mut w = vec![bvh.root];
+        for n in &bvh.nodes {
+            w.extend(
+                n.bounds
+                    .iter()
+                    .flatten()
+                    .flat_map(|v| v.to_array().map(f32::to_bits)),
+            );
+            w.extend(n.children);
+        }
+        for t in &bvh.triangles {
+            w.extend(
+                t.v.iter()
+                    .flatten()
+                    .flat_map(|v| v.to_array().map(f32::to_bits)),
+            );
+            w.extend(t.ids);
+        }
+        w.extend(bvh.analytic.iter().map(|a| a.id));
+        w
+    }
+
+    #[test]
+    fn the_collapse_lays_the_tree_out_the_same_on_one_thread_as_on_several() {
+        let mut s = 5u64;
+        let mut next = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let positions: Vec<Vec3> = (0..60_000)
+            .map(|_| Vec3::new(next(), next(), next()))
+            .collect();
+        let mesh = Mesh {
+            triangles: (0..20_000).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect(),
+            positions,
+            ..Mesh::default()
+        };
+        let spheres: Vec<Sphere> = (0..500)
+            .map(|_| Sphere {
+                center: Vec3::new(next(), next(), next()),
+                radius: 0.01,
+                material: 0,
+            })
+            .collect();
+        let meshes = [mesh];
+        let prims = Primitives::new(&meshes, &spheres, &[], &[]);
+        let params = PlocParams {
+            radius: 1,
+            adjacent_passes: 0,
+            keys: SortKeys::Bits64,
+        };
+        let bvh2 = ploc::build(&prims.bounds(), params);
+        let on = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| words(&Bvh4::collapse(&bvh2, &prims)))
+        };
+        let one = on(1);
+        assert!(one.len() > 100_000);
+        assert_eq!(one, on(2));
+        assert_eq!(one, on(3));
     }
 }
