@@ -108,21 +108,20 @@ fn build_counting_passes(aabbs: &[Aabb], params: PlocParams) -> (Bvh2, usize) {
         });
         let best = &best[..count];
         let tallies: Vec<(usize, usize)> = map_chunks(count, |c| tally(best, c));
-        let (mut kept, mut merged) = (0, 0);
-        let starts: Vec<(usize, usize)> = tallies
+        let kept: usize = tallies.iter().map(|t| t.0).sum();
+        // The merges before each chunk's: its slots end 2 per merge below `free`.
+        let mut merged = 0;
+        let merged_before: Vec<usize> = tallies
             .iter()
-            .map(|&(k, m)| {
-                let start = (kept, merged);
-                kept += k;
+            .map(|&(_, m)| {
                 merged += m;
-                start
+                merged - m
             })
             .collect();
         let base = free - 2 * merged;
         let jobs = split_outputs(&mut next[..kept], &mut nodes[base..free], &tallies);
         let write = |(c, (out, slots)): (usize, (&mut [Cluster], &mut [Bvh2Node]))| {
-            let top = free - 2 * starts[c].1;
-            emit(&cur, best, c, out, slots, top);
+            emit(&cur, best, c, out, slots, free - 2 * merged_before[c]);
         };
         if jobs.len() > 1 {
             jobs.into_par_iter().enumerate().for_each(write);
@@ -174,7 +173,16 @@ fn sorted_leaves(aabbs: &[Aabb], keys: SortKeys) -> Vec<Cluster> {
         let q = c.to_array().map(|v| (v as u32).min((1 << axis_bits) - 1));
         spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2
     };
-    let order: Vec<u32> = match keys {
+    let leaf = |i: u32| {
+        let b = &aabbs[i as usize];
+        Cluster {
+            lo: b.min.into(),
+            hi: b.max.into(),
+            prim_count: 1,
+            first_index: i,
+        }
+    };
+    match keys {
         SortKeys::Bits64 => {
             let mut k: Vec<u64> = aabbs
                 .par_iter()
@@ -183,7 +191,7 @@ fn sorted_leaves(aabbs: &[Aabb], keys: SortKeys) -> Vec<Cluster> {
                 .collect();
             radix_sort(&mut k, index_bits, index_bits + 3 * axis_bits);
             let mask = (1u64 << index_bits) - 1;
-            k.into_par_iter().map(|k| (k & mask) as u32).collect()
+            k.into_par_iter().map(|k| leaf((k & mask) as u32)).collect()
         }
         SortKeys::Bits128 => {
             let mut k: Vec<u128> = aabbs
@@ -192,21 +200,9 @@ fn sorted_leaves(aabbs: &[Aabb], keys: SortKeys) -> Vec<Cluster> {
                 .map(|(i, b)| (morton(b) as u128) << 32 | i as u128)
                 .collect();
             k.par_sort_unstable();
-            k.into_par_iter().map(|k| k as u32).collect()
+            k.into_par_iter().map(|k| leaf(k as u32)).collect()
         }
-    };
-    order
-        .into_par_iter()
-        .map(|i| {
-            let b = &aabbs[i as usize];
-            Cluster {
-                lo: b.min.into(),
-                hi: b.max.into(),
-                prim_count: 1,
-                first_index: i,
-            }
-        })
-        .collect()
+    }
 }
 
 /// Bits per radix-sort digit.
@@ -458,18 +454,14 @@ fn emit(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sampler::{PixelRng, mix64};
     use glam::Vec3A;
     use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
 
     /// Boxes of a seeded pseudo-random triangle soup in the unit cube.
     fn soup(n: usize, seed: u64) -> Vec<Aabb> {
-        let mut s = seed;
-        let mut next = move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = PixelRng::new(seed, 0, 0);
+        let mut next = || rng.next_f32();
         (0..n)
             .map(|_| {
                 let c = Vec3A::new(next(), next(), next());
@@ -649,12 +641,10 @@ mod tests {
 
     #[test]
     fn the_radix_sort_orders_as_a_comparison_sort_does() {
-        let mut s = 1u64;
-        let mut random = move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            s
+        let mut counter = 0u64;
+        let mut random = || {
+            counter += 1;
+            mix64(counter)
         };
         // (keys, index bits, key bits): one bucket only, a few digits, the full width.
         for (n, low, high) in [

@@ -477,6 +477,7 @@ impl Bvh4 {
 mod tests {
     use super::*;
     use crate::accel::ploc::{self, PlocParams, SortKeys};
+    use crate::sampler::PixelRng;
     use crate::scene::{Mesh, Sphere};
     use glam::Vec3;
 
@@ -506,13 +507,8 @@ mod tests {
 
     #[test]
     fn the_collapse_lays_the_tree_out_the_same_on_one_thread_as_on_several() {
-        let mut s = 5u64;
-        let mut next = move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = PixelRng::new(5, 0, 0);
+        let mut next = || rng.next_f32();
         let positions: Vec<Vec3> = (0..60_000)
             .map(|_| Vec3::new(next(), next(), next()))
             .collect();
