@@ -208,8 +208,8 @@ fn sorted_leaves(aabbs: &[Aabb], keys: SortKeys) -> Vec<Cluster> {
 /// Bits per radix-sort digit.
 const DIGIT: u32 = 11;
 
-/// Sorts `keys`, which are distinct, in increasing order of their bits below `low`, and have no bits
-/// from `high` up, by bits `low..high`, keeping that order among equal ones: the same order as
+/// Sorts `keys` (distinct, in increasing order of their bits below `low`, with no bits from
+/// `high` up) by bits `low..high`, keeping that order among equal ones: the same order as
 /// sorting by the whole key. One pass on the top digit splits the keys into buckets, then each
 /// bucket is sorted by the rest, least significant digit first, the buckets in parallel.
 fn radix_sort(keys: &mut [u64], low: u32, high: u32) {
