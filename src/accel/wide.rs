@@ -1,7 +1,6 @@
 //! The four-wide BVH that raio traverses, collapsed from the binary PLOC tree (in obvhs's `Bvh2`
-//! layout): every node
-//! holds its four children's boxes as exact f32 planes in SoA (one SIMD lane per child), and a
-//! leaf is one block of up to four primitives of one kind.
+//! layout): every node holds its four children's boxes as exact f32 planes in SoA (one SIMD lane
+//! per child), and a leaf is one block of up to four primitives of one kind.
 
 use glam::Vec4;
 use obvhs::aabb::Aabb;
