@@ -6,6 +6,7 @@ use glam::Vec4;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use rayon::prelude::*;
+use std::sync::{Mutex, PoisonError};
 
 use super::instance::InstanceRecord;
 use super::leaf::{Analytic, AnalyticRecord, Tri4};
@@ -149,8 +150,8 @@ impl Bvh4 {
     fn with_capacity(prims: usize) -> Bvh4 {
         Bvh4 {
             root: EMPTY,
-            nodes: Vec::with_capacity(prims / 5 + 16),
-            triangles: Vec::with_capacity(prims / 3 + 16),
+            nodes: Vec::with_capacity(prims / 4 + 16),
+            triangles: Vec::with_capacity(prims / 2 + 16),
             analytic: Vec::new(),
             curved: Vec::new(),
             cutout: None,
@@ -213,28 +214,25 @@ fn relocation((nodes, triangles, analytic): (usize, usize, usize)) -> impl Fn(u3
     }
 }
 
-/// `head` followed by every part, each element of part p passed through `map(p, _)`, built in
-/// parallel; `starts[p]` is where part p begins in the result.
-fn concatenate<T: Copy + Send + Sync>(
-    head: &[T],
+/// Appends every part to `out`, each element of part p passed through `map(p, _)`, in parallel;
+/// `starts[p]` is where part p begins in `out` (the first at its present length).
+fn append_parts<T: Copy + Send + Sync>(
+    out: &mut Vec<T>,
     parts: &[&[T]],
     starts: &[usize],
     map: impl Fn(usize, &T) -> T + Sync,
-) -> Vec<T> {
-    let total = head.len() + parts.iter().map(|p| p.len()).sum::<usize>();
-    let mut out = Vec::new();
-    (0..total)
-        .into_par_iter()
-        .with_min_len(1024)
-        .map(|i| {
-            if i < head.len() {
-                return head[i];
-            }
-            let p = starts.partition_point(|&s| s <= i) - 1;
-            map(p, &parts[p][i - starts[p]])
-        })
-        .collect_into_vec(&mut out);
-    out
+) {
+    let head = out.len();
+    let total = parts.iter().map(|p| p.len()).sum::<usize>();
+    out.par_extend(
+        (head..head + total)
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|i| {
+                let p = starts.partition_point(|&s| s <= i) - 1;
+                map(p, &parts[p][i - starts[p]])
+            }),
+    );
 }
 
 /// Binary subtrees at this four-wide depth are collapsed in parallel.
@@ -267,28 +265,59 @@ impl Bvh4 {
         // The top levels, with the subtrees below them left as jobs: (binary node, slot).
         let mut jobs = Vec::new();
         out.root = out.subtree(bvh2, shapes, 0, PARALLEL_DEPTH, &mut jobs);
-        if rayon::current_num_threads() == 1 {
-            // One job after another straight into `out`: the layout the parts below would be
-            // appended in, without their copies (and the fresh pages the copies touch).
-            for &(index, (node, lane)) in &jobs {
+        // The calling thread takes jobs from the front and collapses them straight into `out`
+        // (no part, no copy); the other threads take jobs from the back, each into a part of its
+        // own, until the two ends meet. The front jobs then come first and the parts follow in
+        // job order, which is the layout one thread makes alone, wherever the ends met.
+        let ends = Mutex::new((0, jobs.len()));
+        let take_front = || {
+            let mut e = ends.lock().unwrap_or_else(PoisonError::into_inner);
+            (e.0 < e.1).then(|| {
+                e.0 += 1;
+                e.0 - 1
+            })
+        };
+        let take_back = || {
+            let mut e = ends.lock().unwrap_or_else(PoisonError::into_inner);
+            (e.0 < e.1).then(|| {
+                e.1 -= 1;
+                e.1
+            })
+        };
+        let parts: Vec<Mutex<Option<Bvh4>>> = jobs.iter().map(|_| Mutex::new(None)).collect();
+        let helpers = rayon::current_num_threads() - 1;
+        rayon::scope(|scope| {
+            for _ in 0..helpers {
+                scope.spawn(|_| {
+                    while let Some(j) = take_back() {
+                        // Room for a subtree four times its fair share, in untouched (so
+                        // unpaged) memory: growing a vector copies it and faults its pages in
+                        // twice.
+                        let mut part = Bvh4::with_capacity(4 * shapes.len() / jobs.len());
+                        part.root =
+                            part.subtree(bvh2, shapes, jobs[j].0, usize::MAX, &mut Vec::new());
+                        *parts[j].lock().unwrap_or_else(PoisonError::into_inner) = Some(part);
+                    }
+                });
+            }
+            while let Some(j) = take_front() {
+                let (index, (node, lane)) = jobs[j];
                 out.nodes[node].children[lane] =
                     out.subtree(bvh2, shapes, index, usize::MAX, &mut Vec::new());
             }
-            return out;
-        }
-        let parts: Vec<Bvh4> = jobs
-            .par_iter()
-            .map(|&(index, _)| {
-                // Room for a subtree four times its fair share, in untouched (so unpaged) memory:
-                // growing a vector copies it and faults its pages in twice.
-                let share = 4 * shapes.len() / jobs.len().max(1);
-                let mut part = Bvh4::with_capacity(share);
-                part.root = part.subtree(bvh2, shapes, index, usize::MAX, &mut Vec::new());
-                part
+        });
+        let front = ends.into_inner().unwrap_or_else(PoisonError::into_inner).0;
+        let parts: Vec<Bvh4> = parts[front..]
+            .iter()
+            .map(|p| {
+                p.lock()
+                    .unwrap_or_else(PoisonError::into_inner)
+                    .take()
+                    .expect("every back job is collapsed once the ends meet")
             })
             .collect();
         let roots = out.append_all(&parts);
-        for (root, &(_, (node, lane))) in roots.into_iter().zip(&jobs) {
+        for (root, &(_, (node, lane))) in roots.into_iter().zip(&jobs[front..]) {
             out.nodes[node].children[lane] = root;
         }
         out
@@ -360,7 +389,7 @@ impl Bvh4 {
     }
 
     /// Appends the nodes and leaves of every part, relocated, and returns the parts' roots as
-    /// references here. The copies are made in parallel, straight into the final arrays.
+    /// references here. The copies are made in parallel, straight into the arrays' spare room.
     fn append_all(&mut self, parts: &[Bvh4]) -> Vec<u32> {
         let mut starts = Vec::with_capacity(parts.len());
         let mut end = (self.nodes.len(), self.triangles.len(), self.analytic.len());
@@ -372,13 +401,15 @@ impl Bvh4 {
         }
         let node_starts: Vec<usize> = starts.iter().map(|s| s.0).collect();
         let node_parts: Vec<&[Node4]> = parts.iter().map(|p| p.nodes.as_slice()).collect();
-        self.nodes = concatenate(&self.nodes, &node_parts, &node_starts, |p, node| Node4 {
-            bounds: node.bounds,
-            children: node.children.map(relocation(starts[p])),
+        append_parts(&mut self.nodes, &node_parts, &node_starts, |p, node| {
+            Node4 {
+                bounds: node.bounds,
+                children: node.children.map(relocation(starts[p])),
+            }
         });
         let tri_starts: Vec<usize> = starts.iter().map(|s| s.1).collect();
         let tri_parts: Vec<&[Tri4]> = parts.iter().map(|p| p.triangles.as_slice()).collect();
-        self.triangles = concatenate(&self.triangles, &tri_parts, &tri_starts, |_, t| *t);
+        append_parts(&mut self.triangles, &tri_parts, &tri_starts, |_, t| *t);
         for part in parts {
             self.analytic.extend_from_slice(&part.analytic);
         }
@@ -540,7 +571,9 @@ mod tests {
         };
         let one = on(1);
         assert!(one.len() > 100_000);
-        assert_eq!(one, on(2));
-        assert_eq!(one, on(3));
+        // Where the front and the back jobs meet depends on timing: a few runs each.
+        for threads in [2, 3, 2, 3, 2, 4] {
+            assert_eq!(one, on(threads), "{threads} threads");
+        }
     }
 }
