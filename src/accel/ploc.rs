@@ -90,9 +90,15 @@ fn build_counting_passes(aabbs: &[Aabb], params: PlocParams) -> (Bvh2, usize) {
     }
     let radius = params.radius.clamp(1, 32);
     let mut cur = sorted_leaves(aabbs, params.keys);
-    let mut next = cur.clone();
+    // The big arrays are first written on the pool: their pages are new, and faulting them in
+    // is a good part of a build's time, better shared out.
+    let mut next: Vec<Cluster> = cur.par_iter().with_min_len(CHUNK).copied().collect();
     let mut best = vec![0i8; n];
-    let mut nodes = vec![Bvh2Node::default(); 2 * n - 1];
+    let mut nodes: Vec<Bvh2Node> = (0..2 * n - 1)
+        .into_par_iter()
+        .with_min_len(CHUNK)
+        .map(|_| Bvh2Node::default())
+        .collect();
     // Slots from `free` up are written; each merge takes the two just below.
     let mut free = nodes.len();
     let mut passes = 0;
