@@ -2,11 +2,12 @@
 //! layout): every node holds its four children's boxes as exact f32 planes in SoA (one SIMD lane
 //! per child), and a leaf is one block of up to four primitives of one kind.
 
+use std::sync::{Mutex, PoisonError};
+
 use glam::Vec4;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use rayon::prelude::*;
-use std::sync::{Mutex, PoisonError};
 
 use super::instance::InstanceRecord;
 use super::leaf::{Analytic, AnalyticRecord, Tri4};
