@@ -271,18 +271,17 @@ impl Bvh4 {
         // own, until the two ends meet. The front jobs then come first and the parts follow in
         // job order, which is the layout one thread makes alone, wherever the ends met.
         let ends = Mutex::new((0, jobs.len()));
-        let take_front = || {
+        // The next job from the back or from the front, until none is left between the ends.
+        let take = |from_back: bool| {
             let mut e = ends.lock().unwrap_or_else(PoisonError::into_inner);
             (e.0 < e.1).then(|| {
-                e.0 += 1;
-                e.0 - 1
-            })
-        };
-        let take_back = || {
-            let mut e = ends.lock().unwrap_or_else(PoisonError::into_inner);
-            (e.0 < e.1).then(|| {
-                e.1 -= 1;
-                e.1
+                if from_back {
+                    e.1 -= 1;
+                    e.1
+                } else {
+                    e.0 += 1;
+                    e.0 - 1
+                }
             })
         };
         let parts: Vec<Mutex<Option<Bvh4>>> = jobs.iter().map(|_| Mutex::new(None)).collect();
@@ -290,7 +289,7 @@ impl Bvh4 {
         rayon::scope(|scope| {
             for _ in 0..helpers {
                 scope.spawn(|_| {
-                    while let Some(j) = take_back() {
+                    while let Some(j) = take(true) {
                         // Room for a subtree four times its fair share, in untouched (so
                         // unpaged) memory: growing a vector copies it and faults its pages in
                         // twice.
@@ -301,7 +300,7 @@ impl Bvh4 {
                     }
                 });
             }
-            while let Some(j) = take_front() {
+            while let Some(j) = take(false) {
                 let (index, (node, lane)) = jobs[j];
                 out.nodes[node].children[lane] =
                     out.subtree(bvh2, shapes, index, usize::MAX, &mut Vec::new());
