@@ -2,14 +2,13 @@
 //! of `../shared/peers/dump_rays.py` and timed closest-hit / any-hit passes over a thread pool.
 
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
-
-use glam::Vec3;
-use rayon::prelude::*;
 
 use crate::accel::Accel;
 use crate::error::{Error, Result};
 use crate::ray::Ray;
+use glam::Vec3;
 
 /// Reads a ray file: little-endian `u32 n`, then `f32 origins[n·3]`, then `f32 directions[n·3]`.
 pub fn read_ray_file(path: &Path) -> Result<Vec<Ray>> {
@@ -67,26 +66,46 @@ pub struct Pass {
     pub time: Duration,
 }
 
-/// Casts every ray once on `pool`, in chunks of 4096 consecutive rays (so coherent rays stay
-/// together on one thread) through the batch queries, and counts the hits.
+/// Rays a worker takes at a time: consecutive rays, so coherent rays stay together.
+const CHUNK: usize = 4096;
+
+/// Casts every ray once on `pool` through the batch queries and counts the hits. Each worker
+/// takes the next chunk of [`CHUNK`] consecutive rays in file order (the peers' Embree benchmark
+/// schedules its threads the same way), so at any moment the threads work on neighbouring rays
+/// and share the tree nodes they touch in the last-level cache, where splitting the file into
+/// halves would give each thread a working set of its own.
 pub fn cast(accel: &Accel, rays: &[Ray], query: Query, pool: &rayon::ThreadPool) -> Pass {
     let start = Instant::now();
-    let hits = pool.install(|| {
-        rays.par_chunks(4096)
-            .map(|chunk| match query {
-                Query::Closest => {
-                    let mut hits = vec![None; chunk.len()];
-                    accel.intersect_batch(chunk, &mut hits);
-                    hits.iter().filter(|h| h.is_some()).count() as u64
+    let next = AtomicUsize::new(0);
+    let hits: u64 = pool
+        .broadcast(|_| {
+            let mut hits = 0;
+            let mut closest = Vec::with_capacity(CHUNK);
+            let mut blocked = Vec::with_capacity(CHUNK);
+            loop {
+                let first = next.fetch_add(CHUNK, Ordering::Relaxed);
+                if first >= rays.len() {
+                    break hits;
                 }
-                Query::Any => {
-                    let mut blocked = vec![false; chunk.len()];
-                    accel.occluded_batch(chunk, &mut blocked);
-                    blocked.iter().filter(|&&b| b).count() as u64
-                }
-            })
-            .sum()
-    });
+                let chunk = &rays[first..rays.len().min(first + CHUNK)];
+                hits += match query {
+                    Query::Closest => {
+                        closest.clear();
+                        closest.resize(chunk.len(), None);
+                        accel.intersect_batch(chunk, &mut closest);
+                        closest.iter().filter(|h| h.is_some()).count() as u64
+                    }
+                    Query::Any => {
+                        blocked.clear();
+                        blocked.resize(chunk.len(), false);
+                        accel.occluded_batch(chunk, &mut blocked);
+                        blocked.iter().filter(|&&b| b).count() as u64
+                    }
+                };
+            }
+        })
+        .into_iter()
+        .sum();
     Pass {
         hits,
         time: start.elapsed(),
@@ -109,4 +128,42 @@ pub fn peak_rss_mb() -> Option<f64> {
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kib / 1024.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::BuildPreset;
+
+    /// A 100 × 100 grid of rays down −Z over [−2, 2] × [−1, 1], through the 2 × 2 quad at
+    /// z = 0: 10,000 rays, two full chunks and a short one, every chunk with hits; the 50 columns
+    /// inside the quad hit (no ray passes near an edge), 5,000 rays.
+    #[test]
+    fn every_chunk_is_cast_once_on_any_thread_count() {
+        let scene = crate::scene::toml::parse(
+            "[[mesh]]\nshape = \"quad\"\nscale = 2.0\n",
+            Path::new("quad.toml"),
+        )
+        .unwrap();
+        let accel = Accel::build(&scene, BuildPreset::default());
+        let (step_x, step_y) = (4.0 / 100.0, 2.0 / 100.0);
+        let rays: Vec<Ray> = (0..100 * 100)
+            .map(|k| {
+                let (i, j) = ((k % 100) as f32, (k / 100) as f32);
+                let origin = Vec3::new(-2.0 + (i + 0.5) * step_x, -1.0 + (j + 0.5) * step_y, 5.0);
+                Ray::new(origin, Vec3::NEG_Z)
+            })
+            .collect();
+        assert!(rays.len() > 2 * CHUNK && !rays.len().is_multiple_of(CHUNK));
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            for (query, name) in [(Query::Closest, "closest"), (Query::Any, "any")] {
+                let pass = cast(&accel, &rays, query, &pool);
+                assert_eq!(pass.hits, 5000, "{name} hits on {threads} threads");
+            }
+        }
+    }
 }
