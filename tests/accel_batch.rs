@@ -12,6 +12,16 @@ use raio::sampler::PixelRng;
 use raio::scene::Hit;
 use raio::scene::{Plane, Scene};
 
+/// Camera rays row by row, from pixel `skip` on (as a chunk of a longer stream starts).
+fn camera_rows(camera: &Camera, skip: usize) -> Vec<Ray> {
+    let (w, h) = (camera.width, camera.height);
+    (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .skip(skip)
+        .map(|(x, y)| camera.ray(f64::from(x) + 0.5, f64::from(y) + 0.5))
+        .collect()
+}
+
 /// Camera rays in 4x4 pixel blocks (as the renderer orders them), then in rows.
 fn camera_rays(camera: &Camera) -> Vec<Ray> {
     let (w, h) = (camera.width, camera.height);
@@ -67,6 +77,8 @@ fn same(a: Option<Hit>, b: Option<Hit>) -> bool {
 fn check(accel: &Accel, rays: &[Ray]) -> usize {
     let mut hits = vec![None; rays.len()];
     accel.intersect_batch(rays, &mut hits);
+    let mut streamed = vec![None; rays.len()];
+    accel.intersect_stream(rays, &mut streamed);
     let mut blocked = vec![false; rays.len()];
     accel.occluded_batch(rays, &mut blocked);
     for (i, ray) in rays.iter().enumerate() {
@@ -75,6 +87,11 @@ fn check(accel: &Accel, rays: &[Ray]) -> usize {
             same(hits[i], single),
             "ray {i} {ray:?}: batch {:?}, single {single:?}",
             hits[i]
+        );
+        assert!(
+            same(streamed[i], single),
+            "ray {i} {ray:?}: stream {:?}, single {single:?}",
+            streamed[i]
         );
         assert_eq!(blocked[i], accel.occluded(ray), "ray {i} {ray:?}: occluded");
     }
@@ -97,6 +114,10 @@ fn batches_answer_as_single_rays_do() {
             let camera = Camera::new(spec, 61, 47);
             let hits = check(&accel, &camera_rays(&camera));
             assert!(hits > 1000, "the camera sees the scene: {hits} hits");
+            // Rows alone, 61 pixels long (four-pixel bundles leave a column out), the first
+            // row partial: the stream query's bundles, and what it traces around them.
+            let hits = check(&accel, &camera_rows(&camera, 25));
+            assert!(hits > 500, "the camera sees the scene: {hits} hits");
         }
         let hits = check(&accel, &incoherent_rays(5000));
         assert!(hits > 1000, "the rays meet the scene: {hits} hits");

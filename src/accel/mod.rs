@@ -5,6 +5,7 @@
 //! object space, and the top level holds the instances as leaves and answers closest-hit and
 //! any-hit queries with its own robust primitive and node tests.
 
+mod bundle;
 mod instance;
 mod leaf;
 mod node;
@@ -320,6 +321,43 @@ impl Accel {
                 }
             }
         }
+    }
+
+    /// `intersect_batch` for a stream of rays in any order: camera rays given row by row
+    /// ([`bundle::Rows`]) are traced four rows at a time as packets of 4 × 4 pixels; other
+    /// streams, and the rows before the first band of four and after the last, are traced as
+    /// they are. The answers are [`Accel::intersect`]'s, ray by ray.
+    pub fn intersect_stream(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        assert_eq!(rays.len(), hits.len(), "one hit slot per ray");
+        let Some(rows) = bundle::Rows::of(rays) else {
+            self.intersect_batch(rays, hits);
+            return;
+        };
+        let bands = rows.bands(rays.len());
+        let (head, tail) = (rows.band(0).start, rows.band(bands - 1).end);
+        self.intersect_batch(&rays[..head], &mut hits[..head]);
+        let mut found = [traverse::NO_HIT; packet::PACKET];
+        for band in 0..bands {
+            for b in 0..rows.bundles_per_band() {
+                let index = rows.bundle(band, b);
+                let run = index.map(|i| rays[i]);
+                if packet::closest_packet(self.kernels, &self.bvh, &run, &mut found) {
+                    for ((&i, ray), &best) in index.iter().zip(&run).zip(&found) {
+                        hits[i] = self.with_planes(ray, best);
+                    }
+                } else {
+                    for (&i, ray) in index.iter().zip(&run) {
+                        hits[i] = self.intersect(ray);
+                    }
+                }
+            }
+            for left in rows.left_out(band) {
+                for i in left {
+                    hits[i] = self.intersect(&rays[i]);
+                }
+            }
+        }
+        self.intersect_batch(&rays[tail..], &mut hits[tail..]);
     }
 
     /// `occluded` for every ray of `rays` into `blocked` (same length), with the same answers;

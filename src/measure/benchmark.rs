@@ -66,14 +66,17 @@ pub struct Pass {
     pub time: Duration,
 }
 
-/// Rays a worker takes at a time: consecutive rays, so coherent rays stay together.
-const CHUNK: usize = 4096;
+/// Rays a worker takes at a time: consecutive rays, so coherent rays stay together, and an
+/// image's rows come in runs of many bands of four (34 rows of 1920 pixels).
+const CHUNK: usize = 65536;
 
-/// Casts every ray once on `pool` through the batch queries and counts the hits. Each worker
-/// takes the next chunk of [`CHUNK`] consecutive rays in file order (the peers' Embree benchmark
-/// schedules its threads the same way), so at any moment the threads work on neighbouring rays
-/// and share the tree nodes they touch in the last-level cache, where splitting the file into
-/// halves would give each thread a working set of its own.
+/// Casts every ray once on `pool` and counts the hits: closest hits through
+/// [`Accel::intersect_stream`] (camera rays given row by row are traced in 4 × 4 packets), any
+/// hits through [`Accel::occluded_batch`]. Each worker takes the next chunk of [`CHUNK`]
+/// consecutive rays in file order (the peers' Embree benchmark schedules its threads the same
+/// way), so at any moment the threads work on neighbouring rays and share the tree nodes they
+/// touch in the last-level cache, where splitting the file into halves would give each thread a
+/// working set of its own.
 pub fn cast(accel: &Accel, rays: &[Ray], query: Query, pool: &rayon::ThreadPool) -> Pass {
     let start = Instant::now();
     let next = AtomicUsize::new(0);
@@ -92,7 +95,7 @@ pub fn cast(accel: &Accel, rays: &[Ray], query: Query, pool: &rayon::ThreadPool)
                     Query::Closest => {
                         closest.clear();
                         closest.resize(chunk.len(), None);
-                        accel.intersect_batch(chunk, &mut closest);
+                        accel.intersect_stream(chunk, &mut closest);
                         closest.iter().filter(|h| h.is_some()).count() as u64
                     }
                     Query::Any => {
@@ -135,9 +138,9 @@ mod tests {
     use super::*;
     use crate::accel::BuildPreset;
 
-    /// A 100 × 100 grid of rays down −Z over [−2, 2] × [−1, 1], through the 2 × 2 quad at
-    /// z = 0: 10,000 rays, two full chunks and a short one, every chunk with hits; the 50 columns
-    /// inside the quad hit (no ray passes near an edge), 5,000 rays.
+    /// A grid of 100 columns of rays down −Z over [−2, 2] × [−1, 1], through the 2 × 2 quad at
+    /// z = 0: two full chunks and a short one, every chunk with hits; the 50 columns inside the
+    /// quad hit (no ray passes near an edge).
     #[test]
     fn every_chunk_is_cast_once_on_any_thread_count() {
         let scene = crate::scene::toml::parse(
@@ -146,8 +149,9 @@ mod tests {
         )
         .unwrap();
         let accel = Accel::build(&scene, BuildPreset::default());
-        let (step_x, step_y) = (4.0 / 100.0, 2.0 / 100.0);
-        let rays: Vec<Ray> = (0..100 * 100)
+        let rows = 2 * CHUNK / 100 + 11;
+        let (step_x, step_y) = (4.0 / 100.0, 2.0 / rows as f32);
+        let rays: Vec<Ray> = (0..100 * rows)
             .map(|k| {
                 let (i, j) = ((k % 100) as f32, (k / 100) as f32);
                 let origin = Vec3::new(-2.0 + (i + 0.5) * step_x, -1.0 + (j + 0.5) * step_y, 5.0);
@@ -162,7 +166,11 @@ mod tests {
                 .unwrap();
             for (query, name) in [(Query::Closest, "closest"), (Query::Any, "any")] {
                 let pass = cast(&accel, &rays, query, &pool);
-                assert_eq!(pass.hits, 5000, "{name} hits on {threads} threads");
+                assert_eq!(
+                    pass.hits,
+                    50 * rows as u64,
+                    "{name} hits on {threads} threads"
+                );
             }
         }
     }
