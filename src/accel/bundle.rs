@@ -89,8 +89,16 @@ fn raster_rows(rays: &[Ray]) -> Option<Rows> {
         return None;
     }
     let jumps = |i: usize| gap(i - 1, i) > ROW_JUMP * pixel;
-    // The first two row ends: the steps that jump back across the image.
-    let mut ends = (1..rays.len()).filter(|&i| jumps(i));
+    // The first two row ends: the steps that jump back across the image (each direction
+    // normalised once, and compared squared).
+    let jump_squared = (ROW_JUMP * pixel).powi(2);
+    let mut previous = unit(0);
+    let mut ends = (1..rays.len()).filter(|&i| {
+        let here = unit(i);
+        let jump = here.distance_squared(previous) > jump_squared;
+        previous = here;
+        jump
+    });
     let start = ends.next()?;
     let width = ends.next()? - start;
     let rows = (rays.len() - start) / width;

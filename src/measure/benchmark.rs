@@ -67,8 +67,8 @@ pub struct Pass {
 }
 
 /// Rays a worker takes at a time: consecutive rays, so coherent rays stay together, and an
-/// image's rows come in runs of many bands of four (34 rows of 1920 pixels).
-const CHUNK: usize = 65536;
+/// image's rows come in runs of many bands of four (17 rows of 1920 pixels: four bands, whatever row a chunk starts in).
+const CHUNK: usize = 32768;
 
 /// Casts every ray once on `pool` and counts the hits: closest hits through
 /// [`Accel::intersect_stream`] (camera rays given row by row are traced in 4 × 4 packets), any
