@@ -1,6 +1,7 @@
 //! Finding, in camera rays given row by row (an image's raster order), square bundles of
-//! 4 × 4 neighbouring pixels, to trace one packet each: a bundle spans a quarter of the directions that
-//! sixteen pixels of one row span, so the packet enters fewer boxes and keeps its lanes busy.
+//! 4 × 4 neighbouring pixels to trace one packet each: a bundle spans a quarter of the
+//! directions that sixteen pixels of one row span, so its packet enters fewer boxes and keeps
+//! its lanes busy.
 //!
 //! The row length is read off the stream itself: along a row consecutive directions are a
 //! pixel apart, and where a row ends and the next begins they jump back across the image. A
@@ -15,7 +16,7 @@ pub const BUNDLE: usize = super::packet::PACKET;
 /// Rows (and columns) of a bundle.
 const SIDE: usize = 4;
 
-/// A step between consecutive directions this many times the first one ends a row.
+/// A step between consecutive directions of this many pixel steps ends a row.
 const ROW_JUMP: f32 = 8.0;
 
 /// Rays checked for a neighbour one row on, spread over the stream.
@@ -118,16 +119,15 @@ fn raster_rows(rays: &[Ray]) -> Option<Rows> {
     confirmed.then_some(Rows { start, width })
 }
 
-/// The unit direction's distance, for tests: how far apart two rays look.
-#[cfg(test)]
-fn apart(a: &Ray, b: &Ray) -> f32 {
-    a.dir.normalize().distance(b.dir.normalize())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use glam::Vec3;
+
+    /// How far apart two rays look: the distance of their unit directions.
+    fn apart(a: &Ray, b: &Ray) -> f32 {
+        a.dir.normalize().distance(b.dir.normalize())
+    }
 
     /// The camera rays of a `width` × `height` raster, row by row, through a pinhole looking
     /// down a tilted axis.
