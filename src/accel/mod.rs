@@ -272,13 +272,12 @@ impl Accel {
             for (p, run) in rays.chunks(packet::PACKET).enumerate() {
                 let first = p * packet::PACKET;
                 let packed = <&[Ray; packet::PACKET]>::try_from(run).is_ok_and(|run| {
-                    packet::closest_packet(self.kernels, &self.bvh, run, &mut found)
+                    self.packet_into(run, &mut found, |k, hit| hits[first + k] = hit)
                 });
                 if packed {
-                    for (k, (ray, &best)) in run.iter().zip(&found).enumerate() {
-                        hits[first + k] = self.with_planes(ray, best);
-                    }
-                } else if run.iter().all(|r| r.origin == run[0].origin) {
+                    continue;
+                }
+                if run.iter().all(|r| r.origin == run[0].origin) {
                     // Coherent rays at a sign or axis boundary: one by one.
                     for (k, ray) in run.iter().enumerate() {
                         hits[first + k] = self.intersect(ray);
@@ -341,11 +340,7 @@ impl Accel {
             for b in 0..rows.bundles_per_band() {
                 let index = rows.bundle(band, b);
                 let run = index.map(|i| rays[i]);
-                if packet::closest_packet(self.kernels, &self.bvh, &run, &mut found) {
-                    for ((&i, ray), &best) in index.iter().zip(&run).zip(&found) {
-                        hits[i] = self.with_planes(ray, best);
-                    }
-                } else {
+                if !self.packet_into(&run, &mut found, |k, hit| hits[index[k]] = hit) {
                     for (&i, ray) in index.iter().zip(&run) {
                         hits[i] = self.intersect(ray);
                     }
@@ -358,6 +353,24 @@ impl Accel {
             }
         }
         self.intersect_batch(&rays[tail..], &mut hits[tail..]);
+    }
+
+    /// Traces sixteen rays as one packet, handing `write` each ray's index in `run` and its
+    /// closest hit (planes included), when they are coherent enough for a packet; false (and
+    /// nothing written) otherwise. `found` is the packet's scratch space.
+    fn packet_into(
+        &self,
+        run: &[Ray; packet::PACKET],
+        found: &mut [Hit; packet::PACKET],
+        mut write: impl FnMut(usize, Option<Hit>),
+    ) -> bool {
+        if !packet::closest_packet(self.kernels, &self.bvh, run, found) {
+            return false;
+        }
+        for (k, (ray, &best)) in run.iter().zip(found.iter()).enumerate() {
+            write(k, self.with_planes(ray, best));
+        }
+        true
     }
 
     /// `occluded` for every ray of `rays` into `blocked` (same length), with the same answers;

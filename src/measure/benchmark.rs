@@ -5,10 +5,11 @@ use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
+use glam::Vec3;
+
 use crate::accel::Accel;
 use crate::error::{Error, Result};
 use crate::ray::Ray;
-use glam::Vec3;
 
 /// Reads a ray file: little-endian `u32 n`, then `f32 origins[n·3]`, then `f32 directions[n·3]`.
 pub fn read_ray_file(path: &Path) -> Result<Vec<Ray>> {
@@ -67,7 +68,8 @@ pub struct Pass {
 }
 
 /// Rays a worker takes at a time: consecutive rays, so coherent rays stay together, and an
-/// image's rows come in runs of many bands of four (17 rows of 1920 pixels: four bands, whatever row a chunk starts in).
+/// image's rows come in runs of several bands of four (17 rows of 1920 pixels: four whole bands,
+/// whatever row a chunk starts in).
 const CHUNK: usize = 32768;
 
 /// Casts every ray once on `pool` and counts the hits: closest hits through
