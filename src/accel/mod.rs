@@ -322,10 +322,10 @@ impl Accel {
         }
     }
 
-    /// `intersect_batch` for a stream of rays in any order: camera rays given row by row
-    /// ([`bundle::Rows`]) are traced four rows at a time as packets of 4 × 4 pixels; other
-    /// streams, and the rows before the first band of four and after the last, are traced as
-    /// they are. The answers are [`Accel::intersect`]'s, ray by ray.
+    /// `intersect_batch` for a stream of rays in any order: camera rays given row by row (which
+    /// the stream itself shows, see the `bundle` module) are traced four rows at a time as
+    /// packets of 4 × 4 pixels; other streams, and the rows before the first band of four and
+    /// after the last, are traced as they are. The answers are [`Accel::intersect`]'s, ray by ray.
     pub fn intersect_stream(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
         assert_eq!(rays.len(), hits.len(), "one hit slot per ray");
         let Some(rows) = bundle::Rows::of(rays) else {
