@@ -8,6 +8,8 @@
 //! sample of rays then checks that the ray one row length on lies a pixel below; where any
 //! check fails, the stream is left in its order.
 
+use glam::Vec3;
+
 use crate::ray::Ray;
 
 /// Rays per bundle: one packet.
@@ -89,14 +91,15 @@ fn raster_rows(rays: &[Ray]) -> Option<Rows> {
     if !(pixel > 0.0 && pixel.is_finite()) {
         return None;
     }
-    let jumps = |i: usize| gap(i - 1, i) > ROW_JUMP * pixel;
-    // The first two row ends: the steps that jump back across the image (each direction
-    // normalised once, and compared squared).
+    // A row ends where the step between two unit directions jumps back across the image
+    // (compared squared).
     let jump_squared = (ROW_JUMP * pixel).powi(2);
+    let ends_row = |before: Vec3, here: Vec3| here.distance_squared(before) > jump_squared;
+    // The first two row ends, each direction normalised once.
     let mut previous = unit(0);
     let mut ends = (1..rays.len()).filter(|&i| {
         let here = unit(i);
-        let jump = here.distance_squared(previous) > jump_squared;
+        let jump = ends_row(previous, here);
         previous = here;
         jump
     });
@@ -114,7 +117,7 @@ fn raster_rows(rays: &[Ray]) -> Option<Rows> {
     let confirmed = (0..CHECKS).all(|k| {
         let end = sampled_end(k);
         let ray = sampled_ray(k);
-        (end >= rays.len() || jumps(end)) && close(gap(ray, ray + width))
+        (end >= rays.len() || ends_row(unit(end - 1), unit(end))) && close(gap(ray, ray + width))
     });
     confirmed.then_some(Rows { start, width })
 }
@@ -122,7 +125,6 @@ fn raster_rows(rays: &[Ray]) -> Option<Rows> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::Vec3;
 
     /// How far apart two rays look: the distance of their unit directions.
     fn apart(a: &Ray, b: &Ray) -> f32 {
