@@ -118,6 +118,12 @@ fn batches_answer_as_single_rays_do() {
             // row partial: the stream query's bundles, and what it traces around them.
             let hits = check(&accel, &camera_rows(&camera, 25));
             assert!(hits > 500, "the camera sees the scene: {hits} hits");
+            // One ray from elsewhere, past the rows the stream query reads to find the row
+            // length: its bundle is traced ray by ray, and the others still as bundles.
+            let mut moved = camera_rows(&camera, 25);
+            let k = moved.len() / 2;
+            moved[k].origin += Vec3::new(0.5, -0.25, 0.1);
+            check(&accel, &moved);
         }
         let hits = check(&accel, &incoherent_rays(5000));
         assert!(hits > 1000, "the rays meet the scene: {hits} hits");

@@ -35,8 +35,8 @@ pub struct Rows {
 }
 
 impl Rows {
-    /// The rows of `rays`, when they are a raster's: one origin, a row length that a sample of
-    /// rays confirms, and at least one band of four whole rows.
+    /// The rows of `rays`, when they are a raster's: one origin and a row length that a sample
+    /// of rays confirms, and at least one band of four whole rows.
     pub fn of(rays: &[Ray]) -> Option<Rows> {
         let rows = raster_rows(rays)?;
         (rows.bands(rays.len()) > 0).then_some(rows)
@@ -77,13 +77,16 @@ impl Rows {
 }
 
 /// Where the first whole row of `rays` starts and how long rows are, when `rays` are a
-/// raster's rows: one origin, consecutive directions a pixel apart along a row, a jump where a
-/// row ends, and (on a sample) the ray one row on a pixel away.
+/// raster's rows: consecutive directions a pixel apart along a row, a jump where a row ends,
+/// and (on a sample) the ray one row on a pixel away, all of these with the first ray's origin.
 fn raster_rows(rays: &[Ray]) -> Option<Rows> {
     let first = rays.first()?;
-    if rays.len() < 2 * SIDE * SIDE || rays.iter().any(|r| r.origin != first.origin) {
+    if rays.len() < 2 * SIDE * SIDE {
         return None;
     }
+    // One origin, on the rays looked at here (a pass over every ray would cost a twentieth of
+    // the trace; each packet checks its own rays anyway).
+    let same_origin = |i: usize| rays[i].origin == first.origin;
     let unit = |i: usize| rays[i].dir.normalize_or_zero();
     let gap = |i: usize, j: usize| unit(i).distance(unit(j));
     // A pixel's step: of three consecutive steps at most one is a row's end.
@@ -106,7 +109,7 @@ fn raster_rows(rays: &[Ray]) -> Option<Rows> {
     let start = ends.next()?;
     let width = ends.next()? - start;
     let rows = (rays.len() - start) / width;
-    if width < SIDE || rows < 2 {
+    if width < SIDE || rows < 2 || !(0..start + width).all(same_origin) {
         return None;
     }
     // Every sampled row ends where the row length says, and every sampled ray has a
@@ -117,7 +120,10 @@ fn raster_rows(rays: &[Ray]) -> Option<Rows> {
     let confirmed = (0..CHECKS).all(|k| {
         let end = sampled_end(k);
         let ray = sampled_ray(k);
-        (end >= rays.len() || ends_row(unit(end - 1), unit(end))) && close(gap(ray, ray + width))
+        (end >= rays.len() || ends_row(unit(end - 1), unit(end)))
+            && same_origin(ray)
+            && same_origin(ray + width)
+            && close(gap(ray, ray + width))
     });
     confirmed.then_some(Rows { start, width })
 }
