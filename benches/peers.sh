@@ -2,17 +2,21 @@
 # raio side by side with its peers, in one run on this machine, as ratios.
 #
 #   bash ../shared/peers/run-all.sh   # once per machine: installs Embree 3 and POV-Ray, writes /tmp/peers-data
-#   bash benches/peers.sh [REPS]      # this script (default REPS=3; medians)
-#   bash benches/peers.sh [REPS] glass  # only the glass scene (needs only povray: apt-get install povray)
+#   bash benches/peers.sh [ROUNDS]    # this script (default 3 rounds; medians over the rounds)
+#   bash benches/peers.sh [ROUNDS] glass  # only the glass scene (needs only povray: apt-get install povray)
 #
-# Ray casting: `raio bench rays` and the peers' native Embree 3 benchmark on the same meshes and
-# ray files (1M and 100k knot; primary and incoherent rays; one ray at a time and 16-ray packets;
-# 1 and 2 threads), BVH build time against rtcCommitScene. Whitted renders: `raio render` of
-# scenes/spheres.toml and scenes/spheres_mesh.toml against POV-Ray on the peers' .pov files, whole
-# process wall time, same resolution, same 5 camera rays per pixel, same bounces. Glass: raio's
-# scenes/glass_peers.toml against POV-Ray's benches/glass.pov (both written by
-# benches/glass_scene.py: refraction with exact Fresnel, a hollow sphere, a grid area light, a
-# checkered floor, a mirror), 640x360, 5 camera rays per pixel, 2 threads, mean FLIP between them.
+# Each round runs every case once, raio's run right beside its peers' (so that both see the same
+# load on a shared machine); each figure is the median over the rounds, and each ratio, that of
+# the medians, has its range over the rounds beside it. Ray casting: `raio bench rays` and the
+# peers' native Embree 3 benchmark on the same meshes and ray files (1M and 100k knot; primary and
+# incoherent rays; one ray at a time and 16-ray packets; 1 and 2 threads; medians of 3 inside
+# each run), BVH build time against rtcCommitScene. Whitted renders: `raio render` of
+# scenes/spheres.toml and scenes/spheres_mesh.toml against POV-Ray on the peers' .pov files
+# (through the peers' run_povray.py), whole process wall time, same resolution, same 5 camera rays
+# per pixel, same bounces. Glass: raio's scenes/glass_peers.toml against POV-Ray's
+# benches/glass.pov (both written by benches/glass_scene.py: refraction with exact Fresnel, a
+# hollow sphere, a grid area light, a checkered floor, a mirror), 640x360, 5 camera rays per
+# pixel, 2 threads, mean FLIP between them, interleaved in the same way.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPS=${1:-3}
@@ -73,76 +77,78 @@ mkdir -p "$OUT"
 rm -f "$OUT"/*.json
 echo "machine: $(nproc) cpus, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
 
-for mesh in 1m 100k; do
-    for rays in primary incoherent; do
-        file="$DATA/rays_primary.bin"
-        coherent=coherent
-        if [ "$rays" = incoherent ]; then file="$DATA/rays_incoherent_knot_$mesh.bin"; coherent=incoherent; fi
-        for t in 1 2; do
-            "$RAIO" bench rays --mesh "$DATA/knot_$mesh.glb" --rays "$file" --threads "$t" --reps "$REPS" --json \
-                > "$OUT/raio_${mesh}_${rays}_${t}T.json"
-            for mode in single packet16; do
-                "$EMBREE" "$DATA/knot_$mesh.bin" "$file" "$t" "$REPS" "$mode" "$coherent" \
-                    > "$OUT/embree_${mesh}_${rays}_${mode}_${t}T.json"
-            done
-        done
-    done
-done
-
-# Whitted renders: POV-Ray through the peers' own timing script, raio timed the same way.
-python3 "$PEERS/run_povray.py" --reps "$REPS" --json "$OUT/povray.json" > /dev/null
 cp "$DATA/knot_100k.glb" scenes/knot_100k.glb
-python3 - "$OUT" "$REPS" "$RAIO" <<'PY'
+python3 - "$OUT" "$REPS" "$RAIO" "$EMBREE" "$DATA" "$PEERS" <<'PY'
 import json, os, statistics, subprocess, sys, time
-out, reps, raio = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-def wall(args):
-    times = []
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        subprocess.run(args, check=True, capture_output=True)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
-renders = {}
-for scene in ["spheres", "spheres_mesh"]:
-    for t in [1, 2]:
-        renders[f"{scene}_{t}T"] = wall([raio, "render", f"scenes/{scene}.toml", "-o", f"{out}/{scene}_{t}T.png",
-                                         "--threads", str(t), "--quiet"])
-json.dump(renders, open(f"{out}/raio_renders.json", "w"), indent=1)
+out, rounds, raio, embree, data, peers = sys.argv[1], int(sys.argv[2]), *sys.argv[3:]
+INNER = 3  # repetitions inside each process (builds and ray passes), medians
+def json_of(args, **kw):
+    return json.loads(subprocess.run(args, check=True, capture_output=True, text=True, **kw).stdout)
+def wall(args, **kw):
+    t0 = time.perf_counter()
+    subprocess.run(args, check=True, capture_output=True, **kw)
+    return time.perf_counter() - t0
+ray_cases = [(mesh, rays, t) for mesh in ["1m", "100k"] for rays in ["primary", "incoherent"] for t in [1, 2]]
+render_cases = [(scene, t) for scene in ["spheres", "spheres_mesh"] for t in [1, 2]]
+# Round by round, each case's raio run right beside its peers' runs, so that both see the same
+# load on a shared machine; every figure is the median over the rounds, and each ratio comes with
+# its range over the rounds.
+runs = {}
+for r in range(rounds):
+    for mesh, rays, t in ray_cases:
+        file = f"{data}/rays_primary.bin" if rays == "primary" else f"{data}/rays_incoherent_knot_{mesh}.bin"
+        coherent = "coherent" if rays == "primary" else "incoherent"
+        runs.setdefault(("raio", mesh, rays, t), []).append(json_of(
+            [raio, "bench", "rays", "--mesh", f"{data}/knot_{mesh}.glb", "--rays", file,
+             "--threads", str(t), "--reps", str(INNER), "--json"]))
+        for mode in ["single", "packet16"]:
+            runs.setdefault((mode, mesh, rays, t), []).append(json_of(
+                [embree, f"{data}/knot_{mesh}.bin", file, str(t), str(INNER), mode, coherent]))
+    for scene, t in render_cases:
+        pov = f"{out}/povray_{scene}_{t}T.json"
+        subprocess.run(["python3", f"{peers}/run_povray.py", "--scenes", scene, "--threads", str(t),
+                        "--reps", "1", "--json", pov], check=True, capture_output=True)
+        runs.setdefault(("povray", scene, t), []).append(json.load(open(pov))["runs"][f"{scene}_{t}T"]["median_wall_s"])
+        runs.setdefault(("raio", scene, t), []).append(wall(
+            [raio, "render", f"scenes/{scene}.toml", "-o", f"{out}/{scene}_{t}T.png", "--threads", str(t), "--quiet"]))
+    print(f"round {r + 1} of {rounds} done, load {os.getloadavg()[0]:.2f}", file=sys.stderr, flush=True)
+json.dump({" ".join(map(str, k)): v for k, v in runs.items()}, open(f"{out}/runs.json", "w"), indent=1)
 
-def load(name):
-    return json.load(open(os.path.join(out, name)))
 rows = []
 def row(what, ours, theirs, unit, better_high=True):
-    ratio = ours / theirs if better_high else theirs / ours
-    rows.append((what, ours, theirs, unit, ratio))
+    """ours and theirs: the per-round figures; the ratio of the medians, and the per-round range."""
+    ratio = (lambda a, b: a / b) if better_high else (lambda a, b: b / a)
+    each = [ratio(a, b) for a, b in zip(ours, theirs)]
+    rows.append((what, statistics.median(ours), statistics.median(theirs), unit,
+                 ratio(statistics.median(ours), statistics.median(theirs)), min(each), max(each)))
+for mesh, rays, t in ray_cases:
+    ours = runs[("raio", mesh, rays, t)]
+    for mode in ["single", "packet16"]:
+        theirs = runs[(mode, mesh, rays, t)]
+        row(f"{mesh} {rays} {t}T vs Embree {'rtcIntersect1' if mode == 'single' else 'rtcIntersect16'}",
+            [j["mrays_per_s"] for j in ours], [j["mrays_per_s"] for j in theirs], "Mrays/s")
+        if abs(ours[0]["hit_fraction"] - theirs[0]["hit_fraction"]) > 1e-4:
+            print(f"WARNING {mesh} {rays}: raio hit fraction {ours[0]['hit_fraction']:.6f}, Embree {theirs[0]['hit_fraction']:.6f}")
 for mesh in ["1m", "100k"]:
-    for rays in ["primary", "incoherent"]:
-        for t in [1, 2]:
-            r = load(f"raio_{mesh}_{rays}_{t}T.json")
-            for mode in ["single", "packet16"]:
-                e = load(f"embree_{mesh}_{rays}_{mode}_{t}T.json")
-                row(f"{mesh} {rays} {t}T vs Embree {'rtcIntersect1' if mode == 'single' else 'rtcIntersect16'}",
-                    r["mrays_per_s"], e["mrays_per_s"], "Mrays/s")
-                if abs(r["hit_fraction"] - e["hit_fraction"]) > 1e-4:
-                    print(f"WARNING {mesh} {rays}: raio hit fraction {r['hit_fraction']:.6f}, Embree {e['hit_fraction']:.6f}")
     for t in [1, 2]:
-        r = load(f"raio_{mesh}_primary_{t}T.json")
-        e = load(f"embree_{mesh}_primary_single_{t}T.json")
-        row(f"{mesh} BVH build {t}T (raio {r['bvh']}) vs rtcCommitScene", r["build_ms"], e["median_commit_s"] * 1e3, "ms", better_high=False)
-pov = load("povray.json")["runs"]
-for scene in ["spheres", "spheres_mesh"]:
-    for t in [1, 2]:
-        row(f"{scene} render {t}T vs POV-Ray", renders[f"{scene}_{t}T"], pov[f"{scene}_{t}T"]["median_wall_s"], "s wall", better_high=False)
-print(f"{'workload':62} {'raio':>10} {'peer':>10} {'unit':>8} {'raio is':>9}")
-for what, ours, theirs, unit, ratio in rows:
-    print(f"{what:62} {ours:10.2f} {theirs:10.2f} {unit:>8} {ratio:8.2f}x")
+        row(f"{mesh} BVH build {t}T (raio {runs[('raio', mesh, 'primary', t)][0]['bvh']}) vs rtcCommitScene",
+            [j["build_ms"] for j in runs[("raio", mesh, "primary", t)]],
+            [j["median_commit_s"] * 1e3 for j in runs[("single", mesh, "primary", t)]], "ms", better_high=False)
+for scene, t in render_cases:
+    row(f"{scene} render {t}T vs POV-Ray", runs[("raio", scene, t)], runs[("povray", scene, t)], "s wall",
+        better_high=False)
+print(f"{'workload':62} {'raio':>10} {'peer':>10} {'unit':>8} {'raio is':>9} {'rounds':>13}")
+for what, ours, theirs, unit, ratio, lo, hi in rows:
+    print(f"{what:62} {ours:10.2f} {theirs:10.2f} {unit:>8} {ratio:8.2f}x {lo:5.2f}-{hi:.2f}x")
 for scene in ["spheres", "spheres_mesh"]:
     pov_png = f"/tmp/peers-results/povray/{scene}_2T.png"
     line = subprocess.run([raio, "bench", "images", pov_png, f"{out}/{scene}_2T.png"], check=True,
                           capture_output=True, text=True).stdout.strip()
     print(f"image difference raio vs POV-Ray, {scene}: {line.split(': ', 1)[1]}")
-r1, r2 = load("raio_1m_primary_1T.json"), load("raio_1m_primary_2T.json")
-print(f"thread scaling 1 -> 2: primary rays 1M {r2['mrays_per_s'] / r1['mrays_per_s']:.2f}x, "
-      f"spheres {renders['spheres_1T'] / renders['spheres_2T']:.2f}x, spheres_mesh {renders['spheres_mesh_1T'] / renders['spheres_mesh_2T']:.2f}x")
+median = lambda key: statistics.median(runs[key])
+mrays = lambda t: statistics.median(j["mrays_per_s"] for j in runs[("raio", "1m", "primary", t)])
+print(f"thread scaling 1 -> 2: primary rays 1M {mrays(2) / mrays(1):.2f}x, "
+      f"spheres {median(('raio', 'spheres', 1)) / median(('raio', 'spheres', 2)):.2f}x, "
+      f"spheres_mesh {median(('raio', 'spheres_mesh', 1)) / median(('raio', 'spheres_mesh', 2)):.2f}x")
 PY
 glass
