@@ -19,16 +19,17 @@
 # pixel, 2 threads, mean FLIP between them, interleaved in the same way.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-REPS=${1:-3}
+ROUNDS=${1:-3}
 PART=${2:-all}
 OUT=${PEERS_OUT:-/tmp/raio-peers}
 
-# The glass scene, both renderers timed the same way (whole process, wall, median of REPS).
+# The glass scene, both renderers timed the same way (whole process, wall; ROUNDS runs of each,
+# interleaved, medians).
 glass() {
     command -v povray >/dev/null || { echo "povray is not installed (apt-get install povray)" >&2; exit 1; }
     cargo build --release --quiet
     mkdir -p "$OUT"
-    python3 - "$OUT" "$REPS" target/release/raio <<'PY'
+    python3 - "$OUT" "$ROUNDS" target/release/raio <<'PY'
 import os, resource, statistics, subprocess, sys, time
 out, reps, raio = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 env = dict(os.environ, HOME=os.environ.get("PEERS_HOME", "/tmp/peers-home"))
@@ -78,15 +79,15 @@ rm -f "$OUT"/*.json
 echo "machine: $(nproc) cpus, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
 
 cp "$DATA/knot_100k.glb" scenes/knot_100k.glb
-python3 - "$OUT" "$REPS" "$RAIO" "$EMBREE" "$DATA" "$PEERS" <<'PY'
+python3 - "$OUT" "$ROUNDS" "$RAIO" "$EMBREE" "$DATA" "$PEERS" <<'PY'
 import json, os, statistics, subprocess, sys, time
 out, rounds, raio, embree, data, peers = sys.argv[1], int(sys.argv[2]), *sys.argv[3:]
 INNER = 3  # repetitions inside each process (builds and ray passes), medians
-def json_of(args, **kw):
-    return json.loads(subprocess.run(args, check=True, capture_output=True, text=True, **kw).stdout)
-def wall(args, **kw):
+def json_of(args):
+    return json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)
+def wall(args):
     t0 = time.perf_counter()
-    subprocess.run(args, check=True, capture_output=True, **kw)
+    subprocess.run(args, check=True, capture_output=True)
     return time.perf_counter() - t0
 ray_cases = [(mesh, rays, t) for mesh in ["1m", "100k"] for rays in ["primary", "incoherent"] for t in [1, 2]]
 render_cases = [(scene, t) for scene in ["spheres", "spheres_mesh"] for t in [1, 2]]
