@@ -98,18 +98,20 @@ fn raster_rows(rays: &[Ray]) -> Option<Rows> {
     // (compared squared).
     let jump_squared = (ROW_JUMP * pixel).powi(2);
     let ends_row = |before: Vec3, here: Vec3| here.distance_squared(before) > jump_squared;
-    // The first two row ends, each direction normalised once.
+    // The first two row ends, each direction normalised once; the scan stops at another origin.
     let mut previous = unit(0);
-    let mut ends = (1..rays.len()).filter(|&i| {
-        let here = unit(i);
-        let jump = ends_row(previous, here);
-        previous = here;
-        jump
-    });
+    let mut ends = (1..rays.len())
+        .take_while(|&i| same_origin(i))
+        .filter(|&i| {
+            let here = unit(i);
+            let jump = ends_row(previous, here);
+            previous = here;
+            jump
+        });
     let start = ends.next()?;
     let width = ends.next()? - start;
     let rows = (rays.len() - start) / width;
-    if width < SIDE || rows < 2 || !(0..start + width).all(same_origin) {
+    if width < SIDE || rows < 2 {
         return None;
     }
     // Every sampled row ends where the row length says, and every sampled ray has a
