@@ -16,23 +16,28 @@ pub struct Tri4 {
 }
 
 impl Tri4 {
-    /// Packs one to four triangles with their primitive ids.
-    pub fn new(tris: impl IntoIterator<Item = ([Vec3; 3], u32)>) -> Tri4 {
-        let mut block = Tri4 {
-            v: [[Vec4::ZERO; 3]; 3],
-            ids: [0; 4],
-        };
-        let mut n = 0;
-        for (lane, (p, id)) in tris.into_iter().enumerate() {
-            block.set(lane, &p, id);
-            n = lane + 1;
+    /// Packs one to four triangles with their primitive ids; the lanes past them repeat the
+    /// first.
+    pub fn new(tris: &[([Vec3; 3], u32)]) -> Tri4 {
+        assert!(
+            (1..=4).contains(&tris.len()),
+            "a block holds one to four triangles"
+        );
+        let lane = |k: usize| tris.get(k).unwrap_or(&tris[0]);
+        let (a, b, c, d) = (lane(0), lane(1), lane(2), lane(3));
+        Tri4 {
+            v: std::array::from_fn(|vertex| {
+                std::array::from_fn(|axis| {
+                    Vec4::new(
+                        a.0[vertex][axis],
+                        b.0[vertex][axis],
+                        c.0[vertex][axis],
+                        d.0[vertex][axis],
+                    )
+                })
+            }),
+            ids: [a.1, b.1, c.1, d.1],
         }
-        assert!((1..=4).contains(&n), "a block holds one to four triangles");
-        let (p, id) = block.get(0);
-        for lane in n..4 {
-            block.set(lane, &p, id);
-        }
-        block
     }
 
     /// Sets lane `lane` to the triangle `p` with id `id`.

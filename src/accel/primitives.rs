@@ -151,9 +151,15 @@ impl<'a> Primitives<'a> {
                 radius: s.radius,
             };
         }
+        Shape::Triangle(self.triangle_points(index))
+    }
+
+    /// The vertices of triangle `index` (an index that is not analytic).
+    #[inline]
+    pub fn triangle_points(&self, index: u32) -> [Vec3; 3] {
         let (mesh, triangle) = self.triangle(index);
         let mesh = &self.meshes[mesh];
-        Shape::Triangle(mesh.triangles[triangle].map(|i| mesh.positions[i as usize]))
+        mesh.triangles[triangle].map(|i| mesh.positions[i as usize])
     }
 
     /// The curved shapes, by `Scene::curved` index.

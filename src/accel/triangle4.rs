@@ -241,7 +241,12 @@ mod tests {
     }
 
     fn check<const KZ: usize>(ray: &ShearedRay, tris: &[[Vec3; 3]], t_min: f32) -> usize {
-        let block = Tri4::new(tris.iter().enumerate().map(|(i, &p)| (p, i as u32)));
+        let lanes: Vec<_> = tris
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| (p, i as u32))
+            .collect();
+        let block = Tri4::new(&lanes);
         let hits = intersect_tri4::<KZ>(&lanes_of(ray), &block, tris.len(), t_min, 1e30, 1e30);
         let mut found = 0;
         for (lane, p) in tris.iter().enumerate() {
