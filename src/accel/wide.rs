@@ -165,15 +165,12 @@ impl Bvh4 {
 /// The primitives of a leaf block, and how many there are.
 type LeafPrims = ([u32; LEAF_SIZE], usize);
 
-/// The primitives under binary node `i` when they fit one leaf block: at most `LEAF_SIZE`
-/// (`sizes` from [`subtree_sizes`] tells), all of one kind.
-fn leaf_prims(bvh2: &Bvh2, sizes: &[u8], prims_of: &Primitives, i: usize) -> Option<LeafPrims> {
-    if usize::from(sizes[i]) > LEAF_SIZE {
-        return None;
-    }
+/// The primitives under binary node `i` when they fit one leaf block: at most `LEAF_SIZE`, all
+/// of one kind. The walk gives up as soon as the subtree is too big, so it costs a few nodes.
+fn leaf_prims(bvh2: &Bvh2, prims_of: &Primitives, i: usize) -> Option<LeafPrims> {
     let mut prims = [0u32; LEAF_SIZE];
     let mut n = 0;
-    // A binary tree of at most LEAF_SIZE leaves never holds more pending nodes than this.
+    // A binary tree of at most LEAF_SIZE leaves never needs a deeper stack than this.
     let mut stack = [0usize; LEAF_SIZE];
     stack[0] = i;
     let mut len = 1;
@@ -183,10 +180,16 @@ fn leaf_prims(bvh2: &Bvh2, sizes: &[u8], prims_of: &Primitives, i: usize) -> Opt
         let first = node.first_index as usize;
         if node.is_leaf() {
             for &p in &bvh2.primitive_indices[first..first + node.prim_count as usize] {
+                if n == LEAF_SIZE {
+                    return None;
+                }
                 prims[n] = p;
                 n += 1;
             }
         } else {
+            if len + 2 > LEAF_SIZE {
+                return None;
+            }
             stack[len] = first + 1;
             stack[len + 1] = first;
             len += 2;
@@ -195,38 +198,6 @@ fn leaf_prims(bvh2: &Bvh2, sizes: &[u8], prims_of: &Primitives, i: usize) -> Opt
     let analytic = |p: &u32| prims_of.is_analytic(*p);
     let uniform = prims[..n].iter().all(analytic) || !prims[..n].iter().any(analytic);
     uniform.then_some((prims, n))
-}
-
-/// The number of primitives under each binary node, capped at `LEAF_SIZE + 1`, so that the
-/// collapse tells a leaf block from a bigger subtree without walking it.
-fn subtree_sizes(bvh2: &Bvh2) -> Vec<u8> {
-    let cap = |n: usize| n.min(LEAF_SIZE + 1) as u8;
-    let mut sizes = vec![0u8; bvh2.nodes.len()];
-    if bvh2.children_are_ordered_after_parents {
-        for (i, node) in bvh2.nodes.iter().enumerate().rev() {
-            let first = node.first_index as usize;
-            sizes[i] = if node.is_leaf() {
-                cap(node.prim_count as usize)
-            } else {
-                cap(usize::from(sizes[first]) + usize::from(sizes[first + 1]))
-            };
-        }
-    } else {
-        // Post-order from the root: a node is summed once both its children are.
-        let mut stack = vec![(0usize, false)];
-        while let Some((i, children_done)) = stack.pop() {
-            let node = &bvh2.nodes[i];
-            let first = node.first_index as usize;
-            if node.is_leaf() {
-                sizes[i] = cap(node.prim_count as usize);
-            } else if children_done {
-                sizes[i] = cap(usize::from(sizes[first]) + usize::from(sizes[first + 1]));
-            } else {
-                stack.extend([(i, true), (first, false), (first + 1, false)]);
-            }
-        }
-    }
-    sizes
 }
 
 /// The map of a part's child references to the same children appended after `nodes` nodes,
@@ -288,14 +259,13 @@ impl Bvh4 {
         if bvh2.nodes.is_empty() {
             return out;
         }
-        let sizes = &subtree_sizes(bvh2);
-        if let Some(prims) = leaf_prims(bvh2, sizes, shapes, 0) {
+        if let Some(prims) = leaf_prims(bvh2, shapes, 0) {
             out.root = out.leaf(shapes, prims);
             return out;
         }
         // The top levels, with the subtrees below them left as jobs: (binary node, slot).
         let mut jobs = Vec::new();
-        out.root = out.subtree(bvh2, sizes, shapes, 0, PARALLEL_DEPTH, &mut jobs);
+        out.root = out.subtree(bvh2, shapes, 0, PARALLEL_DEPTH, &mut jobs);
         // The calling thread takes jobs from the front and collapses them straight into `out`
         // (no part, no copy); the other threads take jobs from the back, each into a part of its
         // own, until the two ends meet. The front jobs then come first and the parts follow in
@@ -324,14 +294,8 @@ impl Bvh4 {
                         // unpaged) memory: growing a vector copies it and faults its pages in
                         // twice.
                         let mut part = Bvh4::with_capacity(4 * shapes.len() / jobs.len());
-                        part.root = part.subtree(
-                            bvh2,
-                            sizes,
-                            shapes,
-                            jobs[j].0,
-                            usize::MAX,
-                            &mut Vec::new(),
-                        );
+                        part.root =
+                            part.subtree(bvh2, shapes, jobs[j].0, usize::MAX, &mut Vec::new());
                         *parts[j].lock().unwrap_or_else(PoisonError::into_inner) = Some(part);
                     }
                 });
@@ -339,7 +303,7 @@ impl Bvh4 {
             while let Some(j) = take(false) {
                 let (index, (node, lane)) = jobs[j];
                 out.nodes[node].children[lane] =
-                    out.subtree(bvh2, sizes, shapes, index, usize::MAX, &mut Vec::new());
+                    out.subtree(bvh2, shapes, index, usize::MAX, &mut Vec::new());
             }
         });
         let front = ends.into_inner().unwrap_or_else(PoisonError::into_inner).0;
@@ -365,7 +329,6 @@ impl Bvh4 {
     fn subtree(
         &mut self,
         bvh2: &Bvh2,
-        sizes: &[u8],
         shapes: &Primitives,
         root: usize,
         depth: usize,
@@ -377,7 +340,7 @@ impl Bvh4 {
         while let Some((b2, slot, level)) = work.pop() {
             let kid = |index: usize| Kid {
                 index,
-                leaf: leaf_prims(bvh2, sizes, shapes, index),
+                leaf: leaf_prims(bvh2, shapes, index),
             };
             let first = bvh2.nodes[b2].first_index as usize;
             let unused = Kid {
@@ -612,53 +575,5 @@ mod tests {
         for threads in [2, 3, 2, 3, 2, 4] {
             assert_eq!(one, on(threads), "{threads} threads");
         }
-    }
-
-    /// The primitives under binary node `i`, counted by walking the whole subtree.
-    fn count_under(bvh2: &Bvh2, i: usize) -> usize {
-        let node = &bvh2.nodes[i];
-        if node.is_leaf() {
-            return node.prim_count as usize;
-        }
-        let first = node.first_index as usize;
-        count_under(bvh2, first) + count_under(bvh2, first + 1)
-    }
-
-    #[test]
-    fn subtree_sizes_count_every_node_capped_in_either_child_order() {
-        let positions: Vec<Vec3> = (0..3_000)
-            .map(|i| Vec3::new((i % 17) as f32, (i % 29) as f32, (i / 7) as f32))
-            .collect();
-        let mesh = Mesh {
-            triangles: (0..1_000).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect(),
-            positions,
-            ..Mesh::default()
-        };
-        let meshes = [mesh];
-        let prims = Primitives::of_meshes(&meshes);
-        let params = PlocParams {
-            radius: 1,
-            adjacent_passes: 0,
-            keys: SortKeys::Bits64,
-        };
-        let mut bvh2 = ploc::build(&prims.bounds(), params);
-        assert!(bvh2.children_are_ordered_after_parents);
-        let exact: Vec<usize> = (0..bvh2.nodes.len())
-            .map(|i| count_under(&bvh2, i).min(LEAF_SIZE + 1))
-            .collect();
-        assert!(exact.contains(&(LEAF_SIZE + 1)));
-        assert!(exact.iter().any(|&n| (2..=LEAF_SIZE).contains(&n)));
-        let as_counts = |sizes: Vec<u8>| sizes.into_iter().map(usize::from).collect::<Vec<_>>();
-        assert_eq!(
-            as_counts(subtree_sizes(&bvh2)),
-            exact,
-            "one sweep, children after parents"
-        );
-        bvh2.children_are_ordered_after_parents = false;
-        assert_eq!(
-            as_counts(subtree_sizes(&bvh2)),
-            exact,
-            "post-order from the root"
-        );
     }
 }
