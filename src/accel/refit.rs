@@ -15,10 +15,8 @@ impl Bvh4 {
     pub fn refit(&mut self, prims: &Primitives) {
         for block in &mut self.triangles {
             for lane in 0..4 {
-                let (_, id) = block.get(lane);
-                if let Shape::Triangle(v) = prims.shape(id) {
-                    block.set(lane, &v, id);
-                }
+                let id = block.ids[lane];
+                block.set(lane, &prims.triangle_points(id), id);
             }
         }
         for record in &mut self.analytic {
