@@ -58,29 +58,33 @@ impl<W: Walk, const KZ: usize> Kernel for Interleave<'_, W, KZ> {
             }
             return;
         }
-        let mut lanes: [(W, usize); IN_FLIGHT] = std::array::from_fn(|_| (W::new(), 0));
+        // Each lane: its walk, its ray's index and the ray itself.
+        let mut lanes: [(W, usize, &RayQuery); IN_FLIGHT] =
+            std::array::from_fn(|_| (W::new(), 0, &queries[0]));
         let mut next = 0;
         let mut sink = 0;
         let mut active = 0;
-        for (state, ray) in &mut lanes {
+        for (state, ray, query) in &mut lanes {
             if next < queries.len() {
-                state.restart(bvh);
+                *query = &queries[next];
+                state.restart(bvh, query);
                 *ray = next;
                 next += 1;
                 active += 1;
             }
         }
         while active > 0 {
-            for (state, ray) in &mut lanes {
+            for (state, ray, query) in &mut lanes {
                 if state.is_done() {
                     continue;
                 }
-                state.step::<KZ>(bvh, &queries[*ray]);
+                state.step::<KZ>(bvh, query);
                 sink ^= bvh.fetch(kernels, state.current());
                 if state.is_done() {
                     out[*ray] = state.answer();
                     if next < queries.len() {
-                        state.restart(bvh);
+                        *query = &queries[next];
+                        state.restart(bvh, query);
                         *ray = next;
                         next += 1;
                     } else {

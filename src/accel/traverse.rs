@@ -255,8 +255,8 @@ pub trait Walk {
     type Answer: Copy;
     /// A traversal that has not started; its answer is the no-hit one.
     fn new() -> Self;
-    /// Starts over at the root for a new ray.
-    fn restart(&mut self, bvh: &Bvh4);
+    /// Starts over at the root for a new ray, `q`.
+    fn restart(&mut self, bvh: &Bvh4, q: &RayQuery);
     /// What is visited next.
     fn current(&self) -> u32;
     /// True once there is nothing left to do.
@@ -273,6 +273,8 @@ pub struct Closest {
     current: u32,
     /// The best hit so far (prim `u32::MAX` while there is none).
     pub best: Hit,
+    /// The far end of the node test: the best hit's t or the ray's t_max, whichever is nearer.
+    far: f32,
 }
 
 impl Walk for Closest {
@@ -284,15 +286,17 @@ impl Walk for Closest {
             stack: Stack::new(),
             current: EMPTY,
             best: NO_HIT,
+            far: f32::INFINITY,
         }
     }
 
     /// Starts over at the root for a new ray.
     #[inline(always)]
-    fn restart(&mut self, bvh: &Bvh4) {
+    fn restart(&mut self, bvh: &Bvh4, q: &RayQuery) {
         self.stack.clear();
         self.current = bvh.root;
         self.best = NO_HIT;
+        self.far = q.leaf.t_max;
     }
 
     /// What is visited next.
@@ -314,7 +318,7 @@ impl Walk for Closest {
         match decode(self.current) {
             Child::Node(i) => {
                 let node = &bvh.nodes[i];
-                let (mask, t_near) = intersect_node4(node, &q.node, self.best.t.min(q.leaf.t_max));
+                let (mask, t_near) = intersect_node4(node, &q.node, self.far);
                 if mask & (mask.wrapping_sub(1)) == 0 && mask != 0 {
                     self.current = node.children[mask.trailing_zeros() as usize];
                     return;
@@ -333,7 +337,10 @@ impl Walk for Closest {
                     return;
                 }
             }
-            leaf => closest_in_leaf::<KZ>(bvh, &q.leaf, leaf, &mut self.best),
+            leaf => {
+                closest_in_leaf::<KZ>(bvh, &q.leaf, leaf, &mut self.best);
+                self.far = self.best.t.min(q.leaf.t_max);
+            }
         }
         // The entry distances are rounded, hence the same scale as in the node test.
         let bound = self.best.t * T_FAR_SCALE;
@@ -393,7 +400,7 @@ pub fn closest<const KZ: usize>(bvh: &Bvh4, q: &RayQuery) -> Hit {
 /// ray, as its set-up is the costly part of a short walk).
 #[inline(always)]
 pub fn walk<W: Walk, const KZ: usize>(state: &mut W, bvh: &Bvh4, q: &RayQuery) -> W::Answer {
-    state.restart(bvh);
+    state.restart(bvh, q);
     while !state.is_done() {
         state.step::<KZ>(bvh, q);
     }
@@ -422,7 +429,7 @@ impl Walk for Any {
 
     /// Starts over at the root for a new ray.
     #[inline(always)]
-    fn restart(&mut self, bvh: &Bvh4) {
+    fn restart(&mut self, bvh: &Bvh4, _: &RayQuery) {
         self.stack.clear();
         self.current = bvh.root;
         self.hit = false;
