@@ -13,10 +13,10 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
+use raio::geometry::ray::Ray;
+use raio::job::options::RenderOptions;
+use raio::job::render::render;
 use raio::measure::benchmark::{Query, cast, read_ray_file};
-use raio::options::RenderOptions;
-use raio::ray::Ray;
-use raio::render::render;
 use raio::scene::{Instance, Prototype, Scene, builtin};
 use raio::simd::Kernels;
 

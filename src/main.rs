@@ -56,7 +56,7 @@ fn stop_cleanly_on_signals() {
     std::thread::spawn(move || {
         if let Some(signal) = signals.forever().next() {
             eprintln!("raio: stopped by signal {signal}; unfinished output removed");
-            raio::atomic_write::remove_partial_files();
+            raio::film::atomic_write::remove_partial_files();
             std::process::exit(128 + signal);
         }
     });

@@ -7,7 +7,7 @@ use common::{mixed_scene, orthographic_camera, perspective_camera};
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
-use raio::ray::Ray;
+use raio::geometry::ray::Ray;
 use raio::sampler::PixelRng;
 use raio::scene::Hit;
 use raio::scene::{Plane, Scene};

@@ -11,12 +11,12 @@ use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
 use raio::film::Film;
+use raio::film::window::PixelWindow;
+use raio::job::options::RenderOptions;
+use raio::job::render::{RenderStats, render};
 use raio::material::Material;
-use raio::options::RenderOptions;
-use raio::render::{RenderStats, render};
 use raio::sampler::SamplePattern;
 use raio::scene::{Scene, Sphere};
-use raio::window::PixelWindow;
 
 use common::{mixed_scene, perspective_camera, point_light, quad, raio};
 

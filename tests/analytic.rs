@@ -7,11 +7,11 @@ use common::*;
 use glam::{DVec3, Vec3, Vec4};
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
+use raio::camera::projection::onto_plane_z;
+use raio::job::options::RenderOptions;
+use raio::job::render::render;
 use raio::light::Attenuation;
 use raio::material::Material;
-use raio::options::RenderOptions;
-use raio::projection::onto_plane_z;
-use raio::render::render;
 use raio::scene::{Plane, Scene, Sphere};
 
 fn render_scene(scene: &Scene, camera: &Camera) -> raio::film::Film {

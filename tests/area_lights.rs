@@ -9,11 +9,11 @@ use std::f64::consts::PI;
 
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
-use raio::area_light::{AreaLight, AreaSampling, AreaShape, Emission};
+use raio::geometry::ray::Ray;
+use raio::integrator::whitted::{RayCounts, Tracer};
+use raio::light::area::{AreaLight, AreaSampling, AreaShape, Emission};
 use raio::light::{Attenuation, Light, LightKind};
-use raio::ray::Ray;
 use raio::scene::{Plane, Scene};
-use raio::trace::{RayCounts, Tracer};
 
 use common::{lambert, point_light, quad, raio};
 

@@ -11,17 +11,17 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use raio::accel::{Accel, BuildPreset};
+use raio::camera::view::ProjectionKind;
+use raio::camera::view::framing_camera;
 use raio::camera::{Camera, CameraSpec};
-use raio::compare::{Comparison, compare};
 use raio::film::Film;
+use raio::film::sample_buffer::NO_PRIM;
+use raio::job::options::RenderOptions;
+use raio::measure::compare::{Comparison, compare};
 use raio::measure::image_metrics::image_difference;
-use raio::options::RenderOptions;
 use raio::raster::{Method, RasterOptions};
-use raio::sample_buffer::NO_PRIM;
 use raio::scene::PrimRef;
 use raio::scene::{Scene, builtin};
-use raio::view::ProjectionKind;
-use raio::view::framing_camera;
 
 const WIDTH: u32 = 160;
 const HEIGHT: u32 = 120;

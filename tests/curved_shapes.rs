@@ -12,13 +12,13 @@ use common::{lambert, perspective_camera, point_light};
 use glam::{DVec3, Vec3};
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
-use raio::compare::compare;
-use raio::curved::{Cone, CurvedKind, CurvedShape};
-use raio::options::RenderOptions;
+use raio::geometry::curved::{Cone, CurvedKind, CurvedShape};
+use raio::geometry::ray::Ray;
+use raio::integrator::surface::{SurfacePoint, surface_point};
+use raio::job::options::RenderOptions;
+use raio::measure::compare::compare;
 use raio::raster::RasterOptions;
-use raio::ray::Ray;
 use raio::scene::{Curved, Plane, PrimRef, Scene};
-use raio::surface::{SurfacePoint, surface_point};
 
 /// Relative tolerance on t for rays that cross the surface at a good angle.
 const T_TOLERANCE: f64 = 1e-6;

@@ -9,9 +9,9 @@ use std::f64::consts::PI;
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::{Camera, ThinLens};
+use raio::job::options::RenderOptions;
+use raio::job::render::render;
 use raio::material::Material;
-use raio::options::RenderOptions;
-use raio::render::render;
 use raio::sampler::PixelFilter;
 use raio::scene::Scene;
 

@@ -10,13 +10,13 @@ mod common;
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
-use raio::dielectric::{fresnel_reflectance, refract};
+use raio::geometry::ray::Ray;
+use raio::integrator::whitted::{RayCounts, Tracer};
+use raio::job::options::RenderOptions;
+use raio::job::render::render;
+use raio::material::dielectric::{fresnel_reflectance, refract};
 use raio::material::{Dielectric, Material};
-use raio::options::RenderOptions;
-use raio::ray::Ray;
-use raio::render::render;
 use raio::scene::{Scene, Sphere};
-use raio::trace::{RayCounts, Tracer};
 
 use common::{orthographic_camera, perspective_camera, quad};
 

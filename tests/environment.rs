@@ -14,13 +14,13 @@ use std::sync::Arc;
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
-use raio::environment::{Environment, EnvironmentRadiance, RadianceMap};
+use raio::geometry::ray::Ray;
+use raio::integrator::whitted::{RayCounts, Tracer};
+use raio::job::options::RenderOptions;
+use raio::job::render::render;
+use raio::light::environment::{Environment, EnvironmentRadiance, RadianceMap};
 use raio::material::{Dielectric, Material};
-use raio::options::RenderOptions;
-use raio::ray::Ray;
-use raio::render::render;
 use raio::scene::{Mesh, Plane, Scene, Sphere};
-use raio::trace::{RayCounts, Tracer};
 
 use common::{lambert, perspective_camera, quad, raio};
 

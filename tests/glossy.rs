@@ -8,12 +8,12 @@ use std::sync::Arc;
 
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
-use raio::environment::{Environment, EnvironmentRadiance, RadianceMap};
-use raio::glossy::MIRROR_ROUGHNESS;
+use raio::geometry::ray::Ray;
+use raio::integrator::whitted::{RayCounts, Tracer};
+use raio::light::environment::{Environment, EnvironmentRadiance, RadianceMap};
+use raio::material::glossy::MIRROR_ROUGHNESS;
 use raio::material::{Material, MetallicRoughness};
-use raio::ray::Ray;
 use raio::scene::{Plane, Scene};
-use raio::trace::{RayCounts, Tracer};
 
 const BRIGHT: f32 = 2.0;
 const DIM: f32 = 0.5;

@@ -6,15 +6,15 @@ use base64::Engine as _;
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
-use raio::compare::{raster_ids, trace_ids};
+use raio::film::sample_buffer::NO_PRIM;
+use raio::film::window::PixelWindow;
+use raio::geometry::ray::Ray;
+use raio::integrator::visibility::Visibility;
+use raio::integrator::whitted::{RayCounts, Tracer};
+use raio::measure::compare::{raster_ids, trace_ids};
 use raio::measure::reference::Reference;
 use raio::raster::{Method, RasterOptions};
-use raio::ray::Ray;
-use raio::sample_buffer::NO_PRIM;
 use raio::scene::{PrimRef, Scene};
-use raio::trace::{RayCounts, Tracer};
-use raio::visibility::Visibility;
-use raio::window::PixelWindow;
 use serde_json::{Value, json};
 
 mod common;
@@ -148,7 +148,7 @@ fn top_camera() -> Camera {
 }
 
 /// Pixels whose camera sample sees mesh `mesh`.
-fn pixels_on(accel: &Accel, ids: &raio::sample_buffer::SampleBuffer, mesh: usize) -> usize {
+fn pixels_on(accel: &Accel, ids: &raio::film::sample_buffer::SampleBuffer, mesh: usize) -> usize {
     (0..ids.len())
         .filter(|&i| {
             let prim = ids.prim(i);

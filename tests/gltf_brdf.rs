@@ -10,13 +10,13 @@ use std::f64::consts::PI;
 use base64::Engine as _;
 use glam::{DVec3, Vec3};
 use raio::accel::{Accel, BuildPreset};
+use raio::camera::view::framing_camera_along;
+use raio::geometry::ray::Ray;
+use raio::integrator::whitted::{RayCounts, Tracer};
 use raio::light::{Attenuation, Light};
 use raio::material::{Material, MetallicRoughness};
-use raio::ray::Ray;
 use raio::scene::{Plane, Scene, Sphere};
 use raio::texture::linear_to_srgb;
-use raio::trace::{RayCounts, Tracer};
-use raio::view::framing_camera_along;
 
 use common::appendix_b::spec_brdf;
 

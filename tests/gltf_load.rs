@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use glam::Vec3;
+use raio::camera::projection::Projection;
 use raio::light::{Attenuation, LightKind};
-use raio::projection::Projection;
 use raio::scene::Scene;
 
 use common::gltf_files::{TRIANGLE, embedded, glb, triangle_bin, triangle_glb, triangle_json};

@@ -10,9 +10,9 @@ use std::f64::consts::PI;
 use base64::Engine as _;
 use glam::{DVec3, Vec2, Vec3};
 use raio::accel::{Accel, BuildPreset};
-use raio::ray::Ray;
+use raio::geometry::ray::Ray;
+use raio::integrator::whitted::{RayCounts, Tracer};
 use raio::scene::Scene;
-use raio::trace::{RayCounts, Tracer};
 
 use common::appendix_b::spec_brdf;
 
@@ -251,10 +251,16 @@ fn a_mapped_normal_facing_away_from_the_viewer_is_turned_towards_it_instead_of_s
         specular: 0.0,
         ..Default::default()
     };
-    let naive = raio::brdf::evaluate(&m, m.base_color, mapped.as_vec3(), v.as_vec3(), l.as_vec3());
+    let naive = raio::material::brdf::evaluate(
+        &m,
+        m.base_color,
+        mapped.as_vec3(),
+        v.as_vec3(),
+        l.as_vec3(),
+    );
     assert_eq!(naive, Vec3::ZERO);
     // Turned in the plane of n and v until n·v = MAPPED_NORMAL_MIN_COS.
-    let cos = f64::from(raio::surface::MAPPED_NORMAL_MIN_COS);
+    let cos = f64::from(raio::integrator::surface::MAPPED_NORMAL_MIN_COS);
     let across = (mapped - mapped.dot(v) * v).normalize();
     let turned = (1.0 - cos * cos).sqrt() * across + cos * v;
     let to_light = light - p;

@@ -9,10 +9,10 @@ use common::{icosphere, mixed_scene};
 use glam::{Mat4, Quat, Vec3};
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
+use raio::geometry::ray::Ray;
+use raio::job::options::RenderOptions;
+use raio::job::render::render;
 use raio::measure::reference::Reference;
-use raio::options::RenderOptions;
-use raio::ray::Ray;
-use raio::render::render;
 use raio::scene::{Instance, PrimRef, Prototype, Scene};
 
 /// `mixed_scene` plus a prototype of two icospheres drawn by `count` instances on a ring,
@@ -202,7 +202,7 @@ fn a_mesh_shared_by_two_nodes_renders_as_before() {
     assert_eq!((scene.prototypes.len(), scene.instances.len()), (1, 2));
     assert!(scene.meshes.is_empty());
     let flat = scene.flattened();
-    let spec = raio::view::framing_camera_along(
+    let spec = raio::camera::view::framing_camera_along(
         &scene.bounds(),
         16.0 / 9.0,
         scene.settings.framing_direction,

@@ -6,8 +6,8 @@ mod common;
 
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
-use raio::options::RenderOptions;
-use raio::render::render;
+use raio::job::options::RenderOptions;
+use raio::job::render::render;
 use raio::scene::Scene;
 
 #[test]

@@ -256,11 +256,14 @@ fn the_library_keeps_the_readme_layers_and_has_no_circles() {
     assert!(files.len() > 60, "only {} library files found", files.len());
     // The parser sees real imports: the shading pass uses the integrator and the buffer.
     let known: BTreeSet<Module> = files.keys().cloned().collect();
-    let develop = vec!["develop".to_string()];
+    let develop = vec!["integrator".to_string(), "develop".to_string()];
     let seen = imports(&develop, &code_of(&files[&develop]), &known);
-    assert!(seen.contains(&vec!["trace".to_string()]), "{seen:?}");
     assert!(
-        seen.contains(&vec!["sample_buffer".to_string()]),
+        seen.contains(&vec!["integrator".to_string(), "whitted".to_string()]),
+        "{seen:?}"
+    );
+    assert!(
+        seen.contains(&vec!["film".to_string(), "sample_buffer".to_string()]),
         "{seen:?}"
     );
     let found = problems(&files, &floors);

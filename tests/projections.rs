@@ -10,12 +10,12 @@ use std::path::Path;
 use std::process::Command;
 
 use glam::{DMat4, DVec2, DVec3, Vec3};
-use raio::bounds::Bounds;
 use raio::camera::Camera;
 use raio::camera::CameraSpec;
-use raio::projection::{Projection, isometric_elevation};
-use raio::view::ProjectionKind;
-use raio::wireframe;
+use raio::camera::projection::{Projection, isometric_elevation};
+use raio::camera::view::ProjectionKind;
+use raio::camera::wireframe;
+use raio::geometry::bounds::Bounds;
 
 /// The unit cube [0, 1]³.
 fn unit_cube() -> Bounds {

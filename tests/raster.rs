@@ -9,19 +9,19 @@ use glam::{DVec3, Mat4, Vec3};
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
 use raio::camera::CameraSpec;
-use raio::compare::{coverage, raster_ids, trace_ids};
 use raio::film::Film;
+use raio::film::sample_buffer::{NO_PRIM, SampleBuffer};
+use raio::film::window::PixelWindow;
+use raio::job::options::RenderOptions;
+use raio::job::render::render;
 use raio::light::{Attenuation, Light, LightKind};
 use raio::material::{Material, Shading};
+use raio::measure::compare::{coverage, raster_ids, trace_ids};
 use raio::measure::image_metrics::image_difference;
-use raio::options::RenderOptions;
 use raio::raster::{RasterOptions, raster, visibility};
-use raio::render::render;
-use raio::sample_buffer::{NO_PRIM, SampleBuffer};
 use raio::sampler::SamplePattern;
 use raio::sampler::Samples;
 use raio::scene::{Mesh, Scene, Sphere};
-use raio::window::PixelWindow;
 
 use common::{icosphere, lambert, orthographic_camera, perspective_camera, point_light, quad};
 
@@ -564,7 +564,7 @@ fn raster_and_tracer_agree_through_an_offset_camera_matrix() {
     let accel = Accel::build(&s, BuildPreset::Medium);
     let world_from_camera = Mat4::from_translation(Vec3::new(0.3, 0.2, 5.0));
     let clip_from_camera = Mat4::from_translation(Vec3::new(0.2, -0.1, 0.0))
-        * raio::projection::perspective(0.8, 1.5, 0.1, Some(50.0));
+        * raio::camera::projection::perspective(0.8, 1.5, 0.1, Some(50.0));
     let camera = Camera::from_matrices(world_from_camera, clip_from_camera, 90, 60);
     let t = trace_ids(&accel, &camera, whole(&camera));
     let r = raster_ids(&s, &camera, whole(&camera), &RasterOptions::default());

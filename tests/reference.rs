@@ -7,14 +7,14 @@ use common::{icosphere, lambert, quad};
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
+use raio::geometry::ray::Ray;
+use raio::integrator::visibility::Visibility;
+use raio::job::options::RenderOptions;
+use raio::job::render::{render, render_with};
 use raio::measure::image_metrics::compare;
 use raio::measure::precision::measure;
 use raio::measure::reference::Reference;
-use raio::options::RenderOptions;
-use raio::ray::Ray;
-use raio::render::{render, render_with};
 use raio::scene::{Plane, Scene, Sphere, builtin};
-use raio::visibility::Visibility;
 
 fn mixed_scene() -> Scene {
     let mut scene = Scene::default();

@@ -8,7 +8,7 @@ mod common;
 use common::mixed_scene;
 use glam::{Mat4, Quat, Vec3};
 use raio::accel::{Accel, BuildPreset};
-use raio::ray::Ray;
+use raio::geometry::ray::Ray;
 use raio::scene::Scene;
 
 /// The scene with each mesh moved by its own rigid motion and scale, the spheres moved apart.

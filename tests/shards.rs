@@ -9,7 +9,7 @@ use std::path::Path;
 
 use common::{assert_success, raio};
 
-use raio::shard::Shard;
+use raio::film::shard::Shard;
 
 const SCENE_ARGS: [&str; 7] = ["--width", "200", "--height", "120", "--spp", "2", "--quiet"];
 

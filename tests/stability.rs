@@ -18,19 +18,19 @@ use common::{icosphere, lambert, quad};
 use glam::{DVec3, Vec3, Vec3A};
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::CameraSpec;
+use raio::camera::projection::Projection;
 use raio::camera::{Camera, look_at};
-use raio::curved::{CurvedKind, CurvedShape};
+use raio::geometry::curved::{CurvedKind, CurvedShape};
+use raio::geometry::ray::{Ray, SHADOW_EPSILON};
+use raio::integrator::surface::surface_point;
+use raio::job::options::RenderOptions;
+use raio::job::render::render;
 use raio::light::{Attenuation, Light, LightKind};
 use raio::material::Material;
 use raio::measure::reference::Reference;
-use raio::options::RenderOptions;
-use raio::projection::Projection;
-use raio::ray::{Ray, SHADOW_EPSILON};
-use raio::render::render;
 use raio::sampler::PixelRng;
 use raio::scene::{Curved, Mesh, Plane, Scene, Sphere};
 use raio::scene::{Hit, PrimRef};
-use raio::surface::surface_point;
 
 /// The fixed offset of the naive spawn: 1e-4 along the normal.
 const NAIVE_OFFSET: f32 = 1e-4;
@@ -880,7 +880,7 @@ fn nan_and_inf_rays_miss_without_hanging() {
             ..Ray::new(Vec3::new(3.9, 0.9, -4.1), Vec3::ONE)
         },
     ];
-    let tracer = raio::trace::Tracer::new(&scene, &accel, 2);
+    let tracer = raio::integrator::whitted::Tracer::new(&scene, &accel, 2);
     let mut naive_hits = 0;
     for ray in &rays {
         assert!(accel.intersect(ray).is_none(), "{ray:?} hit");

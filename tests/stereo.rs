@@ -8,13 +8,13 @@ mod common;
 
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
+use raio::camera::stereo::StereoRig;
 use raio::camera::{Camera, CameraSpec, look_at};
 use raio::film::Film;
-use raio::options::RenderOptions;
+use raio::job::options::RenderOptions;
+use raio::job::render::render;
 use raio::raster::{RasterOptions, raster};
-use raio::render::render;
 use raio::scene::{Scene, Sphere};
-use raio::stereo::StereoRig;
 
 use common::{lambert, perspective_camera, point_light, raio};
 

@@ -9,9 +9,9 @@ use common::{icosphere, perspective_camera, point_light};
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
+use raio::integrator::shade::{LightTarget, shadow_ray};
+use raio::integrator::surface::surface_point;
 use raio::scene::Scene;
-use raio::shade::{LightTarget, shadow_ray};
-use raio::surface::surface_point;
 
 #[test]
 fn smooth_shaded_coarse_sphere_does_not_shadow_itself_where_its_normals_face_the_light() {

@@ -6,17 +6,17 @@
 
 use glam::{Vec2, Vec3, Vec4};
 use raio::accel::{Accel, BuildPreset};
+use raio::camera::projection::Projection;
 use raio::camera::{Camera, look_at};
-use raio::differential::{SurfaceFootprint, spp_scale};
-use raio::footprint::surface_footprint;
+use raio::geometry::ray::Ray;
+use raio::integrator::surface::surface_point;
+use raio::job::options::RenderOptions;
+use raio::job::render::render;
 use raio::material::Material;
 use raio::measure::image_metrics::compare;
-use raio::options::RenderOptions;
-use raio::projection::Projection;
-use raio::ray::Ray;
-use raio::render::render;
 use raio::scene::{Plane, Scene};
-use raio::surface::surface_point;
+use raio::texture::differential::{SurfaceFootprint, spp_scale};
+use raio::texture::footprint::surface_footprint;
 use raio::texture::{Texture, TextureFilter};
 
 /// A `side` × `side` texture of `checks` × `checks` black and white checks (`checks` even, a

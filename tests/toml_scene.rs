@@ -7,9 +7,9 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use glam::{Vec3, Vec4};
+use raio::camera::projection::Projection;
 use raio::light::{Attenuation, LightKind};
 use raio::material::{Material, Shading};
-use raio::projection::Projection;
 use raio::scene::{Scene, toml::parse};
 
 fn scenes_dir() -> PathBuf {

@@ -10,12 +10,12 @@ mod common;
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::{Camera, CameraSpec};
-use raio::compare::{coverage, raster_ids, trace_ids};
+use raio::film::sample_buffer::{NO_PRIM, SampleBuffer};
+use raio::film::window::PixelWindow;
+use raio::measure::compare::{coverage, raster_ids, trace_ids};
 use raio::raster::{Method, RasterOptions, RasterStats, visibility};
-use raio::sample_buffer::{NO_PRIM, SampleBuffer};
 use raio::sampler::{PixelFilter, SamplePattern, Samples};
 use raio::scene::{Mesh, Scene};
-use raio::window::PixelWindow;
 
 use common::{lambert, perspective_camera, point_light};
 

@@ -5,6 +5,6 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(text) = std::str::from_utf8(data) {
-        let _ = raio::wireframe::parse(text, std::path::Path::new("fuzz/in.txt"));
+        let _ = raio::camera::wireframe::parse(text, std::path::Path::new("fuzz/in.txt"));
     }
 });

@@ -10,7 +10,7 @@
 
 use glam::Vec3;
 
-use crate::ray::Ray;
+use crate::geometry::ray::Ray;
 
 /// Rays per bundle: one packet.
 pub const BUNDLE: usize = super::packet::PACKET;

@@ -7,7 +7,7 @@
 use glam::{Mat3, Vec3};
 use obvhs::aabb::Aabb;
 
-use crate::robust::transform_point_with_error;
+use crate::geometry::robust::transform_point_with_error;
 use crate::scene::Instance;
 
 /// One instance of a prototype.

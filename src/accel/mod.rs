@@ -26,7 +26,7 @@ use glam::Vec3;
 use obvhs::BvhBuildParams;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
 
-use crate::ray::Ray;
+use crate::geometry::ray::Ray;
 use crate::scene::alpha::Cutout;
 use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
 use crate::simd::Kernels;

@@ -9,7 +9,7 @@
 use glam::{Vec3, Vec4};
 
 use super::wide::Node4;
-use crate::robust::gamma;
+use crate::geometry::robust::gamma;
 
 /// 1 + 4γ(3): enough to cover (1 + γ(3)) / (1 − γ(3)) after its own rounding.
 pub const T_FAR_SCALE: f32 = 1.0 + 4.0 * gamma(3);

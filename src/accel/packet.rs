@@ -18,7 +18,7 @@ use super::node::T_FAR_SCALE;
 use super::traverse::{LeafRay, NO_HIT, closest_in_leaf, consider};
 use super::triangle4::{ShearedRay4, intersect_relative, relative};
 use super::wide::{Bvh4, Child, EMPTY, Node4, decode};
-use crate::ray::Ray;
+use crate::geometry::ray::Ray;
 use crate::scene::Hit;
 use crate::simd::{Kernel, Kernels};
 

@@ -8,7 +8,7 @@ use obvhs::aabb::Aabb;
 use rayon::prelude::*;
 
 use super::instance::InstanceRecord;
-use crate::curved::CurvedShape;
+use crate::geometry::curved::CurvedShape;
 use crate::scene::{Curved, Mesh, Sphere};
 
 /// A primitive's geometry.

@@ -4,7 +4,7 @@
 
 use glam::{DVec3, Vec3};
 
-use crate::robust::gamma;
+use crate::geometry::robust::gamma;
 
 /// Per-ray constants of the watertight test: the axis permutation that makes the ray's largest
 /// direction component z, and the shear that turns the ray into the +z axis.

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use super::instance::InstanceRecord;
 use super::leaf::{Analytic, AnalyticRecord, Tri4};
 use super::primitives::{Primitives, Shape};
-use crate::curved::CurvedShape;
+use crate::geometry::curved::CurvedShape;
 use crate::scene::alpha::Cutout;
 use crate::simd::Kernels;
 

@@ -8,9 +8,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::Args;
 
-use raio::atomic_write::write_atomically;
-use raio::compare::{Comparison, compare};
+use raio::film::atomic_write::write_atomically;
 use raio::job::Job;
+use raio::measure::compare::{Comparison, compare};
 
 use super::raster::{RasterFlags, sphere_lines, summary};
 use super::render::{JobArgs, prepare};

@@ -10,8 +10,10 @@ use std::time::Duration;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 
-use raio::farm::{Task, Work, array_list, array_script, farm_dir, is_done, merge_script, tasks};
-use raio::merge::fingerprint;
+use raio::film::merge::fingerprint;
+use raio::job::farm::{
+    Task, Work, array_list, array_script, farm_dir, is_done, merge_script, tasks,
+};
 
 use super::render::{RenderArgs, parse_frames, prepare};
 
@@ -84,10 +86,13 @@ fn absolute(path: &Path) -> Result<PathBuf> {
 
 fn slurm(args: &SlurmArgs) -> Result<()> {
     let work = match (args.shards, args.frames) {
-        (Some(count), None) if (1..=raio::shard::MAX_SHARDS).contains(&count) => {
+        (Some(count), None) if (1..=raio::film::shard::MAX_SHARDS).contains(&count) => {
             Work::Shards { count }
         }
-        (Some(count), None) => bail!("--shards {count}: expected 1..={}", raio::shard::MAX_SHARDS),
+        (Some(count), None) => bail!(
+            "--shards {count}: expected 1..={}",
+            raio::film::shard::MAX_SHARDS
+        ),
         (None, Some((first, last))) => {
             if !(args.fps.is_finite() && args.fps > 0.0) || args.frames_per_task == 0 {
                 bail!("--fps must be > 0 and --frames-per-task at least 1");
@@ -121,7 +126,7 @@ fn slurm(args: &SlurmArgs) -> Result<()> {
     let probe = match work {
         Work::Shards { .. } => output.clone(),
         Work::Frames { first, .. } => {
-            raio::farm::frame_path(&output, first).with_context(|| {
+            raio::job::farm::frame_path(&output, first).with_context(|| {
                 format!(
                     "--frames: -o {} needs a run of # for the frame number",
                     output.display()

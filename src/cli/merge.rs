@@ -7,7 +7,7 @@ use anyhow::Result;
 use clap::Args;
 
 use raio::film::ImageFormat;
-use raio::merge::merge;
+use raio::film::merge::merge;
 
 /// `raio merge`'s arguments.
 #[derive(Args)]

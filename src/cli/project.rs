@@ -8,9 +8,9 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use raio::atomic_write::write_atomically;
-use raio::view::{PerspectiveSize, ProjectionKind};
-use raio::wireframe::{csv, load, project, svg};
+use raio::camera::view::{PerspectiveSize, ProjectionKind};
+use raio::camera::wireframe::{csv, load, project, svg};
+use raio::film::atomic_write::write_atomically;
 
 /// `raio project`'s arguments.
 #[derive(Args)]

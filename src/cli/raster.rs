@@ -4,8 +4,8 @@
 use anyhow::{Result, bail};
 use clap::Args;
 
+use raio::geometry::tessellate::Level;
 use raio::raster::{Method, RasterOptions, RasterStats, raster};
-use raio::tessellate::Level;
 
 use super::render::{RenderArgs, check_output, prepare};
 

@@ -9,16 +9,16 @@ use clap::Args;
 
 use raio::accel::BuildPreset;
 use raio::camera::Camera;
-use raio::farm::frame_path;
+use raio::camera::stereo::{StereoLayout, StereoRig, anaglyph, side_by_side};
+use raio::camera::view::ProjectionKind;
+use raio::film::merge::{PartInfo, fingerprint, write_part};
+use raio::film::shard::Shard;
 use raio::film::{Film, ImageFormat, write_exr_views};
+use raio::job::farm::frame_path;
+use raio::job::render::render;
 use raio::job::{Job, JobSpec};
-use raio::merge::{PartInfo, fingerprint, write_part};
-use raio::render::render;
 use raio::sampler::{PixelFilter, SamplePattern};
-use raio::shard::Shard;
-use raio::stereo::{StereoLayout, StereoRig, anaglyph, side_by_side};
 use raio::texture::TextureFilter;
-use raio::view::ProjectionKind;
 
 /// `raio render`'s arguments: what to render, and where to write it.
 #[derive(Args, Default)]

@@ -9,7 +9,7 @@ use glam::Vec3;
 
 use crate::accel::Accel;
 use crate::error::{Error, Result};
-use crate::ray::Ray;
+use crate::geometry::ray::Ray;
 
 /// Reads a ray file: little-endian `u32 n`, then `f32 origins[n·3]`, then `f32 directions[n·3]`.
 pub fn read_ray_file(path: &Path) -> Result<Vec<Ray>> {

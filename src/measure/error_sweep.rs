@@ -9,19 +9,19 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use crate::accel::{Accel, BuildPreset};
-use crate::area_light::AreaSampling;
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::film::Film;
+use crate::job::options::RenderOptions;
+use crate::job::render::{RenderStats, render, render_with};
 use crate::job::set_light_samples;
 use crate::light::LightKind;
+use crate::light::area::AreaSampling;
 use crate::material::Shading;
 use crate::measure::image_metrics::{ImageError, compare};
 use crate::measure::precision::{PrecisionReport, measure};
 use crate::measure::reference::Reference;
-use crate::options::RenderOptions;
 use crate::raster::{RasterOptions, raster};
-use crate::render::{RenderStats, render, render_with};
 use crate::scene::Scene;
 
 /// One measured configuration.

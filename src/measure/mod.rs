@@ -3,6 +3,7 @@
 //! `raio bench error` with their plot.
 
 pub mod benchmark;
+pub mod compare;
 pub mod error_sweep;
 pub mod image_metrics;
 pub mod plot;

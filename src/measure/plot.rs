@@ -5,8 +5,8 @@
 
 use std::path::Path;
 
-use crate::atomic_write::write_atomically;
 use crate::error::{Error, Result};
+use crate::film::atomic_write::write_atomically;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

@@ -6,12 +6,12 @@ use rayon::prelude::*;
 
 use crate::accel::Accel;
 use crate::camera::Camera;
+use crate::integrator::shade::{LightTarget, shadow_ray};
+use crate::integrator::surface::surface_point;
 use crate::material::Shading;
 use crate::measure::reference::Reference;
 use crate::sampler::pixel_center;
 use crate::scene::Scene;
-use crate::shade::{LightTarget, shadow_ray};
-use crate::surface::surface_point;
 
 /// Quantiles of a set of non-negative errors.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -12,12 +12,12 @@
 use glam::DVec3;
 
 use crate::accel::triangle::intersect_triangle_f64;
-use crate::curved::CurvedShape;
-use crate::ray::Ray;
+use crate::geometry::curved::CurvedShape;
+use crate::geometry::ray::Ray;
+use crate::integrator::visibility::Visibility;
 use crate::scene::Scene;
 use crate::scene::alpha::Cutout;
 use crate::scene::{Hit, PrimNumbering, PrimRef};
-use crate::visibility::Visibility;
 
 /// Primitives per run, the unit of the first box level.
 const RUN: usize = 32;

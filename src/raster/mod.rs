@@ -10,7 +10,7 @@
 //!
 //! The result is the same [`SampleBuffer`] the ray caster fills: per sample, which primitive it
 //! sees and where (perspective-correct barycentrics; for planes, plane coordinates turned into a
-//! ray parameter). From there on the code is the tracer's: [`crate::develop::shade`] builds the
+//! ray parameter). From there on the code is the tracer's: [`crate::integrator::develop::shade`] builds the
 //! surface point and shades it, with shadow and reflection rays through the shared BVH. Triangles
 //! and planes take their point from the rasterizer's interpolation; a sphere or curved shape takes
 //! it from the exact surface under the sample (its tessellation decides only what is visible, and
@@ -32,20 +32,20 @@ use rayon::prelude::*;
 use crate::accel::Accel;
 use crate::accel::sphere::intersect_sphere;
 use crate::camera::Camera;
-use crate::develop::{Shaded, shade};
 use crate::error::Result;
 use crate::film::Film;
-use crate::options::RenderOptions;
-use crate::ray::Ray;
-use crate::sample_buffer::{NO_PRIM, SampleBuffer, sample_positions};
+use crate::film::sample_buffer::{NO_PRIM, SampleBuffer, sample_positions};
+use crate::film::window::PixelWindow;
+use crate::geometry::ray::Ray;
+use crate::geometry::tessellate::{
+    CurvedLod, SphereLod, choose_curved_lod, choose_lod, tessellate, tessellate_curved,
+};
+use crate::integrator::develop::{Shaded, shade};
+use crate::integrator::whitted::RayCounts;
+use crate::job::options::RenderOptions;
 use crate::sampler::Samples;
 use crate::scene::alpha::Cutout;
 use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
-use crate::tessellate::{
-    CurvedLod, SphereLod, choose_curved_lod, choose_lod, tessellate, tessellate_curved,
-};
-use crate::trace::RayCounts;
-use crate::window::PixelWindow;
 use clip::view_volume;
 pub use scanline::ScanCounts;
 pub use sources::plane_frame;
@@ -58,7 +58,7 @@ use zbuffer::{Band, band_rows, rasterize_band};
 const BAND_SAMPLES: usize = 1 << 22;
 
 /// The image-space hidden-surface methods of the lecture that fill the sample buffer from
-/// projected polygons (the fourth, ray casting, is [`crate::render`]).
+/// projected polygons (the fourth, ray casting, is [`crate::job::render`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {

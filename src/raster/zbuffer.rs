@@ -6,8 +6,8 @@ use glam::DVec2;
 
 use super::sources::Frame;
 use super::triangle::{ScreenTriangle, TriangleCounts, screen_triangles};
+use crate::film::window::PixelWindow;
 use crate::scene::alpha::Cutout;
-use crate::window::PixelWindow;
 
 /// One band of the z-buffer: samples of rows y0..y1 of the window.
 pub(super) struct Band<'a> {

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
-use crate::environment::{
+use crate::light::environment::{
     DEFAULT_ENVIRONMENT_SAMPLES, Environment, EnvironmentRadiance, MAX_ENVIRONMENT_SAMPLES,
     RadianceMap,
 };

@@ -16,18 +16,18 @@ use std::path::Path;
 
 use glam::{Vec2, Vec3, Vec4};
 
-use crate::bounds::Bounds;
 use crate::camera::CameraSpec;
-use crate::curved::CurvedShape;
-use crate::environment::Environment;
+use crate::camera::view::FRAMING_DIRECTION;
 use crate::error::{Error, Result};
-use crate::glossy::DEFAULT_GLOSSY_SAMPLES;
+use crate::geometry::bounds::Bounds;
+use crate::geometry::curved::CurvedShape;
+use crate::job::limits::DEFAULT_MAX_DEPTH;
+use crate::light::environment::Environment;
 use crate::light::{Attenuation, Light};
-use crate::limits::DEFAULT_MAX_DEPTH;
+use crate::material::glossy::DEFAULT_GLOSSY_SAMPLES;
 use crate::material::{AlphaMode, Material, Shading};
 use crate::sampler::SamplePattern;
 use crate::texture::{Texture, TextureFilter};
-use crate::view::FRAMING_DIRECTION;
 
 pub use hit::{Hit, PrimRef};
 pub use instance::{Instance, Prototype, mesh_in_world};

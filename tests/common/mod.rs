@@ -8,10 +8,10 @@ pub mod knot;
 use glam::{Mat4, Vec3};
 use raio::camera::CameraSpec;
 use raio::camera::look_at;
+use raio::camera::projection::Projection;
+use raio::geometry::ray::Ray;
 use raio::light::{Light, LightKind};
 use raio::material::Material;
-use raio::projection::Projection;
-use raio::ray::Ray;
 use raio::sampler::PixelRng;
 use raio::scene::{Mesh, Plane, Scene, Sphere};
 

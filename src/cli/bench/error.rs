@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
-use raio::atomic_write::write_atomically;
+use raio::film::atomic_write::write_atomically;
 use raio::job::JobSpec;
 use raio::measure::error_sweep::{Bench, SweepSettings, csv, precision_lines, table};
 use raio::measure::plot;

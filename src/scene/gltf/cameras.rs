@@ -5,7 +5,7 @@ use gltf::json::{self, camera::Type, validation::Checked};
 
 use super::graph::node_label;
 use crate::camera::CameraSpec;
-use crate::projection::Projection;
+use crate::camera::projection::Projection;
 
 /// Nearest near plane given to an orthographic camera whose znear is 0 (glTF allows it; the
 /// renderer wants a positive one).

@@ -287,7 +287,7 @@ impl Loader<'_> {
         if factors.iter().any(|f| !f.is_finite()) || !emission.is_finite() || strength < 0.0 {
             return Err(format!("material '{name}' has a non-finite factor"));
         }
-        // Textures scale the factors per texel (`material_textures`).
+        // Textures scale the factors per texel (`material::textures`).
         let metallic = pbr.metallic_factor.0.clamp(0.0, 1.0);
         let roughness = pbr.roughness_factor.0.clamp(0.0, 1.0);
         let base = Vec3::new(r, g, b).max(Vec3::ZERO);

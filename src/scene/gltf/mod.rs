@@ -32,11 +32,11 @@ use gltf::json;
 
 use super::{Scene, Settings};
 use crate::camera::CameraSpec;
+use crate::camera::view::{GLTF_FRAMING_DIRECTION, framing_camera_along};
 use crate::error::{Error, Result};
+use crate::job::limits::DEFAULT_ASPECT;
 use crate::light::Attenuation;
-use crate::limits::DEFAULT_ASPECT;
 use crate::material::Shading;
-use crate::view::{GLTF_FRAMING_DIRECTION, framing_camera_along};
 
 /// The result type inside the loader: the message is later prefixed with the file's path.
 type Res<T> = std::result::Result<T, String>;

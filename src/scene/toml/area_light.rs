@@ -6,7 +6,7 @@ use glam::Vec3;
 
 use super::schema::{LightTable, LightType, vec3};
 use super::{positive, reject};
-use crate::area_light::{
+use crate::light::area::{
     AreaLight, AreaSampling, AreaShape, DEFAULT_AREA_SAMPLES, Emission, MAX_AREA_SAMPLES,
 };
 

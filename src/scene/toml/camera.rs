@@ -7,12 +7,12 @@ use glam::Vec3;
 
 use super::schema::{CameraTable, Num, ProjectionName, ViewName, vec3};
 use super::{positive, reject};
-use crate::camera::{CameraSpec, ThinLens, look_at};
-use crate::projection::{CABINET_LENGTH, CAVALIER_LENGTH, OBLIQUE_PRESET_ANGLE};
-use crate::view::{
+use crate::camera::projection::{CABINET_LENGTH, CAVALIER_LENGTH, OBLIQUE_PRESET_ANGLE};
+use crate::camera::view::{
     Axonometric, DEFAULT_DIMETRIC_ELEVATION_DEG, DEFAULT_FOV_DEG, DEFAULT_TRIMETRIC_AZIMUTH_DEG,
     DEFAULT_TRIMETRIC_ELEVATION_DEG, PerspectiveSize, PrincipalView, ProjectionKind,
 };
+use crate::camera::{CameraSpec, ThinLens, look_at};
 
 /// Default eye position.
 pub const DEFAULT_EYE: Vec3 = Vec3::new(0.0, 0.0, 5.0);

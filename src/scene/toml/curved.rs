@@ -7,7 +7,7 @@ use toml::Spanned;
 use super::schema::{ConeTable, CylinderTable, DiskTable, Num, TorusTable, Xyz, vec3};
 use super::transform::Transform;
 use super::{Builder, positive, unit};
-use crate::curved::{Cone, CurvedKind, CurvedShape};
+use crate::geometry::curved::{Cone, CurvedKind, CurvedShape};
 use crate::scene::Curved;
 
 /// Default minor (tube) radius of a torus; the major radius defaults to 1.

@@ -7,7 +7,7 @@ use glam::Vec3;
 use super::Builder;
 use super::paths;
 use super::schema::EnvironmentTable;
-use crate::environment::Environment;
+use crate::light::environment::Environment;
 use crate::scene::environment_map::{EnvironmentRadianceSource, environment};
 
 impl Builder<'_> {

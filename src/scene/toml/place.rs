@@ -211,10 +211,10 @@ mod tests {
     use glam::{Mat4, Vec3, Vec4};
 
     use super::*;
+    use crate::camera::projection::Projection;
     use crate::camera::{CameraSpec, look_at};
     use crate::light::{Light, LightKind};
     use crate::material::Material;
-    use crate::projection::Projection;
     use crate::scene::Mesh;
     use crate::texture::Texture;
 

@@ -1,15 +1,15 @@
 //! `[render]`: image size, samples, bounces, background, the ambient term I_a, attenuation,
 //! default shading and shadows.
 
-use crate::view::FRAMING_DIRECTION;
+use crate::camera::view::FRAMING_DIRECTION;
 use glam::Vec3;
 
 use super::schema::{AttenuationName, RenderTable};
 use super::{non_negative, reject};
-use crate::glossy::{DEFAULT_GLOSSY_SAMPLES, MAX_GLOSSY_SAMPLES};
+use crate::job::limits::{DEFAULT_MAX_DEPTH, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SPP};
 use crate::light::Attenuation;
-use crate::limits::{DEFAULT_MAX_DEPTH, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SPP};
 use crate::material::Shading;
+use crate::material::glossy::{DEFAULT_GLOSSY_SAMPLES, MAX_GLOSSY_SAMPLES};
 use crate::scene::Settings;
 
 /// I_a when the file does not give it: 0.1 grey.

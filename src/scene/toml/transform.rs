@@ -7,11 +7,11 @@
 
 use glam::{Mat3, Mat4, Vec3};
 
-use crate::area_light::AreaShape;
 use crate::camera::CameraSpec;
-use crate::curved::CurvedShape;
+use crate::camera::projection::Projection;
+use crate::geometry::curved::CurvedShape;
+use crate::light::area::AreaShape;
 use crate::light::{Light, LightKind};
-use crate::projection::Projection;
 use crate::scene::{Mesh, Plane, Sphere};
 
 /// An affine transform with what normals and winding need.

@@ -12,16 +12,16 @@ use rayon::prelude::*;
 
 use crate::accel::Accel;
 use crate::camera::Camera;
-use crate::develop::{Shaded, shade};
 use crate::error::Result;
 use crate::film::Film;
-use crate::options::RenderOptions;
-use crate::sample_buffer::SampleBuffer;
+use crate::film::sample_buffer::SampleBuffer;
+use crate::film::window::PixelWindow;
+use crate::integrator::develop::{Shaded, shade};
+use crate::integrator::visibility::Visibility;
+use crate::integrator::whitted::{RayCounts, Tracer};
+use crate::job::options::RenderOptions;
 use crate::sampler::Samples;
 use crate::scene::Scene;
-use crate::trace::{RayCounts, Tracer};
-use crate::visibility::Visibility;
-use crate::window::PixelWindow;
 
 /// What a render cost.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -6,7 +6,7 @@ use glam::{DVec2, Vec2};
 use rayon::prelude::*;
 
 use crate::camera::Camera;
-use crate::ray::Ray;
+use crate::geometry::ray::Ray;
 use crate::sampler::{PixelRng, Samples, stratified_unit_square};
 use crate::scene::Hit;
 

@@ -9,21 +9,21 @@
 use glam::Vec3;
 
 use crate::accel::Accel;
-use crate::brdf;
 use crate::camera::Camera;
-use crate::dielectric::{Media, Medium, fresnel_reflectance, refract};
-use crate::differential::{RayDifferential, SurfaceFootprint, spp_scale};
-use crate::footprint::surface_footprint;
-use crate::glossy::{MIRROR_ROUGHNESS, sample_visible_normal, smith_masking};
+use crate::geometry::ray::Ray;
+use crate::integrator::shade::{Occlusion, Viewer, base_color, glass_at, parameters_at, shade};
+use crate::integrator::surface::{SurfacePoint, surface_point};
+use crate::integrator::visibility::Visibility;
+use crate::material::brdf;
+use crate::material::dielectric::{Media, Medium, fresnel_reflectance, refract};
+use crate::material::glossy::{MIRROR_ROUGHNESS, sample_visible_normal, smith_masking};
 use crate::material::{AlphaMode, Material, Model};
-use crate::ray::Ray;
 use crate::sampler::{PixelRng, jittered_grid};
 use crate::scene::Hit;
 use crate::scene::Scene;
 use crate::scene::alpha::alpha_at;
-use crate::shade::{Occlusion, Viewer, base_color, glass_at, parameters_at, shade};
-use crate::surface::{SurfacePoint, surface_point};
-use crate::visibility::Visibility;
+use crate::texture::differential::{RayDifferential, SurfaceFootprint, spp_scale};
+use crate::texture::footprint::surface_footprint;
 
 /// Rays cast, by kind.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

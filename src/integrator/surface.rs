@@ -3,14 +3,14 @@
 
 use glam::{Mat3, Vec2, Vec3, Vec4};
 
-use crate::differential::SurfaceFootprint;
+use crate::geometry::ray::Ray;
+use crate::geometry::robust::{gamma, transform_point_with_error};
+use crate::integrator::visibility::Visibility;
 use crate::material::MAP_KINDS;
-use crate::material_textures::{MapCoordinates, tangent_space_normal};
-use crate::ray::Ray;
-use crate::robust::{gamma, transform_point_with_error};
+use crate::material::textures::{MapCoordinates, tangent_space_normal};
 use crate::scene::{Hit, PrimRef};
 use crate::scene::{Instance, Mesh, Scene};
-use crate::visibility::Visibility;
+use crate::texture::differential::SurfaceFootprint;
 
 /// The triangle a point lies on, for shading methods that evaluate at the vertices.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,7 +53,7 @@ pub struct SurfacePoint {
     /// given normal — or a plane's normal points to).
     pub front_face: bool,
     /// What the ray's differentials span here, when the tracer filters textures over it (filled
-    /// by [`crate::footprint::surface_footprint`]; `None` samples textures at the point).
+    /// by [`crate::texture::footprint::surface_footprint`]; `None` samples textures at the point).
     pub footprint: Option<SurfaceFootprint>,
 }
 

@@ -4,10 +4,10 @@
 
 use glam::{DVec3, Vec2, Vec3};
 
-use crate::differential::SurfaceFootprint;
+use crate::integrator::surface::{Face, SurfacePoint, plane_axes, sphere_uv};
+use crate::integrator::visibility::Visibility;
 use crate::scene::{Hit, PrimRef, Scene};
-use crate::surface::{Face, SurfacePoint, plane_axes, sphere_uv};
-use crate::visibility::Visibility;
+use crate::texture::differential::SurfaceFootprint;
 
 /// A change of periodic surface coordinates taken the short way round (a footprint across a
 /// sphere's seam is small, not nearly a whole turn).
@@ -46,7 +46,7 @@ where
 }
 
 /// The footprint at `sp` (the point `hit` found) of the offsets (dp/dx, dp/dy) on its tangent
-/// plane (from [`crate::differential::RayDifferential::on_plane`]): the changes of its texture
+/// plane (from [`crate::texture::differential::RayDifferential::on_plane`]): the changes of its texture
 /// coordinates and normal. `None` where the triangle is degenerate or a change is not finite.
 pub fn surface_footprint(
     scene: &Scene,

@@ -7,11 +7,11 @@ use std::ops::Range;
 
 use glam::Vec3;
 
+use crate::film::sample_buffer::SampleBuffer;
+use crate::film::window::PixelWindow;
 use crate::film::{Film, FilmPixel};
-use crate::sample_buffer::SampleBuffer;
-use crate::trace::{RayCounts, Tracer};
-use crate::visibility::Visibility;
-use crate::window::PixelWindow;
+use crate::integrator::visibility::Visibility;
+use crate::integrator::whitted::{RayCounts, Tracer};
 
 /// Shaded pixels of a buffer, ready for the film.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,15 +1,15 @@
 //! Stereo pairs: two eyes a given separation apart along the camera's x axis, each with the
-//! off-axis perspective of [`crate::projection::off_axis`] converging at a given distance, and
+//! off-axis perspective of [`crate::camera::projection::off_axis`] converging at a given distance, and
 //! the ways to show the pair — side by side, as a red-cyan anaglyph (Dubois' least-squares
 //! matrices), or as a two-view EXR ([`crate::film::write_exr_views`]).
 
 use glam::{Mat3, Mat4, Vec3};
 
-use crate::bounds::Bounds;
+use crate::camera::projection::off_axis;
 use crate::camera::{Camera, CameraSpec};
 use crate::error::{Error, Result};
 use crate::film::Film;
-use crate::projection::off_axis;
+use crate::geometry::bounds::Bounds;
 
 /// Stereographers' rule of thumb: the eyes 1/30 of the convergence distance apart.
 pub const SEPARATION_PER_CONVERGENCE: f32 = 1.0 / 30.0;

@@ -6,12 +6,12 @@
 
 use glam::Vec3;
 
-use crate::bounds::Bounds;
-use crate::camera::{CameraSpec, look_at};
-use crate::projection::{
+use crate::camera::projection::{
     CABINET_LENGTH, CAVALIER_LENGTH, OBLIQUE_PRESET_ANGLE, Projection, isometric_elevation,
     plane_normal,
 };
+use crate::camera::{CameraSpec, look_at};
+use crate::geometry::bounds::Bounds;
 
 /// Default vertical field of view of conical views that do not fix one, degrees.
 pub const DEFAULT_FOV_DEG: f32 = 40.0;

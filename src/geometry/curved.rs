@@ -7,11 +7,11 @@
 //! torus's quartic needs them more. The quadratics use the stable root pair (q/a and c/q). The
 //! torus moves the ray's origin to where the ray enters the torus's bounding sphere before it
 //! forms the quartic (a distant origin makes coefficients of the size of the distance to the
-//! fourth power, which cancel) and finds the roots by bracketing ([`crate::quartic`]).
+//! fourth power, which cancel) and finds the roots by bracketing ([`crate::geometry::quartic`]).
 
 use glam::{DMat3, DVec2, DVec3, Vec3};
 
-use crate::quartic::roots_in;
+use crate::geometry::quartic::roots_in;
 
 /// A truncated cone around local +y, from the base circle at y = 0 to the cap circle at
 /// y = `height`: a cylinder when both radii are equal, a pointed cone when one is zero. Closed by

@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::merge::read_part;
+use crate::film::merge::read_part;
 
 /// What the array computes.
 #[derive(Clone, Copy, Debug, PartialEq)]

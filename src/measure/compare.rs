@@ -9,15 +9,15 @@ use crate::accel::Accel;
 use crate::camera::Camera;
 use crate::error::Result;
 use crate::film::Film;
+use crate::film::sample_buffer::{NO_PRIM, SampleBuffer};
+use crate::film::window::PixelWindow;
+use crate::job::options::RenderOptions;
+use crate::job::render::{RenderStats, render};
 use crate::measure::image_metrics::{ImageDifference, image_difference};
-use crate::options::RenderOptions;
 use crate::raster::{RasterOptions, RasterStats, raster, visibility};
-use crate::render::{RenderStats, render};
-use crate::sample_buffer::{NO_PRIM, SampleBuffer};
 use crate::sampler::Samples;
 use crate::scene::PrimRef;
 use crate::scene::Scene;
-use crate::window::PixelWindow;
 
 /// Neighbouring pixels whose depths differ by more than this fraction lie across an occlusion
 /// boundary (a silhouette within one surface), not on one continuous surface.

@@ -13,9 +13,9 @@ use std::path::Path;
 
 use glam::{DVec2, DVec3, DVec4, Mat4};
 
+use crate::camera::view::ProjectionKind;
 use crate::camera::{Camera, look_at};
 use crate::error::{Error, Result};
-use crate::view::ProjectionKind;
 
 /// A wireframe object.
 #[derive(Clone, Debug, PartialEq)]

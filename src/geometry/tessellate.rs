@@ -11,7 +11,7 @@
 use glam::DVec3;
 use serde::Serialize;
 
-use crate::curved::{Cone, CurvedKind, CurvedShape};
+use crate::geometry::curved::{Cone, CurvedKind, CurvedShape};
 
 /// Fewest segments around a tessellated sphere.
 pub const MIN_SEGMENTS: u32 = 8;

@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use crate::robust::offset_ray_origin;
+use crate::geometry::robust::offset_ray_origin;
 
 /// A ray with the parameter interval (t_min, t_max) that counts as a hit.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,9 +1,13 @@
 //! Images used as textures: linear RGBA texels with their mip pyramid, sampled bilinearly at a
 //! point or trilinearly over a footprint, with glTF's wrap modes and filters.
 
+pub mod differential;
+pub mod footprint;
+pub mod mipmap;
+
 use glam::{Vec2, Vec4};
 
-use crate::mipmap::{MipLevel, pyramid};
+use crate::texture::mipmap::{MipLevel, pyramid};
 
 /// How texture coordinates outside [0, 1] are mapped back into the image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -84,7 +88,7 @@ pub struct Texture {
     pub filter: Filter,
     /// How levels are chosen where it is minified.
     pub mip_filter: MipFilter,
-    /// The levels below the image: half its size each, down to 1 × 1 (see [`crate::mipmap`]).
+    /// The levels below the image: half its size each, down to 1 × 1 (see [`crate::texture::mipmap`]).
     pub mips: Vec<MipLevel>,
 }
 

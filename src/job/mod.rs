@@ -3,25 +3,30 @@
 //! scene, its BVH, the camera sized to the image and the render options. `raio render`, `raster`,
 //! `compare` and `bench` all start here; the command line only parses and prints.
 
+pub mod farm;
+pub mod limits;
+pub mod options;
+pub mod render;
+
 use std::path::{Path, PathBuf};
 
 use crate::accel::{Accel, BuildPreset};
-use crate::area_light::{AreaSampling, MAX_AREA_SAMPLES};
+use crate::camera::projection::Projection;
+use crate::camera::view::{ProjectionKind, framing_camera_along};
 use crate::camera::{Camera, CameraSpec, ThinLens};
-use crate::environment::MAX_ENVIRONMENT_SAMPLES;
 use crate::error::{Error, Result};
-use crate::glossy::MAX_GLOSSY_SAMPLES;
+use crate::film::shard::Shard;
+use crate::film::window::PixelWindow;
+use crate::job::limits::{DEFAULT_HEIGHT, DEFAULT_WIDTH, check_size};
+use crate::job::options::{RenderOptions, check_adaptive};
 use crate::light::LightKind;
-use crate::limits::{DEFAULT_HEIGHT, DEFAULT_WIDTH, check_size};
-use crate::options::{RenderOptions, check_adaptive};
-use crate::projection::Projection;
+use crate::light::area::{AreaSampling, MAX_AREA_SAMPLES};
+use crate::light::environment::MAX_ENVIRONMENT_SAMPLES;
+use crate::material::glossy::MAX_GLOSSY_SAMPLES;
 use crate::sampler::{PixelFilter, SamplePattern};
 use crate::scene::environment_map::{EnvironmentRadianceSource, environment, parse_source};
 use crate::scene::{Scene, builtin};
-use crate::shard::Shard;
 use crate::texture::TextureFilter;
-use crate::view::{ProjectionKind, framing_camera_along};
-use crate::window::PixelWindow;
 
 /// What to render and how, as asked; `None` takes the scene's value, else raio's default.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -11,12 +11,12 @@ use std::path::{Path, PathBuf};
 use exr::prelude::{AttributeValue, Text, WritableImage};
 use glam::Vec3;
 
-use crate::atomic_write::write_atomically;
 use crate::error::{Error, Result};
 use crate::film::Film;
+use crate::film::atomic_write::write_atomically;
+use crate::film::shard::Shard;
+use crate::film::window::{PixelWindow, TILE};
 use crate::job::Job;
-use crate::shard::Shard;
-use crate::window::{PixelWindow, TILE};
 
 const FINGERPRINT: &str = "raio.fingerprint";
 const INDEX: &str = "raio.shard";

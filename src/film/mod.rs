@@ -1,12 +1,18 @@
 //! The image being rendered — linear RGB plus optional depth and normal layers — and its output
-//! as 8-bit sRGB PNG or linear float OpenEXR, written atomically ([`crate::atomic_write`]).
+//! as 8-bit sRGB PNG or linear float OpenEXR, written atomically ([`crate::film::atomic_write`]).
+
+pub mod atomic_write;
+pub mod merge;
+pub mod sample_buffer;
+pub mod shard;
+pub mod window;
 
 use std::path::Path;
 
 use glam::Vec3;
 
-use crate::atomic_write::write_atomically;
 use crate::error::{Error, Result};
+use crate::film::atomic_write::write_atomically;
 use crate::texture::linear_to_srgb;
 
 /// One EXR layer of float channels.

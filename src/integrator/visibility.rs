@@ -2,7 +2,7 @@
 //! names — as a trait, so that the f32 BVH and the f64 reference stand behind the same integrator.
 
 use crate::accel::Accel;
-use crate::ray::Ray;
+use crate::geometry::ray::Ray;
 use crate::scene::{Hit, PrimRef};
 
 /// Answers visibility questions about one scene. Primitive ids follow [`Accel`]'s numbering

@@ -4,8 +4,8 @@
 
 use glam::{Vec2, Vec3};
 
+use crate::geometry::ray::Ray;
 use crate::material::MAP_KINDS;
-use crate::ray::Ray;
 
 /// The offset of a neighbouring ray from a ray: its origin minus the ray's, its direction minus
 /// the ray's unit direction.

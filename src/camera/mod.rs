@@ -1,12 +1,17 @@
 //! The camera: a world-from-camera transform and a clip-from-camera projection matrix. Rays are
 //! made by unprojecting a raster position at two depths, so every projection works unchanged.
 
+pub mod projection;
+pub mod stereo;
+pub mod view;
+pub mod wireframe;
+
 use glam::{DMat3, DMat4, DVec3, DVec4, Mat4, Vec2, Vec3};
 
-use crate::differential::RayDifferential;
-use crate::projection::Projection;
-use crate::ray::Ray;
+use crate::camera::projection::Projection;
+use crate::geometry::ray::Ray;
 use crate::sampler::concentric_disk;
+use crate::texture::differential::RayDifferential;
 
 /// A camera as a scene describes it: where it is and how it projects.
 #[derive(Clone, Debug, PartialEq)]
@@ -44,7 +49,7 @@ pub struct ThinLens {
 pub struct Camera {
     /// Camera-to-world transform.
     pub world_from_camera: Mat4,
-    /// The projection matrix (see [`crate::projection`] for the clip-space conventions).
+    /// The projection matrix (see [`crate::camera::projection`] for the clip-space conventions).
     pub clip_from_camera: Mat4,
     /// Image width in pixels.
     pub width: u32,
@@ -146,7 +151,7 @@ impl Camera {
 impl Camera {
     /// The differentials of the ray through raster position (x, y): the pinhole rays one pixel to
     /// the right and one below, as offsets from the pinhole ray, times `scale` (see
-    /// [`crate::differential::spp_scale`]). Any projection the camera's matrices hold gets its
+    /// [`crate::texture::differential::spp_scale`]). Any projection the camera's matrices hold gets its
     /// own; a thin lens's rays get the pinhole's (as pbrt-v4 gives them).
     pub fn ray_differential(&self, x: f64, y: f64, scale: f32) -> RayDifferential {
         let ray = self.ray(x, y);

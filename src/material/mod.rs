@@ -1,5 +1,10 @@
 //! Surface materials: the lecture's k_a, k_d, k_s, n, k_r per colour channel and shading method, or glTF's metallic-roughness parameters.
 
+pub mod brdf;
+pub mod dielectric;
+pub mod glossy;
+pub mod textures;
+
 use glam::Vec3;
 
 /// How a surface's intensity is computed across a face (the lecture's three methods).
@@ -42,7 +47,7 @@ pub struct Material {
     /// k_r: mirror reflectivity; zero means no reflection rays are traced.
     pub reflectivity: Vec3,
     /// How rough the reflection is (perceptual roughness r, GGX α = r²): at or below
-    /// [`crate::glossy::MIRROR_ROUGHNESS`] a mirror, above it glossy (sampled rays).
+    /// [`crate::material::glossy::MIRROR_ROUGHNESS`] a mirror, above it glossy (sampled rays).
     pub roughness: f32,
     /// Index into `Scene::textures` of a base-colour texture that multiplies k_d and k_a.
     pub base_color_texture: Option<usize>,
@@ -63,7 +68,7 @@ pub enum Model {
     /// The lecture's ambient + Lambert + Phong terms and k_r mirror (TOML materials).
     #[default]
     Lecture,
-    /// glTF 2.0's metallic-roughness BRDF (Appendix B, [`crate::brdf`]); of the lecture's
+    /// glTF 2.0's metallic-roughness BRDF (Appendix B, [`crate::material::brdf`]); of the lecture's
     /// fields only `base_color_texture` and `dielectric` apply.
     MetallicRoughness(MetallicRoughness),
 }
@@ -88,7 +93,7 @@ pub struct MetallicRoughness {
     pub specular_color: Vec3,
     /// KHR_materials_transmission's factor (0 for an opaque material): the share of the diffuse
     /// base turned into transmission (traced through `dielectric`) is factor × its texture's
-    /// red channel × (1 − metallic) at a point ([`crate::material_textures::parameters_at`]).
+    /// red channel × (1 − metallic) at a point ([`crate::material::textures::parameters_at`]).
     pub transmission: f32,
     /// emissiveFactor × emissive strength: radiance emitted (times `emissive_texture`).
     pub emission: Vec3,

@@ -2,7 +2,7 @@
 //! I = I_a·k_a + Σ_lights I_p·att · [k_d·(L·N) + k_s·(R·V)^n], with a light's term dropped where a
 //! shadow ray finds it occluded. Constant, Gouraud and Phong shading differ only in where the
 //! bracket is evaluated: once per face, at the vertices (then interpolated), or at the point.
-//! glTF materials use the spec's BRDF ([`crate::brdf`]) at every hit: L = E + Σ f·π·I_p·att·(N·L),
+//! glTF materials use the spec's BRDF ([`crate::material::brdf`]) at every hit: L = E + Σ f·π·I_p·att·(N·L),
 //! π·I_p being the light's candela (or lux). The shadow test is a closure (how much of a light
 //! gets through), so this module never sees the acceleration structure.
 
@@ -10,14 +10,14 @@ use std::f32::consts::PI;
 
 use glam::Vec3;
 
-use crate::brdf;
+use crate::geometry::ray::Ray;
+use crate::integrator::surface::SurfacePoint;
 use crate::light::{Attenuation, Light, LightKind};
+use crate::material::brdf;
+use crate::material::textures::{self, MapCoordinates};
 use crate::material::{Dielectric, Material, MetallicRoughness, Model, Shading};
-use crate::material_textures::{self, MapCoordinates};
-use crate::ray::Ray;
 use crate::sampler::PixelRng;
 use crate::scene::Scene;
-use crate::surface::SurfacePoint;
 
 /// Where the viewer is: the origin of the ray that found the point, and how far light has already
 /// travelled to reach that origin (non-zero for reflected rays), for the 1/(r+K) attenuation.
@@ -41,7 +41,7 @@ pub enum LightTarget {
 
 impl LightTarget {
     /// Where `light`'s shadow rays go (an area light's centre, for the precision checks; its
-    /// shading uses [`crate::area_light::AreaLight::for_each_point`]).
+    /// shading uses [`crate::light::area::AreaLight::for_each_point`]).
     pub fn of(light: &Light) -> LightTarget {
         match light.kind {
             LightKind::Directional => LightTarget::Direction(-light.direction),
@@ -138,7 +138,7 @@ fn light_weights(
 /// The base colour factor at the point: texture × vertex colour.
 pub fn base_color(scene: &Scene, sp: &SurfacePoint) -> Vec3 {
     let change = sp.footprint.map(|f| (f.duv_dx, f.duv_dy));
-    material_textures::base_color(
+    textures::base_color(
         &scene.textures,
         &scene.materials[sp.material],
         sp.uv,
@@ -148,7 +148,7 @@ pub fn base_color(scene: &Scene, sp: &SurfacePoint) -> Vec3 {
 
 /// A glTF material's parameters at `sp`: `m` with its textures read there.
 pub fn parameters_at(scene: &Scene, sp: &SurfacePoint, m: &MetallicRoughness) -> MetallicRoughness {
-    material_textures::parameters_at(&scene.textures, m, map_coordinates(sp))
+    textures::parameters_at(&scene.textures, m, map_coordinates(sp))
 }
 
 /// Where `sp` reads its material's per-hit maps.
@@ -295,7 +295,7 @@ fn shade_metallic_roughness(
     mut light_through: impl FnMut(&Ray, Occlusion) -> Vec3,
 ) -> Vec3 {
     let base = m.base_color * base_color(scene, sp);
-    let mut color = material_textures::emission(
+    let mut color = textures::emission(
         &scene.textures,
         m,
         sp.emissive_uv,
@@ -305,7 +305,7 @@ fn shade_metallic_roughness(
         return color + base;
     }
     let m = &parameters_at(scene, sp, m);
-    let occlusion = material_textures::occlusion(&scene.textures, m, map_coordinates(sp));
+    let occlusion = textures::occlusion(&scene.textures, m, map_coordinates(sp));
     let settings = &scene.settings;
     let n = sp.shading_normal;
     let to_viewer = viewer.position - sp.p;

@@ -3,14 +3,14 @@
 
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::limits::{DEFAULT_MAX_DEPTH, check_size};
+use crate::film::shard::Shard;
+use crate::film::window::PixelWindow;
+use crate::integrator::visibility::Visibility;
+use crate::integrator::whitted::Tracer;
+use crate::job::limits::{DEFAULT_MAX_DEPTH, check_size};
 use crate::sampler::{PixelFilter, SamplePattern, Samples};
 use crate::scene::Scene;
-use crate::shard::Shard;
 use crate::texture::TextureFilter;
-use crate::trace::Tracer;
-use crate::visibility::Visibility;
-use crate::window::PixelWindow;
 
 /// How to render.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,8 +1,11 @@
 //! Light sources (point, spot, directional, area) and the distance attenuation the lecture's model applies.
 
+pub mod area;
+pub mod environment;
+
 use glam::Vec3;
 
-use crate::area_light::AreaLight;
+use crate::light::area::AreaLight;
 
 /// The shape of a light's emission.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,0 +1,10 @@
+//! Geometry: the parametric ray R(t) = P0 + t·V, bounding boxes, floating-point error bounds and
+//! robust ray offsets, the real-root solver, the curved analytic surfaces (cylinder, cone, disk,
+//! torus) and their tessellation into triangles for the rasterizer.
+
+pub mod bounds;
+pub mod curved;
+pub mod quartic;
+pub mod ray;
+pub mod robust;
+pub mod tessellate;
