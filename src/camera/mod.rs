@@ -1,5 +1,9 @@
 //! The camera: a world-from-camera transform and a clip-from-camera projection matrix. Rays are
 //! made by unprojecting a raster position at two depths, so every projection works unchanged.
+//!
+//! The folder: the projection matrices (`projection`), the projection kinds a user names (`view`),
+//! stereo pairs (`stereo`) and the lecture's wireframe exercise (`wireframe`); the [`Camera`] here
+//! is what both render paths see through.
 
 pub mod projection;
 pub mod stereo;

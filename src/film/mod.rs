@@ -1,5 +1,9 @@
 //! The image being rendered — linear RGB plus optional depth and normal layers — and its output
 //! as 8-bit sRGB PNG or linear float OpenEXR, written atomically ([`crate::film::atomic_write`]).
+//!
+//! The folder: the [`Film`] here; the per-sample hit buffer every visibility method fills
+//! (`sample_buffer`), pixel rectangles (`window`), shards (`shard`), putting shards together
+//! (`merge`) and atomic writes (`atomic_write`).
 
 pub mod atomic_write;
 pub mod merge;

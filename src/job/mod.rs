@@ -2,6 +2,9 @@
 //! states them, every field optional — resolved against the scene into a [`Job`]: the loaded
 //! scene, its BVH, the camera sized to the image and the render options. `raio render`, `raster`,
 //! `compare` and `bench` all start here; the command line only parses and prints.
+//!
+//! The folder: the [`Job`] here; render options (`options`), limits and defaults (`limits`), the
+//! tiled render loop (`render`) and the batch scheduler's plan (`farm`).
 
 pub mod farm;
 pub mod limits;

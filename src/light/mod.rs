@@ -1,4 +1,7 @@
 //! Light sources (point, spot, directional, area) and the distance attenuation the lecture's model applies.
+//!
+//! The folder: the punctual lights and attenuation here ([`Light`]), area lights (`area`) and the
+//! environment at infinity (`environment`).
 
 pub mod area;
 pub mod environment;

@@ -1,4 +1,8 @@
 //! Surface materials: the lecture's k_a, k_d, k_s, n, k_r per colour channel and shading method, or glTF's metallic-roughness parameters.
+//!
+//! The folder: the [`Material`] here; glTF's Appendix B BRDF (`brdf`), the GGX lobe (`glossy`),
+//! Snell and Fresnel at dielectric interfaces (`dielectric`) and the per-hit texture lookups of
+//! each channel (`textures`).
 
 pub mod brdf;
 pub mod dielectric;

@@ -1,5 +1,8 @@
 //! Images used as textures: linear RGBA texels with their mip pyramid, sampled bilinearly at a
 //! point or trilinearly over a footprint, with glTF's wrap modes and filters.
+//!
+//! The folder: the [`Texture`] here; its mip pyramid (`mipmap`), ray differentials (`differential`)
+//! and their footprint at a hit (`footprint`).
 
 pub mod differential;
 pub mod footprint;
