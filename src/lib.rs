@@ -5,7 +5,7 @@
 //! One pipeline: [`job::Job::prepare`] (scene, BVH, camera, options) →
 //! [`film::sample_buffer::SampleBuffer`] (sample positions and camera rays) → a visibility method fills
 //! its hits ([`job::render`]: the BVH; [`raster`]: the z-buffer) → [`integrator::develop::shade`] (the tracer's
-//! [`integrator::whitted::Tracer::shade_sample`] per sample, averaged per pixel) → [`film::Film`]. README's
+//! [`integrator::Tracer::shade_sample`] per sample, averaged per pixel) → [`film::Film`]. README's
 //! "How it works" lists the layers, which `tests/layers.rs` checks.
 //!
 //! The folders name the renderer's parts: [`geometry`] (rays, bounds, robust offsets, curved

@@ -10,7 +10,7 @@ use std::f64::consts::PI;
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::geometry::ray::Ray;
-use raio::integrator::whitted::{RayCounts, Tracer};
+use raio::integrator::{RayCounts, Tracer};
 use raio::light::area::{AreaLight, AreaSampling, AreaShape, Emission};
 use raio::light::{Attenuation, Light, LightKind};
 use raio::scene::{Plane, Scene};

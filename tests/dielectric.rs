@@ -11,7 +11,7 @@ use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
 use raio::geometry::ray::Ray;
-use raio::integrator::whitted::{RayCounts, Tracer};
+use raio::integrator::{RayCounts, Tracer};
 use raio::job::options::RenderOptions;
 use raio::job::render::render;
 use raio::material::dielectric::{fresnel_reflectance, refract};

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::geometry::ray::Ray;
-use raio::integrator::whitted::{RayCounts, Tracer};
+use raio::integrator::{RayCounts, Tracer};
 use raio::light::environment::{Environment, EnvironmentRadiance, RadianceMap};
 use raio::material::glossy::MIRROR_ROUGHNESS;
 use raio::material::{Material, MetallicRoughness};

@@ -10,7 +10,7 @@ use raio::film::sample_buffer::NO_PRIM;
 use raio::film::window::PixelWindow;
 use raio::geometry::ray::Ray;
 use raio::integrator::visibility::Visibility;
-use raio::integrator::whitted::{RayCounts, Tracer};
+use raio::integrator::{RayCounts, Tracer};
 use raio::measure::compare::{raster_ids, trace_ids};
 use raio::measure::reference::Reference;
 use raio::raster::{Method, RasterOptions};

@@ -12,7 +12,7 @@ use glam::{DVec3, Vec3};
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::view::framing_camera_along;
 use raio::geometry::ray::Ray;
-use raio::integrator::whitted::{RayCounts, Tracer};
+use raio::integrator::{RayCounts, Tracer};
 use raio::light::{Attenuation, Light};
 use raio::material::{Material, MetallicRoughness};
 use raio::scene::{Plane, Scene, Sphere};

@@ -11,7 +11,7 @@ use base64::Engine as _;
 use glam::{DVec3, Vec2, Vec3};
 use raio::accel::{Accel, BuildPreset};
 use raio::geometry::ray::Ray;
-use raio::integrator::whitted::{RayCounts, Tracer};
+use raio::integrator::{RayCounts, Tracer};
 use raio::scene::Scene;
 
 use common::appendix_b::spec_brdf;

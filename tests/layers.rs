@@ -254,14 +254,11 @@ fn the_library_keeps_the_readme_layers_and_has_no_circles() {
     let readme = std::fs::read_to_string(root.join("README.md")).expect("README.md");
     let floors = floors_of(&readme);
     assert!(files.len() > 60, "only {} library files found", files.len());
-    // The parser sees real imports: the shading pass uses the integrator and the buffer.
+    // The parser sees real imports: the render loop uses the integrator and the buffer.
     let known: BTreeSet<Module> = files.keys().cloned().collect();
-    let develop = vec!["integrator".to_string(), "develop".to_string()];
-    let seen = imports(&develop, &code_of(&files[&develop]), &known);
-    assert!(
-        seen.contains(&vec!["integrator".to_string(), "whitted".to_string()]),
-        "{seen:?}"
-    );
+    let render = vec!["job".to_string(), "render".to_string()];
+    let seen = imports(&render, &code_of(&files[&render]), &known);
+    assert!(seen.contains(&vec!["integrator".to_string()]), "{seen:?}");
     assert!(
         seen.contains(&vec!["film".to_string(), "sample_buffer".to_string()]),
         "{seen:?}"

@@ -880,7 +880,7 @@ fn nan_and_inf_rays_miss_without_hanging() {
             ..Ray::new(Vec3::new(3.9, 0.9, -4.1), Vec3::ONE)
         },
     ];
-    let tracer = raio::integrator::whitted::Tracer::new(&scene, &accel, 2);
+    let tracer = raio::integrator::Tracer::new(&scene, &accel, 2);
     let mut naive_hits = 0;
     for ray in &rays {
         assert!(accel.intersect(ray).is_none(), "{ray:?} hit");

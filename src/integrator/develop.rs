@@ -11,7 +11,7 @@ use crate::film::sample_buffer::SampleBuffer;
 use crate::film::window::PixelWindow;
 use crate::film::{Film, FilmPixel};
 use crate::integrator::visibility::Visibility;
-use crate::integrator::whitted::{RayCounts, Tracer};
+use crate::integrator::{RayCounts, Tracer};
 
 /// Shaded pixels of a buffer, ready for the film.
 #[derive(Clone, Debug, PartialEq)]

@@ -18,7 +18,7 @@ use crate::film::sample_buffer::SampleBuffer;
 use crate::film::window::PixelWindow;
 use crate::integrator::develop::{Shaded, shade};
 use crate::integrator::visibility::Visibility;
-use crate::integrator::whitted::{RayCounts, Tracer};
+use crate::integrator::{RayCounts, Tracer};
 use crate::job::options::RenderOptions;
 use crate::sampler::Samples;
 use crate::scene::Scene;

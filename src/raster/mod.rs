@@ -40,8 +40,8 @@ use crate::geometry::ray::Ray;
 use crate::geometry::tessellate::{
     CurvedLod, SphereLod, choose_curved_lod, choose_lod, tessellate, tessellate_curved,
 };
+use crate::integrator::RayCounts;
 use crate::integrator::develop::{Shaded, shade};
-use crate::integrator::whitted::RayCounts;
 use crate::job::options::RenderOptions;
 use crate::sampler::Samples;
 use crate::scene::alpha::Cutout;

@@ -1,0 +1,194 @@
+//! The Whitted tree's reflection rays: one mirror ray for a smooth surface (the lecture's k_r,
+//! or glTF's Fresnel weight), or rays drawn from the GGX normals visible from the viewer for a
+//! rough one, each weighted by Smith's masking and its Fresnel term.
+
+use glam::Vec3;
+
+use crate::geometry::ray::Ray;
+use crate::integrator::shade::{base_color, parameters_at};
+use crate::integrator::surface::SurfacePoint;
+use crate::integrator::visibility::Visibility;
+use crate::integrator::whitted::Branch;
+use crate::integrator::{CONTRIBUTION_CUTOFF, RayCounts, Tracer};
+use crate::material::Model;
+use crate::material::brdf;
+use crate::material::dielectric::Media;
+use crate::material::glossy::{MIRROR_ROUGHNESS, sample_visible_normal, smith_masking};
+use crate::sampler::{PixelRng, jittered_grid};
+use crate::texture::differential::RayDifferential;
+
+impl<V: Visibility> Tracer<'_, V> {
+    /// What the reflection rays of the opaque surface at `sp` (hit along unit `d`) bring back,
+    /// by its material: `None` where it does not reflect.
+    pub(super) fn reflections(
+        &self,
+        sp: &SurfacePoint,
+        d: Vec3,
+        branch: &Branch,
+        next: &impl Fn(Vec3, Media) -> Branch,
+        rng: &mut PixelRng,
+        counts: &mut RayCounts,
+    ) -> Option<Vec3> {
+        let material = &self.scene.materials[sp.material];
+        match &material.model {
+            Model::Lecture if material.is_reflective() => {
+                let kr = material.reflectivity;
+                Some(self.reflection(
+                    sp,
+                    d,
+                    mirror_direction(sp, d),
+                    (kr, self.scene.settings.glossy_samples),
+                    material.roughness,
+                    |_| Vec3::ONE,
+                    branch,
+                    next,
+                    rng,
+                    counts,
+                ))
+            }
+            Model::MetallicRoughness(m) if !m.unlit => {
+                let base = m.base_color * base_color(self.scene, sp);
+                let m = &parameters_at(self.scene, sp, m);
+                if m.roughness <= MIRROR_ROUGHNESS {
+                    // A smooth surface mirrors by its Fresnel weight at H = N.
+                    let n_dot_v = (-d).dot(sp.shading_normal).max(0.0);
+                    let kr = brdf::mirror_weight(m, base, n_dot_v);
+                    Some(self.reflection(
+                        sp,
+                        d,
+                        mirror_direction(sp, d),
+                        (kr, 1),
+                        0.0,
+                        |_| Vec3::ONE,
+                        branch,
+                        next,
+                        rng,
+                        counts,
+                    ))
+                } else {
+                    // A rough surface reflects through the GGX lobe, each ray by the Fresnel
+                    // mix of both layers at its microfacet (conductor_fresnel for the metal,
+                    // the dielectric's specular layer for the rest). A dielectric's lobe carries
+                    // a few per cent of the light: one ray per hit is enough for it, and its
+                    // tree stops at the contribution cut-off like glass.
+                    let n_dot_v = (-d).dot(sp.shading_normal).max(0.0);
+                    let expected = brdf::mirror_weight(m, base, n_dot_v);
+                    if (branch.weight * expected).max_element() >= CONTRIBUTION_CUTOFF {
+                        let fresnel = |v_dot_h: f32| brdf::mirror_weight(m, base, v_dot_h);
+                        let rays = if m.metallic > 0.0 {
+                            self.scene.settings.glossy_samples
+                        } else {
+                            1
+                        };
+                        let lobe = Branch {
+                            weight: branch.weight * expected,
+                            ..*branch
+                        };
+                        Some(self.reflection(
+                            sp,
+                            d,
+                            mirror_direction(sp, d),
+                            (Vec3::ONE, rays),
+                            m.roughness,
+                            fresnel,
+                            &lobe,
+                            next,
+                            rng,
+                            counts,
+                        ))
+                    } else {
+                        None
+                    }
+                }
+            }
+            _ => None,
+        }
+    }
+
+    /// What the reflection rays of `sp` (hit along unit `d`) bring back, times `kr`: one ray
+    /// along `mirror` at roughness ≤ [`MIRROR_ROUGHNESS`], else `rays` rays (one deeper in the
+    /// tree) drawn from the GGX normals visible from the viewer, each weighted by Smith's G1 of
+    /// its direction and by `fresnel` of its V·H.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn reflection(
+        &self,
+        sp: &SurfacePoint,
+        d: Vec3,
+        mirror: Vec3,
+        (kr, rays): (Vec3, u32),
+        roughness: f32,
+        fresnel: impl Fn(f32) -> Vec3,
+        branch: &Branch,
+        next: &impl Fn(Vec3, Media) -> Branch,
+        rng: &mut PixelRng,
+        counts: &mut RayCounts,
+    ) -> Vec3 {
+        if roughness <= MIRROR_ROUGHNESS {
+            let next_ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror);
+            counts.reflection += 1;
+            let next = Branch {
+                differential: mirrored(branch, sp, d, mirror),
+                ..next(branch.weight, branch.media)
+            };
+            let seen = self.radiance(&next_ray, &next, rng, counts, &mut None);
+            return kr * seen;
+        }
+        let count = if branch.depth == 0 { rays.max(1) } else { 1 };
+        let alpha = roughness * roughness;
+        let n = sp.shading_normal;
+        let (t, b) = n.any_orthonormal_pair();
+        let to_viewer = -d;
+        let v = Vec3::new(to_viewer.dot(t), to_viewer.dot(b), to_viewer.dot(n));
+        let share = 1.0 / count as f32;
+        let weight = next(branch.weight * kr * share, branch.media);
+        let mut seen = Vec3::ZERO;
+        jittered_grid(rng, count, |u, rng| {
+            let h = sample_visible_normal(v.with_z(v.z.max(1e-4)), alpha, u);
+            let l = 2.0 * v.dot(h) * h - v;
+            let masking = smith_masking(l.z, alpha);
+            let f = fresnel(v.dot(h));
+            let l = l.x * t + l.y * b + l.z * n;
+            // Directions under the surface (or masked) are lost to the lobe.
+            if masking <= 0.0 || l.dot(sp.geometric_normal) <= 0.0 {
+                return;
+            }
+            let ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, l);
+            counts.reflection += 1;
+            seen += masking * self.radiance(&ray, &weight, rng, counts, &mut None) * f;
+        });
+        kr * seen * share
+    }
+}
+
+/// The mirror direction of unit `d` about `sp`'s shading normal, or about the face's where a
+/// smoothed normal would send it into the surface.
+pub(super) fn mirror_direction(sp: &SurfacePoint, d: Vec3) -> Vec3 {
+    let n = sp.shading_normal;
+    let reflected = d - 2.0 * d.dot(n) * n;
+    if reflected.dot(sp.geometric_normal) > 0.0 {
+        reflected
+    } else {
+        let n = sp.geometric_normal;
+        d - 2.0 * d.dot(n) * n
+    }
+}
+
+/// The differentials of the ray mirrored at `sp` into `mirror` (the incoming ray along unit
+/// `d`, with the branch's differentials): about the shading normal, with its changes, or about
+/// the face's where [`Tracer`] fell back to it.
+pub(super) fn mirrored(
+    branch: &Branch,
+    sp: &SurfacePoint,
+    d: Vec3,
+    mirror: Vec3,
+) -> Option<RayDifferential> {
+    let (differential, f) = (branch.differential?, sp.footprint?);
+    let n = sp.shading_normal;
+    let about_shading = mirror == d - 2.0 * d.dot(n) * n;
+    let (n, dn) = if about_shading {
+        (n, (f.dndx, f.dndy))
+    } else {
+        (sp.geometric_normal, (Vec3::ZERO, Vec3::ZERO))
+    };
+    Some(differential.reflected(d, n, &f, dn))
+}
