@@ -14,6 +14,8 @@ use raio::camera::view::ProjectionKind;
 use raio::film::merge::{PartInfo, fingerprint, write_part};
 use raio::film::shard::Shard;
 use raio::film::{Film, ImageFormat, write_exr_views};
+use raio::integrator::IntegratorKind;
+use raio::integrator::path::Strategy;
 use raio::job::farm::frame_path;
 use raio::job::render::render;
 use raio::job::{Job, JobSpec};
@@ -183,9 +185,22 @@ pub struct JobArgs {
     /// Render only the window x0,x1,y0,y1 (fractions of the image, as pbrt's cropwindow).
     #[arg(long, value_name = "X0,X1,Y0,Y1", value_parser = parse_crop)]
     pub crop: Option<[f32; 4]>,
-    /// Maximum number of mirror bounces. Default: the scene's, else 5.
+    /// Maximum number of bounces: mirror and glass rays (whitted; default the scene's, else 5),
+    /// or the path length (path; default 100, Russian roulette ending most paths long before).
     #[arg(long)]
     pub max_depth: Option<u32>,
+    /// The integrator: `whitted` (the lecture's tree: direct light, mirrors, glass, glossy rays)
+    /// or `path` (light that bounces: path tracing with next-event estimation and MIS).
+    /// Default: the scene's `[render] integrator`, else whitted.
+    #[arg(long, value_parser = ["whitted", "path"])]
+    pub integrator: Option<String>,
+    /// Path mode: how light sampling and BSDF sampling share the light both can find: `mis`
+    /// (the power heuristic, default), `light` or `bsdf` alone (for measuring what MIS gives).
+    #[arg(long, value_parser = ["mis", "light", "bsdf"])]
+    pub strategy: Option<String>,
+    /// Path mode: no Russian roulette (every path runs to --max-depth).
+    #[arg(long)]
+    pub no_roulette: bool,
     /// No secondary effects: no shadow and no reflection rays, only what the camera sees, shaded
     /// locally (for a pure visibility comparison).
     #[arg(long)]
@@ -316,6 +331,12 @@ impl JobArgs {
                 .texture_filter
                 .as_deref()
                 .and_then(TextureFilter::from_name),
+            integrator: self
+                .integrator
+                .as_deref()
+                .and_then(IntegratorKind::from_name),
+            strategy: self.strategy.as_deref().and_then(Strategy::from_name),
+            roulette: self.no_roulette.then_some(false),
         })
     }
 }

@@ -5,6 +5,8 @@
 //! glossy rays; [`develop`] runs a tracer over every sample of a buffer.
 
 pub mod develop;
+pub mod kind;
+pub mod path;
 pub mod shade;
 pub mod shadow;
 pub mod surface;
@@ -16,6 +18,9 @@ use glam::Vec3;
 use crate::accel::Accel;
 use crate::camera::Camera;
 use crate::geometry::ray::Ray;
+pub use crate::integrator::kind::IntegratorKind;
+use crate::integrator::path::lights::PathLights;
+use crate::integrator::path::{PathMode, Strategy};
 use crate::integrator::surface::SurfacePoint;
 use crate::integrator::visibility::Visibility;
 use crate::material::{AlphaMode, Material};
@@ -99,6 +104,11 @@ pub struct Tracer<'a, V: Visibility = Accel> {
     /// The camera whose ray differentials give textures their footprints; `None` samples them
     /// at the point (bilinearly).
     pub footprint_camera: Option<&'a Camera>,
+    /// Whether any glTF material is BLEND (then the path integrator's shadow rays look past
+    /// such surfaces).
+    pub has_blend: bool,
+    /// Path mode: the path integrator and its emitters instead of the Whitted tree.
+    pub path: Option<PathMode>,
 }
 
 impl<'a, V: Visibility> Tracer<'a, V> {
@@ -113,6 +123,25 @@ impl<'a, V: Visibility> Tracer<'a, V> {
             }),
             seed: 0,
             footprint_camera: None,
+            has_blend: scene
+                .materials
+                .iter()
+                .any(|m| m.gltf().is_some_and(|g| g.alpha_mode == AlphaMode::Blend)),
+            path: None,
+        }
+    }
+
+    /// The same tracer in path mode, its light shared between the strategies by `strategy`,
+    /// with or without Russian roulette.
+    pub fn with_path(self, strategy: Strategy, roulette: bool) -> Tracer<'a, V> {
+        let lights = PathLights::new(self.scene);
+        Tracer {
+            path: Some(PathMode {
+                lights,
+                strategy,
+                roulette,
+            }),
+            ..self
         }
     }
 
@@ -189,7 +218,10 @@ impl<V: Visibility> Tracer<'_, V> {
                 normal: Vec3::ZERO,
             };
         };
-        self.whitted_sample(ray, differential, hit, rng, counts)
+        match &self.path {
+            Some(mode) => self.path_sample(ray, hit, mode, rng, counts),
+            None => self.whitted_sample(ray, differential, hit, rng, counts),
+        }
     }
 
     /// What a ray that leaves the scene sees: the environment along it, else the background.

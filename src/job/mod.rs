@@ -13,6 +13,8 @@ pub mod render;
 
 use std::path::{Path, PathBuf};
 
+use glam::Vec3;
+
 use crate::accel::{Accel, BuildPreset};
 use crate::camera::projection::Projection;
 use crate::camera::view::{ProjectionKind, framing_camera_along};
@@ -20,14 +22,18 @@ use crate::camera::{Camera, CameraSpec, ThinLens};
 use crate::error::{Error, Result};
 use crate::film::shard::Shard;
 use crate::film::window::PixelWindow;
+use crate::integrator::IntegratorKind;
+use crate::integrator::path::{DEFAULT_PATH_DEPTH, Strategy};
 use crate::job::limits::{DEFAULT_HEIGHT, DEFAULT_WIDTH, check_size};
 use crate::job::options::{RenderOptions, check_adaptive};
 use crate::light::LightKind;
 use crate::light::area::{AreaSampling, MAX_AREA_SAMPLES};
 use crate::light::environment::MAX_ENVIRONMENT_SAMPLES;
+use crate::light::environment::{DEFAULT_ENVIRONMENT_SAMPLES, Environment, EnvironmentRadiance};
 use crate::material::glossy::MAX_GLOSSY_SAMPLES;
 use crate::sampler::{PixelFilter, SamplePattern};
 use crate::scene::environment_map::{EnvironmentRadianceSource, environment, parse_source};
+use crate::scene::gltf::NO_LIGHTS_WARNING;
 use crate::scene::{Scene, builtin};
 use crate::texture::TextureFilter;
 
@@ -88,6 +94,12 @@ pub struct JobSpec {
     pub adaptive: Option<f32>,
     /// How textures are sampled (default: the scene's, else over the footprint).
     pub texture_filter: Option<TextureFilter>,
+    /// Which integrator renders (default: the scene's, else Whitted).
+    pub integrator: Option<IntegratorKind>,
+    /// Path mode: how light and BSDF sampling share the light (default: MIS).
+    pub strategy: Option<Strategy>,
+    /// Path mode: Russian roulette on (default) or off.
+    pub roulette: Option<bool>,
 }
 
 /// Everything a render needs, resolved from a [`JobSpec`] and the scene.
@@ -117,6 +129,13 @@ impl Job {
                 PathBuf::from("built-in default scene"),
             ),
         };
+        let integrator = spec
+            .integrator
+            .or(scene.settings.integrator)
+            .unwrap_or_default();
+        if integrator == IntegratorKind::Path {
+            light_for_path_mode(&mut scene, spec.environment.is_some());
+        }
         for warning in &scene.warnings {
             warn(warning);
         }
@@ -160,12 +179,17 @@ impl Job {
         };
         camera_spec.lens = lens(spec, &camera_spec, &scene)?;
         let camera = Camera::new(&camera_spec, width, height);
-        let mut max_depth = spec.max_depth.unwrap_or(settings.max_depth);
+        let mut max_depth = match integrator {
+            IntegratorKind::Whitted => spec.max_depth.unwrap_or(settings.max_depth),
+            IntegratorKind::Path => spec.max_depth.unwrap_or(DEFAULT_PATH_DEPTH),
+        };
+
         if spec.no_secondary {
             scene.settings.shadows = false;
             max_depth = 0;
         }
         set_environment(spec, &mut scene)?;
+
         if let Some(count) = spec.glossy_samples {
             if count == 0 || count > MAX_GLOSSY_SAMPLES {
                 return Err(Error::invalid(format!(
@@ -194,6 +218,9 @@ impl Job {
                 .texture_filter
                 .or(scene.settings.texture_filter)
                 .unwrap_or_default(),
+            integrator,
+            strategy: spec.strategy.unwrap_or_default(),
+            roulette: spec.roulette.unwrap_or(true),
         };
         Ok(Job {
             scene,
@@ -334,4 +361,32 @@ fn choose_camera<'a>(scene: &'a Scene, wanted: &str, source: &Path) -> Result<&'
         };
         Error::file(source, format!("no camera '{wanted}' (cameras: {listed})"))
     })
+}
+
+/// What path mode says when it lights a file that has no lights and emits nothing.
+pub const NEUTRAL_ENVIRONMENT_WARNING: &str = "path mode: no lights in file and nothing emits: lit \
+                                               by a uniform white environment of radiance 1, as \
+                                               glTF viewers light such files";
+
+/// Path mode lights a file by what it says: the default light a glTF file without lights was
+/// given goes, and such a file is lit by its emissive materials, or where nothing emits by a
+/// neutral uniform environment (with a warning), unless the user gave an environment.
+fn light_for_path_mode(scene: &mut Scene, environment_given: bool) {
+    if !scene.settings.default_light {
+        return;
+    }
+    scene.lights.clear();
+    scene.settings.default_light = false;
+    scene.warnings.retain(|w| !w.ends_with(NO_LIGHTS_WARNING));
+    let emits = scene.materials.iter().any(|m| {
+        m.gltf()
+            .is_some_and(|g| !g.unlit && g.emission.max_element() > 0.0)
+    });
+    if !emits && !environment_given && scene.settings.environment.is_none() {
+        scene.settings.environment = Some(Environment {
+            radiance: EnvironmentRadiance::Uniform(Vec3::ONE),
+            samples: DEFAULT_ENVIRONMENT_SAMPLES,
+        });
+        scene.warnings.push(NEUTRAL_ENVIRONMENT_WARNING.to_string());
+    }
 }

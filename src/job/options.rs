@@ -5,8 +5,9 @@ use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::film::shard::Shard;
 use crate::film::window::PixelWindow;
-use crate::integrator::Tracer;
+use crate::integrator::path::Strategy;
 use crate::integrator::visibility::Visibility;
+use crate::integrator::{IntegratorKind, Tracer};
 use crate::job::limits::{DEFAULT_MAX_DEPTH, check_size};
 use crate::sampler::{PixelFilter, SamplePattern, Samples};
 use crate::scene::Scene;
@@ -42,6 +43,12 @@ pub struct RenderOptions {
     pub adaptive: Option<f32>,
     /// How textures are sampled.
     pub texture_filter: TextureFilter,
+    /// Which integrator renders.
+    pub integrator: IntegratorKind,
+    /// Path mode: how light sampling and BSDF sampling share the light both can find.
+    pub strategy: Strategy,
+    /// Path mode: whether Russian roulette ends paths.
+    pub roulette: bool,
 }
 
 impl Default for RenderOptions {
@@ -59,6 +66,9 @@ impl Default for RenderOptions {
             shard: None,
             adaptive: None,
             texture_filter: TextureFilter::default(),
+            integrator: IntegratorKind::default(),
+            strategy: Strategy::default(),
+            roulette: true,
         }
     }
 }
@@ -89,9 +99,13 @@ impl RenderOptions {
         camera: &'a Camera,
     ) -> Tracer<'a, V> {
         let tracer = Tracer::new(scene, accel, self.max_depth).with_seed(self.seed);
-        match self.texture_filter {
+        let tracer = match self.texture_filter {
             TextureFilter::Footprint => tracer.with_footprints(camera),
             TextureFilter::Bilinear => tracer,
+        };
+        match self.integrator {
+            IntegratorKind::Whitted => tracer,
+            IntegratorKind::Path => tracer.with_path(self.strategy, self.roulette),
         }
     }
 

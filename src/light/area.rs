@@ -140,7 +140,7 @@ impl AreaLight {
 
     /// The surface point of unit-square coordinates `u`, with the emitting side's normal where
     /// the shape emits to one side only.
-    fn surface_point(&self, center: Vec3, u: Vec2) -> (Vec3, Option<Vec3>) {
+    pub fn surface_point(&self, center: Vec3, u: Vec2) -> (Vec3, Option<Vec3>) {
         match self.shape {
             AreaShape::Rect { axis1, axis2 } => (
                 center + (u.x - 0.5) * axis1 + (u.y - 0.5) * axis2,

@@ -213,6 +213,35 @@ impl RadianceMap {
         (direction, self.density(x, y))
     }
 
+    /// The density per unit solid angle with which [`RadianceMap::sample`] draws unit `d`.
+    pub fn pdf(&self, d: Vec3) -> f32 {
+        if self.total <= 0.0 {
+            return 0.0;
+        }
+        let (u, v) = self.uv(d);
+        let x = ((u * self.width as f32) as usize).min(self.width - 1);
+        let y = ((v * self.height as f32) as usize).min(self.height - 1);
+        self.density(x, y)
+    }
+
+    /// The mean of the texels' radiance over the sphere (each weighted by its solid angle).
+    pub fn mean(&self) -> Vec3 {
+        let mut sum = Vec3::ZERO;
+        let mut weight = 0.0;
+        for y in 0..self.height {
+            let sin = (PI * (y as f32 + 0.5) / self.height as f32).sin();
+            for x in 0..self.width {
+                sum += self.texels[y * self.width + x] * sin;
+                weight += sin;
+            }
+        }
+        if weight > 0.0 {
+            sum / weight
+        } else {
+            Vec3::ZERO
+        }
+    }
+
     /// The density per unit solid angle of texel (x, y)'s directions.
     fn density(&self, x: usize, y: usize) -> f32 {
         let sin = (PI * (y as f32 + 0.5) / self.height as f32).sin();

@@ -5,6 +5,7 @@
 
 pub mod area;
 pub mod environment;
+pub mod power;
 
 use glam::Vec3;
 

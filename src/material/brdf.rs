@@ -84,6 +84,19 @@ pub fn evaluate(m: &MetallicRoughness, base: Vec3, n: Vec3, v: Vec3, l: Vec3) ->
     f
 }
 
+/// The diffuse part of [`evaluate`] alone (its Fresnel layer taken at the half vector): what a
+/// smooth surface, whose specular lobe is a delta, scatters besides its mirror image.
+pub fn evaluate_diffuse(m: &MetallicRoughness, base: Vec3, n: Vec3, v: Vec3, l: Vec3) -> Vec3 {
+    let n_dot_l = n.dot(l);
+    let n_dot_v = n.dot(v);
+    if n_dot_l.is_nan() || n_dot_l <= 0.0 || n_dot_v.is_nan() || n_dot_v <= 0.0 {
+        return Vec3::ZERO;
+    }
+    let v_dot_h = v.dot((v + l).normalize_or(n));
+    let fr = schlick(dielectric_f0(m), v_dot_h).max_element();
+    (1.0 - m.metallic) * (1.0 - m.specular * fr) * (1.0 - m.transmission) / PI * base
+}
+
 /// What multiplies the light a smooth surface mirrors towards a viewer at `n_dot_v` from its
 /// normal (H = N): the mix of the dielectric's s·F_d and the metal's F_m.
 pub fn mirror_weight(m: &MetallicRoughness, base: Vec3, n_dot_v: f32) -> Vec3 {

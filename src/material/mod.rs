@@ -5,6 +5,7 @@
 //! each channel (`textures`).
 
 pub mod brdf;
+pub mod bsdf;
 pub mod dielectric;
 pub mod glossy;
 pub mod textures;

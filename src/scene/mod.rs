@@ -21,6 +21,7 @@ use crate::camera::view::FRAMING_DIRECTION;
 use crate::error::{Error, Result};
 use crate::geometry::bounds::Bounds;
 use crate::geometry::curved::CurvedShape;
+use crate::integrator::kind::IntegratorKind;
 use crate::job::limits::DEFAULT_MAX_DEPTH;
 use crate::light::environment::Environment;
 use crate::light::{Attenuation, Light};
@@ -130,6 +131,11 @@ pub struct Settings {
     pub texture_filter: Option<TextureFilter>,
     /// From the scene's centre towards the eye of the view framed when it has no camera.
     pub framing_direction: Vec3,
+    /// The integrator the scene asks for (`[render] integrator`), if it names one.
+    pub integrator: Option<IntegratorKind>,
+    /// Whether `lights` holds only the default light a glTF file without lights is given
+    /// (path mode lights such a file by what it emits, or a neutral environment, instead).
+    pub default_light: bool,
 }
 
 impl Default for Settings {
@@ -150,6 +156,8 @@ impl Default for Settings {
             adaptive: None,
             texture_filter: None,
             framing_direction: FRAMING_DIRECTION,
+            integrator: None,
+            default_light: false,
         }
     }
 }

@@ -201,6 +201,7 @@ impl Loader<'_> {
                 }
             };
             self.scene.lights.push(lights::default_light(&view));
+            self.scene.settings.default_light = true;
             self.scene.settings.ambient = Vec3::splat(lights::DEFAULT_AMBIENT);
             self.warn(NO_LIGHTS_WARNING);
         }

@@ -189,6 +189,7 @@ pub struct RenderTable {
     pub pattern: Option<SamplePattern>,
     pub adaptive: Option<Num>,
     pub texture_filter: Option<crate::texture::TextureFilter>,
+    pub integrator: Option<crate::integrator::kind::IntegratorKind>,
 }
 
 /// The `projection` names.

@@ -92,6 +92,8 @@ pub fn settings(table: Option<RenderTable>) -> Result<Settings, String> {
         // `[environment]` is its own table (see `environment.rs`).
         environment: None,
         texture_filter: t.texture_filter,
+        integrator: t.integrator,
+        default_light: false,
         adaptive: match t.adaptive.map(|n| n.0) {
             Some(a) if !(a.is_finite() && (0.0..=3.0).contains(&a)) => {
                 return Err(format!(

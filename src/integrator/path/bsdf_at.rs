@@ -1,0 +1,68 @@
+//! The BSDF of a surface point, its textures looked up: glass (with the indices on either side
+//! from the media the path is in), glTF's metallic-roughness BRDF, or the lecture's material as
+//! modified Phong (Lambert where it has no specular or mirror part).
+
+use glam::Vec3;
+
+use crate::integrator::shade::{base_color, glass_at, parameters_at};
+use crate::integrator::surface::SurfacePoint;
+use crate::material::Model;
+use crate::material::bsdf::Bsdf;
+use crate::material::bsdf::dielectric::SmoothDielectric;
+use crate::material::bsdf::gltf::GltfBsdf;
+use crate::material::bsdf::lambert::Lambert;
+use crate::material::bsdf::phong::ModifiedPhong;
+use crate::material::dielectric::{Media, Medium};
+use crate::scene::Scene;
+
+/// The scattering at `sp` for a path travelling in `media`, with the media past the surface
+/// should it cross (`None`: an unlit glTF surface, which only shows its colour).
+pub fn bsdf_at(scene: &Scene, sp: &SurfacePoint, media: &Media) -> Option<(Bsdf, Media)> {
+    if let Some(glass) = glass_at(scene, sp) {
+        let inside = if glass.thin_walled {
+            *media
+        } else if sp.front_face {
+            media.entering(Medium {
+                material: sp.material,
+                ior: glass.ior,
+                absorption: glass.absorption,
+            })
+        } else {
+            media.leaving(sp.material)
+        };
+        let n2 = if glass.thin_walled {
+            glass.ior
+        } else {
+            inside.ior()
+        };
+        let bsdf = Bsdf::Dielectric(SmoothDielectric {
+            n1: media.ior(),
+            n2,
+            transmission: glass.transmission,
+            thin_walled: glass.thin_walled,
+        });
+        return Some((bsdf, inside));
+    }
+    let material = &scene.materials[sp.material];
+    let bsdf = match &material.model {
+        Model::MetallicRoughness(m) if m.unlit => return None,
+        Model::MetallicRoughness(m) => Bsdf::Gltf(GltfBsdf {
+            material: parameters_at(scene, sp, m),
+            base: m.base_color * base_color(scene, sp),
+        }),
+        Model::Lecture => {
+            let diffuse = material.diffuse * base_color(scene, sp);
+            if material.specular == Vec3::ZERO && material.reflectivity == Vec3::ZERO {
+                Bsdf::Lambert(Lambert { albedo: diffuse })
+            } else {
+                Bsdf::Phong(ModifiedPhong {
+                    diffuse,
+                    specular: material.specular,
+                    shininess: material.shininess,
+                    reflectivity: material.reflectivity,
+                })
+            }
+        }
+    };
+    Some((bsdf, *media))
+}

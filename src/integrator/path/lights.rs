@@ -1,0 +1,418 @@
+//! What the path integrator lights a point with, as one list of emitters chosen by power: the
+//! punctual lights (point, spot, directional: deltas), area lights (rectangles, disks, spheres,
+//! sampled uniformly by area), the triangles of emissive glTF materials, and the environment
+//! (its map importance-sampled, a uniform one over the sphere). Each draw gives a direction,
+//! the radiance arriving along it and its density per solid angle, so that next-event
+//! estimation and BSDF sampling can be weighed against each other (multiple importance
+//! sampling).
+//!
+//! Units: a punctual light's radiant intensity is π·I_p (I_p as the lecture's model reads it, so
+//! glTF's candela and lux come back exactly); an area light of `Radiance` emission shines its
+//! radiance from its front (a sphere outwards), one of `Spread` emission (POV-Ray's) spreads π·I_p
+//! over its area, each point an isotropic emitter.
+
+use std::collections::HashMap;
+use std::f32::consts::PI;
+
+use glam::{Vec2, Vec3};
+
+use crate::geometry::ray::Ray;
+use crate::light::area::{AreaLight, AreaShape, Emission};
+use crate::light::environment::{Environment, EnvironmentRadiance};
+use crate::light::power::PowerTable;
+use crate::light::{Light, LightKind};
+use crate::material::bsdf::luminance;
+use crate::material::textures;
+use crate::scene::PrimNumbering;
+use crate::scene::PrimRef;
+use crate::scene::Scene;
+
+/// One emitter of the list.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Emitter {
+    /// `scene.lights[i]`, a point, spot or directional light.
+    Punctual(usize),
+    /// `scene.lights[i]`, an area light.
+    Area(usize),
+    /// Triangle `triangle` of mesh `mesh`, of `area`.
+    Triangle {
+        mesh: usize,
+        triangle: usize,
+        area: f32,
+    },
+    /// The environment.
+    Environment,
+}
+
+/// A direction towards a light from a shading point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightSample {
+    /// Unit direction from the shading point.
+    pub wi: Vec3,
+    /// The light's point (`None`: at infinity along `wi`).
+    pub point: Option<Vec3>,
+    /// The radiance (for a delta light: the irradiance-making intensity/d²) arriving along `wi`.
+    pub radiance: Vec3,
+    /// The density per solid angle, times the probability of choosing the light; for a delta
+    /// light, the probability alone.
+    pub pdf: f32,
+    /// Whether the light is a delta (no BSDF-sampled ray can find it).
+    pub delta: bool,
+}
+
+/// The scene's emitters with their power table.
+#[derive(Clone, Debug)]
+pub struct PathLights {
+    emitters: Vec<Emitter>,
+    table: PowerTable,
+    /// Where each emissive triangle's primitive id stands in `emitters`.
+    by_prim: HashMap<u32, usize>,
+    /// Radius of the scene's bounds (for the power of lights at infinity).
+    radius: f32,
+}
+
+impl PathLights {
+    /// The emitters of `scene`.
+    pub fn new(scene: &Scene) -> PathLights {
+        let bounds = scene.bounds();
+        let radius = if bounds.min.cmple(bounds.max).all() {
+            (0.5 * (bounds.max - bounds.min).length()).max(1e-3)
+        } else {
+            1.0
+        };
+        let mut emitters = Vec::new();
+        for (i, light) in scene.lights.iter().enumerate() {
+            emitters.push(match light.kind {
+                LightKind::Area(_) => Emitter::Area(i),
+                _ => Emitter::Punctual(i),
+            });
+        }
+        let numbering = PrimNumbering::new(scene);
+        let mut by_prim = HashMap::new();
+        for (m, mesh) in scene.meshes.iter().enumerate() {
+            let emits = scene.materials[mesh.material]
+                .gltf()
+                .is_some_and(|g| !g.unlit && g.emission.max_element() > 0.0);
+            if !emits {
+                continue;
+            }
+            for (t, tri) in mesh.triangles.iter().enumerate() {
+                let [a, b, c] = tri.map(|i| mesh.positions[i as usize]);
+                let area = 0.5 * (b - a).cross(c - a).length();
+                if area > 0.0 {
+                    let prim = numbering.id(PrimRef::Triangle {
+                        mesh: m,
+                        triangle: t,
+                    });
+                    by_prim.insert(prim, emitters.len());
+                    emitters.push(Emitter::Triangle {
+                        mesh: m,
+                        triangle: t,
+                        area,
+                    });
+                }
+            }
+        }
+        if scene.settings.environment.is_some() {
+            emitters.push(Emitter::Environment);
+        }
+        let mut lights = PathLights {
+            emitters,
+            table: PowerTable::new(&[]),
+            by_prim,
+            radius,
+        };
+        let powers: Vec<f32> = lights
+            .emitters
+            .iter()
+            .map(|e| lights.power(scene, e))
+            .collect();
+        lights.table = PowerTable::new(&powers);
+        lights
+    }
+
+    /// Whether there is nothing to sample.
+    pub fn is_empty(&self) -> bool {
+        self.emitters.is_empty()
+    }
+
+    /// An estimate of an emitter's power (luminance), for the table.
+    fn power(&self, scene: &Scene, emitter: &Emitter) -> f32 {
+        let disk = PI * self.radius * self.radius;
+        match *emitter {
+            Emitter::Punctual(i) => {
+                let light = &scene.lights[i];
+                let intensity = PI * luminance(light.intensity);
+                match light.kind {
+                    LightKind::Directional => disk * intensity,
+                    _ => 4.0 * PI * intensity,
+                }
+            }
+            Emitter::Area(i) => {
+                let light = &scene.lights[i];
+                let LightKind::Area(area) = light.kind else {
+                    return 0.0;
+                };
+                match area.emission {
+                    Emission::Radiance => PI * luminance(light.intensity) * area.area(),
+                    Emission::Spread => 4.0 * PI * PI * luminance(light.intensity),
+                }
+            }
+            Emitter::Triangle { mesh, area, .. } => {
+                let m = scene.materials[scene.meshes[mesh].material].gltf();
+                let sides = if m.is_some_and(|m| m.double_sided) {
+                    2.0
+                } else {
+                    1.0
+                };
+                m.map_or(0.0, |m| sides * PI * luminance(m.emission) * area)
+            }
+            Emitter::Environment => {
+                match scene.settings.environment.as_ref().map(|e| &e.radiance) {
+                    Some(EnvironmentRadiance::Uniform(l)) => disk * PI * luminance(*l),
+                    Some(EnvironmentRadiance::Map(map)) => disk * PI * luminance(map.mean()),
+                    None => 0.0,
+                }
+            }
+        }
+    }
+
+    /// One light drawn for the point `x` (a viewer `path_length` along the path from the eye,
+    /// for the lecture's attenuation): the emitter by `u_choice`, its point or direction by `u`.
+    pub fn sample(
+        &self,
+        scene: &Scene,
+        x: Vec3,
+        path_length: f32,
+        u_choice: f32,
+        u: Vec2,
+    ) -> Option<LightSample> {
+        let (index, chosen) = self.table.sample(u_choice)?;
+        let mut sample = match self.emitters[index] {
+            Emitter::Punctual(i) => punctual(scene, &scene.lights[i], x, path_length),
+            Emitter::Area(i) => {
+                let light = &scene.lights[i];
+                let LightKind::Area(area) = light.kind else {
+                    return None;
+                };
+                area_sample(&area, light, x, u)
+            }
+            Emitter::Triangle {
+                mesh,
+                triangle,
+                area,
+            } => triangle_sample(scene, (mesh, triangle, area), x, u),
+            Emitter::Environment => environment_sample(scene.settings.environment.as_ref()?, u),
+        }?;
+        sample.pdf *= chosen;
+        Some(sample)
+    }
+
+    /// The density (per solid angle, times the choice) with which [`PathLights::sample`] draws
+    /// the point `p` of emissive triangle `prim`, of unit geometric normal `n`, from `x`.
+    pub fn triangle_pdf(&self, prim: u32, x: Vec3, p: Vec3, n: Vec3) -> f32 {
+        let Some(&index) = self.by_prim.get(&prim) else {
+            return 0.0;
+        };
+        let Emitter::Triangle { area, .. } = self.emitters[index] else {
+            return 0.0;
+        };
+        self.table.probability(index) * solid_angle_density(x, p, n, area)
+    }
+
+    /// The density with which the environment is drawn along unit `d`.
+    pub fn environment_pdf(&self, scene: &Scene, d: Vec3) -> f32 {
+        let Some(index) = self
+            .emitters
+            .iter()
+            .position(|e| *e == Emitter::Environment)
+        else {
+            return 0.0;
+        };
+        let density = match scene.settings.environment.as_ref().map(|e| &e.radiance) {
+            Some(EnvironmentRadiance::Map(map)) => map.pdf(d),
+            Some(EnvironmentRadiance::Uniform(_)) => 1.0 / (4.0 * PI),
+            None => 0.0,
+        };
+        self.table.probability(index) * density
+    }
+
+    /// What the first area light `ray` meets before `t_max` shows it, with the density of
+    /// drawing that point by light sampling from the ray's origin: (t, radiance, pdf).
+    pub fn area_hit(&self, scene: &Scene, ray: &Ray, t_max: f32) -> Option<(f32, Vec3, f32)> {
+        let mut best: Option<(f32, Vec3, f32)> = None;
+        for (index, emitter) in self.emitters.iter().enumerate() {
+            let Emitter::Area(i) = *emitter else { continue };
+            let light = &scene.lights[i];
+            let LightKind::Area(area) = light.kind else {
+                continue;
+            };
+            let limit = best.map_or(t_max, |b| b.0);
+            let Some((t, n)) = intersect_area(&area, light.position, ray, limit) else {
+                continue;
+            };
+            let p = ray.at(t);
+            let d = ray.dir.normalize_or_zero();
+            let Some(radiance) = area_radiance(&area, light, n, -d) else {
+                continue;
+            };
+            let pdf =
+                self.table.probability(index) * solid_angle_density(ray.origin, p, n, area.area());
+            best = Some((t, radiance, pdf));
+        }
+        best
+    }
+}
+
+/// The density per solid angle at `x` of a uniform point `p` (unit normal `n`) of a surface of
+/// `area`: d²/(A·|cos θ|).
+fn solid_angle_density(x: Vec3, p: Vec3, n: Vec3, area: f32) -> f32 {
+    let to = p - x;
+    let d2 = to.length_squared();
+    let cos = n.dot(to).abs() / d2.sqrt().max(f32::MIN_POSITIVE);
+    if cos <= 0.0 || area <= 0.0 {
+        return 0.0;
+    }
+    d2 / (area * cos)
+}
+
+/// A point, spot or directional light seen from `x`.
+fn punctual(scene: &Scene, light: &Light, x: Vec3, path_length: f32) -> Option<LightSample> {
+    let attenuation = scene.settings.attenuation;
+    let (wi, point, distance) = match light.kind {
+        LightKind::Directional => (-light.direction, None, None),
+        _ => {
+            let to = light.position - x;
+            let d = to.length();
+            (to / d.max(f32::MIN_POSITIVE), Some(light.position), Some(d))
+        }
+    };
+    let radiance =
+        PI * light.intensity * light.cone_factor(-wi) * attenuation.factor(path_length, distance);
+    (radiance.max_element() > 0.0).then_some(LightSample {
+        wi,
+        point,
+        radiance,
+        pdf: 1.0,
+        delta: true,
+    })
+}
+
+/// The radiance an area light shows along `towards_viewer` (unit, from the light) at a point of
+/// normal `n`: `None` from behind a one-sided emitter.
+fn area_radiance(area: &AreaLight, light: &Light, n: Vec3, towards_viewer: Vec3) -> Option<Vec3> {
+    let cos = n.dot(towards_viewer);
+    match area.emission {
+        Emission::Radiance => (cos > 0.0).then_some(light.intensity),
+        Emission::Spread => {
+            let cos = cos.abs();
+            (cos > 1e-6).then(|| PI * light.intensity / (area.area() * cos))
+        }
+    }
+}
+
+/// A uniform point of an area light, seen from `x`.
+fn area_sample(area: &AreaLight, light: &Light, x: Vec3, u: Vec2) -> Option<LightSample> {
+    let (p, normal) = area.surface_point(light.position, u);
+    let n = normal?;
+    let to = p - x;
+    let wi = to.normalize_or_zero();
+    let radiance = area_radiance(area, light, n, -wi)?;
+    let pdf = solid_angle_density(x, p, n, area.area());
+    (pdf > 0.0).then_some(LightSample {
+        wi,
+        point: Some(p),
+        radiance,
+        pdf,
+        delta: false,
+    })
+}
+
+/// A uniform point of an emissive triangle (mesh, triangle, area), seen from `x`.
+fn triangle_sample(
+    scene: &Scene,
+    (mesh, triangle, area): (usize, usize, f32),
+    x: Vec3,
+    u: Vec2,
+) -> Option<LightSample> {
+    let mesh = &scene.meshes[mesh];
+    let m = scene.materials[mesh.material].gltf()?;
+    let idx = mesh.triangles[triangle].map(|i| i as usize);
+    let [a, b, c] = idx.map(|i| mesh.positions[i]);
+    let s = u.x.sqrt();
+    let bary = [1.0 - s, s * (1.0 - u.y), s * u.y];
+    let p = a * bary[0] + b * bary[1] + c * bary[2];
+    let n = (b - a).cross(c - a).normalize_or_zero();
+    let wi = (p - x).normalize_or_zero();
+    if !m.double_sided && n.dot(-wi) <= 0.0 {
+        return None;
+    }
+    let uv = mesh.emissive_texcoords.as_ref().map(|t| {
+        let [ta, tb, tc] = idx.map(|i| t[i]);
+        ta * bary[0] + tb * bary[1] + tc * bary[2]
+    });
+    let radiance = textures::emission(&scene.textures, m, uv, None);
+    let pdf = solid_angle_density(x, p, n, area);
+    (pdf > 0.0).then_some(LightSample {
+        wi,
+        point: Some(p),
+        radiance,
+        pdf,
+        delta: false,
+    })
+}
+
+/// A direction of the environment: by its map's luminance, or uniform over the sphere.
+fn environment_sample(environment: &Environment, u: Vec2) -> Option<LightSample> {
+    let (wi, pdf) = match &environment.radiance {
+        EnvironmentRadiance::Map(map) => map.sample(u),
+        EnvironmentRadiance::Uniform(_) => {
+            let z = 1.0 - 2.0 * u.x;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let phi = 2.0 * PI * u.y;
+            (Vec3::new(r * phi.cos(), r * phi.sin(), z), 1.0 / (4.0 * PI))
+        }
+    };
+    (pdf > 0.0).then(|| LightSample {
+        wi,
+        point: None,
+        radiance: environment.radiance(wi),
+        pdf,
+        delta: false,
+    })
+}
+
+/// Where `ray` meets an area light centred at `center` before `t_max`: (t, the unit normal
+/// there).
+fn intersect_area(area: &AreaLight, center: Vec3, ray: &Ray, t_max: f32) -> Option<(f32, Vec3)> {
+    let within = |t: f32| t > ray.t_min && t < t_max && t < ray.t_max;
+    match area.shape {
+        AreaShape::Rect { axis1, axis2 } => {
+            let n = axis1.cross(axis2).try_normalize()?;
+            let t = (center - ray.origin).dot(n) / ray.dir.dot(n);
+            let q = ray.at(t) - center;
+            let inside = |axis: Vec3| (q.dot(axis) / axis.length_squared()).abs() <= 0.5;
+            (within(t) && inside(axis1) && inside(axis2)).then_some((t, n))
+        }
+        AreaShape::Disk { normal, radius } => {
+            let t = (center - ray.origin).dot(normal) / ray.dir.dot(normal);
+            let inside = (ray.at(t) - center).length_squared() <= radius * radius;
+            (within(t) && inside).then_some((t, normal))
+        }
+        AreaShape::Sphere { radius } => {
+            let oc = ray.origin - center;
+            let a = ray.dir.length_squared();
+            let half_b = oc.dot(ray.dir);
+            let c = oc.length_squared() - radius * radius;
+            let disc = half_b * half_b - a * c;
+            if disc < 0.0 {
+                return None;
+            }
+            let root = disc.sqrt();
+            [(-half_b - root) / a, (-half_b + root) / a]
+                .into_iter()
+                .find(|&t| within(t))
+                .map(|t| (t, (ray.at(t) - center) / radius))
+        }
+    }
+}

@@ -1,0 +1,441 @@
+//! The path integrator: unidirectional path tracing with next-event estimation. At every
+//! vertex one light is drawn by power ([`lights`]) and a shadow ray sent to it, and the BSDF
+//! ([`bsdf_at`]) draws the next direction; where both strategies can find the same light (area
+//! lights, emissive triangles, the environment) each is weighed by the power heuristic, so that
+//! neither a small bright light nor a sharp lobe makes noise. Russian roulette ends paths from
+//! the fourth vertex on by their throughput (unbiased: survivors are divided by the chance of
+//! surviving); `max_depth` bounds the number of bounces. Alpha BLEND surfaces are crossed with
+//! probability 1 − alpha and single-sided glTF surfaces seen from behind are crossed, as the
+//! Whitted tracer sees through them; glass tracks its media (indices and Beer–Lambert
+//! absorption). Shadow rays pass BLEND surfaces by 1 − alpha and stop at anything else: light
+//! through glass arrives by the paths that refract. Without an environment the background is a
+//! backdrop: cameras, mirrors and glass see it; it lights nothing.
+
+pub mod bsdf_at;
+pub mod lights;
+
+use glam::{Vec2, Vec3};
+
+use crate::geometry::ray::Ray;
+use crate::integrator::path::bsdf_at::bsdf_at;
+use crate::integrator::path::lights::{LightSample, PathLights};
+
+use crate::integrator::shade::{LightTarget, shadow_ray};
+use crate::integrator::surface::{SurfacePoint, surface_point};
+use crate::integrator::visibility::Visibility;
+use crate::integrator::{RayCounts, Sample, Tracer};
+use crate::material::bsdf::{Bsdf, Frame, Lobe};
+use crate::material::dielectric::Media;
+use crate::material::textures;
+use crate::material::{AlphaMode, Model};
+use crate::sampler::PixelRng;
+use crate::scene::Hit;
+
+/// The bounce from which Russian roulette may end a path.
+pub const ROULETTE_START: u32 = 3;
+
+/// The default bounce limit of path mode: on the a = 0.9 furnace the light past it is
+/// 0.9¹⁰⁰ ≈ 3·10⁻⁵ of the total, well under 0.1 %, and Russian roulette keeps long paths rare.
+pub const DEFAULT_PATH_DEPTH: u32 = 100;
+
+/// How many surfaces a path may cross without scattering (BLEND, hidden back faces).
+const MAX_CROSSINGS: u32 = 64;
+
+/// How next-event estimation and BSDF sampling share the light they can both find.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Strategy {
+    /// Both, weighed by the power heuristic.
+    #[default]
+    Mis,
+    /// Light sampling alone (BSDF rays count only the emission light sampling cannot reach).
+    LightOnly,
+    /// BSDF sampling alone (delta lights, which it cannot reach, still by their shadow rays).
+    BsdfOnly,
+}
+
+impl Strategy {
+    /// The strategy a user named (`mis`, `light`, `bsdf`).
+    pub fn from_name(name: &str) -> Option<Strategy> {
+        match name {
+            "mis" => Some(Strategy::Mis),
+            "light" => Some(Strategy::LightOnly),
+            "bsdf" => Some(Strategy::BsdfOnly),
+            _ => None,
+        }
+    }
+}
+
+/// What a tracer in path mode holds: the scene's emitters and how to sample them.
+#[derive(Clone, Debug)]
+pub struct PathMode {
+    /// The emitters.
+    pub lights: PathLights,
+    /// How the strategies are combined.
+    pub strategy: Strategy,
+    /// Whether Russian roulette ends paths (off: every path runs to `max_depth`).
+    pub roulette: bool,
+}
+
+/// What the previous vertex of a path tells the next one's emission about how it was found.
+#[derive(Clone, Copy, Debug)]
+struct Previous {
+    /// Where the ray left from.
+    origin: Vec3,
+    /// The BSDF's density for the ray's direction (0 after a delta lobe or from the camera:
+    /// then light sampling could not have found what it hits, and emission counts whole).
+    pdf: f32,
+}
+
+/// The power heuristic (β = 2) weight of a strategy of density `a` against one of `b`.
+fn power_heuristic(a: f32, b: f32) -> f32 {
+    let (a2, b2) = (a * a, b * b);
+    if a2 + b2 <= 0.0 { 0.0 } else { a2 / (a2 + b2) }
+}
+
+/// The weight of emission found by a BSDF-sampled ray (density `bsdf_pdf`; 0 for the camera's
+/// ray or after a delta lobe, which light sampling cannot replace) against light sampling's
+/// density `light_pdf`.
+fn emission_weight(strategy: Strategy, bsdf_pdf: f32, light_pdf: f32) -> f32 {
+    if bsdf_pdf <= 0.0 {
+        return 1.0;
+    }
+    match strategy {
+        Strategy::Mis => power_heuristic(bsdf_pdf, light_pdf),
+        Strategy::LightOnly => 0.0,
+        Strategy::BsdfOnly => 1.0,
+    }
+}
+
+/// The state of one path.
+struct PathState {
+    ray: Ray,
+    hit: Option<Hit>,
+    throughput: Vec3,
+    color: Vec3,
+    media: Media,
+    previous: Previous,
+    path_length: f32,
+    bounces: u32,
+    crossings: u32,
+}
+
+impl<V: Visibility> Tracer<'_, V> {
+    /// What a camera ray that hit `hit` brings back along the paths drawn from `rng`.
+    pub(super) fn path_sample(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        mode: &PathMode,
+        rng: &mut PixelRng,
+        counts: &mut RayCounts,
+    ) -> Sample {
+        let mut state = PathState {
+            ray: *ray,
+            hit: Some(*hit),
+            throughput: Vec3::ONE,
+            color: Vec3::ZERO,
+            media: Media::AIR,
+            previous: Previous {
+                origin: ray.origin,
+                pdf: 0.0,
+            },
+            path_length: 0.0,
+            bounces: 0,
+            crossings: 0,
+        };
+        let mut first = None;
+        while self.path_step(&mut state, mode, rng, counts, &mut first) {}
+        let (depth, normal) = first.unwrap_or((f32::INFINITY, Vec3::ZERO));
+        Sample {
+            color: state.color,
+            depth,
+            normal,
+        }
+    }
+
+    /// One vertex of the path: what the ray found (emission, or the environment on a miss),
+    /// light sampled there, and the next ray. False when the path ends.
+    fn path_step(
+        &self,
+        s: &mut PathState,
+        mode: &PathMode,
+        rng: &mut PixelRng,
+        counts: &mut RayCounts,
+        first: &mut Option<(f32, Vec3)>,
+    ) -> bool {
+        let t_hit = s.hit.map_or(f32::INFINITY, |h| h.t);
+        if let Some((_, radiance, pdf)) = mode.lights.area_hit(self.scene, &s.ray, t_hit) {
+            s.color +=
+                s.throughput * radiance * emission_weight(mode.strategy, s.previous.pdf, pdf);
+        }
+        let Some(hit) = s.hit else {
+            self.path_escaped(s, mode);
+            return false;
+        };
+        let sp = surface_point(self.scene, self.accel, &s.ray, &hit);
+        let travelled = (sp.p - s.ray.origin).length();
+        if let Some(absorption) = s.media.current().map(|m| m.absorption) {
+            s.throughput *= (-absorption * travelled).exp();
+        }
+        if self.crosses(&sp, rng) {
+            return self.cross(s, &sp, travelled, counts);
+        }
+        if first.is_none() {
+            *first = Some((s.path_length + travelled, sp.shading_normal));
+        }
+        s.path_length += travelled;
+        self.add_emission(s, &sp, hit.prim, mode);
+        let Some((bsdf, beyond)) = bsdf_at(self.scene, &sp, &s.media) else {
+            s.color += s.throughput * self.unlit_color(&sp);
+            return false;
+        };
+        if s.bounces >= self.max_depth {
+            return false;
+        }
+        let wo_world = -s.ray.dir.normalize_or_zero();
+        let frame = if matches!(bsdf, Bsdf::Dielectric(_)) {
+            Frame::around(sp.geometric_normal)
+        } else {
+            Frame::around(sp.shading_normal)
+        };
+        let wo = frame.to_local(wo_world);
+        if bsdf.has_smooth_lobes() {
+            s.color += s.throughput
+                * self.next_event(&sp, &bsdf, &frame, wo, s.path_length, mode, rng, counts);
+        }
+        self.scatter(
+            s,
+            (&sp, &bsdf, beyond),
+            &frame,
+            wo,
+            mode.roulette,
+            rng,
+            counts,
+        )
+    }
+
+    /// Whether the path crosses `sp` without scattering: a single-sided glTF surface seen from
+    /// behind, or a BLEND surface with probability 1 − alpha.
+    fn crosses(&self, sp: &SurfacePoint, rng: &mut PixelRng) -> bool {
+        let material = &self.scene.materials[sp.material];
+        let Some(m) = material.gltf() else {
+            return false;
+        };
+        if !sp.front_face && sp.face.is_some() && material.dielectric.is_none() && !m.double_sided {
+            return true;
+        }
+        if m.alpha_mode != AlphaMode::Blend {
+            return false;
+        }
+        rng.next_f32() >= self.blend_alpha(material, sp)
+    }
+
+    /// Continues the path's ray from just past `sp`.
+    fn cross(
+        &self,
+        s: &mut PathState,
+        sp: &SurfacePoint,
+        travelled: f32,
+        counts: &mut RayCounts,
+    ) -> bool {
+        s.crossings += 1;
+        if s.crossings > MAX_CROSSINGS {
+            return false;
+        }
+        let mut next = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, s.ray.dir);
+        next.t_max = s.ray.t_max - s.hit.map_or(0.0, |h| h.t);
+        s.path_length += travelled;
+        s.ray = next;
+        counts.refraction += 1;
+        s.hit = self.accel.intersect(&s.ray);
+        true
+    }
+
+    /// Adds what the environment (or background) shows a path that left the scene.
+    fn path_escaped(&self, s: &mut PathState, mode: &PathMode) {
+        if s.media
+            .current()
+            .is_some_and(|m| m.absorption != Vec3::ZERO)
+        {
+            return;
+        }
+        let d = s.ray.dir.normalize_or_zero();
+        let radiance = self.escaped(&s.ray);
+        // The background (no environment) is a backdrop: what cameras, mirrors and glass see
+        // past the scene, lighting nothing.
+        let weight = match self.scene.settings.environment {
+            Some(_) => {
+                let light_pdf = mode.lights.environment_pdf(self.scene, d);
+                emission_weight(mode.strategy, s.previous.pdf, light_pdf)
+            }
+            None if s.previous.pdf > 0.0 => return,
+            None => 1.0,
+        };
+        s.color += s.throughput * radiance * weight;
+    }
+
+    /// Adds the emission of the glTF surface at `sp` (primitive `prim`), weighed against the
+    /// light sampling that could have found it.
+    fn add_emission(&self, s: &mut PathState, sp: &SurfacePoint, prim: u32, mode: &PathMode) {
+        let Some(m) = self.scene.materials[sp.material].gltf() else {
+            return;
+        };
+        if m.unlit || m.emission.max_element() <= 0.0 {
+            return;
+        }
+        let emitted = textures::emission(&self.scene.textures, m, sp.emissive_uv, None);
+        let light_pdf =
+            mode.lights
+                .triangle_pdf(prim, s.previous.origin, sp.p, sp.geometric_normal);
+        s.color +=
+            s.throughput * emitted * emission_weight(mode.strategy, s.previous.pdf, light_pdf);
+    }
+
+    /// What an unlit glTF surface shows: its emission and base colour.
+    fn unlit_color(&self, sp: &SurfacePoint) -> Vec3 {
+        match &self.scene.materials[sp.material].model {
+            Model::MetallicRoughness(m) => {
+                m.base_color * crate::integrator::shade::base_color(self.scene, sp)
+            }
+            Model::Lecture => Vec3::ZERO,
+        }
+    }
+
+    /// Next-event estimation at `sp`: one light drawn by power, its shadow ray, and its share
+    /// through the BSDF weighed against BSDF sampling.
+    #[allow(clippy::too_many_arguments)]
+    fn next_event(
+        &self,
+        sp: &SurfacePoint,
+        bsdf: &Bsdf,
+        frame: &Frame,
+        wo: Vec3,
+        path_length: f32,
+        mode: &PathMode,
+        rng: &mut PixelRng,
+        counts: &mut RayCounts,
+    ) -> Vec3 {
+        let u_choice = rng.next_f32();
+        let u = Vec2::new(rng.next_f32(), rng.next_f32());
+        let Some(light) = mode
+            .lights
+            .sample(self.scene, sp.p, path_length, u_choice, u)
+        else {
+            return Vec3::ZERO;
+        };
+        if !light.delta && mode.strategy == Strategy::BsdfOnly {
+            return Vec3::ZERO;
+        }
+        let wi = frame.to_local(light.wi);
+        let f = bsdf.eval(wo, wi);
+        if f == Vec3::ZERO || light.wi.dot(sp.geometric_normal) <= 0.0 {
+            return Vec3::ZERO;
+        }
+        let weight = if light.delta || mode.strategy != Strategy::Mis {
+            1.0
+        } else {
+            power_heuristic(light.pdf, bsdf.pdf(wo, wi))
+        };
+        let unshadowed = f * wi.z.abs() * light.radiance * (weight / light.pdf);
+        if unshadowed.max_element() <= 0.0 || !self.scene.settings.shadows {
+            return unshadowed;
+        }
+        unshadowed * self.transmittance(sp, &light, counts)
+    }
+
+    /// How much of a sampled light gets to `sp`: through BLEND surfaces by 1 − alpha, blocked
+    /// by anything else.
+    fn transmittance(
+        &self,
+        sp: &SurfacePoint,
+        light: &LightSample,
+        counts: &mut RayCounts,
+    ) -> Vec3 {
+        let target = match light.point {
+            Some(p) => LightTarget::Point(p),
+            None => LightTarget::Direction(light.wi),
+        };
+        let mut ray = shadow_ray(target, sp, true);
+        let mut through = Vec3::ONE;
+        for _ in 0..MAX_CROSSINGS {
+            counts.shadow += 1;
+            if !self.has_blend {
+                return if self.accel.occluded(&ray) {
+                    Vec3::ZERO
+                } else {
+                    through
+                };
+            }
+            let Some(hit) = self.accel.intersect(&ray) else {
+                return through;
+            };
+            let q = surface_point(self.scene, self.accel, &ray, &hit);
+            let material = &self.scene.materials[q.material];
+            let alpha = self.blend_alpha(material, &q);
+            if alpha >= 1.0 || material.dielectric.is_some() {
+                return Vec3::ZERO;
+            }
+            through *= 1.0 - alpha;
+            ray = match light.point {
+                Some(p) => Ray::spawn_to(q.p, q.p_error, q.geometric_normal, p),
+                None => Ray::spawn(q.p, q.p_error, q.geometric_normal, light.wi),
+            };
+        }
+        Vec3::ZERO
+    }
+
+    /// Draws the next direction from the BSDF, with Russian roulette; false when the path ends.
+    #[allow(clippy::too_many_arguments)]
+    fn scatter(
+        &self,
+        s: &mut PathState,
+        (sp, bsdf, beyond): (&SurfacePoint, &Bsdf, Media),
+        frame: &Frame,
+        wo: Vec3,
+        roulette: bool,
+        rng: &mut PixelRng,
+        counts: &mut RayCounts,
+    ) -> bool {
+        let u_lobe = rng.next_f32();
+        let u = Vec2::new(rng.next_f32(), rng.next_f32());
+        let u_roulette = rng.next_f32();
+        let Some(sample) = bsdf.sample(wo, u, u_lobe) else {
+            return false;
+        };
+        let wi = frame.to_world(sample.wi);
+        let transmits = sample.lobe.contains(Lobe::TRANSMISSION);
+        if transmits == (wi.dot(sp.geometric_normal) > 0.0) {
+            return false;
+        }
+        s.throughput *= sample.weight;
+        if s.bounces >= ROULETTE_START && roulette {
+            let survive = s.throughput.max_element().min(1.0);
+            if u_roulette >= survive {
+                return false;
+            }
+            s.throughput /= survive;
+        }
+        if s.throughput.max_element() <= 0.0 || !s.throughput.is_finite() {
+            return false;
+        }
+        if transmits {
+            s.media = beyond;
+            counts.refraction += 1;
+        } else {
+            counts.reflection += 1;
+        }
+        s.previous = Previous {
+            origin: sp.p,
+            pdf: if sample.lobe.is_delta() {
+                0.0
+            } else {
+                sample.pdf
+            },
+        };
+        s.ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, wi);
+        s.hit = self.accel.intersect(&s.ray);
+        s.bounces += 1;
+        s.crossings = 0;
+        true
+    }
+}
