@@ -4,6 +4,8 @@
 
 use glam::Vec3;
 
+use crate::material::Dielectric;
+
 /// The fraction of unpolarised light reflected at an interface from index `n1` to index `n2`,
 /// for an incidence cosine `cos_i` (> 0): the mean of the s- and p-polarised reflectances,
 /// R_s = ((n1 cos i − n2 cos t)/(n1 cos i + n2 cos t))², R_p = ((n1 cos t − n2 cos i)/(n1 cos t +
@@ -83,6 +85,23 @@ impl Media {
         next.stack[next.len] = Some(medium);
         next.len += 1;
         next
+    }
+
+    /// The media across a surface of `glass` (material `material`) met from its front or its
+    /// back: entering the front goes into the material's medium, leaving through the back
+    /// returns to the one around it, and nothing lies behind a thin wall but what was in front.
+    pub fn beyond(&self, glass: &Dielectric, material: usize, front_face: bool) -> Media {
+        if glass.thin_walled {
+            *self
+        } else if front_face {
+            self.entering(Medium {
+                material,
+                ior: glass.ior,
+                absorption: glass.absorption,
+            })
+        } else {
+            self.leaving(material)
+        }
     }
 
     /// The media after leaving the innermost medium bounded by `material` (unchanged when the ray

@@ -12,24 +12,14 @@ use crate::material::bsdf::dielectric::SmoothDielectric;
 use crate::material::bsdf::gltf::GltfBsdf;
 use crate::material::bsdf::lambert::Lambert;
 use crate::material::bsdf::phong::ModifiedPhong;
-use crate::material::dielectric::{Media, Medium};
+use crate::material::dielectric::Media;
 use crate::scene::Scene;
 
 /// The scattering at `sp` for a path travelling in `media`, with the media past the surface
 /// should it cross (`None`: an unlit glTF surface, which only shows its colour).
 pub fn bsdf_at(scene: &Scene, sp: &SurfacePoint, media: &Media) -> Option<(Bsdf, Media)> {
     if let Some(glass) = glass_at(scene, sp) {
-        let inside = if glass.thin_walled {
-            *media
-        } else if sp.front_face {
-            media.entering(Medium {
-                material: sp.material,
-                ior: glass.ior,
-                absorption: glass.absorption,
-            })
-        } else {
-            media.leaving(sp.material)
-        };
+        let inside = media.beyond(&glass, sp.material, sp.front_face);
         let n2 = if glass.thin_walled {
             glass.ior
         } else {

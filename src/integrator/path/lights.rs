@@ -276,6 +276,18 @@ fn solid_angle_density(x: Vec3, p: Vec3, n: Vec3, area: f32) -> f32 {
     d2 / (area * cos)
 }
 
+/// The sample of a point `p` of an emitting surface seen along unit `wi` with `radiance`, drawn
+/// with density `pdf` per solid angle (`None` where it vanishes: seen edge-on).
+fn surface_light(wi: Vec3, p: Vec3, radiance: Vec3, pdf: f32) -> Option<LightSample> {
+    (pdf > 0.0).then_some(LightSample {
+        wi,
+        point: Some(p),
+        radiance,
+        pdf,
+        delta: false,
+    })
+}
+
 /// A point, spot or directional light seen from `x`.
 fn punctual(scene: &Scene, light: &Light, x: Vec3, path_length: f32) -> Option<LightSample> {
     let attenuation = scene.settings.attenuation;
@@ -318,14 +330,7 @@ fn area_sample(area: &AreaLight, light: &Light, x: Vec3, u: Vec2) -> Option<Ligh
     let to = p - x;
     let wi = to.normalize_or_zero();
     let radiance = area_radiance(area, light, n, -wi)?;
-    let pdf = solid_angle_density(x, p, n, area.area());
-    (pdf > 0.0).then_some(LightSample {
-        wi,
-        point: Some(p),
-        radiance,
-        pdf,
-        delta: false,
-    })
+    surface_light(wi, p, radiance, solid_angle_density(x, p, n, area.area()))
 }
 
 /// A uniform point of an emissive triangle (mesh, triangle, area), seen from `x`.
@@ -352,14 +357,7 @@ fn triangle_sample(
         ta * bary[0] + tb * bary[1] + tc * bary[2]
     });
     let radiance = textures::emission(&scene.textures, m, uv, None);
-    let pdf = solid_angle_density(x, p, n, area);
-    (pdf > 0.0).then_some(LightSample {
-        wi,
-        point: Some(p),
-        radiance,
-        pdf,
-        delta: false,
-    })
+    surface_light(wi, p, radiance, solid_angle_density(x, p, n, area))
 }
 
 /// A direction of the environment: by its map's luminance, or uniform over the sphere.

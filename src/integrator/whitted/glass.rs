@@ -11,7 +11,7 @@ use crate::integrator::whitted::Branch;
 use crate::integrator::whitted::reflection::{mirror_direction, mirrored};
 use crate::integrator::{CONTRIBUTION_CUTOFF, RayCounts, Tracer};
 use crate::material::Dielectric;
-use crate::material::dielectric::{Media, Medium, fresnel_reflectance, refract};
+use crate::material::dielectric::{Media, fresnel_reflectance, refract};
 use crate::sampler::PixelRng;
 use crate::texture::differential::RayDifferential;
 
@@ -33,18 +33,7 @@ impl<V: Visibility> Tracer<'_, V> {
         // Which media lie on either side: entering the front of the surface goes into the
         // material's medium, leaving through its back returns to the one around it.
         let outside = branch.media;
-        let inside = if glass.thin_walled {
-            // Nothing lies behind a thin wall but what was in front.
-            outside
-        } else if sp.front_face {
-            outside.entering(Medium {
-                material: sp.material,
-                ior: glass.ior,
-                absorption: glass.absorption,
-            })
-        } else {
-            outside.leaving(sp.material)
-        };
+        let inside = outside.beyond(glass, sp.material, sp.front_face);
         let (n1, n2) = if glass.thin_walled {
             (outside.ior(), glass.ior)
         } else {

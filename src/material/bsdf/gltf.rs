@@ -11,7 +11,7 @@ use glam::{Vec2, Vec3};
 
 use crate::material::MetallicRoughness;
 use crate::material::brdf;
-use crate::material::bsdf::{BsdfSample, Lobe, cosine_hemisphere, luminance, mirror};
+use crate::material::bsdf::{BsdfSample, Lobe, cosine_hemisphere, luminance, mirror, reflected};
 use crate::material::glossy::{
     MIRROR_ROUGHNESS, ggx_distribution, sample_visible_normal, smith_masking,
 };
@@ -97,15 +97,6 @@ impl GltfBsdf {
         } else {
             (cosine_hemisphere(u), Lobe::DIFFUSE)
         };
-        let pdf = self.pdf(wo, wi);
-        if wi.z <= 0.0 || pdf <= 0.0 {
-            return None;
-        }
-        Some(BsdfSample {
-            wi,
-            weight: self.eval(wo, wi) * (wi.z / pdf),
-            pdf,
-            lobe: Lobe::REFLECTION | lobe,
-        })
+        reflected(wi, self.eval(wo, wi), self.pdf(wo, wi), lobe)
     }
 }

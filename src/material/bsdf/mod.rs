@@ -169,6 +169,20 @@ pub fn luminance(c: Vec3) -> f32 {
     0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z
 }
 
+/// The sample of a reflection lobe that drew `wi` (local), where the BSDF's f is `f` and its
+/// mixed density `pdf`: `None` below the surface or where the density vanishes.
+pub fn reflected(wi: Vec3, f: Vec3, pdf: f32, lobe: Lobe) -> Option<BsdfSample> {
+    if wi.z <= 0.0 || pdf <= 0.0 {
+        return None;
+    }
+    Some(BsdfSample {
+        wi,
+        weight: f * (wi.z / pdf),
+        pdf,
+        lobe: Lobe::REFLECTION | lobe,
+    })
+}
+
 /// The mirror image of local `wo` about +Z.
 pub fn mirror(wo: Vec3) -> Vec3 {
     Vec3::new(-wo.x, -wo.y, wo.z)

@@ -10,7 +10,9 @@ use std::f32::consts::{FRAC_1_PI, TAU};
 
 use glam::{Vec2, Vec3};
 
-use crate::material::bsdf::{BsdfSample, Frame, Lobe, cosine_hemisphere, luminance, mirror};
+use crate::material::bsdf::{
+    BsdfSample, Frame, Lobe, cosine_hemisphere, luminance, mirror, reflected,
+};
 
 /// The modified Phong BRDF with a mirror lobe.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,16 +97,7 @@ impl ModifiedPhong {
         } else {
             (self.sample_lobe(wo, u), Lobe::GLOSSY)
         };
-        let pdf = self.pdf(wo, wi);
-        if wi.z <= 0.0 || pdf <= 0.0 {
-            return None;
-        }
-        Some(BsdfSample {
-            wi,
-            weight: self.eval(wo, wi) * (wi.z / pdf),
-            pdf,
-            lobe: Lobe::REFLECTION | lobe,
-        })
+        reflected(wi, self.eval(wo, wi), self.pdf(wo, wi), lobe)
     }
 
     /// A direction distributed as cosⁿα about the mirror direction of `wo`.
