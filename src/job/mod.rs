@@ -167,11 +167,7 @@ impl Job {
         }
         set_environment(spec, &mut scene)?;
         if let Some(count) = spec.glossy_samples {
-            if count == 0 || count > MAX_GLOSSY_SAMPLES {
-                return Err(Error::invalid(format!(
-                    "--glossy-samples {count}: expected 1 to {MAX_GLOSSY_SAMPLES}"
-                )));
-            }
+            check_samples("--glossy-samples", count, MAX_GLOSSY_SAMPLES)?;
             scene.settings.glossy_samples = count;
         }
         if let Some(count) = spec.light_samples {
@@ -279,11 +275,7 @@ fn set_environment(spec: &JobSpec, scene: &mut Scene) -> Result<()> {
             .map_err(|e| Error::invalid(format!("--environment {text}: {e}")))?;
         scene.settings.environment = Some(environment);
     } else if let Some(samples) = spec.environment_samples {
-        if samples == 0 || samples > MAX_ENVIRONMENT_SAMPLES {
-            return Err(Error::invalid(format!(
-                "--environment-samples {samples}: expected 1 to {MAX_ENVIRONMENT_SAMPLES}"
-            )));
-        }
+        check_samples("--environment-samples", samples, MAX_ENVIRONMENT_SAMPLES)?;
         match &mut scene.settings.environment {
             Some(e) => e.samples = samples,
             None => {
@@ -298,17 +290,23 @@ fn set_environment(spec: &JobSpec, scene: &mut Scene) -> Result<()> {
 
 /// Gives every stratified area light of `scene` `count` samples.
 pub fn set_light_samples(scene: &mut Scene, count: u32) -> Result<()> {
-    if count == 0 || count > MAX_AREA_SAMPLES {
-        return Err(Error::invalid(format!(
-            "--light-samples {count}: expected 1 to {MAX_AREA_SAMPLES}"
-        )));
-    }
+    check_samples("--light-samples", count, MAX_AREA_SAMPLES)?;
     for light in &mut scene.lights {
         if let LightKind::Area(area) = &mut light.kind
             && let AreaSampling::Stratified { .. } = area.sampling
         {
             area.sampling = AreaSampling::Stratified { count };
         }
+    }
+    Ok(())
+}
+
+/// Checks a sample count given as `option` on the command line: 1 to `max`.
+fn check_samples(option: &str, count: u32, max: u32) -> Result<()> {
+    if count == 0 || count > max {
+        return Err(Error::invalid(format!(
+            "{option} {count}: expected 1 to {max}"
+        )));
     }
     Ok(())
 }
