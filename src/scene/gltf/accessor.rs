@@ -284,114 +284,110 @@ fn decode(c: &[u8], component: ComponentType, normalized: bool) -> f32 {
     }
 }
 
-/// Reads an accessor of `N`-component vectors (VEC2, VEC3 or VEC4) whose components `allowed`
-/// accepts, as floats in the vector type `V`; `expected` names them.
+/// The elements of an accessor as values of type `T`, or what is wrong with it.
+type Values<T> = Result<Vec<T>, String>;
+
+/// Looks accessor `index` up as [`elements`] does, and checks its type and components with
+/// `accepts`; the error names what it found and what was `expected`.
+fn checked<'a>(
+    root: &json::Root,
+    buffers: &'a Buffers,
+    index: usize,
+    accepts: impl FnOnce(&Elements, Type) -> bool,
+    expected: impl std::fmt::Display,
+) -> Result<(Elements<'a>, Type), String> {
+    let (e, kind) = elements(root, buffers, index)?;
+    if !accepts(&e, kind) {
+        return Err(format!(
+            "accessor {index} is {} {}, expected {expected}",
+            component_name(e.component, e.normalized),
+            type_name(kind)
+        ));
+    }
+    Ok((e, kind))
+}
+
+/// A vertex attribute read as float vectors: which components its accessor may hold, and how
+/// an error names them.
+#[derive(Clone, Copy)]
+enum Attribute {
+    /// POSITION: any component type but unsigned int.
+    Position,
+    /// NORMAL and TANGENT: float, or normalized signed byte or short.
+    Direction,
+    /// TEXCOORD: any component type but unsigned int (as POSITION, but named without the
+    /// extension).
+    Texcoord,
+}
+
+impl Attribute {
+    /// Whether the accessor's components are ones this attribute may hold.
+    fn accepts(self, e: &Elements) -> bool {
+        match self {
+            Attribute::Position | Attribute::Texcoord => e.component != ComponentType::U32,
+            Attribute::Direction => match e.component {
+                ComponentType::F32 => true,
+                ComponentType::I8 | ComponentType::I16 => e.normalized,
+                _ => false,
+            },
+        }
+    }
+
+    /// The components it may hold, in words.
+    fn expected(self) -> &'static str {
+        match self {
+            Attribute::Position => "float, or byte or short (KHR_mesh_quantization)",
+            Attribute::Direction => "float, or normalized byte or short (KHR_mesh_quantization)",
+            Attribute::Texcoord => "float, or byte or short",
+        }
+    }
+}
+
+/// Reads an accessor of `N`-component vectors (VEC2, VEC3 or VEC4) of `attribute`, as floats in
+/// the vector type `V`.
 fn read_vectors<const N: usize, V: From<[f32; N]>>(
     root: &json::Root,
     buffers: &Buffers,
     index: usize,
-    allowed: fn(&Elements) -> bool,
-    expected: &str,
-) -> Result<Vec<V>, String> {
+    attribute: Attribute,
+) -> Values<V> {
     let wanted = match N {
         2 => Type::Vec2,
         3 => Type::Vec3,
         _ => Type::Vec4,
     };
-    let (e, kind) = elements(root, buffers, index)?;
-    if kind != wanted || !allowed(&e) {
-        return Err(format!(
-            "accessor {index} is {} {}, expected {} of {expected}",
-            component_name(e.component, e.normalized),
-            type_name(kind),
-            type_name(wanted)
-        ));
-    }
+    let (e, _) = checked(
+        root,
+        buffers,
+        index,
+        |e, kind| kind == wanted && attribute.accepts(e),
+        format_args!("{} of {}", type_name(wanted), attribute.expected()),
+    )?;
     Ok(e.floats::<N>().into_iter().map(V::from).collect())
 }
 
 /// Reads a POSITION accessor: VEC3 of float, or (KHR_mesh_quantization) of byte or short,
 /// signed or not, normalized or not — the node's transform dequantizes.
-pub fn read_positions(
-    root: &json::Root,
-    buffers: &Buffers,
-    index: usize,
-) -> Result<Vec<Vec3>, String> {
-    read_vectors::<3, _>(
-        root,
-        buffers,
-        index,
-        |e| e.component != ComponentType::U32,
-        "float, or byte or short (KHR_mesh_quantization)",
-    )
+pub fn read_positions(root: &json::Root, buffers: &Buffers, index: usize) -> Values<Vec3> {
+    read_vectors::<3, _>(root, buffers, index, Attribute::Position)
 }
 
 /// Reads a NORMAL accessor: VEC3 of float, or (KHR_mesh_quantization) of normalized byte or
 /// short.
-pub fn read_normals(
-    root: &json::Root,
-    buffers: &Buffers,
-    index: usize,
-) -> Result<Vec<Vec3>, String> {
-    read_vectors::<3, _>(
-        root,
-        buffers,
-        index,
-        float_or_snorm,
-        "float, or normalized byte or short (KHR_mesh_quantization)",
-    )
-}
-
-/// Whether a normal or tangent accessor's components are float or (KHR_mesh_quantization)
-/// normalized signed byte or short.
-fn float_or_snorm(e: &Elements) -> bool {
-    match e.component {
-        ComponentType::F32 => true,
-        ComponentType::I8 | ComponentType::I16 => e.normalized,
-        _ => false,
-    }
+pub fn read_normals(root: &json::Root, buffers: &Buffers, index: usize) -> Values<Vec3> {
+    read_vectors::<3, _>(root, buffers, index, Attribute::Direction)
 }
 
 /// Reads a TANGENT accessor: VEC4 (xyz and the handedness w) of float, or
 /// (KHR_mesh_quantization) of normalized byte or short.
-pub fn read_tangents(
-    root: &json::Root,
-    buffers: &Buffers,
-    index: usize,
-) -> Result<Vec<Vec4>, String> {
-    read_vectors::<4, _>(
-        root,
-        buffers,
-        index,
-        float_or_snorm,
-        "float, or normalized byte or short (KHR_mesh_quantization)",
-    )
-}
-
-/// Whether a texture-coordinate or colour accessor's components are float or normalized
-/// unsigned byte or short, as glTF allows.
-fn float_or_unorm(e: &Elements) -> bool {
-    match e.component {
-        ComponentType::F32 => true,
-        ComponentType::U8 | ComponentType::U16 => e.normalized,
-        _ => false,
-    }
+pub fn read_tangents(root: &json::Root, buffers: &Buffers, index: usize) -> Values<Vec4> {
+    read_vectors::<4, _>(root, buffers, index, Attribute::Direction)
 }
 
 /// Reads a TEXCOORD accessor: VEC2 of float, or normalized unsigned byte or short, or
 /// (KHR_mesh_quantization) byte or short, signed or not, normalized or not.
-pub fn read_texcoords(
-    root: &json::Root,
-    buffers: &Buffers,
-    index: usize,
-) -> Result<Vec<Vec2>, String> {
-    read_vectors::<2, _>(
-        root,
-        buffers,
-        index,
-        |e| e.component != ComponentType::U32,
-        "float, or byte or short",
-    )
+pub fn read_texcoords(root: &json::Root, buffers: &Buffers, index: usize) -> Values<Vec2> {
+    read_vectors::<2, _>(root, buffers, index, Attribute::Texcoord)
 }
 
 /// Reads a COLOR accessor as linear RGB and, for VEC4, its alpha: VEC3 or VEC4 of float, or
@@ -401,15 +397,18 @@ pub fn read_colors(
     buffers: &Buffers,
     index: usize,
 ) -> Result<(Vec<Vec3>, Option<Vec<f32>>), String> {
-    let (e, kind) = elements(root, buffers, index)?;
-    if !matches!(kind, Type::Vec3 | Type::Vec4) || !float_or_unorm(&e) {
-        return Err(format!(
-            "accessor {index} is {} {}, expected VEC3 or VEC4 of float or normalized unsigned \
-             byte/short",
-            component_name(e.component, e.normalized),
-            type_name(kind)
-        ));
-    }
+    let float_or_unorm = |e: &Elements| match e.component {
+        ComponentType::F32 => true,
+        ComponentType::U8 | ComponentType::U16 => e.normalized,
+        _ => false,
+    };
+    let (e, kind) = checked(
+        root,
+        buffers,
+        index,
+        |e, kind| matches!(kind, Type::Vec3 | Type::Vec4) && float_or_unorm(e),
+        "VEC3 or VEC4 of float or normalized unsigned byte/short",
+    )?;
     if kind == Type::Vec3 {
         return Ok((
             e.floats::<3>().into_iter().map(Vec3::from_array).collect(),
@@ -422,23 +421,20 @@ pub fn read_colors(
 }
 
 /// Reads an index accessor: SCALAR of unsigned byte, short or int.
-pub fn read_indices(
-    root: &json::Root,
-    buffers: &Buffers,
-    index: usize,
-) -> Result<Vec<u32>, String> {
-    let (e, kind) = elements(root, buffers, index)?;
-    let valid = matches!(
-        e.component,
-        ComponentType::U8 | ComponentType::U16 | ComponentType::U32
-    );
-    if kind != Type::Scalar || !valid {
-        return Err(format!(
-            "accessor {index} is {} {}, expected SCALAR of unsigned byte, short or int",
-            component_name(e.component, e.normalized),
-            type_name(kind)
-        ));
-    }
+pub fn read_indices(root: &json::Root, buffers: &Buffers, index: usize) -> Values<u32> {
+    let (e, _) = checked(
+        root,
+        buffers,
+        index,
+        |e, kind| {
+            kind == Type::Scalar
+                && matches!(
+                    e.component,
+                    ComponentType::U8 | ComponentType::U16 | ComponentType::U32
+                )
+        },
+        "SCALAR of unsigned byte, short or int",
+    )?;
     let mut out = Vec::with_capacity(e.count);
     e.for_each(|element| {
         let value = match *element {
@@ -453,19 +449,14 @@ pub fn read_indices(
 }
 
 /// Reads an animation sampler's input: SCALAR float key times.
-pub fn read_scalars(
-    root: &json::Root,
-    buffers: &Buffers,
-    index: usize,
-) -> Result<Vec<f32>, String> {
-    let (e, kind) = elements(root, buffers, index)?;
-    if kind != Type::Scalar || e.component != ComponentType::F32 {
-        return Err(format!(
-            "accessor {index} is {} {}, expected float SCALAR",
-            component_name(e.component, e.normalized),
-            type_name(kind)
-        ));
-    }
+pub fn read_scalars(root: &json::Root, buffers: &Buffers, index: usize) -> Values<f32> {
+    let (e, _) = checked(
+        root,
+        buffers,
+        index,
+        |e, kind| kind == Type::Scalar && e.component == ComponentType::F32,
+        "float SCALAR",
+    )?;
     Ok(e.floats::<1>().into_iter().map(|[v]| v).collect())
 }
 
@@ -476,27 +467,30 @@ pub fn read_keyframes(
     buffers: &Buffers,
     index: usize,
     expected: Type,
-) -> Result<Vec<[f32; 4]>, String> {
-    let (e, kind) = elements(root, buffers, index)?;
-    let component_ok = e.component == ComponentType::F32
-        || (expected == Type::Vec4
-            && e.normalized
-            && matches!(
-                e.component,
-                ComponentType::I8 | ComponentType::U8 | ComponentType::I16 | ComponentType::U16
-            ));
-    if kind != expected || !component_ok {
-        return Err(format!(
-            "accessor {index} is {} {}, expected {} of float{}",
-            component_name(e.component, e.normalized),
-            type_name(kind),
+) -> Values<[f32; 4]> {
+    let component_ok = |e: &Elements| {
+        e.component == ComponentType::F32
+            || (expected == Type::Vec4
+                && e.normalized
+                && matches!(
+                    e.component,
+                    ComponentType::I8 | ComponentType::U8 | ComponentType::I16 | ComponentType::U16
+                ))
+    };
+    let (e, _) = checked(
+        root,
+        buffers,
+        index,
+        |e, kind| kind == expected && component_ok(e),
+        format_args!(
+            "{} of float{}",
             type_name(expected),
             if expected == Type::Vec4 {
                 " or normalized byte/short"
             } else {
                 ""
             }
-        ));
-    }
+        ),
+    )?;
     Ok(e.floats::<4>())
 }
