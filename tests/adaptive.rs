@@ -18,7 +18,7 @@ use raio::material::Material;
 use raio::sampler::SamplePattern;
 use raio::scene::{Scene, Sphere};
 
-use common::{mixed_scene, perspective_camera, point_light, quad, raio};
+use common::{assert_refused, assert_success, mixed_scene, perspective_camera, point_light, quad};
 
 const W: u32 = 90;
 const H: u32 = 70;
@@ -253,25 +253,30 @@ fn the_scene_file_and_the_command_line_set_it_and_bad_values_are_refused() {
         let text = format!(
             "[render]\nwidth = 40\nheight = 30\n{render}\n[[sphere]]\ncenter = [0, 0, -5]\nradius = 1\n"
         );
-        std::fs::write(d.join(name), text).unwrap();
+        common::write(d, name, text);
         name
     };
     let run = |args: &[&str]| {
         let mut all = vec!["render"];
         all.extend(args);
         all.extend(["-o", "out.png"]);
-        let out = raio(&all, d);
-        (
-            out.status.success(),
-            String::from_utf8_lossy(&out.stderr).into_owned(),
-        )
+        common::raio(&all, d)
     };
-    let (ok, said) = run(&[scene("s1.toml", "spp = 4\nadaptive = 0.3")]);
-    assert!(ok, "{said}");
-    assert!(said.contains("(adaptive, threshold 0.3)"), "{said}");
-    let (ok, said) = run(&[scene("s2.toml", "spp = 4"), "--adaptive", "0.1"]);
-    assert!(ok, "{said}");
-    assert!(said.contains("(adaptive, threshold 0.1)"), "{said}");
+    for (args, said) in [
+        (
+            vec![scene("s1.toml", "spp = 4\nadaptive = 0.3")],
+            "(adaptive, threshold 0.3)",
+        ),
+        (
+            vec![scene("s2.toml", "spp = 4"), "--adaptive", "0.1"],
+            "(adaptive, threshold 0.1)",
+        ),
+    ] {
+        let out = run(&args);
+        assert_success(&out, &format!("{args:?}"));
+        let stderr = common::stderr(&out);
+        assert!(stderr.contains(said), "{stderr}");
+    }
     for (args, message) in [
         (
             vec![scene("s3.toml", "spp = 4\nadaptive = -1")],
@@ -294,9 +299,6 @@ fn the_scene_file_and_the_command_line_set_it_and_bad_values_are_refused() {
             "needs at least 2 samples per pixel",
         ),
     ] {
-        let (ok, said) = run(&args);
-        assert!(!ok, "{args:?} was accepted");
-        assert!(said.contains(message), "{args:?}: {said}");
-        assert!(!said.contains("panicked"), "{said}");
+        assert_refused(&run(&args), &[message], &format!("{args:?}"));
     }
 }

@@ -12,7 +12,7 @@ use base64::Engine;
 use glam::{Quat, Vec3};
 use raio::scene::Scene;
 
-use common::{assert_success, raio};
+use common::{assert_refused, assert_success, raio, rendered};
 
 /// Little-endian bytes of floats.
 fn bytes(values: &[f32]) -> Vec<u8> {
@@ -198,8 +198,7 @@ fn frame(dir: &Path, scene: &Path, time: &str, name: &str) -> Vec<u8> {
     let args = [
         "render", scene, "--time", time, "--width", "96", "--height", "72", "--quiet", "-o", name,
     ];
-    assert_success(&raio(&args, dir), name);
-    std::fs::read(dir.join(name)).unwrap()
+    rendered(&args, dir)
 }
 
 #[test]
@@ -257,17 +256,16 @@ fn frames_render_only_what_is_missing() {
         "render", scene, "--time", "0.125", "--width", "64", "--height", "48", "--quiet", "-o",
         "t.png",
     ];
-    assert_success(&raio(&single, d), "--time");
-    assert_eq!(std::fs::read(d.join("t.png")).unwrap(), first[1]);
+    assert_eq!(rendered(&single, d), first[1]);
     std::fs::remove_file(d.join(&names[2])).unwrap();
     let out = raio(&args, d);
     assert_success(&out, "rerun");
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stderr = common::stderr(&out);
     assert!(
         stderr.contains("1 frames") && stderr.contains("3 already there"),
         "{stderr}"
     );
     assert_eq!(std::fs::read(d.join(&names[2])).unwrap(), first[2]);
     let out = raio(&["render", scene, "--frames", "0..1", "-o", "plain.png"], d);
-    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("run of #"));
+    assert_refused(&out, &["run of #"], "--frames without a run of #");
 }

@@ -15,7 +15,7 @@ use raio::light::area::{AreaLight, AreaSampling, AreaShape, Emission};
 use raio::light::{Attenuation, Light, LightKind};
 use raio::scene::{Plane, Scene};
 
-use common::{lambert, point_light, quad, raio};
+use common::{assert_refused, lambert, point_light, quad, raio, rendered, write};
 
 /// A white Lambert floor at y = 0 lit by `lights` with inverse-square falloff and no ambient,
 /// plus `meshes` (occluders, material 0).
@@ -288,21 +288,13 @@ radiance = 4
 #[test]
 fn light_samples_from_the_scene_or_the_command_line_and_the_same_bytes_on_any_thread_count() {
     let dir = tempfile::tempdir().unwrap();
-    let write = |name: &str, text: &str| {
-        let path = dir.path().join(name);
-        std::fs::write(&path, text).unwrap();
-        path
-    };
-    write("default.toml", AREA_SCENE);
+    write(dir.path(), "default.toml", AREA_SCENE);
     write(
+        dir.path(),
         "nine.toml",
-        &AREA_SCENE.replace("radiance = 4", "radiance = 4\nsamples = 9"),
+        AREA_SCENE.replace("radiance = 4", "radiance = 4\nsamples = 9"),
     );
-    let render = |args: &[&str]| {
-        let out = raio(args, dir.path());
-        common::assert_success(&out, &args.join(" "));
-        std::fs::read(dir.path().join(args[3])).unwrap()
-    };
+    let render = |args: &[&str]| rendered(args, dir.path());
     let stated = render(&["render", "nine.toml", "-o", "a.png", "--threads", "1"]);
     let flag = render(&[
         "render",
@@ -350,24 +342,18 @@ fn bad_area_lights_are_refused_by_name() {
         ("radiance = 4", "radiance = -1", "`radiance` must be ≥ 0"),
     ];
     for (from, to, message) in cases {
-        let text = AREA_SCENE.replace(from, to);
-        std::fs::write(dir.path().join("bad.toml"), &text).unwrap();
+        write(dir.path(), "bad.toml", AREA_SCENE.replace(from, to));
         let out = raio(&["render", "bad.toml", "-o", "x.png"], dir.path());
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success(), "{to}: accepted");
-        assert!(
-            err.contains("bad.toml") && err.contains(message),
-            "{to}: {err}"
-        );
+        assert_refused(&out, &["bad.toml", message], to);
         assert!(!dir.path().join("x.png").exists());
     }
     let text = AREA_SCENE.replace("type = \"rect\"", "type = \"point\"");
-    std::fs::write(dir.path().join("bad.toml"), text).unwrap();
+    write(dir.path(), "bad.toml", text);
     let out = raio(&["render", "bad.toml", "-o", "x.png"], dir.path());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("`axis1` has no effect here"));
+    assert_refused(&out, &["`axis1` has no effect here"], "point light");
     let out = raio(
         &["render", "--light-samples", "0", "-o", "x.png"],
         dir.path(),
     );
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--light-samples 0"));
+    assert_refused(&out, &["--light-samples 0"], "--light-samples 0");
 }

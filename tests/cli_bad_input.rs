@@ -5,9 +5,9 @@
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
 use common::gltf_files::{TRIANGLE, embedded, glb, triangle_bin, triangle_glb, triangle_json};
+use common::{file_names, raio, write};
 
 /// Writes `files` into a fresh folder, runs `raio render <first file> -o out.png <extra>` there
 /// and checks the failure: exit code 1, the file named, every word of `words` in the message,
@@ -27,17 +27,13 @@ fn refused_option(files: &[(&str, Vec<u8>)], extra: &[&str], words: &[&str]) {
 fn refused_naming(files: &[(&str, Vec<u8>)], extra: &[&str], words: &[&str], names_file: bool) {
     let dir = tempfile::tempdir().unwrap();
     for (name, bytes) in files {
-        std::fs::write(dir.path().join(name), bytes).unwrap();
+        write(dir.path(), name, bytes);
     }
     let scene = files[0].0;
     let mut args = vec!["render", scene, "-o", "out.png", "--quiet"];
     args.extend_from_slice(extra);
-    let out = Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args(&args)
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let out = raio(&args, dir.path());
+    let stderr = common::stderr(&out);
     assert_eq!(
         out.status.code(),
         Some(1),
@@ -55,9 +51,8 @@ fn refused_naming(files: &[(&str, Vec<u8>)], extra: &[&str], words: &[&str], nam
             "{scene}: the message does not mention '{word}': {stderr}"
         );
     }
-    let left: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+    let left: Vec<_> = file_names(dir.path())
+        .into_iter()
         .filter(|n| !files.iter().any(|(f, _)| f == n))
         .collect();
     assert!(left.is_empty(), "{scene}: files left behind: {left:?}");
@@ -118,13 +113,9 @@ fn missing_scene_and_buffer_files() {
     );
     // The scene file itself missing: the only file "written" is an unrelated one.
     let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args(["render", "nowhere.glb", "-o", "out.png"])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
+    let out = raio(&["render", "nowhere.glb", "-o", "out.png"], dir.path());
     assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("nowhere.glb"));
+    common::assert_refused(&out, &["nowhere.glb"], "a missing scene");
     assert!(!dir.path().join("out.png").exists());
 }
 
@@ -226,15 +217,8 @@ fn unknown_formats() {
         &["unknown scene format"],
     );
     let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args(["render", "-o", "image.jpg"])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
+    let out = raio(&["render", "-o", "image.jpg"], dir.path());
     assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("image.jpg"));
-    assert!(
-        std::fs::read_dir(dir.path()).unwrap().next().is_none(),
-        "nothing written"
-    );
+    common::assert_refused(&out, &["image.jpg"], "a .jpg output");
+    assert!(file_names(dir.path()).is_empty(), "nothing written");
 }

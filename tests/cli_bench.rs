@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::raio;
+use common::{assert_refused, assert_success, raio, words, write};
 
 /// The rows of error.csv as (section, setting, fields by column name).
 fn csv_rows(text: &str) -> Vec<std::collections::HashMap<String, String>> {
@@ -30,35 +30,13 @@ fn number(row: &std::collections::HashMap<String, String>, key: &str) -> f64 {
 #[test]
 fn bench_error_writes_the_table_csv_and_plot() {
     let dir = tempfile::tempdir().unwrap();
-    let args = [
-        "bench",
-        "error",
-        "--width",
-        "96",
-        "--height",
-        "54",
-        "--reference-spp",
-        "64",
-        "--max-spp",
-        "16",
-        "--row-spp",
-        "2",
-        "--f64-rays",
-        "3000",
-        "--reps",
-        "2",
-        "--out-dir",
-        "out",
-        "--quiet",
-    ];
-    let out = raio(&args, dir.path());
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "exit {:?}\nstderr: {}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
+    let args = words(
+        "bench error --width 96 --height 54 --reference-spp 64 --max-spp 16 --row-spp 2 \
+         --f64-rays 3000 --reps 2 --out-dir out --quiet",
     );
+    let out = raio(&args, dir.path());
+    assert_success(&out, "bench error");
+    let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("section") && stdout.contains("mean_flip"),
         "{stdout}"
@@ -173,30 +151,14 @@ fn sample_count_rows(
     ratio: f64,
 ) {
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/soft_shadows.toml");
-    let mut args = vec![
-        "bench",
-        "error",
-        scene,
-        "--width",
-        "64",
-        "--height",
-        "36",
-        "--reference-spp",
-        "64",
-        "--row-spp",
-        "2",
-        "--sections",
-        section,
-        "--out-dir",
-        "out",
-        "--quiet",
-    ];
+    let mut args = vec!["bench", "error", scene, "--sections", section];
+    args.extend(words(
+        "--width 64 --height 36 --reference-spp 64 --row-spp 2 --out-dir out --quiet",
+    ));
     args.extend_from_slice(extra);
-    let out = raio(&args, dir);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    assert_success(
+        &raio(&args, dir),
+        &format!("bench error --sections {section}"),
     );
     let folder = dir.join("out");
     let rows = csv_rows(&std::fs::read_to_string(folder.join("error.csv")).unwrap());
@@ -231,8 +193,7 @@ fn bench_error_light_rows_vary_the_area_light_samples() {
     sample_count_rows(dir.path(), "lights", &[], "area-light samples", 0.7);
     // The built-in scene has no area light: refused before anything is rendered.
     let out = raio(&["bench", "error", "--sections", "lights"], dir.path());
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("no area light"));
+    assert_refused(&out, &["no area light"], "lights without an area light");
     assert!(!dir.path().join("bench-error").exists());
 }
 
@@ -243,22 +204,22 @@ fn bench_error_environment_rows_vary_the_environment_samples() {
     // The scene's soft shadows keep some noise of their own at 2 spp.
     sample_count_rows(dir.path(), "environment", &sky, "environment samples", 0.9);
     let out = raio(&["bench", "error", "--sections", "environment"], dir.path());
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("no environment"));
+    assert_refused(&out, &["no environment"], "environment without one");
     assert!(!dir.path().join("bench-error").exists());
 }
 
 #[test]
 fn bench_error_rejects_bad_input() {
     let dir = tempfile::tempdir().unwrap();
-    let out = raio(&["bench", "error", "--max-spp", "0"], dir.path());
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("at least 1"));
-    let out = raio(&["bench", "error", "missing.toml"], dir.path());
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.toml"));
-    let out = raio(&["bench", "error", "--sections", "nonsense"], dir.path());
-    assert!(!out.status.success());
+    for (args, said) in [
+        (["--max-spp", "0"].as_slice(), ["at least 1"].as_slice()),
+        (&["missing.toml"], &["missing.toml"]),
+        (&["--sections", "nonsense"], &[]),
+    ] {
+        let mut all = vec!["bench", "error"];
+        all.extend(args);
+        assert_refused(&raio(&all, dir.path()), said, &all.join(" "));
+    }
     assert!(
         !dir.path().join("bench-error").exists(),
         "no output on error"
@@ -268,11 +229,11 @@ fn bench_error_rejects_bad_input() {
 #[test]
 fn bench_rays_reports_hits_bvh_bytes_and_peak_memory() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(
-        dir.path().join("quad.toml"),
+    write(
+        dir.path(),
+        "quad.toml",
         "[[mesh]]\nshape = \"quad\"\nscale = 2.0\n",
-    )
-    .unwrap();
+    );
     // Four rays towards −Z: two through the 2 × 2 quad at z = 0, two beside it.
     let origins = [
         [0.0f32, 0.0, 5.0],
@@ -289,7 +250,7 @@ fn bench_rays_reports_hits_bvh_bytes_and_peak_memory() {
             bytes.extend_from_slice(&c.to_le_bytes());
         }
     }
-    std::fs::write(dir.path().join("rays.bin"), bytes).unwrap();
+    write(dir.path(), "rays.bin", bytes);
     let out = raio(
         &[
             "bench",
@@ -304,7 +265,7 @@ fn bench_rays_reports_hits_bvh_bytes_and_peak_memory() {
         ],
         dir.path(),
     );
-    common::assert_success(&out, "bench rays");
+    assert_success(&out, "bench rays");
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["hits"], 2, "{json}");
     // The build is timed three times like the ray pass: the median, and the cold first build.
@@ -325,32 +286,31 @@ fn bench_rays_reports_hits_bvh_bytes_and_peak_memory() {
 #[test]
 fn bench_rays_runs_with_malloc_asked_for_huge_pages_unless_told_not_to() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("quad.toml"), "[[mesh]]\nshape = \"quad\"\n").unwrap();
+    write(dir.path(), "quad.toml", "[[mesh]]\nshape = \"quad\"\n");
     let mut bytes = 1u32.to_le_bytes().to_vec();
     for c in [0.0f32, 0.0, 5.0, 0.0, 0.0, -1.0] {
         bytes.extend_from_slice(&c.to_le_bytes());
     }
-    std::fs::write(dir.path().join("one ray.bin"), bytes).unwrap();
+    write(dir.path(), "one ray.bin", bytes);
     let huge_pages = |env: &[(&str, &str)]| {
-        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_raio"));
+        let args = [
+            "bench",
+            "rays",
+            "--mesh",
+            "quad.toml",
+            "--rays",
+            "one ray.bin",
+            "--reps",
+            "1",
+            "--json",
+        ];
+        let mut command = common::cli::command(&args, dir.path());
         command
-            .args([
-                "bench",
-                "rays",
-                "--mesh",
-                "quad.toml",
-                "--rays",
-                "one ray.bin",
-            ])
-            .args(["--reps", "1", "--json"])
-            .current_dir(dir.path())
             .env_remove("GLIBC_TUNABLES")
-            .env_remove("RAIO_HUGE_PAGES");
-        for (key, value) in env {
-            command.env(key, value);
-        }
+            .env_remove("RAIO_HUGE_PAGES")
+            .envs(env.iter().copied());
         let out = command.output().unwrap();
-        common::assert_success(&out, "bench rays");
+        assert_success(&out, "bench rays");
         let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(json["hits"], 1, "the second run kept the arguments: {json}");
         json["huge_pages"].as_bool().unwrap()

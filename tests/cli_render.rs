@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{assert_success, raio};
+use common::{assert_refused, assert_success, raio, rendered, words};
 
 #[test]
 fn no_arguments_render_the_default_scene_to_raio_png() {
@@ -22,7 +22,7 @@ fn no_arguments_render_the_default_scene_to_raio_png() {
         differing > 1000,
         "the default scene should not be one flat colour"
     );
-    let summary = String::from_utf8_lossy(&out.stderr);
+    let summary = common::stderr(&out);
     assert!(
         summary.contains("192x108 px") && summary.contains("Mrays/s"),
         "summary: {summary}"
@@ -54,8 +54,7 @@ fn the_image_bytes_do_not_depend_on_the_thread_count() {
                 "--quiet",
             ];
             args.extend(extra);
-            assert_success(&raio(&args, dir.path()), "render");
-            files.push(std::fs::read(dir.path().join(&name)).unwrap());
+            files.push(rendered(&args, dir.path()));
         }
         assert!(
             files[0] == files[1],
@@ -68,8 +67,7 @@ fn the_image_bytes_do_not_depend_on_the_thread_count() {
         "render", "-o", "seed.png", "--spp", "4", "--seed", "9", "--width", "240", "--height",
         "135", "--quiet",
     ];
-    assert_success(&raio(&args, dir.path()), "render");
-    assert!(std::fs::read(dir.path().join("seed.png")).unwrap() != images[0]);
+    assert!(rendered(&args, dir.path()) != images[0]);
 }
 
 #[test]
@@ -98,11 +96,7 @@ fn every_shared_scene_renders_at_320x240() {
             dir.path(),
         );
         if !out.status.success() {
-            failures.push(format!(
-                "{}: {}",
-                scene.display(),
-                String::from_utf8_lossy(&out.stderr)
-            ));
+            failures.push(format!("{}: {}", scene.display(), common::stderr(&out)));
             continue;
         }
         let image = image::open(&output).unwrap().to_rgb8();
@@ -126,18 +120,7 @@ fn every_shared_scene_renders_at_320x240() {
 #[test]
 fn crop_renders_a_window_and_aov_writes_depth_and_normals() {
     let dir = tempfile::tempdir().unwrap();
-    let args = [
-        "render",
-        "-o",
-        "crop.png",
-        "--width",
-        "200",
-        "--height",
-        "100",
-        "--crop",
-        "0.25,0.75,0,0.5",
-        "--quiet",
-    ];
+    let args = words("render -o crop.png --width 200 --height 100 --crop 0.25,0.75,0,0.5 --quiet");
     assert_success(&raio(&args, dir.path()), "crop");
     let image = image::open(dir.path().join("crop.png")).unwrap();
     assert_eq!((image.width(), image.height()), (100, 50));
@@ -177,6 +160,6 @@ fn crop_renders_a_window_and_aov_writes_depth_and_normals() {
     assert!(depths.iter().any(|d| d.is_infinite()), "the sky is at +inf");
 
     let out = raio(&["render", "-o", "aov.png", "--aov"], dir.path());
-    assert!(!out.status.success(), "--aov with a PNG output is refused");
+    assert_refused(&out, &[], "--aov with a PNG output");
     assert!(!dir.path().join("aov.png").exists());
 }

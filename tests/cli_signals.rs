@@ -3,14 +3,16 @@
 //! file exists, which a process killed outright would leave).
 #![cfg(unix)]
 
+mod common;
+
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+use common::file_names;
+
 fn start(args: &[&str], cwd: &Path) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args(args)
-        .current_dir(cwd)
+    common::cli::command(args, cwd)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -23,13 +25,6 @@ fn signal(child: &Child, name: &str) {
         .status()
         .expect("run kill");
     assert!(status.success());
-}
-
-fn entries(dir: &Path) -> Vec<String> {
-    std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect()
 }
 
 /// A large EXR with its layers: long enough to render and to write that both can be caught.
@@ -61,9 +56,9 @@ fn a_signal_while_tracing_leaves_nothing() {
             "SIG{name}: the render finished anyway"
         );
         assert!(
-            entries(dir.path()).is_empty(),
+            file_names(dir.path()).is_empty(),
             "SIG{name}: {:?}",
-            entries(dir.path())
+            file_names(dir.path())
         );
     }
 }
@@ -78,7 +73,10 @@ fn a_signal_while_writing_removes_the_temporary_file() {
     let deadline = Instant::now() + Duration::from_secs(60);
     let mut caught = false;
     while Instant::now() < deadline {
-        if entries(dir.path()).iter().any(|n| n.contains(".partial")) {
+        if file_names(dir.path())
+            .iter()
+            .any(|n| n.contains(".partial"))
+        {
             signal(&child, "TERM");
             caught = true;
             break;
@@ -92,10 +90,10 @@ fn a_signal_while_writing_removes_the_temporary_file() {
     assert!(
         caught,
         "never saw the temporary file: {:?}",
-        entries(dir.path())
+        file_names(dir.path())
     );
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    let left = entries(dir.path());
+    let stderr = common::stderr(&out);
+    let left = file_names(dir.path());
     // Either the signal came in time (nothing is left) or the write had just finished (the
     // complete image, and no temporary file).
     assert!(

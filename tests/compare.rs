@@ -8,7 +8,6 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::view::ProjectionKind;
@@ -22,6 +21,8 @@ use raio::measure::image_metrics::image_difference;
 use raio::raster::{Method, RasterOptions};
 use raio::scene::PrimRef;
 use raio::scene::{Scene, builtin};
+
+use common::{assert_refused, assert_success, raio, words};
 
 const WIDTH: u32 = 160;
 const HEIGHT: u32 = 120;
@@ -301,28 +302,9 @@ fn flip_and_psnr_see_a_difference_and_none_between_equal_images() {
 #[test]
 fn raio_compare_writes_three_images_and_the_json_metrics() {
     let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args([
-            "compare",
-            "--width",
-            "96",
-            "--height",
-            "54",
-            "--spp",
-            "2",
-            "--json",
-            "--quiet",
-            "--out-dir",
-            "cmp",
-        ])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let args = words("compare --width 96 --height 54 --spp 2 --json --quiet --out-dir cmp");
+    let out = raio(&args, dir.path());
+    assert_success(&out, "compare");
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
     for key in [
         "pixels",
@@ -341,43 +323,16 @@ fn raio_compare_writes_three_images_and_the_json_metrics() {
         assert_eq!((image.width(), image.height()), (96, 54), "{name}");
     }
     // `raio raster` takes render's options and writes its image.
-    let out = Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args([
-            "raster",
-            "--width",
-            "64",
-            "--height",
-            "36",
-            "-o",
-            "r.png",
-            "--projection",
-            "cabinet",
-            "--cull-back-faces",
-        ])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let summary = String::from_utf8_lossy(&out.stderr);
+    let args =
+        words("raster --width 64 --height 36 -o r.png --projection cabinet --cull-back-faces");
+    let out = raio(&args, dir.path());
+    assert_success(&out, "raster");
+    let summary = common::stderr(&out);
     assert!(
         summary.contains("back faces removed") && summary.contains("segments"),
         "{summary}"
     );
     assert!(dir.path().join("r.png").exists());
-    let out = Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args([
-            "raster",
-            "--projection",
-            "isometric:elevation=3",
-            "-o",
-            "x.png",
-        ])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
+    let args = words("raster --projection isometric:elevation=3 -o x.png");
+    assert_refused(&raio(&args, dir.path()), &[], "isometric:elevation=3");
 }

@@ -15,7 +15,7 @@ use raio::material::Material;
 use raio::sampler::PixelFilter;
 use raio::scene::Scene;
 
-use common::{perspective_camera, quad, raio};
+use common::{assert_refused, assert_success, perspective_camera, quad, raio, rendered, write};
 
 const SIZE: u32 = 100;
 const FOV_DEG: f32 = 40.0;
@@ -163,21 +163,18 @@ intensity = 8
 #[test]
 fn the_lens_comes_from_the_scene_or_the_command_line_and_bad_lenses_are_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let write = |name: &str, text: &str| std::fs::write(dir.path().join(name), text).unwrap();
-    write("lens.toml", DOF_SCENE);
-    write("pinhole.toml", &DOF_SCENE.replace("aperture = 0.3\n", ""));
+    let d = dir.path();
+    write(d, "lens.toml", DOF_SCENE);
+    write(d, "pinhole.toml", DOF_SCENE.replace("aperture = 0.3\n", ""));
     write(
+        d,
         "focal.toml",
-        &DOF_SCENE.replace(
+        DOF_SCENE.replace(
             "aperture = 0.3",
             "aperture = 0.3\nfocal_point = [1.5, 0.5, -3]",
         ),
     );
-    let render = |args: &[&str]| {
-        let out = raio(args, dir.path());
-        common::assert_success(&out, &args.join(" "));
-        std::fs::read(dir.path().join(args[3])).unwrap()
-    };
+    let render = |args: &[&str]| rendered(args, dir.path());
     let spp = ["--spp", "4"];
     let scene_lens = render(&["render", "lens.toml", "-o", "a.png", spp[0], spp[1]]);
     // The target is √36.25 from the eye along the view: the default focus.
@@ -201,8 +198,8 @@ fn the_lens_comes_from_the_scene_or_the_command_line_and_bad_lenses_are_refused(
     assert_ne!(scene_lens, focal, "focused on the far sphere");
     // The rasterizer has no lens: it says so and draws the pinhole image's visibility.
     let out = raio(&["raster", "lens.toml", "-o", "r.png"], dir.path());
-    assert!(out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("pinhole"));
+    assert_success(&out, "raster lens.toml");
+    assert!(common::stderr(&out).contains("pinhole"));
 
     for (text, message) in [
         (
@@ -225,13 +222,9 @@ fn the_lens_comes_from_the_scene_or_the_command_line_and_bad_lenses_are_refused(
             "`aperture` has no effect here",
         ),
     ] {
-        write("bad.toml", &text);
+        write(d, "bad.toml", text);
         let out = raio(&["render", "bad.toml", "-o", "x.png"], dir.path());
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            !out.status.success() && err.contains("bad.toml") && err.contains(message),
-            "{message}: {err}"
-        );
+        assert_refused(&out, &["bad.toml", message], message);
     }
     let out = raio(
         &[
@@ -244,7 +237,7 @@ fn the_lens_comes_from_the_scene_or_the_command_line_and_bad_lenses_are_refused(
         ],
         dir.path(),
     );
-    assert!(String::from_utf8_lossy(&out.stderr).contains("give --aperture too"));
+    assert_refused(&out, &["give --aperture too"], "--focus-distance alone");
     let out = raio(
         &[
             "render",
@@ -258,6 +251,6 @@ fn the_lens_comes_from_the_scene_or_the_command_line_and_bad_lenses_are_refused(
         ],
         dir.path(),
     );
-    assert!(String::from_utf8_lossy(&out.stderr).contains("needs a perspective camera"));
+    assert_refused(&out, &["needs a perspective camera"], "--aperture on top");
     assert!(!dir.path().join("x.png").exists());
 }

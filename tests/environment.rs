@@ -22,7 +22,7 @@ use raio::light::environment::{Environment, EnvironmentRadiance, RadianceMap};
 use raio::material::{Dielectric, Material};
 use raio::scene::{Mesh, Plane, Scene, Sphere};
 
-use common::{lambert, perspective_camera, quad, raio};
+use common::{lambert, perspective_camera, quad, raio, write};
 
 const SKY: Vec3 = Vec3::new(0.3, 0.5, 0.7);
 
@@ -359,16 +359,17 @@ fn maps_load_from_hdr_and_exr_and_the_options_are_checked() {
     let dir = tempfile::tempdir().unwrap();
     write_map(dir.path(), "sky.exr");
     write_map(dir.path(), "sky.hdr");
-    let write = |name: &str, text: &str| std::fs::write(dir.path().join(name), text).unwrap();
-    write("plain.toml", ENV_SCENE);
+    let d = dir.path();
+    write(d, "plain.toml", ENV_SCENE);
     write(
+        d,
         "exr.toml",
-        &format!("{ENV_SCENE}\n[environment]\nfile = \"sky.exr\"\n"),
+        format!("{ENV_SCENE}\n[environment]\nfile = \"sky.exr\"\n"),
     );
     let exr_out = dir.path().join("exr.exr");
     let out = raio(&["render", "exr.toml", "-o", "exr.exr"], dir.path());
     common::assert_success(&out, "exr.toml");
-    assert!(String::from_utf8_lossy(&out.stderr).contains("environment "));
+    assert!(common::stderr(&out).contains("environment "));
     // The camera looks along −Z, at the map's centre: texel (8, 4) = (0.5, 0.25, 0.0625).
     let film = read_exr_centre(&exr_out);
     assert!(
@@ -411,15 +412,11 @@ fn maps_load_from_hdr_and_exr_and_the_options_are_checked() {
         ("[environment]\nsamples = 0\n", "samples must be 1 to 4096"),
         ("[environment]\nfile = \"../sky.exr\"\n", "'..'"),
     ] {
-        write("bad.toml", &format!("{ENV_SCENE}\n{table}"));
+        write(d, "bad.toml", format!("{ENV_SCENE}\n{table}"));
         let out = raio(&["render", "bad.toml", "-o", "x.png"], dir.path());
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            !out.status.success() && err.contains("bad.toml") && err.contains(message),
-            "{table}: {err}"
-        );
+        common::assert_refused(&out, &["bad.toml", message], table);
     }
-    std::fs::write(dir.path().join("broken.exr"), b"not an exr").unwrap();
+    write(d, "broken.exr", "not an exr");
     for (args, message) in [
         (
             vec!["--environment", "broken.exr"],
@@ -437,12 +434,7 @@ fn maps_load_from_hdr_and_exr_and_the_options_are_checked() {
     ] {
         let mut all = vec!["render", "plain.toml", "-o", "x.png"];
         all.extend(args.iter());
-        let out = raio(&all, dir.path());
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            !out.status.success() && err.contains(message),
-            "{args:?}: {err}"
-        );
+        common::assert_refused(&raio(&all, dir.path()), &[message], &format!("{args:?}"));
     }
     assert!(!dir.path().join("x.png").exists());
 }

@@ -155,12 +155,7 @@ fn a_damaged_draco_stream_is_an_error_naming_the_extension() {
             &["render", file.to_str().unwrap(), "-o", "out.png"],
             dir.path(),
         );
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success(), "{name}: rendered");
-        assert!(
-            stderr.contains(message) && stderr.contains(&format!("{name}.glb")),
-            "{name}: {stderr}"
-        );
+        common::assert_refused(&out, &[message, &format!("{name}.glb")], name);
         assert!(
             !dir.path().join("out.png").exists(),
             "{name}: half-written output"

@@ -7,7 +7,6 @@
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
 use glam::{DMat4, DVec2, DVec3, Vec3};
 use raio::camera::Camera;
@@ -16,6 +15,8 @@ use raio::camera::projection::{Projection, isometric_elevation};
 use raio::camera::view::ProjectionKind;
 use raio::camera::wireframe;
 use raio::geometry::bounds::Bounds;
+
+use common::{assert_refused, assert_success, raio};
 
 /// The unit cube [0, 1]³.
 fn unit_cube() -> Bounds {
@@ -81,19 +82,16 @@ fn the_lectures_example_projects_onto_z_20_through_the_camera_pipeline() {
 fn raio_project_prints_the_lectures_answers_and_draws_the_svg() {
     let dir = tempfile::tempdir().unwrap();
     let svg = dir.path().join("wire.svg");
-    let out = Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args(["project", "scenes/lecture_wireframe.txt", "--projection"])
-        .arg("perspective:d=20")
-        .arg("--svg")
-        .arg(&svg)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let args = [
+        "project",
+        "scenes/lecture_wireframe.txt",
+        "--projection",
+        "perspective:d=20",
+        "--svg",
+        svg.to_str().unwrap(),
+    ];
+    let out = raio(&args, Path::new(env!("CARGO_MANIFEST_DIR")));
+    assert_success(&out, "project");
     let stdout = String::from_utf8(out.stdout).unwrap();
     println!("{stdout}");
     assert_eq!(
@@ -130,19 +128,9 @@ fn raio_project_prints_the_lectures_answers_and_draws_the_svg() {
     }
 
     // A bad file names itself and the line.
-    let bad = dir.path().join("bad.txt");
-    std::fs::write(&bad, "points\n1 0 0 1\nedges\n1 1 9\n").unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_raio"))
-        .arg("project")
-        .arg(&bad)
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains("bad.txt") && err.contains("line 4") && err.contains("point 9"),
-        "{err}"
-    );
+    common::write(dir.path(), "bad.txt", "points\n1 0 0 1\nedges\n1 1 9\n");
+    let out = raio(&["project", "bad.txt"], dir.path());
+    assert_refused(&out, &["bad.txt", "line 4", "point 9"], "bad.txt");
 }
 
 #[test]

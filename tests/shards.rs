@@ -7,7 +7,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{assert_success, raio};
+use common::{assert_refused, assert_success, raio};
 
 use raio::film::shard::Shard;
 
@@ -93,8 +93,11 @@ fn merged_adaptive_shards_are_byte_identical_to_one_adaptive_render() {
         ],
         d,
     );
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("belongs to another render"));
+    assert_refused(
+        &out,
+        &["belongs to another render"],
+        "a part of another threshold",
+    );
 }
 
 #[test]
@@ -130,12 +133,7 @@ fn merge_refuses_parts_that_do_not_make_one_render() {
     for (parts, message) in cases {
         let mut args = vec!["merge", "-o", "out.png"];
         args.extend(parts);
-        let out = raio(&args, d);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            !out.status.success() && stderr.contains(message),
-            "{parts:?}: {stderr}"
-        );
+        assert_refused(&raio(&args, d), &[message], &format!("{parts:?}"));
         assert!(!d.join("out.png").exists(), "{parts:?} left an output");
     }
     // A shard must be written as EXR, and K/N must make sense.
@@ -146,11 +144,7 @@ fn merge_refuses_parts_that_do_not_make_one_render() {
         ("x", "p.exr", "K/N"),
     ] {
         let out = raio(&["render", "--shard", shard, "-o", output], d);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            !out.status.success() && stderr.contains(message),
-            "{shard}: {stderr}"
-        );
+        assert_refused(&out, &[message], shard);
     }
 }
 

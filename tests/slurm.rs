@@ -9,7 +9,7 @@ use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Command, Stdio};
 
-use common::{assert_success, raio};
+use common::{assert_refused, assert_success, raio, rendered};
 
 fn cluster_up() -> bool {
     let up = Command::new("sinfo")
@@ -54,8 +54,7 @@ fn one_render(dir: &Path, output: &str) -> Vec<u8> {
     let scene = scene();
     let mut args = vec!["render", scene.as_str(), "--quiet", "-o", output];
     args.extend(RENDER);
-    assert_success(&raio(&args, dir), "one render");
-    std::fs::read(dir.join(output)).unwrap()
+    rendered(&args, dir)
 }
 
 fn ids(line: &str) -> Vec<String> {
@@ -75,17 +74,13 @@ fn an_eight_task_array_merges_into_one_render_and_a_cancelled_task_is_rerun() {
     let single = one_render(d, "single.png");
 
     // All eight shards through the array, then the merge job.
-    let args = farm("farmed.png", &["--wait"]);
-    let words: Vec<&str> = args.iter().map(String::as_str).collect();
-    let out = raio(&words, d);
+    let out = raio(&farm("farmed.png", &["--wait"]), d);
     assert_success(&out, "farm --wait");
     assert_eq!(std::fs::read(d.join("farmed.png")).unwrap(), single);
 
     // Held at submission, task 3 cancelled, the rest released: --wait names task 3.
     let args = farm("cancelled.png", &["--wait", "--sbatch-arg=--hold"]);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args(&args)
-        .current_dir(d)
+    let mut child = common::cli::command(&args, d)
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
@@ -119,11 +114,9 @@ fn an_eight_task_array_merges_into_one_render_and_a_cancelled_task_is_rerun() {
     assert!(!d.join("cancelled.png").exists());
 
     // The rerun submits only shard 3, then merges: the same image.
-    let args = farm("cancelled.png", &["--wait"]);
-    let words: Vec<&str> = args.iter().map(String::as_str).collect();
-    let out = raio(&words, d);
+    let out = raio(&farm("cancelled.png", &["--wait"]), d);
     assert_success(&out, "rerun");
-    let said = String::from_utf8_lossy(&out.stderr);
+    let said = common::stderr(&out);
     assert!(said.contains("(1 of 8 tasks: 3)"), "{said}");
     assert_eq!(std::fs::read(d.join("cancelled.png")).unwrap(), single);
 }
@@ -132,9 +125,7 @@ fn an_eight_task_array_merges_into_one_render_and_a_cancelled_task_is_rerun() {
 fn dry_run_prints_the_scripts_and_submits_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let args = farm("dry.png", &["--dry-run"]);
-    let words: Vec<&str> = args.iter().map(String::as_str).collect();
-    let out = raio(&words, d);
+    let out = raio(&farm("dry.png", &["--dry-run"]), d);
     assert_success(&out, "dry run");
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
@@ -150,7 +141,5 @@ fn dry_run_prints_the_scripts_and_submits_nothing() {
         ],
         d,
     );
-    assert!(
-        !out.status.success() && String::from_utf8_lossy(&out.stderr).contains("render options")
-    );
+    assert_refused(&out, &["render options"], "--spp zero");
 }

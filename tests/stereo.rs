@@ -16,7 +16,7 @@ use raio::job::render::render;
 use raio::raster::{RasterOptions, raster};
 use raio::scene::{Scene, Sphere};
 
-use common::{lambert, perspective_camera, point_light, raio};
+use common::{assert_refused, assert_success, lambert, perspective_camera, point_light, raio};
 
 const W: u32 = 320;
 const H: u32 = 200;
@@ -184,12 +184,7 @@ fn the_command_line_writes_each_layout_and_refuses_a_bad_one() {
     ] {
         let mut args = vec![command, "--stereo", layout, "-o", file];
         args.extend(size);
-        let out = raio(&args, dir.path());
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        assert_success(&raio(&args, dir.path()), &format!("{args:?}"));
         let path = dir.path().join(file);
         if file.ends_with(".png") {
             let image = image::open(&path).unwrap();
@@ -230,12 +225,7 @@ fn the_command_line_writes_each_layout_and_refuses_a_bad_one() {
             "perspective",
         ),
     ] {
-        let out = raio(&args, dir.path());
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            !out.status.success() && stderr.contains(message),
-            "{args:?}: {stderr}"
-        );
+        assert_refused(&raio(&args, dir.path()), &[message], &format!("{args:?}"));
     }
     assert!(!dir.path().join("pair.png").exists() && !dir.path().join("iso.png").exists());
 }

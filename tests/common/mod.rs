@@ -1,7 +1,10 @@
-//! Small scene builders shared by the integration tests.
+//! What the integration tests share: small scene builders and ray sets here, the `raio` binary's
+//! runs in `cli` (re-exported), and beside them the Appendix B reference, tiny glTF files and
+//! the benchmark knot.
 #![allow(dead_code)]
 
 pub mod appendix_b;
+pub mod cli;
 pub mod gltf_files;
 pub mod knot;
 
@@ -14,6 +17,10 @@ use raio::light::{Light, LightKind};
 use raio::material::Material;
 use raio::sampler::PixelRng;
 use raio::scene::{Mesh, Plane, Scene, Sphere};
+
+// Each test file uses some of them.
+#[allow(unused_imports)]
+pub use cli::{assert_refused, assert_success, file_names, raio, rendered, stderr, words, write};
 
 /// An icosphere with shared, bit-identical vertices: a closed, watertight mesh.
 pub fn icosphere(subdivisions: u32, radius: f32, center: Vec3) -> Mesh {
@@ -134,25 +141,6 @@ pub fn gltf_files(root: &std::path::Path) -> Vec<std::path::PathBuf> {
     }
     files.sort();
     files
-}
-
-/// Runs the `raio` binary with `args` in `cwd`.
-pub fn raio(args: &[&str], cwd: &std::path::Path) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_raio"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run raio")
-}
-
-/// Fails with the command's standard error unless it succeeded.
-pub fn assert_success(out: &std::process::Output, what: &str) {
-    assert!(
-        out.status.success(),
-        "{what}: exit {:?}\nstderr: {}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 /// Two icosphere meshes, five spheres and a ground plane.
