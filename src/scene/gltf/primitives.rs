@@ -6,7 +6,7 @@
 //! counter-clockwise. Missing normals are left to `Scene::prepare`. Morph targets and skins are
 //! ignored: the rest pose is placed by the node's own transform.
 
-use glam::{Mat3, Mat4, Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use gltf::json::{
     self,
     mesh::{Mode, Semantic},
@@ -15,6 +15,7 @@ use gltf::json::{
 
 use super::materials::{Textured, UvTransform};
 use super::{Loader, Res, accessor, tangents};
+use crate::material::MAP_KINDS;
 use crate::scene::{Instance, Mesh, Prototype};
 
 /// How a node's world matrix moves geometry.
@@ -111,6 +112,55 @@ fn mesh_of(root: &json::Root, node: usize, mesh: usize) -> Res<&json::Mesh> {
     })
 }
 
+/// One primitive's attribute table and vertex count, to look attributes up and check their
+/// lengths against POSITION's.
+struct Attributes<'p> {
+    primitive: &'p json::mesh::Primitive,
+    /// The primitive's name in messages.
+    label: &'p str,
+    /// How many vertices POSITION has.
+    vertex_count: usize,
+}
+
+impl Attributes<'_> {
+    /// The accessor of attribute `s`, if the primitive has it.
+    fn get(&self, s: Semantic) -> Option<usize> {
+        attribute(self.primitive, s)
+    }
+
+    /// An error unless attribute `what` has as many elements (`len`) as POSITION.
+    fn same_count(&self, what: &str, len: usize) -> Res<()> {
+        let (label, vertex_count) = (self.label, self.vertex_count);
+        if len == vertex_count {
+            Ok(())
+        } else {
+            Err(format!(
+                "{label}: {what} has {len} elements but POSITION has {vertex_count}"
+            ))
+        }
+    }
+}
+
+/// The accessor of attribute `s` of `primitive`, if it has it.
+fn attribute(primitive: &json::mesh::Primitive, s: Semantic) -> Option<usize> {
+    primitive
+        .attributes
+        .get(&Checked::Valid(s))
+        .map(|i| i.value())
+}
+
+/// The texture coordinates a primitive's material reads, each moved by its transform.
+struct Texcoords {
+    /// For the base-colour texture.
+    base: Option<Vec<Vec2>>,
+    /// For the emissive texture.
+    emissive: Option<Vec<Vec2>>,
+    /// The arrays of the per-hit maps, in the order of [`Mesh::map_texcoords`].
+    maps: Vec<Vec<Vec2>>,
+    /// Which of `maps` each kind of map reads (see [`Textured::maps`]).
+    of_map: [Option<usize>; MAP_KINDS],
+}
+
 impl Loader<'_> {
     /// Adds every triangle primitive of glTF mesh `mesh` as instanced by node `node`.
     pub(super) fn add_mesh(&mut self, node: usize, mesh: usize, world: Mat4) -> Res<()> {
@@ -190,7 +240,82 @@ impl Loader<'_> {
         name: String,
         placement: &Placement,
     ) -> Res<Option<Mesh>> {
-        let root = self.root;
+        let Some(mode) = self.triangle_mode(primitive, label)? else {
+            return Ok(None);
+        };
+        let Some(position_accessor) = attribute(primitive, Semantic::Positions) else {
+            self.warn(format!("{label}: no POSITION attribute, skipped"));
+            return Ok(None);
+        };
+        let positions = self.read_positions(position_accessor, label)?;
+        let attributes = Attributes {
+            primitive,
+            label,
+            vertex_count: positions.len(),
+        };
+        let normals = self.read_normals(&attributes)?;
+        let material = primitive.material.map(|m| m.value());
+        let texcoords = self.read_texcoords(&attributes, material)?;
+        let file_tangents =
+            self.read_tangents(&attributes, texcoords.of_map[0], normals.is_some())?;
+        let (colors, alphas) = self.read_colors(&attributes)?;
+        let Some(mut triangles) = self.read_triangles(&attributes, mode)? else {
+            return Ok(None);
+        };
+        let textured = Textured {
+            base: texcoords.base.is_some(),
+            emissive: texcoords.emissive.is_some(),
+            maps: texcoords.of_map,
+        };
+        let material = self.material(material, textured)?;
+
+        let positions: Vec<Vec3> = positions
+            .into_iter()
+            .map(|p| placement.world.transform_point3(p))
+            .collect();
+        let normals = self.place_normals(normals, placement, label);
+        if placement.mirrors {
+            for t in &mut triangles {
+                t.swap(1, 2);
+            }
+        }
+        let tangents = texcoords.of_map[0].map(|array| match (&file_tangents, &normals) {
+            (Some(file), Some(normals)) => tangents::from_attribute(
+                file,
+                normals,
+                &triangles,
+                Mat3::from_mat4(placement.world),
+                placement.mirrors,
+            ),
+            _ => tangents::generate(
+                &positions,
+                normals.as_deref(),
+                &texcoords.maps[array],
+                &triangles,
+            ),
+        });
+        Ok(Some(Mesh {
+            name,
+            positions,
+            triangles,
+            normals,
+            texcoords: texcoords.base,
+            emissive_texcoords: texcoords.emissive,
+            map_texcoords: texcoords.maps,
+            tangents,
+            colors,
+            alphas,
+            material,
+        }))
+    }
+
+    /// The primitive's mode when it makes triangles; `None` (with a warning) for the point and
+    /// line modes.
+    fn triangle_mode(
+        &mut self,
+        primitive: &json::mesh::Primitive,
+        label: &str,
+    ) -> Res<Option<Mode>> {
         let Checked::Valid(mode) = primitive.mode else {
             return Err(format!("{label}: invalid primitive mode"));
         };
@@ -204,17 +329,12 @@ impl Loader<'_> {
             ));
             return Ok(None);
         }
-        let attribute = |s: Semantic| {
-            primitive
-                .attributes
-                .get(&Checked::Valid(s))
-                .map(|i| i.value())
-        };
-        let Some(position_accessor) = attribute(Semantic::Positions) else {
-            self.warn(format!("{label}: no POSITION attribute, skipped"));
-            return Ok(None);
-        };
-        let positions = accessor::read_positions(root, &self.buffers, position_accessor)
+        Ok(Some(mode))
+    }
+
+    /// POSITION, from accessor `a`, every vertex finite.
+    fn read_positions(&self, a: usize, label: &str) -> Res<Vec<Vec3>> {
+        let positions = accessor::read_positions(self.root, &self.buffers, a)
             .map_err(|e| format!("{label}: POSITION: {e}"))?;
         if let Some((i, p)) = first_non_finite(&positions, |p| p.is_finite()) {
             return Err(format!(
@@ -222,34 +342,35 @@ impl Loader<'_> {
                 p.x, p.y, p.z
             ));
         }
-        let vertex_count = positions.len();
-        let same_count = |what: &str, len: usize| {
-            if len == vertex_count {
-                Ok(())
-            } else {
-                Err(format!(
-                    "{label}: {what} has {len} elements but POSITION has {vertex_count}"
-                ))
-            }
-        };
+        Ok(positions)
+    }
 
-        let normals = match attribute(Semantic::Normals) {
-            Some(a) => {
-                let normals = accessor::read_normals(root, &self.buffers, a)
-                    .map_err(|e| format!("{label}: NORMAL: {e}"))?;
-                same_count("NORMAL", normals.len())?;
-                if let Some((i, n)) = first_non_finite(&normals, |n| n.is_finite()) {
-                    return Err(format!(
-                        "{label}: the NORMAL of vertex {i} is not finite ({}, {}, {})",
-                        n.x, n.y, n.z
-                    ));
-                }
-                Some(normals)
-            }
-            None => None,
+    /// NORMAL, if the primitive has it: one finite normal a vertex.
+    fn read_normals(&self, attributes: &Attributes) -> Res<Option<Vec<Vec3>>> {
+        let label = attributes.label;
+        let Some(a) = attributes.get(Semantic::Normals) else {
+            return Ok(None);
         };
+        let normals = accessor::read_normals(self.root, &self.buffers, a)
+            .map_err(|e| format!("{label}: NORMAL: {e}"))?;
+        attributes.same_count("NORMAL", normals.len())?;
+        if let Some((i, n)) = first_non_finite(&normals, |n| n.is_finite()) {
+            return Err(format!(
+                "{label}: the NORMAL of vertex {i} is not finite ({}, {}, {})",
+                n.x, n.y, n.z
+            ));
+        }
+        Ok(Some(normals))
+    }
 
-        let material = primitive.material.map(|m| m.value());
+    /// The TEXCOORD sets glTF material `material` reads: for its base-colour and emissive
+    /// textures and its per-hit maps.
+    fn read_texcoords(
+        &mut self,
+        attributes: &Attributes,
+        material: Option<usize>,
+    ) -> Res<Texcoords> {
+        let label = attributes.label;
         let sets = (
             self.base_color_texcoord(material)
                 .map_err(|e| format!("{label}: base-colour texture: {e}"))?,
@@ -258,77 +379,115 @@ impl Loader<'_> {
         );
         let map_sets = self.map_texcoords(
             material,
-            |set| attribute(Semantic::TexCoords(set)).is_some(),
+            |set| attributes.get(Semantic::TexCoords(set)).is_some(),
             label,
         )?;
-        let mut read_texcoords =
-            |set: Option<(u32, UvTransform)>, what: &str| -> Res<Option<Vec<Vec2>>> {
-                let Some((set, transform)) = set else {
-                    return Ok(None);
-                };
-                let Some(a) = attribute(Semantic::TexCoords(set)) else {
-                    self.warn(format!(
-                        "{label}: its {what} texture uses TEXCOORD_{set}, which the primitive \
-                     lacks: the texture is not applied"
-                    ));
-                    return Ok(None);
-                };
-                let uv = accessor::read_texcoords(root, &self.buffers, a)
-                    .map_err(|e| format!("{label}: TEXCOORD_{set}: {e}"))?;
-                same_count(&format!("TEXCOORD_{set}"), uv.len())?;
-                if let Some((i, _)) = first_non_finite(&uv, |v| v.is_finite()) {
-                    return Err(format!(
-                        "{label}: TEXCOORD_{set} of vertex {i} is not finite"
-                    ));
-                }
-                if transform == UvTransform::IDENTITY {
-                    return Ok(Some(uv));
-                }
-                Ok(Some(uv.into_iter().map(|t| transform.apply(t)).collect()))
-            };
-        let texcoords = read_texcoords(sets.0, "base-colour")?;
-        let emissive_texcoords = read_texcoords(sets.1, "emissive")?;
-        let mut map_texcoords = Vec::with_capacity(map_sets.arrays.len());
+        let base = self.read_texcoord_set(attributes, sets.0, "base-colour")?;
+        let emissive = self.read_texcoord_set(attributes, sets.1, "emissive")?;
+        let mut maps = Vec::with_capacity(map_sets.arrays.len());
         for &array in &map_sets.arrays {
             // The primitive has every set in `arrays`.
-            map_texcoords.push(read_texcoords(Some(array), "map")?.unwrap_or_default());
+            maps.push(
+                self.read_texcoord_set(attributes, Some(array), "map")?
+                    .unwrap_or_default(),
+            );
         }
-        let file_tangents = match (map_sets.of_map[0], attribute(Semantic::Tangents)) {
+        Ok(Texcoords {
+            base,
+            emissive,
+            maps,
+            of_map: map_sets.of_map,
+        })
+    }
+
+    /// TEXCOORD set `set` moved by its transform, for the `what` texture; `None` (with a
+    /// warning) when the primitive lacks the set.
+    fn read_texcoord_set(
+        &mut self,
+        attributes: &Attributes,
+        set: Option<(u32, UvTransform)>,
+        what: &str,
+    ) -> Res<Option<Vec<Vec2>>> {
+        let label = attributes.label;
+        let Some((set, transform)) = set else {
+            return Ok(None);
+        };
+        let Some(a) = attributes.get(Semantic::TexCoords(set)) else {
+            self.warn(format!(
+                "{label}: its {what} texture uses TEXCOORD_{set}, which the primitive \
+                 lacks: the texture is not applied"
+            ));
+            return Ok(None);
+        };
+        let uv = accessor::read_texcoords(self.root, &self.buffers, a)
+            .map_err(|e| format!("{label}: TEXCOORD_{set}: {e}"))?;
+        attributes.same_count(&format!("TEXCOORD_{set}"), uv.len())?;
+        if let Some((i, _)) = first_non_finite(&uv, |v| v.is_finite()) {
+            return Err(format!(
+                "{label}: TEXCOORD_{set} of vertex {i} is not finite"
+            ));
+        }
+        if transform == UvTransform::IDENTITY {
+            return Ok(Some(uv));
+        }
+        Ok(Some(uv.into_iter().map(|t| transform.apply(t)).collect()))
+    }
+
+    /// TANGENT, when a normal map reads `normal_map`'s array and the primitive has NORMAL
+    /// (`has_normals`) and TANGENT.
+    fn read_tangents(
+        &self,
+        attributes: &Attributes,
+        normal_map: Option<usize>,
+        has_normals: bool,
+    ) -> Res<Option<Vec<Vec4>>> {
+        let label = attributes.label;
+        match (normal_map, attributes.get(Semantic::Tangents)) {
             // glTF 2.0 §3.7.2.1: without NORMAL the faces are flat and TANGENT is ignored.
-            (Some(_), Some(a)) if normals.is_some() => {
-                let tangents = accessor::read_tangents(root, &self.buffers, a)
+            (Some(_), Some(a)) if has_normals => {
+                let tangents = accessor::read_tangents(self.root, &self.buffers, a)
                     .map_err(|e| format!("{label}: TANGENT: {e}"))?;
-                same_count("TANGENT", tangents.len())?;
+                attributes.same_count("TANGENT", tangents.len())?;
                 if let Some((i, _)) = first_non_finite(&tangents, |t| t.is_finite()) {
                     return Err(format!("{label}: the TANGENT of vertex {i} is not finite"));
                 }
-                Some(tangents)
+                Ok(Some(tangents))
             }
-            _ => None,
-        };
+            _ => Ok(None),
+        }
+    }
 
-        let (colors, alphas) = match attribute(Semantic::Colors(0)) {
-            Some(a) => {
-                let (colors, alphas) = accessor::read_colors(root, &self.buffers, a)
-                    .map_err(|e| format!("{label}: COLOR_0: {e}"))?;
-                same_count("COLOR_0", colors.len())?;
-                if let Some((i, _)) = first_non_finite(&colors, |c| c.is_finite()) {
-                    return Err(format!("{label}: COLOR_0 of vertex {i} is not finite"));
-                }
-                if let Some((i, _)) =
-                    first_non_finite(alphas.as_deref().unwrap_or(&[]), |a| a.is_finite())
-                {
-                    return Err(format!(
-                        "{label}: the alpha of COLOR_0 of vertex {i} is not finite"
-                    ));
-                }
-                (Some(colors), alphas)
-            }
-            None => (None, None),
+    /// COLOR_0 and, for a VEC4 accessor, its alpha, if the primitive has it; every value finite.
+    fn read_colors(&self, attributes: &Attributes) -> Res<(Option<Vec<Vec3>>, Option<Vec<f32>>)> {
+        let label = attributes.label;
+        let Some(a) = attributes.get(Semantic::Colors(0)) else {
+            return Ok((None, None));
         };
+        let (colors, alphas) = accessor::read_colors(self.root, &self.buffers, a)
+            .map_err(|e| format!("{label}: COLOR_0: {e}"))?;
+        attributes.same_count("COLOR_0", colors.len())?;
+        if let Some((i, _)) = first_non_finite(&colors, |c| c.is_finite()) {
+            return Err(format!("{label}: COLOR_0 of vertex {i} is not finite"));
+        }
+        if let Some((i, _)) = first_non_finite(alphas.as_deref().unwrap_or(&[]), |a| a.is_finite())
+        {
+            return Err(format!(
+                "{label}: the alpha of COLOR_0 of vertex {i} is not finite"
+            ));
+        }
+        Ok((Some(colors), alphas))
+    }
 
-        let indices = match primitive.indices {
-            Some(a) => accessor::read_indices(root, &self.buffers, a.value())
+    /// The triangles of the primitive's indices (or of its vertices in order, without indices)
+    /// in mode `mode`, each vertex checked to exist; `None` (with a warning) when there are none.
+    fn read_triangles(
+        &mut self,
+        attributes: &Attributes,
+        mode: Mode,
+    ) -> Res<Option<Vec<[u32; 3]>>> {
+        let (label, vertex_count) = (attributes.label, attributes.vertex_count);
+        let indices = match attributes.primitive.indices {
+            Some(a) => accessor::read_indices(self.root, &self.buffers, a.value())
                 .map_err(|e| format!("{label}: indices: {e}"))?,
             None => {
                 let n = u32::try_from(vertex_count)
@@ -336,7 +495,7 @@ impl Loader<'_> {
                 (0..n).collect()
             }
         };
-        let Some(mut triangles) = assemble(mode, &indices) else {
+        let Some(triangles) = assemble(mode, &indices) else {
             return Ok(None);
         };
         for (t, triangle) in triangles.iter().enumerate() {
@@ -351,18 +510,18 @@ impl Loader<'_> {
             self.warn(format!("{label}: no triangles, skipped"));
             return Ok(None);
         }
-        let textured = Textured {
-            base: texcoords.is_some(),
-            emissive: emissive_texcoords.is_some(),
-            maps: map_sets.of_map,
-        };
-        let material = self.material(material, textured)?;
+        Ok(Some(triangles))
+    }
 
-        let positions: Vec<Vec3> = positions
-            .into_iter()
-            .map(|p| placement.world.transform_point3(p))
-            .collect();
-        let normals = match (normals, placement.normal) {
+    /// `normals` moved by `placement`'s inverse transpose and renormalised; `None` (shaded
+    /// flat, with a warning when some normal has zero length) when that fails.
+    fn place_normals(
+        &mut self,
+        normals: Option<Vec<Vec3>>,
+        placement: &Placement,
+        label: &str,
+    ) -> Option<Vec<Vec3>> {
+        match (normals, placement.normal) {
             (Some(normals), Some(m)) => {
                 let moved: Option<Vec<Vec3>> = normals
                     .into_iter()
@@ -377,40 +536,7 @@ impl Loader<'_> {
             }
             // A singular matrix flattens the geometry; the primitive is shaded flat.
             _ => None,
-        };
-        if placement.mirrors {
-            for t in &mut triangles {
-                t.swap(1, 2);
-            }
         }
-        let tangents = map_sets.of_map[0].map(|array| match (&file_tangents, &normals) {
-            (Some(file), Some(normals)) => tangents::from_attribute(
-                file,
-                normals,
-                &triangles,
-                Mat3::from_mat4(placement.world),
-                placement.mirrors,
-            ),
-            _ => tangents::generate(
-                &positions,
-                normals.as_deref(),
-                &map_texcoords[array],
-                &triangles,
-            ),
-        });
-        Ok(Some(Mesh {
-            name,
-            positions,
-            triangles,
-            normals,
-            texcoords,
-            emissive_texcoords,
-            map_texcoords,
-            tangents,
-            colors,
-            alphas,
-            material,
-        }))
     }
 }
 
