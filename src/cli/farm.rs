@@ -84,8 +84,60 @@ fn absolute(path: &Path) -> Result<PathBuf> {
         .with_context(|| format!("{}: cannot resolve the path", path.display()))
 }
 
+/// What one `raio farm slurm` run submits, worked out before anything is written.
+struct Plan {
+    work: Work,
+    /// The image or the frame-name template, absolute.
+    output: PathBuf,
+    /// The render's fingerprint, which a finished shard records.
+    fingerprint: String,
+    /// Every task of the work.
+    all: Vec<Task>,
+    /// The tasks whose outputs are missing (or from another render).
+    missing: Vec<Task>,
+    /// The folder of the scripts, and its folder of logs.
+    farm: PathBuf,
+    logs: PathBuf,
+    /// The job array's script, and the merge job's (shards only).
+    array: String,
+    merge: Option<String>,
+    /// The missing tasks' indices as sbatch's --array list.
+    list: String,
+    /// The job array's sbatch arguments.
+    array_cmd: Vec<String>,
+}
+
+impl Plan {
+    /// The path of log file `name`.
+    fn log(&self, name: &str) -> String {
+        self.logs.join(name).display().to_string()
+    }
+}
+
+/// The job ids that one run submitted.
+struct Jobs {
+    array: Option<String>,
+    merge: Option<String>,
+}
+
+/// `raio farm slurm`: plans the tasks, writes the scripts and submits them, and waits with
+/// `--wait`.
 fn slurm(args: &SlurmArgs) -> Result<()> {
-    let work = match (args.shards, args.frames) {
+    let plan = plan(args)?;
+    if args.dry_run {
+        print_dry_run(&plan);
+        return Ok(());
+    }
+    let jobs = submit(args, &plan)?;
+    if !announce(&plan, &jobs) || !args.wait {
+        return Ok(());
+    }
+    wait(&plan, jobs)
+}
+
+/// The shards or frames that `args` ask for.
+fn work(args: &SlurmArgs) -> Result<Work> {
+    Ok(match (args.shards, args.frames) {
         (Some(count), None) if (1..=raio::film::shard::MAX_SHARDS).contains(&count) => {
             Work::Shards { count }
         }
@@ -105,7 +157,13 @@ fn slurm(args: &SlurmArgs) -> Result<()> {
             }
         }
         _ => bail!("say what to farm: --shards N (one still) or --frames A..B (an animation)"),
-    };
+    })
+}
+
+/// Checks the work, the render options and the scene, and works out the tasks still missing,
+/// the scripts and the job array's sbatch command.
+fn plan(args: &SlurmArgs) -> Result<Plan> {
+    let work = work(args)?;
     let scene = absolute(&args.scene)?;
     let output = absolute(&args.output)?;
     let raio = std::env::current_exe().context("cannot find the raio executable")?;
@@ -139,80 +197,99 @@ fn slurm(args: &SlurmArgs) -> Result<()> {
     let fingerprint = fingerprint(&job);
 
     let all = tasks(&work, &output);
-    let missing: Vec<&Task> = all
+    let missing: Vec<Task> = all
         .iter()
         .filter(|t| !is_done(&work, t, &fingerprint))
+        .cloned()
         .collect();
     let mut render_words = vec![scene.display().to_string()];
     render_words.extend(args.render.iter().cloned());
     let farm = farm_dir(&output);
     let logs = farm.join("logs");
-    let missing_tasks: Vec<Task> = missing.iter().map(|t| (*t).clone()).collect();
-    let array = array_script(&raio, &render_words, &missing_tasks);
+    let array = array_script(&raio, &render_words, &missing);
     let merge = matches!(work, Work::Shards { .. }).then(|| merge_script(&raio, &all, &output));
     let indices: Vec<u32> = missing.iter().map(|t| t.index).collect();
     let list = array_list(&indices);
-    let log = |name: &str| logs.join(name).display().to_string();
     let mut array_cmd: Vec<String> = vec![
         "--parsable".into(),
         format!("--array={list}"),
         "--job-name=raio".into(),
-        format!("--output={}", log("raio-%A_%a.out")),
+        format!("--output={}", logs.join("raio-%A_%a.out").display()),
     ];
     array_cmd.extend(args.sbatch_args.iter().cloned());
     array_cmd.push(farm.join("array.sh").display().to_string());
+    Ok(Plan {
+        work,
+        output,
+        fingerprint,
+        all,
+        missing,
+        farm,
+        logs,
+        array,
+        merge,
+        list,
+        array_cmd,
+    })
+}
 
-    if args.dry_run {
-        println!(
-            "# {} of {} tasks to run; scripts in {}",
-            missing.len(),
-            all.len(),
-            farm.display()
-        );
-        println!("# --- array.sh ---\n{array}");
-        if let Some(merge) = &merge {
-            println!("# --- merge.sh ---\n{merge}");
-        }
-        if !missing.is_empty() {
-            println!("sbatch {}", array_cmd.join(" "));
-        }
-        if merge.is_some() {
-            println!(
-                "sbatch --parsable --dependency=afterok:<array job> --job-name=raio-merge --output={} {}",
-                log("raio-merge-%j.out"),
-                farm.join("merge.sh").display()
-            );
-        }
-        return Ok(());
+/// `--dry-run`: prints the scripts and the sbatch commands instead of submitting.
+fn print_dry_run(plan: &Plan) {
+    println!(
+        "# {} of {} tasks to run; scripts in {}",
+        plan.missing.len(),
+        plan.all.len(),
+        plan.farm.display()
+    );
+    println!("# --- array.sh ---\n{}", plan.array);
+    if let Some(merge) = &plan.merge {
+        println!("# --- merge.sh ---\n{merge}");
     }
+    if !plan.missing.is_empty() {
+        println!("sbatch {}", plan.array_cmd.join(" "));
+    }
+    if plan.merge.is_some() {
+        println!(
+            "sbatch --parsable --dependency=afterok:<array job> --job-name=raio-merge --output={} {}",
+            plan.log("raio-merge-%j.out"),
+            plan.farm.join("merge.sh").display()
+        );
+    }
+}
+
+/// Writes script `name` into the farm folder `farm`; returns its path.
+fn write_script(farm: &Path, name: &str, text: &str) -> Result<PathBuf> {
+    let path = farm.join(name);
+    std::fs::write(&path, text).with_context(|| format!("{}: cannot write", path.display()))?;
+    Ok(path)
+}
+
+/// Writes each script and submits it: the job array if any task is missing, then the merge job
+/// (shards only) after it.
+fn submit(args: &SlurmArgs, plan: &Plan) -> Result<Jobs> {
     if Command::new("sbatch").arg("--version").output().is_err() {
         bail!(
             "sbatch not found: run raio farm slurm on a Slurm cluster's login node (or --dry-run)"
         );
     }
-    std::fs::create_dir_all(&logs)
-        .with_context(|| format!("{}: cannot create the folder", logs.display()))?;
-    let write = |name: &str, text: &str| -> Result<PathBuf> {
-        let path = farm.join(name);
-        std::fs::write(&path, text).with_context(|| format!("{}: cannot write", path.display()))?;
-        Ok(path)
-    };
-    let array_job = if missing.is_empty() {
+    std::fs::create_dir_all(&plan.logs)
+        .with_context(|| format!("{}: cannot create the folder", plan.logs.display()))?;
+    let array = if plan.missing.is_empty() {
         None
     } else {
-        write("array.sh", &array)?;
-        Some(sbatch(&array_cmd)?)
+        write_script(&plan.farm, "array.sh", &plan.array)?;
+        Some(sbatch(&plan.array_cmd)?)
     };
-    let merge_job = match &merge {
+    let merge = match &plan.merge {
         Some(text) => {
-            let script = write("merge.sh", text)?;
+            let script = write_script(&plan.farm, "merge.sh", text)?;
             let mut cmd = vec!["--parsable".to_string()];
-            if let Some(id) = &array_job {
+            if let Some(id) = &array {
                 cmd.push(format!("--dependency=afterok:{id}"));
             }
             cmd.extend([
                 "--job-name=raio-merge".to_string(),
-                format!("--output={}", log("raio-merge-%j.out")),
+                format!("--output={}", plan.log("raio-merge-%j.out")),
             ]);
             cmd.extend(args.sbatch_args.iter().cloned());
             cmd.push(script.display().to_string());
@@ -220,61 +297,67 @@ fn slurm(args: &SlurmArgs) -> Result<()> {
         }
         None => None,
     };
-    match (&array_job, &merge_job) {
+    Ok(Jobs { array, merge })
+}
+
+/// Says what was submitted; false when nothing was (every frame is done).
+fn announce(plan: &Plan, jobs: &Jobs) -> bool {
+    let (missing, all, list) = (plan.missing.len(), plan.all.len(), &plan.list);
+    match (&jobs.array, &jobs.merge) {
         (Some(a), Some(m)) => eprintln!(
-            "raio farm: submitted array job {a} ({} of {} tasks: {list}) and merge job {m} after it",
-            missing.len(),
-            all.len()
+            "raio farm: submitted array job {a} ({missing} of {all} tasks: {list}) and merge job {m} after it"
         ),
-        (Some(a), None) => eprintln!(
-            "raio farm: submitted array job {a} ({} of {} tasks: {list})",
-            missing.len(),
-            all.len()
-        ),
+        (Some(a), None) => {
+            eprintln!("raio farm: submitted array job {a} ({missing} of {all} tasks: {list})")
+        }
         (None, Some(m)) => eprintln!("raio farm: every shard is done; submitted merge job {m}"),
         (None, None) => {
             eprintln!("raio farm: every frame is done; nothing to submit");
-            return Ok(());
+            return false;
         }
     }
-    if !args.wait {
-        return Ok(());
-    }
+    true
+}
+
+/// `--wait`: waits for the job array, then the merge job; an error names the tasks that failed
+/// (cancelling the merge job) or a merge that wrote nothing.
+fn wait(plan: &Plan, jobs: Jobs) -> Result<()> {
     // First the array; the merge job can only start (or never will) once it is over.
-    if let Some(a) = &array_job {
+    if let Some(a) = &jobs.array {
         while queued(a)? {
             std::thread::sleep(Duration::from_millis(500));
         }
     }
-    let failed: Vec<u32> = missing
+    let failed: Vec<u32> = plan
+        .missing
         .iter()
-        .filter(|t| !is_done(&work, t, &fingerprint))
+        .filter(|t| !is_done(&plan.work, t, &plan.fingerprint))
         .map(|t| t.index)
         .collect();
     if !failed.is_empty() {
-        if let Some(m) = &merge_job {
+        if let Some(m) = &jobs.merge {
             let _ = Command::new("scancel").arg(m).status();
         }
         bail!(
             "array tasks {} failed or were cancelled (logs in {}); run the same command again to render only those",
             array_list(&failed),
-            logs.display()
+            plan.logs.display()
         );
     }
-    if let Some(m) = &merge_job {
+    if let Some(m) = &jobs.merge {
         while queued(m)? {
             std::thread::sleep(Duration::from_millis(500));
         }
     }
-    if merge.is_some() && !output.exists() {
+    if plan.merge.is_some() && !plan.output.exists() {
         bail!(
             "the merge job {} did not write {} (log in {})",
-            merge_job.unwrap_or_default(),
-            output.display(),
-            logs.display()
+            jobs.merge.unwrap_or_default(),
+            plan.output.display(),
+            plan.logs.display()
         );
     }
-    eprintln!("raio farm: done -> {}", output.display());
+    eprintln!("raio farm: done -> {}", plan.output.display());
     Ok(())
 }
 
