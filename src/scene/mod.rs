@@ -264,7 +264,20 @@ impl Scene {
     /// Checks every number and index the renderer relies on; the message says what is wrong.
     pub fn validate(&self) -> std::result::Result<(), String> {
         let nmat = self.materials.len();
-        let finite3 = |v: Vec3| v.is_finite();
+        self.validate_instances()?;
+        let prototype_meshes = self.prototypes.iter().flat_map(|p| &p.meshes);
+        for mesh in self.meshes.iter().chain(prototype_meshes) {
+            validate_mesh(mesh, nmat)?;
+        }
+        self.validate_shapes()?;
+        for m in &self.materials {
+            validate_material(m, self.textures.len())?;
+        }
+        self.validate_lights_cameras_settings()
+    }
+
+    /// The instances' prototypes and transforms, and the primitive count, which must fit a u32.
+    fn validate_instances(&self) -> std::result::Result<(), String> {
         for (i, instance) in self.instances.iter().enumerate() {
             if instance.prototype >= self.prototypes.len() {
                 return Err(format!("instance {i} uses a missing prototype"));
@@ -282,72 +295,12 @@ impl Scene {
                 u32::MAX - 1
             ));
         }
-        let prototype_meshes = self.prototypes.iter().flat_map(|p| &p.meshes);
-        for mesh in self.meshes.iter().chain(prototype_meshes) {
-            if mesh.material >= nmat {
-                return Err(format!("mesh '{}' uses a missing material", mesh.name));
-            }
-            if let Some(i) = mesh.positions.iter().position(|p| !finite3(*p)) {
-                return Err(format!(
-                    "mesh '{}': vertex {i} has a non-finite position {:?}",
-                    mesh.name, mesh.positions[i]
-                ));
-            }
-            let nv = mesh.positions.len();
-            for (t, tri) in mesh.triangles.iter().enumerate() {
-                if let Some(&i) = tri.iter().find(|&&i| i as usize >= nv) {
-                    return Err(format!(
-                        "mesh '{}': triangle {t} uses vertex {i}, but there are only {nv} vertices",
-                        mesh.name
-                    ));
-                }
-            }
-            let attribute_ok = |len: usize| len == nv;
-            if let Some(n) = &mesh.normals
-                && (!attribute_ok(n.len()) || n.iter().any(|v| !finite3(*v)))
-            {
-                return Err(format!(
-                    "mesh '{}': normals are missing or not finite",
-                    mesh.name
-                ));
-            }
-            let bad_uvs =
-                |uv: &[Vec2]| !attribute_ok(uv.len()) || uv.iter().any(|v| !v.is_finite());
-            let bad_uv = |uv: &Option<Vec<Vec2>>| uv.as_deref().is_some_and(bad_uvs);
-            if bad_uv(&mesh.texcoords)
-                || bad_uv(&mesh.emissive_texcoords)
-                || mesh.map_texcoords.iter().any(|uv| bad_uvs(uv))
-            {
-                return Err(format!(
-                    "mesh '{}': texture coordinates are missing or not finite",
-                    mesh.name
-                ));
-            }
-            if let Some(t) = &mesh.tangents
-                && (t.len() != mesh.triangles.len() || t.iter().flatten().any(|v| !v.is_finite()))
-            {
-                return Err(format!(
-                    "mesh '{}': tangents are missing or not finite",
-                    mesh.name
-                ));
-            }
-            if let Some(c) = &mesh.colors
-                && (!attribute_ok(c.len()) || c.iter().any(|v| !finite3(*v)))
-            {
-                return Err(format!(
-                    "mesh '{}': vertex colours are missing or not finite",
-                    mesh.name
-                ));
-            }
-            if let Some(a) = &mesh.alphas
-                && (!attribute_ok(a.len()) || a.iter().any(|v| !v.is_finite()))
-            {
-                return Err(format!(
-                    "mesh '{}': vertex alphas are missing or not finite",
-                    mesh.name
-                ));
-            }
-        }
+        Ok(())
+    }
+
+    /// The spheres, the curved shapes and the planes: finite, sized, with a material.
+    fn validate_shapes(&self) -> std::result::Result<(), String> {
+        let nmat = self.materials.len();
         for (i, s) in self.spheres.iter().enumerate() {
             if s.material >= nmat || !finite3(s.center) || !(s.radius.is_finite() && s.radius > 0.0)
             {
@@ -376,59 +329,11 @@ impl Scene {
                 ));
             }
         }
-        for m in &self.materials {
-            let values = [m.ambient, m.diffuse, m.specular, m.reflectivity];
-            if values.iter().any(|v| !finite3(*v)) || !m.shininess.is_finite() {
-                return Err(format!(
-                    "material '{}' has a non-finite coefficient",
-                    m.name
-                ));
-            }
-            if let Some(g) = m.gltf() {
-                let unit = |x: f32| (0.0..=1.0).contains(&x);
-                let valid = [g.base_color, g.specular_color, g.emission]
-                    .iter()
-                    .all(|v| finite3(*v) && v.min_element() >= 0.0)
-                    && [g.metallic, g.roughness, g.specular, g.transmission]
-                        .into_iter()
-                        .all(unit)
-                    && g.ior.is_finite()
-                    && g.ior >= 1.0
-                    && g.emissive_texture.is_none_or(|t| t < self.textures.len())
-                    && g.maps.all().all(|map| map.texture < self.textures.len())
-                    && [g.maps.normal, g.maps.occlusion]
-                        .iter()
-                        .flatten()
-                        .all(|(_, factor)| factor.is_finite());
-                if !valid {
-                    return Err(format!(
-                        "material '{}': a glTF material needs finite colours ≥ 0, metallic, \
-                         roughness, specular and transmission in [0, 1], ior ≥ 1, finite map \
-                         scales and existing textures",
-                        m.name
-                    ));
-                }
-            }
-            if let Some(glass) = &m.dielectric {
-                let unit = |v: Vec3| v.is_finite() && v.cmpge(Vec3::ZERO).all();
-                let valid = glass.ior.is_finite()
-                    && glass.ior > 0.0
-                    && unit(glass.transmission)
-                    && glass.transmission.max_element() <= 1.0
-                    && unit(glass.absorption);
-                if !valid {
-                    return Err(format!(
-                        "material '{}': a transparent material needs ior > 0, transmission in [0, 1] and absorption ≥ 0",
-                        m.name
-                    ));
-                }
-            }
-            if m.base_color_texture
-                .is_some_and(|t| t >= self.textures.len())
-            {
-                return Err(format!("material '{}' uses a missing texture", m.name));
-            }
-        }
+        Ok(())
+    }
+
+    /// The lights, the cameras and the background and ambient colours: finite.
+    fn validate_lights_cameras_settings(&self) -> std::result::Result<(), String> {
         for l in &self.lights {
             if !finite3(l.position) || !finite3(l.direction) || !finite3(l.intensity) {
                 return Err(format!("light '{}' has a non-finite value", l.name));
@@ -503,4 +408,133 @@ impl Scene {
     pub fn triangle_count(&self) -> usize {
         self.meshes.iter().map(|m| m.triangles.len()).sum()
     }
+}
+
+/// Whether every component of `v` is finite.
+fn finite3(v: Vec3) -> bool {
+    v.is_finite()
+}
+
+/// One mesh (of the scene or of a prototype): its material among `nmat`, finite positions,
+/// triangles over existing vertices, and every attribute one value a vertex (tangents one a
+/// triangle), finite.
+fn validate_mesh(mesh: &Mesh, nmat: usize) -> std::result::Result<(), String> {
+    if mesh.material >= nmat {
+        return Err(format!("mesh '{}' uses a missing material", mesh.name));
+    }
+    if let Some(i) = mesh.positions.iter().position(|p| !finite3(*p)) {
+        return Err(format!(
+            "mesh '{}': vertex {i} has a non-finite position {:?}",
+            mesh.name, mesh.positions[i]
+        ));
+    }
+    let nv = mesh.positions.len();
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        if let Some(&i) = tri.iter().find(|&&i| i as usize >= nv) {
+            return Err(format!(
+                "mesh '{}': triangle {t} uses vertex {i}, but there are only {nv} vertices",
+                mesh.name
+            ));
+        }
+    }
+    let attribute_ok = |len: usize| len == nv;
+    if let Some(n) = &mesh.normals
+        && (!attribute_ok(n.len()) || n.iter().any(|v| !finite3(*v)))
+    {
+        return Err(format!(
+            "mesh '{}': normals are missing or not finite",
+            mesh.name
+        ));
+    }
+    let bad_uvs = |uv: &[Vec2]| !attribute_ok(uv.len()) || uv.iter().any(|v| !v.is_finite());
+    let bad_uv = |uv: &Option<Vec<Vec2>>| uv.as_deref().is_some_and(bad_uvs);
+    if bad_uv(&mesh.texcoords)
+        || bad_uv(&mesh.emissive_texcoords)
+        || mesh.map_texcoords.iter().any(|uv| bad_uvs(uv))
+    {
+        return Err(format!(
+            "mesh '{}': texture coordinates are missing or not finite",
+            mesh.name
+        ));
+    }
+    if let Some(t) = &mesh.tangents
+        && (t.len() != mesh.triangles.len() || t.iter().flatten().any(|v| !v.is_finite()))
+    {
+        return Err(format!(
+            "mesh '{}': tangents are missing or not finite",
+            mesh.name
+        ));
+    }
+    if let Some(c) = &mesh.colors
+        && (!attribute_ok(c.len()) || c.iter().any(|v| !finite3(*v)))
+    {
+        return Err(format!(
+            "mesh '{}': vertex colours are missing or not finite",
+            mesh.name
+        ));
+    }
+    if let Some(a) = &mesh.alphas
+        && (!attribute_ok(a.len()) || a.iter().any(|v| !v.is_finite()))
+    {
+        return Err(format!(
+            "mesh '{}': vertex alphas are missing or not finite",
+            mesh.name
+        ));
+    }
+    Ok(())
+}
+
+/// One material: finite coefficients, the glTF and transparent parameters in range, and
+/// textures among the scene's `ntex`.
+fn validate_material(m: &Material, ntex: usize) -> std::result::Result<(), String> {
+    let values = [m.ambient, m.diffuse, m.specular, m.reflectivity];
+    if values.iter().any(|v| !finite3(*v)) || !m.shininess.is_finite() {
+        return Err(format!(
+            "material '{}' has a non-finite coefficient",
+            m.name
+        ));
+    }
+    if let Some(g) = m.gltf() {
+        let unit = |x: f32| (0.0..=1.0).contains(&x);
+        let valid = [g.base_color, g.specular_color, g.emission]
+            .iter()
+            .all(|v| finite3(*v) && v.min_element() >= 0.0)
+            && [g.metallic, g.roughness, g.specular, g.transmission]
+                .into_iter()
+                .all(unit)
+            && g.ior.is_finite()
+            && g.ior >= 1.0
+            && g.emissive_texture.is_none_or(|t| t < ntex)
+            && g.maps.all().all(|map| map.texture < ntex)
+            && [g.maps.normal, g.maps.occlusion]
+                .iter()
+                .flatten()
+                .all(|(_, factor)| factor.is_finite());
+        if !valid {
+            return Err(format!(
+                "material '{}': a glTF material needs finite colours ≥ 0, metallic, \
+                 roughness, specular and transmission in [0, 1], ior ≥ 1, finite map \
+                 scales and existing textures",
+                m.name
+            ));
+        }
+    }
+    if let Some(glass) = &m.dielectric {
+        let unit = |v: Vec3| v.is_finite() && v.cmpge(Vec3::ZERO).all();
+        let valid = glass.ior.is_finite()
+            && glass.ior > 0.0
+            && unit(glass.transmission)
+            && glass.transmission.max_element() <= 1.0
+            && unit(glass.absorption);
+        if !valid {
+            return Err(format!(
+                "material '{}': a transparent material needs ior > 0, transmission in [0, 1] and absorption ≥ 0",
+                m.name
+            ));
+        }
+    }
+    if m.base_color_texture.is_some_and(|t| t >= ntex) {
+        return Err(format!("material '{}' uses a missing texture", m.name));
+    }
+    Ok(())
 }
