@@ -193,13 +193,55 @@ fn draw(
 ) -> (ZBuffer, RasterStats) {
     let start = Instant::now();
     let clip_from_world = camera.clip_from_world_f64();
+    let (spheres, curved) = levels_of_detail(scene, camera, &clip_from_world, options);
+    let reach = samples.reach();
+    let frame = frame(
+        scene,
+        camera,
+        clip_from_world,
+        (&spheres, &curved),
+        reach,
+        options.cull_back_faces,
+    );
+    let spp = samples.spp.max(1) as usize;
+    let positions = sample_positions(&window.rows(), samples);
+    let (prim, bary, results) =
+        draw_in_bands(&frame, window, spp, &positions, reach, options.method);
+    let mut stats = RasterStats {
+        spheres,
+        curved,
+        method: options.method,
+        threads: rayon::current_num_threads(),
+        ..RasterStats::default()
+    };
+    add_band_counts(&mut stats, &results);
+    stats.raster_time = start.elapsed();
+    let zbuffer = ZBuffer {
+        window,
+        spp,
+        numbering: frame.numbering,
+        positions,
+        prim,
+        bary,
+    };
+    (zbuffer, stats)
+}
+
+/// The tessellation level of each sphere and curved shape, from its projected size, so that
+/// its geometric error stays within the options' tolerance.
+fn levels_of_detail(
+    scene: &Scene,
+    camera: &Camera,
+    clip_from_world: &DMat4,
+    options: &RasterOptions,
+) -> (Vec<SphereLod>, Vec<CurvedLod>) {
     let spheres: Vec<SphereLod> = scene
         .spheres
         .iter()
         .enumerate()
         .map(|(i, s)| {
             let (center, radius) = (s.center.as_dvec3(), f64::from(s.radius));
-            let size = projected_radius_px(camera, &clip_from_world, center, radius);
+            let size = projected_radius_px(camera, clip_from_world, center, radius);
             choose_lod(i, radius, size, options.sphere_tolerance_px)
         })
         .collect();
@@ -209,10 +251,25 @@ fn draw(
         .enumerate()
         .map(|(i, c)| {
             let (center, radius) = c.shape.bounding_sphere();
-            let size = projected_radius_px(camera, &clip_from_world, center, radius);
+            let size = projected_radius_px(camera, clip_from_world, center, radius);
             choose_curved_lod(i, &c.shape, size, options.sphere_tolerance_px)
         })
         .collect();
+    (spheres, curved)
+}
+
+/// What every band draws from: the projection, the view volume widened by the filter's
+/// `reach`, the viewer (for back faces, removed when `cull`), and the spheres and curved
+/// shapes tessellated at their levels of detail `lods`.
+fn frame<'a>(
+    scene: &'a Scene,
+    camera: &Camera,
+    clip_from_world: DMat4,
+    lods: (&[SphereLod], &[CurvedLod]),
+    reach: f64,
+    cull: bool,
+) -> Frame<'a> {
+    let (spheres, curved) = lods;
     let viewer = match camera.center_of_projection() {
         Some(eye) => Viewer::Eye(eye.as_dvec3()),
         None => {
@@ -223,11 +280,10 @@ fn draw(
             Viewer::Direction(centre.dir.as_dvec3())
         }
     };
-    let reach = samples.reach();
     // The frustum, widened so that samples up to `reach` outside the image stay inside it.
     let gx = 1.0 + 2.0 * (reach + 1.0) / f64::from(camera.width);
     let gy = 1.0 + 2.0 * (reach + 1.0) / f64::from(camera.height);
-    let frame = Frame {
+    Frame {
         scene,
         numbering: PrimNumbering::new(scene),
         clip_from_world,
@@ -235,12 +291,12 @@ fn draw(
         height: f64::from(camera.height),
         planes: view_volume(gx, gy),
         viewer,
-        cull: options.cull_back_faces,
+        cull,
         cutout: Cutout::new(scene, &PrimNumbering::new(scene)),
         spheres: scene
             .spheres
             .iter()
-            .zip(&spheres)
+            .zip(spheres)
             .map(|(s, lod)| {
                 tessellate(s.center.as_dvec3(), f64::from(s.radius), lod.level.segments)
             })
@@ -248,12 +304,23 @@ fn draw(
         curved: scene
             .curved
             .iter()
-            .zip(&curved)
+            .zip(curved)
             .map(|(c, lod)| tessellate_curved(&c.shape, lod.level.segments, lod.level.rings))
             .collect(),
-    };
-    let spp = samples.spp.max(1) as usize;
-    let positions = sample_positions(&window.rows(), samples);
+    }
+}
+
+/// Draws `frame` over the samples `positions` (`spp` a pixel) of `window` with `method`, in
+/// bands of rows in parallel: the primitive and barycentrics each sample keeps, and each
+/// band's counts.
+fn draw_in_bands(
+    frame: &Frame,
+    window: PixelWindow,
+    spp: usize,
+    positions: &[DVec2],
+    reach: f64,
+    method: Method,
+) -> (Vec<u32>, Vec<[f32; 3]>, Vec<BandCounts>) {
     let n = positions.len();
     let mut depth = vec![0.0f32; n];
     let mut prim = vec![NO_PRIM; n];
@@ -288,16 +355,14 @@ fn draw(
                 fragments: 0,
                 depth_writes: 0,
             };
-            draw_band(&frame, &mut band, reach, options.method)
+            draw_band(frame, &mut band, reach, method)
         })
         .collect();
-    let mut stats = RasterStats {
-        spheres,
-        curved,
-        method: options.method,
-        threads: rayon::current_num_threads(),
-        ..RasterStats::default()
-    };
+    (prim, bary, results)
+}
+
+/// Adds the bands' counts `results` to `stats`.
+fn add_band_counts(stats: &mut RasterStats, results: &[BandCounts]) {
     // Every band sees every source triangle, so the triangle counts are those of one band.
     if let Some(first) = results.first() {
         stats.triangles = first.triangles.triangles;
@@ -305,7 +370,7 @@ fn draw(
         stats.outside = first.triangles.outside;
         stats.clipped = first.triangles.clipped;
     }
-    for band in &results {
+    for band in results {
         stats.fragments += band.fragments;
         stats.depth_writes += band.depth_writes;
         stats.scan.edges += band.scan.edges;
@@ -315,16 +380,6 @@ fn draw(
         stats.areas.subdivided += band.areas.subdivided;
         stats.areas.leaves += band.areas.leaves;
     }
-    stats.raster_time = start.elapsed();
-    let zbuffer = ZBuffer {
-        window,
-        spp,
-        numbering: frame.numbering,
-        positions,
-        prim,
-        bary,
-    };
-    (zbuffer, stats)
 }
 
 /// What one band's method did.
