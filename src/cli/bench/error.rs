@@ -10,8 +10,9 @@ use clap::{Args, ValueEnum};
 
 use raio::film::atomic_write::write_atomically;
 use raio::job::JobSpec;
-use raio::measure::error_sweep::{Bench, SweepSettings, csv, precision_lines, table};
+use raio::measure::error_sweep::{Bench, Row, SweepSettings, csv, precision_lines, table};
 use raio::measure::plot;
+use raio::measure::precision::PrecisionReport;
 
 use super::super::render::{ViewArgs, prepare};
 
@@ -97,6 +98,27 @@ fn write_text(path: &Path, text: &str) -> Result<()> {
     })?)
 }
 
+/// The sections measured against the reference render.
+const AGAINST_REFERENCE: [Section; 5] = [
+    Section::Spp,
+    Section::Adaptive,
+    Section::Lights,
+    Section::Environment,
+    Section::Bvh,
+];
+
+impl ErrorArgs {
+    /// Whether section `s` was asked for.
+    fn wants(&self, s: Section) -> bool {
+        self.sections.contains(&s)
+    }
+
+    /// Whether any section asked for needs the reference render.
+    fn wants_reference(&self) -> bool {
+        AGAINST_REFERENCE.into_iter().any(|s| self.wants(s))
+    }
+}
+
 /// Runs `raio bench error`.
 pub fn run(args: &ErrorArgs) -> Result<()> {
     if args.max_spp == 0 || args.row_spp == 0 || args.reference_spp == 0 || args.reps == 0 {
@@ -105,24 +127,7 @@ pub fn run(args: &ErrorArgs) -> Result<()> {
     if args.adaptive_spp < 2 {
         bail!("--adaptive-spp must be at least 2: the refined pixels get that many samples");
     }
-    let spec = JobSpec {
-        scene: args.view.scene.clone(),
-        spp: Some(
-            args.reference_spp
-                .max(args.max_spp)
-                .max(args.row_spp)
-                .max(args.adaptive_spp),
-        ),
-        threads: args.threads,
-        seed: args.seed,
-        width: args.view.width,
-        height: args.view.height,
-        camera: args.view.camera.clone(),
-        max_depth: args.max_depth,
-        environment: args.environment.clone(),
-        ..JobSpec::default()
-    };
-    let mut job = prepare(&spec, true)?;
+    let mut job = prepare(&job_spec(args), true)?;
     // The adaptive rows set their own thresholds; every other row samples every pixel.
     job.every_pixel();
     let settings = SweepSettings {
@@ -143,15 +148,40 @@ pub fn run(args: &ErrorArgs) -> Result<()> {
         camera: job.camera,
         options: job.options,
     };
-    let wants = |s: Section| args.sections.contains(&s);
+    let (rows, precision) = measure_sections(&bench, args)?;
+    let source = job.source.display().to_string();
+    report(&bench, args, &source, &rows, precision.as_ref())
+}
+
+/// The job every row renders: the scene and view of `args`, at the most samples any row takes.
+fn job_spec(args: &ErrorArgs) -> JobSpec {
+    JobSpec {
+        scene: args.view.scene.clone(),
+        spp: Some(
+            args.reference_spp
+                .max(args.max_spp)
+                .max(args.row_spp)
+                .max(args.adaptive_spp),
+        ),
+        threads: args.threads,
+        seed: args.seed,
+        width: args.view.width,
+        height: args.view.height,
+        camera: args.view.camera.clone(),
+        max_depth: args.max_depth,
+        environment: args.environment.clone(),
+        ..JobSpec::default()
+    }
+}
+
+/// The rows of every section asked for (the reference render first, if one needs it), and
+/// the f32-against-f64 report if that section was asked for.
+fn measure_sections(
+    bench: &Bench,
+    args: &ErrorArgs,
+) -> Result<(Vec<Row>, Option<PrecisionReport>)> {
+    let wants = |s: Section| args.wants(s);
     let mut rows = Vec::new();
-    let against_reference = [
-        Section::Spp,
-        Section::Adaptive,
-        Section::Lights,
-        Section::Environment,
-        Section::Bvh,
-    ];
     if wants(Section::Lights) {
         bench.check_light_rows()?;
     }
@@ -160,7 +190,7 @@ pub fn run(args: &ErrorArgs) -> Result<()> {
     }
     std::fs::create_dir_all(&args.out_dir)
         .with_context(|| format!("{}: cannot create the folder", args.out_dir.display()))?;
-    if against_reference.into_iter().any(wants) {
+    if args.wants_reference() {
         let reference = bench.reference_render()?;
         if wants(Section::Spp) {
             bench.spp_rows(&reference, &mut rows)?;
@@ -189,8 +219,18 @@ pub fn run(args: &ErrorArgs) -> Result<()> {
     } else {
         None
     };
+    Ok((rows, precision))
+}
 
-    let source = job.source.display().to_string();
+/// Prints the table (and the precision report) of scene `source` and writes error.csv,
+/// precision.csv and error.svg into the output folder.
+fn report(
+    bench: &Bench,
+    args: &ErrorArgs,
+    source: &str,
+    rows: &[Row],
+    precision: Option<&PrecisionReport>,
+) -> Result<()> {
     println!(
         "raio bench error: {source}, {}x{} px, reference {} spp, {} threads",
         bench.camera.width,
@@ -201,9 +241,9 @@ pub fn run(args: &ErrorArgs) -> Result<()> {
             .build()
             .map_or(0, |p| p.current_num_threads())
     );
-    print!("{}", table(&rows));
-    write_text(&args.out_dir.join("error.csv"), &csv(&rows))?;
-    if let Some(report) = &precision {
+    print!("{}", table(rows));
+    write_text(&args.out_dir.join("error.csv"), &csv(rows))?;
+    if let Some(report) = precision {
         let lines = precision_lines(report);
         println!("f32 BVH against the f64 reference:");
         let mut text = String::from("metric,value\n");
@@ -216,10 +256,10 @@ pub fn run(args: &ErrorArgs) -> Result<()> {
     let mut written = vec!["error.csv"];
     if rows.iter().any(|r| r.section != "f64") {
         let title = format!("{source}, {}x{}", bench.camera.width, bench.camera.height);
-        plot::draw(&rows, &args.out_dir.join("error.svg"), &title)?;
+        plot::draw(rows, &args.out_dir.join("error.svg"), &title)?;
         written.push("error.svg");
     }
-    if against_reference.into_iter().any(wants) {
+    if args.wants_reference() {
         written.push("reference.png");
     }
     if precision.is_some() {
