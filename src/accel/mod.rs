@@ -8,6 +8,7 @@
 mod bundle;
 mod instance;
 mod leaf;
+mod morton;
 mod node;
 mod packet;
 mod ploc;
