@@ -8,36 +8,21 @@
 //! torus moves the ray's origin to where the ray enters the torus's bounding sphere before it
 //! forms the quartic (a distant origin makes coefficients of the size of the distance to the
 //! fourth power, which cancel) and finds the roots by bracketing ([`crate::geometry::quartic`]).
+//!
+//! This file holds the interface the renderer uses ([`CurvedKind`], [`CurvedShape`],
+//! [`CurvedPoint`]); each variant's intersection and nearest surface point sit in a file of
+//! their own: `cone.rs` (cylinders and cones, with [`Cone`]), `disk.rs` and `torus.rs`.
+
+mod cone;
+mod disk;
+mod torus;
 
 use glam::{DMat3, DVec2, DVec3, Vec3};
 
-use crate::geometry::quartic::roots_in;
-
-/// A truncated cone around local +y, from the base circle at y = 0 to the cap circle at
-/// y = `height`: a cylinder when both radii are equal, a pointed cone when one is zero. Closed by
-/// flat end caps unless `open`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Cone {
-    /// Radius at y = 0 (≥ 0).
-    pub base_radius: f32,
-    /// Radius at y = height (≥ 0; not both zero).
-    pub cap_radius: f32,
-    /// Length of the axis (> 0).
-    pub height: f32,
-    /// No end caps: the side alone, seen from inside through the ends.
-    pub open: bool,
-}
-
-impl Cone {
-    /// The base radius, cap radius and height in f64.
-    pub fn dimensions(&self) -> (f64, f64, f64) {
-        (
-            f64::from(self.base_radius),
-            f64::from(self.cap_radius),
-            f64::from(self.height),
-        )
-    }
-}
+pub use cone::Cone;
+use cone::{cone_hits, cone_point};
+use disk::{disk_hit, disk_point};
+use torus::{torus_hits, torus_point};
 
 /// The shape in its local frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -263,14 +248,7 @@ impl CurvedShape {
         let o = m * (origin - self.origin.as_dvec3());
         let d = m * dir;
         match self.kind {
-            CurvedKind::Cone(cone) => {
-                let (r0, r1, h) = cone.dimensions();
-                cone_side_hits(r0, r1, h, o, d, &mut found);
-                if !cone.open {
-                    disk_hit(0.0, 0.0, r0, o, d, &mut found);
-                    disk_hit(h, 0.0, r1, o, d, &mut found);
-                }
-            }
+            CurvedKind::Cone(cone) => cone_hits(cone, o, d, &mut found),
             CurvedKind::Disk {
                 radius,
                 hole_radius,
@@ -362,19 +340,9 @@ impl CurvedShape {
             CurvedKind::Cone(cone) => {
                 cone_point(cone.dimensions(), cone.open, q, rho, radial, around)
             }
-            CurvedKind::Disk { radius, .. } => {
-                let r = f64::from(radius);
-                (
-                    DVec3::new(q.x, 0.0, q.z),
-                    DVec3::Y,
-                    DVec2::new(0.5 + 0.5 * q.x / r, 0.5 + 0.5 * q.z / r),
-                )
-            }
+            CurvedKind::Disk { radius, .. } => disk_point(f64::from(radius), q),
             CurvedKind::Torus { major, minor } => {
-                let core = radial * f64::from(major);
-                let n = (q - core).normalize_or(radial);
-                let tube = 0.5 + n.y.atan2(n.dot(radial)) / std::f64::consts::TAU;
-                (core + n * f64::from(minor), n, DVec2::new(around, tube))
+                torus_point(f64::from(major), f64::from(minor), q, radial, around)
             }
         };
         let to_world = self.local_from_world().inverse();
@@ -383,141 +351,6 @@ impl CurvedShape {
             normal: (to_world * normal).normalize(),
             uv,
         }
-    }
-}
-
-/// The nearest point of a cone's side or (closed) caps to the local point `q` at distance `rho`
-/// from the axis in direction `radial`: (point, outward normal, uv).
-fn cone_point(
-    (r0, r1, h): (f64, f64, f64),
-    open: bool,
-    q: DVec3,
-    rho: f64,
-    radial: DVec3,
-    around: f64,
-) -> (DVec3, DVec3, DVec2) {
-    // The side's generator from (r0, 0) to (r1, h) in the (distance from axis, height) plane.
-    let (gr, gy) = (r1 - r0, h);
-    let s = (((rho - r0) * gr + q.y * gy) / (gr * gr + gy * gy)).clamp(0.0, 1.0);
-    let (sr, sy) = (r0 + s * gr, s * gy);
-    let side_distance = (rho - sr).hypot(q.y - sy);
-    let slant = DVec3::new(gy, -gr, 0.0).normalize();
-    let mut best = (
-        side_distance,
-        radial * sr + DVec3::Y * sy,
-        radial * slant.x + DVec3::Y * slant.y,
-        DVec2::new(around, sy / h),
-    );
-    if !open {
-        for (y, r, normal) in [(0.0, r0, DVec3::NEG_Y), (h, r1, DVec3::Y)] {
-            if r <= 0.0 {
-                continue;
-            }
-            let reach = rho.min(r);
-            let distance = (rho - reach).hypot(q.y - y);
-            if distance < best.0 {
-                let uv = DVec2::new(
-                    0.5 + 0.5 * radial.x * reach / r,
-                    0.5 + 0.5 * radial.z * reach / r,
-                );
-                best = (distance, radial * reach + DVec3::Y * y, normal, uv);
-            }
-        }
-    }
-    (best.1, best.2, best.3)
-}
-
-/// Calls `found(t)` for the (up to two) t where the ray o + t·d meets the side of the cone
-/// x² + z² = (r0 + k·y)², k = (r1 − r0)/h, between y = 0 and y = h.
-fn cone_side_hits(r0: f64, r1: f64, h: f64, o: DVec3, d: DVec3, found: &mut impl FnMut(f64)) {
-    let k = (r1 - r0) / h;
-    let rho = r0 + k * o.y;
-    let a = d.x * d.x + d.z * d.z - k * k * d.y * d.y;
-    let b_half = o.x * d.x + o.z * d.z - k * rho * d.y;
-    let c = o.x * o.x + o.z * o.z - rho * rho;
-    let mut side = |t: f64| {
-        let y = o.y + t * d.y;
-        if (0.0..=h).contains(&y) {
-            found(t);
-        }
-    };
-    if a == 0.0 {
-        // Parallel to a generator (or to a cylinder's axis): at most one crossing.
-        if b_half != 0.0 {
-            side(-0.5 * c / b_half);
-        }
-        return;
-    }
-    let discriminant = b_half * b_half - a * c;
-    if discriminant.is_nan() || discriminant < 0.0 {
-        return;
-    }
-    let q = -(b_half + b_half.signum() * discriminant.sqrt());
-    if q != 0.0 {
-        side(q / a);
-        side(c / q);
-    }
-}
-
-/// Calls `found(t)` where the ray crosses the plane y = `y` between radii `inner` and `outer`.
-fn disk_hit(y: f64, inner: f64, outer: f64, o: DVec3, d: DVec3, found: &mut impl FnMut(f64)) {
-    if outer <= 0.0 || d.y == 0.0 {
-        return;
-    }
-    let t = (y - o.y) / d.y;
-    let (x, z) = (o.x + t * d.x, o.z + t * d.z);
-    let r2 = x * x + z * z;
-    if r2 <= outer * outer && r2 >= inner * inner {
-        found(t);
-    }
-}
-
-/// Calls `found(t)` for every t in `[t_min, t_max]` (and a little beyond) where the ray meets
-/// the torus (x² + y² + z² + R² − r²)² = 4R²(x² + z²). The ray is cut to the chord of the
-/// torus's bounding sphere (a little widened: the torus touches that sphere along its outer
-/// equator), its origin moved to the chord's start and its direction made unit, so that the
-/// quartic in the distance along the chord has coefficients of the torus's own size.
-fn torus_hits(
-    major: f64,
-    minor: f64,
-    o: DVec3,
-    d: DVec3,
-    (t_min, t_max): (f64, f64),
-    found: &mut impl FnMut(f64),
-) {
-    let len = d.length();
-    if !(len > 0.0 && len.is_finite()) {
-        return;
-    }
-    let u = d / len;
-    let bound = major + minor;
-    let b = o.dot(u);
-    let closest = o - b * u;
-    let discriminant = bound * bound - closest.length_squared();
-    if discriminant.is_nan() || discriminant < 0.0 {
-        return;
-    }
-    let half_chord = discriminant.sqrt();
-    let pad = 1e-3 * bound;
-    let start = (-b - half_chord - pad).max(t_min * len);
-    let end = (-b + half_chord + pad).min(t_max * len);
-    if start.is_nan() || end.is_nan() || start > end {
-        return;
-    }
-    let p = o + start * u;
-    let (r2, big) = (minor * minor, major * major);
-    let beta = p.dot(u);
-    let k = p.length_squared() + big - r2;
-    let planar = u.x * u.x + u.z * u.z;
-    let coeffs = [
-        k * k - 4.0 * big * (p.x * p.x + p.z * p.z),
-        4.0 * beta * k - 8.0 * big * (p.x * u.x + p.z * u.z),
-        4.0 * beta * beta + 2.0 * k - 4.0 * big * planar,
-        4.0 * beta,
-        1.0,
-    ];
-    for &s in roots_in(&coeffs, 0.0, end - start).as_slice() {
-        found((start + s) / len);
     }
 }
 
