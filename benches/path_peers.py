@@ -328,6 +328,19 @@ def rmse(a, b):
     return float(np.sqrt(np.mean((a - b) ** 2)))
 
 
+def block_median_rel(a, b, block=8):
+    """Median over block x block pixel blocks (and channels) of |mean_a - mean_b| / mean_b, blocks
+    whose mean_b is below 1e-3 left out: the issue's 8x8-block criterion."""
+    h, w = (a.shape[0] // block) * block, (a.shape[1] // block) * block
+
+    def blocks(x):
+        return x[:h, :w].reshape(h // block, block, w // block, block, 3).mean(axis=(1, 3))
+
+    ba, bb = blocks(a), blocks(b)
+    ok = bb > 1e-3
+    return float(np.median(np.abs(ba[ok] - bb[ok]) / bb[ok]))
+
+
 # --------------------------------------------------------------------------------------------
 # Workers (run in a child process: `path_peers.py _worker JSON`)
 # --------------------------------------------------------------------------------------------
@@ -752,8 +765,8 @@ def mode_refs(args, runner):
     for r in rows:
         print(f"  {r['file']}: mean {['%.5f' % v for v in r['means']]}")
     with open(os.path.join(REFS, "refs.json"), "w") as f:
-        json.dump({"machine": machine_info(args), "renders": rows}, f, indent=1)
-    write_refs_readme(args, rows)
+        json.dump({"machine": machine_info(args), "command": " ".join(sys.argv[1:]), "renders": rows}, f, indent=1)
+    write_refs_readme(args)
 
 
 def machine_info(args):
@@ -768,17 +781,21 @@ def machine_info(args):
     return info
 
 
-def write_refs_readme(args, rows):
-    info = machine_info(args)
+def write_refs_readme(args):
+    """tests/data/path_refs/README.md from refs.json and the images (also: refs --readme-only)."""
+    with open(os.path.join(REFS, "refs.json")) as f:
+        meta = json.load(f)
+    rows, info = meta["renders"], meta["machine"]
     lines = [
         "# Path-tracing references (issue 27)",
         "",
         "Rendered by `benches/path_peers.py refs` (do not edit by hand; rerun it to regenerate):",
         "",
-        "    nice -n 10 /work/venv-peers/bin/python benches/path_peers.py refs " + " ".join(sys.argv[2:]),
+        "    nice -n 10 /work/venv-peers/bin/python benches/path_peers.py " + meta.get("command", "refs"),
         "",
         f"Peers: Mitsuba {info['mitsuba']} (Dr.Jit {info['drjit']}), Blender {info['bpy']} (the `bpy` wheel) on Python {info['python']}, "
-        f"{info['threads']} threads, {info['platform']}.",
+        f"{info['threads']} threads, {info['platform']}, load average {', '.join('%.1f' % x for x in info['load_average'])} at the end "
+        "(another build shared the 2 cores, so the times are indicative only).",
         "",
         f"Scenes: `scenes/cornell_point.gltf` and `scenes/cornell_area.gltf` (`scenes/make_cornell.py`), {args.refs_width}x{args.refs_width} px, "
         "linear float RGB OpenEXR, row 0 at the top, box reconstruction filter (each sample counts for its pixel alone), no denoising, no clamping.",
@@ -790,6 +807,14 @@ def write_refs_readme(args, rows):
         who = f"Mitsuba {r.get('variant')}" if r["peer"] == "mitsuba" else f"Cycles {r.get('version')} CPU"
         integ = r.get("integrator") if r["peer"] == "mitsuba" else f"path, max bounces {r['max_bounces']}"
         lines.append(f"| `{os.path.basename(r['file'])}` | {who} | {integ} | {r['spp']} | {r['render_s']:.1f} | " + " | ".join(f"{v:.5f}" for v in r["means"]) + " |")
+    lines += ["", "The peers against each other (mean ratio per channel; median over 8x8-pixel blocks and channels of the blocks' relative difference):", "",
+              "| scene | compared | mean ratio R | G | B | 8x8-block median rel. diff |", "|---|---|---|---|---|---|"]
+    for name in CORNELL:
+        imgs = {r["file"].rsplit("/", 1)[1][len(name) + 1 : -4]: read_image(os.path.join(ROOT, r["file"])) for r in rows if r["scene"] == name}
+        for a, b in (("cycles_path", "mitsuba_path"), ("mitsuba_direct", "mitsuba_path")):
+            if a in imgs and b in imgs:
+                ratio = [x / y for x, y in zip(channel_means(imgs[a]), channel_means(imgs[b]))]
+                lines.append(f"| {name} | {a} / {b} | " + " | ".join(f"{v:.4f}" for v in ratio) + f" | {block_median_rel(imgs[a], imgs[b]):.4f} |")
     lines += [
         "",
         "How each peer reads the scene (the same glTF file in both):",
@@ -812,11 +837,33 @@ def write_refs_readme(args, rows):
         "max/diffuse/glossy/transmission bounces " + str(args.bounces) + ", min light bounces 0, path guiding off, "
         "fixed threads, a black world, view transform Standard, EXR written linear.",
         "",
-        "Mitsuba's and Cycles' path images agree in mean radiance per channel to the figures of `refs.json` (compare the rows "
-        "above); `benches/path_peers.py check` compares their direct-only images, the check of the light conversions.",
+        "The conversions were checked on direct-only renders (`benches/path_peers.py check`: Mitsuba `path` max_depth 2 against "
+        "Cycles max bounces 0 and raio's Whitted image, which is direct light alone with one point light).",
+        "",
+        "raio's own renders need a black background to compare: raio gives a glTF file a 0.05 grey background where the peers' "
+        "is black, seen past the box's edges in the top row and the outer columns (`--environment 0` makes raio's black).",
         "",
         "`refs.json` holds every render's settings, times and means, and the machine.",
     ]
+    check = os.path.join(REFS, "check.json")
+    if os.path.exists(check):
+        with open(check) as f:
+            c = json.load(f)
+        first = next(iter(c["scenes"].values()))
+        spp, width = first["mitsuba_direct"]["spp"], first["mitsuba_direct"]["width"]
+        lines += ["", f"## The check of the conversions (`check.json`)", "",
+                  "    /work/venv-peers/bin/python benches/path_peers.py " + c.get("command", "check"), "",
+                  f"{width}x{width} px, {spp} spp each; mean radiance per channel, and ratios to Mitsuba's image of the same kind:", "",
+                  "| scene | image | mean R | G | B | / Mitsuba R | G | B |", "|---|---|---|---|---|---|---|---|"]
+        for name, rec in c["scenes"].items():
+            for tag, base in (("mitsuba_direct", "mitsuba_direct"), ("cycles_direct", "mitsuba_direct"), ("raio", "mitsuba_direct"), ("mitsuba_path", "mitsuba_path"), ("cycles_path", "mitsuba_path")):
+                if tag in rec:
+                    m, b = rec[tag]["means"], rec[base]["means"]
+                    label = tag if tag != "raio" else "raio (" + (rec[tag].get("command", "").split(" -q")[-1].strip() or "whitted") + ")"
+                    lines.append(f"| {name} | {label} | " + " | ".join(f"{v:.5f}" for v in m) + " | " + " | ".join(f"{x / y:.4f}" for x, y in zip(m, b)) + " |")
+        lines += ["", "raio's image here is its Whitted tracer, which is direct light alone where the scene has one point light: it is "
+                  "comparable with the direct-only images on cornell_point only (cornell_area has no punctual light, so raio adds its "
+                  "default light and ambient term, and emission lights nothing in Whitted mode)."]
     with open(os.path.join(REFS, "README.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
 
@@ -848,6 +895,7 @@ def mode_check(args, runner):
         for a, b in (("cycles_direct", "mitsuba_direct"), ("cycles_path", "mitsuba_path")):
             rec[f"{a}/{b}"] = [x / y for x, y in zip(rec[a]["means"], rec[b]["means"])]
         out["scenes"][name] = rec
+        out["command"] = " ".join(sys.argv[1:])
         print(f"{name}:")
         for k, v in rec.items():
             if isinstance(v, dict) and "means" in v:
@@ -984,6 +1032,7 @@ def main():
     ap.add_argument("--raio", help="a raio binary: also render its image of each scene (BINARY render SCENE --width W --height W --spp N --threads T -o OUT -q [--environment 0|sky.hdr] --filter box RAIO_ARGS)")
     ap.add_argument("--raio-arg", action="append", default=[], help="an extra raio render argument (repeat): --raio-arg=--integrator --raio-arg=path")
     ap.add_argument("--raio-background", choices=["black", "default"], default="black", help="raio on the Cornell boxes: black (--environment 0, as the peers) or raio's own 0.05 grey")
+    ap.add_argument("--readme-only", action="store_true", help="refs: rewrite tests/data/path_refs/README.md from refs.json and the images, render nothing")
     ap.add_argument("--work", help="working folder (default: a temporary one, removed afterwards)")
     args = ap.parse_args()
     if args.scenes is None:
@@ -991,6 +1040,9 @@ def main():
     work = args.work or tempfile.mkdtemp(prefix="path_peers_")
     os.makedirs(work, exist_ok=True)
     runner = Runner(args, work)
+    if args.mode == "refs" and args.readme_only:
+        write_refs_readme(args)
+        return
     if args.variant is None:
         args.variant = pick_variant(runner)
         print(f"Mitsuba variant: {args.variant}")
