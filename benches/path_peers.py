@@ -328,6 +328,29 @@ def rmse(a, b):
     return float(np.sqrt(np.mean((a - b) ** 2)))
 
 
+def bright_mask(ref, threshold=5.0):
+    """Pixels away from the brightest: those whose reference exceeds `threshold` in some channel,
+    grown by one pixel, are left out. In cornell_area that is the emitter seen directly (radiance
+    75) and its edge pixels, whose variance is pixel coverage, not light transport, and dominates
+    the whole image's RMSE at 256 spp with independent samples; in cornell_point, the ceiling's
+    hot spot right above the light (up to ~23)."""
+    hot = ref.max(axis=2) > threshold
+    grown = hot.copy()
+    grown[1:] |= hot[:-1]
+    grown[:-1] |= hot[1:]
+    grown[:, 1:] |= hot[:, :-1]
+    grown[:, :-1] |= hot[:, 1:]
+    grown[1:, 1:] |= hot[:-1, :-1]
+    grown[:-1, :-1] |= hot[1:, 1:]
+    grown[1:, :-1] |= hot[:-1, 1:]
+    grown[:-1, 1:] |= hot[1:, :-1]
+    return ~grown
+
+
+def rmse_masked(a, b, mask):
+    return float(np.sqrt(np.mean((a[mask] - b[mask]) ** 2)))
+
+
 def block_median_rel(a, b, block=8):
     """Median over block x block pixel blocks (and channels) of |mean_a - mean_b| / mean_b, blocks
     whose mean_b is below 1e-3 left out: the issue's 8x8-block criterion."""
@@ -509,7 +532,7 @@ def cycles_worker(job):
         # (SPEC would divide by 683 lm/W, reading the candela as photometric); Cycles gives a
         # point light of P W the radiant intensity P/(4 pi) W/sr, so COMPAT hands Cycles I W/sr,
         # which is what raio and Mitsuba use (verified by `check` on direct-only renders).
-        bpy.ops.import_scene.gltf(filepath=job["scene"], export_import_convert_lighting_mode="COMPAT")
+        bpy.ops.import_scene.gltf(filepath=job["scene"], export_import_convert_lighting_mode=job.get("lighting_mode", "COMPAT"))
     cams = [o for o in sc.objects if o.type == "CAMERA"]
     if job.get("camera_override"):
         origin, target, up, yfov = job["camera_override"]
@@ -541,7 +564,7 @@ def cycles_worker(job):
         nodes, links = mat.node_tree.nodes, mat.node_tree.links
         for p in [n for n in nodes if n.bl_idname == "ShaderNodeBsdfPrincipled"]:
             strength = p.inputs["Emission Strength"]
-            if strength.is_linked or strength.default_value == 0.0 or mat.use_backface_culling is False:
+            if strength.is_linked or strength.default_value == 0.0 or mat.use_backface_culling is False or job.get("two_sided_emission"):
                 continue
             # A single-sided glTF emitter (doubleSided false: the importer sets backface culling,
             # which only the viewport honours) emits on its front alone, as in Mitsuba and raio;
@@ -644,7 +667,7 @@ def cycles_worker(job):
     t0 = time.perf_counter()
     bpy.ops.render.render(write_still=True)
     render_s = time.perf_counter() - t0
-    res = {"load_s": load_s, "render_s": render_s, "warmup_1spp_s": warmup_s, "version": bpy.app.version_string, "notes": notes}
+    res = {"load_s": load_s, "render_s": render_s, "warmup_1spp_s": warmup_s, "version": bpy.app.version_string, "notes": notes, "sampling_pattern": c.sampling_pattern}
     if job.get("warmup"):
         res["trace_s"] = max(render_s - warmup_s, 0.0)
     return res
@@ -698,6 +721,8 @@ class Runner:
         else:
             job["max_bounces"] = 0 if direct else self.args.bounces
             job["warmup"] = warmup
+            job["lighting_mode"] = self.args.cycles_lighting_mode
+            job["two_sided_emission"] = self.args.cycles_two_sided_emission
         cmd = [sys.executable, os.path.abspath(__file__), "_worker", json.dumps(job)]
         t0 = time.perf_counter()
         proc = subprocess.run(cmd, capture_output=True, text=True)
@@ -926,10 +951,24 @@ def mode_equal_error(args, runner):
             except RuntimeError as e:
                 rec[key] = {"error": str(e)}
                 continue
+            # --reps: the same render again (other seeds); the time reported is the fastest.
+            times = [res.get("trace_s", res["render_s"])]
+            for rep in range(1, args.reps):
+                again = runner.render(peer, scene, args.spp, w, fast + f".rep{rep}.exr", variant=variant, sampler=sampler, seed=3 + 1000 * rep, env=env, warmup=True)
+                times.append(again.get("trace_s", again["render_s"]))
+            res["times_s"] = times
             ref_owner = "mitsuba" if peer == "mitsuba" else "cycles"
             if ref_owner not in refs:
                 ref = os.path.join(d, f"{name}_{key}_{args.ref_spp}.exr")
-                rres = runner.render(peer, scene, args.ref_spp, w, ref, variant=variant, seed=4, env=env)
+                side = ref + ".json"
+                if args.reuse_refs and os.path.exists(ref) and os.path.exists(side):
+                    with open(side) as f:
+                        rres = json.load(f)
+                    print(f"  reusing {ref} ({rres['spp']} spp, rendered in {rres['render_s']:.0f} s)")
+                else:
+                    rres = runner.render(peer, scene, args.ref_spp, w, ref, variant=variant, seed=4, env=env)
+                    with open(side, "w") as f:
+                        json.dump(rres, f)
                 refs[ref_owner] = (ref, rres)
             ref, rres = refs[ref_owner]
             a, b = read_image(fast), read_image(ref)
@@ -937,10 +976,13 @@ def mode_equal_error(args, runner):
             # The reference's own noise adds spp/ref_spp of the variance: the RMSE against the
             # true image is about rmse / sqrt(1 + spp/ref_spp).
             res["rmse_corrected"] = res["rmse_vs_own_reference"] / math.sqrt(1.0 + args.spp / args.ref_spp)
+            mask = bright_mask(b)
+            res["rmse_without_bright_pixels"] = rmse_masked(a, b, mask)
+            res["bright_pixels_left_out"] = int((~mask).sum())
             res["reference"] = {"spp": args.ref_spp, "render_s": rres["render_s"], "variant": rres.get("variant"), "means": channel_means(b), "file": ref}
             res["means"] = channel_means(a)
             rec[key] = res
-            res["time_s"] = res.get("trace_s", res["render_s"])
+            res["time_s"] = min(res["times_s"])
             print(f"  -> {name} {key}: RMSE {res['rmse_vs_own_reference']:.5f} at {args.spp} spp in {res['time_s']:.2f} s", flush=True)
         if args.raio:
             path = os.path.join(d, f"{name}_raio_{args.spp}.exr")
@@ -948,16 +990,18 @@ def mode_equal_error(args, runner):
             img = read_image(path)
             res["means"] = channel_means(img)
             if "mitsuba" in refs:
-                res["rmse_vs_mitsuba_reference"] = rmse(img, read_image(refs["mitsuba"][0]))
+                mref = read_image(refs["mitsuba"][0])
+                res["rmse_vs_mitsuba_reference"] = rmse(img, mref)
+                res["rmse_vs_mitsuba_reference_without_bright_pixels"] = rmse_masked(img, mref, bright_mask(mref))
             rec["raio"] = res
         out["scenes"][name] = rec
         dump(args, out)
     dump(args, out)
-    print("\nscene          peer                               spp   time s     RMSE   (vs own ref at %d spp; Cycles: minus its 1-spp render)" % args.ref_spp)
+    print("\nscene          peer                               spp   time s     RMSE  RMSE w/o pixels > 5  (vs own ref at %d spp; Cycles: minus its 1-spp render)" % args.ref_spp)
     for name, rec in out["scenes"].items():
         for k, v in rec.items():
             if "rmse_vs_own_reference" in v:
-                print(f"{name:14s} {k:32s} {v['spp']:5d} {v['time_s']:8.2f} {v['rmse_vs_own_reference']:.5f}")
+                print(f"{name:14s} {k:32s} {v['spp']:5d} {v['time_s']:8.2f} {v['rmse_vs_own_reference']:.5f} {v['rmse_without_bright_pixels']:.5f}")
 
 
 def mode_envcheck(args, runner):
@@ -1020,6 +1064,8 @@ def main():
     ap.add_argument("--width", type=int, default=128, help="image width = height (equal-error, check; default 128)")
     ap.add_argument("--spp", type=int, default=256, help="samples per pixel of the timed render (equal-error) or of each check render")
     ap.add_argument("--ref-spp", type=int, default=8192, help="the long own reference of equal-error (default 8192)")
+    ap.add_argument("--reps", type=int, default=1, help="equal-error: timed renders per peer (the fastest is reported)")
+    ap.add_argument("--reuse-refs", action="store_true", help="equal-error: reuse the long references already in --work (with their .json)")
     ap.add_argument("--refs-width", type=int, default=64, help="refs: image width = height (default 64)")
     ap.add_argument("--refs-spp", type=int, default=16384, help="refs: spp of the path references (default 16384)")
     ap.add_argument("--refs-direct-spp", type=int, default=4096, help="refs: spp of the Mitsuba direct-only reference")
@@ -1029,6 +1075,8 @@ def main():
     ap.add_argument("--mi-sampler", default="independent", help="Mitsuba sampler (independent, stratified, multijitter, ldsampler, orthogonal)")
     ap.add_argument("--chunk", type=int, default=256, help="LLVM variant: spp per render pass")
     ap.add_argument("--bounces", type=int, default=64, help="Cycles max bounces of the path renders")
+    ap.add_argument("--cycles-lighting-mode", choices=["COMPAT", "SPEC", "RAW"], default="COMPAT", help="the glTF importer's lighting mode (COMPAT matches raio's and Mitsuba's units; the others are for showing that)")
+    ap.add_argument("--cycles-two-sided-emission", action="store_true", help="leave Cycles' emission two-sided (for showing what the one-sided fix changes)")
     ap.add_argument("--raio", help="a raio binary: also render its image of each scene (BINARY render SCENE --width W --height W --spp N --threads T -o OUT -q [--environment 0|sky.hdr] --filter box RAIO_ARGS)")
     ap.add_argument("--raio-arg", action="append", default=[], help="an extra raio render argument (repeat): --raio-arg=--integrator --raio-arg=path")
     ap.add_argument("--raio-background", choices=["black", "default"], default="black", help="raio on the Cornell boxes: black (--environment 0, as the peers) or raio's own 0.05 grey")
