@@ -884,11 +884,28 @@ def write_refs_readme(args):
             for tag, base in (("mitsuba_direct", "mitsuba_direct"), ("cycles_direct", "mitsuba_direct"), ("raio", "mitsuba_direct"), ("mitsuba_path", "mitsuba_path"), ("cycles_path", "mitsuba_path")):
                 if tag in rec:
                     m, b = rec[tag]["means"], rec[base]["means"]
-                    label = tag if tag != "raio" else "raio (" + (rec[tag].get("command", "").split(" -q")[-1].strip() or "whitted") + ")"
+                    label = tag if tag != "raio" else "raio (" + (rec[tag].get("command", "").split(" -q")[-1].replace(ROOT + "/", "").strip() or "whitted") + ")"
                     lines.append(f"| {name} | {label} | " + " | ".join(f"{v:.5f}" for v in m) + " | " + " | ".join(f"{x / y:.4f}" for x, y in zip(m, b)) + " |")
         lines += ["", "raio's image here is its Whitted tracer, which is direct light alone where the scene has one point light: it is "
                   "comparable with the direct-only images on cornell_point only (cornell_area has no punctual light, so raio adds its "
-                  "default light and ambient term, and emission lights nothing in Whitted mode)."]
+                  "default light and ambient term, and emission lights nothing in Whitted mode).",
+                  "",
+                  "What the conversions do, measured the same way (32x32, 256 spp, `check --cycles-lighting-mode ...` and "
+                  "`--cycles-two-sided-emission`): the importer's SPEC mode renders cornell_point at 0.00147 = 1/683 of Mitsuba, RAW "
+                  "(P = I W) at 0.0797 = 1/(4 pi), COMPAT at 1.0000; Cycles' two-sided emission makes cornell_area 12 % (direct) and "
+                  "14 % (path) brighter than the one-sided emitter of glTF, Mitsuba and raio.",
+                  "",
+                  "suzanne_sky (`../shared/scenes/khronos/Suzanne`, CC0; only for `equal-error`, no reference is kept): a rough "
+                  "(0.31) grey metal, so Mitsuba's `principled` (Schlick Fresnel on the base colour, its own diffuse) and Cycles' "
+                  "Principled BSDF (multiple-scattering GGX, F82-tinted Schlick) are both approximations of glTF's Appendix B; over "
+                  "the 1,366 pixels of the monkey Cycles is 0.7-0.8 % below Mitsuba (raio's Whitted image likewise), the sky "
+                  "behind it is equal to the last bit in all three.",
+                  "",
+                  "The environment map's orientation was checked with `envcheck`: a 2-degree camera aimed at sky.hdr's sun "
+                  "(azimuth 40 degrees from -Z towards +X, elevation 35) sees (18, 16, 12) in raio, Mitsuba (envmap turned 180 "
+                  "degrees about +Y) and Cycles (mapping node turned -90 degrees about Z, after the importer's Y-up to Z-up), and "
+                  "the mirrored and half-turned directions see sky in all three. The peers get sky.hdr upsampled 8x by nearest "
+                  "neighbour, so that their bilinear lookups match raio's nearest-texel one (Cycles: Closest interpolation)."]
     with open(os.path.join(REFS, "README.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
 
