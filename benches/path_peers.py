@@ -517,6 +517,9 @@ def mitsuba_worker(job):
         acc = img * n if acc is None else acc + img * n
         done += n
     render_s = time.perf_counter() - t0
+    # Writing an EXR through Bitmap hangs in a pool of one thread (Mitsuba 3.9.1, scalar_rgb,
+    # --threads 1): give the pool its default size back first.
+    dr.set_thread_count(max(os.cpu_count() or 2, 2))
     write_image(job["out"], acc / total)
     return {"load_s": load_s, "render_s": render_s, "warmup_s": compile_s, "passes": passes, "version": mi.__version__, "variant": variant, "llvm": os.environ.get("DRJIT_LIBLLVM_PATH") if variant.startswith("llvm") else None}
 
