@@ -22,12 +22,16 @@ DRJIT_LIBLLVM_PATH (set here by default to /lib/x86_64-linux-gnu/libLLVM.so.19.1
 Debian's LLVM 15 and 16 abort in the JIT on 'fminimum', 14 is refused as too old).
 
     nice -n 10 /work/venv-peers/bin/python benches/path_peers.py refs
-    nice -n 10 /work/venv-peers/bin/python benches/path_peers.py equal-error --json /tmp/path_peers.json
+    nice -n 10 /work/venv-peers/bin/python benches/path_peers.py equal-error --reps 3 --json /tmp/path_peers.json
     /work/venv-peers/bin/python benches/path_peers.py check --raio /tmp/raio_before --json /tmp/check.json
+    /work/venv-peers/bin/python benches/path_peers.py equal-error --raio target/release/raio \
+        --raio-arg=--integrator --raio-arg=path --work /tmp/pp_ee --reuse-refs --json /tmp/pp.json
 
 Each render runs in its own child process (`_worker`), so Mitsuba and Blender never share one, and
-its time is the render call alone (scene loading, the glTF import and Mitsuba's first JIT
-compilation are outside it). Images are linear float RGB OpenEXR (read and written with
+its time is the render call alone: scene loading and the glTF import are outside it; Mitsuba's
+LLVM variant first renders once to compile its kernels (warmup_s), untimed; Cycles' time is its
+render call minus that of a 1-spp render of the same scene (its per-render scene sync, BVH and
+texture loading; both figures are in the JSON). raio is timed by the wall clock of its process. Images are linear float RGB OpenEXR (read and written with
 Mitsuba's Bitmap). See tests/data/path_refs/README.md for the conventions, conversions and
 approximations.
 """
@@ -879,7 +883,7 @@ def write_refs_readme(args):
             c = json.load(f)
         first = next(iter(c["scenes"].values()))
         spp, width = first["mitsuba_direct"]["spp"], first["mitsuba_direct"]["width"]
-        lines += ["", f"## The check of the conversions (`check.json`)", "",
+        lines += ["", "## The check of the conversions (`check.json`)", "",
                   "    /work/venv-peers/bin/python benches/path_peers.py " + c.get("command", "check"), "",
                   f"{width}x{width} px, {spp} spp each; mean radiance per channel, and ratios to Mitsuba's image of the same kind:", "",
                   "| scene | image | mean R | G | B | / Mitsuba R | G | B |", "|---|---|---|---|---|---|---|---|"]
