@@ -1,8 +1,11 @@
 //! The path integrator against analytic answers: the furnace (a closed sphere of albedo a that
 //! emits radiance 1 is seen at 1/(1 − a) from inside it, which only the whole series of bounces
 //! gives: a depth limit of 5 misses it), a white Lambert sphere under a uniform environment of 1
-//! renders 1 with all bounces on, and a real emissive-only glTF file (the Bevy Cornell box) is
-//! lit by its emitter alone, with the same bytes on one thread and two.
+//! renders 1 with all bounces on, a real emissive-only glTF file (the Bevy Cornell box) is lit
+//! by its emitter alone, with the same bytes on one thread and two, and the Cornell boxes of
+//! `scenes/make_cornell.py` (a point light; an emissive quad) match Mitsuba 3's and Cycles'
+//! path-traced references (`tests/data/path_refs`, made by `benches/path_peers.py refs`), where
+//! the Whitted tracer's direct light falls far short.
 
 mod common;
 
@@ -149,4 +152,105 @@ fn an_emissive_only_gltf_file_is_lit_by_its_emitter_with_the_same_bytes_on_any_t
         / (3 * image.width() * image.height()) as f32;
     println!("Cornell box, path mode, mean sRGB value {mean} of 255");
     assert!(mean > 20.0, "the box is dark: {mean}");
+}
+
+/// A linear RGB OpenEXR image: (width, height, pixels row by row from the top).
+fn read_rgb(path: &std::path::Path) -> (usize, usize, Vec<Vec3>) {
+    use exr::prelude::*;
+    let image = read_first_rgba_layer_from_file(
+        path,
+        |size, _| (size.width(), vec![Vec3::ZERO; size.width() * size.height()]),
+        |(w, pixels): &mut (usize, Vec<Vec3>), at, (r, g, b, _): (f32, f32, f32, f32)| {
+            pixels[at.y() * *w + at.x()] = Vec3::new(r, g, b);
+        },
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let (w, pixels) = image.layer_data.channel_data.pixels;
+    let h = pixels.len() / w;
+    (w, h, pixels)
+}
+
+/// Per channel, the ratio of the images' means; and the median over 8×8-pixel blocks and
+/// channels of the blocks' relative difference.
+fn agreement(ours: &[Vec3], theirs: &[Vec3], width: usize) -> (Vec3, f32) {
+    let mean = |p: &[Vec3]| p.iter().copied().sum::<Vec3>() / p.len() as f32;
+    let ratio = mean(ours) / mean(theirs);
+    let height = ours.len() / width;
+    let mut differences = Vec::new();
+    for by in (0..height).step_by(8) {
+        for bx in (0..width).step_by(8) {
+            let block = |p: &[Vec3]| {
+                (by..by + 8)
+                    .flat_map(|y| (bx..bx + 8).map(move |x| p[y * width + x]))
+                    .sum::<Vec3>()
+            };
+            let (a, b) = (block(ours), block(theirs));
+            for c in 0..3 {
+                if b[c] > 0.0 {
+                    differences.push(((a[c] - b[c]) / b[c]).abs());
+                }
+            }
+        }
+    }
+    differences.sort_by(f32::total_cmp);
+    (ratio, differences[differences.len() / 2])
+}
+
+#[test]
+fn the_cornell_boxes_match_mitsuba_3_and_cycles() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let refs = root.join("tests/data/path_refs");
+    let dir = tempfile::tempdir().unwrap();
+    for scene in ["cornell_point", "cornell_area"] {
+        let file = root.join(format!("scenes/{scene}.gltf"));
+        let render = |integrator: &str, spp: &str| {
+            let out = dir.path().join(format!("{scene}_{integrator}.exr"));
+            let args = [
+                "render",
+                file.to_str().unwrap(),
+                "--integrator",
+                integrator,
+                "--width",
+                "64",
+                "--height",
+                "64",
+                "--spp",
+                spp,
+                "--filter",
+                "box",
+                "--environment",
+                "0",
+                "-o",
+                out.to_str().unwrap(),
+            ];
+            let run = raio(&args, dir.path());
+            assert!(
+                run.status.success(),
+                "{}",
+                String::from_utf8_lossy(&run.stderr)
+            );
+            read_rgb(&out)
+        };
+        let (w, _, path) = render("path", "1024");
+        for peer in ["mitsuba", "cycles"] {
+            let (_, _, theirs) = read_rgb(&refs.join(format!("{scene}_{peer}_path.exr")));
+            let (ratio, block) = agreement(&path, &theirs, w);
+            println!(
+                "{scene}: raio path / {peer} path: means {ratio}, 8x8-block median {block:.4}"
+            );
+            let off = (ratio - Vec3::ONE).abs().max_element();
+            assert!(off < 5e-3, "{scene} against {peer}: mean ratio {ratio}");
+            assert!(block < 0.01, "{scene} against {peer}: block median {block}");
+        }
+        // The Whitted tracer's light, one bounce deep, is far from the full path's (the point
+        // light's box: the emitter's has no light the Whitted tracer reads).
+        if scene != "cornell_point" {
+            continue;
+        }
+        let (_, _, whitted) = render("whitted", "64");
+        let (_, _, mitsuba) = read_rgb(&refs.join(format!("{scene}_mitsuba_path.exr")));
+        let (ratio, _) = agreement(&whitted, &mitsuba, w);
+        println!("{scene}: raio whitted / mitsuba path: means {ratio}");
+        assert!(ratio.max_element() < 0.9, "{scene}: {ratio}");
+    }
 }
