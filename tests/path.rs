@@ -115,9 +115,7 @@ fn an_emissive_only_gltf_file_is_lit_by_its_emitter_with_the_same_bytes_on_any_t
     let mut outputs = Vec::new();
     for threads in ["1", "2"] {
         let out = dir.path().join(format!("cornell_{threads}.png"));
-        let args = [
-            "render",
-            file.to_str().unwrap(),
+        let size = [
             "--integrator",
             "path",
             "--width",
@@ -128,10 +126,8 @@ fn an_emissive_only_gltf_file_is_lit_by_its_emitter_with_the_same_bytes_on_any_t
             "8",
             "--threads",
             threads,
-            "-o",
-            out.to_str().unwrap(),
         ];
-        let run = raio(&args, dir.path());
+        let run = render_to(&file, &size, &out);
         assert!(
             run.status.success(),
             "{}",
@@ -152,6 +148,18 @@ fn an_emissive_only_gltf_file_is_lit_by_its_emitter_with_the_same_bytes_on_any_t
         / (3 * image.width() * image.height()) as f32;
     println!("Cornell box, path mode, mean sRGB value {mean} of 255");
     assert!(mean > 20.0, "the box is dark: {mean}");
+}
+
+/// Runs `raio render FILE OPTIONS -o OUT`.
+fn render_to(
+    file: &std::path::Path,
+    options: &[&str],
+    out: &std::path::Path,
+) -> std::process::Output {
+    let mut args = vec!["render", file.to_str().unwrap()];
+    args.extend_from_slice(options);
+    args.extend(["-o", out.to_str().unwrap()]);
+    raio(&args, out.parent().unwrap())
 }
 
 /// A linear RGB OpenEXR image: (width, height, pixels row by row from the top).
@@ -205,9 +213,7 @@ fn the_cornell_boxes_match_mitsuba_3_and_cycles() {
         let file = root.join(format!("scenes/{scene}.gltf"));
         let render = |integrator: &str, spp: &str| {
             let out = dir.path().join(format!("{scene}_{integrator}.exr"));
-            let args = [
-                "render",
-                file.to_str().unwrap(),
+            let options = [
                 "--integrator",
                 integrator,
                 "--width",
@@ -220,10 +226,8 @@ fn the_cornell_boxes_match_mitsuba_3_and_cycles() {
                 "box",
                 "--environment",
                 "0",
-                "-o",
-                out.to_str().unwrap(),
             ];
-            let run = raio(&args, dir.path());
+            let run = render_to(&file, &options, &out);
             assert!(
                 run.status.success(),
                 "{}",

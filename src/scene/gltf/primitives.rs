@@ -18,6 +18,9 @@ use super::{Loader, Res, accessor, tangents};
 use crate::material::MAP_KINDS;
 use crate::scene::{Instance, Mesh, Prototype};
 
+/// A primitive's COLOR_0 as linear RGB, and its alpha where the accessor has one.
+type VertexColors = (Option<Vec<Vec3>>, Option<Vec<f32>>);
+
 /// How a node's world matrix moves geometry.
 struct Placement {
     world: Mat4,
@@ -458,7 +461,7 @@ impl Loader<'_> {
     }
 
     /// COLOR_0 and, for a VEC4 accessor, its alpha, if the primitive has it; every value finite.
-    fn read_colors(&self, attributes: &Attributes) -> Res<(Option<Vec<Vec3>>, Option<Vec<f32>>)> {
+    fn read_colors(&self, attributes: &Attributes) -> Res<VertexColors> {
         let label = attributes.label;
         let Some(a) = attributes.get(Semantic::Colors(0)) else {
             return Ok((None, None));
