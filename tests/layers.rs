@@ -1,7 +1,8 @@
 //! The crate's layers, checked against its source: every module sits on a floor of README's
 //! layer table, imports only from lower floors (or from inside its own entry of the table), and
-//! no two files import each other in a circle. The checker is shown failing on a crate that
-//! breaks each rule.
+//! no two files import each other in a circle; and the house's sizes: no file over 600 lines, no
+//! function outside the tests over 120. Each checker is shown failing on a crate that breaks
+//! each rule.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -298,4 +299,84 @@ fn the_checker_reports_an_import_back_up_a_circle_and_a_module_without_a_floor()
     files.insert(module("pkg::b"), "use super::Z;\n".to_string());
     let found = problems(&files, &floors);
     assert!(!found.iter().any(|f| f.contains("pkg::")), "{found:?}");
+}
+
+/// The longest functions of `text` (before its first `#[cfg(test)]`): (lines, name), a function
+/// running from its `fn` line to the line that closes its body.
+fn function_lengths(text: &str) -> Vec<(usize, String)> {
+    let code = code_of(text);
+    let lines: Vec<&str> = code.lines().collect();
+    let mut found = Vec::new();
+    for (start, line) in lines.iter().enumerate() {
+        let Some(at) = line.find("fn ") else { continue };
+        if at > 0 && line[..at].chars().next_back().is_some_and(is_ident) {
+            continue;
+        }
+        let name: String = line[at + 3..]
+            .chars()
+            .take_while(|&c| is_ident(c))
+            .collect();
+        if name.is_empty() {
+            continue;
+        }
+        let mut depth = 0i32;
+        let mut opened = false;
+        for (end, body) in lines.iter().enumerate().skip(start) {
+            for c in body.chars() {
+                match c {
+                    '{' => {
+                        depth += 1;
+                        opened = true;
+                    }
+                    '}' => depth -= 1,
+                    _ => {}
+                }
+            }
+            if (opened && depth <= 0) || (!opened && body.trim_end().ends_with(';')) {
+                found.push((end - start + 1, name.clone()));
+                break;
+            }
+        }
+    }
+    found
+}
+
+/// What is over the house's limits: files over 600 lines, functions (outside tests) over 120.
+fn oversized(files: &BTreeMap<Module, String>) -> Vec<String> {
+    let mut found = Vec::new();
+    for (module, text) in files {
+        let name = module.join("::");
+        let lines = text.lines().count();
+        if lines > 600 {
+            found.push(format!("{name}: {lines} lines"));
+        }
+        for (length, function) in function_lengths(text) {
+            if length > 120 {
+                found.push(format!("{name}::{function}: {length} lines"));
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn no_file_passes_600_lines_and_no_function_120() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let files = crate_sources(&root.join("src"));
+    let found = oversized(&files);
+    assert!(found.is_empty(), "over the limits:\n{}", found.join("\n"));
+    // The measure sees a long function and a long file, and not a long test.
+    let body = "    let x = 1;\n".repeat(121);
+    let long =
+        format!("fn long() {{\n{body}}}\n#[cfg(test)]\nmod tests {{ fn t() {{\n{body}}} }}\n");
+    let mut made = BTreeMap::new();
+    made.insert(vec!["made".to_string()], long);
+    made.insert(vec!["big".to_string()], "// line\n".repeat(601));
+    let found = oversized(&made);
+    assert!(
+        found.iter().any(|f| f == "made::long: 123 lines"),
+        "{found:?}"
+    );
+    assert!(found.iter().any(|f| f == "big: 601 lines"), "{found:?}");
+    assert!(!found.iter().any(|f| f.contains("::t:")), "{found:?}");
 }
