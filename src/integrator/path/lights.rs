@@ -67,6 +67,10 @@ pub struct PathLights {
     table: PowerTable,
     /// Where each emissive triangle's primitive id stands in `emitters`.
     by_prim: HashMap<u32, usize>,
+    /// Where the area lights stand in `emitters` (each ray looks for them).
+    areas: Vec<usize>,
+    /// Where the environment stands in `emitters`, if the scene has one.
+    environment: Option<usize>,
     /// Radius of the scene's bounds (for the power of lights at infinity).
     radius: f32,
 }
@@ -116,10 +120,16 @@ impl PathLights {
         if scene.settings.environment.is_some() {
             emitters.push(Emitter::Environment);
         }
+        let areas = (0..emitters.len())
+            .filter(|&i| matches!(emitters[i], Emitter::Area(_)))
+            .collect();
+        let environment = emitters.iter().position(|e| *e == Emitter::Environment);
         let mut lights = PathLights {
             emitters,
             table: PowerTable::new(&[]),
             by_prim,
+            areas,
+            environment,
             radius,
         };
         let powers: Vec<f32> = lights
@@ -222,11 +232,7 @@ impl PathLights {
 
     /// The density with which the environment is drawn along unit `d`.
     pub fn environment_pdf(&self, scene: &Scene, d: Vec3) -> f32 {
-        let Some(index) = self
-            .emitters
-            .iter()
-            .position(|e| *e == Emitter::Environment)
-        else {
+        let Some(index) = self.environment else {
             return 0.0;
         };
         let density = match scene.settings.environment.as_ref().map(|e| &e.radiance) {
@@ -241,8 +247,10 @@ impl PathLights {
     /// drawing that point by light sampling from the ray's origin: (t, radiance, pdf).
     pub fn area_hit(&self, scene: &Scene, ray: &Ray, t_max: f32) -> Option<(f32, Vec3, f32)> {
         let mut best: Option<(f32, Vec3, f32)> = None;
-        for (index, emitter) in self.emitters.iter().enumerate() {
-            let Emitter::Area(i) = *emitter else { continue };
+        for &index in &self.areas {
+            let Emitter::Area(i) = self.emitters[index] else {
+                continue;
+            };
             let light = &scene.lights[i];
             let LightKind::Area(area) = light.kind else {
                 continue;
