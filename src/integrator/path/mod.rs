@@ -88,8 +88,12 @@ struct Previous {
 
 /// The power heuristic (β = 2) weight of a strategy of density `a` against one of `b`.
 fn power_heuristic(a: f32, b: f32) -> f32 {
-    let (a2, b2) = (a * a, b * b);
-    if a2 + b2 <= 0.0 { 0.0 } else { a2 / (a2 + b2) }
+    if a <= 0.0 {
+        return 0.0;
+    }
+    // 1/(1 + (b/a)²): finite where a² or b² would overflow.
+    let r = b / a;
+    1.0 / (1.0 + r * r)
 }
 
 /// The weight of emission found by a BSDF-sampled ray (density `bsdf_pdf`; 0 for the camera's
@@ -437,5 +441,23 @@ impl<V: Visibility> Tracer<'_, V> {
         s.bounces += 1;
         s.crossings = 0;
         true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_power_heuristic_stays_finite_where_the_squares_overflow() {
+        // Light sampling's density at a grazing point of a small light can pass 1e19, where a²
+        // overflows f32: the textbook a²/(a² + b²) gives NaN there (it did, on the MIS test).
+        let (a, b) = (4e19f32, 2e19f32);
+        let naive = (a * a) / (a * a + b * b);
+        assert!(naive.is_nan());
+        assert!((power_heuristic(a, b) - 0.8).abs() < 1e-6);
+        assert_eq!(power_heuristic(0.0, 1.0), 0.0);
+        assert_eq!(power_heuristic(1.0, 0.0), 1.0);
+        assert!((power_heuristic(1.0, 1.0) - 0.5).abs() < 1e-7);
     }
 }
