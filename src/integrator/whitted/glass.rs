@@ -7,8 +7,8 @@ use glam::Vec3;
 use crate::geometry::ray::Ray;
 use crate::integrator::surface::SurfacePoint;
 use crate::integrator::visibility::Visibility;
-use crate::integrator::whitted::Branch;
 use crate::integrator::whitted::reflection::{mirror_direction, mirrored};
+use crate::integrator::whitted::{Branch, Leaving};
 use crate::integrator::{CONTRIBUTION_CUTOFF, RayCounts, Tracer};
 use crate::material::Dielectric;
 use crate::material::dielectric::{Media, fresnel_reflectance, refract};
@@ -16,20 +16,17 @@ use crate::sampler::PixelRng;
 use crate::texture::differential::RayDifferential;
 
 impl<V: Visibility> Tracer<'_, V> {
-    /// `color` (the local shading at `sp`, hit along unit `d`) plus what the reflected and the
+    /// `color` (the local shading where the branch leaves `at`) plus what the reflected and the
     /// refracted rays of the `glass` there bring back, each weighted by its share.
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn through_glass(
         &self,
         mut color: Vec3,
         glass: &Dielectric,
-        sp: &SurfacePoint,
-        d: Vec3,
-        branch: &Branch,
-        next: &impl Fn(Vec3, Media) -> Branch,
+        at: &Leaving<impl Fn(Vec3, Media) -> Branch>,
         rng: &mut PixelRng,
         counts: &mut RayCounts,
     ) -> Vec3 {
+        let (sp, d, branch, next) = (at.sp, at.d, at.branch, at.next);
         // Which media lie on either side: entering the front of the surface goes into the
         // material's medium, leaving through its back returns to the one around it.
         let outside = branch.media;

@@ -71,6 +71,16 @@ impl Branch {
     }
 }
 
+/// Where the rays below a branch leave from: the surface point, the unit direction the branch's
+/// ray arrived along, the branch, and how to make the branch of a ray leaving with a weight
+/// through some media.
+pub(super) struct Leaving<'a, F> {
+    sp: &'a SurfacePoint,
+    d: Vec3,
+    branch: &'a Branch,
+    next: &'a F,
+}
+
 impl<V: Visibility> Tracer<'_, V> {
     /// What the Whitted tree brings back along a camera ray that hit `hit`: the surface's local
     /// shading and the mirror, glass and glossy rays below it (see [`Tracer::shade_sample`]).
@@ -231,10 +241,16 @@ impl<V: Visibility> Tracer<'_, V> {
         }
         let d = ray.dir / dir_len;
         let next = |weight: Vec3, media: Media| branch.below(ray, sp, weight, media);
+        let at = Leaving {
+            sp,
+            d,
+            branch,
+            next: &next,
+        };
         if let Some(glass) = glass_at(self.scene, sp) {
-            return self.through_glass(color, &glass, sp, d, branch, &next, rng, counts);
+            return self.through_glass(color, &glass, &at, rng, counts);
         }
-        match self.reflections(sp, d, branch, &next, rng, counts) {
+        match self.reflections(&at, rng, counts) {
             Some(reflected) => color + reflected,
             None => color,
         }

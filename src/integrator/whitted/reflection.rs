@@ -8,7 +8,7 @@ use crate::geometry::ray::Ray;
 use crate::integrator::shade::{base_color, parameters_at};
 use crate::integrator::surface::SurfacePoint;
 use crate::integrator::visibility::Visibility;
-use crate::integrator::whitted::Branch;
+use crate::integrator::whitted::{Branch, Leaving};
 use crate::integrator::{CONTRIBUTION_CUTOFF, RayCounts, Tracer};
 use crate::material::Model;
 use crate::material::brdf;
@@ -18,17 +18,15 @@ use crate::sampler::{PixelRng, jittered_grid};
 use crate::texture::differential::RayDifferential;
 
 impl<V: Visibility> Tracer<'_, V> {
-    /// What the reflection rays of the opaque surface at `sp` (hit along unit `d`) bring back,
-    /// by its material: `None` where it does not reflect.
+    /// What the reflection rays of the opaque surface the branch leaves `at` bring back, by its
+    /// material: `None` where it does not reflect.
     pub(super) fn reflections(
         &self,
-        sp: &SurfacePoint,
-        d: Vec3,
-        branch: &Branch,
-        next: &impl Fn(Vec3, Media) -> Branch,
+        at: &Leaving<impl Fn(Vec3, Media) -> Branch>,
         rng: &mut PixelRng,
         counts: &mut RayCounts,
     ) -> Option<Vec3> {
+        let (sp, d, branch, next) = (at.sp, at.d, at.branch, at.next);
         let material = &self.scene.materials[sp.material];
         match &material.model {
             Model::Lecture if material.is_reflective() => {
