@@ -30,6 +30,7 @@ use crate::light::LightKind;
 use crate::light::area::{AreaSampling, MAX_AREA_SAMPLES};
 use crate::light::environment::MAX_ENVIRONMENT_SAMPLES;
 use crate::light::environment::{DEFAULT_ENVIRONMENT_SAMPLES, Environment, EnvironmentRadiance};
+use crate::material::MetallicRoughness;
 use crate::material::glossy::MAX_GLOSSY_SAMPLES;
 use crate::sampler::{PixelFilter, SamplePattern};
 use crate::scene::environment_map::{EnvironmentRadianceSource, environment, parse_source};
@@ -376,10 +377,10 @@ fn light_for_path_mode(scene: &mut Scene, environment_given: bool) {
     scene.lights.clear();
     scene.settings.default_light = false;
     scene.warnings.retain(|w| !w.ends_with(NO_LIGHTS_WARNING));
-    let emits = scene.materials.iter().any(|m| {
-        m.gltf()
-            .is_some_and(|g| !g.unlit && g.emission.max_element() > 0.0)
-    });
+    let emits = scene
+        .materials
+        .iter()
+        .any(|m| m.gltf().is_some_and(MetallicRoughness::emits));
     if !emits && !environment_given && scene.settings.environment.is_none() {
         scene.settings.environment = Some(Environment {
             radiance: EnvironmentRadiance::Uniform(Vec3::ONE),

@@ -179,6 +179,14 @@ impl Maps {
     }
 }
 
+impl MetallicRoughness {
+    /// Whether the material emits light that lights the scene (unlit materials only show their
+    /// colour).
+    pub fn emits(&self) -> bool {
+        !self.unlit && self.emission.max_element() > 0.0
+    }
+}
+
 impl Default for MetallicRoughness {
     /// glTF's default material: white, metallic 1, roughness 1, ior 1.5, no emission.
     fn default() -> Self {

@@ -21,6 +21,7 @@ use crate::light::area::{AreaLight, AreaShape, Emission};
 use crate::light::environment::{Environment, EnvironmentRadiance};
 use crate::light::power::PowerTable;
 use crate::light::{Light, LightKind};
+use crate::material::MetallicRoughness;
 use crate::material::bsdf::luminance;
 use crate::material::textures;
 use crate::scene::PrimNumbering;
@@ -96,7 +97,7 @@ impl PathLights {
         for (m, mesh) in scene.meshes.iter().enumerate() {
             let emits = scene.materials[mesh.material]
                 .gltf()
-                .is_some_and(|g| !g.unlit && g.emission.max_element() > 0.0);
+                .is_some_and(MetallicRoughness::emits);
             if !emits {
                 continue;
             }

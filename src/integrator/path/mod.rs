@@ -284,7 +284,7 @@ impl<V: Visibility> Tracer<'_, V> {
         let Some(m) = self.scene.materials[sp.material].gltf() else {
             return;
         };
-        if m.unlit || m.emission.max_element() <= 0.0 {
+        if !m.emits() {
             return;
         }
         let emitted = textures::emission(&self.scene.textures, m, sp.emissive_uv, None);
