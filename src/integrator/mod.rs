@@ -232,6 +232,16 @@ impl<V: Visibility> Tracer<'_, V> {
         }
     }
 
+    /// Whether `sp` is the back of a single-sided glTF triangle, which viewing rays pass through
+    /// (glass is exempt: its inside is seen through its back faces).
+    fn hidden_from_behind(&self, sp: &SurfacePoint) -> bool {
+        let material = &self.scene.materials[sp.material];
+        !sp.front_face
+            && sp.face.is_some()
+            && material.dielectric.is_none()
+            && material.gltf().is_some_and(|m| !m.double_sided)
+    }
+
     /// The alpha a BLEND material shows at `sp`; 1 for every other material.
     fn blend_alpha(&self, material: &Material, sp: &SurfacePoint) -> f32 {
         match material.gltf() {

@@ -225,7 +225,7 @@ impl<V: Visibility> Tracer<'_, V> {
         let Some(m) = material.gltf() else {
             return false;
         };
-        if !sp.front_face && sp.face.is_some() && material.dielectric.is_none() && !m.double_sided {
+        if self.hidden_from_behind(sp) {
             return true;
         }
         if m.alpha_mode != AlphaMode::Blend {

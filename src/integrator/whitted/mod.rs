@@ -153,11 +153,7 @@ impl<V: Visibility> Tracer<'_, V> {
     ) -> Vec3 {
         let mut sp = surface_point(self.scene, self.accel, ray, hit);
         let material = &self.scene.materials[sp.material];
-        let hidden = !sp.front_face
-            && sp.face.is_some()
-            && material.dielectric.is_none()
-            && material.gltf().is_some_and(|m| !m.double_sided);
-        if hidden {
+        if self.hidden_from_behind(&sp) {
             return self.past(ray, hit, &sp, branch, rng, counts, first);
         }
         if let Some(camera) = self.footprint_camera {
