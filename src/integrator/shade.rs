@@ -359,7 +359,7 @@ pub fn shade(
     }
     let base = base_color(scene, sp);
     let settings = &scene.settings;
-    let mut color = settings.ambient * material.ambient * base;
+    let mut color = material.emission + settings.ambient * material.ambient * base;
     let method = match sp.face {
         Some(_) => scene.shading_of(sp.material),
         // Analytic surfaces have exact normals everywhere: every method is Phong there.

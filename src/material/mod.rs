@@ -63,6 +63,10 @@ pub struct Material {
     pub dielectric: Option<Dielectric>,
     /// Which illumination model shades it: the lecture's (the fields above) or glTF's.
     pub model: Model,
+    /// Radiance the surface emits from both sides (TOML `emission`; glTF materials keep theirs
+    /// in [`MetallicRoughness::emission`]): what cameras see of it in both integrators, and in
+    /// path mode light that lights the scene.
+    pub emission: Vec3,
 }
 
 /// The illumination model of a material.
@@ -237,6 +241,7 @@ impl Default for Material {
             shading: None,
             dielectric: None,
             model: Model::Lecture,
+            emission: Vec3::ZERO,
         }
     }
 }
@@ -289,6 +294,21 @@ impl Material {
                 map.texture += offset;
             }
         }
+    }
+
+    /// Whether the material emits light that lights the scene in path mode (a glTF material:
+    /// emission above zero and not unlit; a lecture material: `emission` above zero).
+    pub fn emits(&self) -> bool {
+        match &self.model {
+            Model::MetallicRoughness(m) => m.emits(),
+            Model::Lecture => self.emission.max_element() > 0.0,
+        }
+    }
+
+    /// Whether the material emits from both sides of its surfaces (lecture materials always;
+    /// glTF materials when double-sided).
+    pub fn emits_both_ways(&self) -> bool {
+        self.gltf().is_none_or(|m| m.double_sided)
     }
 
     /// The metallic-roughness parameters, for glTF materials.

@@ -7,7 +7,7 @@
 
 use glam::{Vec2, Vec3, Vec4};
 
-use crate::material::{MAP_KINDS, Map, Material, MetallicRoughness};
+use crate::material::{MAP_KINDS, Map, Material, MetallicRoughness, Model};
 use crate::texture::Texture;
 
 /// How a point's texture coordinates change across its pixel: (du, dv) along x and along y.
@@ -58,6 +58,15 @@ pub fn base_color(
     match (material.base_color_texture, uv) {
         (Some(t), Some(uv)) => texel(textures, t, uv, change).truncate(),
         _ => Vec3::ONE,
+    }
+}
+
+/// The light any material emits at emissive coordinates `uv`: a glTF material's [`emission`],
+/// a lecture material's `emission`.
+pub fn material_emission(textures: &[Texture], material: &Material, uv: Option<Vec2>) -> Vec3 {
+    match &material.model {
+        Model::MetallicRoughness(m) => emission(textures, m, uv, None),
+        Model::Lecture => material.emission,
     }
 }
 

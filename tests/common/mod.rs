@@ -180,3 +180,19 @@ pub fn random_rays(n: usize, seed: (u64, u32, u32)) -> Vec<Ray> {
         })
         .collect()
 }
+
+/// A linear RGB OpenEXR image: (width, height, pixels row by row from the top).
+pub fn read_rgb(path: &std::path::Path) -> (usize, usize, Vec<Vec3>) {
+    use exr::prelude::*;
+    let image = read_first_rgba_layer_from_file(
+        path,
+        |size, _| (size.width(), vec![Vec3::ZERO; size.width() * size.height()]),
+        |(w, pixels): &mut (usize, Vec<Vec3>), at, (r, g, b, _): (f32, f32, f32, f32)| {
+            pixels[at.y() * *w + at.x()] = Vec3::new(r, g, b);
+        },
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let (w, pixels) = image.layer_data.channel_data.pixels;
+    let h = pixels.len() / w;
+    (w, h, pixels)
+}

@@ -21,7 +21,6 @@ use crate::light::area::{AreaLight, AreaShape, Emission};
 use crate::light::environment::{Environment, EnvironmentRadiance};
 use crate::light::power::PowerTable;
 use crate::light::{Light, LightKind};
-use crate::material::MetallicRoughness;
 use crate::material::bsdf::luminance;
 use crate::material::textures;
 use crate::scene::PrimNumbering;
@@ -95,10 +94,7 @@ impl PathLights {
         let numbering = PrimNumbering::new(scene);
         let mut by_prim = HashMap::new();
         for (m, mesh) in scene.meshes.iter().enumerate() {
-            let emits = scene.materials[mesh.material]
-                .gltf()
-                .is_some_and(MetallicRoughness::emits);
-            if !emits {
+            if !scene.materials[mesh.material].emits() {
                 continue;
             }
             for (t, tri) in mesh.triangles.iter().enumerate() {
@@ -170,13 +166,10 @@ impl PathLights {
                 }
             }
             Emitter::Triangle { mesh, area, .. } => {
-                let m = scene.materials[scene.meshes[mesh].material].gltf();
-                let sides = if m.is_some_and(|m| m.double_sided) {
-                    2.0
-                } else {
-                    1.0
-                };
-                m.map_or(0.0, |m| sides * PI * luminance(m.emission) * area)
+                let material = &scene.materials[scene.meshes[mesh].material];
+                let sides = if material.emits_both_ways() { 2.0 } else { 1.0 };
+                let emission = material.gltf().map_or(material.emission, |m| m.emission);
+                sides * PI * luminance(emission) * area
             }
             Emitter::Environment => {
                 match scene.settings.environment.as_ref().map(|e| &e.radiance) {
@@ -350,7 +343,7 @@ fn triangle_sample(
     u: Vec2,
 ) -> Option<LightSample> {
     let mesh = &scene.meshes[mesh];
-    let m = scene.materials[mesh.material].gltf()?;
+    let material = &scene.materials[mesh.material];
     let idx = mesh.triangles[triangle].map(|i| i as usize);
     let [a, b, c] = idx.map(|i| mesh.positions[i]);
     let s = u.x.sqrt();
@@ -358,14 +351,14 @@ fn triangle_sample(
     let p = a * bary[0] + b * bary[1] + c * bary[2];
     let n = (b - a).cross(c - a).normalize_or_zero();
     let wi = (p - x).normalize_or_zero();
-    if !m.double_sided && n.dot(-wi) <= 0.0 {
+    if !material.emits_both_ways() && n.dot(-wi) <= 0.0 {
         return None;
     }
     let uv = mesh.emissive_texcoords.as_ref().map(|t| {
         let [ta, tb, tc] = idx.map(|i| t[i]);
         ta * bary[0] + tb * bary[1] + tc * bary[2]
     });
-    let radiance = textures::emission(&scene.textures, m, uv, None);
+    let radiance = textures::material_emission(&scene.textures, material, uv);
     surface_light(wi, p, radiance, solid_angle_density(x, p, n, area))
 }
 

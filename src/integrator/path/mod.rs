@@ -278,16 +278,15 @@ impl<V: Visibility> Tracer<'_, V> {
         s.color += s.throughput * radiance * weight;
     }
 
-    /// Adds the emission of the glTF surface at `sp` (primitive `prim`), weighed against the
-    /// light sampling that could have found it.
+    /// Adds the emission of the surface at `sp` (primitive `prim`), weighed against the light
+    /// sampling that could have found it (emissive triangles; other emissive shapes only BSDF
+    /// sampling finds).
     fn add_emission(&self, s: &mut PathState, sp: &SurfacePoint, prim: u32, mode: &PathMode) {
-        let Some(m) = self.scene.materials[sp.material].gltf() else {
-            return;
-        };
-        if !m.emits() {
+        let material = &self.scene.materials[sp.material];
+        if !material.emits() {
             return;
         }
-        let emitted = textures::emission(&self.scene.textures, m, sp.emissive_uv, None);
+        let emitted = textures::material_emission(&self.scene.textures, material, sp.emissive_uv);
         let light_pdf =
             mode.lights
                 .triangle_pdf(prim, s.previous.origin, sp.p, sp.geometric_normal);

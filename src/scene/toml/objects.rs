@@ -110,6 +110,7 @@ impl Builder<'_> {
             shading: t.shading,
             dielectric: dielectric(&what, &t)?,
             model: Model::Lecture,
+            emission: color("emission", t.emission, Vec3::ZERO)?,
         };
         if !(0.0..=1.0).contains(&m.roughness) {
             return Err(format!(

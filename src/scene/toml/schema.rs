@@ -271,6 +271,7 @@ pub struct MaterialTable {
     pub absorption_distance: Option<Num>,
     pub roughness: Option<Num>,
     pub thin_walled: Option<bool>,
+    pub emission: Option<Triple>,
 }
 
 /// `[[sphere]]`.
