@@ -19,7 +19,7 @@ use raio::light::environment::{Environment, EnvironmentRadiance};
 use raio::material::{Material, MetallicRoughness};
 use raio::scene::{Scene, Sphere};
 
-use common::{icosphere, lambert, perspective_camera, raio};
+use common::{icosphere, lambert, perspective_camera, raio, read_rgb};
 
 /// The mean colour of a `size`² path-traced view of `scene` from `eye` towards the origin.
 fn mean_radiance(scene: &Scene, eye: Vec3, size: u32, spp: u32, max_depth: u32) -> Vec3 {
@@ -162,20 +162,26 @@ fn render_to(
     raio(&args, out.parent().unwrap())
 }
 
-/// A linear RGB OpenEXR image: (width, height, pixels row by row from the top).
-fn read_rgb(path: &std::path::Path) -> (usize, usize, Vec<Vec3>) {
-    use exr::prelude::*;
-    let image = read_first_rgba_layer_from_file(
-        path,
-        |size, _| (size.width(), vec![Vec3::ZERO; size.width() * size.height()]),
-        |(w, pixels): &mut (usize, Vec<Vec3>), at, (r, g, b, _): (f32, f32, f32, f32)| {
-            pixels[at.y() * *w + at.x()] = Vec3::new(r, g, b);
-        },
-    )
-    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let (w, pixels) = image.layer_data.channel_data.pixels;
-    let h = pixels.len() / w;
-    (w, h, pixels)
+/// A 64×64 render of a Cornell box at `spp` with `options` (box filter, black background as
+/// the peers'), its pixels.
+fn cornell_render(
+    file: &std::path::Path,
+    out: &std::path::Path,
+    spp: &str,
+    options: &[&str],
+) -> Vec<Vec3> {
+    let mut all = vec![
+        "--width", "64", "--height", "64", "--spp", spp, "--filter", "box",
+    ];
+    all.extend(["--environment", "0"]);
+    all.extend_from_slice(options);
+    let run = render_to(file, &all, out);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    read_rgb(out).2
 }
 
 /// Per channel, the ratio of the images' means; and the median over 8×8-pixel blocks and
@@ -213,29 +219,10 @@ fn the_cornell_boxes_match_mitsuba_3_and_cycles() {
         let file = root.join(format!("scenes/{scene}.gltf"));
         let render = |integrator: &str, spp: &str| {
             let out = dir.path().join(format!("{scene}_{integrator}.exr"));
-            let options = [
-                "--integrator",
-                integrator,
-                "--width",
-                "64",
-                "--height",
-                "64",
-                "--spp",
-                spp,
-                "--filter",
-                "box",
-                "--environment",
-                "0",
-            ];
-            let run = render_to(&file, &options, &out);
-            assert!(
-                run.status.success(),
-                "{}",
-                String::from_utf8_lossy(&run.stderr)
-            );
-            read_rgb(&out)
+            cornell_render(&file, &out, spp, &["--integrator", integrator])
         };
-        let (w, _, path) = render("path", "1024");
+        let w = 64;
+        let path = render("path", "1024");
         for peer in ["mitsuba", "cycles"] {
             let (_, _, theirs) = read_rgb(&refs.join(format!("{scene}_{peer}_path.exr")));
             let (ratio, block) = agreement(&path, &theirs, w);
@@ -251,10 +238,126 @@ fn the_cornell_boxes_match_mitsuba_3_and_cycles() {
         if scene != "cornell_point" {
             continue;
         }
-        let (_, _, whitted) = render("whitted", "64");
+        let whitted = render("whitted", "64");
         let (_, _, mitsuba) = read_rgb(&refs.join(format!("{scene}_mitsuba_path.exr")));
         let (ratio, _) = agreement(&whitted, &mitsuba, w);
         println!("{scene}: raio whitted / mitsuba path: means {ratio}");
         assert!(ratio.max_element() < 0.9, "{scene}: {ratio}");
+    }
+}
+
+/// Root-mean-square difference of two images' pixels (all channels).
+fn rmse(a: &[Vec3], b: &[Vec3]) -> f32 {
+    let sum: f32 = a
+        .iter()
+        .zip(b)
+        .map(|(p, q)| (*p - *q).length_squared())
+        .sum();
+    (sum / (3 * a.len()) as f32).sqrt()
+}
+
+#[test]
+fn owen_scrambled_sobol_lowers_the_error_of_independent_numbers_at_equal_samples() {
+    // The point-lit box at 64 spp against Mitsuba 3's 16384-spp image: Sobol' points at each
+    // bounce (the pixel positions are stratified either way) cut the squared error by 1.7x
+    // (RMSE 0.0704 against 0.0926 when measured); asserted at 1.4x.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let file = root.join("scenes/cornell_point.gltf");
+    let (_, _, reference) =
+        read_rgb(&root.join("tests/data/path_refs/cornell_point_mitsuba_path.exr"));
+    let dir = tempfile::tempdir().unwrap();
+    let error = |sampler: &str| {
+        let out = dir.path().join(format!("{sampler}.exr"));
+        let options = ["--integrator", "path", "--sampler", sampler];
+        rmse(&cornell_render(&file, &out, "64", &options), &reference)
+    };
+    let (sobol, independent) = (error("sobol"), error("independent"));
+    let gain = (independent / sobol).powi(2);
+    println!("RMSE at 64 spp: sobol {sobol:.4}, independent {independent:.4}; MSE ratio {gain:.2}");
+    assert!(gain > 1.4, "sobol {sobol}, independent {independent}");
+}
+
+/// The directional albedo E(μ_o) = ∫ f·cos θ_i dω_i of glTF's GGX lobe with F = 1 (a conductor
+/// of F0 = 1: Appendix B's D and separable visibility V, written out again here in f64), for a
+/// viewer at cos θ_o = `mu`: a midpoint rule over θ_i and φ_i.
+fn ggx_albedo_f64(alpha: f64, mu: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, PI, TAU};
+    let a2 = alpha * alpha;
+    let v = glam::DVec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
+    let masking = |c: f64| 1.0 / (c.abs() + (a2 + (1.0 - a2) * c * c).sqrt());
+    let (nt, np) = (1024, 1024);
+    let (dt, dp) = (FRAC_PI_2 / nt as f64, TAU / np as f64);
+    let mut sum = 0.0;
+    for i in 0..nt {
+        let theta = (i as f64 + 0.5) * dt;
+        let (sin_t, cos_t) = theta.sin_cos();
+        for j in 0..np {
+            let phi = (j as f64 + 0.5) * dp;
+            let l = glam::DVec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t);
+            let h = (v + l).normalize();
+            let d = a2 / (PI * (h.z * h.z * (a2 - 1.0) + 1.0).powi(2));
+            sum += d * masking(l.z) * masking(v.z) * cos_t * sin_t * dt * dp;
+        }
+    }
+    sum
+}
+
+#[test]
+fn a_rough_conductor_of_f0_one_loses_only_what_single_scattering_ggx_loses() {
+    // A glTF plane of metallic 1, base colour 1 (F = 1), under a uniform environment of 1, seen
+    // through a narrow camera at cos θ_o = μ: its radiance is the lobe's albedo E(μ), below 1
+    // by the energy single-scattering GGX loses (light that would scatter again among the
+    // microfacets), which the f64 quadrature gives.
+    for (roughness, mu) in [(0.5f32, 1.0f32), (1.0, 1.0), (1.0, 0.5)] {
+        let mut scene = Scene::default();
+        scene.planes.push(raio::scene::Plane {
+            point: Vec3::ZERO,
+            normal: Vec3::Y,
+            material: 0,
+        });
+        scene.materials.push(Material::metallic_roughness(
+            "conductor".into(),
+            MetallicRoughness {
+                base_color: Vec3::ONE,
+                metallic: 1.0,
+                roughness,
+                ..MetallicRoughness::default()
+            },
+        ));
+        scene.settings.ambient = Vec3::ZERO;
+        scene.settings.environment = Some(Environment {
+            radiance: EnvironmentRadiance::Uniform(Vec3::ONE),
+            samples: 1,
+        });
+        scene.validate().unwrap();
+        let eye = 10.0 * Vec3::new(0.0, mu.max(1e-3), (1.0 - mu * mu).max(0.0).sqrt() + 1e-3);
+        let accel = Accel::build(&scene, BuildPreset::Medium);
+        let camera = Camera::new(&perspective_camera(eye, Vec3::ZERO, 0.5), 8, 8);
+        let options = RenderOptions {
+            spp: 4096,
+            seed: 3,
+            integrator: IntegratorKind::Path,
+            max_depth: 100,
+            ..RenderOptions::default()
+        };
+        let (film, _) = render(&scene, &accel, &camera, &options).unwrap();
+        let seen = (0..64).map(|k| film.get(k % 8, k / 8).color.y).sum::<f32>() / 64.0;
+        let alpha = f64::from(roughness).powi(2);
+        let expected = ggx_albedo_f64(alpha, f64::from(mu));
+        println!(
+            "GGX F0 = 1, roughness {roughness}, cos θ_o {mu}: {seen:.5} against the quadrature's \
+             {expected:.5} (single scattering loses {:.2} %)",
+            100.0 * (1.0 - expected)
+        );
+        assert!(
+            (f64::from(seen) - expected).abs() < 2e-3,
+            "{seen} against {expected}"
+        );
+        if roughness == 1.0 && mu == 1.0 {
+            // At α = 1 the integral has a closed form: ∫₀¹ c/(1 + c) dc = 1 − ln 2.
+            assert!((expected - (1.0 - 2f64.ln())).abs() < 1e-5, "{expected}");
+        }
+        // The test can fail: energy conservation (1) is not what single scattering gives.
+        assert!(1.0 - expected > 0.02, "the lobe loses {}", 1.0 - expected);
     }
 }

@@ -19,7 +19,7 @@ use raio::integrator::path::Strategy;
 use raio::job::farm::frame_path;
 use raio::job::render::render;
 use raio::job::{Job, JobSpec};
-use raio::sampler::{PixelFilter, SamplePattern};
+use raio::sampler::{PixelFilter, SamplePattern, SamplerKind};
 use raio::texture::TextureFilter;
 
 /// `raio render`'s arguments: what to render, and where to write it.
@@ -201,6 +201,11 @@ pub struct JobArgs {
     /// Path mode: no Russian roulette (every path runs to --max-depth).
     #[arg(long)]
     pub no_roulette: bool,
+    /// Path mode: where the paths' numbers come from: `sobol` (Owen-scrambled Sobol', padded
+    /// per bounce; default: the scene's `[render] sampler`, else sobol) or `independent`.
+    /// The Whitted tracer keeps its stratified patterns.
+    #[arg(long, value_parser = ["sobol", "independent"])]
+    pub sampler: Option<String>,
     /// No secondary effects: no shadow and no reflection rays, only what the camera sees, shaded
     /// locally (for a pure visibility comparison).
     #[arg(long)]
@@ -337,6 +342,7 @@ impl JobArgs {
                 .and_then(IntegratorKind::from_name),
             strategy: self.strategy.as_deref().and_then(Strategy::from_name),
             roulette: self.no_roulette.then_some(false),
+            sampler: self.sampler.as_deref().and_then(SamplerKind::from_name),
         })
     }
 }

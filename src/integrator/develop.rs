@@ -12,6 +12,7 @@ use crate::film::window::PixelWindow;
 use crate::film::{Film, FilmPixel};
 use crate::integrator::visibility::Visibility;
 use crate::integrator::{RayCounts, Tracer};
+use crate::sampler::SampleId;
 
 /// Shaded pixels of a buffer, ready for the film.
 #[derive(Clone, Debug, PartialEq)]
@@ -49,12 +50,16 @@ pub fn shade<V: Visibility>(
         let mut depth_hits = 0u32;
         let mut normal = Vec3::ZERO;
         for (index, s) in (k * spp..(k + 1) * spp).enumerate() {
-            let mut rng = tracer.sample_rng(buffer.pixels[k], index as u32);
+            let id = SampleId {
+                pixel: buffer.pixels[k],
+                index: index as u32,
+                count: buffer.spp,
+            };
             let hit = buffer.hits[s].as_ref();
             let differential =
                 hit.and_then(|_| tracer.sample_differential(buffer.positions[s], buffer.spp));
             let ray = &buffer.rays[s];
-            let sample = tracer.shade_sample(ray, differential, hit, &mut rng, &mut rays);
+            let sample = tracer.shade_sample(ray, differential, hit, id, &mut rays);
             color += sample.color;
             if sample.depth.is_finite() {
                 depth_sum += sample.depth;

@@ -24,7 +24,7 @@ use crate::integrator::path::{PathMode, Strategy};
 use crate::integrator::surface::SurfacePoint;
 use crate::integrator::visibility::Visibility;
 use crate::material::{AlphaMode, Material};
-use crate::sampler::PixelRng;
+use crate::sampler::{PathSampler, PixelRng, SampleId, SamplerKind, sample_rng};
 use crate::scene::Hit;
 use crate::scene::Scene;
 use crate::scene::alpha::alpha_at;
@@ -132,14 +132,20 @@ impl<'a, V: Visibility> Tracer<'a, V> {
     }
 
     /// The same tracer in path mode, its light shared between the strategies by `strategy`,
-    /// with or without Russian roulette.
-    pub fn with_path(self, strategy: Strategy, roulette: bool) -> Tracer<'a, V> {
+    /// with or without Russian roulette, its numbers from `sampler`.
+    pub fn with_path(
+        self,
+        strategy: Strategy,
+        roulette: bool,
+        sampler: SamplerKind,
+    ) -> Tracer<'a, V> {
         let lights = PathLights::new(self.scene);
         Tracer {
             path: Some(PathMode {
                 lights,
                 strategy,
                 roulette,
+                sampler,
             }),
             ..self
         }
@@ -162,12 +168,6 @@ impl<'a, V: Visibility> Tracer<'a, V> {
 }
 
 impl<V: Visibility> Tracer<'_, V> {
-    /// The generator of sample `index` of pixel `pixel`: a function of the seed, the pixel and
-    /// the index only, so the bytes do not depend on which thread shades it.
-    pub fn sample_rng(&self, pixel: (u32, u32), index: u32) -> PixelRng {
-        PixelRng::new(self.seed, pixel.0, pixel.1).stream(u64::from(index))
-    }
-
     /// The differentials of the camera sample at raster `position` of a pixel with `spp`
     /// samples, when the tracer filters textures over footprints.
     pub fn sample_differential(
@@ -187,28 +187,42 @@ impl<V: Visibility> Tracer<'_, V> {
     /// [`Tracer::shade_sample`].
     pub fn trace(&self, ray: &Ray, counts: &mut RayCounts) -> Sample {
         counts.camera += 1;
-        let mut rng = PixelRng::new(self.seed, 0, 0);
-        self.shade_sample(
-            ray,
-            None,
-            self.accel.intersect(ray).as_ref(),
-            &mut rng,
-            counts,
-        )
+        let id = SampleId {
+            pixel: (0, 0),
+            index: 0,
+            count: 1,
+        };
+        let hit = self.accel.intersect(ray);
+        // The Whitted tracer's numbers: pixel (0, 0)'s own generator.
+        let rng = PixelRng::new(self.seed, 0, 0);
+        self.shade_with(ray, None, hit.as_ref(), (id, rng), counts)
     }
 
     /// What a camera sample brings back, given the first hit any visibility method found on its
     /// ray (`None`: the background): the surface point, its shading with shadow rays, and the
-    /// mirror rays up to the depth limit, the sampled effects drawn from `rng` (the camera
-    /// sample's own generator, see [`Tracer::sample_rng`]), textures filtered over the footprint
-    /// of `differential` (see [`Tracer::sample_differential`]). The ray caster and the
-    /// rasterizer both end here.
+    /// mirror rays up to the depth limit, the sampled effects drawn for camera sample `id` (its
+    /// own generator or path sampler, a function of the seed and `id` alone), textures filtered
+    /// over the footprint of `differential` (see [`Tracer::sample_differential`]). The ray
+    /// caster and the rasterizer both end here.
     pub fn shade_sample(
         &self,
         ray: &Ray,
         differential: Option<SampleDifferential>,
         hit: Option<&Hit>,
-        rng: &mut PixelRng,
+        id: SampleId,
+        counts: &mut RayCounts,
+    ) -> Sample {
+        let rng = sample_rng(self.seed, id);
+        self.shade_with(ray, differential, hit, (id, rng), counts)
+    }
+
+    /// [`Tracer::shade_sample`] with the Whitted tracer's generator given.
+    fn shade_with(
+        &self,
+        ray: &Ray,
+        differential: Option<SampleDifferential>,
+        hit: Option<&Hit>,
+        (id, mut rng): (SampleId, PixelRng),
         counts: &mut RayCounts,
     ) -> Sample {
         let Some(hit) = hit else {
@@ -219,8 +233,11 @@ impl<V: Visibility> Tracer<'_, V> {
             };
         };
         match &self.path {
-            Some(mode) => self.path_sample(ray, hit, mode, rng, counts),
-            None => self.whitted_sample(ray, differential, hit, rng, counts),
+            Some(mode) => {
+                let mut sampler = PathSampler::new(mode.sampler, self.seed, id);
+                self.path_sample(ray, hit, mode, &mut sampler, counts)
+            }
+            None => self.whitted_sample(ray, differential, hit, &mut rng, counts),
         }
     }
 

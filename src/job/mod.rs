@@ -32,7 +32,7 @@ use crate::light::environment::MAX_ENVIRONMENT_SAMPLES;
 use crate::light::environment::{DEFAULT_ENVIRONMENT_SAMPLES, Environment, EnvironmentRadiance};
 use crate::material::MetallicRoughness;
 use crate::material::glossy::MAX_GLOSSY_SAMPLES;
-use crate::sampler::{PixelFilter, SamplePattern};
+use crate::sampler::{PixelFilter, SamplePattern, SamplerKind};
 use crate::scene::environment_map::{EnvironmentRadianceSource, environment, parse_source};
 use crate::scene::gltf::NO_LIGHTS_WARNING;
 use crate::scene::{Scene, builtin};
@@ -101,6 +101,8 @@ pub struct JobSpec {
     pub strategy: Option<Strategy>,
     /// Path mode: Russian roulette on (default) or off.
     pub roulette: Option<bool>,
+    /// Path mode: where the paths' numbers come from (default: the scene's, else Sobol').
+    pub sampler: Option<SamplerKind>,
 }
 
 /// Everything a render needs, resolved from a [`JobSpec`] and the scene.
@@ -218,6 +220,7 @@ impl Job {
             integrator,
             strategy: spec.strategy.unwrap_or_default(),
             roulette: spec.roulette.unwrap_or(true),
+            sampler: spec.sampler.or(scene.settings.sampler).unwrap_or_default(),
         };
         Ok(Job {
             scene,

@@ -9,7 +9,7 @@ use crate::integrator::path::Strategy;
 use crate::integrator::visibility::Visibility;
 use crate::integrator::{IntegratorKind, Tracer};
 use crate::job::limits::{DEFAULT_MAX_DEPTH, check_size};
-use crate::sampler::{PixelFilter, SamplePattern, Samples};
+use crate::sampler::{PixelFilter, SamplePattern, SamplerKind, Samples};
 use crate::scene::Scene;
 use crate::texture::TextureFilter;
 
@@ -49,6 +49,8 @@ pub struct RenderOptions {
     pub strategy: Strategy,
     /// Path mode: whether Russian roulette ends paths.
     pub roulette: bool,
+    /// Path mode: where the paths' numbers come from.
+    pub sampler: SamplerKind,
 }
 
 impl Default for RenderOptions {
@@ -69,6 +71,7 @@ impl Default for RenderOptions {
             integrator: IntegratorKind::default(),
             strategy: Strategy::default(),
             roulette: true,
+            sampler: SamplerKind::default(),
         }
     }
 }
@@ -105,7 +108,7 @@ impl RenderOptions {
         };
         match self.integrator {
             IntegratorKind::Whitted => tracer,
-            IntegratorKind::Path => tracer.with_path(self.strategy, self.roulette),
+            IntegratorKind::Path => tracer.with_path(self.strategy, self.roulette, self.sampler),
         }
     }
 

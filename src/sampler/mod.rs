@@ -1,10 +1,100 @@
 //! Seeded, stratified pixel sample positions. Each pixel's samples depend only on (seed, pixel,
 //! sample index), never on which thread renders it, so the image bytes do not depend on the
 //! thread count.
+//!
+//! The path integrator draws its numbers through a [`PathSampler`]: Owen-scrambled Sobol'
+//! ([`sobol`], the default) or independent numbers from the sample's [`PixelRng`].
+
+pub mod sobol;
 
 use std::f32::consts::FRAC_PI_4;
 
 use glam::{DVec2, Vec2};
+
+use crate::sampler::sobol::SobolSample;
+
+/// Where the path integrator's numbers come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SamplerKind {
+    /// Owen-scrambled Sobol', padded per dimension.
+    #[default]
+    Sobol,
+    /// Independent uniform numbers.
+    Independent,
+}
+
+impl SamplerKind {
+    /// The name used on the command line and in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            SamplerKind::Sobol => "sobol",
+            SamplerKind::Independent => "independent",
+        }
+    }
+
+    /// The sampler of a name.
+    pub fn from_name(name: &str) -> Option<SamplerKind> {
+        [SamplerKind::Sobol, SamplerKind::Independent]
+            .into_iter()
+            .find(|k| k.name() == name)
+    }
+}
+
+/// Which camera sample a number is for: the pixel, the sample's index and the pixel's count.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SampleId {
+    /// The pixel (image coordinates).
+    pub pixel: (u32, u32),
+    /// The sample's index among the pixel's.
+    pub index: u32,
+    /// How many samples the pixel takes.
+    pub count: u32,
+}
+
+/// The numbers of one camera sample's path, asked for by dimension: a path gives each use at
+/// each bounce its own dimension, so a use's numbers do not shift when another draws more.
+#[derive(Clone, Debug)]
+pub enum PathSampler {
+    /// Sobol' points; the dimension picks the scramble and shuffle.
+    Sobol(SobolSample),
+    /// The sample's generator, drawn from in order (the dimension is not needed).
+    Independent(PixelRng),
+}
+
+impl PathSampler {
+    /// The sampler of kind `kind` for sample `id` under `seed`.
+    pub fn new(kind: SamplerKind, seed: u64, id: SampleId) -> PathSampler {
+        match kind {
+            SamplerKind::Sobol => {
+                PathSampler::Sobol(SobolSample::new(seed, id.pixel, id.index, id.count))
+            }
+            SamplerKind::Independent => PathSampler::Independent(sample_rng(seed, id)),
+        }
+    }
+
+    /// A number in [0, 1) for dimension `dim`.
+    pub fn get_1d(&mut self, dim: u32) -> f32 {
+        match self {
+            PathSampler::Sobol(s) => s.get_1d(dim),
+            PathSampler::Independent(rng) => rng.next_f32(),
+        }
+    }
+
+    /// A point of [0, 1)² for dimensions `dim` and `dim + 1`.
+    pub fn get_2d(&mut self, dim: u32) -> Vec2 {
+        match self {
+            PathSampler::Sobol(s) => s.get_2d(dim),
+            PathSampler::Independent(rng) => Vec2::new(rng.next_f32(), rng.next_f32()),
+        }
+    }
+}
+
+/// The generator of camera sample `id` under `seed`: a function of the seed, the pixel and the
+/// index only, so the bytes do not depend on which thread shades it.
+pub fn sample_rng(seed: u64, id: SampleId) -> PixelRng {
+    PixelRng::new(seed, id.pixel.0, id.pixel.1).stream(u64::from(id.index))
+}
 
 /// The reconstruction filter, applied by placing samples with the filter's distribution
 /// (filter importance sampling: every sample then has weight 1).

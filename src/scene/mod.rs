@@ -133,6 +133,8 @@ pub struct Settings {
     pub framing_direction: Vec3,
     /// The integrator the scene asks for (`[render] integrator`), if it names one.
     pub integrator: Option<IntegratorKind>,
+    /// The path integrator's sampler the scene asks for (`[render] sampler`), if it names one.
+    pub sampler: Option<crate::sampler::SamplerKind>,
     /// Whether `lights` holds only the default light a glTF file without lights is given
     /// (path mode lights such a file by what it emits, or a neutral environment, instead).
     pub default_light: bool,
@@ -157,6 +159,7 @@ impl Default for Settings {
             texture_filter: None,
             framing_direction: FRAMING_DIRECTION,
             integrator: None,
+            sampler: None,
             default_light: false,
         }
     }

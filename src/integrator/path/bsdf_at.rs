@@ -1,6 +1,6 @@
 //! The BSDF of a surface point, its textures looked up: glass (with the indices on either side
 //! from the media the path is in), glTF's metallic-roughness BRDF, or the lecture's material as
-//! modified Phong (Lambert where it has no specular or mirror part).
+//! modified Phong (each of the last two as Lambert where it has no specular or mirror part).
 
 use glam::Vec3;
 
@@ -36,10 +36,18 @@ pub fn bsdf_at(scene: &Scene, sp: &SurfacePoint, media: &Media) -> Option<(Bsdf,
     let material = &scene.materials[sp.material];
     let bsdf = match &material.model {
         Model::MetallicRoughness(m) if m.unlit => return None,
-        Model::MetallicRoughness(m) => Bsdf::Gltf(GltfBsdf {
-            material: parameters_at(scene, sp, m),
-            base: m.base_color * base_color(scene, sp),
-        }),
+        Model::MetallicRoughness(m) => {
+            let material = parameters_at(scene, sp, m);
+            let base = m.base_color * base_color(scene, sp);
+            if material.metallic == 0.0 && material.specular == 0.0 {
+                // Appendix B without its specular layer is (1 − transmission)·base/π.
+                Bsdf::Lambert(Lambert {
+                    albedo: base * (1.0 - material.transmission),
+                })
+            } else {
+                Bsdf::Gltf(GltfBsdf { material, base })
+            }
+        }
         Model::Lecture => {
             let diffuse = material.diffuse * base_color(scene, sp);
             if material.specular == Vec3::ZERO && material.reflectivity == Vec3::ZERO {

@@ -14,7 +14,7 @@
 pub mod bsdf_at;
 pub mod lights;
 
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
 use crate::geometry::ray::Ray;
 use crate::integrator::path::bsdf_at::bsdf_at;
@@ -28,7 +28,7 @@ use crate::material::bsdf::{Bsdf, Frame, Lobe};
 use crate::material::dielectric::Media;
 use crate::material::textures;
 use crate::material::{AlphaMode, Model};
-use crate::sampler::PixelRng;
+use crate::sampler::{PathSampler, SamplerKind};
 use crate::scene::Hit;
 
 /// The bounce from which Russian roulette may end a path.
@@ -40,6 +40,23 @@ pub const DEFAULT_PATH_DEPTH: u32 = 100;
 
 /// How many surfaces a path may cross without scattering (BLEND, hidden back faces).
 const MAX_CROSSINGS: u32 = 64;
+
+/// The sampler dimensions of one bounce, in the order the independent sampler draws them: the
+/// light's choice, the point on it (two), the BSDF's lobe, its direction (two), Russian
+/// roulette; crossings draw from [`CROSSING`] with the crossing's number in the top bits.
+const LIGHT_CHOICE: u32 = 0;
+const LIGHT: u32 = 1;
+const LOBE: u32 = 3;
+const DIRECTION: u32 = 4;
+const ROULETTE: u32 = 6;
+const CROSSING: u32 = 7;
+/// The dimensions a bounce takes.
+const BOUNCE_DIMENSIONS: u32 = 8;
+
+/// The sampler dimension of `slot` at `bounce`.
+fn dimension(bounce: u32, slot: u32) -> u32 {
+    bounce * BOUNCE_DIMENSIONS + slot
+}
 
 /// How next-event estimation and BSDF sampling share the light they can both find.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -74,6 +91,8 @@ pub struct PathMode {
     pub strategy: Strategy,
     /// Whether Russian roulette ends paths (off: every path runs to `max_depth`).
     pub roulette: bool,
+    /// Where the paths' numbers come from.
+    pub sampler: SamplerKind,
 }
 
 /// What the previous vertex of a path tells the next one's emission about how it was found.
@@ -124,13 +143,13 @@ struct PathState {
 }
 
 impl<V: Visibility> Tracer<'_, V> {
-    /// What a camera ray that hit `hit` brings back along the paths drawn from `rng`.
+    /// What a camera ray that hit `hit` brings back along the path drawn from `sampler`.
     pub(super) fn path_sample(
         &self,
         ray: &Ray,
         hit: &Hit,
         mode: &PathMode,
-        rng: &mut PixelRng,
+        sampler: &mut PathSampler,
         counts: &mut RayCounts,
     ) -> Sample {
         let mut state = PathState {
@@ -148,7 +167,7 @@ impl<V: Visibility> Tracer<'_, V> {
             crossings: 0,
         };
         let mut first = None;
-        while self.path_step(&mut state, mode, rng, counts, &mut first) {}
+        while self.path_step(&mut state, mode, sampler, counts, &mut first) {}
         let (depth, normal) = first.unwrap_or((f32::INFINITY, Vec3::ZERO));
         Sample {
             color: state.color,
@@ -163,7 +182,7 @@ impl<V: Visibility> Tracer<'_, V> {
         &self,
         s: &mut PathState,
         mode: &PathMode,
-        rng: &mut PixelRng,
+        sampler: &mut PathSampler,
         counts: &mut RayCounts,
         first: &mut Option<(f32, Vec3)>,
     ) -> bool {
@@ -181,7 +200,11 @@ impl<V: Visibility> Tracer<'_, V> {
         if let Some(absorption) = s.media.current().map(|m| m.absorption) {
             s.throughput *= (-absorption * travelled).exp();
         }
-        if self.crosses(&sp, rng) {
+        if self.crosses(
+            &sp,
+            sampler,
+            dimension(s.bounces, CROSSING) ^ (s.crossings << 24),
+        ) {
             return self.cross(s, &sp, travelled, counts);
         }
         if first.is_none() {
@@ -204,8 +227,8 @@ impl<V: Visibility> Tracer<'_, V> {
         };
         let wo = frame.to_local(wo_world);
         if bsdf.has_smooth_lobes() {
-            s.color += s.throughput
-                * self.next_event(&sp, &bsdf, &frame, wo, s.path_length, mode, rng, counts);
+            s.color +=
+                s.throughput * self.next_event(&sp, (&bsdf, &frame, wo), s, mode, sampler, counts);
         }
         self.scatter(
             s,
@@ -213,14 +236,14 @@ impl<V: Visibility> Tracer<'_, V> {
             &frame,
             wo,
             mode.roulette,
-            rng,
+            sampler,
             counts,
         )
     }
 
     /// Whether the path crosses `sp` without scattering: a single-sided glTF surface seen from
     /// behind, or a BLEND surface with probability 1 − alpha.
-    fn crosses(&self, sp: &SurfacePoint, rng: &mut PixelRng) -> bool {
+    fn crosses(&self, sp: &SurfacePoint, sampler: &mut PathSampler, dim: u32) -> bool {
         let material = &self.scene.materials[sp.material];
         let Some(m) = material.gltf() else {
             return false;
@@ -231,7 +254,7 @@ impl<V: Visibility> Tracer<'_, V> {
         if m.alpha_mode != AlphaMode::Blend {
             return false;
         }
-        rng.next_f32() >= self.blend_alpha(material, sp)
+        sampler.get_1d(dim) >= self.blend_alpha(material, sp)
     }
 
     /// Continues the path's ray from just past `sp`.
@@ -306,20 +329,18 @@ impl<V: Visibility> Tracer<'_, V> {
 
     /// Next-event estimation at `sp`: one light drawn by power, its shadow ray, and its share
     /// through the BSDF weighed against BSDF sampling.
-    #[allow(clippy::too_many_arguments)]
     fn next_event(
         &self,
         sp: &SurfacePoint,
-        bsdf: &Bsdf,
-        frame: &Frame,
-        wo: Vec3,
-        path_length: f32,
+        (bsdf, frame, wo): (&Bsdf, &Frame, Vec3),
+        s: &PathState,
         mode: &PathMode,
-        rng: &mut PixelRng,
+        sampler: &mut PathSampler,
         counts: &mut RayCounts,
     ) -> Vec3 {
-        let u_choice = rng.next_f32();
-        let u = Vec2::new(rng.next_f32(), rng.next_f32());
+        let u_choice = sampler.get_1d(dimension(s.bounces, LIGHT_CHOICE));
+        let u = sampler.get_2d(dimension(s.bounces, LIGHT));
+        let path_length = s.path_length;
         let Some(light) = mode
             .lights
             .sample(self.scene, sp.p, path_length, u_choice, u)
@@ -396,12 +417,12 @@ impl<V: Visibility> Tracer<'_, V> {
         frame: &Frame,
         wo: Vec3,
         roulette: bool,
-        rng: &mut PixelRng,
+        sampler: &mut PathSampler,
         counts: &mut RayCounts,
     ) -> bool {
-        let u_lobe = rng.next_f32();
-        let u = Vec2::new(rng.next_f32(), rng.next_f32());
-        let u_roulette = rng.next_f32();
+        let u_lobe = sampler.get_1d(dimension(s.bounces, LOBE));
+        let u = sampler.get_2d(dimension(s.bounces, DIRECTION));
+        let u_roulette = sampler.get_1d(dimension(s.bounces, ROULETTE));
         let Some(sample) = bsdf.sample(wo, u, u_lobe) else {
             return false;
         };

@@ -190,6 +190,7 @@ pub struct RenderTable {
     pub adaptive: Option<Num>,
     pub texture_filter: Option<crate::texture::TextureFilter>,
     pub integrator: Option<crate::integrator::kind::IntegratorKind>,
+    pub sampler: Option<crate::sampler::SamplerKind>,
 }
 
 /// The `projection` names.

@@ -93,6 +93,7 @@ pub fn settings(table: Option<RenderTable>) -> Result<Settings, String> {
         environment: None,
         texture_filter: t.texture_filter,
         integrator: t.integrator,
+        sampler: t.sampler,
         default_light: false,
         adaptive: match t.adaptive.map(|n| n.0) {
             Some(a) if !(a.is_finite() && (0.0..=3.0).contains(&a)) => {
