@@ -209,6 +209,60 @@ fn bench_error_environment_rows_vary_the_environment_samples() {
 }
 
 #[test]
+fn bench_error_path_rows_measure_each_series_of_the_path_integrator() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/cornell_area.gltf");
+    let mut args = vec![
+        "bench",
+        "error",
+        scene,
+        "--integrator",
+        "path",
+        "--sections",
+        "path",
+    ];
+    args.extend(words(
+        "--width 24 --height 24 --reference-spp 256 --max-spp 16 --out-dir out --quiet",
+    ));
+    assert_success(&raio(&args, dir.path()), "bench error --sections path");
+    let folder = dir.path().join("out");
+    let rows = csv_rows(&std::fs::read_to_string(folder.join("error.csv")).unwrap());
+    let series = [
+        "path sobol",
+        "path independent",
+        "path light only",
+        "path bsdf only",
+        "path no roulette",
+    ];
+    for name in series {
+        let of: Vec<_> = rows.iter().filter(|r| r["section"] == name).collect();
+        let spp: Vec<_> = of.iter().map(|r| r["spp"].as_str()).collect();
+        assert_eq!(spp, ["1", "4", "16"], "{name}");
+        assert!(
+            number(of[2], "rmse") < 0.6 * number(of[0], "rmse"),
+            "{name}: {of:?}"
+        );
+    }
+    // Without Russian roulette every path runs on: more rays at the same spp.
+    let rays = |name: &str| {
+        let row = rows
+            .iter()
+            .find(|r| r["section"] == name && r["spp"] == "16");
+        number(row.unwrap(), "rays")
+    };
+    assert!(rays("path no roulette") > 1.2 * rays("path sobol"));
+    let svg = std::fs::read_to_string(folder.join("error.svg")).unwrap();
+    assert!(svg.contains("path: no Russian roulette"));
+    // The section needs the path integrator: refused before anything is rendered.
+    let out = raio(
+        &["bench", "error", "--sections", "path", "--out-dir", "x"],
+        dir.path(),
+    );
+    assert_refused(&out, &["--integrator path"], "path rows with Whitted");
+    assert!(!dir.path().join("x").exists());
+}
+
+#[test]
 fn bench_error_rejects_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     for (args, said) in [

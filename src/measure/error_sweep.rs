@@ -44,6 +44,27 @@ pub struct Row {
     pub note: String,
 }
 
+impl Row {
+    /// The row of a render that built no BVH: its time and ray count from `stats`.
+    pub fn of_render(
+        (section, setting, spp): (&'static str, String, u32),
+        stats: &RenderStats,
+        error: Option<ImageError>,
+        note: String,
+    ) -> Row {
+        Row {
+            section,
+            setting,
+            spp,
+            build_s: None,
+            render_s: stats.time.as_secs_f64(),
+            rays: stats.rays.total(),
+            error,
+            note,
+        }
+    }
+}
+
 /// How much of each sweep to measure.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepSettings {
@@ -82,7 +103,7 @@ pub struct Bench<'a> {
 }
 
 impl Bench<'_> {
-    fn say(&self, message: &str) {
+    pub(super) fn say(&self, message: &str) {
         if !self.settings.quiet {
             eprintln!("raio bench error: {message}");
         }
@@ -109,7 +130,7 @@ impl Bench<'_> {
     }
 
     /// [`Bench::render`] with any options.
-    fn render_with_options(
+    pub(super) fn render_with_options(
         &self,
         scene: &Scene,
         accel: &Accel,
@@ -139,16 +160,12 @@ impl Bench<'_> {
         let mut spp = 1;
         while spp <= self.settings.max_spp {
             let (film, stats) = self.render(&self.scene, &self.accel, spp, self.options.seed)?;
-            rows.push(Row {
-                section: "spp",
-                setting: spp.to_string(),
-                spp,
-                build_s: None,
-                render_s: stats.time.as_secs_f64(),
-                rays: stats.rays.total(),
-                error: Some(compare(&film, reference)?),
-                note: String::new(),
-            });
+            rows.push(Row::of_render(
+                ("spp", spp.to_string(), spp),
+                &stats,
+                Some(compare(&film, reference)?),
+                String::new(),
+            ));
             self.say(&format!("{spp} spp: {:.3} s", stats.time.as_secs_f64()));
             spp *= 2;
         }
@@ -456,14 +473,14 @@ fn error_cells(e: &Option<ImageError>) -> (String, String) {
 /// The rows as an aligned text table.
 pub fn table(rows: &[Row]) -> String {
     let mut out = format!(
-        "{:<8} {:<14} {:>5} {:>9} {:>9} {:>11} {:>10} {:>10}  note\n",
+        "{:<16} {:<14} {:>5} {:>9} {:>9} {:>11} {:>10} {:>10}  note\n",
         "section", "setting", "spp", "build_ms", "render_s", "rays", "rmse", "mean_flip"
     );
     for r in rows {
         let (rmse, flip) = error_cells(&r.error);
         let _ = writeln!(
             out,
-            "{:<8} {:<14} {:>5} {:>9} {:>9.4} {:>11} {:>10} {:>10}  {}",
+            "{:<16} {:<14} {:>5} {:>9} {:>9.4} {:>11} {:>10} {:>10}  {}",
             r.section,
             r.setting,
             r.spp,

@@ -1,6 +1,7 @@
 //! The time-against-error plot of `raio bench error`, drawn with plotters' SVG backend: mean FLIP
 //! and RMSE against render time (log-log) for the spp sweep, the adaptive thresholds, the
-//! area-light sample counts and the BVH presets, all against the high-quality reference, and
+//! area-light sample counts, the BVH presets and the path integrator's series, all against the
+//! high-quality reference, and
 //! mean FLIP against time for the shading methods, against the Phong-shaded render.
 
 use std::path::Path;
@@ -24,15 +25,32 @@ const GREEN: RGBColor = RGBColor(0, 140, 60);
 const TEAL: RGBColor = RGBColor(0, 150, 170);
 const ORANGE: RGBColor = RGBColor(230, 120, 0);
 const PURPLE: RGBColor = RGBColor(130, 40, 170);
+const GREY: RGBColor = RGBColor(110, 110, 110);
+const BROWN: RGBColor = RGBColor(140, 80, 30);
 
 /// The sections drawn against the reference: (section, colour, legend, joined by a line). A new
 /// row kind is one more entry.
-const SWEEPS: [(&str, RGBColor, &str, bool); 5] = [
+const SWEEPS: [(&str, RGBColor, &str, bool); 10] = [
     ("spp", BLUE, "samples per pixel", true),
     ("adaptive", ORANGE, "adaptive threshold", true),
     ("lights", PURPLE, "area-light samples", true),
     ("environment", TEAL, "environment samples", true),
     ("bvh", RED, "BVH build preset", false),
+    ("path sobol", GREEN, "path: Sobol', MIS, roulette", true),
+    (
+        "path independent",
+        ORANGE,
+        "path: independent numbers",
+        true,
+    ),
+    (
+        "path light only",
+        PURPLE,
+        "path: light sampling alone",
+        true,
+    ),
+    ("path bsdf only", BROWN, "path: BSDF sampling alone", true),
+    ("path no roulette", GREY, "path: no Russian roulette", true),
 ];
 
 fn points(rows: &[Row], section: &str, metric: Metric, positive: bool) -> Vec<Point> {

@@ -9,6 +9,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
 use raio::film::atomic_write::write_atomically;
+use raio::integrator::IntegratorKind;
 use raio::job::JobSpec;
 use raio::measure::error_sweep::{Bench, Row, SweepSettings, csv, precision_lines, table};
 use raio::measure::plot;
@@ -38,6 +39,9 @@ pub enum Section {
     F64,
     /// The rasterizer's sphere tessellation level against the tracer's exact spheres.
     Raster,
+    /// With --integrator path: spp 1, 4, 16, … of the path integrator with Sobol' or
+    /// independent numbers, MIS or one strategy alone, Russian roulette on or off.
+    Path,
 }
 
 /// The arguments of `raio bench error`.
@@ -60,6 +64,10 @@ pub struct ErrorArgs {
     /// Camera rays (through evenly spread pixel centres) compared with the f64 reference.
     #[arg(long, default_value_t = 100_000)]
     pub f64_rays: usize,
+    /// The integrator every row renders with: `whitted` (default) or `path` (which the `path`
+    /// section needs; its default --max-depth is 100).
+    #[arg(long, value_parser = ["whitted", "path"], default_value = "whitted")]
+    pub integrator: String,
     /// Light the scene with this environment (a map file or R,G,B), as `raio render
     /// --environment` does.
     #[arg(long, value_name = "FILE|COLOR")]
@@ -99,8 +107,9 @@ fn write_text(path: &Path, text: &str) -> Result<()> {
 }
 
 /// The sections measured against the reference render.
-const AGAINST_REFERENCE: [Section; 5] = [
+const AGAINST_REFERENCE: [Section; 6] = [
     Section::Spp,
+    Section::Path,
     Section::Adaptive,
     Section::Lights,
     Section::Environment,
@@ -123,6 +132,9 @@ impl ErrorArgs {
 pub fn run(args: &ErrorArgs) -> Result<()> {
     if args.max_spp == 0 || args.row_spp == 0 || args.reference_spp == 0 || args.reps == 0 {
         bail!("--reference-spp, --max-spp, --row-spp and --reps must be at least 1");
+    }
+    if args.wants(Section::Path) && args.integrator != "path" {
+        bail!("--sections path measures the path integrator: add --integrator path");
     }
     if args.adaptive_spp < 2 {
         bail!("--adaptive-spp must be at least 2: the refined pixels get that many samples");
@@ -170,6 +182,7 @@ fn job_spec(args: &ErrorArgs) -> JobSpec {
         camera: args.view.camera.clone(),
         max_depth: args.max_depth,
         environment: args.environment.clone(),
+        integrator: IntegratorKind::from_name(&args.integrator),
         ..JobSpec::default()
     }
 }
@@ -206,6 +219,9 @@ fn measure_sections(
         }
         if wants(Section::Bvh) {
             bench.bvh_rows(&reference, &mut rows)?;
+        }
+        if wants(Section::Path) {
+            bench.path_rows(&reference, &mut rows)?;
         }
     }
     if wants(Section::Shading) {
