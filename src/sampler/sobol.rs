@@ -23,6 +23,9 @@ pub struct SobolSample {
     key: u64,
     index: u32,
     count: u32,
+    /// The shuffle's range, the next power of two from `count`, as a mask and its digits.
+    mask: u32,
+    digits: u32,
 }
 
 impl SobolSample {
@@ -31,11 +34,20 @@ impl SobolSample {
         let key = mix64(
             seed.wrapping_add(0x5851_f42d_4c95_7f2d) ^ mix64(u64::from(y) << 32 | u64::from(x)),
         );
+        let count = count.max(index + 1);
+        let digits = 32 - (count - 1).leading_zeros();
         SobolSample {
             key,
             index,
-            count: count.max(index + 1),
+            count,
+            mask: mask_of(digits),
+            digits,
         }
+    }
+
+    /// The sample's index shuffled for the dimension of `seed`.
+    fn shuffled(&self, seed: u64) -> u32 {
+        shuffle_within(self.index, self.count, (self.mask, self.digits), seed)
     }
 
     /// The hash of dimension `dim` of this pixel.
@@ -46,18 +58,20 @@ impl SobolSample {
     /// A number in [0, 1) for dimension `dim`.
     pub fn get_1d(&self, dim: u32) -> f32 {
         let seed = self.dimension_seed(dim);
-        let i = shuffle(self.index, self.count, seed);
-        unit(owen_scramble(i.reverse_bits(), scramble_seed(seed) as u32))
+        let i = self.shuffled(seed);
+        // The radical inverse reversed is the index itself.
+        unit(scramble_reversed(i, scramble_seed(seed) as u32).reverse_bits())
     }
 
     /// A point of [0, 1)² for dimensions `dim` and the one after it (one seed for the pair).
     pub fn get_2d(&self, dim: u32) -> Vec2 {
         let seed = self.dimension_seed(dim);
-        let i = shuffle(self.index, self.count, seed);
+        let i = self.shuffled(seed);
         let scramble = scramble_seed(seed);
+        let second = sobol_second_reversed(i, self.digits);
         Vec2::new(
-            unit(owen_scramble(i.reverse_bits(), scramble as u32)),
-            unit(owen_scramble(sobol_second(i), (scramble >> 32) as u32)),
+            unit(scramble_reversed(i, scramble as u32).reverse_bits()),
+            unit(scramble_reversed(second, (scramble >> 32) as u32).reverse_bits()),
         )
     }
 }
@@ -71,15 +85,18 @@ fn scramble_seed(seed: u64) -> u64 {
 /// (exclusive or) of the direction numbers of the index's set bits, v₀ = ½ and
 /// v_k = v_{k−1} ⊕ v_{k−1}/2 (the primitive polynomial x + 1).
 pub fn sobol_second(index: u32) -> u32 {
-    let mut direction = 1u32 << 31;
-    let mut bits = index;
+    sobol_second_reversed(index, 32).reverse_bits()
+}
+
+/// [`sobol_second`] with its bits reversed, from the index's first `digits` bits (the rest
+/// must be zero): the reversed direction numbers are r₀ = 1, r_k = r_{k−1} ⊕ 2·r_{k−1}, summed
+/// without a branch for a fixed number of steps.
+fn sobol_second_reversed(index: u32, digits: u32) -> u32 {
+    let mut direction = 1u32;
     let mut value = 0;
-    while bits != 0 {
-        if bits & 1 == 1 {
-            value ^= direction;
-        }
-        bits >>= 1;
-        direction ^= direction >> 1;
+    for k in 0..digits {
+        value ^= direction & 0u32.wrapping_sub((index >> k) & 1);
+        direction ^= direction << 1;
     }
     value
 }
@@ -89,29 +106,41 @@ pub fn sobol_second(index: u32) -> u32 {
 /// a function of bits 0..k, and keeps it a bijection (an addition, a multiplication by an odd
 /// number, an exclusive or with a multiple by an even one).
 pub fn owen_scramble(v: u32, seed: u32) -> u32 {
-    let mut x = v.reverse_bits();
+    scramble_reversed(v.reverse_bits(), seed).reverse_bits()
+}
+
+/// [`owen_scramble`] on the reversed bits (the lowest bit the fraction's first digit).
+fn scramble_reversed(mut x: u32, seed: u32) -> u32 {
     x = x.wrapping_add(seed);
     x ^= x.wrapping_mul(0xb504_f334);
     x = x.wrapping_mul(seed.rotate_left(13) | 1);
     x ^= x.wrapping_mul(0x6a09_e668);
     x = x.wrapping_add(seed.rotate_left(21));
     x ^= x.wrapping_mul(seed.rotate_left(7) << 1);
-    x = x.wrapping_mul(0x9e37_79b9);
-    x.reverse_bits()
+    x.wrapping_mul(0x9e37_79b9)
 }
 
 /// Element `index` of a seeded permutation of 0..count (`index` < `count`).
 pub fn shuffle(index: u32, count: u32, seed: u64) -> u32 {
+    let digits = 32 - count.max(1).wrapping_sub(1).leading_zeros();
+    shuffle_within(index, count, (mask_of(digits), digits), seed)
+}
+
+/// All ones in the lowest `digits` bits.
+fn mask_of(digits: u32) -> u32 {
+    if digits >= 32 {
+        u32::MAX
+    } else {
+        (1u32 << digits) - 1
+    }
+}
+
+/// [`shuffle`] with the next power of two from `count` given as its mask and digits.
+fn shuffle_within(index: u32, count: u32, (mask, digits): (u32, u32), seed: u64) -> u32 {
     if count <= 1 {
         return 0;
     }
-    let bits = 32 - (count - 1).leading_zeros();
-    let mask = if bits == 32 {
-        u32::MAX
-    } else {
-        (1u32 << bits) - 1
-    };
-    let shift = bits.div_ceil(2).max(1);
+    let shift = digits.div_ceil(2).max(1);
     let mut x = index;
     loop {
         x = scramble_masked(x, mask, shift, seed);

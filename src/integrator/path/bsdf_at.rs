@@ -6,6 +6,7 @@ use glam::Vec3;
 
 use crate::integrator::shade::{base_color, glass_at, parameters_at};
 use crate::integrator::surface::SurfacePoint;
+use crate::material::Dielectric;
 use crate::material::Model;
 use crate::material::bsdf::Bsdf;
 use crate::material::bsdf::dielectric::SmoothDielectric;
@@ -15,9 +16,15 @@ use crate::material::bsdf::phong::ModifiedPhong;
 use crate::material::dielectric::Media;
 use crate::scene::Scene;
 
-/// The scattering at `sp` for a path travelling in `media`, with the media past the surface
-/// should it cross (`None`: an unlit glTF surface, which only shows its colour).
-pub fn bsdf_at(scene: &Scene, sp: &SurfacePoint, media: &Media) -> Option<(Bsdf, Media)> {
+/// The scattering at `sp` for a path travelling in `media`, with the glass whose media a path
+/// that crosses the surface enters or leaves ([`Media::beyond`]; `None` for every other
+/// surface, which no path crosses by scattering). `None`: an unlit glTF surface, which only
+/// shows its colour.
+pub fn bsdf_at(
+    scene: &Scene,
+    sp: &SurfacePoint,
+    media: &Media,
+) -> Option<(Bsdf, Option<Dielectric>)> {
     if let Some(glass) = glass_at(scene, sp) {
         let inside = media.beyond(&glass, sp.material, sp.front_face);
         let n2 = if glass.thin_walled {
@@ -31,7 +38,7 @@ pub fn bsdf_at(scene: &Scene, sp: &SurfacePoint, media: &Media) -> Option<(Bsdf,
             transmission: glass.transmission,
             thin_walled: glass.thin_walled,
         });
-        return Some((bsdf, inside));
+        return Some((bsdf, Some(glass)));
     }
     let material = &scene.materials[sp.material];
     let bsdf = match &material.model {
@@ -62,5 +69,5 @@ pub fn bsdf_at(scene: &Scene, sp: &SurfacePoint, media: &Media) -> Option<(Bsdf,
             }
         }
     };
-    Some((bsdf, *media))
+    Some((bsdf, None))
 }

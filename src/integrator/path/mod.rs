@@ -24,6 +24,7 @@ use crate::integrator::shade::{LightTarget, shadow_ray};
 use crate::integrator::surface::{SurfacePoint, surface_point};
 use crate::integrator::visibility::Visibility;
 use crate::integrator::{RayCounts, Sample, Tracer};
+use crate::material::Dielectric;
 use crate::material::bsdf::{Bsdf, Frame, Lobe};
 use crate::material::dielectric::Media;
 use crate::material::textures;
@@ -212,7 +213,7 @@ impl<V: Visibility> Tracer<'_, V> {
         }
         s.path_length += travelled;
         self.add_emission(s, &sp, hit.prim, mode);
-        let Some((bsdf, beyond)) = bsdf_at(self.scene, &sp, &s.media) else {
+        let Some((bsdf, glass)) = bsdf_at(self.scene, &sp, &s.media) else {
             s.color += s.throughput * self.unlit_color(&sp);
             return false;
         };
@@ -232,7 +233,7 @@ impl<V: Visibility> Tracer<'_, V> {
         }
         self.scatter(
             s,
-            (&sp, &bsdf, beyond),
+            (&sp, &bsdf, glass),
             &frame,
             wo,
             mode.roulette,
@@ -413,7 +414,7 @@ impl<V: Visibility> Tracer<'_, V> {
     fn scatter(
         &self,
         s: &mut PathState,
-        (sp, bsdf, beyond): (&SurfacePoint, &Bsdf, Media),
+        (sp, bsdf, glass): (&SurfacePoint, &Bsdf, Option<Dielectric>),
         frame: &Frame,
         wo: Vec3,
         roulette: bool,
@@ -443,7 +444,9 @@ impl<V: Visibility> Tracer<'_, V> {
             return false;
         }
         if transmits {
-            s.media = beyond;
+            if let Some(glass) = glass {
+                s.media = s.media.beyond(&glass, sp.material, sp.front_face);
+            }
             counts.refraction += 1;
         } else {
             counts.reflection += 1;
