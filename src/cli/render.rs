@@ -238,9 +238,10 @@ pub struct JobArgs {
     /// Pose the scene's glTF animations at this time, seconds (default: the rest pose).
     #[arg(long, value_name = "SECONDS", value_parser = parse_time)]
     pub time: Option<f32>,
-    /// Sample pattern: stratified (seeded) or center-grid (the centre plus a k×k grid, spp = 1 + k²,
-    /// POV-Ray's 5-ray pattern at spp 5). Default: the scene's, else stratified.
-    #[arg(long, value_parser = ["stratified", "center-grid"])]
+    /// Sample pattern: stratified (seeded), center-grid (the centre plus a k×k grid, spp = 1 + k²,
+    /// POV-Ray's 5-ray pattern at spp 5) or sobol (Owen-scrambled Sobol' nets). Default: the
+    /// scene's, else sobol for the path integrator with its Sobol' sampler, else stratified.
+    #[arg(long, value_parser = ["stratified", "center-grid", "sobol"])]
     pub pattern: Option<String>,
     /// Adaptive anti-aliasing as POV-Ray's +AM1 +A<THRESHOLD>: trace each pixel centre, then
     /// give the full --spp (placed by --pattern) only to the pixels whose colour differs from a

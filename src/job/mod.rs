@@ -162,7 +162,16 @@ impl Job {
         };
         let spp = spec.spp.or(settings.spp).unwrap_or(1);
         check_size(width, height, spp)?;
-        let pattern = spec.pattern.or(settings.pattern).unwrap_or_default();
+        let sampler = spec.sampler.or(settings.sampler).unwrap_or_default();
+        // The path integrator's Sobol' sampler places the pixel positions too, unless a pattern
+        // is asked for.
+        let pattern = spec.pattern.or(settings.pattern).unwrap_or(
+            if integrator == IntegratorKind::Path && sampler == SamplerKind::Sobol {
+                SamplePattern::Sobol
+            } else {
+                SamplePattern::Stratified
+            },
+        );
         pattern.check(spp).map_err(Error::invalid)?;
         let adaptive = spec.adaptive.or(settings.adaptive);
         if let Some(threshold) = adaptive {
@@ -220,7 +229,7 @@ impl Job {
             integrator,
             strategy: spec.strategy.unwrap_or_default(),
             roulette: spec.roulette.unwrap_or(true),
-            sampler: spec.sampler.or(scene.settings.sampler).unwrap_or_default(),
+            sampler,
         };
         Ok(Job {
             scene,

@@ -11,7 +11,7 @@ use crate::integrator::path::Strategy;
 use crate::job::options::RenderOptions;
 use crate::measure::error_sweep::{Bench, Row};
 use crate::measure::image_metrics::compare;
-use crate::sampler::SamplerKind;
+use crate::sampler::{SamplePattern, SamplerKind};
 
 /// One series of the path rows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -75,8 +75,14 @@ impl Bench<'_> {
         for series in PATH_SERIES {
             let mut spp = 1;
             while spp <= self.settings.max_spp {
+                // The independent series places its pixel samples by the stratified pattern.
+                let pattern = match (series.sampler, self.options.pattern) {
+                    (SamplerKind::Independent, SamplePattern::Sobol) => SamplePattern::Stratified,
+                    (_, pattern) => pattern,
+                };
                 let options = RenderOptions {
                     spp,
+                    pattern,
                     sampler: series.sampler,
                     strategy: series.strategy,
                     roulette: series.roulette,

@@ -117,6 +117,11 @@ pub enum SamplePattern {
     /// The pixel centre plus a regular k×k grid (spp = 1 + k², equal weights): POV-Ray's
     /// `+AM1 +R2 -J` pattern at spp = 5 (centre and the four points at ±0.25 px).
     CenterGrid,
+    /// Owen-scrambled Sobol' points warped through the filter: with 2^m samples a (0, m, 2)-net,
+    /// one sample in every elementary box of the pixel (also 1 × 1/2^m strips, where a jittered
+    /// grid leaves a row of √(2^m) samples to chance): the default of the path integrator with
+    /// its Sobol' sampler.
+    Sobol,
 }
 
 impl SamplePattern {
@@ -125,20 +130,25 @@ impl SamplePattern {
         match self {
             SamplePattern::Stratified => "stratified",
             SamplePattern::CenterGrid => "center-grid",
+            SamplePattern::Sobol => "sobol",
         }
     }
 
     /// The pattern of a name.
     pub fn from_name(name: &str) -> Option<SamplePattern> {
-        [SamplePattern::Stratified, SamplePattern::CenterGrid]
-            .into_iter()
-            .find(|p| p.name() == name)
+        [
+            SamplePattern::Stratified,
+            SamplePattern::CenterGrid,
+            SamplePattern::Sobol,
+        ]
+        .into_iter()
+        .find(|p| p.name() == name)
     }
 
     /// Checks that the pattern can place `spp` samples.
     pub fn check(self, spp: u32) -> Result<(), String> {
         match self {
-            SamplePattern::Stratified => Ok(()),
+            SamplePattern::Stratified | SamplePattern::Sobol => Ok(()),
             SamplePattern::CenterGrid => {
                 let k = center_grid_side(spp);
                 if spp > 1 && k * k + 1 == spp {
@@ -270,6 +280,9 @@ pub fn concentric_disk(u: Vec2) -> Vec2 {
     r * Vec2::new(theta.cos(), theta.sin())
 }
 
+/// The Sobol' dimension pair of the pixel positions: apart from every dimension a path takes.
+const PIXEL_DIMENSION: u32 = u32::MAX;
+
 fn tent_warp(u: f32) -> f32 {
     if u < 0.5 {
         (2.0 * u).sqrt() - 1.0
@@ -281,7 +294,8 @@ fn tent_warp(u: f32) -> f32 {
 /// Fills `out` with `spp` sample offsets from the centre of pixel (x, y), in pixels.
 ///
 /// One sample is exactly the centre. With [`SamplePattern::CenterGrid`] the centre comes first,
-/// then the k×k grid. Otherwise the unit square is stratified — a jittered k×k grid when
+/// then the k×k grid. With [`SamplePattern::Sobol`] the unit square holds the pixel's Sobol'
+/// points, warped through the filter. Otherwise the unit square is stratified — a jittered k×k grid when
 /// spp = k², else N-rooks (one sample per row and per column of an spp×spp grid, columns
 /// shuffled) — and each stratified point is warped through the filter.
 pub fn pixel_offsets(
@@ -307,8 +321,14 @@ pub fn pixel_offsets(
         }
         return;
     }
-    let mut rng = PixelRng::new(seed, x, y);
-    stratified_unit_square(&mut rng, spp, out);
+    if pattern == SamplePattern::Sobol {
+        out.extend(
+            (0..spp).map(|i| SobolSample::new(seed, (x, y), i, spp).get_2d(PIXEL_DIMENSION)),
+        );
+    } else {
+        let mut rng = PixelRng::new(seed, x, y);
+        stratified_unit_square(&mut rng, spp, out);
+    }
     for p in out.iter_mut() {
         *p = match filter {
             PixelFilter::Box => *p - Vec2::splat(0.5),

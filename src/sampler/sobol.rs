@@ -213,6 +213,25 @@ mod tests {
     }
 
     #[test]
+    fn the_sobol_pattern_puts_one_pixel_sample_in_every_strip() {
+        // 256 box-filtered samples of a pixel: one in each of the 256 horizontal strips of
+        // height 1/256 (an axis-aligned edge crossing the pixel is then estimated to 1/256);
+        // the stratified pattern's 16 × 16 jittered grid leaves strips empty and doubled.
+        let strips = |pattern| {
+            let mut offsets = Vec::new();
+            let filter = crate::sampler::PixelFilter::Box;
+            crate::sampler::pixel_offsets(4, (7, 9), 256, (pattern, filter), &mut offsets);
+            let mut count = [0u32; 256];
+            for o in &offsets {
+                count[((o.y + 0.5) * 256.0) as usize] += 1;
+            }
+            count.iter().filter(|&&c| c == 1).count()
+        };
+        assert_eq!(strips(crate::sampler::SamplePattern::Sobol), 256);
+        assert!(strips(crate::sampler::SamplePattern::Stratified) < 200);
+    }
+
+    #[test]
     fn the_second_dimension_starts_as_the_sequence_does() {
         let firsts: Vec<f64> = (0..8)
             .map(|i| f64::from(sobol_second(i)) / 2f64.powi(32))
