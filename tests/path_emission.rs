@@ -1,12 +1,21 @@
-//! TOML `emission`: an emissive material lights the scene in path mode (emissive mesh triangles
-//! by next-event estimation and MIS, other emissive shapes by BSDF sampling alone) and is seen
-//! by cameras in both integrators; each against the configuration factor of its shape.
+//! Emission that lights the scene in path mode: TOML `emission` (emissive mesh triangles by
+//! next-event estimation and MIS, other emissive shapes by BSDF sampling alone; seen by cameras
+//! in both integrators) and emissive instances (their triangles sampled where their transforms
+//! put them); each against the configuration factor of its shape.
 
 mod common;
 
 use std::f64::consts::PI;
 
 use common::{raio, read_rgb};
+use glam::{Mat4, Vec3};
+use raio::accel::{Accel, BuildPreset};
+use raio::camera::Camera;
+use raio::integrator::IntegratorKind;
+use raio::integrator::path::Strategy;
+use raio::job::options::RenderOptions;
+use raio::job::render::render;
+use raio::material::{Material, MetallicRoughness};
 
 /// The configuration factor from a point to a parallel a × b rectangle above one of its corners
 /// at height h.
@@ -125,4 +134,93 @@ fn cameras_see_emission_in_both_integrators() {
         let (seen, _) = render_mean(&up, options);
         assert!((seen - 4.0).abs() < 1e-4, "{options:?}: {seen}");
     }
+}
+
+/// The mean red radiance of an 8×8 path-traced view straight down onto the floor point at the
+/// origin of `scene` (from height 0.3, a 2° camera), at `spp`.
+fn floor_radiance(scene: &raio::scene::Scene, spp: u32, strategy: Strategy) -> f64 {
+    let accel = Accel::build(scene, BuildPreset::Medium);
+    let mut spec = common::perspective_camera(Vec3::new(0.0, 0.3, 0.0), Vec3::ZERO, 2.0);
+    spec.world_from_camera = raio::camera::look_at(Vec3::new(0.0, 0.3, 0.0), Vec3::ZERO, Vec3::Z);
+    let camera = Camera::new(&spec, 8, 8);
+    let options = RenderOptions {
+        spp,
+        seed: 2,
+        integrator: IntegratorKind::Path,
+        strategy,
+        max_depth: 100,
+        ..RenderOptions::default()
+    };
+    let (film, _) = render(scene, &accel, &camera, &options).unwrap();
+    (0..64)
+        .map(|k| f64::from(film.get(k % 8, k / 8).color.x))
+        .sum::<f64>()
+        / 64.0
+}
+
+#[test]
+fn emissive_instances_are_sampled_as_lights_where_their_transforms_put_them() {
+    // One single-sided glTF quad (2 × 2, radiance 4, facing down), drawn by two instances: one
+    // at height 1 over the floor point, one mirrored (x → −x: its winding turns, its front
+    // stays down) and moved to x ∈ [2, 4]. The floor's radiance is ρ·L_e·(F_A + F_B).
+    let glow = Material::metallic_roughness(
+        "glow".into(),
+        MetallicRoughness {
+            base_color: Vec3::ZERO,
+            metallic: 0.0,
+            specular: 0.0,
+            emission: Vec3::splat(4.0),
+            double_sided: false,
+            ..MetallicRoughness::default()
+        },
+    );
+    let corner = |x: f32, z: f32| Vec3::new(x, 0.0, z);
+    let panel = common::quad(
+        corner(-1.0, -1.0),
+        corner(1.0, -1.0),
+        corner(1.0, 1.0),
+        corner(-1.0, 1.0),
+        1,
+    );
+    let mut scene = raio::scene::Scene {
+        planes: vec![raio::scene::Plane {
+            point: Vec3::ZERO,
+            normal: Vec3::Y,
+            material: 0,
+        }],
+        materials: vec![common::lambert(Vec3::splat(0.5)), glow],
+        prototypes: vec![raio::scene::Prototype {
+            name: "panel".into(),
+            meshes: vec![panel],
+        }],
+        ..raio::scene::Scene::default()
+    };
+    let over = Mat4::from_translation(Vec3::Y);
+    let beside = Mat4::from_translation(Vec3::new(3.0, 1.0, 0.0))
+        * Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
+    for world_from_object in [over, beside] {
+        scene.instances.push(raio::scene::Instance {
+            prototype: 0,
+            world_from_object,
+        });
+    }
+    scene.settings.ambient = Vec3::ZERO;
+    scene.validate().unwrap();
+    let factor = 4.0 * corner_factor(1.0, 1.0, 1.0)
+        + 2.0 * (corner_factor(4.0, 1.0, 1.0) - corner_factor(2.0, 1.0, 1.0));
+    let expected = 0.5 * 4.0 * factor;
+    let mis = floor_radiance(&scene, 1024, Strategy::Mis);
+    println!("two emissive instances: floor {mis} against {expected}");
+    assert!(
+        (mis / expected - 1.0).abs() < 2e-3,
+        "{mis} against {expected}"
+    );
+    // Light sampling alone reaches the same answer: the instances' triangles are in the light
+    // table, where their transforms put them, facing the way the hits see them.
+    let light = floor_radiance(&scene, 1024, Strategy::LightOnly);
+    println!("light sampling alone: {light}");
+    assert!(
+        (light / expected - 1.0).abs() < 2e-3,
+        "{light} against {expected}"
+    );
 }

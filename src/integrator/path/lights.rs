@@ -1,6 +1,7 @@
 //! What the path integrator lights a point with, as one list of emitters chosen by power: the
 //! punctual lights (point, spot, directional: deltas), area lights (rectangles, disks, spheres,
-//! sampled uniformly by area), the triangles of emissive glTF materials, and the environment
+//! sampled uniformly by area), the triangles of emissive materials (glTF's and TOML's, in the
+//! scene's meshes and in every instance's prototype meshes, placed by its transform), and the environment
 //! (its map importance-sampled, a uniform one over the sphere). Each draw gives a direction,
 //! the radiance arriving along it and its density per solid angle, so that next-event
 //! estimation and BSDF sampling can be weighed against each other (multiple importance
@@ -14,7 +15,7 @@
 use std::collections::HashMap;
 use std::f32::consts::PI;
 
-use glam::{Vec2, Vec3};
+use glam::{Mat4, Vec2, Vec3};
 
 use crate::geometry::ray::Ray;
 use crate::light::area::{AreaLight, AreaShape, Emission};
@@ -25,7 +26,7 @@ use crate::material::bsdf::luminance;
 use crate::material::textures;
 use crate::scene::PrimNumbering;
 use crate::scene::PrimRef;
-use crate::scene::Scene;
+use crate::scene::{Mesh, Scene};
 
 /// One emitter of the list.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,14 +35,79 @@ enum Emitter {
     Punctual(usize),
     /// `scene.lights[i]`, an area light.
     Area(usize),
-    /// Triangle `triangle` of mesh `mesh`, of `area`.
+    /// Triangle `triangle` of a mesh (`source`), of world-space `area`.
     Triangle {
-        mesh: usize,
+        source: TriangleSource,
         triangle: usize,
         area: f32,
     },
     /// The environment.
     Environment,
+}
+
+/// Where an emissive triangle's mesh is: the scene's own meshes, or a prototype's drawn by an
+/// instance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum TriangleSource {
+    /// `scene.meshes[i]`, in world space.
+    Mesh(usize),
+    /// Mesh `mesh` of the prototype of `scene.instances[instance]`, placed by its transform.
+    Instanced { instance: usize, mesh: usize },
+}
+
+impl TriangleSource {
+    /// The mesh, and the transform that places it (`None`: already in world space).
+    fn mesh(self, scene: &Scene) -> (&Mesh, Option<Mat4>) {
+        match self {
+            TriangleSource::Mesh(i) => (&scene.meshes[i], None),
+            TriangleSource::Instanced { instance, mesh } => {
+                let instance = &scene.instances[instance];
+                let prototype = &scene.prototypes[instance.prototype];
+                (&prototype.meshes[mesh], Some(instance.world_from_object))
+            }
+        }
+    }
+
+    /// The primitive id the BVH reports for `triangle` of this mesh.
+    fn prim(self, numbering: &PrimNumbering, triangle: usize) -> u32 {
+        numbering.id(match self {
+            TriangleSource::Mesh(mesh) => PrimRef::Triangle { mesh, triangle },
+            TriangleSource::Instanced { instance, mesh } => PrimRef::Instanced {
+                instance,
+                mesh,
+                triangle,
+            },
+        })
+    }
+
+    /// The world-space corners of `triangle`.
+    fn corners(self, scene: &Scene, triangle: usize) -> [Vec3; 3] {
+        let (mesh, world) = self.mesh(scene);
+        let corners = mesh.triangles[triangle].map(|i| mesh.positions[i as usize]);
+        match world {
+            Some(m) => corners.map(|p| m.transform_point3(p)),
+            None => corners,
+        }
+    }
+}
+
+/// The emissive meshes of `scene`: its own, then each instance's prototype meshes.
+fn emissive_sources(scene: &Scene) -> Vec<TriangleSource> {
+    let emits = |mesh: &Mesh| scene.materials[mesh.material].emits();
+    let own = (0..scene.meshes.len())
+        .filter(|&i| emits(&scene.meshes[i]))
+        .map(TriangleSource::Mesh);
+    let instanced = scene
+        .instances
+        .iter()
+        .enumerate()
+        .flat_map(|(instance, inst)| {
+            let meshes = &scene.prototypes[inst.prototype].meshes;
+            (0..meshes.len())
+                .filter(|&mesh| emits(&meshes[mesh]))
+                .map(move |mesh| TriangleSource::Instanced { instance, mesh })
+        });
+    own.chain(instanced).collect()
 }
 
 /// A direction towards a light from a shading point.
@@ -93,22 +159,15 @@ impl PathLights {
         }
         let numbering = PrimNumbering::new(scene);
         let mut by_prim = HashMap::new();
-        for (m, mesh) in scene.meshes.iter().enumerate() {
-            if !scene.materials[mesh.material].emits() {
-                continue;
-            }
-            for (t, tri) in mesh.triangles.iter().enumerate() {
-                let [a, b, c] = tri.map(|i| mesh.positions[i as usize]);
+        for source in emissive_sources(scene) {
+            for triangle in 0..source.mesh(scene).0.triangles.len() {
+                let [a, b, c] = source.corners(scene, triangle);
                 let area = 0.5 * (b - a).cross(c - a).length();
                 if area > 0.0 {
-                    let prim = numbering.id(PrimRef::Triangle {
-                        mesh: m,
-                        triangle: t,
-                    });
-                    by_prim.insert(prim, emitters.len());
+                    by_prim.insert(source.prim(&numbering, triangle), emitters.len());
                     emitters.push(Emitter::Triangle {
-                        mesh: m,
-                        triangle: t,
+                        source,
+                        triangle,
                         area,
                     });
                 }
@@ -165,8 +224,8 @@ impl PathLights {
                     Emission::Spread => 4.0 * PI * PI * luminance(light.intensity),
                 }
             }
-            Emitter::Triangle { mesh, area, .. } => {
-                let material = &scene.materials[scene.meshes[mesh].material];
+            Emitter::Triangle { source, area, .. } => {
+                let material = &scene.materials[source.mesh(scene).0.material];
                 let sides = if material.emits_both_ways() { 2.0 } else { 1.0 };
                 let emission = material.gltf().map_or(material.emission, |m| m.emission);
                 sides * PI * luminance(emission) * area
@@ -202,10 +261,10 @@ impl PathLights {
                 area_sample(&area, light, x, u)
             }
             Emitter::Triangle {
-                mesh,
+                source,
                 triangle,
                 area,
-            } => triangle_sample(scene, (mesh, triangle, area), x, u),
+            } => triangle_sample(scene, (source, triangle, area), x, u),
             Emitter::Environment => environment_sample(scene.settings.environment.as_ref()?, u),
         }?;
         sample.pdf *= chosen;
@@ -338,18 +397,23 @@ fn area_sample(area: &AreaLight, light: &Light, x: Vec3, u: Vec2) -> Option<Ligh
 /// A uniform point of an emissive triangle (mesh, triangle, area), seen from `x`.
 fn triangle_sample(
     scene: &Scene,
-    (mesh, triangle, area): (usize, usize, f32),
+    (source, triangle, area): (TriangleSource, usize, f32),
     x: Vec3,
     u: Vec2,
 ) -> Option<LightSample> {
-    let mesh = &scene.meshes[mesh];
+    let (mesh, world) = source.mesh(scene);
     let material = &scene.materials[mesh.material];
     let idx = mesh.triangles[triangle].map(|i| i as usize);
-    let [a, b, c] = idx.map(|i| mesh.positions[i]);
+    let [a, b, c] = source.corners(scene, triangle);
     let s = u.x.sqrt();
     let bary = [1.0 - s, s * (1.0 - u.y), s * u.y];
     let p = a * bary[0] + b * bary[1] + c * bary[2];
-    let n = (b - a).cross(c - a).normalize_or_zero();
+    // A mirroring instance turns the corners' winding: its front stays where the mesh's was.
+    let handedness = match world {
+        Some(m) if m.determinant() < 0.0 => -1.0,
+        _ => 1.0,
+    };
+    let n = handedness * (b - a).cross(c - a).normalize_or_zero();
     let wi = (p - x).normalize_or_zero();
     if !material.emits_both_ways() && n.dot(-wi) <= 0.0 {
         return None;
