@@ -302,6 +302,74 @@ fn ggx_albedo_f64(alpha: f64, mu: f64) -> f64 {
     sum
 }
 
+/// The mean green radiance of an 8×8 render of a plane of `material` under a uniform sky of
+/// 1, seen through a 0.5° camera at cos θ_o = `mu`.
+fn plane_under_sky(material: Material, mu: f32, options: RenderOptions) -> f32 {
+    let mut scene = Scene::default();
+    scene.planes.push(raio::scene::Plane {
+        point: Vec3::ZERO,
+        normal: Vec3::Y,
+        material: 0,
+    });
+    scene.materials.push(material);
+    scene.settings.ambient = Vec3::ZERO;
+    scene.settings.environment = Some(Environment {
+        radiance: EnvironmentRadiance::Uniform(Vec3::ONE),
+        samples: 1,
+    });
+    scene.validate().unwrap();
+    let eye = 10.0 * Vec3::new(0.0, mu.max(1e-3), (1.0 - mu * mu).max(0.0).sqrt() + 1e-3);
+    let accel = Accel::build(&scene, BuildPreset::Medium);
+    let camera = Camera::new(&perspective_camera(eye, Vec3::ZERO, 0.5), 8, 8);
+    let (film, _) = render(&scene, &accel, &camera, &options).unwrap();
+    (0..64).map(|k| film.get(k % 8, k / 8).color.y).sum::<f32>() / 64.0
+}
+
+#[test]
+fn the_lectures_rough_mirror_is_the_glossy_lobe_in_path_mode_as_in_the_whitted_tracer() {
+    // A TOML-style material of k_r 0.8 and roughness 0.5 (nothing else) under a uniform sky
+    // of 1 reflects 0.8·E(μ), E the GGX lobe's albedo (the quadrature below). Path mode draws
+    // the lobe as a BSDF; the Whitted tracer's glossy rays sample the same lobe.
+    let material = Material {
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::ZERO,
+        specular: Vec3::ZERO,
+        reflectivity: Vec3::splat(0.8),
+        roughness: 0.5,
+        ..Material::default()
+    };
+    let mu = 0.7f32;
+    let expected = 0.8 * ggx_albedo_f64(0.25, f64::from(mu));
+    let path = RenderOptions {
+        spp: 4096,
+        seed: 5,
+        integrator: IntegratorKind::Path,
+        max_depth: 100,
+        ..RenderOptions::default()
+    };
+    let seen = f64::from(plane_under_sky(material.clone(), mu, path));
+    let whitted = RenderOptions {
+        spp: 256,
+        seed: 5,
+        max_depth: 1,
+        ..RenderOptions::default()
+    };
+    let glossy = f64::from(plane_under_sky(material, mu, whitted));
+    println!(
+        "glossy k_r 0.8, roughness 0.5, cos θ_o {mu}: path {seen:.5}, whitted {glossy:.5}, quadrature {expected:.5}"
+    );
+    assert!(
+        (seen - expected).abs() < 2e-3,
+        "path {seen} against {expected}"
+    );
+    assert!(
+        (glossy - expected).abs() < 2e-3,
+        "whitted {glossy} against {expected}"
+    );
+    // The test can fail: as a mirror the plane would reflect the sky at 0.8 exactly.
+    assert!(0.8 - expected > 0.02, "{expected}");
+}
+
 #[test]
 fn a_rough_conductor_of_f0_one_loses_only_what_single_scattering_ggx_loses() {
     // A glTF plane of metallic 1, base colour 1 (F = 1), under a uniform environment of 1, seen

@@ -65,6 +65,7 @@ pub fn bsdf_at(
                     specular: material.specular,
                     shininess: material.shininess,
                     reflectivity: material.reflectivity,
+                    roughness: material.roughness,
                 })
             }
         }

@@ -1,9 +1,12 @@
 //! The lecture's TOML materials as a physically based BRDF: the modified Phong model of
 //! Lafortune and Willems (1994), f = k_d/π + k_s·(n + 2)/(2π)·cosⁿα (α the angle between the
 //! light's direction and the viewer's mirrored about the normal), which conserves energy while
-//! k_d + k_s ≤ 1, plus k_r as a delta mirror lobe. Each lobe is sampled by its own shape —
-//! cosine for the diffuse one, cosⁿα about the mirror direction for the specular one — chosen in
-//! proportion to its colour's luminance. The lecture's ambient k_a has no part here: it stood
+//! k_d + k_s ≤ 1, plus k_r as a delta mirror lobe, or, where the material's roughness is above
+//! [`MIRROR_ROUGHNESS`], as the GGX lobe the Whitted tracer's glossy rays sample (f = k_r·D·G1(o)·
+//! G1(i)/(4 cos θ_o cos θ_i): k_r stands for the Fresnel term). Each lobe is sampled by its own
+//! shape — cosine for the diffuse one, cosⁿα about the mirror direction for the specular one, the
+//! GGX normals visible from the viewer for the glossy k_r — chosen in proportion to its colour's
+//! luminance. The lecture's ambient k_a has no part here: it stood
 //! in for the light that bounces, which the path integrator now carries itself.
 
 use std::f32::consts::{FRAC_1_PI, TAU};
@@ -12,6 +15,9 @@ use glam::{Vec2, Vec3};
 
 use crate::material::bsdf::{
     BsdfSample, Frame, Lobe, cosine_hemisphere, luminance, mirror, reflected,
+};
+use crate::material::glossy::{
+    MIRROR_ROUGHNESS, ggx_distribution, sample_visible_normal, smith_masking,
 };
 
 /// The modified Phong BRDF with a mirror lobe.
@@ -23,8 +29,11 @@ pub struct ModifiedPhong {
     pub specular: Vec3,
     /// The exponent n.
     pub shininess: f32,
-    /// k_r, the mirror lobe's colour.
+    /// k_r, the mirror (or glossy) lobe's colour.
     pub reflectivity: Vec3,
+    /// Perceptual roughness of the k_r lobe (GGX α = roughness²); at most [`MIRROR_ROUGHNESS`]
+    /// a delta mirror.
+    pub roughness: f32,
 }
 
 /// The probabilities of choosing the diffuse, specular and mirror lobes.
@@ -56,13 +65,29 @@ impl ModifiedPhong {
         }
     }
 
-    /// f of the diffuse and specular lobes.
+    /// The GGX width of a glossy k_r lobe; `None` for a mirror.
+    fn glossy_alpha(&self) -> Option<f32> {
+        (self.roughness > MIRROR_ROUGHNESS).then_some(self.roughness * self.roughness)
+    }
+
+    /// D·G1(o)·G1(i)/(4 cos θ_o cos θ_i) of the glossy k_r lobe (both directions above).
+    fn glossy_lobe(alpha: f32, wo: Vec3, wi: Vec3) -> f32 {
+        let h = (wo + wi).normalize_or_zero();
+        ggx_distribution(h.z, alpha) * smith_masking(wo.z, alpha) * smith_masking(wi.z, alpha)
+            / (4.0 * wo.z * wi.z)
+    }
+
+    /// f of the diffuse, specular and glossy k_r lobes.
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Vec3::ZERO;
         }
         let norm = (self.shininess + 2.0) / TAU;
-        self.diffuse * FRAC_1_PI + self.specular * (norm * self.lobe_cos_power(wo, wi))
+        let f = self.diffuse * FRAC_1_PI + self.specular * (norm * self.lobe_cos_power(wo, wi));
+        match self.glossy_alpha() {
+            Some(alpha) => f + self.reflectivity * Self::glossy_lobe(alpha, wo, wi),
+            None => f,
+        }
     }
 
     /// The density of the diffuse and specular lobes' sampling, mixed by their choice.
@@ -74,7 +99,17 @@ impl ModifiedPhong {
             return 0.0;
         }
         let lobe = (self.shininess + 1.0) / TAU * self.lobe_cos_power(wo, wi);
-        choice.diffuse * wi.z * FRAC_1_PI + choice.specular * lobe
+        let pdf = choice.diffuse * wi.z * FRAC_1_PI + choice.specular * lobe;
+        match self.glossy_alpha() {
+            // The visible normals' density of the reflected direction: G1(o)·D(h)/(4 cos θ_o).
+            Some(alpha) => {
+                let h = (wo + wi).normalize_or_zero();
+                let glossy =
+                    smith_masking(wo.z, alpha) * ggx_distribution(h.z, alpha) / (4.0 * wo.z);
+                pdf + choice.mirror * glossy
+            }
+            None => pdf,
+        }
     }
 
     /// A direction from one lobe chosen by `u_lobe`, weighted against the mixed density (the
@@ -84,7 +119,8 @@ impl ModifiedPhong {
         if wo.z <= 0.0 {
             return None;
         }
-        if u_lobe >= choice.diffuse + choice.specular {
+        let kr = u_lobe >= choice.diffuse + choice.specular;
+        if kr && self.glossy_alpha().is_none() {
             return Some(BsdfSample {
                 wi: mirror(wo),
                 weight: self.reflectivity / choice.mirror,
@@ -92,10 +128,13 @@ impl ModifiedPhong {
                 lobe: Lobe::REFLECTION | Lobe::DELTA,
             });
         }
-        let (wi, lobe) = if u_lobe < choice.diffuse {
-            (cosine_hemisphere(u), Lobe::DIFFUSE)
-        } else {
-            (self.sample_lobe(wo, u), Lobe::GLOSSY)
+        let (wi, lobe) = match self.glossy_alpha() {
+            Some(alpha) if kr => {
+                let h = sample_visible_normal(wo, alpha, u);
+                (2.0 * wo.dot(h) * h - wo, Lobe::GLOSSY)
+            }
+            _ if u_lobe < choice.diffuse => (cosine_hemisphere(u), Lobe::DIFFUSE),
+            _ => (self.sample_lobe(wo, u), Lobe::GLOSSY),
         };
         reflected(wi, self.eval(wo, wi), self.pdf(wo, wi), lobe)
     }
