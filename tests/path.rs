@@ -377,13 +377,7 @@ fn a_rough_conductor_of_f0_one_loses_only_what_single_scattering_ggx_loses() {
     // by the energy single-scattering GGX loses (light that would scatter again among the
     // microfacets), which the f64 quadrature gives.
     for (roughness, mu) in [(0.5f32, 1.0f32), (1.0, 1.0), (1.0, 0.5)] {
-        let mut scene = Scene::default();
-        scene.planes.push(raio::scene::Plane {
-            point: Vec3::ZERO,
-            normal: Vec3::Y,
-            material: 0,
-        });
-        scene.materials.push(Material::metallic_roughness(
+        let conductor = Material::metallic_roughness(
             "conductor".into(),
             MetallicRoughness {
                 base_color: Vec3::ONE,
@@ -391,16 +385,7 @@ fn a_rough_conductor_of_f0_one_loses_only_what_single_scattering_ggx_loses() {
                 roughness,
                 ..MetallicRoughness::default()
             },
-        ));
-        scene.settings.ambient = Vec3::ZERO;
-        scene.settings.environment = Some(Environment {
-            radiance: EnvironmentRadiance::Uniform(Vec3::ONE),
-            samples: 1,
-        });
-        scene.validate().unwrap();
-        let eye = 10.0 * Vec3::new(0.0, mu.max(1e-3), (1.0 - mu * mu).max(0.0).sqrt() + 1e-3);
-        let accel = Accel::build(&scene, BuildPreset::Medium);
-        let camera = Camera::new(&perspective_camera(eye, Vec3::ZERO, 0.5), 8, 8);
+        );
         let options = RenderOptions {
             spp: 4096,
             seed: 3,
@@ -408,8 +393,7 @@ fn a_rough_conductor_of_f0_one_loses_only_what_single_scattering_ggx_loses() {
             max_depth: 100,
             ..RenderOptions::default()
         };
-        let (film, _) = render(&scene, &accel, &camera, &options).unwrap();
-        let seen = (0..64).map(|k| film.get(k % 8, k / 8).color.y).sum::<f32>() / 64.0;
+        let seen = plane_under_sky(conductor, mu, options);
         let alpha = f64::from(roughness).powi(2);
         let expected = ggx_albedo_f64(alpha, f64::from(mu));
         println!(
