@@ -15,7 +15,7 @@
 use std::collections::HashMap;
 use std::f32::consts::PI;
 
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Vec2, Vec3};
 
 use crate::geometry::ray::Ray;
 use crate::light::area::{AreaLight, AreaShape, Emission};
@@ -26,7 +26,7 @@ use crate::material::bsdf::luminance;
 use crate::material::textures;
 use crate::scene::PrimNumbering;
 use crate::scene::PrimRef;
-use crate::scene::{Mesh, Scene};
+use crate::scene::{Instance, Mesh, Scene};
 
 /// One emitter of the list.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,14 +56,14 @@ enum TriangleSource {
 }
 
 impl TriangleSource {
-    /// The mesh, and the transform that places it (`None`: already in world space).
-    fn mesh(self, scene: &Scene) -> (&Mesh, Option<Mat4>) {
+    /// The mesh, and the instance that places it (`None`: already in world space).
+    fn mesh(self, scene: &Scene) -> (&Mesh, Option<&Instance>) {
         match self {
             TriangleSource::Mesh(i) => (&scene.meshes[i], None),
             TriangleSource::Instanced { instance, mesh } => {
                 let instance = &scene.instances[instance];
                 let prototype = &scene.prototypes[instance.prototype];
-                (&prototype.meshes[mesh], Some(instance.world_from_object))
+                (&prototype.meshes[mesh], Some(instance))
             }
         }
     }
@@ -82,10 +82,10 @@ impl TriangleSource {
 
     /// The world-space corners of `triangle`.
     fn corners(self, scene: &Scene, triangle: usize) -> [Vec3; 3] {
-        let (mesh, world) = self.mesh(scene);
+        let (mesh, instance) = self.mesh(scene);
         let corners = mesh.triangles[triangle].map(|i| mesh.positions[i as usize]);
-        match world {
-            Some(m) => corners.map(|p| m.transform_point3(p)),
+        match instance {
+            Some(instance) => corners.map(|p| instance.point(p)),
             None => corners,
         }
     }
@@ -401,7 +401,7 @@ fn triangle_sample(
     x: Vec3,
     u: Vec2,
 ) -> Option<LightSample> {
-    let (mesh, world) = source.mesh(scene);
+    let (mesh, instance) = source.mesh(scene);
     let material = &scene.materials[mesh.material];
     let idx = mesh.triangles[triangle].map(|i| i as usize);
     let [a, b, c] = source.corners(scene, triangle);
@@ -409,9 +409,10 @@ fn triangle_sample(
     let bary = [1.0 - s, s * (1.0 - u.y), s * u.y];
     let p = a * bary[0] + b * bary[1] + c * bary[2];
     // A mirroring instance turns the corners' winding: its front stays where the mesh's was.
-    let handedness = match world {
-        Some(m) if m.determinant() < 0.0 => -1.0,
-        _ => 1.0,
+    let handedness = if instance.is_some_and(Instance::mirrors) {
+        -1.0
+    } else {
+        1.0
     };
     let n = handedness * (b - a).cross(c - a).normalize_or_zero();
     let wi = (p - x).normalize_or_zero();
