@@ -450,14 +450,22 @@ pub fn read_indices(root: &json::Root, buffers: &Buffers, index: usize) -> Value
 
 /// Reads an animation sampler's input: SCALAR float key times.
 pub fn read_scalars(root: &json::Root, buffers: &Buffers, index: usize) -> Values<f32> {
-    let (e, _) = checked(
-        root,
-        buffers,
-        index,
-        |e, kind| kind == Type::Scalar && e.component == ComponentType::F32,
-        "float SCALAR",
-    )?;
-    Ok(e.floats::<1>().into_iter().map(|[v]| v).collect())
+    let accepts = |e: &Elements, kind| kind == Type::Scalar && e.component == ComponentType::F32;
+    let values = read_floats::<1>(root, buffers, index, accepts, "float SCALAR")?;
+    Ok(values.into_iter().map(|[v]| v).collect())
+}
+
+/// Reads `N` components of every element of accessor `index` as floats, once `accepts` (see
+/// [`checked`]) takes its type and components.
+fn read_floats<const N: usize>(
+    root: &json::Root,
+    buffers: &Buffers,
+    index: usize,
+    accepts: impl FnOnce(&Elements, Type) -> bool,
+    expected: impl std::fmt::Display,
+) -> Values<[f32; N]> {
+    let (e, _) = checked(root, buffers, index, accepts, expected)?;
+    Ok(e.floats::<N>())
 }
 
 /// Reads an animation sampler's output of `kind` (VEC3 for translation and scale, VEC4 for
@@ -469,15 +477,9 @@ pub fn read_keyframes(
     expected: Type,
 ) -> Values<[f32; 4]> {
     let component_ok = |e: &Elements| {
-        e.component == ComponentType::F32
-            || (expected == Type::Vec4
-                && e.normalized
-                && matches!(
-                    e.component,
-                    ComponentType::I8 | ComponentType::U8 | ComponentType::I16 | ComponentType::U16
-                ))
+        e.component == ComponentType::F32 || (expected == Type::Vec4 && is_unorm_or_snorm(e))
     };
-    let (e, _) = checked(
+    read_floats::<4>(
         root,
         buffers,
         index,
@@ -491,6 +493,54 @@ pub fn read_keyframes(
                 ""
             }
         ),
-    )?;
-    Ok(e.floats::<4>())
+    )
+}
+
+/// Reads a morph-target weights sampler's output: SCALAR of float, or of normalized byte or
+/// short, signed or not.
+pub fn read_weight_keys(root: &json::Root, buffers: &Buffers, index: usize) -> Values<f32> {
+    let accepts = |e: &Elements, kind| {
+        kind == Type::Scalar && (e.component == ComponentType::F32 || is_unorm_or_snorm(e))
+    };
+    let expected = "SCALAR of float or normalized byte/short";
+    let values = read_floats::<1>(root, buffers, index, accepts, expected)?;
+    Ok(values.into_iter().map(|[v]| v).collect())
+}
+
+/// True for normalized byte or short components, signed or not.
+fn is_unorm_or_snorm(e: &Elements) -> bool {
+    e.normalized
+        && matches!(
+            e.component,
+            ComponentType::I8 | ComponentType::U8 | ComponentType::I16 | ComponentType::U16
+        )
+}
+
+/// Reads a skin's inverseBindMatrices: MAT4 of float, column-major.
+pub fn read_matrices(root: &json::Root, buffers: &Buffers, index: usize) -> Values<[f32; 16]> {
+    let accepts = |e: &Elements, kind| kind == Type::Mat4 && e.component == ComponentType::F32;
+    read_floats::<16>(root, buffers, index, accepts, "float MAT4")
+}
+
+/// Reads a JOINTS_n accessor: VEC4 of unsigned byte or short (not normalized).
+pub fn read_joints(root: &json::Root, buffers: &Buffers, index: usize) -> Values<[u16; 4]> {
+    let accepts = |e: &Elements, kind| {
+        kind == Type::Vec4
+            && !e.normalized
+            && matches!(e.component, ComponentType::U8 | ComponentType::U16)
+    };
+    let expected = "VEC4 of unsigned byte or short";
+    let joints = read_floats::<4>(root, buffers, index, accepts, expected)?;
+    // Unsigned bytes and shorts are exact as floats.
+    Ok(joints.into_iter().map(|j| j.map(|v| v as u16)).collect())
+}
+
+/// Reads a WEIGHTS_n accessor: VEC4 of float, or of normalized unsigned byte or short.
+pub fn read_weights(root: &json::Root, buffers: &Buffers, index: usize) -> Values<[f32; 4]> {
+    let accepts = |e: &Elements, kind| {
+        let unorm = e.normalized && matches!(e.component, ComponentType::U8 | ComponentType::U16);
+        kind == Type::Vec4 && (e.component == ComponentType::F32 || unorm)
+    };
+    let expected = "VEC4 of float or normalized unsigned byte/short";
+    read_floats::<4>(root, buffers, index, accepts, expected)
 }

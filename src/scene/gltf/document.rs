@@ -38,7 +38,13 @@ pub fn parse(bytes: &[u8]) -> Result<(json::Root, Vec<String>), String> {
     };
     check_version(&root)?;
     check_extensions(&root)?;
-    validate(&root)?;
+    let unknown = validate(&root)?;
+    if !unknown.is_empty() {
+        let raw: Option<Value> = serde_json::from_slice(bytes).ok();
+        for path in unknown {
+            warnings.push(unknown_type_warning(&path, raw.as_ref()));
+        }
+    }
     Ok((root, warnings))
 }
 
@@ -144,8 +150,37 @@ fn tolerated(path: &str) -> bool {
             .is_some_and(|p| p.ends_with(POSITION))
 }
 
-/// Checks every index in the document (the `gltf` crate's validation), with a clear message.
-fn validate(root: &json::Root) -> Result<(), String> {
+/// The places where the validator only warns about a type it does not know: an accessor's
+/// `type` (e.g. `accessors[3].type`) or a KHR_lights_punctual light's. The object is skipped:
+/// nothing reads such an accessor (one that is read is an error there), no light is made.
+fn unknown_type(path: &str) -> Option<(&'static str, &'static str, &str)> {
+    let of = |prefix: &str| {
+        path.strip_prefix(prefix)?
+            .strip_suffix("].type")
+            .filter(|i| i.bytes().all(|b| b.is_ascii_digit()))
+    };
+    if let Some(i) = of("accessors[") {
+        return Some(("accessor", "/accessors/", i));
+    }
+    of("extensions.khrLightsPunctual.lights[")
+        .map(|i| ("light", "/extensions/KHR_lights_punctual/lights/", i))
+}
+
+/// The warning for the object of unknown type at `path` (see [`unknown_type`]), naming its type
+/// as the file (`raw`) writes it.
+fn unknown_type_warning(path: &str, raw: Option<&Value>) -> String {
+    let Some((what, pointer, index)) = unknown_type(path) else {
+        return format!("{path}: unknown type, skipped");
+    };
+    let written = raw
+        .and_then(|v| v.pointer(&format!("{pointer}{index}/type")))
+        .map_or_else(|| "?".to_string(), |t| t.to_string());
+    format!("{what} {index} has the unknown type {written}: skipped")
+}
+
+/// Checks every index in the document (the `gltf` crate's validation), with a clear message;
+/// returns the paths of the objects of unknown type it lets through (see [`unknown_type`]).
+fn validate(root: &json::Root) -> Result<Vec<String>, String> {
     // gltf-json's primitive hook indexes `root.accessors` by the POSITION index without a bounds
     // check (a panic on a bad index), so that index is checked here first.
     for (m, mesh) in root.meshes.iter().enumerate() {
@@ -170,8 +205,13 @@ fn validate(root: &json::Root) -> Result<(), String> {
         }
     }
     let mut errors = Vec::new();
+    let mut unknown = Vec::new();
     root.validate(root, json::Path::new, &mut |path, error| {
         let path = path();
+        if error == json::validation::Error::Invalid && unknown_type(path.as_str()).is_some() {
+            unknown.push(path.as_str().to_string());
+            return;
+        }
         // An accessor without a bufferView is zeros (then its sparse values).
         let zeros = error == json::validation::Error::Missing
             && path.as_str().starts_with("accessors[")
@@ -181,7 +221,7 @@ fn validate(root: &json::Root) -> Result<(), String> {
         }
     });
     if errors.is_empty() {
-        return Ok(());
+        return Ok(unknown);
     }
     let total = errors.len();
     let mut message = format!(

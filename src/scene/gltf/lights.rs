@@ -19,10 +19,16 @@ pub const DEFAULT_AMBIENT: f32 = 0.25;
 /// a white Lambert surface facing it has radiance 3/π ≈ 1.
 const DEFAULT_LUX: f32 = 3.0;
 
-/// The light `light` of the file's KHR_lights_punctual list, placed at node `node`.
+/// The light `light` of the file's KHR_lights_punctual list, placed at node `node`; `None` for
+/// a light of a type the extension does not define (the validator only warns about one).
 ///
 /// `range` is ignored: the renderer's falloff is the plain inverse square law.
-pub fn light(root: &json::Root, node: usize, light: usize, world: Mat4) -> Result<Light, String> {
+pub fn light(
+    root: &json::Root,
+    node: usize,
+    light: usize,
+    world: Mat4,
+) -> Result<Option<Light>, String> {
     let json = root
         .extensions
         .as_ref()
@@ -52,9 +58,9 @@ pub fn light(root: &json::Root, node: usize, light: usize, world: Mat4) -> Resul
                 cos_outer: outer.cos(),
             }
         }
-        (Checked::Invalid, _) => return Err(format!("light '{name}': unknown light type")),
+        (Checked::Invalid, _) => return Ok(None),
     };
-    Ok(Light {
+    Ok(Some(Light {
         name,
         kind,
         position: world.w_axis.truncate(),
@@ -63,7 +69,7 @@ pub fn light(root: &json::Root, node: usize, light: usize, world: Mat4) -> Resul
             .normalize_or(Vec3::NEG_Z),
         intensity: Light::from_photometric(Vec3::from_array(json.color) * json.intensity),
         casts_shadows: true,
-    })
+    }))
 }
 
 /// The light added to a file that has none: a white directional light over the left shoulder of

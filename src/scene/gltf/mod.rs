@@ -5,14 +5,15 @@
 //! (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN) with POSITION, NORMAL, the base-colour and emissive
 //! textures' TEXCOORD sets (through KHR_texture_transform) and COLOR_0, the spec's materials
 //! (see `materials.rs`), cameras and KHR_lights_punctual lights, and node animations sampled at a
-//! given time (the rest pose without one). What is not used yet: skins and morph targets, normal
-//! and occlusion maps, alpha. Points and lines are skipped with a warning. Nothing here panics on a malformed file: every problem becomes an error that
+//! given time (the rest pose without one), morph targets and skins (see `deform/`). Points and
+//! lines are skipped with a warning. Nothing here panics on a malformed file: every problem becomes an error that
 //! names the file.
 
 mod accessor;
 mod animation;
 mod buffers;
 mod cameras;
+mod deform;
 mod document;
 mod draco;
 mod glb;
@@ -134,28 +135,31 @@ impl Loader<'_> {
     /// Walks the default scene — posed at `time` when given — and converts every mesh, camera
     /// and light on its nodes, in node order, then adds what the file lacks (a light).
     fn build(&mut self, time: Option<f32>) -> Res<()> {
-        let poses = match time {
+        let root = self.root;
+        let (poses, animated_weights) = match time {
             Some(t) => {
                 let mut warnings = Vec::new();
-                let channels = animation::channels(self.root, &self.buffers, &mut warnings)?;
-                if !self.root.skins.is_empty() {
-                    warnings.push(format!(
-                        "{} skin(s) are not applied: skinned meshes keep their bind pose",
-                        self.root.skins.len()
-                    ));
-                }
+                let targets = |node: usize| {
+                    let mesh = root.nodes.get(node)?.mesh?;
+                    root.meshes.get(mesh.value()).map(deform::target_count)
+                };
+                let (moves, weights) =
+                    animation::channels(root, &self.buffers, targets, &mut warnings)?;
                 for w in warnings {
                     self.warn(w);
                 }
-                animation::pose(&channels, self.root.nodes.len(), t)
+                let count = root.nodes.len();
+                (
+                    animation::pose(&moves, count, t),
+                    animation::weights(&weights, count, t),
+                )
             }
-            None => Vec::new(),
+            None => (Vec::new(), Vec::new()),
         };
-        let (world, warnings) = graph::world_transforms(self.root, &poses)?;
+        let (world, warnings) = graph::world_transforms(root, &poses)?;
         for w in warnings {
             self.warn(w);
         }
-        let root = self.root;
         // Meshes that several rendered nodes use are stored once and instanced.
         let mut uses = vec![0usize; root.meshes.len()];
         for (index, node) in root.nodes.iter().enumerate() {
@@ -167,19 +171,22 @@ impl Loader<'_> {
         }
         let mut prototypes = vec![None; root.meshes.len()];
         for (index, node) in root.nodes.iter().enumerate() {
-            let Some(world) = world.get(index).copied().flatten() else {
+            let Some(node_world) = world.get(index).copied().flatten() else {
                 continue;
             };
             if let Some(mesh) = node.mesh {
                 let mesh = mesh.value();
-                if uses.get(mesh).is_some_and(|&n| n > 1) {
-                    self.add_instance(index, mesh, world, &mut prototypes)?;
-                } else {
-                    self.add_mesh(index, mesh, world)?;
+                let animated = animated_weights.get(index).and_then(|w| w.as_deref());
+                match self.deformation(index, mesh, animated, &world)? {
+                    Some(deform) => self.add_mesh(index, mesh, node_world, Some(&deform))?,
+                    None if uses.get(mesh).is_some_and(|&n| n > 1) => {
+                        self.add_instance(index, mesh, node_world, &mut prototypes)?
+                    }
+                    None => self.add_mesh(index, mesh, node_world, None)?,
                 }
             }
             if let Some(camera) = node.camera {
-                let spec = cameras::camera_spec(root, index, camera.value(), world)?;
+                let spec = cameras::camera_spec(root, index, camera.value(), node_world)?;
                 self.add_camera(spec);
             }
             let light = node
@@ -187,8 +194,14 @@ impl Loader<'_> {
                 .as_ref()
                 .and_then(|e| e.khr_lights_punctual.as_ref());
             if let Some(light) = light {
-                let light = lights::light(root, index, light.light.value(), world)?;
-                self.scene.lights.push(light);
+                let l = light.light.value();
+                match lights::light(root, index, l, node_world)? {
+                    Some(light) => self.scene.lights.push(light),
+                    None => self.warn(format!(
+                        "{} uses light {l}, whose type raio does not know: skipped",
+                        graph::node_label(root, index)
+                    )),
+                }
             }
         }
         if self.scene.lights.is_empty() {
@@ -209,6 +222,38 @@ impl Loader<'_> {
             self.warn("the default scene has no triangles to render");
         }
         Ok(())
+    }
+
+    /// How node `node` deforms glTF mesh `mesh` (`animated`: its weights at this frame, if
+    /// animated; `world`: every node's world transform): `None` when it does not (no skin, and
+    /// every morph weight zero), so the mesh may be instanced.
+    fn deformation(
+        &self,
+        node: usize,
+        mesh: usize,
+        animated: Option<&[f32]>,
+        world: &[Option<glam::Mat4>],
+    ) -> Res<Option<deform::Deform>> {
+        let root = self.root;
+        let Some(json) = root.meshes.get(mesh) else {
+            // add_mesh names the missing mesh.
+            return Ok(None);
+        };
+        let weights = deform::node_weights(root, node, json, animated)?;
+        let skin = root.nodes.get(node).and_then(|n| n.skin);
+        let joints = match skin {
+            Some(skin) => Some(deform::joint_matrices(
+                root,
+                &self.buffers,
+                skin.value(),
+                world,
+            )?),
+            None => None,
+        };
+        if joints.is_none() && weights.iter().all(|&w| w == 0.0) {
+            return Ok(None);
+        }
+        Ok(Some(deform::Deform { weights, joints }))
     }
 
     /// Adds a camera, making its name unique so that `--camera NAME` can choose it.

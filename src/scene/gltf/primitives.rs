@@ -3,8 +3,9 @@
 //! Each primitive of each mesh instance becomes one scene [`Mesh`]: positions moved by the node's
 //! world matrix, normals by its inverse transpose (renormalised), and, where the matrix mirrors
 //! (negative determinant), two indices of every triangle swapped so the front stays
-//! counter-clockwise. Missing normals are left to `Scene::prepare`. Morph targets and skins are
-//! ignored: the rest pose is placed by the node's own transform.
+//! counter-clockwise. Missing normals are left to `Scene::prepare`. A node's morph targets and
+//! skin deform the primitive first (`deform/`); a skinned primitive is then in world space and
+//! the node's transform is not applied.
 
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use gltf::json::{
@@ -13,6 +14,7 @@ use gltf::json::{
     validation::Checked,
 };
 
+use super::deform::{self, Deform, Deformed, Vertices};
 use super::materials::{Textured, UvTransform};
 use super::{Loader, Res, accessor, tangents};
 use crate::material::MAP_KINDS;
@@ -165,22 +167,31 @@ struct Texcoords {
 }
 
 impl Loader<'_> {
-    /// Adds every triangle primitive of glTF mesh `mesh` as instanced by node `node`.
-    pub(super) fn add_mesh(&mut self, node: usize, mesh: usize, world: Mat4) -> Res<()> {
+    /// Adds every triangle primitive of glTF mesh `mesh` as instanced by node `node`, deformed
+    /// by `deform` if given.
+    pub(super) fn add_mesh(
+        &mut self,
+        node: usize,
+        mesh: usize,
+        world: Mat4,
+        deform: Option<&Deform>,
+    ) -> Res<()> {
         let root = self.root;
         let json = mesh_of(root, node, mesh)?;
         let name = super::graph::object_name(root, node, json.name.as_ref(), "mesh", mesh);
-        let meshes = self.mesh_primitives(json, &name, &Placement::new(world))?;
+        let meshes = self.mesh_primitives(json, &name, &Placement::new(world), deform)?;
         self.scene.meshes.extend(meshes);
         Ok(())
     }
 
-    /// Every triangle primitive of `json` (named `name`) as a mesh placed by `placement`.
+    /// Every triangle primitive of `json` (named `name`) as a mesh deformed by `deform` and
+    /// placed by `placement`.
     fn mesh_primitives(
         &mut self,
         json: &json::Mesh,
         name: &str,
         placement: &Placement,
+        deform: Option<&Deform>,
     ) -> Res<Vec<Mesh>> {
         let mut meshes = Vec::new();
         for (p, primitive) in json.primitives.iter().enumerate() {
@@ -190,7 +201,8 @@ impl Loader<'_> {
             } else {
                 name.to_string()
             };
-            if let Some(converted) = self.primitive(primitive, &label, mesh_name, placement)? {
+            let place = (placement, deform);
+            if let Some(converted) = self.primitive(primitive, &label, mesh_name, place)? {
                 meshes.push(converted);
             }
         }
@@ -213,14 +225,15 @@ impl Loader<'_> {
             world_from_object: world,
         };
         if instance(0).check().is_err() {
-            return self.add_mesh(node, mesh, world);
+            return self.add_mesh(node, mesh, world, None);
         }
         let prototype = match prototypes.get(mesh).copied().flatten() {
             Some(p) => p,
             None => {
                 let json = mesh_of(self.root, node, mesh)?;
                 let name = json.name.clone().unwrap_or_else(|| format!("mesh {mesh}"));
-                let meshes = self.mesh_primitives(json, &name, &Placement::new(Mat4::IDENTITY))?;
+                let identity = Placement::new(Mat4::IDENTITY);
+                let meshes = self.mesh_primitives(json, &name, &identity, None)?;
                 self.scene.prototypes.push(Prototype { name, meshes });
                 let p = self.scene.prototypes.len() - 1;
                 if let Some(slot) = prototypes.get_mut(mesh) {
@@ -235,13 +248,14 @@ impl Loader<'_> {
         Ok(())
     }
 
-    /// One primitive as a world-space mesh; `None` (with a warning) when it has no triangles.
+    /// One primitive, deformed and placed as `(placement, deform)` say, as a world-space mesh;
+    /// `None` (with a warning) when it has no triangles.
     fn primitive(
         &mut self,
         primitive: &json::mesh::Primitive,
         label: &str,
         name: String,
-        placement: &Placement,
+        (placement, deform): (&Placement, Option<&Deform>),
     ) -> Res<Option<Mesh>> {
         let Some(mode) = self.triangle_mode(primitive, label)? else {
             return Ok(None);
@@ -250,16 +264,16 @@ impl Loader<'_> {
             self.warn(format!("{label}: no POSITION attribute, skipped"));
             return Ok(None);
         };
-        let positions = self.read_positions(position_accessor, label)?;
+        let mut positions = self.read_positions(position_accessor, label)?;
         let attributes = Attributes {
             primitive,
             label,
             vertex_count: positions.len(),
         };
-        let normals = self.read_normals(&attributes)?;
+        let mut normals = self.read_normals(&attributes)?;
         let material = primitive.material.map(|m| m.value());
         let texcoords = self.read_texcoords(&attributes, material)?;
-        let file_tangents =
+        let mut file_tangents =
             self.read_tangents(&attributes, texcoords.of_map[0], normals.is_some())?;
         let (colors, alphas) = self.read_colors(&attributes)?;
         let Some(mut triangles) = self.read_triangles(&attributes, mode)? else {
@@ -272,13 +286,34 @@ impl Loader<'_> {
         };
         let material = self.material(material, textured)?;
 
+        let deformed = match deform {
+            Some(deform) => {
+                let vertices = Vertices {
+                    positions: &mut positions,
+                    normals: normals.as_deref_mut(),
+                    tangents: file_tangents.as_deref_mut(),
+                };
+                deform::apply(self.root, &self.buffers, primitive, label, deform, vertices)?
+            }
+            None => Deformed::default(),
+        };
+        if let Some(warning) = &deformed.warning {
+            self.warn(warning);
+        }
+        let world_space = Placement::new(Mat4::IDENTITY);
+        let placement = if deformed.skinned {
+            &world_space
+        } else {
+            placement
+        };
         let positions: Vec<Vec3> = positions
             .into_iter()
             .map(|p| placement.world.transform_point3(p))
             .collect();
         let normals = self.place_normals(normals, placement, label);
-        if placement.mirrors {
-            for t in &mut triangles {
+        for t in &mut triangles {
+            let skin_mirrors = deformed.mirrored.get(t[0] as usize) == Some(&true);
+            if placement.mirrors != skin_mirrors {
                 t.swap(1, 2);
             }
         }
