@@ -20,6 +20,7 @@ use raio::job::farm::frame_path;
 use raio::job::render::render;
 use raio::job::{Job, JobSpec};
 use raio::sampler::{PixelFilter, SamplePattern, SamplerKind};
+use raio::scene::{Posed, Scene};
 use raio::texture::TextureFilter;
 
 /// `raio render`'s arguments: what to render, and where to write it.
@@ -359,12 +360,49 @@ pub fn check_output(output: &Path, aov: bool) -> Result<()> {
 
 /// Resolves a job spec, printing the scene's warnings unless `quiet`.
 pub fn prepare(spec: &JobSpec, quiet: bool) -> Result<Job> {
-    let mut warn = |warning: &str| {
+    Ok(Job::prepare(spec, &mut printer(quiet))?)
+}
+
+/// Prints a scene's warnings unless `quiet`.
+fn printer(quiet: bool) -> impl FnMut(&str) {
+    move |warning: &str| {
         if !quiet {
             eprintln!("raio: warning: {warning}");
         }
-    };
-    Ok(Job::prepare(spec, &mut warn)?)
+    }
+}
+
+/// The scenes of an animation's frames: its file opened once (on the first frame asked for) and
+/// posed again for each frame, the previous frame's scene lending what does not move.
+#[derive(Default)]
+struct Frames {
+    file: Option<Posed>,
+    previous: Option<Scene>,
+}
+
+impl Frames {
+    /// The job of the frame `spec` states (its time set), warnings printed unless `quiet`.
+    fn job(&mut self, spec: &JobSpec, quiet: bool) -> Result<Job> {
+        let Some(path) = &spec.scene else {
+            return prepare(spec, quiet);
+        };
+        let file = match &mut self.file {
+            Some(file) => file,
+            None => self.file.insert(Posed::open(path)?),
+        };
+        let scene = file.scene_at(spec.time, self.previous.take())?;
+        Ok(Job::prepare_scene(
+            spec,
+            scene,
+            path.clone(),
+            &mut printer(quiet),
+        )?)
+    }
+
+    /// Takes the scene of a rendered frame back, for the next.
+    fn done(&mut self, job: Job) {
+        self.previous = Some(job.scene);
+    }
 }
 
 /// Renders `--frames A..B`: each missing frame's file, at its time.
@@ -392,6 +430,7 @@ fn run_frames(args: &RenderArgs, (first, last): (u32, u32)) -> Result<()> {
     }
     let start = std::time::Instant::now();
     let (mut rendered, mut skipped) = (0u32, 0u32);
+    let mut frames = Frames::default();
     for frame in first..=last {
         let Some(path) = frame_path(&args.output, frame) else {
             bail!("--frames: cannot name frame {frame}");
@@ -403,7 +442,7 @@ fn run_frames(args: &RenderArgs, (first, last): (u32, u32)) -> Result<()> {
         let mut spec = args.job.spec(args.aov)?;
         spec.time = Some(frame as f32 / args.fps);
         // Warnings are the same for every frame: say them once.
-        let job = prepare(&spec, args.job.quiet || rendered > 0)?;
+        let job = frames.job(&spec, args.job.quiet || rendered > 0)?;
         let (film, stats) = args.stereo.draw_and_write(&job, &path, |camera| {
             render(&job.scene, &job.accel, camera, &job.options)
         })?;
@@ -419,6 +458,7 @@ fn run_frames(args: &RenderArgs, (first, last): (u32, u32)) -> Result<()> {
                 path.display()
             );
         }
+        frames.done(job);
     }
     if !args.job.quiet {
         let seconds = start.elapsed().as_secs_f64();

@@ -125,13 +125,23 @@ impl Job {
     /// Loads the scene, hands each of its warnings to `warn`, and resolves image size, camera
     /// and options. Errors name the file or the option at fault.
     pub fn prepare(spec: &JobSpec, warn: &mut dyn FnMut(&str)) -> Result<Job> {
-        let (mut scene, source) = match &spec.scene {
+        let (scene, source) = match &spec.scene {
             Some(path) => (Scene::load_at(path, spec.time)?, path.clone()),
             None => (
                 builtin::default_scene(),
                 PathBuf::from("built-in default scene"),
             ),
         };
+        Job::prepare_scene(spec, scene, source, warn)
+    }
+
+    /// [`Job::prepare`] for a scene already loaded (posed at `spec.time`) from `source`.
+    pub fn prepare_scene(
+        spec: &JobSpec,
+        mut scene: Scene,
+        source: PathBuf,
+        warn: &mut dyn FnMut(&str),
+    ) -> Result<Job> {
         let integrator = spec
             .integrator
             .or(scene.settings.integrator)

@@ -165,6 +165,54 @@ impl Default for Settings {
     }
 }
 
+/// A scene file opened once to be loaded at one time after another (`--frames`): a glTF file is
+/// read and decoded once and posed again for each time ([`gltf::Posable`]); a TOML scene is
+/// loaded again (it is static, and cheap).
+pub enum Posed {
+    /// A .gltf or .glb file.
+    Gltf(gltf::Posable),
+    /// A .toml scene.
+    Toml(std::path::PathBuf),
+}
+
+impl Posed {
+    /// Opens a scene file, choosing the format by extension (.gltf, .glb or .toml).
+    pub fn open(path: &Path) -> Result<Posed> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .unwrap_or_default();
+        match ext.as_str() {
+            "gltf" | "glb" => Ok(Posed::Gltf(gltf::Posable::open(path)?)),
+            "toml" => Ok(Posed::Toml(path.to_path_buf())),
+            _ => Err(Error::file(
+                path,
+                "unknown scene format: expected a .gltf, .glb or .toml file",
+            )),
+        }
+    }
+
+    /// The scene at `time` (`None`: the rest pose), checked and prepared for rendering;
+    /// `previous`, a scene this file gave before, lends what does not change with time (a glTF
+    /// file's materials and textures).
+    pub fn scene_at(&mut self, time: Option<f32>, previous: Option<Scene>) -> Result<Scene> {
+        match self {
+            Posed::Gltf(file) => file.scene_at(time, previous)?.finish(file.path()),
+            Posed::Toml(path) => {
+                let mut scene = toml::load(path)?;
+                if time.is_some() {
+                    scene.warnings.push(format!(
+                        "{}: a TOML scene is static: --time does not animate its [[gltf]] placements",
+                        path.display()
+                    ));
+                }
+                scene.finish(path)
+            }
+        }
+    }
+}
+
 /// Everything the renderer needs, in world space.
 #[derive(Clone, Debug, Default)]
 pub struct Scene {
@@ -204,35 +252,15 @@ impl Scene {
     /// is the rest pose). TOML scenes are static: their `[[gltf]]` placements keep their rest
     /// pose, with a warning when a time is asked for.
     pub fn load_at(path: &Path, time: Option<f32>) -> Result<Scene> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .unwrap_or_default();
-        let mut scene = match ext.as_str() {
-            "gltf" | "glb" => gltf::load(path, time)?,
-            "toml" => {
-                let mut scene = toml::load(path)?;
-                if time.is_some() {
-                    scene.warnings.push(format!(
-                        "{}: a TOML scene is static: --time does not animate its [[gltf]] placements",
-                        path.display()
-                    ));
-                }
-                scene
-            }
-            _ => {
-                return Err(Error::file(
-                    path,
-                    "unknown scene format: expected a .gltf, .glb or .toml file",
-                ));
-            }
-        };
-        scene
-            .validate()
+        Posed::open(path)?.scene_at(time, None)
+    }
+
+    /// Checks a loaded scene and prepares it for rendering; errors name `path`.
+    fn finish(mut self, path: &Path) -> Result<Scene> {
+        self.validate()
             .map_err(|message| Error::file(path, message))?;
-        scene.prepare();
-        Ok(scene)
+        self.prepare();
+        Ok(self)
     }
 
     /// The bounds of the finite geometry (meshes, instances, spheres and curved shapes; planes

@@ -84,10 +84,39 @@ pub struct WeightsChannel {
     pub values: Vec<f32>,
 }
 
+/// Every animation channel of a file, read and checked once.
+pub struct Channels {
+    /// Those that move nodes.
+    pub moves: Vec<Channel>,
+    /// Those that move morph-target weights.
+    pub weights: Vec<WeightsChannel>,
+    /// What cannot be animated.
+    pub warnings: Vec<String>,
+}
+
+impl Channels {
+    /// The channels of the file `root` with buffers `buffers`.
+    pub fn read(root: &json::Root, buffers: &Buffers) -> Res<Channels> {
+        let targets = |node: usize| {
+            let mesh = root.nodes.get(node)?.mesh?;
+            root.meshes
+                .get(mesh.value())
+                .map(super::deform::target_count)
+        };
+        let mut warnings = Vec::new();
+        let (moves, weights) = channels(root, buffers, targets, &mut warnings)?;
+        Ok(Channels {
+            moves,
+            weights,
+            warnings,
+        })
+    }
+}
+
 /// The file's animation channels, checked: those that move nodes and those that move
 /// morph-target weights (`targets(node)`: how many morph targets the node's mesh has, if it
 /// has a mesh); warnings for what cannot be animated.
-pub fn channels(
+fn channels(
     root: &json::Root,
     buffers: &Buffers,
     targets: impl Fn(usize) -> Option<usize>,

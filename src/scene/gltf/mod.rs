@@ -24,6 +24,7 @@ pub(super) mod materials;
 mod meshopt;
 mod primitives;
 mod tangents;
+mod triangles;
 mod uri;
 
 use std::path::{Path, PathBuf};
@@ -50,9 +51,108 @@ pub const NO_LIGHTS_WARNING: &str = "no lights in file: added the default light 
 /// light when the file has none; in its rest pose, or with its animations sampled at `time`
 /// seconds. Every failure is an [`Error::File`] naming `path`.
 pub fn load(path: &Path, time: Option<f32>) -> Result<Scene> {
-    let bytes =
-        std::fs::read(path).map_err(|e| Error::file(path, format!("cannot read the file: {e}")))?;
-    load_bytes(path, &bytes, time).map_err(|message| Error::file(path, message))
+    Posable::open(path)?.scene_at(time, None)
+}
+
+/// A glTF file read and decoded once — its document, buffers (Draco decoded) and, after the
+/// first scene, its materials and textures — to be posed at one time after another (`--frames`)
+/// without reading it again. The scene of each time is the one [`load`] gives for it.
+pub struct Posable {
+    /// The file, for messages.
+    path: PathBuf,
+    /// The scene file's name, to prefix warnings.
+    file_name: String,
+    /// The folder relative URIs are resolved against.
+    dir: PathBuf,
+    /// The validated glTF document.
+    root: json::Root,
+    /// The buffers' bytes.
+    buffers: buffers::Buffers,
+    /// The glTF image of each glTF texture (`None`: none raio decodes).
+    texture_images: Vec<Option<usize>>,
+    /// What reading the document found to warn about.
+    warnings: Vec<String>,
+    /// The materials and textures converted so far, with the caches that index them.
+    converted: Converted,
+    /// The animation channels, read when a time is first asked for.
+    channels: Option<animation::Channels>,
+}
+
+/// Materials and textures as a [`Loader`] converts them, kept from one scene to the next.
+#[derive(Default)]
+struct Converted {
+    /// Scene material index by (glTF material index or `None` for the default, textured).
+    material_cache: Vec<((Option<usize>, materials::Textured), usize)>,
+    /// Scene texture index by (glTF texture index, decoded from sRGB).
+    texture_cache: Vec<((usize, bool), usize)>,
+    /// Scene texture index by (image, sRGB, wrap u, wrap v, filter): decoded texels are reused.
+    image_cache: Vec<(images::ImageKey, usize)>,
+}
+
+impl Posable {
+    /// Reads, parses and validates the file, and loads its buffers. Every failure is an
+    /// [`Error::File`] naming `path`.
+    pub fn open(path: &Path) -> Result<Posable> {
+        let bytes = std::fs::read(path)
+            .map_err(|e| Error::file(path, format!("cannot read the file: {e}")))?;
+        open_bytes(path, &bytes).map_err(|message| Error::file(path, message))
+    }
+
+    /// The file's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The scene at `time` (`None`: the rest pose). `previous`, a scene this file gave before,
+    /// lends its materials and textures, which do not change with time; without it they are
+    /// converted again.
+    pub fn scene_at(&mut self, time: Option<f32>, previous: Option<Scene>) -> Result<Scene> {
+        let mut scene = Scene {
+            settings: settings(),
+            ..Scene::default()
+        };
+        let converted = match previous {
+            Some(previous) => {
+                scene.materials = previous.materials;
+                scene.textures = previous.textures;
+                std::mem::take(&mut self.converted)
+            }
+            None => Converted::default(),
+        };
+        let mut loader = Loader {
+            file_name: self.file_name.clone(),
+            dir: self.dir.clone(),
+            root: &self.root,
+            buffers: &self.buffers,
+            scene,
+            material_cache: converted.material_cache,
+            texture_images: self.texture_images.clone(),
+            texture_cache: converted.texture_cache,
+            image_cache: converted.image_cache,
+        };
+        for w in &self.warnings {
+            loader.warn(w);
+        }
+        let built = match time {
+            Some(t) => {
+                if self.channels.is_none() {
+                    let read = animation::Channels::read(&self.root, &self.buffers)
+                        .map_err(|message| Error::file(&self.path, message))?;
+                    self.channels = Some(read);
+                }
+                let channels = self.channels.as_ref().map(|c| (c, t));
+                loader.build(channels)
+            }
+            None => loader.build(None),
+        };
+        self.converted = Converted {
+            material_cache: loader.material_cache,
+            texture_cache: loader.texture_cache,
+            image_cache: loader.image_cache,
+        };
+        built.map_err(|message| Error::file(&self.path, message))?;
+        Ok(loader.scene)
+    }
 }
 
 /// Everything the conversion steps share: the document, its buffers and the scene being built.
@@ -64,7 +164,7 @@ struct Loader<'a> {
     /// The validated glTF document.
     root: &'a json::Root,
     /// The buffers' bytes.
-    buffers: buffers::Buffers,
+    buffers: &'a buffers::Buffers,
     /// The scene being built.
     scene: Scene,
     /// Scene material index by (glTF material index or `None` for the default, textured).
@@ -86,7 +186,7 @@ impl Loader<'_> {
     }
 }
 
-fn load_bytes(path: &Path, bytes: &[u8], time: Option<f32>) -> Res<Scene> {
+fn open_bytes(path: &Path, bytes: &[u8]) -> Res<Posable> {
     if bytes.is_empty() {
         return Err("the file is empty".to_string());
     }
@@ -99,7 +199,7 @@ fn load_bytes(path: &Path, bytes: &[u8], time: Option<f32>) -> Res<Scene> {
     } else {
         (bytes, None)
     };
-    let (mut root, warnings) = document::parse(json_bytes)?;
+    let (mut root, mut warnings) = document::parse(json_bytes)?;
     uri::check_all(&root)?;
     let dir = match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent.to_path_buf(),
@@ -108,50 +208,38 @@ fn load_bytes(path: &Path, bytes: &[u8], time: Option<f32>) -> Res<Scene> {
     let mut buffers = buffers::load(&root, &dir, bin)?;
     draco::decode_primitives(&mut root, &mut buffers)?;
     let (texture_images, texture_warnings) = images::texture_images(&root);
-
-    let mut loader = Loader {
+    warnings.extend(texture_warnings);
+    Ok(Posable {
+        path: path.to_path_buf(),
         file_name: path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| path.display().to_string()),
         dir,
-        root: &root,
+        root,
         buffers,
-        scene: Scene::default(),
-        material_cache: Vec::new(),
         texture_images,
-        texture_cache: Vec::new(),
-        image_cache: Vec::new(),
-    };
-    loader.scene.settings = settings();
-    for w in warnings.into_iter().chain(texture_warnings) {
-        loader.warn(w);
-    }
-    loader.build(time)?;
-    Ok(loader.scene)
+        warnings,
+        converted: Converted::default(),
+        channels: None,
+    })
 }
 
 impl Loader<'_> {
-    /// Walks the default scene — posed at `time` when given — and converts every mesh, camera
-    /// and light on its nodes, in node order, then adds what the file lacks (a light).
-    fn build(&mut self, time: Option<f32>) -> Res<()> {
+    /// Walks the default scene — posed by `animation`'s channels at its time when given — and
+    /// converts every mesh, camera and light on its nodes, in node order, then adds what the
+    /// file lacks (a light).
+    fn build(&mut self, animation: Option<(&animation::Channels, f32)>) -> Res<()> {
         let root = self.root;
-        let (poses, animated_weights) = match time {
-            Some(t) => {
-                let mut warnings = Vec::new();
-                let targets = |node: usize| {
-                    let mesh = root.nodes.get(node)?.mesh?;
-                    root.meshes.get(mesh.value()).map(deform::target_count)
-                };
-                let (moves, weights) =
-                    animation::channels(root, &self.buffers, targets, &mut warnings)?;
-                for w in warnings {
+        let (poses, animated_weights) = match animation {
+            Some((channels, t)) => {
+                for w in &channels.warnings {
                     self.warn(w);
                 }
                 let count = root.nodes.len();
                 (
-                    animation::pose(&moves, count, t),
-                    animation::weights(&weights, count, t),
+                    animation::pose(&channels.moves, count, t),
+                    animation::weights(&channels.weights, count, t),
                 )
             }
             None => (Vec::new(), Vec::new()),
