@@ -1,7 +1,9 @@
-//! `raio bench`: measurements of raio itself, one mode per file: `rays`, `images`, `error`.
+//! `raio bench`: measurements of raio itself, one mode per file: `rays`, `images`, `error`,
+//! `pose`.
 
 pub mod error;
 pub mod images;
+pub mod pose;
 pub mod rays;
 
 use anyhow::Result;
@@ -23,6 +25,9 @@ enum BenchMode {
     /// Speed against error: samples per pixel, BVH presets and shading methods against a
     /// high-quality reference render, and the f32 path against the f64 reference.
     Error(error::ErrorArgs),
+    /// A scene's vertices in world space as posed at a time (animations, morph targets and
+    /// skins applied), one `x y z` line a vertex.
+    Pose(pose::PoseArgs),
 }
 
 /// Runs `raio bench MODE`.
@@ -31,5 +36,6 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         BenchMode::Rays(a) => rays::run(a),
         BenchMode::Images(a) => images::run(a),
         BenchMode::Error(a) => error::run(a),
+        BenchMode::Pose(a) => pose::run(a),
     }
 }
