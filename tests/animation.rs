@@ -2,7 +2,8 @@
 //! interpolation puts them (values computed here, independently), including a rotation whose
 //! keys lie on opposite hemispheres, where a naive blend takes the long way round; the shared
 //! animated scenes render frames that differ where they should; `--frames` renders only what is
-//! missing.
+//! missing, and a skinned figure's frames (the file opened once, posed per frame) are the bytes
+//! of single `--time` renders wherever the run starts.
 
 mod common;
 
@@ -268,4 +269,57 @@ fn frames_render_only_what_is_missing() {
     assert_eq!(std::fs::read(d.join(&names[2])).unwrap(), first[2]);
     let out = raio(&["render", scene, "--frames", "0..1", "-o", "plain.png"], d);
     assert_refused(&out, &["run of #"], "--frames without a run of #");
+}
+
+#[test]
+fn frames_of_a_skinned_figure_match_single_renders_from_any_start() {
+    let Some(corpus) = common::shared_folder("gltf-corpus/anim-materials") else {
+        return;
+    };
+    let figure = corpus.join("CesiumMan/CesiumMan.gltf");
+    let scene = figure.to_str().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let frames = |range: &str, out: &str| {
+        let args = [
+            "render", scene, "--frames", range, "--fps", "10", "--width", "64", "--height", "48",
+            "--quiet", "-o", out,
+        ];
+        assert_success(&raio(&args, d), range);
+    };
+    // One run posing the file again per frame, and a run that starts where a farm task might.
+    frames("0..3", "all/f_##.png");
+    frames("2..3", "late/f_##.png");
+    let read = |name: &str| std::fs::read(d.join(name)).unwrap();
+    for f in 0..4 {
+        let time = format!("{}", f as f32 / 10.0);
+        let framed = read(&format!("all/f_{f:02}.png"));
+        let args = [
+            "render",
+            scene,
+            "--time",
+            &time,
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--quiet",
+            "-o",
+            "single.png",
+        ];
+        assert_eq!(
+            rendered(&args, d),
+            framed,
+            "frame {f} against --time {time}"
+        );
+        if f >= 2 {
+            assert_eq!(
+                read(&format!("late/f_{f:02}.png")),
+                framed,
+                "frame {f}, late start"
+            );
+        }
+    }
+    // The figure walks: its frames differ.
+    assert!(read("all/f_00.png") != read("all/f_03.png"));
 }

@@ -876,3 +876,74 @@ fn mutated_files_never_panic() {
         let _ = Scene::load(&glb_path);
     }
 }
+
+#[test]
+fn validator_files_with_an_unknown_type_load_and_name_it() {
+    let Some(validator) = common::shared_folder("gltf-corpus/khronos-validator/test") else {
+        return;
+    };
+    for (file, warning) in [
+        (
+            "base/data/accessor/unknown_type.gltf",
+            "accessor 1 has the unknown type \"NotaVEC3\": skipped",
+        ),
+        (
+            "ext/KHR_lights_punctual/data/light/unknown_type.gltf",
+            "light 0 has the unknown type \"spherical\": skipped",
+        ),
+    ] {
+        let scene = Scene::load(&validator.join(file)).unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            scene.warnings.iter().any(|w| w.contains(warning)),
+            "{file}: {:?}",
+            scene.warnings
+        );
+    }
+}
+
+#[test]
+fn a_node_using_a_light_of_unknown_type_gets_no_light() {
+    let scene = load_edited("Box.gltf", |text| {
+        text.replacen(
+            "\"scene\": 0,",
+            "\"extensionsUsed\": [\"KHR_lights_punctual\"], \"extensions\": \
+             {\"KHR_lights_punctual\": {\"lights\": [{\"type\": \"area\"}, {\"type\": \"point\"}]}}, \
+             \"scene\": 0,",
+            1,
+        )
+        .replacen(
+            "\"mesh\"",
+            "\"extensions\": {\"KHR_lights_punctual\": {\"light\": 0}}, \"mesh\"",
+            1,
+        )
+    });
+    let said = |words: &str| scene.warnings.iter().any(|w| w.contains(words));
+    assert!(
+        said("light 0 has the unknown type \"area\""),
+        "{:?}",
+        scene.warnings
+    );
+    assert!(
+        said("uses light 0, whose type raio does not know: skipped"),
+        "{:?}",
+        scene.warnings
+    );
+    // No light was made from it: the file gets the default light.
+    assert!(scene.settings.default_light);
+    // An accessor of unknown type that something reads is still an error.
+    let message = match load_files(&[(
+        "bad.gltf",
+        br#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+            "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+            "accessors":[{"componentType":5126,"count":3,"type":"VEC7"}]}"#,
+    )])
+    .1
+    {
+        Ok(_) => panic!("an accessor of unknown type was read"),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        message.contains("invalid component type or type"),
+        "{message}"
+    );
+}
