@@ -24,7 +24,7 @@ impl Builder {
     /// Adds `data` as an accessor of `count` elements of `kind` with component type
     /// `component` (normalized if `normalized`); returns its index.
     fn accessor(&mut self, data: &[u8], component: u32, kind: &str, count: usize) -> usize {
-        while self.buffer.len() % 4 != 0 {
+        while !self.buffer.len().is_multiple_of(4) {
             self.buffer.push(0);
         }
         self.views.push(json!({

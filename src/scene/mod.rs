@@ -169,8 +169,8 @@ impl Default for Settings {
 /// read and decoded once and posed again for each time ([`gltf::Posable`]); a TOML scene is
 /// loaded again (it is static, and cheap).
 pub enum Posed {
-    /// A .gltf or .glb file.
-    Gltf(gltf::Posable),
+    /// A .gltf or .glb file (boxed: it holds the whole document).
+    Gltf(Box<gltf::Posable>),
     /// A .toml scene.
     Toml(std::path::PathBuf),
 }
@@ -184,7 +184,7 @@ impl Posed {
             .map(str::to_ascii_lowercase)
             .unwrap_or_default();
         match ext.as_str() {
-            "gltf" | "glb" => Ok(Posed::Gltf(gltf::Posable::open(path)?)),
+            "gltf" | "glb" => Ok(Posed::Gltf(Box::new(gltf::Posable::open(path)?))),
             "toml" => Ok(Posed::Toml(path.to_path_buf())),
             _ => Err(Error::file(
                 path,

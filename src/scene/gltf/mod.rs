@@ -332,7 +332,7 @@ impl Loader<'_> {
         let joints = match skin {
             Some(skin) => Some(deform::joint_matrices(
                 root,
-                &self.buffers,
+                self.buffers,
                 skin.value(),
                 world,
             )?),

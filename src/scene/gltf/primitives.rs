@@ -245,7 +245,7 @@ impl Loader<'_> {
                     normals: normals.as_deref_mut(),
                     tangents: file_tangents.as_deref_mut(),
                 };
-                deform::apply(self.root, &self.buffers, primitive, label, deform, vertices)?
+                deform::apply(self.root, self.buffers, primitive, label, deform, vertices)?
             }
             None => Deformed::default(),
         };
@@ -324,7 +324,7 @@ impl Loader<'_> {
 
     /// POSITION, from accessor `a`, every vertex finite.
     fn read_positions(&self, a: usize, label: &str) -> Res<Vec<Vec3>> {
-        let positions = accessor::read_positions(self.root, &self.buffers, a)
+        let positions = accessor::read_positions(self.root, self.buffers, a)
             .map_err(|e| format!("{label}: POSITION: {e}"))?;
         if let Some((i, p)) = first_non_finite(&positions, |p| p.is_finite()) {
             return Err(format!(
@@ -341,7 +341,7 @@ impl Loader<'_> {
         let Some(a) = attributes.get(Semantic::Normals) else {
             return Ok(None);
         };
-        let normals = accessor::read_normals(self.root, &self.buffers, a)
+        let normals = accessor::read_normals(self.root, self.buffers, a)
             .map_err(|e| format!("{label}: NORMAL: {e}"))?;
         attributes.same_count("NORMAL", normals.len())?;
         if let Some((i, n)) = first_non_finite(&normals, |n| n.is_finite()) {
@@ -409,7 +409,7 @@ impl Loader<'_> {
             ));
             return Ok(None);
         };
-        let uv = accessor::read_texcoords(self.root, &self.buffers, a)
+        let uv = accessor::read_texcoords(self.root, self.buffers, a)
             .map_err(|e| format!("{label}: TEXCOORD_{set}: {e}"))?;
         attributes.same_count(&format!("TEXCOORD_{set}"), uv.len())?;
         if let Some((i, _)) = first_non_finite(&uv, |v| v.is_finite()) {
@@ -435,7 +435,7 @@ impl Loader<'_> {
         match (normal_map, attributes.get(Semantic::Tangents)) {
             // glTF 2.0 §3.7.2.1: without NORMAL the faces are flat and TANGENT is ignored.
             (Some(_), Some(a)) if has_normals => {
-                let tangents = accessor::read_tangents(self.root, &self.buffers, a)
+                let tangents = accessor::read_tangents(self.root, self.buffers, a)
                     .map_err(|e| format!("{label}: TANGENT: {e}"))?;
                 attributes.same_count("TANGENT", tangents.len())?;
                 if let Some((i, _)) = first_non_finite(&tangents, |t| t.is_finite()) {
@@ -453,7 +453,7 @@ impl Loader<'_> {
         let Some(a) = attributes.get(Semantic::Colors(0)) else {
             return Ok((None, None));
         };
-        let (colors, alphas) = accessor::read_colors(self.root, &self.buffers, a)
+        let (colors, alphas) = accessor::read_colors(self.root, self.buffers, a)
             .map_err(|e| format!("{label}: COLOR_0: {e}"))?;
         attributes.same_count("COLOR_0", colors.len())?;
         if let Some((i, _)) = first_non_finite(&colors, |c| c.is_finite()) {
@@ -477,7 +477,7 @@ impl Loader<'_> {
     ) -> Res<Option<Vec<[u32; 3]>>> {
         let (label, vertex_count) = (attributes.label, attributes.vertex_count);
         let indices = match attributes.primitive.indices {
-            Some(a) => accessor::read_indices(self.root, &self.buffers, a.value())
+            Some(a) => accessor::read_indices(self.root, self.buffers, a.value())
                 .map_err(|e| format!("{label}: indices: {e}"))?,
             None => {
                 let n = u32::try_from(vertex_count)
