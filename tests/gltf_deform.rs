@@ -5,7 +5,8 @@
 //! skinned node's own transform applied, weights left unnormalised, the mesh's weights where
 //! the node overrides them, a linear blend where the spline bends — and checks that it differs
 //! from the answer by far more than the tolerance, so the test would catch it. Bad skins and
-//! morphs are errors that name the file and the problem.
+//! morphs are errors that name the file and the problem; a vertex whose weights are all zero
+//! (the validator allows it) stays where its node puts it.
 
 use base64::Engine;
 use glam::Vec3;
@@ -360,6 +361,37 @@ fn assert_refused(text: &str, words: &[&str]) {
 }
 
 #[test]
+fn a_skinned_vertex_without_weights_stays_where_its_node_puts_it() {
+    // Vertex 3's only weight (in the second set) removed: all its weights are zero, which the
+    // validator allows; it is placed by the mesh node's transform (x + 10), with a warning.
+    let text = two_bone_skin(|d, b| {
+        let weights1 = b.accessor(&[0; 16], 5121, "VEC4", 4);
+        b.accessors[weights1]["normalized"] = json!(true);
+        d["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_1"] = json!(weights1);
+    });
+    let scene = load(&text, Some(0.5)).unwrap();
+    let p = positions(&scene);
+    assert_close(
+        p[3],
+        SKIN_REST[3] + Vec3::new(10.0, 0.0, 0.0),
+        "unweighted vertex",
+    );
+    assert_far(
+        p[3],
+        Vec3::ZERO,
+        "unweighted vertex collapsed by a zero blend",
+    );
+    assert!(
+        scene
+            .warnings
+            .iter()
+            .any(|w| w.contains("1 vertices have joint weights that are all zero")),
+        "{:?}",
+        scene.warnings
+    );
+}
+
+#[test]
 fn bad_skins_and_morphs_are_errors_naming_the_problem() {
     let joints = |document: &Value| document["meshes"][0]["primitives"][0]["attributes"].clone();
     // A joint index past the skin's two joints, with a weight.
@@ -375,25 +407,23 @@ fn bad_skins_and_morphs_are_errors_naming_the_problem() {
         }),
         &["JOINTS_0 names joint 5", "2 joints"],
     );
-    // A NaN weight, and weights that sum to zero.
-    for (weights, words) in [
-        ([f32::NAN, 0.0, 0.0, 0.0], "not a finite number"),
-        ([0.0, 0.0, 0.0, 0.0], "sum to 0"),
-    ] {
-        assert_refused(
-            &two_bone_skin(|d, b| {
-                let mut values = weights.to_vec();
-                values.extend([0.0; 12]);
-                d["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] =
-                    json!(b.floats(&values, "VEC4", 4));
-                d["meshes"][0]["primitives"][0]["attributes"]
-                    .as_object_mut()
-                    .unwrap()
-                    .retain(|k, _| !k.ends_with("_1"));
-            }),
-            &["vertex 0", words],
-        );
-    }
+    // A NaN weight, and a negative one.
+    let weights_0 = |first: f32| {
+        two_bone_skin(move |d, b| {
+            let mut values = vec![first, 1.0, 0.0, 0.0];
+            values.extend([0.0; 12]);
+            d["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] =
+                json!(b.floats(&values, "VEC4", 4));
+        })
+    };
+    assert_refused(
+        &weights_0(f32::NAN),
+        &["vertex 0", "WEIGHTS_0", "not a finite number"],
+    );
+    assert_refused(
+        &weights_0(-0.5),
+        &["vertex 0", "WEIGHTS_0", "not a finite number ≥ 0"],
+    );
     assert_refused(
         &two_bone_skin(|d, _| d["skins"][0]["joints"] = json!([])),
         &["no joints"],

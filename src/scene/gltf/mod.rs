@@ -341,7 +341,12 @@ impl Loader<'_> {
         if joints.is_none() && weights.iter().all(|&w| w == 0.0) {
             return Ok(None);
         }
-        Ok(Some(deform::Deform { weights, joints }))
+        let node_world = world.get(node).copied().flatten().unwrap_or_default();
+        Ok(Some(deform::Deform {
+            weights,
+            joints,
+            node_world,
+        }))
     }
 
     /// Adds a camera, making its name unique so that `--camera NAME` can choose it.

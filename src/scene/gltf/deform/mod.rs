@@ -19,6 +19,8 @@ pub struct Deform {
     pub weights: Vec<f32>,
     /// The joint matrices of the node's skin, if it has one.
     pub joints: Option<Vec<Mat4>>,
+    /// The node's world transform, for skinned vertices without weights.
+    pub node_world: Mat4,
 }
 
 /// What deforming one primitive did.
@@ -72,10 +74,17 @@ pub fn apply(
             ..Deformed::default()
         });
     };
-    let mirrored = influences.apply(joints, vertices);
+    let mirrored = influences.apply(joints, deform.node_world, vertices);
+    let warning = (influences.unweighted > 0).then(|| {
+        format!(
+            "{label}: {} vertices have joint weights that are all zero: placed by the node's \
+             transform",
+            influences.unweighted
+        )
+    });
     Ok(Deformed {
         skinned: true,
         mirrored,
-        warning: None,
+        warning,
     })
 }

@@ -71,11 +71,14 @@ pub struct Influences {
     /// `per_vertex` pairs a vertex, vertex after vertex.
     pairs: Vec<(u16, f32)>,
     per_vertex: usize,
+    /// How many vertices have no weight at all (placed by the node's transform instead).
+    pub unweighted: usize,
 }
 
 /// The JOINTS_n/WEIGHTS_n sets of `primitive` (`None` without any) for `vertex_count`
 /// vertices and `joint_count` joints, checked: matching sets and counts, joints that exist
-/// where their weight is not zero, weights finite, non-negative and not all zero.
+/// where their weight is not zero, weights finite and non-negative. A vertex whose weights
+/// are all zero (the validator's own test files have them) follows no joint.
 pub fn influences(
     root: &json::Root,
     buffers: &Buffers,
@@ -119,18 +122,23 @@ pub fn influences(
             }
         }
     }
+    let mut unweighted = 0;
     for (v, vertex) in pairs.chunks_exact_mut(per_vertex).enumerate() {
         let sum: f32 = vertex.iter().map(|&(_, w)| w).sum();
-        if !(sum > 0.0 && sum.is_finite()) {
-            return Err(format!(
-                "{label}: vertex {v}'s joint weights sum to {sum}: it follows no joint"
-            ));
+        if !sum.is_finite() {
+            return Err(format!("{label}: vertex {v}'s joint weights sum to {sum}"));
         }
-        if sum != 1.0 {
+        if sum == 0.0 {
+            unweighted += 1;
+        } else if sum != 1.0 {
             vertex.iter_mut().for_each(|(_, w)| *w /= sum);
         }
     }
-    Ok(Some(Influences { pairs, per_vertex }))
+    Ok(Some(Influences {
+        pairs,
+        per_vertex,
+        unweighted,
+    }))
 }
 
 /// The accessors of each (JOINTS_n, WEIGHTS_n) set, n = 0, 1, …; an error when a set lacks
@@ -167,9 +175,10 @@ fn sets_of(primitive: &json::mesh::Primitive, label: &str) -> Res<Vec<(usize, us
 
 impl Influences {
     /// Moves `vertices` from the mesh's space to the world by each vertex's blend of `joints`
-    /// (tangents' handedness flipped where the blend mirrors); returns which vertices' blends
-    /// mirror (negative determinant).
-    pub fn apply(&self, joints: &[Mat4], vertices: Vertices) -> Vec<bool> {
+    /// (tangents' handedness flipped where the blend mirrors), a vertex without weights by
+    /// `unweighted` (the node's world transform); returns which vertices' blends mirror
+    /// (negative determinant).
+    pub fn apply(&self, joints: &[Mat4], unweighted: Mat4, vertices: Vertices) -> Vec<bool> {
         let Vertices {
             positions,
             mut normals,
@@ -181,6 +190,9 @@ impl Influences {
             for &(j, w) in vertex.iter().filter(|&&(_, w)| w > 0.0) {
                 // `influences` checked every joint with a weight.
                 blend += joints[usize::from(j)] * w;
+            }
+            if vertex.iter().all(|&(_, w)| w == 0.0) {
+                blend = unweighted;
             }
             positions[v] = blend.transform_point3(positions[v]);
             let linear = Mat3::from_mat4(blend);
