@@ -95,14 +95,13 @@ pub struct Channels {
 }
 
 impl Channels {
-    /// The channels of the file `root` with buffers `buffers`.
-    pub fn read(root: &json::Root, buffers: &Buffers) -> Res<Channels> {
-        let targets = |node: usize| {
-            let mesh = root.nodes.get(node)?.mesh?;
-            root.meshes
-                .get(mesh.value())
-                .map(super::deform::target_count)
-        };
+    /// The channels of the file `root` with buffers `buffers`; `targets(node)`: how many morph
+    /// targets the node's mesh has, if it has a mesh.
+    pub fn read(
+        root: &json::Root,
+        buffers: &Buffers,
+        targets: impl Fn(usize) -> Option<usize>,
+    ) -> Res<Channels> {
         let mut warnings = Vec::new();
         let (moves, weights) = channels(root, buffers, targets, &mut warnings)?;
         Ok(Channels {
@@ -156,9 +155,8 @@ fn channels(
                 None => match targets(node).filter(|&n| n > 0) {
                     Some(width) => weights.push(sampled.weights_channel(node, width)?),
                     None => warnings.push(format!(
-                        "{what} animates the morph-target weights of {}, whose mesh has no \
-                         morph targets: skipped",
-                        super::graph::node_label(root, node)
+                        "{what} animates the morph-target weights of node {node}, whose mesh \
+                         has no morph targets: skipped"
                     )),
                 },
             }

@@ -136,7 +136,12 @@ impl Posable {
         let built = match time {
             Some(t) => {
                 if self.channels.is_none() {
-                    let read = animation::Channels::read(&self.root, &self.buffers)
+                    let root = &self.root;
+                    let targets = |node: usize| {
+                        let mesh = root.nodes.get(node)?.mesh?;
+                        root.meshes.get(mesh.value()).map(deform::target_count)
+                    };
+                    let read = animation::Channels::read(root, &self.buffers, targets)
                         .map_err(|message| Error::file(&self.path, message))?;
                     self.channels = Some(read);
                 }
