@@ -41,6 +41,7 @@ import json
 import math
 import os
 import platform
+import re
 import shutil
 import struct
 import subprocess
@@ -59,7 +60,7 @@ SUZANNE = os.path.join(SHARED, "scenes", "khronos", "Suzanne", "glTF", "Suzanne.
 REFS = os.path.join(ROOT, "tests", "data", "path_refs")
 LLVM19 = "/lib/x86_64-linux-gnu/libLLVM.so.19.1"
 ENV_UPSAMPLE = 8  # nearest-neighbour upsampling of sky.hdr for the peers (raio looks up nearest)
-CORNELL = ("cornell_point", "cornell_area")
+CORNELL = ("cornell_point", "cornell_area", "cornell_glass")
 
 # --------------------------------------------------------------------------------------------
 # glTF reading (numpy only): world-space triangles per primitive, the camera, the point lights.
@@ -413,6 +414,8 @@ def mitsuba_material(mi, flat, index, work, k):
     rough = pbr.get("roughnessFactor", 1.0)
     spec = ext.get("KHR_materials_specular", {}).get("specularFactor", 1.0)
     textured = "baseColorTexture" in pbr or "metallicRoughnessTexture" in pbr
+    if "KHR_materials_transmission" in ext:
+        return glass_material(m, base, metallic, rough, textured), None
     if metallic == 0.0 and rough == 1.0 and spec == 0.0 and not textured:
         bsdf = {"type": "diffuse", "reflectance": {"type": "rgb", "value": base.tolist()}}
     else:
@@ -444,6 +447,25 @@ def mitsuba_material(mi, flat, index, work, k):
     if "emissiveTexture" in m:
         raise SystemExit("emissive textures are not supported by this script")
     return bsdf, (emissive.tolist() if emissive.max() > 0 else None)
+
+
+def glass_material(m, base, metallic, rough, textured):
+    """KHR_materials_transmission (factor 1, metallic 0, untextured) with KHR_materials_volume as
+    Mitsuba's `roughdielectric` (GGX of alpha = roughness^2, visible normals, separable Smith
+    masking: what raio's rough glass is) or `dielectric` at roughness <= 0.05 (raio's smooth
+    limit); int_ior = KHR_materials_ior (1.5 by default), ext_ior 1; baseColor as the
+    transmittance. Thin walls (no volume) have no Mitsuba counterpart here."""
+    ext = m["extensions"]
+    factor = ext["KHR_materials_transmission"].get("transmissionFactor", 0.0)
+    if factor != 1.0 or metallic != 0.0 or textured or "KHR_materials_volume" not in ext:
+        raise SystemExit("only untextured, fully transmitting dielectric volumes are supported by this script")
+    ior = ext.get("KHR_materials_ior", {}).get("ior", 1.5)
+    bsdf = {"type": "dielectric", "int_ior": ior, "ext_ior": 1.0}
+    if rough > 0.05:
+        bsdf = {**bsdf, "type": "roughdielectric", "distribution": "ggx", "alpha": rough * rough, "sample_visible": True}
+    if not np.allclose(base, 1.0):
+        bsdf["specular_transmittance"] = {"type": "rgb", "value": base.tolist()}
+    return bsdf
 
 
 def image_path(flat, texture_index):
@@ -570,6 +592,11 @@ def cycles_worker(job):
             continue
         nodes, links = mat.node_tree.nodes, mat.node_tree.links
         for p in [n for n in nodes if n.bl_idname == "ShaderNodeBsdfPrincipled"]:
+            if p.inputs["Transmission Weight"].default_value > 0.0 and p.distribution != "GGX":
+                # Single-scattering GGX, as raio's and Mitsuba's rough glass (Blender's default,
+                # multiple-scattering GGX, keeps the energy that single scattering loses).
+                p.distribution = "GGX"
+                notes.append(f"material {mat.name}: Principled distribution GGX (was multiscatter)")
             strength = p.inputs["Emission Strength"]
             if strength.is_linked or strength.default_value == 0.0 or mat.use_backface_culling is False or job.get("two_sided_emission"):
                 continue
@@ -782,9 +809,20 @@ def env_for(runner, name):
 
 
 def mode_refs(args, runner):
+    """The references of --scenes (default: every Cornell box); refs.json keeps the rows of the
+    scenes not rendered this time."""
     os.makedirs(REFS, exist_ok=True)
-    rows = []
-    for name in CORNELL:
+    rows, commands = [], []
+    try:
+        with open(os.path.join(REFS, "refs.json")) as f:
+            old = json.load(f)
+        rows = [r for r in old["renders"] if r["scene"] not in args.scenes]
+        commands = old.get("commands", [old["command"]] if "command" in old else [])
+    except FileNotFoundError:
+        pass
+    command = " ".join(a for a in sys.argv[1:] if not a.startswith("--work") and not a.startswith("/tmp"))
+    commands = [c for c in commands if c != command] + [command]
+    for name in args.scenes:
         scene = scene_path(name, runner.work)
         w = args.refs_width
         for peer, direct, tag, spp in (("mitsuba", False, "mitsuba_path", args.refs_spp), ("cycles", False, "cycles_path", args.refs_spp), ("mitsuba", True, "mitsuba_direct", args.refs_direct_spp)):
@@ -794,10 +832,11 @@ def mode_refs(args, runner):
             res["scene"] = name
             res["means"] = channel_means(read_image(out))
             rows.append(res)
+    rows.sort(key=lambda r: (CORNELL.index(r["scene"]), r["file"]))
     for r in rows:
         print(f"  {r['file']}: mean {['%.5f' % v for v in r['means']]}")
     with open(os.path.join(REFS, "refs.json"), "w") as f:
-        json.dump({"machine": machine_info(args), "command": " ".join(sys.argv[1:]), "renders": rows}, f, indent=1)
+        json.dump({"machine": machine_info(args), "commands": commands, "renders": rows}, f, indent=1)
     write_refs_readme(args)
 
 
@@ -821,15 +860,15 @@ def write_refs_readme(args):
     lines = [
         "# Path-tracing references (issue 27)",
         "",
-        "Rendered by `benches/path_peers.py refs` (do not edit by hand; rerun it to regenerate):",
+        "Rendered by `benches/path_peers.py refs` (do not edit by hand; rerun it to regenerate), in this order:",
         "",
-        "    nice -n 10 /work/venv-peers/bin/python benches/path_peers.py " + meta.get("command", "refs"),
+        *["    nice -n 10 /work/venv-peers/bin/python benches/path_peers.py " + c for c in meta.get("commands", ["refs"])],
         "",
         f"Peers: Mitsuba {info['mitsuba']} (Dr.Jit {info['drjit']}), Blender {info['bpy']} (the `bpy` wheel) on Python {info['python']}, "
         f"{info['threads']} threads, {info['platform']}, load average {', '.join('%.1f' % x for x in info['load_average'])} at the end "
         "(another build shared the 2 cores, so the times are indicative only).",
         "",
-        f"Scenes: `scenes/cornell_point.gltf` and `scenes/cornell_area.gltf` (`scenes/make_cornell.py`), {args.refs_width}x{args.refs_width} px, "
+        f"Scenes: `scenes/cornell_point.gltf`, `scenes/cornell_area.gltf` and `scenes/cornell_glass.gltf` (`scenes/make_cornell.py`), {args.refs_width}x{args.refs_width} px, "
         "linear float RGB OpenEXR, row 0 at the top, box reconstruction filter (each sample counts for its pixel alone), no denoising, no clamping.",
         "",
         "| file | renderer | integrator | spp | render s | mean R | mean G | mean B |",
@@ -856,7 +895,9 @@ def write_refs_readme(args):
         "(inside `twosided`: the walls are doubleSided), the point light as `point` with intensity = colour x candela (read as W/sr, "
         "as raio does), the emitter as a one-sided `area` emitter of radiance emissiveFactor x emissiveStrength, the glTF camera as "
         "`perspective` (fov = yfov on the y axis), `hdrfilm` with `rfilter: box`, the `independent` sampler, `path` with max_depth -1 "
-        "(unbounded, Russian roulette from depth 5, Mitsuba's default) or 2 (direct light only).",
+        "(unbounded, Russian roulette from depth 5, Mitsuba's default) or 2 (direct light only). cornell_glass's rough glass "
+        "(KHR_materials_transmission 1 with a volume, ior 1.5, roughness 0.5) as `roughdielectric` (GGX, alpha = roughness^2 = 0.25, "
+        "visible-normal sampling, int_ior 1.5, ext_ior 1).",
         "* **Cycles**: Blender's own importer `bpy.ops.import_scene.gltf(..., export_import_convert_lighting_mode='COMPAT')`. "
         "COMPAT turns I candela into a point light of 4*pi*I W, which Cycles emits as I W/sr: the same radiant intensity "
         "(the default SPEC mode divides by 683 lm/W and renders 683 times darker). The importer's point light has radius 0 "
@@ -864,10 +905,16 @@ def write_refs_readme(args):
         "emissiveStrength, which Cycles emits as that radiance; Cycles' emission is two-sided, so the script multiplies the "
         "strength by (1 - Backfacing) for single-sided (doubleSided false) emitters and sets the material's emission sampling to "
         "FRONT. Materials stay the importer's Principled BSDF (Specular IOR Level = 0.5 x specularFactor = 0, metallic 0, "
-        "Diffuse Roughness 0: Lambertian). Settings: CPU, samples fixed (adaptive sampling off), no denoiser, "
+        "Diffuse Roughness 0: Lambertian; the rough glass: Transmission Weight 1, IOR 1.5, roughness 0.5, its distribution set to "
+        "single-scattering GGX as raio's and Mitsuba's, where Blender's default multiple-scattering GGX keeps the energy that "
+        "single scattering loses). Settings: CPU, samples fixed (adaptive sampling off), no denoiser, "
         "sample_clamp_direct = sample_clamp_indirect = 0, light_sampling_threshold 0, light tree off, pixel filter BOX width 1, "
         "max/diffuse/glossy/transmission bounces " + str(args.bounces) + ", min light bounces 0, path guiding off, "
         "fixed threads, a black world, view transform Standard, EXR written linear.",
+        "",
+        "cornell_glass: Cycles is 0.5 % above Mitsuba (and raio): its GGX masking is Smith's height-correlated G2 = 1/(1 + "
+        "Lambda(wo) + Lambda(wi)), which loses less light at the rough glass than the separable G1(wo) G1(wi) that Mitsuba's "
+        "`roughdielectric` and raio use.",
         "",
         "The conversions were checked on direct-only renders (`benches/path_peers.py check`: Mitsuba `path` max_depth 2 against "
         "Cycles max bounces 0 and raio's Whitted image, which is direct light alone with one point light).",
@@ -891,7 +938,7 @@ def write_refs_readme(args):
             for tag, base in (("mitsuba_direct", "mitsuba_direct"), ("cycles_direct", "mitsuba_direct"), ("raio", "mitsuba_direct"), ("mitsuba_path", "mitsuba_path"), ("cycles_path", "mitsuba_path")):
                 if tag in rec:
                     m, b = rec[tag]["means"], rec[base]["means"]
-                    label = tag if tag != "raio" else "raio (" + (rec[tag].get("command", "").split(" -q")[-1].replace(ROOT + "/", "").strip() or "whitted") + ")"
+                    label = tag if tag != "raio" else "raio (" + (re.sub(r"/\S*/(scenes/)", r"\1", rec[tag].get("command", "").split(" -q")[-1]).strip() or "whitted") + ")"
                     lines.append(f"| {name} | {label} | " + " | ".join(f"{v:.5f}" for v in m) + " | " + " | ".join(f"{x / y:.4f}" for x, y in zip(m, b)) + " |")
         lines += ["", "raio's image here is its Whitted tracer, which is direct light alone where the scene has one point light: it is "
                   "comparable with the direct-only images on cornell_point only (cornell_area has no punctual light, so raio adds its "

@@ -4,6 +4,8 @@ Cycles (benches/path_peers.py, tests/data/path_refs/):
 
     scenes/cornell_point.gltf   one KHR_lights_punctual point light just below the ceiling
     scenes/cornell_area.gltf    no punctual light; a small emissive quad just below the ceiling
+    scenes/cornell_glass.gltf   cornell_area with the tall block of rough glass (closed, lifted
+                                GLASS_LIFT off the floor so that no two faces coincide)
 
     python3 scenes/make_cornell.py          (numpy only)
 
@@ -50,6 +52,12 @@ QUAD_HALF = (65.0 * SCALE, 52.5 * SCALE)
 QUAD_Y = 0.99
 EMISSIVE_STRENGTH = 75.0  # radiance = LIGHT_COLOR x 75, a power of pi*L*A, about 8 W in green
 
+# The glass block: glTF's KHR_materials_transmission (factor 1) with KHR_materials_volume (a
+# refracting medium, no attenuation) and KHR_materials_ior, roughness 0.5 (GGX alpha 0.25).
+GLASS_ROUGHNESS = 0.5
+GLASS_IOR = 1.5
+GLASS_LIFT = 0.002
+
 # Camera: Cornell's (278, 273, -800) looking at the box, 39.3077 degrees vertical field of view.
 CAMERA_POSITION = (0.5, 273.0 * SCALE, 1.0 + 800.0 * SCALE)
 YFOV_DEG = 39.3077
@@ -74,13 +82,17 @@ def quad(p0, p1, p2, p3, normal):
     return p, n
 
 
-def block(top, height):
-    """The five visible faces of a block (top and four sides) with outward normals."""
+def block(top, height, lift=None):
+    """The five visible faces of a block (top and four sides) with outward normals; with `lift`,
+    a closed block standing that far above the floor (its bottom face added)."""
     corners = [cornell_xz(x, z) for x, z in top]
     centre = np.mean(np.array(corners), axis=0)
     faces = []
+    base = 0.0 if lift is None else lift
     t = [(x, height, z) for x, z in corners]
     faces.append(quad(*t, (0.0, 1.0, 0.0)))
+    if lift is not None:
+        faces.append(quad(*[(x, base, z) for x, z in corners], (0.0, -1.0, 0.0)))
     for i in range(4):
         a, b = corners[i], corners[(i + 1) % 4]
         edge = np.array([b[0] - a[0], b[1] - a[1]])
@@ -90,8 +102,8 @@ def block(top, height):
             out = -out
         faces.append(
             quad(
-                (a[0], 0.0, a[1]),
-                (b[0], 0.0, b[1]),
+                (a[0], base, a[1]),
+                (b[0], base, b[1]),
                 (b[0], height, b[1]),
                 (a[0], height, a[1]),
                 (out[0], 0.0, out[1]),
@@ -100,17 +112,21 @@ def block(top, height):
     return faces
 
 
-def geometry():
-    """Faces per material: {'white': [...], 'red': [...], 'green': [...]} of (4x3 points, normal)."""
+def geometry(glass=False):
+    """Faces per material: {'white': [...], 'red': [...], 'green': [...]} of (4x3 points, normal),
+    and with `glass` the tall block apart as 'glass'."""
     white = [
         quad((0, 0, 0), (1, 0, 0), (1, 0, 1), (0, 0, 1), (0, 1, 0)),  # floor
         quad((0, 1, 0), (1, 1, 0), (1, 1, 1), (0, 1, 1), (0, -1, 0)),  # ceiling
         quad((0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1)),  # back wall
     ]
     white += block(SHORT_TOP, 165.0 * SCALE)
-    white += block(TALL_TOP, 330.0 * SCALE)
     red = [quad((0, 0, 0), (0, 1, 0), (0, 1, 1), (0, 0, 1), (1, 0, 0))]  # left wall, x = 0
     green = [quad((1, 0, 0), (1, 1, 0), (1, 1, 1), (1, 0, 1), (-1, 0, 0))]  # right wall, x = 1
+    if glass:
+        tall = block(TALL_TOP, 330.0 * SCALE, lift=GLASS_LIFT)
+        return {"white": white, "red": red, "green": green, "glass": tall}
+    white += block(TALL_TOP, 330.0 * SCALE)
     return {"white": white, "red": red, "green": green}
 
 
@@ -153,13 +169,30 @@ def lambert(name, albedo):
     }
 
 
+def rough_glass():
+    return {
+        "name": "rough glass",
+        "pbrMetallicRoughness": {
+            "baseColorFactor": [1.0, 1.0, 1.0, 1.0],
+            "metallicFactor": 0.0,
+            "roughnessFactor": GLASS_ROUGHNESS,
+        },
+        "extensions": {
+            "KHR_materials_transmission": {"transmissionFactor": 1.0},
+            "KHR_materials_volume": {"thicknessFactor": 330.0 * SCALE},
+            "KHR_materials_ior": {"ior": GLASS_IOR},
+        },
+        "doubleSided": True,
+    }
+
+
 def build(version):
-    groups = geometry()
+    groups = geometry(glass=version == "glass")
     materials = [lambert("white", WHITE), lambert("red", RED), lambert("green", GREEN)]
     parts = [("white", 0), ("red", 1), ("green", 2)]
     faces = {k: v for k, v in groups.items()}
     used = ["KHR_materials_specular"]
-    if version == "area":
+    if version in ("area", "glass"):
         faces["light"] = emitter_quad()
         materials.append(
             {
@@ -179,6 +212,10 @@ def build(version):
         )
         parts.append(("light", 3))
         used.append("KHR_materials_emissive_strength")
+    if version == "glass":
+        materials.append(rough_glass())
+        parts.append(("glass", 4))
+        used += ["KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_ior"]
 
     blob = bytearray()
     views, accessors, primitives = [], [], []
@@ -270,7 +307,7 @@ def build(version):
 
 
 def main():
-    for version in ("point", "area"):
+    for version in ("point", "area", "glass"):
         path = os.path.join(HERE, f"cornell_{version}.gltf")
         text = json.dumps(build(version), indent=1) + "\n"
         with open(path, "w") as f:

@@ -5,7 +5,8 @@
 //! by its emitter alone, with the same bytes on one thread and two, and the Cornell boxes of
 //! `scenes/make_cornell.py` (a point light; an emissive quad) match Mitsuba 3's and Cycles'
 //! path-traced references (`tests/data/path_refs`, made by `benches/path_peers.py refs`), where
-//! the Whitted tracer's direct light falls far short.
+//! the Whitted tracer's direct light falls far short; so does the box with a block of rough
+//! glass, where smooth glass does not.
 
 mod common;
 
@@ -243,6 +244,49 @@ fn the_cornell_boxes_match_mitsuba_3_and_cycles() {
         let (ratio, _) = agreement(&whitted, &mitsuba, w);
         println!("{scene}: raio whitted / mitsuba path: means {ratio}");
         assert!(ratio.max_element() < 0.9, "{scene}: {ratio}");
+    }
+}
+
+#[test]
+fn rough_glass_matches_mitsubas_rough_dielectric() {
+    // cornell_glass: the tall block of glTF rough glass (transmission 1, a volume, ior 1.5,
+    // roughness 0.5), lit by the emissive quad, against Mitsuba 3's `roughdielectric` and Cycles'
+    // GGX glass. The same file with the glass made smooth (what raio rendered before it had a
+    // rough BTDF) is shown to fail the same bounds.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let refs = root.join("tests/data/path_refs");
+    let dir = tempfile::tempdir().unwrap();
+    let file = root.join("scenes/cornell_glass.gltf");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let rough = "\"roughnessFactor\": 0.5";
+    assert_eq!(text.matches(rough).count(), 1, "the glass's roughness");
+    let smooth = dir.path().join("smooth_glass.gltf");
+    std::fs::write(&smooth, text.replace(rough, "\"roughnessFactor\": 0.0")).unwrap();
+    let options = ["--integrator", "path"];
+    let ours = cornell_render(&file, &dir.path().join("rough.exr"), "2048", &options);
+    let naive = cornell_render(&smooth, &dir.path().join("smooth.exr"), "256", &options);
+    for peer in ["mitsuba", "cycles"] {
+        let (_, _, theirs) = read_rgb(&refs.join(format!("cornell_glass_{peer}_path.exr")));
+        let (ratio, block) = agreement(&ours, &theirs, 64);
+        let (naive_ratio, naive_block) = agreement(&naive, &theirs, 64);
+        println!(
+            "cornell_glass: raio / {peer}: means {ratio}, 8x8-block median {block:.4}; \
+             smooth glass: {naive_ratio}, {naive_block:.4}"
+        );
+        // Cycles' GGX masking is the height-correlated G2, which loses less light than the
+        // separable G1·G1 of raio and Mitsuba: it is 0.5 % above Mitsuba here, so its bounds
+        // are twice as wide (tests/data/path_refs/README.md).
+        let tolerance = if peer == "mitsuba" { 1.0 } else { 2.0 };
+        let off = (ratio - Vec3::ONE).abs().max_element();
+        assert!(off < 5e-3 * tolerance, "against {peer}: mean ratio {ratio}");
+        assert!(
+            block < 0.01 * tolerance,
+            "against {peer}: block median {block}"
+        );
+        assert!(
+            naive_block > 0.04,
+            "smooth glass passes against {peer}: {naive_block}"
+        );
     }
 }
 

@@ -13,7 +13,9 @@ use crate::material::bsdf::dielectric::SmoothDielectric;
 use crate::material::bsdf::gltf::GltfBsdf;
 use crate::material::bsdf::lambert::Lambert;
 use crate::material::bsdf::phong::ModifiedPhong;
+use crate::material::bsdf::rough_dielectric::RoughDielectric;
 use crate::material::dielectric::Media;
+use crate::material::glossy::MIRROR_ROUGHNESS;
 use crate::scene::Scene;
 
 /// The scattering at `sp` for a path travelling in `media`, with the glass whose media a path
@@ -26,19 +28,7 @@ pub fn bsdf_at(
     media: &Media,
 ) -> Option<(Bsdf, Option<Dielectric>)> {
     if let Some(glass) = glass_at(scene, sp) {
-        let inside = media.beyond(&glass, sp.material, sp.front_face);
-        let n2 = if glass.thin_walled {
-            glass.ior
-        } else {
-            inside.ior()
-        };
-        let bsdf = Bsdf::Dielectric(SmoothDielectric {
-            n1: media.ior(),
-            n2,
-            transmission: glass.transmission,
-            thin_walled: glass.thin_walled,
-        });
-        return Some((bsdf, Some(glass)));
+        return Some((glass_bsdf(scene, sp, media, &glass), Some(glass)));
     }
     let material = &scene.materials[sp.material];
     let bsdf = match &material.model {
@@ -71,4 +61,34 @@ pub fn bsdf_at(
         }
     };
     Some((bsdf, None))
+}
+
+/// The interface of `glass` at `sp` for a path in `media`: smooth, or rough where a glTF
+/// material's roughness (factor × texture) passes [`MIRROR_ROUGHNESS`] (KHR_materials_
+/// transmission's BTDF shares the BRDF's roughness; the lecture's glass is smooth).
+fn glass_bsdf(scene: &Scene, sp: &SurfacePoint, media: &Media, glass: &Dielectric) -> Bsdf {
+    let n2 = if glass.thin_walled {
+        glass.ior
+    } else {
+        media.beyond(glass, sp.material, sp.front_face).ior()
+    };
+    let (n1, transmission, thin_walled) = (media.ior(), glass.transmission, glass.thin_walled);
+    let roughness = scene.materials[sp.material]
+        .gltf()
+        .map_or(0.0, |m| parameters_at(scene, sp, m).roughness);
+    if roughness > MIRROR_ROUGHNESS {
+        return Bsdf::RoughDielectric(RoughDielectric {
+            n1,
+            n2,
+            alpha: roughness * roughness,
+            transmission,
+            thin_walled,
+        });
+    }
+    Bsdf::Dielectric(SmoothDielectric {
+        n1,
+        n2,
+        transmission,
+        thin_walled,
+    })
 }

@@ -221,7 +221,7 @@ impl<V: Visibility> Tracer<'_, V> {
             return false;
         }
         let wo_world = -s.ray.dir.normalize_or_zero();
-        let frame = if matches!(bsdf, Bsdf::Dielectric(_)) {
+        let frame = if bsdf.transmits() {
             Frame::around(sp.geometric_normal)
         } else {
             Frame::around(sp.shading_normal)
@@ -353,7 +353,8 @@ impl<V: Visibility> Tracer<'_, V> {
         }
         let wi = frame.to_local(light.wi);
         let f = bsdf.eval(wo, wi);
-        if f == Vec3::ZERO || light.wi.dot(sp.geometric_normal) <= 0.0 {
+        let behind = light.wi.dot(sp.geometric_normal) <= 0.0;
+        if f == Vec3::ZERO || behind && !bsdf.transmits() {
             return Vec3::ZERO;
         }
         let weight = if light.delta || mode.strategy != Strategy::Mis {
@@ -365,22 +366,24 @@ impl<V: Visibility> Tracer<'_, V> {
         if unshadowed.max_element() <= 0.0 || !self.scene.settings.shadows {
             return unshadowed;
         }
-        unshadowed * self.transmittance(sp, &light, counts)
+        unshadowed * self.transmittance(sp, &light, !bsdf.transmits(), counts)
     }
 
     /// How much of a sampled light gets to `sp`: through BLEND surfaces by 1 − alpha, blocked
-    /// by anything else.
+    /// by anything else. `smooth`: the shadow ray leaves from the terminator-safe point (not
+    /// for glass, whose light may come from below and which is shaded by its geometric normal).
     fn transmittance(
         &self,
         sp: &SurfacePoint,
         light: &LightSample,
+        smooth: bool,
         counts: &mut RayCounts,
     ) -> Vec3 {
         let target = match light.point {
             Some(p) => LightTarget::Point(p),
             None => LightTarget::Direction(light.wi),
         };
-        let mut ray = shadow_ray(target, sp, true);
+        let mut ray = shadow_ray(target, sp, smooth);
         let mut through = Vec3::ONE;
         for _ in 0..MAX_CROSSINGS {
             counts.shadow += 1;

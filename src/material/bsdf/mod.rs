@@ -10,12 +10,14 @@
 //! lobe), [`gltf`] (glTF's Appendix B: Lambert + GGX with visible-normal sampling and the spec's
 //! Fresnel mix, a delta mirror at roughness ≤ [`crate::material::glossy::MIRROR_ROUGHNESS`]) and
 //! [`dielectric`] (smooth glass: the Fresnel choice between reflection and refraction, total
-//! internal reflection, thin walls).
+//! internal reflection, thin walls) and [`rough_dielectric`] (rough glass: a GGX microfacet
+//! interface that reflects and refracts, glTF's transmission with roughness).
 
 pub mod dielectric;
 pub mod gltf;
 pub mod lambert;
 pub mod phong;
+pub mod rough_dielectric;
 
 use std::ops::BitOr;
 
@@ -25,6 +27,7 @@ use crate::material::bsdf::dielectric::SmoothDielectric;
 use crate::material::bsdf::gltf::GltfBsdf;
 use crate::material::bsdf::lambert::Lambert;
 use crate::material::bsdf::phong::ModifiedPhong;
+use crate::material::bsdf::rough_dielectric::RoughDielectric;
 
 /// Which kind of scattering a lobe does: flags that combine with `|`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -112,6 +115,8 @@ pub enum Bsdf {
     Gltf(GltfBsdf),
     /// Smooth glass.
     Dielectric(SmoothDielectric),
+    /// Rough glass.
+    RoughDielectric(RoughDielectric),
 }
 
 impl Bsdf {
@@ -122,6 +127,7 @@ impl Bsdf {
             Bsdf::Phong(b) => b.eval(wo, wi),
             Bsdf::Gltf(b) => b.eval(wo, wi),
             Bsdf::Dielectric(_) => Vec3::ZERO,
+            Bsdf::RoughDielectric(b) => b.eval(wo, wi),
         }
     }
 
@@ -132,6 +138,7 @@ impl Bsdf {
             Bsdf::Phong(b) => b.pdf(wo, wi),
             Bsdf::Gltf(b) => b.pdf(wo, wi),
             Bsdf::Dielectric(_) => 0.0,
+            Bsdf::RoughDielectric(b) => b.pdf(wo, wi),
         }
     }
 
@@ -143,16 +150,23 @@ impl Bsdf {
             Bsdf::Phong(b) => b.sample(wo, u, u_lobe),
             Bsdf::Gltf(b) => b.sample(wo, u, u_lobe),
             Bsdf::Dielectric(b) => b.sample(wo, u_lobe),
+            Bsdf::RoughDielectric(b) => b.sample(wo, u, u_lobe),
         }
     }
 
     /// Whether some lobe is not a delta (so light sampling can reach it).
     pub fn has_smooth_lobes(&self) -> bool {
         match self {
-            Bsdf::Lambert(_) | Bsdf::Phong(_) => true,
+            Bsdf::Lambert(_) | Bsdf::Phong(_) | Bsdf::RoughDielectric(_) => true,
             Bsdf::Gltf(b) => b.has_smooth_lobes(),
             Bsdf::Dielectric(_) => false,
         }
+    }
+
+    /// Whether light crosses the surface (glass): its local frame is then the geometric normal
+    /// turned to the viewer, and light from below it can reach the viewer.
+    pub fn transmits(&self) -> bool {
+        matches!(self, Bsdf::Dielectric(_) | Bsdf::RoughDielectric(_))
     }
 }
 
