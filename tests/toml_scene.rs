@@ -478,8 +478,8 @@ fn textures_load_relative_to_the_scene_and_are_linearised() {
     assert_eq!(scene.materials[1].base_color_texture, Some(0));
     let t = &scene.textures[0];
     assert_eq!((t.width, t.height), (2, 1));
-    assert_eq!(t.texels[0], Vec4::new(1.0, 0.0, 0.0, 1.0));
-    let grey = t.texels[1];
+    assert_eq!(t.texels.get(0), Vec4::new(1.0, 0.0, 0.0, 1.0));
+    let grey = t.texels.get(1);
     assert!(
         (grey.x - 0.5).abs() < 0.01,
         "sRGB 188 is about linear 0.5: {grey}"

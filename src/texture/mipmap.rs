@@ -1,18 +1,20 @@
 //! Mip pyramids: each level the one above box-filtered to half its size (odd sizes by exact
-//! fractional coverage, so every level keeps the image's mean).
+//! fractional coverage, so every level keeps the image's mean), filtered and kept in f32.
 
 use glam::Vec4;
 use rayon::prelude::*;
 
-/// One level of a pyramid: linear RGBA texels, row-major from the top row.
+use crate::texture::texels::Texels;
+
+/// One level of a pyramid: RGBA texels, row-major from the top row.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MipLevel {
     /// Width in texels (≥ 1).
     pub width: u32,
     /// Height in texels (≥ 1).
     pub height: u32,
-    /// Linear RGBA, row-major from the top row.
-    pub texels: Vec<Vec4>,
+    /// The texels (always [`Texels::Float`]).
+    pub texels: Texels,
 }
 
 /// The taps that make output texel `i` of a row of `n` texels box-filtered down to `m`: output
@@ -34,57 +36,56 @@ fn halved(n: u32) -> u32 {
     (n / 2).max(1)
 }
 
-impl MipLevel {
-    /// This level box-filtered to half its width and height (rounded down, at least 1 texel).
-    pub fn downsampled(&self) -> MipLevel {
-        downsample(self.width, self.height, &self.texels)
-    }
-}
-
-/// A `w` × `h` image box-filtered to half its width and height (rounded down, at least 1
-/// texel): along x, then along y, since the box filter is separable. Rows are filtered in
-/// parallel; each output texel sums its taps in the same order whatever the thread count.
-fn downsample(w: u32, h: u32, texels: &[Vec4]) -> MipLevel {
+/// A `w` × `h` image (row `j` read into a buffer by `read_row`) box-filtered to half its width
+/// and height (rounded down, at least 1 texel): along x, then along y, since the box filter is
+/// separable. Output rows are filtered in parallel, each from the input rows under it read and
+/// filtered along x as they are needed (no image-sized intermediate); each output texel sums
+/// its taps in the same order whatever the thread count.
+fn downsample(w: u32, h: u32, read_row: impl Fn(usize, &mut [Vec4]) + Sync) -> Vec<Vec4> {
     let (w2, h2) = (halved(w), halved(h));
     let x_taps: Vec<Vec<(usize, f32)>> = (0..w2).map(|x| box_taps(w, w2, x).collect()).collect();
-    let mut rows = vec![Vec4::ZERO; w2 as usize * h as usize];
-    rows.par_chunks_mut(w2 as usize)
-        .zip(texels.par_chunks(w as usize))
-        .for_each(|(out, row)| {
-            for (o, taps) in out.iter_mut().zip(&x_taps) {
-                *o = taps.iter().map(|&(j, k)| row[j] * k).sum::<Vec4>();
-            }
-        });
     let mut filtered = vec![Vec4::ZERO; w2 as usize * h2 as usize];
     filtered
         .par_chunks_mut(w2 as usize)
         .enumerate()
-        .for_each(|(y, out)| {
-            let taps: Vec<(usize, f32)> = box_taps(h, h2, y as u32).collect();
-            for (x, o) in out.iter_mut().enumerate() {
-                let at = |j: usize| rows[j * w2 as usize + x];
-                *o = taps.iter().map(|&(j, k)| at(j) * k).sum::<Vec4>();
-            }
-        });
-    MipLevel {
-        width: w2,
-        height: h2,
-        texels: filtered,
-    }
+        .for_each_init(
+            || (vec![Vec4::ZERO; w as usize], vec![Vec4::ZERO; w2 as usize]),
+            |(input, along_x), (y, out)| {
+                for (j, k) in box_taps(h, h2, y as u32) {
+                    read_row(j, input);
+                    for (o, taps) in along_x.iter_mut().zip(&x_taps) {
+                        *o = taps.iter().map(|&(i, k)| input[i] * k).sum::<Vec4>();
+                    }
+                    for (o, &a) in out.iter_mut().zip(along_x.iter()) {
+                        *o += a * k;
+                    }
+                }
+            },
+        );
+    filtered
 }
 
 /// The levels below a `width` × `height` image, from half its size down to 1 × 1 (empty for a
-/// single texel).
-pub fn pyramid(width: u32, height: u32, texels: &[Vec4]) -> Vec<MipLevel> {
+/// single texel), in f32 whatever the image's own texels are (levels rounded to 8 bits moved
+/// DamagedHelmet's pixels by up to 21/255 through its normal and roughness maps).
+pub fn pyramid(width: u32, height: u32, texels: &Texels) -> Vec<MipLevel> {
     let mut levels: Vec<MipLevel> = Vec::new();
     let (mut w, mut h) = (width, height);
     while w > 1 || h > 1 {
+        let row = w as usize;
         let next = match levels.last() {
-            Some(level) => level.downsampled(),
-            None => downsample(width, height, texels),
+            Some(MipLevel {
+                texels: Texels::Float(above),
+                ..
+            }) => downsample(w, h, |j, out| out.copy_from_slice(&above[j * row..][..row])),
+            _ => downsample(w, h, |j, out| texels.read(j * row, out)),
         };
-        (w, h) = (next.width, next.height);
-        levels.push(next);
+        (w, h) = (halved(w), halved(h));
+        levels.push(MipLevel {
+            width: w,
+            height: h,
+            texels: Texels::Float(next),
+        });
     }
     levels
 }
@@ -95,6 +96,10 @@ mod tests {
 
     fn mean(texels: &[Vec4]) -> glam::DVec4 {
         texels.iter().map(|t| t.as_dvec4()).sum::<glam::DVec4>() / texels.len() as f64
+    }
+
+    fn all(texels: &Texels) -> Vec<Vec4> {
+        (0..texels.len()).map(|i| texels.get(i)).collect()
     }
 
     /// Every level of an odd-sized (and an even-sized) random image has the image's mean: the
@@ -115,11 +120,11 @@ mod tests {
                 .map(|_| Vec4::new(next(), next(), next(), next()))
                 .collect();
             let want = mean(&texels);
-            let levels = pyramid(w, h, &texels);
+            let levels = pyramid(w, h, &Texels::Float(texels.clone()));
             let last = levels.last().expect("levels");
             assert_eq!((last.width, last.height), (1, 1));
             for level in &levels {
-                let got = mean(&level.texels);
+                let got = mean(&all(&level.texels));
                 assert!(
                     (got - want).abs().max_element() < 2e-6,
                     "{w}x{h} level {}x{}: {got} vs {want}",
@@ -146,15 +151,11 @@ mod tests {
     #[test]
     fn even_sizes_are_the_two_by_two_box() {
         let texels: Vec<Vec4> = (0..16).map(|i| Vec4::splat(i as f32)).collect();
-        let level = MipLevel {
-            width: 4,
-            height: 4,
-            texels,
-        }
-        .downsampled();
+        let levels = pyramid(4, 4, &Texels::Float(texels));
+        let level = &levels[0];
         assert_eq!((level.width, level.height), (2, 2));
         let want = [2.5, 4.5, 10.5, 12.5];
-        for (got, want) in level.texels.iter().zip(want) {
+        for (got, want) in all(&level.texels).iter().zip(want) {
             assert_eq!(got.x, want);
         }
     }

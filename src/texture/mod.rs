@@ -1,16 +1,19 @@
 //! Images used as textures: linear RGBA texels with their mip pyramid, sampled bilinearly at a
 //! point or trilinearly over a footprint, with glTF's wrap modes and filters.
 //!
-//! The folder: the [`Texture`] here; its mip pyramid (`mipmap`), ray differentials (`differential`)
-//! and their footprint at a hit (`footprint`).
+//! The folder: the [`Texture`] here; its texels, as f32 or as the bytes of an 8-bit source
+//! (`texels`); its mip pyramid (`mipmap`), ray differentials (`differential`) and their
+//! footprint at a hit (`footprint`).
 
 pub mod differential;
 pub mod footprint;
 pub mod mipmap;
+pub mod texels;
 
 use glam::{Vec2, Vec4};
 
 use crate::texture::mipmap::{MipLevel, pyramid};
+use crate::texture::texels::Texels;
 
 /// How texture coordinates outside [0, 1] are mapped back into the image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -81,8 +84,8 @@ pub struct Texture {
     pub width: u32,
     /// Height in texels (≥ 1).
     pub height: u32,
-    /// Linear RGBA, row-major from the top row.
-    pub texels: Vec<Vec4>,
+    /// RGBA, row-major from the top row.
+    pub texels: Texels,
     /// Wrap mode along u.
     pub wrap_u: Wrap,
     /// Wrap mode along v.
@@ -116,7 +119,7 @@ fn wrap_index(i: i64, n: u32, wrap: Wrap) -> usize {
 struct Image<'a> {
     width: u32,
     height: u32,
-    texels: &'a [Vec4],
+    texels: &'a Texels,
     wrap: (Wrap, Wrap),
 }
 
@@ -124,7 +127,7 @@ impl Image<'_> {
     fn texel(&self, x: i64, y: i64) -> Vec4 {
         let xi = wrap_index(x, self.width, self.wrap.0);
         let yi = wrap_index(y, self.height, self.wrap.1);
-        self.texels[yi * self.width as usize + xi]
+        self.texels.get(yi * self.width as usize + xi)
     }
 
     /// The image at `uv` (finite) reconstructed by `filter`.
@@ -151,6 +154,12 @@ impl Texture {
     /// A texture of `width` × `height` linear texels (repeat, bilinear, trilinear between
     /// levels), its pyramid built.
     pub fn new(name: String, width: u32, height: u32, texels: Vec<Vec4>) -> Texture {
+        Texture::of_texels(name, width, height, Texels::Float(texels))
+    }
+
+    /// A texture of `width` × `height` texels kept as given (repeat, bilinear, trilinear), its
+    /// pyramid built and kept the same way.
+    pub fn of_texels(name: String, width: u32, height: u32, texels: Texels) -> Texture {
         let mips = pyramid(width, height, &texels);
         Texture {
             name,

@@ -1,4 +1,4 @@
-//! Material textures: PNG, JPEG and WebP (EXT_texture_webp) images decoded from files, data: URIs or buffer views, to linear RGBA.
+//! Material textures: PNG, JPEG and WebP (EXT_texture_webp) images decoded from files, data: URIs or buffer views, kept as their 8-bit texels where they have 8 bits a channel, else as linear RGBA.
 //!
 //! Colour textures (base colour, emissive, specular colour) are decoded from sRGB, the others
 //! (normal, occlusion, metallic-roughness...) read as stored. Each image is decoded once per
@@ -13,8 +13,10 @@ use gltf::json::{
     validation::Checked,
 };
 use image::{DynamicImage, ImageReader, Limits};
+use rayon::prelude::*;
 
 use super::{Loader, Res, uri};
+use crate::texture::texels::{Encoding, Texels};
 use crate::texture::{Filter, MipFilter, Texture, Wrap, srgb_to_linear};
 
 /// Largest accepted image side, in pixels.
@@ -76,7 +78,52 @@ pub(super) fn texture_images(root: &json::Root) -> (Vec<Option<usize>>, Vec<Stri
     (images, warnings)
 }
 
+/// The (image, sRGB) pairs the file's materials refer to, each once, in order of first
+/// reference: what [`Loader::predecode`] decodes before the materials are built.
+fn images_referenced(root: &json::Root, texture_images: &[Option<usize>]) -> Vec<(usize, bool)> {
+    let mut wanted = Vec::new();
+    for (texture, srgb) in root
+        .materials
+        .iter()
+        .flat_map(super::materials::texture_references)
+    {
+        if let Some(&Some(image)) = texture_images.get(texture)
+            && !wanted.contains(&(image, srgb))
+        {
+            wanted.push((image, srgb));
+        }
+    }
+    wanted
+}
+
 impl Loader<'_> {
+    /// Decodes every image the materials refer to (with its pyramid) at once, in parallel, for
+    /// [`Loader::texture`] to take: one after another, five 2048² images took most of a second.
+    /// A failure is kept and reported only where the image is used, as a decode on first use
+    /// would report it; images no material ends up using are dropped with the loader.
+    pub(super) fn predecode(&mut self) {
+        let wanted = images_referenced(self.root, &self.texture_images);
+        let this = &*self;
+        let decoded = wanted
+            .par_iter()
+            .map(|&(image, srgb)| ((image, srgb), this.decode_image(image, srgb)))
+            .collect();
+        self.predecoded = decoded;
+    }
+
+    /// Image `index` decoded (from sRGB when `srgb` is set): taken from those
+    /// [`Loader::predecode`] decoded, else decoded now.
+    fn decoded_image(&mut self, index: usize, srgb: bool) -> Res<Texture> {
+        match self
+            .predecoded
+            .iter()
+            .position(|(k, _)| *k == (index, srgb))
+        {
+            Some(at) => self.predecoded.swap_remove(at).1,
+            None => self.decode_image(index, srgb),
+        }
+    }
+
     /// The scene texture for glTF texture `index`, its colour decoded from sRGB when `srgb` is
     /// set, decoding its image on first use; `None` for a texture without an image raio can
     /// decode.
@@ -127,7 +174,7 @@ impl Loader<'_> {
                 .and_then(|&(_, t)| self.scene.textures.get(t).cloned());
             let mut texture = match decoded_before {
                 Some(texture) => texture,
-                None => self.decode_image(image, srgb)?,
+                None => self.decoded_image(image, srgb)?,
             };
             texture.wrap_u = wrap_u;
             texture.wrap_v = wrap_v;
@@ -175,13 +222,13 @@ impl Loader<'_> {
             .clone()
             .or_else(|| image.uri.as_deref().map(uri::shown))
             .unwrap_or_else(|| format!("image {index}"));
-        Ok(Texture::new(name, decoded.0, decoded.1, decoded.2))
+        Ok(Texture::of_texels(name, decoded.0, decoded.1, decoded.2))
     }
 }
 
 /// Decodes PNG, JPEG or WebP bytes into (width, height, RGBA texels from the top row), converting
 /// the colour channels from sRGB to linear when `srgb` is set.
-fn decode(bytes: &[u8], srgb: bool) -> Res<(u32, u32, Vec<Vec4>)> {
+fn decode(bytes: &[u8], srgb: bool) -> Res<(u32, u32, Texels)> {
     let reader = || {
         ImageReader::new(Cursor::new(bytes))
             .with_guessed_format()
@@ -212,46 +259,96 @@ fn decode(bytes: &[u8], srgb: bool) -> Res<(u32, u32, Vec<Vec4>)> {
     let image = decoder
         .decode()
         .map_err(|e| format!("cannot decode the image: {e}"))?;
-    let texels = if srgb {
-        to_linear(image)
-    } else {
-        image
-            .to_rgba32f()
-            .pixels()
-            .map(|p| Vec4::from_array(p.0))
-            .collect()
-    };
+    let texels = texels_of(image, srgb);
     if texels.len() as u64 != u64::from(width) * u64::from(height) {
         return Err("the decoded image does not have the size its header states".to_string());
     }
     Ok((width, height, texels))
 }
 
-/// sRGB-encoded colour to linear, alpha kept linear as glTF specifies.
-fn to_linear(image: DynamicImage) -> Vec<Vec4> {
+/// The texels of a decoded image: its bytes as they are where it has 8 bits a channel (grey
+/// and grey-alpha widened to RGBA), else linear f32; colour from sRGB when `srgb` is set, alpha
+/// kept linear as glTF specifies.
+fn texels_of(image: DynamicImage, srgb: bool) -> Texels {
+    let encoding = if srgb {
+        Encoding::Srgb
+    } else {
+        Encoding::Linear
+    };
     match image {
         DynamicImage::ImageLuma8(_)
         | DynamicImage::ImageLumaA8(_)
         | DynamicImage::ImageRgb8(_)
-        | DynamicImage::ImageRgba8(_) => {
-            let lut: [f32; 256] = std::array::from_fn(|i| srgb_to_linear(i as f32 / 255.0));
-            let linear = |c: u8| lut[usize::from(c)];
-            image
-                .to_rgba8()
-                .pixels()
-                .map(|p| {
-                    let [r, g, b, a] = p.0;
-                    Vec4::new(linear(r), linear(g), linear(b), f32::from(a) / 255.0)
-                })
-                .collect()
-        }
-        other => other
-            .to_rgba32f()
-            .pixels()
-            .map(|p| {
+        | DynamicImage::ImageRgba8(_) => Texels::Bytes {
+            rgba: image.into_rgba8().into_raw(),
+            encoding,
+        },
+        other => {
+            let decode = |c: f32| if srgb { srgb_to_linear(c) } else { c };
+            let float = other.to_rgba32f();
+            let texels = float.pixels().map(|p| {
                 let [r, g, b, a] = p.0;
-                Vec4::new(srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b), a)
+                Vec4::new(decode(r), decode(g), decode(b), a)
+            });
+            Texels::Float(texels.collect())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The f32 texels an 8-bit image was decoded to before it was kept as bytes: colour from
+    /// sRGB through n/255, alpha n/255; other textures through the image crate's conversion.
+    fn decoded_as_floats(image: &DynamicImage, srgb: bool) -> Vec<Vec4> {
+        let pixels = image.to_rgba8();
+        let floats = image.to_rgba32f();
+        let divided = |c: u8| f32::from(c) / 255.0;
+        pixels
+            .pixels()
+            .zip(floats.pixels())
+            .map(|(p, f)| match srgb {
+                true => {
+                    let colour = |c: u8| srgb_to_linear(divided(c));
+                    Vec4::new(colour(p[0]), colour(p[1]), colour(p[2]), divided(p[3]))
+                }
+                false => Vec4::from_array(f.0),
             })
-            .collect(),
+            .collect()
+    }
+
+    #[test]
+    fn eight_bit_texels_read_as_their_f32_decode_gave_them() {
+        // Every byte value in every channel, grey and RGBA: colour textures bit for bit, the
+        // others within an ulp (n/255 rounded once, where the image crate's conversion is an
+        // ulp off for some bytes).
+        let rgba = image::RgbaImage::from_fn(256, 4, |x, y| {
+            let n = x as u8;
+            image::Rgba([n, n.wrapping_add(y as u8 * 61), n ^ 0x5a, 255 - n])
+        });
+        let grey = image::GrayAlphaImage::from_fn(256, 1, |x, _| image::LumaA([x as u8, 7]));
+        for image in [
+            DynamicImage::ImageRgba8(rgba),
+            DynamicImage::ImageLumaA8(grey),
+        ] {
+            for srgb in [true, false] {
+                let want = decoded_as_floats(&image, srgb);
+                let texels = texels_of(image.clone(), srgb);
+                assert!(matches!(texels, Texels::Bytes { .. }));
+                for (i, w) in want.iter().enumerate() {
+                    let got = texels.get(i);
+                    let off = (got - *w).abs().max_element();
+                    let allowed = if srgb { 0.0 } else { 6e-8 };
+                    assert!(off <= allowed, "texel {i} (sRGB {srgb}): {got} against {w}");
+                }
+            }
+        }
+        // Read without the sRGB table, colour texels are far off.
+        let plain = Texels::Bytes {
+            rgba: vec![128, 128, 128, 255],
+            encoding: Encoding::Linear,
+        };
+        assert!((plain.get(0).x - srgb_to_linear(128.0 / 255.0)).abs() > 0.2);
     }
 }

@@ -75,6 +75,26 @@ fn as_info(
     })
 }
 
+/// Every texture a material refers to, with whether its colour is sRGB-encoded: base colour,
+/// emissive, then the per-hit maps (what [`super::Loader::texture`] may be asked for; a
+/// reference the material cannot read is left out, and fails where the material is built).
+pub(super) fn texture_references(json: &gltf::json::Material) -> Vec<(usize, bool)> {
+    let colour = [
+        json.pbr_metallic_roughness.base_color_texture.as_ref(),
+        json.emissive_texture.as_ref(),
+    ];
+    let colour = colour
+        .into_iter()
+        .flatten()
+        .map(|t| (t.index.value(), true));
+    let maps = map_infos(json).unwrap_or_default();
+    let maps = maps
+        .into_iter()
+        .zip(MAP_IS_SRGB)
+        .filter_map(|(info, srgb)| info.map(|i| (i.index.value(), srgb)));
+    colour.chain(maps).collect()
+}
+
 /// The texture references of a material's per-hit maps, in the order of [`Maps`]' fields.
 fn map_infos(json: &gltf::json::Material) -> Res<[Option<Info>; MAP_KINDS]> {
     let normal = json.normal_texture.as_ref().map(|t| {

@@ -37,6 +37,7 @@ use crate::error::{Error, Result};
 use crate::job::limits::DEFAULT_ASPECT;
 use crate::light::Attenuation;
 use crate::material::Shading;
+use crate::texture::Texture;
 
 /// The result type inside the loader: the message is later prefixed with the file's path.
 type Res<T> = std::result::Result<T, String>;
@@ -74,6 +75,8 @@ struct Loader<'a> {
     texture_cache: Vec<((usize, bool), usize)>,
     /// Scene texture index by (image, sRGB, wrap u, wrap v, filter): decoded texels are reused.
     image_cache: Vec<(images::ImageKey, usize)>,
+    /// Images decoded ahead of use, by (image, sRGB), until a texture takes them.
+    predecoded: Vec<((usize, bool), Res<Texture>)>,
 }
 
 impl Loader<'_> {
@@ -121,11 +124,13 @@ fn load_bytes(path: &Path, bytes: &[u8], time: Option<f32>) -> Res<Scene> {
         texture_images,
         texture_cache: Vec::new(),
         image_cache: Vec::new(),
+        predecoded: Vec::new(),
     };
     loader.scene.settings = settings();
     for w in warnings.into_iter().chain(texture_warnings) {
         loader.warn(w);
     }
+    loader.predecode();
     loader.build(time)?;
     Ok(loader.scene)
 }
