@@ -6,6 +6,7 @@
 //! any-hit queries with its own robust primitive and node tests.
 
 mod bundle;
+mod every;
 mod instance;
 mod leaf;
 mod morton;
@@ -419,6 +420,33 @@ impl Accel {
             }
         }
         (best.prim != u32::MAX).then_some(best)
+    }
+
+    /// Every hit on the ray in (t_min, t_max) into `hits` (emptied first), nearest first and
+    /// equal t by primitive id: each triangle the ray meets once (a ray through an edge that two
+    /// triangles share meets both, at the same t), an analytic shape at its nearest point in the
+    /// interval, every infinite plane it crosses. Invalid rays (NaN, zero direction) meet nothing.
+    pub fn intersect_all(&self, ray: &Ray, hits: &mut Vec<Hit>) {
+        hits.clear();
+        if !ray.is_valid() {
+            return;
+        }
+        let query = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
+        self.kernels.run(every::EveryWalk {
+            bvh: &self.bvh,
+            query: &query,
+            out: hits,
+        });
+        for plane in &self.planes {
+            if let Some(t) = plane.intersect(ray) {
+                hits.push(Hit {
+                    t,
+                    prim: plane.id,
+                    bary: [0.0; 3],
+                });
+            }
+        }
+        hits.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.prim.cmp(&b.prim)));
     }
 
     /// True when anything lies on the ray in (t_min, t_max) (shadow rays).

@@ -138,7 +138,7 @@ pub fn consider(best: &mut Hit, t: f32, prim: u32, bary: impl FnOnce() -> [f32; 
 
 /// The nearest t in (t_min, t_max) where the ray meets an analytic shape of a leaf.
 #[inline(always)]
-fn intersect_analytic(bvh: &Bvh4, q: &LeafRay, record: &AnalyticRecord) -> Option<f32> {
+pub fn intersect_analytic(bvh: &Bvh4, q: &LeafRay, record: &AnalyticRecord) -> Option<f32> {
     match record.shape {
         Analytic::Sphere { center, radius } => intersect_sphere(
             q.sheared.origin,

@@ -9,8 +9,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 
 use raio::film::atomic_write::write_atomically;
-use raio::job::Job;
-use raio::measure::compare::{Comparison, compare};
+use raio::measure::compare::compare;
 
 use super::raster::{RasterFlags, sphere_lines, summary};
 use super::render::{JobArgs, prepare};
@@ -43,40 +42,6 @@ fn write_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
         )
         .map_err(|e| e.to_string())
     })?)
-}
-
-/// The metrics as one JSON object.
-fn metrics(args: &CompareArgs, job: &Job, c: &Comparison) -> serde_json::Value {
-    let cov = &c.coverage;
-    serde_json::json!({
-        "scene": job.source.display().to_string(),
-        "width": c.trace.width,
-        "height": c.trace.height,
-        "spp": job.options.spp,
-        "secondary_effects": !args.job.no_secondary,
-        "cull_back_faces": args.raster.cull_back_faces,
-        "pixels": cov.pixels,
-        "coverage_agreement": cov.agreement(),
-        "disagreeing_pixels": cov.pixels - cov.agreeing,
-        "silhouette_pixels": cov.silhouette,
-        "edge_ties": cov.edge_ties,
-        "interior_disagreements": cov.interior_disagreements(),
-        "depth_rel_err_p99": cov.depth_rel_err_p99,
-        "depth_rel_err_max": cov.depth_rel_err_max,
-        "mean_flip": c.difference.mean_flip,
-        "psnr_db": c.difference.psnr_db,
-        "trace_seconds": c.trace_stats.time.as_secs_f64(),
-        "raster_seconds": (c.raster_stats.raster_time + c.raster_stats.shade_time).as_secs_f64(),
-        "triangles": c.raster_stats.triangles,
-        "fragments": c.raster_stats.fragments,
-        "method": c.raster_stats.method.name(),
-        "edges": c.raster_stats.scan.edges,
-        "scan_lines": c.raster_stats.scan.scan_lines,
-        "spans": c.raster_stats.scan.spans,
-        "areas": c.raster_stats.areas.areas,
-        "areas_subdivided": c.raster_stats.areas.subdivided,
-        "spheres": c.raster_stats.spheres,
-    })
 }
 
 /// Runs `raio compare`.
@@ -112,7 +77,12 @@ pub fn run(args: &CompareArgs) -> Result<()> {
         comparison.trace.height,
         &comparison.difference.heat_map,
     )?;
-    let report = metrics(args, &job, &comparison);
+    let report = comparison.metrics(
+        &job.source,
+        job.options.spp,
+        !args.job.no_secondary,
+        args.raster.cull_back_faces,
+    );
     let mut out = std::io::stdout().lock();
     if args.json {
         writeln!(out, "{report}")?;

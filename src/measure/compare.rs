@@ -3,6 +3,8 @@
 //! primitive each pixel sees and at what depth (one sample at each pixel centre), and how the
 //! images differ (mean FLIP through `nv-flip`, PSNR) — and draws the FLIP heat-map.
 
+use std::path::Path;
+
 use rayon::prelude::*;
 
 use crate::accel::Accel;
@@ -87,6 +89,50 @@ pub struct Comparison {
     pub trace_ids: SampleBuffer,
     /// What the rasterizer sees at each pixel centre (one sample per pixel, row by row).
     pub raster_ids: SampleBuffer,
+}
+
+impl Comparison {
+    /// The numbers `raio compare --json` prints (and `raio.compare` returns), for the scene
+    /// from `source` at `spp` samples, with or without secondary effects and back faces.
+    pub fn metrics(
+        &self,
+        source: &Path,
+        spp: u32,
+        secondary_effects: bool,
+        cull_back_faces: bool,
+    ) -> serde_json::Value {
+        let cov = &self.coverage;
+        let raster = &self.raster_stats;
+        serde_json::json!({
+            "scene": source.display().to_string(),
+            "width": self.trace.width,
+            "height": self.trace.height,
+            "spp": spp,
+            "secondary_effects": secondary_effects,
+            "cull_back_faces": cull_back_faces,
+            "pixels": cov.pixels,
+            "coverage_agreement": cov.agreement(),
+            "disagreeing_pixels": cov.pixels - cov.agreeing,
+            "silhouette_pixels": cov.silhouette,
+            "edge_ties": cov.edge_ties,
+            "interior_disagreements": cov.interior_disagreements(),
+            "depth_rel_err_p99": cov.depth_rel_err_p99,
+            "depth_rel_err_max": cov.depth_rel_err_max,
+            "mean_flip": self.difference.mean_flip,
+            "psnr_db": self.difference.psnr_db,
+            "trace_seconds": self.trace_stats.time.as_secs_f64(),
+            "raster_seconds": (raster.raster_time + raster.shade_time).as_secs_f64(),
+            "triangles": raster.triangles,
+            "fragments": raster.fragments,
+            "method": raster.method.name(),
+            "edges": raster.scan.edges,
+            "scan_lines": raster.scan.scan_lines,
+            "spans": raster.scan.spans,
+            "areas": raster.areas.areas,
+            "areas_subdivided": raster.areas.subdivided,
+            "spheres": raster.spheres,
+        })
+    }
 }
 
 /// The tracer's primitive and depth at every pixel centre of `window`, row by row.

@@ -1,0 +1,294 @@
+//! `raio.Mesh`: a triangle mesh and its BVH, and the ray queries on numpy arrays of rays —
+//! closest hit, any hit, every hit, and the f64 brute-force reference — traced on the mesh's
+//! thread pool with the GIL released.
+
+use glam::Vec3;
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use rayon::prelude::*;
+
+use raio::accel::{Accel, BuildPreset};
+use raio::geometry::ray::Ray;
+use raio::integrator::visibility::Visibility;
+use raio::measure::reference::Reference;
+use raio::scene::{Hit, Mesh as SceneMesh, Scene};
+
+use crate::arrays::{self, RowsView};
+
+/// Rays a worker takes at a time: long enough that camera rays given row by row are traced in
+/// packets, short enough that two threads share the work evenly.
+const CHUNK: usize = 16384;
+
+/// (t, face, barycentrics) as numpy arrays.
+type HitArrays<'py> = (
+    Bound<'py, PyArray1<f32>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyAny>,
+);
+
+/// A triangle mesh with its BVH, ready for ray queries.
+///
+/// Mesh(vertices, faces, threads=0, bvh="fastest"): vertices (n, 3) numbers, faces (m, 3)
+/// integer vertex indices. The BVH is built in float32 on `threads` threads (0: all cores),
+/// with the GIL released; queries run on the same threads.
+#[pyclass(module = "raio", frozen)]
+pub struct Mesh {
+    scene: Scene,
+    accel: Accel,
+    pool: rayon::ThreadPool,
+}
+
+/// The rays of `origins` and `directions` over (t_min, t_max).
+fn rays_of(
+    origins: RowsView,
+    directions: RowsView,
+    n: usize,
+    (t_min, t_max): (f32, f32),
+) -> Vec<Ray> {
+    (0..n)
+        .map(|i| Ray {
+            t_min,
+            t_max,
+            ..Ray::new(origins.row(i), directions.row(i))
+        })
+        .collect()
+}
+
+impl Mesh {
+    /// Reads origins and directions (same length), builds the rays and hands them to `trace`
+    /// with the GIL released.
+    fn with_rays<T: Send>(
+        &self,
+        py: Python<'_>,
+        origins: &Bound<'_, PyAny>,
+        directions: &Bound<'_, PyAny>,
+        interval: (f64, f64),
+        trace: impl FnOnce(&Mesh, &[Ray]) -> T + Send,
+    ) -> PyResult<T> {
+        let interval = arrays::interval(interval.0, interval.1)?;
+        let o = arrays::float_rows(origins, "origins", "one ray origin per row")?;
+        let d = arrays::float_rows(directions, "directions", "one ray direction per row")?;
+        if o.len() != d.len() {
+            return Err(PyValueError::new_err(format!(
+                "directions: {} rows for {} origins (one direction per origin)",
+                d.len(),
+                o.len()
+            )));
+        }
+        let (ov, dv, n) = (o.view(), d.view(), o.len());
+        Ok(py.detach(|| {
+            let rays = rays_of(ov, dv, n, interval);
+            trace(self, &rays)
+        }))
+    }
+
+    /// `answer` for every ray, in parallel chunks on the mesh's pool.
+    fn per_ray<T: Send + Clone>(
+        &self,
+        rays: &[Ray],
+        empty: T,
+        answer: impl Fn(&[Ray], &mut [T]) + Sync,
+    ) -> Vec<T> {
+        let mut out = vec![empty; rays.len()];
+        self.pool.install(|| {
+            rays.par_chunks(CHUNK)
+                .zip(out.par_chunks_mut(CHUNK))
+                .for_each(|(rays, out)| answer(rays, out));
+        });
+        out
+    }
+}
+
+/// Closest hits as (t, face, barycentrics) arrays: inf, -1 and zeros where a ray misses.
+fn hit_arrays<'py>(py: Python<'py>, hits: &[Option<Hit>]) -> PyResult<HitArrays<'py>> {
+    let t: Vec<f32> = hits
+        .iter()
+        .map(|h| h.map_or(f32::INFINITY, |h| h.t))
+        .collect();
+    let face: Vec<i64> = hits
+        .iter()
+        .map(|h| h.map_or(-1, |h| i64::from(h.prim)))
+        .collect();
+    let bary: Vec<f32> = hits
+        .iter()
+        .flat_map(|h| h.map_or([0.0; 3], |h| h.bary))
+        .collect();
+    let bary = PyArray1::from_vec(py, bary).reshape([hits.len(), 3])?;
+    Ok((
+        PyArray1::from_vec(py, t),
+        PyArray1::from_vec(py, face),
+        bary.into_any(),
+    ))
+}
+
+#[pymethods]
+impl Mesh {
+    #[new]
+    #[pyo3(signature = (vertices, faces, threads = 0, bvh = "fastest"))]
+    fn new(
+        py: Python<'_>,
+        vertices: &Bound<'_, PyAny>,
+        faces: &Bound<'_, PyAny>,
+        threads: usize,
+        bvh: &str,
+    ) -> PyResult<Mesh> {
+        let preset = BuildPreset::from_name(bvh).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "bvh: '{bvh}' is not a preset (fastest, very-fast, fast, medium, slow, very-slow)"
+            ))
+        })?;
+        let positions = arrays::vertices(vertices)?;
+        let triangles = arrays::faces(faces, positions.len())?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start {threads} threads: {e}")))?;
+        let scene = Scene {
+            meshes: vec![SceneMesh {
+                name: "mesh".into(),
+                positions,
+                triangles,
+                ..SceneMesh::default()
+            }],
+            materials: vec![Default::default()],
+            ..Scene::default()
+        };
+        let accel = py.detach(|| pool.install(|| Accel::build(&scene, preset)));
+        Ok(Mesh { scene, accel, pool })
+    }
+
+    /// Number of vertices.
+    #[getter]
+    fn vertex_count(&self) -> usize {
+        self.scene.meshes[0].positions.len()
+    }
+
+    /// Number of faces.
+    #[getter]
+    fn face_count(&self) -> usize {
+        self.scene.meshes[0].triangles.len()
+    }
+
+    /// Worker threads of the queries.
+    #[getter]
+    fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+
+    /// Seconds the BVH build took.
+    #[getter]
+    fn build_seconds(&self) -> f64 {
+        self.accel.build_time().as_secs_f64()
+    }
+
+    /// intersect(origins, directions, t_min=0, t_max=inf) -> (t, face, barycentrics)
+    ///
+    /// The closest hit of each ray R(t) = origin + t·direction with t in (t_min, t_max), t in
+    /// units of the direction's length: t (k,) float32, inf on a miss; face (k,) int64, -1 on a
+    /// miss; barycentrics (k, 3) float32, the weights of the face's three vertices. Equal-t hits
+    /// go to the lower face id. A ray with a NaN or infinite component or a zero direction
+    /// misses.
+    #[pyo3(signature = (origins, directions, t_min = 0.0, t_max = f64::INFINITY))]
+    fn intersect<'py>(
+        &self,
+        py: Python<'py>,
+        origins: &Bound<'py, PyAny>,
+        directions: &Bound<'py, PyAny>,
+        t_min: f64,
+        t_max: f64,
+    ) -> PyResult<HitArrays<'py>> {
+        let hits = self.with_rays(py, origins, directions, (t_min, t_max), |mesh, rays| {
+            mesh.per_ray(rays, None, |r, h| mesh.accel.intersect_stream(r, h))
+        })?;
+        hit_arrays(py, &hits)
+    }
+
+    /// occluded(origins, directions, t_min=0, t_max=inf) -> (k,) bool
+    ///
+    /// True where anything lies on the ray in (t_min, t_max) (shadow rays); invalid rays give
+    /// False.
+    #[pyo3(signature = (origins, directions, t_min = 0.0, t_max = f64::INFINITY))]
+    fn occluded<'py>(
+        &self,
+        py: Python<'py>,
+        origins: &Bound<'py, PyAny>,
+        directions: &Bound<'py, PyAny>,
+        t_min: f64,
+        t_max: f64,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let blocked = self.with_rays(py, origins, directions, (t_min, t_max), |mesh, rays| {
+            mesh.per_ray(rays, false, |r, b| mesh.accel.occluded_batch(r, b))
+        })?;
+        Ok(PyArray1::from_vec(py, blocked))
+    }
+
+    /// intersect_all(origins, directions, t_min=0, t_max=inf) -> (ray, face, t, barycentrics)
+    ///
+    /// Every hit of every ray, as flat arrays ordered by ray, then by t (then face): ray and
+    /// face int64, t float32, barycentrics (n, 3) float32. A ray through an edge that two faces
+    /// share meets both, at the same t.
+    #[pyo3(signature = (origins, directions, t_min = 0.0, t_max = f64::INFINITY))]
+    fn intersect_all<'py>(
+        &self,
+        py: Python<'py>,
+        origins: &Bound<'py, PyAny>,
+        directions: &Bound<'py, PyAny>,
+        t_min: f64,
+        t_max: f64,
+    ) -> PyResult<(Bound<'py, PyArray1<i64>>, HitArrays<'py>)> {
+        let lists = self.with_rays(py, origins, directions, (t_min, t_max), |mesh, rays| {
+            mesh.per_ray(rays, Vec::new(), |r, lists| {
+                for (ray, list) in r.iter().zip(lists.iter_mut()) {
+                    mesh.accel.intersect_all(ray, list);
+                }
+            })
+        })?;
+        let ray: Vec<i64> = lists
+            .iter()
+            .enumerate()
+            .flat_map(|(i, list)| std::iter::repeat_n(i as i64, list.len()))
+            .collect();
+        let hits: Vec<Option<Hit>> = lists.into_iter().flatten().map(Some).collect();
+        let (t, face, bary) = hit_arrays(py, &hits)?;
+        Ok((PyArray1::from_vec(py, ray), (t, face, bary)))
+    }
+
+    /// intersect_reference(origins, directions, t_min=0, t_max=inf) -> (t, face, barycentrics)
+    ///
+    /// `intersect` answered by raio's f64 reference instead of the BVH: every face tested in
+    /// double precision on the rays as float32 holds them, t and barycentrics rounded to float32
+    /// at the end (slow: for checking).
+    #[pyo3(signature = (origins, directions, t_min = 0.0, t_max = f64::INFINITY))]
+    fn intersect_reference<'py>(
+        &self,
+        py: Python<'py>,
+        origins: &Bound<'py, PyAny>,
+        directions: &Bound<'py, PyAny>,
+        t_min: f64,
+        t_max: f64,
+    ) -> PyResult<HitArrays<'py>> {
+        let hits = self.with_rays(py, origins, directions, (t_min, t_max), |mesh, rays| {
+            let reference = Reference::new(&mesh.scene);
+            mesh.per_ray(rays, None, |r, h| {
+                for (ray, hit) in r.iter().zip(h.iter_mut()) {
+                    *hit = reference.intersect(ray);
+                }
+            })
+        })?;
+        hit_arrays(py, &hits)
+    }
+
+    fn __repr__(&self) -> String {
+        let b = self.scene.bounds();
+        let (lo, hi): (Vec3, Vec3) = (b.min, b.max);
+        format!(
+            "raio.Mesh({} vertices, {} faces, bounds {:?} to {:?}, {} threads)",
+            self.vertex_count(),
+            self.face_count(),
+            lo.to_array(),
+            hi.to_array(),
+            self.threads()
+        )
+    }
+}

@@ -1,0 +1,132 @@
+//! Every hit along a ray, not only the closest: the walk of the any-hit query that never stops,
+//! collecting each triangle the ray meets in (t_min, t_max) through the same watertight test the
+//! closest-hit query uses. For listing every surface a ray passes, or counting crossings.
+
+use super::instance::InstanceRecord;
+use super::leaf::Analytic;
+use super::node::intersect_node4;
+use super::traverse::{RayQuery, intersect_analytic};
+use super::triangle4::intersect_tri4;
+use super::wide::{Bvh4, Child, EMPTY, decode};
+use crate::scene::Hit;
+use crate::simd::Kernel;
+
+/// Appends to `out` every hit of the query in `bvh`: each triangle met in the interval once
+/// (a ray through an edge two triangles share meets both), an analytic shape at its nearest
+/// point in the interval, and instances' hits with the world parameter and their ids.
+pub struct EveryWalk<'a> {
+    /// The tree walked.
+    pub bvh: &'a Bvh4,
+    /// The ray.
+    pub query: &'a RayQuery,
+    /// Where the hits go, in the order the walk finds them.
+    pub out: &'a mut Vec<Hit>,
+}
+
+impl Kernel for EveryWalk<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run(self) {
+        let EveryWalk { bvh, query, out } = self;
+        match query.kz {
+            0 => every::<0>(bvh, query, out),
+            1 => every::<1>(bvh, query, out),
+            _ => every::<2>(bvh, query, out),
+        }
+    }
+}
+
+/// The walk of [`EveryWalk`] on dominant axis `KZ`.
+fn every<const KZ: usize>(bvh: &Bvh4, q: &RayQuery, out: &mut Vec<Hit>) {
+    if bvh.root == EMPTY {
+        return;
+    }
+    let mut pending = vec![bvh.root];
+    while let Some(current) = pending.pop() {
+        match decode(current) {
+            Child::Node(i) => {
+                let node = &bvh.nodes[i];
+                let (mut mask, _) = intersect_node4(node, &q.node, q.leaf.t_max);
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    pending.push(node.children[lane]);
+                }
+            }
+            Child::Triangles { block, count } => {
+                let tri = &bvh.triangles[block];
+                let leaf = &q.leaf;
+                let found = intersect_tri4::<KZ>(
+                    &leaf.sheared,
+                    tri,
+                    count,
+                    leaf.t_min,
+                    leaf.t_max,
+                    f32::INFINITY,
+                );
+                let Some(h) = found else { continue };
+                let t = h.t.to_array();
+                let mut bits = h.mask;
+                while bits != 0 {
+                    let lane = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let prim = tri.ids[lane];
+                    if !bvh.passes_through(prim, || h.bary(lane)) {
+                        out.push(Hit {
+                            t: t[lane],
+                            prim,
+                            bary: h.bary(lane),
+                        });
+                    }
+                }
+            }
+            Child::Analytic { first, count } => {
+                for record in &bvh.analytic[first..first + count] {
+                    if let Analytic::Instance(i) = record.shape {
+                        every_in_instance(bvh, &bvh.instances[i as usize], q, out);
+                    } else if let Some(t) = intersect_analytic(bvh, &q.leaf, record) {
+                        out.push(Hit {
+                            t,
+                            prim: record.id,
+                            bary: [0.0; 3],
+                        });
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Every hit in an instance: the ray moved into its object space walks the prototype's tree,
+/// and each hit comes back with the world parameter and the instance's primitive id.
+fn every_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &RayQuery, out: &mut Vec<Hit>) {
+    let leaf = &q.leaf;
+    let (origin, dir) = (leaf.sheared.origin, leaf.sheared.dir);
+    let Some(ray) = instance.object_ray(origin, dir, leaf.t_min, leaf.t_max) else {
+        return;
+    };
+    let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
+    let prototype = &bvh.prototypes[instance.prototype as usize];
+    let first = out.len();
+    EveryWalk {
+        bvh: prototype,
+        query: &query,
+        out,
+    }
+    .run();
+    let mut kept = first;
+    for k in first..out.len() {
+        let hit = out[k];
+        let t = hit.t + ray.shift;
+        if t < leaf.t_max {
+            out[kept] = Hit {
+                t,
+                prim: instance.first_id + hit.prim,
+                bary: hit.bary,
+            };
+            kept += 1;
+        }
+    }
+    out.truncate(kept);
+}
