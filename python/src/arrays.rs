@@ -63,16 +63,21 @@ fn as_array<'py>(
     Ok((array, kind, shape))
 }
 
+/// A shape as Python writes it: (3, 2), (9,), ().
+fn python_shape(shape: &[usize]) -> String {
+    let sizes: Vec<String> = shape.iter().map(usize::to_string).collect();
+    match sizes.as_slice() {
+        [one] => format!("({one},)"),
+        _ => format!("({})", sizes.join(", ")),
+    }
+}
+
 /// Checks that `shape` is (n, 3).
 fn check_rows_shape(shape: &[usize], name: &str, what: &str) -> PyResult<()> {
     if shape.len() != 2 || shape[1] != 3 {
         return Err(PyValueError::new_err(format!(
-            "{name}: expected {what} as an array of shape (n, 3), got shape ({})",
-            shape
-                .iter()
-                .map(usize::to_string)
-                .collect::<Vec<_>>()
-                .join(", ")
+            "{name}: expected {what} as an array of shape (n, 3), got shape {}",
+            python_shape(shape)
         )));
     }
     Ok(())
