@@ -42,8 +42,17 @@ impl RowsView<'_> {
     #[inline]
     pub fn row(&self, i: usize) -> Vec3 {
         match self {
-            RowsView::Single(a) => Vec3::new(a[[i, 0]], a[[i, 1]], a[[i, 2]]),
-            RowsView::Double(a) => Vec3::new(a[[i, 0]] as f32, a[[i, 1]] as f32, a[[i, 2]] as f32),
+            RowsView::Single(a) => match a.as_slice() {
+                Some(flat) => Vec3::from_slice(&flat[3 * i..3 * i + 3]),
+                None => Vec3::new(a[[i, 0]], a[[i, 1]], a[[i, 2]]),
+            },
+            RowsView::Double(a) => {
+                let [x, y, z] = match a.as_slice() {
+                    Some(flat) => [flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]],
+                    None => [a[[i, 0]], a[[i, 1]], a[[i, 2]]],
+                };
+                Vec3::new(x as f32, y as f32, z as f32)
+            }
         }
     }
 }

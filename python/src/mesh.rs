@@ -11,14 +11,11 @@ use rayon::prelude::*;
 use raio::accel::{Accel, BuildPreset};
 use raio::geometry::ray::Ray;
 use raio::integrator::visibility::Visibility;
+use raio::measure::benchmark::CHUNK;
 use raio::measure::reference::Reference;
 use raio::scene::{Hit, Mesh as SceneMesh, Scene};
 
 use crate::arrays::{self, RowsView};
-
-/// Rays a worker takes at a time: long enough that camera rays given row by row are traced in
-/// packets, short enough that two threads share the work evenly.
-const CHUNK: usize = 16384;
 
 /// (t, face, barycentrics) as numpy arrays.
 type HitArrays<'py> = (
@@ -39,32 +36,46 @@ pub struct Mesh {
     pool: rayon::ThreadPool,
 }
 
-/// The rays of `origins` and `directions` over (t_min, t_max).
-fn rays_of(
-    origins: RowsView,
-    directions: RowsView,
-    n: usize,
-    (t_min, t_max): (f32, f32),
-) -> Vec<Ray> {
-    (0..n)
-        .map(|i| Ray {
+/// The rays of a query as numpy handed them in, read a chunk at a time by the worker that
+/// traces it (no array of every ray is ever made).
+#[derive(Clone, Copy)]
+struct RaySource<'a> {
+    origins: RowsView<'a>,
+    directions: RowsView<'a>,
+    len: usize,
+    interval: (f32, f32),
+}
+
+impl RaySource<'_> {
+    /// Rays `first..first + count` into `out`.
+    fn read(&self, first: usize, count: usize, out: &mut Vec<Ray>) {
+        let (t_min, t_max) = self.interval;
+        out.clear();
+        out.extend((first..first + count).map(|i| Ray {
             t_min,
             t_max,
-            ..Ray::new(origins.row(i), directions.row(i))
-        })
-        .collect()
+            ..Ray::new(self.origins.row(i), self.directions.row(i))
+        }));
+    }
+}
+
+/// Hits as flat arrays: t (inf on a miss), face (-1), barycentrics (zeros), 3 per hit.
+struct FlatHits {
+    t: Vec<f32>,
+    face: Vec<i64>,
+    bary: Vec<f32>,
 }
 
 impl Mesh {
-    /// Reads origins and directions (same length), builds the rays and hands them to `trace`
-    /// with the GIL released.
+    /// Reads origins and directions (same length) and hands them to `trace` with the GIL
+    /// released.
     fn with_rays<T: Send>(
         &self,
         py: Python<'_>,
         origins: &Bound<'_, PyAny>,
         directions: &Bound<'_, PyAny>,
         interval: (f64, f64),
-        trace: impl FnOnce(&Mesh, &[Ray]) -> T + Send,
+        trace: impl FnOnce(&Mesh, RaySource) -> T + Send,
     ) -> PyResult<T> {
         let interval = arrays::interval(interval.0, interval.1)?;
         let o = arrays::float_rows(origins, "origins", "one ray origin per row")?;
@@ -76,48 +87,81 @@ impl Mesh {
                 o.len()
             )));
         }
-        let (ov, dv, n) = (o.view(), d.view(), o.len());
-        Ok(py.detach(|| {
-            let rays = rays_of(ov, dv, n, interval);
-            trace(self, &rays)
-        }))
+        let source = RaySource {
+            origins: o.view(),
+            directions: d.view(),
+            len: o.len(),
+            interval,
+        };
+        Ok(py.detach(|| trace(self, source)))
     }
 
-    /// `answer` for every ray, in parallel chunks on the mesh's pool.
-    fn per_ray<T: Send + Clone>(
+    /// `answer` for every ray into `out`, in parallel chunks of consecutive rays on the
+    /// mesh's pool (as `raio bench rays` hands them out, so camera rows stay together as
+    /// packets).
+    fn per_ray<T: Send>(
         &self,
-        rays: &[Ray],
-        empty: T,
+        rays: RaySource,
+        out: &mut [T],
         answer: impl Fn(&[Ray], &mut [T]) + Sync,
-    ) -> Vec<T> {
-        let mut out = vec![empty; rays.len()];
+    ) {
         self.pool.install(|| {
-            rays.par_chunks(CHUNK)
-                .zip(out.par_chunks_mut(CHUNK))
-                .for_each(|(rays, out)| answer(rays, out));
+            out.par_chunks_mut(CHUNK)
+                .enumerate()
+                .for_each_init(Vec::new, |chunk, (c, out)| {
+                    rays.read(c * CHUNK, out.len(), chunk);
+                    answer(chunk, out);
+                });
         });
-        out
+    }
+
+    /// The closest hit of every ray by `answer` (the BVH's or the reference's), written
+    /// chunk by chunk into the flat arrays.
+    fn closest(
+        &self,
+        rays: RaySource,
+        answer: impl Fn(&[Ray], &mut [Option<Hit>]) + Sync,
+    ) -> FlatHits {
+        let n = rays.len;
+        let mut hits = FlatHits {
+            t: vec![f32::INFINITY; n],
+            face: vec![-1; n],
+            bary: vec![0.0; 3 * n],
+        };
+        let chunks = hits
+            .t
+            .par_chunks_mut(CHUNK)
+            .zip(hits.face.par_chunks_mut(CHUNK))
+            .zip(hits.bary.par_chunks_mut(3 * CHUNK));
+        self.pool.install(|| {
+            chunks.enumerate().for_each_init(
+                || (Vec::new(), Vec::new()),
+                |(chunk, found), (c, ((t, face), bary))| {
+                    rays.read(c * CHUNK, t.len(), chunk);
+                    found.clear();
+                    found.resize(t.len(), None);
+                    answer(chunk, found);
+                    for (k, hit) in found.iter().enumerate() {
+                        if let Some(hit) = hit {
+                            t[k] = hit.t;
+                            face[k] = i64::from(hit.prim);
+                            bary[3 * k..3 * k + 3].copy_from_slice(&hit.bary);
+                        }
+                    }
+                },
+            );
+        });
+        hits
     }
 }
 
-/// Closest hits as (t, face, barycentrics) arrays: inf, -1 and zeros where a ray misses.
-fn hit_arrays<'py>(py: Python<'py>, hits: &[Option<Hit>]) -> PyResult<HitArrays<'py>> {
-    let t: Vec<f32> = hits
-        .iter()
-        .map(|h| h.map_or(f32::INFINITY, |h| h.t))
-        .collect();
-    let face: Vec<i64> = hits
-        .iter()
-        .map(|h| h.map_or(-1, |h| i64::from(h.prim)))
-        .collect();
-    let bary: Vec<f32> = hits
-        .iter()
-        .flat_map(|h| h.map_or([0.0; 3], |h| h.bary))
-        .collect();
-    let bary = PyArray1::from_vec(py, bary).reshape([hits.len(), 3])?;
+/// (t, face, barycentrics) as numpy arrays, barycentrics (n, 3).
+fn hit_arrays<'py>(py: Python<'py>, hits: FlatHits) -> PyResult<HitArrays<'py>> {
+    let n = hits.t.len();
+    let bary = PyArray1::from_vec(py, hits.bary).reshape([n, 3])?;
     Ok((
-        PyArray1::from_vec(py, t),
-        PyArray1::from_vec(py, face),
+        PyArray1::from_vec(py, hits.t),
+        PyArray1::from_vec(py, hits.face),
         bary.into_any(),
     ))
 }
@@ -199,9 +243,9 @@ impl Mesh {
         t_max: f64,
     ) -> PyResult<HitArrays<'py>> {
         let hits = self.with_rays(py, origins, directions, (t_min, t_max), |mesh, rays| {
-            mesh.per_ray(rays, None, |r, h| mesh.accel.intersect_stream(r, h))
+            mesh.closest(rays, |r, h| mesh.accel.intersect_stream(r, h))
         })?;
-        hit_arrays(py, &hits)
+        hit_arrays(py, hits)
     }
 
     /// occluded(origins, directions, t_min=0, t_max=inf) -> (k,) bool
@@ -218,7 +262,9 @@ impl Mesh {
         t_max: f64,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
         let blocked = self.with_rays(py, origins, directions, (t_min, t_max), |mesh, rays| {
-            mesh.per_ray(rays, false, |r, b| mesh.accel.occluded_batch(r, b))
+            let mut blocked = vec![false; rays.len];
+            mesh.per_ray(rays, &mut blocked, |r, b| mesh.accel.occluded_batch(r, b));
+            blocked
         })?;
         Ok(PyArray1::from_vec(py, blocked))
     }
@@ -238,19 +284,26 @@ impl Mesh {
         t_max: f64,
     ) -> PyResult<(Bound<'py, PyArray1<i64>>, HitArrays<'py>)> {
         let lists = self.with_rays(py, origins, directions, (t_min, t_max), |mesh, rays| {
-            mesh.per_ray(rays, Vec::new(), |r, lists| {
+            let mut lists = vec![Vec::new(); rays.len];
+            mesh.per_ray(rays, &mut lists, |r, lists| {
                 for (ray, list) in r.iter().zip(lists.iter_mut()) {
                     mesh.accel.intersect_all(ray, list);
                 }
-            })
+            });
+            lists
         })?;
         let ray: Vec<i64> = lists
             .iter()
             .enumerate()
             .flat_map(|(i, list)| std::iter::repeat_n(i as i64, list.len()))
             .collect();
-        let hits: Vec<Option<Hit>> = lists.into_iter().flatten().map(Some).collect();
-        let (t, face, bary) = hit_arrays(py, &hits)?;
+        let every = lists.into_iter().flatten();
+        let hits = FlatHits {
+            t: every.clone().map(|h| h.t).collect(),
+            face: every.clone().map(|h| i64::from(h.prim)).collect(),
+            bary: every.flat_map(|h| h.bary).collect(),
+        };
+        let (t, face, bary) = hit_arrays(py, hits)?;
         Ok((PyArray1::from_vec(py, ray), (t, face, bary)))
     }
 
@@ -270,13 +323,13 @@ impl Mesh {
     ) -> PyResult<HitArrays<'py>> {
         let hits = self.with_rays(py, origins, directions, (t_min, t_max), |mesh, rays| {
             let reference = Reference::new(&mesh.scene);
-            mesh.per_ray(rays, None, |r, h| {
+            mesh.closest(rays, |r, h| {
                 for (ray, hit) in r.iter().zip(h.iter_mut()) {
                     *hit = reference.intersect(ray);
                 }
             })
         })?;
-        hit_arrays(py, &hits)
+        hit_arrays(py, hits)
     }
 
     fn __repr__(&self) -> String {

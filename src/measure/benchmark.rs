@@ -70,7 +70,7 @@ pub struct Pass {
 /// Rays a worker takes at a time: consecutive rays, so coherent rays stay together, and an
 /// image's rows come in runs of several bands of four (17 rows of 1920 pixels: four whole bands,
 /// whatever row a chunk starts in).
-const CHUNK: usize = 32768;
+pub const CHUNK: usize = 32768;
 
 /// Casts every ray once on `pool` and counts the hits: closest hits through
 /// [`Accel::intersect_stream`] (camera rays given row by row are traced in 4 × 4 packets), any
