@@ -17,6 +17,9 @@ use raio::scene::{Hit, Mesh as SceneMesh, Scene};
 
 use crate::arrays::{self, RowsView};
 
+/// The most worker threads a mesh's pool may have.
+const MAX_THREADS: usize = 1024;
+
 /// (t, face, barycentrics) as numpy arrays.
 type HitArrays<'py> = (
     Bound<'py, PyArray1<f32>>,
@@ -182,6 +185,11 @@ impl Mesh {
                 "bvh: '{bvh}' is not a preset (fastest, very-fast, fast, medium, slow, very-slow)"
             ))
         })?;
+        if threads > MAX_THREADS {
+            return Err(PyValueError::new_err(format!(
+                "threads: expected 0 (one per core) to {MAX_THREADS}, got {threads}"
+            )));
+        }
         let positions = arrays::vertices(vertices)?;
         let triangles = arrays::faces(faces, positions.len())?;
         let pool = rayon::ThreadPoolBuilder::new()

@@ -147,7 +147,7 @@ fn job_spec(
         camera,
         threads: options.take("threads", count)?.unwrap_or(0),
         seed: options.take("seed", count)?.unwrap_or(0),
-        time: options.take("time", "a number of seconds")?,
+        time: finite_time(options.take("time", "a finite number of seconds")?)?,
         projection: options.word("projection", "the projections of --projection", |p| {
             ProjectionKind::parse(p).ok()
         })?,
@@ -187,6 +187,16 @@ fn job_spec(
         roulette: options.flag("no_roulette")?.then_some(false),
         sampler: options.word("sampler", "sobol, independent", SamplerKind::from_name)?,
     })
+}
+
+/// `time`, refused where the CLI's `--time` refuses it: NaN or infinite.
+fn finite_time(time: Option<f32>) -> PyResult<Option<f32>> {
+    match time {
+        Some(t) if !t.is_finite() => Err(PyValueError::new_err(format!(
+            "time: {t}: expected a finite number of seconds"
+        ))),
+        _ => Ok(time),
+    }
 }
 
 /// The rasterizer's switches from the keyword options.

@@ -158,6 +158,8 @@ def test_bad_rays_and_options_are_refused_naming_the_argument():
                 query(**kwargs)
     with pytest.raises(ValueError, match="^bvh:"):
         raio.Mesh(TRIANGLE, [[0, 1, 2]], bvh="quickest")
+    with pytest.raises(ValueError, match="^threads:"):
+        raio.Mesh(TRIANGLE, [[0, 1, 2]], threads=10**6)
 
 
 def test_a_million_rays_of_garbage_miss_without_a_crash():

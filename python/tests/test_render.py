@@ -113,5 +113,7 @@ def test_options_the_cli_does_not_have_are_refused():
         raio.raster(SCENE, 32, 18, 1, method="painter")
     with pytest.raises(ValueError, match="^sphere_error:"):
         raio.compare(SCENE, 32, 18, 1, sphere_error=0)
+    with pytest.raises(ValueError, match="^time: NaN: expected a finite number"):
+        raio.render(SCENE, 32, 18, 1, time=float("nan"))
     with pytest.raises(FileNotFoundError, match="missing.glb"):
         raio.render(REPO / "missing.glb", 32, 18, 1)
