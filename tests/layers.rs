@@ -1,8 +1,8 @@
 //! The crate's layers, checked against its source: every module sits on a floor of README's
 //! layer table, imports only from lower floors (or from inside its own entry of the table), and
 //! no two files import each other in a circle; and the house's sizes: no file over 600 lines, no
-//! function outside the tests over 120. Each checker is shown failing on a crate that breaks
-//! each rule.
+//! function outside the tests over 120, in the library, the binary and the Python module's
+//! crate (python/src). Each checker is shown failing on a crate that breaks each rule.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -363,7 +363,19 @@ fn oversized(files: &BTreeMap<Module, String>) -> Vec<String> {
 fn no_file_passes_600_lines_and_no_function_120() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let files = crate_sources(&root.join("src"));
-    let found = oversized(&files);
+    // The Python module's crate (python/src) keeps the same sizes.
+    let python = crate_sources(&root.join("python/src"));
+    assert!(
+        python.len() >= 4,
+        "only {} Python module files found",
+        python.len()
+    );
+    let mut found = oversized(&files);
+    found.extend(
+        oversized(&python)
+            .iter()
+            .map(|f| format!("python/src: {f}")),
+    );
     assert!(found.is_empty(), "over the limits:\n{}", found.join("\n"));
     // The measure sees a long function and a long file, and not a long test.
     let body = "    let x = 1;\n".repeat(121);
