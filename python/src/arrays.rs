@@ -14,18 +14,30 @@ pub enum Rows<'py> {
     Double(PyReadonlyArray2<'py, f64>),
 }
 
-/// A view of [`Rows`] that may cross into a thread without the GIL.
+/// A view of [`Rows`] that may cross into a thread without the GIL: the flat row-major data
+/// where numpy holds it so (C order), else the strided array.
 #[derive(Clone, Copy)]
 pub enum RowsView<'a> {
+    SingleFlat(&'a [f32]),
+    DoubleFlat(&'a [f64]),
     Single(ArrayView2<'a, f32>),
     Double(ArrayView2<'a, f64>),
 }
 
 impl Rows<'_> {
     pub fn view(&self) -> RowsView<'_> {
+        // `to_slice` is only there for standard (C) order: Fortran order stays strided.
         match self {
-            Rows::Single(a) => RowsView::Single(a.as_array()),
-            Rows::Double(a) => RowsView::Double(a.as_array()),
+            Rows::Single(a) => {
+                let view = a.as_array();
+                view.to_slice()
+                    .map_or(RowsView::Single(view), RowsView::SingleFlat)
+            }
+            Rows::Double(a) => {
+                let view = a.as_array();
+                view.to_slice()
+                    .map_or(RowsView::Double(view), RowsView::DoubleFlat)
+            }
         }
     }
 
@@ -42,17 +54,14 @@ impl RowsView<'_> {
     #[inline]
     pub fn row(&self, i: usize) -> Vec3 {
         match self {
-            RowsView::Single(a) => match a.as_slice() {
-                Some(flat) => Vec3::from_slice(&flat[3 * i..3 * i + 3]),
-                None => Vec3::new(a[[i, 0]], a[[i, 1]], a[[i, 2]]),
-            },
-            RowsView::Double(a) => {
-                let [x, y, z] = match a.as_slice() {
-                    Some(flat) => [flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]],
-                    None => [a[[i, 0]], a[[i, 1]], a[[i, 2]]],
-                };
-                Vec3::new(x as f32, y as f32, z as f32)
-            }
+            RowsView::SingleFlat(flat) => Vec3::from_slice(&flat[3 * i..3 * i + 3]),
+            RowsView::DoubleFlat(flat) => Vec3::new(
+                flat[3 * i] as f32,
+                flat[3 * i + 1] as f32,
+                flat[3 * i + 2] as f32,
+            ),
+            RowsView::Single(a) => Vec3::new(a[[i, 0]], a[[i, 1]], a[[i, 2]]),
+            RowsView::Double(a) => Vec3::new(a[[i, 0]] as f32, a[[i, 1]] as f32, a[[i, 2]] as f32),
         }
     }
 }
