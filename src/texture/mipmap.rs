@@ -1,20 +1,19 @@
 //! Mip pyramids: each level the one above box-filtered to half its size (odd sizes by exact
-//! fractional coverage, so every level keeps the image's mean), filtered and kept in f32.
+//! fractional coverage, so every level keeps the image's mean), filtered and kept in f32, from
+//! an image read a row at a time (its texels may be bytes: `texture::texels`).
 
 use glam::Vec4;
 use rayon::prelude::*;
 
-use crate::texture::texels::Texels;
-
-/// One level of a pyramid: RGBA texels, row-major from the top row.
+/// One level of a pyramid: linear RGBA texels, row-major from the top row.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MipLevel {
     /// Width in texels (≥ 1).
     pub width: u32,
     /// Height in texels (≥ 1).
     pub height: u32,
-    /// The texels (always [`Texels::Float`]).
-    pub texels: Texels,
+    /// Linear RGBA, row-major from the top row.
+    pub texels: Vec<Vec4>,
 }
 
 /// The taps that make output texel `i` of a row of `n` texels box-filtered down to `m`: output
@@ -65,26 +64,30 @@ fn downsample(w: u32, h: u32, read_row: impl Fn(usize, &mut [Vec4]) + Sync) -> V
     filtered
 }
 
-/// The levels below a `width` × `height` image, from half its size down to 1 × 1 (empty for a
-/// single texel), in f32 whatever the image's own texels are (levels rounded to 8 bits moved
-/// DamagedHelmet's pixels by up to 21/255 through its normal and roughness maps).
-pub fn pyramid(width: u32, height: u32, texels: &Texels) -> Vec<MipLevel> {
+/// The levels below a `width` × `height` image whose row `j` `read_row` reads into a buffer,
+/// from half its size down to 1 × 1 (empty for a single texel), in f32 whatever the image's own
+/// texels are (levels rounded to 8 bits moved DamagedHelmet's pixels by up to 21/255 through
+/// its normal and roughness maps).
+pub fn pyramid(
+    width: u32,
+    height: u32,
+    read_row: impl Fn(usize, &mut [Vec4]) + Sync,
+) -> Vec<MipLevel> {
     let mut levels: Vec<MipLevel> = Vec::new();
     let (mut w, mut h) = (width, height);
     while w > 1 || h > 1 {
         let row = w as usize;
         let next = match levels.last() {
-            Some(MipLevel {
-                texels: Texels::Float(above),
-                ..
-            }) => downsample(w, h, |j, out| out.copy_from_slice(&above[j * row..][..row])),
-            _ => downsample(w, h, |j, out| texels.read(j * row, out)),
+            Some(above) => downsample(w, h, |j, out| {
+                out.copy_from_slice(&above.texels[j * row..][..row]);
+            }),
+            None => downsample(w, h, &read_row),
         };
         (w, h) = (halved(w), halved(h));
         levels.push(MipLevel {
             width: w,
             height: h,
-            texels: Texels::Float(next),
+            texels: next,
         });
     }
     levels
@@ -98,8 +101,12 @@ mod tests {
         texels.iter().map(|t| t.as_dvec4()).sum::<glam::DVec4>() / texels.len() as f64
     }
 
-    fn all(texels: &Texels) -> Vec<Vec4> {
-        (0..texels.len()).map(|i| texels.get(i)).collect()
+    /// The pyramid of `texels`, `w` texels a row.
+    fn pyramid_of(w: u32, h: u32, texels: &[Vec4]) -> Vec<MipLevel> {
+        let row = w as usize;
+        pyramid(w, h, |j, out| {
+            out.copy_from_slice(&texels[j * row..][..row])
+        })
     }
 
     /// Every level of an odd-sized (and an even-sized) random image has the image's mean: the
@@ -120,11 +127,11 @@ mod tests {
                 .map(|_| Vec4::new(next(), next(), next(), next()))
                 .collect();
             let want = mean(&texels);
-            let levels = pyramid(w, h, &Texels::Float(texels.clone()));
+            let levels = pyramid_of(w, h, &texels);
             let last = levels.last().expect("levels");
             assert_eq!((last.width, last.height), (1, 1));
             for level in &levels {
-                let got = mean(&all(&level.texels));
+                let got = mean(&level.texels);
                 assert!(
                     (got - want).abs().max_element() < 2e-6,
                     "{w}x{h} level {}x{}: {got} vs {want}",
@@ -151,11 +158,11 @@ mod tests {
     #[test]
     fn even_sizes_are_the_two_by_two_box() {
         let texels: Vec<Vec4> = (0..16).map(|i| Vec4::splat(i as f32)).collect();
-        let levels = pyramid(4, 4, &Texels::Float(texels));
+        let levels = pyramid_of(4, 4, &texels);
         let level = &levels[0];
         assert_eq!((level.width, level.height), (2, 2));
         let want = [2.5, 4.5, 10.5, 12.5];
-        for (got, want) in all(&level.texels).iter().zip(want) {
+        for (got, want) in level.texels.iter().zip(want) {
             assert_eq!(got.x, want);
         }
     }

@@ -14,6 +14,7 @@ use glam::{Vec2, Vec4};
 
 use crate::texture::mipmap::{MipLevel, pyramid};
 use crate::texture::texels::Texels;
+pub use crate::texture::texels::{linear_to_srgb, srgb_to_linear};
 
 /// How texture coordinates outside [0, 1] are mapped back into the image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -115,11 +116,18 @@ fn wrap_index(i: i64, n: u32, wrap: Wrap) -> usize {
     wrapped as usize
 }
 
+/// Where an image's texels are: the texture's own, or a level of its pyramid.
+#[derive(Clone, Copy)]
+enum ImageTexels<'a> {
+    Own(&'a Texels),
+    Level(&'a [Vec4]),
+}
+
 /// One image of a texture (the texture itself or a level of its pyramid) with the wrap modes.
 struct Image<'a> {
     width: u32,
     height: u32,
-    texels: &'a Texels,
+    texels: ImageTexels<'a>,
     wrap: (Wrap, Wrap),
 }
 
@@ -127,7 +135,11 @@ impl Image<'_> {
     fn texel(&self, x: i64, y: i64) -> Vec4 {
         let xi = wrap_index(x, self.width, self.wrap.0);
         let yi = wrap_index(y, self.height, self.wrap.1);
-        self.texels.get(yi * self.width as usize + xi)
+        let i = yi * self.width as usize + xi;
+        match self.texels {
+            ImageTexels::Own(t) => t.get(i),
+            ImageTexels::Level(t) => t[i],
+        }
     }
 
     /// The image at `uv` (finite) reconstructed by `filter`.
@@ -160,7 +172,8 @@ impl Texture {
     /// A texture of `width` × `height` texels kept as given (repeat, bilinear, trilinear), its
     /// pyramid built and kept the same way.
     pub fn of_texels(name: String, width: u32, height: u32, texels: Texels) -> Texture {
-        let mips = pyramid(width, height, &texels);
+        let row = width as usize;
+        let mips = pyramid(width, height, |j, out| texels.read(j * row, out));
         Texture {
             name,
             width,
@@ -181,13 +194,13 @@ impl Texture {
             Some(m) => Image {
                 width: m.width,
                 height: m.height,
-                texels: &m.texels,
+                texels: ImageTexels::Level(&m.texels),
                 wrap,
             },
             None => Image {
                 width: self.width,
                 height: self.height,
-                texels: &self.texels,
+                texels: ImageTexels::Own(&self.texels),
                 wrap,
             },
         }
@@ -267,24 +280,5 @@ impl Texture {
                 fine.lerp(coarse, level - below)
             }
         }
-    }
-}
-
-/// Converts an sRGB-encoded channel in [0, 1] to linear.
-pub fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// Converts a linear channel to sRGB encoding, clamped to [0, 1].
-pub fn linear_to_srgb(c: f32) -> f32 {
-    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
-    if c <= 0.003_130_8 {
-        c * 12.92
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
     }
 }

@@ -3,14 +3,12 @@
 //! quarter of the memory — read through a 256-entry table per channel: sRGB-decoded colour for
 //! colour textures, n/255 for the other channels. Colour textures read exactly as their decode
 //! to f32 gave them; the others within an ulp of it (the test is beside the decoder,
-//! `scene/gltf/images.rs`). (Pyramid levels
+//! `scene/gltf/images.rs`). The sRGB transfer functions live here too. (Pyramid levels
 //! are f32: see [`crate::texture::mipmap`].)
 
 use std::sync::LazyLock;
 
 use glam::Vec4;
-
-use crate::texture::srgb_to_linear;
 
 /// How the colour channels of 8-bit texels are encoded (alpha is always linear).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -98,5 +96,24 @@ impl Texels {
                 Vec4::new(at(r), at(g), at(b), alpha[usize::from(a)])
             }
         }
+    }
+}
+
+/// Converts an sRGB-encoded channel in [0, 1] to linear.
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Converts a linear channel to sRGB encoding, clamped to [0, 1].
+pub fn linear_to_srgb(c: f32) -> f32 {
+    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
+    if c <= 0.003_130_8 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
     }
 }
