@@ -39,6 +39,7 @@ use crate::error::{Error, Result};
 use crate::job::limits::DEFAULT_ASPECT;
 use crate::light::Attenuation;
 use crate::material::Shading;
+use crate::texture::Texture;
 
 /// The result type inside the loader: the message is later prefixed with the file's path.
 type Res<T> = std::result::Result<T, String>;
@@ -111,6 +112,7 @@ impl Posable {
             settings: settings(),
             ..Scene::default()
         };
+        let first = previous.is_none();
         let converted = match previous {
             Some(previous) => {
                 scene.materials = previous.materials;
@@ -129,9 +131,14 @@ impl Posable {
             texture_images: self.texture_images.clone(),
             texture_cache: converted.texture_cache,
             image_cache: converted.image_cache,
+            predecoded: Vec::new(),
         };
         for w in &self.warnings {
             loader.warn(w);
+        }
+        if first {
+            // The textures come from `previous` otherwise: nothing is decoded again.
+            loader.predecode();
         }
         let built = match time {
             Some(t) => {
@@ -180,6 +187,8 @@ struct Loader<'a> {
     texture_cache: Vec<((usize, bool), usize)>,
     /// Scene texture index by (image, sRGB, wrap u, wrap v, filter): decoded texels are reused.
     image_cache: Vec<(images::ImageKey, usize)>,
+    /// Images decoded ahead of use, by (image, sRGB), until a texture takes them.
+    predecoded: Vec<((usize, bool), Res<Texture>)>,
 }
 
 impl Loader<'_> {
