@@ -3,8 +3,9 @@
 //! Each primitive of each mesh instance becomes one scene [`Mesh`]: positions moved by the node's
 //! world matrix, normals by its inverse transpose (renormalised), and, where the matrix mirrors
 //! (negative determinant), two indices of every triangle swapped so the front stays
-//! counter-clockwise. Missing normals are left to `Scene::prepare`. Morph targets and skins are
-//! ignored: the rest pose is placed by the node's own transform.
+//! counter-clockwise. Missing normals are left to `Scene::prepare`. A node's morph targets and
+//! skin deform the primitive first (`deform/`); a skinned primitive is then in world space and
+//! the node's transform is not applied.
 
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use gltf::json::{
@@ -13,7 +14,9 @@ use gltf::json::{
     validation::Checked,
 };
 
+use super::deform::{self, Deform, Deformed, Vertices};
 use super::materials::{Textured, UvTransform};
+use super::triangles::{assemble, mode_name};
 use super::{Loader, Res, accessor, tangents};
 use crate::material::MAP_KINDS;
 use crate::scene::{Instance, Mesh, Prototype};
@@ -42,55 +45,6 @@ impl Placement {
             normal,
             mirrors: det < 0.0,
         }
-    }
-}
-
-/// Triangles of a TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN index list, in glTF's vertex order
-/// (counter-clockwise is the front); `None` for the point and line modes.
-fn assemble(mode: Mode, indices: &[u32]) -> Option<Vec<[u32; 3]>> {
-    let triangles = match mode {
-        Mode::Triangles => indices
-            .chunks_exact(3)
-            .filter_map(|c| match *c {
-                [a, b, c] => Some([a, b, c]),
-                _ => None,
-            })
-            .collect(),
-        // p_i = (v_i, v_{i+1+i%2}, v_{i+2-i%2})
-        Mode::TriangleStrip => indices
-            .windows(3)
-            .enumerate()
-            .filter_map(|(i, w)| match *w {
-                [a, b, c] if i % 2 == 0 => Some([a, b, c]),
-                [a, b, c] => Some([a, c, b]),
-                _ => None,
-            })
-            .collect(),
-        // p_i = (v_{i+1}, v_{i+2}, v_0)
-        Mode::TriangleFan => match indices.split_first() {
-            Some((&first, rest)) => rest
-                .windows(2)
-                .filter_map(|w| match *w {
-                    [a, b] => Some([a, b, first]),
-                    _ => None,
-                })
-                .collect(),
-            None => Vec::new(),
-        },
-        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip => return None,
-    };
-    Some(triangles)
-}
-
-fn mode_name(mode: Mode) -> &'static str {
-    match mode {
-        Mode::Points => "POINTS",
-        Mode::Lines => "LINES",
-        Mode::LineLoop => "LINE_LOOP",
-        Mode::LineStrip => "LINE_STRIP",
-        Mode::Triangles => "TRIANGLES",
-        Mode::TriangleStrip => "TRIANGLE_STRIP",
-        Mode::TriangleFan => "TRIANGLE_FAN",
     }
 }
 
@@ -165,22 +119,31 @@ struct Texcoords {
 }
 
 impl Loader<'_> {
-    /// Adds every triangle primitive of glTF mesh `mesh` as instanced by node `node`.
-    pub(super) fn add_mesh(&mut self, node: usize, mesh: usize, world: Mat4) -> Res<()> {
+    /// Adds every triangle primitive of glTF mesh `mesh` as instanced by node `node`, deformed
+    /// by `deform` if given.
+    pub(super) fn add_mesh(
+        &mut self,
+        node: usize,
+        mesh: usize,
+        world: Mat4,
+        deform: Option<&Deform>,
+    ) -> Res<()> {
         let root = self.root;
         let json = mesh_of(root, node, mesh)?;
         let name = super::graph::object_name(root, node, json.name.as_ref(), "mesh", mesh);
-        let meshes = self.mesh_primitives(json, &name, &Placement::new(world))?;
+        let meshes = self.mesh_primitives(json, &name, &Placement::new(world), deform)?;
         self.scene.meshes.extend(meshes);
         Ok(())
     }
 
-    /// Every triangle primitive of `json` (named `name`) as a mesh placed by `placement`.
+    /// Every triangle primitive of `json` (named `name`) as a mesh deformed by `deform` and
+    /// placed by `placement`.
     fn mesh_primitives(
         &mut self,
         json: &json::Mesh,
         name: &str,
         placement: &Placement,
+        deform: Option<&Deform>,
     ) -> Res<Vec<Mesh>> {
         let mut meshes = Vec::new();
         for (p, primitive) in json.primitives.iter().enumerate() {
@@ -190,7 +153,8 @@ impl Loader<'_> {
             } else {
                 name.to_string()
             };
-            if let Some(converted) = self.primitive(primitive, &label, mesh_name, placement)? {
+            let place = (placement, deform);
+            if let Some(converted) = self.primitive(primitive, &label, mesh_name, place)? {
                 meshes.push(converted);
             }
         }
@@ -213,14 +177,15 @@ impl Loader<'_> {
             world_from_object: world,
         };
         if instance(0).check().is_err() {
-            return self.add_mesh(node, mesh, world);
+            return self.add_mesh(node, mesh, world, None);
         }
         let prototype = match prototypes.get(mesh).copied().flatten() {
             Some(p) => p,
             None => {
                 let json = mesh_of(self.root, node, mesh)?;
                 let name = json.name.clone().unwrap_or_else(|| format!("mesh {mesh}"));
-                let meshes = self.mesh_primitives(json, &name, &Placement::new(Mat4::IDENTITY))?;
+                let identity = Placement::new(Mat4::IDENTITY);
+                let meshes = self.mesh_primitives(json, &name, &identity, None)?;
                 self.scene.prototypes.push(Prototype { name, meshes });
                 let p = self.scene.prototypes.len() - 1;
                 if let Some(slot) = prototypes.get_mut(mesh) {
@@ -235,13 +200,14 @@ impl Loader<'_> {
         Ok(())
     }
 
-    /// One primitive as a world-space mesh; `None` (with a warning) when it has no triangles.
+    /// One primitive, deformed and placed as `(placement, deform)` say, as a world-space mesh;
+    /// `None` (with a warning) when it has no triangles.
     fn primitive(
         &mut self,
         primitive: &json::mesh::Primitive,
         label: &str,
         name: String,
-        placement: &Placement,
+        (placement, deform): (&Placement, Option<&Deform>),
     ) -> Res<Option<Mesh>> {
         let Some(mode) = self.triangle_mode(primitive, label)? else {
             return Ok(None);
@@ -250,16 +216,16 @@ impl Loader<'_> {
             self.warn(format!("{label}: no POSITION attribute, skipped"));
             return Ok(None);
         };
-        let positions = self.read_positions(position_accessor, label)?;
+        let mut positions = self.read_positions(position_accessor, label)?;
         let attributes = Attributes {
             primitive,
             label,
             vertex_count: positions.len(),
         };
-        let normals = self.read_normals(&attributes)?;
+        let mut normals = self.read_normals(&attributes)?;
         let material = primitive.material.map(|m| m.value());
         let texcoords = self.read_texcoords(&attributes, material)?;
-        let file_tangents =
+        let mut file_tangents =
             self.read_tangents(&attributes, texcoords.of_map[0], normals.is_some())?;
         let (colors, alphas) = self.read_colors(&attributes)?;
         let Some(mut triangles) = self.read_triangles(&attributes, mode)? else {
@@ -272,13 +238,34 @@ impl Loader<'_> {
         };
         let material = self.material(material, textured)?;
 
+        let deformed = match deform {
+            Some(deform) => {
+                let vertices = Vertices {
+                    positions: &mut positions,
+                    normals: normals.as_deref_mut(),
+                    tangents: file_tangents.as_deref_mut(),
+                };
+                deform::apply(self.root, self.buffers, primitive, label, deform, vertices)?
+            }
+            None => Deformed::default(),
+        };
+        if let Some(warning) = &deformed.warning {
+            self.warn(warning);
+        }
+        let world_space = Placement::new(Mat4::IDENTITY);
+        let placement = if deformed.skinned {
+            &world_space
+        } else {
+            placement
+        };
         let positions: Vec<Vec3> = positions
             .into_iter()
             .map(|p| placement.world.transform_point3(p))
             .collect();
         let normals = self.place_normals(normals, placement, label);
-        if placement.mirrors {
-            for t in &mut triangles {
+        for t in &mut triangles {
+            let skin_mirrors = deformed.mirrored.get(t[0] as usize) == Some(&true);
+            if placement.mirrors != skin_mirrors {
                 t.swap(1, 2);
             }
         }
@@ -337,7 +324,7 @@ impl Loader<'_> {
 
     /// POSITION, from accessor `a`, every vertex finite.
     fn read_positions(&self, a: usize, label: &str) -> Res<Vec<Vec3>> {
-        let positions = accessor::read_positions(self.root, &self.buffers, a)
+        let positions = accessor::read_positions(self.root, self.buffers, a)
             .map_err(|e| format!("{label}: POSITION: {e}"))?;
         if let Some((i, p)) = first_non_finite(&positions, |p| p.is_finite()) {
             return Err(format!(
@@ -354,7 +341,7 @@ impl Loader<'_> {
         let Some(a) = attributes.get(Semantic::Normals) else {
             return Ok(None);
         };
-        let normals = accessor::read_normals(self.root, &self.buffers, a)
+        let normals = accessor::read_normals(self.root, self.buffers, a)
             .map_err(|e| format!("{label}: NORMAL: {e}"))?;
         attributes.same_count("NORMAL", normals.len())?;
         if let Some((i, n)) = first_non_finite(&normals, |n| n.is_finite()) {
@@ -422,7 +409,7 @@ impl Loader<'_> {
             ));
             return Ok(None);
         };
-        let uv = accessor::read_texcoords(self.root, &self.buffers, a)
+        let uv = accessor::read_texcoords(self.root, self.buffers, a)
             .map_err(|e| format!("{label}: TEXCOORD_{set}: {e}"))?;
         attributes.same_count(&format!("TEXCOORD_{set}"), uv.len())?;
         if let Some((i, _)) = first_non_finite(&uv, |v| v.is_finite()) {
@@ -448,7 +435,7 @@ impl Loader<'_> {
         match (normal_map, attributes.get(Semantic::Tangents)) {
             // glTF 2.0 §3.7.2.1: without NORMAL the faces are flat and TANGENT is ignored.
             (Some(_), Some(a)) if has_normals => {
-                let tangents = accessor::read_tangents(self.root, &self.buffers, a)
+                let tangents = accessor::read_tangents(self.root, self.buffers, a)
                     .map_err(|e| format!("{label}: TANGENT: {e}"))?;
                 attributes.same_count("TANGENT", tangents.len())?;
                 if let Some((i, _)) = first_non_finite(&tangents, |t| t.is_finite()) {
@@ -466,7 +453,7 @@ impl Loader<'_> {
         let Some(a) = attributes.get(Semantic::Colors(0)) else {
             return Ok((None, None));
         };
-        let (colors, alphas) = accessor::read_colors(self.root, &self.buffers, a)
+        let (colors, alphas) = accessor::read_colors(self.root, self.buffers, a)
             .map_err(|e| format!("{label}: COLOR_0: {e}"))?;
         attributes.same_count("COLOR_0", colors.len())?;
         if let Some((i, _)) = first_non_finite(&colors, |c| c.is_finite()) {
@@ -490,7 +477,7 @@ impl Loader<'_> {
     ) -> Res<Option<Vec<[u32; 3]>>> {
         let (label, vertex_count) = (attributes.label, attributes.vertex_count);
         let indices = match attributes.primitive.indices {
-            Some(a) => accessor::read_indices(self.root, &self.buffers, a.value())
+            Some(a) => accessor::read_indices(self.root, self.buffers, a.value())
                 .map_err(|e| format!("{label}: indices: {e}"))?,
             None => {
                 let n = u32::try_from(vertex_count)
@@ -546,24 +533,6 @@ impl Loader<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn strips_and_fans_keep_winding() {
-        assert_eq!(
-            assemble(Mode::TriangleStrip, &[0, 1, 2, 3]).unwrap(),
-            vec![[0, 1, 2], [1, 3, 2]]
-        );
-        assert_eq!(
-            assemble(Mode::TriangleFan, &[0, 1, 2, 3]).unwrap(),
-            vec![[1, 2, 0], [2, 3, 0]]
-        );
-        assert_eq!(
-            assemble(Mode::Triangles, &[0, 1, 2, 3]).unwrap(),
-            vec![[0, 1, 2]]
-        );
-        assert!(assemble(Mode::TriangleFan, &[]).unwrap().is_empty());
-        assert!(assemble(Mode::Lines, &[0, 1]).is_none());
-    }
 
     #[test]
     fn mirroring_is_detected() {
