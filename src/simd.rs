@@ -8,7 +8,9 @@
 //! the same IEEE operations in the same order (Rust never contracts a multiply and an add into
 //! an FMA on its own), so they find the same hits, bit for bit. The choice is made at run time:
 //! `RAIO_SIMD=portable` forces the portable kernels, `auto` (the default) takes AVX2 where
-//! `is_x86_feature_detected!` finds it.
+//! `is_x86_feature_detected!` finds it. One step is written in explicit AVX2 intrinsics, with a
+//! portable twin that computes the same bits: the eight-wide node's slab test and the ordering
+//! of the children it enters ([`Kernels::enter8`]).
 #![allow(unsafe_code)]
 
 use std::sync::OnceLock;
@@ -106,6 +108,222 @@ impl Kernels {
             unsafe { _mm_prefetch::<_MM_HINT_T0>(std::ptr::from_ref(value).cast::<i8>()) };
         }
     }
+}
+
+impl Kernels {
+    /// The eight-wide node step: which of eight boxes the ray enters over [t_min, `t_far`]
+    /// (the far end of each slab interval multiplied by `far_scale`; a NaN counts as entered),
+    /// as a mask (bit k for box k), and the entered children ordered far to near, written to
+    /// `out` (see [`Out8`]; the walk passes its stack's next eight slots). The AVX2 kernels
+    /// test each slab plane in one 256-bit operation and sort with min/max and permutes; the
+    /// portable twin computes the same bits lane by lane.
+    #[inline(always)]
+    pub fn enter8(
+        self,
+        node: Node8Ref,
+        ray: &SlabRay,
+        t_far: f32,
+        far_scale: f32,
+        out: Out8,
+    ) -> u32 {
+        match self {
+            Kernels::Portable => enter8_portable(node, ray, [t_far, far_scale], out),
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: a `Detected` exists only where `detect` saw AVX2 (and the rest of the set
+            // `enter8_avx2` enables), so its instructions run on this CPU.
+            Kernels::Avx2(_) => unsafe { enter8_avx2(node, ray, [t_far, far_scale], out) },
+            #[cfg(not(target_arch = "x86_64"))]
+            Kernels::Avx2(_) => enter8_portable(node, ray, [t_far, far_scale], out),
+        }
+    }
+}
+
+/// Eight boxes in SoA: `planes[2 * axis]` holds the boxes' minima along `axis`, `planes[2 * axis
+/// + 1]` their maxima, lane k for box k.
+pub type Planes8 = [[f32; 8]; 6];
+
+/// A ray as the eight-wide slab test reads it. Its plane indices are private so that they are
+/// always in range (which the AVX2 loads rely on).
+#[derive(Clone, Copy, Debug)]
+pub struct SlabRay {
+    origin: [f32; 3],
+    inv_dir: [f32; 3],
+    /// Per axis, the index in [`Planes8`] of the plane the ray meets first (2·axis + 1 when the
+    /// direction is negative); the other is this index ^ 1.
+    near: [usize; 3],
+    t_min: f32,
+}
+
+impl SlabRay {
+    /// The ray from `origin` with per-axis reciprocal directions `inv_dir` (whose signs pick
+    /// the near planes) over t ≥ `t_min`.
+    pub fn new(origin: [f32; 3], inv_dir: [f32; 3], t_min: f32) -> SlabRay {
+        SlabRay {
+            origin,
+            inv_dir,
+            near: std::array::from_fn(|axis| {
+                2 * axis + usize::from(inv_dir[axis].is_sign_negative())
+            }),
+            t_min,
+        }
+    }
+}
+
+/// An eight-wide node as [`Kernels::enter8`] reads it: its boxes and its child references.
+pub type Node8Ref<'a> = (&'a Planes8, &'a [u32; 8]);
+
+/// Where [`Kernels::enter8`] writes the ordered children: the keys and the child references.
+/// Each entered lane has the key (entry distance's bits with the low three cleared, which rounds
+/// the non-negative distance down) | lane, each other lane the key 0; the keys go out sorted in
+/// descending (unsigned) order, each with the child of its lane beside it, so the first
+/// `mask.count_ones()` are the entered children, far to near.
+pub type Out8<'a> = (&'a mut [u32; 8], &'a mut [u32; 8]);
+
+/// The entry distance (rounded down) of a key that [`Kernels::enter8`] writes.
+#[inline(always)]
+pub fn key_distance(key: u32) -> f32 {
+    f32::from_bits(key & !7)
+}
+
+/// The comparators of an optimal eight-input sorting network (19 in 6 layers), as each layer's
+/// partner of every lane and the blend of the lanes that take the smaller key (the second of
+/// each pair).
+const SORT8: [([u32; 8], u8); 6] = [
+    ([2, 3, 0, 1, 6, 7, 4, 5], 0b1100_1100),
+    ([4, 5, 6, 7, 0, 1, 2, 3], 0b1111_0000),
+    ([1, 0, 3, 2, 5, 4, 7, 6], 0b1010_1010),
+    ([0, 1, 4, 5, 2, 3, 6, 7], 0b0011_0000),
+    ([0, 4, 2, 6, 1, 5, 3, 7], 0b0101_0000),
+    ([0, 2, 1, 4, 3, 6, 5, 7], 0b0101_0100),
+];
+
+/// `_mm256_max_ps`'s rule, lane by lane: the second operand unless the first is greater (so a
+/// NaN in either gives the second).
+#[inline(always)]
+fn max_as_sse(a: f32, b: f32) -> f32 {
+    if a > b { a } else { b }
+}
+
+/// `_mm256_min_ps`'s rule: the second operand unless the first is smaller.
+#[inline(always)]
+fn min_as_sse(a: f32, b: f32) -> f32 {
+    if a < b { a } else { b }
+}
+
+/// The portable twin of [`enter8_avx2`]: the same operations in the same order, lane by lane.
+#[inline(always)]
+fn enter8_portable(
+    (planes, children): Node8Ref,
+    ray: &SlabRay,
+    [t_far, far_scale]: [f32; 2],
+    (out_keys, out_children): Out8,
+) -> u32 {
+    let mut keys = [0u32; 8];
+    let mut mask = 0;
+    for (lane, key) in keys.iter_mut().enumerate() {
+        let mut near = ray.t_min;
+        let mut far = t_far;
+        for axis in 0..3 {
+            let (o, inv) = (ray.origin[axis], ray.inv_dir[axis]);
+            let n = ray.near[axis];
+            near = max_as_sse(near, (planes[n][lane] - o) * inv);
+            far = min_as_sse(far, (planes[n ^ 1][lane] - o) * inv);
+        }
+        if near.partial_cmp(&(far * far_scale)) != Some(std::cmp::Ordering::Greater) {
+            mask |= 1 << lane;
+            *key = (near.to_bits() & !7) | lane as u32;
+        }
+    }
+    for (partner, smaller) in SORT8 {
+        let before = keys;
+        for lane in 0..8 {
+            let other = before[partner[lane] as usize];
+            keys[lane] = if smaller >> lane & 1 != 0 {
+                before[lane].min(other)
+            } else {
+                before[lane].max(other)
+            };
+        }
+    }
+    *out_keys = keys;
+    *out_children = keys.map(|k| children[(k & 7) as usize]);
+    mask
+}
+
+/// One layer of the sorting network on eight keys: each lane against its partner's.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2")]
+fn sort8_layer<const SMALLER: i32>(
+    keys: std::arch::x86_64::__m256i,
+    partner: [u32; 8],
+) -> std::arch::x86_64::__m256i {
+    use std::arch::x86_64::*;
+    let partner = _mm256_setr_epi32(
+        partner[0] as i32,
+        partner[1] as i32,
+        partner[2] as i32,
+        partner[3] as i32,
+        partner[4] as i32,
+        partner[5] as i32,
+        partner[6] as i32,
+        partner[7] as i32,
+    );
+    let other = _mm256_permutevar8x32_epi32(keys, partner);
+    _mm256_blend_epi32::<SMALLER>(_mm256_max_epu32(keys, other), _mm256_min_epu32(keys, other))
+}
+
+/// [`Kernels::enter8`] in AVX2: six plane vectors of eight lanes, one subtraction and one
+/// multiplication each (no FMA, as the portable twin), the keys sorted by the network of
+/// [`SORT8`], the children gathered by one permute.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+fn enter8_avx2(
+    (planes, children): Node8Ref,
+    ray: &SlabRay,
+    [t_far, far_scale]: [f32; 2],
+    (out_keys, out_children): Out8,
+) -> u32 {
+    use std::arch::x86_64::*;
+    let mut near = _mm256_set1_ps(ray.t_min);
+    let mut far = _mm256_set1_ps(t_far);
+    for axis in 0..3 {
+        let o = _mm256_set1_ps(ray.origin[axis]);
+        let inv = _mm256_set1_ps(ray.inv_dir[axis]);
+        let n = ray.near[axis];
+        // SAFETY: `SlabRay::new` makes `n` 2·axis or 2·axis + 1 with axis < 3, so `n` and
+        // `n ^ 1` index rows of `planes` (six rows of eight f32); loadu needs no alignment.
+        let (lo, hi) = unsafe {
+            (
+                _mm256_loadu_ps(planes.as_ptr().add(n).cast::<f32>()),
+                _mm256_loadu_ps(planes.as_ptr().add(n ^ 1).cast::<f32>()),
+            )
+        };
+        near = _mm256_max_ps(near, _mm256_mul_ps(_mm256_sub_ps(lo, o), inv));
+        far = _mm256_min_ps(far, _mm256_mul_ps(_mm256_sub_ps(hi, o), inv));
+    }
+    let far = _mm256_mul_ps(far, _mm256_set1_ps(far_scale));
+    let entered = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_NGT_UQ>(near, far));
+    let mask = _mm256_movemask_ps(_mm256_castsi256_ps(entered)) as u32;
+    let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    let bits = _mm256_and_si256(_mm256_castps_si256(near), _mm256_set1_epi32(!7));
+    let mut keys = _mm256_and_si256(_mm256_or_si256(bits, lanes), entered);
+    keys = sort8_layer::<{ SORT8[0].1 as i32 }>(keys, SORT8[0].0);
+    keys = sort8_layer::<{ SORT8[1].1 as i32 }>(keys, SORT8[1].0);
+    keys = sort8_layer::<{ SORT8[2].1 as i32 }>(keys, SORT8[2].0);
+    keys = sort8_layer::<{ SORT8[3].1 as i32 }>(keys, SORT8[3].0);
+    keys = sort8_layer::<{ SORT8[4].1 as i32 }>(keys, SORT8[4].0);
+    keys = sort8_layer::<{ SORT8[5].1 as i32 }>(keys, SORT8[5].0);
+    // SAFETY: `children` is eight u32 to read and `out_keys`, `out_children` eight u32 to
+    // write, each through a live reference; the unaligned load and stores need no alignment.
+    unsafe {
+        let refs = _mm256_loadu_si256(children.as_ptr().cast::<__m256i>());
+        let refs = _mm256_permutevar8x32_epi32(refs, keys);
+        _mm256_storeu_si256(out_keys.as_mut_ptr().cast::<__m256i>(), keys);
+        _mm256_storeu_si256(out_children.as_mut_ptr().cast::<__m256i>(), refs);
+    }
+    mask
 }
 
 /// Work for [`Kernels::run`]. Its `run` must be `#[inline(always)]`, and so must everything hot

@@ -323,3 +323,88 @@ fn frames_of_a_skinned_figure_match_single_renders_from_any_start() {
     // The figure walks: its frames differ.
     assert!(read("all/f_00.png") != read("all/f_03.png"));
 }
+
+/// The skinned vertices of the fox at `time` with `animation` playing, and the scene's warnings.
+fn fox_at(fox: &Path, time: f32, animation: Option<&str>) -> (Vec<Vec3>, Vec<String>) {
+    let scene = Scene::load_animated(fox, Some(time), animation).unwrap();
+    let positions = scene
+        .meshes
+        .iter()
+        .flat_map(|m| m.positions.clone())
+        .collect();
+    (positions, scene.warnings)
+}
+
+fn farthest(a: &[Vec3], b: &[Vec3]) -> f32 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| p.distance(*q))
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn one_animation_of_several_plays_alone_when_chosen() {
+    let Some(corpus) = common::shared_folder("gltf-corpus") else {
+        return;
+    };
+    // Fox's three animations (Survey, Walk, Run) move the same 21 nodes: played together, as
+    // they are stored, the last one written wins and the other two never show.
+    let fox = corpus.join("anim-materials/Fox/Fox.glb");
+    let (together, warnings) = fox_at(&fox, 0.5, None);
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("3 animations (Survey, Walk, Run) play together")),
+        "{warnings:?}"
+    );
+    let (walk, chosen_warnings) = fox_at(&fox, 0.5, Some("Walk"));
+    assert!(!chosen_warnings.iter().any(|w| w.contains("play together")));
+    let (run, _) = fox_at(&fox, 0.5, Some("Run"));
+    let (survey, _) = fox_at(&fox, 0.5, Some("0"));
+    assert_eq!(together, run, "all together is the last animation's pose");
+    for (name, pose) in [("Walk", &walk), ("Survey", &survey)] {
+        let apart = farthest(pose, &run);
+        assert!(apart > 1.0, "{name} against Run: {apart}");
+    }
+    assert_eq!(
+        fox_at(&fox, 0.5, Some("1")).0,
+        walk,
+        "an index names the same animation"
+    );
+    let error = Scene::load_animated(&fox, Some(0.5), Some("Trot"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("Fox.glb")
+            && error.contains("no animation 'Trot'")
+            && error.contains("0 'Survey', 1 'Walk', 2 'Run'"),
+        "{error}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let fox_arg = fox.to_str().unwrap();
+    let out = raio(
+        &[
+            "render",
+            fox_arg,
+            "--time",
+            "0.5",
+            "--animation",
+            "Trot",
+            "-o",
+            "x.png",
+        ],
+        dir.path(),
+    );
+    assert_refused(&out, &["no animation 'Trot'"], "an unknown animation");
+    let small = |extra: &[&str], out: &str| {
+        let mut args = vec![
+            "render", fox_arg, "--time", "0.5", "--width", "64", "--height",
+        ];
+        args.extend(["48", "--quiet", "-o", out]);
+        args.extend(extra);
+        rendered(&args, dir.path())
+    };
+    let walk_cli = small(&["--animation", "Walk"], "walk.png");
+    let run_cli = small(&[], "all.png");
+    assert_ne!(walk_cli, run_cli);
+}

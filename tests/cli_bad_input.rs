@@ -166,9 +166,9 @@ fn node_cycle() {
 fn required_extension_raio_lacks() {
     let json = embedded(TRIANGLE, [0, 1, 2]).replace(
         r#""asset": {"version": "2.0"},"#,
-        r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_texture_basisu"], "extensionsRequired": ["KHR_texture_basisu"],"#,
+        r#""asset": {"version": "2.0"}, "extensionsUsed": ["EXT_texture_avif"], "extensionsRequired": ["EXT_texture_avif"],"#,
     );
-    refused(&[text("basisu.gltf", &json)], &[], &["KHR_texture_basisu"]);
+    refused(&[text("avif.gltf", &json)], &[], &["EXT_texture_avif"]);
 }
 
 #[test]

@@ -13,12 +13,12 @@ use raio::accel::{Accel, BuildPreset};
 use raio::camera::view::framing_camera_along;
 use raio::geometry::ray::Ray;
 use raio::integrator::{RayCounts, Tracer};
-use raio::light::{Attenuation, Light};
 use raio::material::{Material, MetallicRoughness};
-use raio::scene::{Plane, Scene, Sphere};
+use raio::scene::Scene;
 use raio::texture::linear_to_srgb;
 
 use common::appendix_b::spec_brdf;
+use common::point_lit;
 
 fn gltf_material(base: Vec3, metallic: f32, roughness: f32) -> Material {
     Material::metallic_roughness(
@@ -38,91 +38,20 @@ fn sphere_and_plane_under_a_point_light_match_appendix_b() {
     let plane_base = Vec3::new(0.6, 0.7, 0.5);
     let (sphere_m, sphere_r) = (0.3, 0.4);
     let (plane_m, plane_r) = (0.0, 0.7);
-    let candela = 40.0_f32;
-    let light_at = Vec3::new(2.0, 4.0, 3.0);
-    let mut scene = Scene {
-        spheres: vec![Sphere {
-            center: Vec3::new(0.0, 1.0, 0.0),
-            radius: 1.0,
-            material: 0,
-        }],
-        planes: vec![Plane {
-            point: Vec3::ZERO,
-            normal: Vec3::Y,
-            material: 1,
-        }],
-        materials: vec![
-            gltf_material(sphere_base, sphere_m, sphere_r),
-            gltf_material(plane_base, plane_m, plane_r),
-        ],
-        lights: vec![Light {
-            intensity: Light::from_photometric(Vec3::splat(candela)),
-            ..common::point_light(light_at, Vec3::ONE)
-        }],
-        ..Scene::default()
-    };
-    scene.settings.ambient = Vec3::ZERO;
-    scene.settings.attenuation = Attenuation::InverseSquare;
-    scene.validate().unwrap();
-    let accel = Accel::build(&scene, BuildPreset::Medium);
-    // No reflection rays: the test is about the BRDF under the light.
-    let tracer = Tracer::new(&scene, &accel, 0);
-    let eye = DVec3::new(0.5, 2.5, 6.0);
-    let center = DVec3::new(0.0, 0.8, 0.0);
-    let (centre, light) = (DVec3::new(0.0, 1.0, 0.0), light_at.as_dvec3());
-    let forward = (center - eye).normalize();
-    let right = forward.cross(DVec3::Y).normalize();
-    let up = right.cross(forward);
-    let (mut worst, mut checked) = ([0.0_f64; 2], [0usize; 2]);
-    let n_px = 96;
-    for j in 0..n_px {
-        for i in 0..n_px {
-            let sx = (i as f64 + 0.5) / n_px as f64 * 2.0 - 1.0;
-            let sy = (j as f64 + 0.5) / n_px as f64 * 2.0 - 1.0;
-            let dir = (forward + 0.5 * (sx * right - sy * up)).normalize();
-            // The hit, in f64: the sphere, else the plane.
-            let oc = eye - centre;
-            let b = oc.dot(dir);
-            let disc = b * b - (oc.length_squared() - 1.0);
-            let (p, n, which) = if disc > 0.0 && -b - disc.sqrt() > 0.0 {
-                let p = eye + (-b - disc.sqrt()) * dir;
-                (p, (p - centre).normalize(), 0)
-            } else if dir.y < 0.0 {
-                (eye + (-eye.y / dir.y) * dir, DVec3::Y, 1)
-            } else {
-                continue;
-            };
-            let l = (light - p).normalize();
-            let v = -dir;
-            // Skip grazing angles and shadowed plane points (and their penumbra of rounding).
-            if n.dot(l) < 0.05 || n.dot(v) < 0.05 {
-                continue;
-            }
-            if which == 1 {
-                let oc = p - centre;
-                let b = oc.dot(l);
-                if b * b - (oc.length_squared() - 1.0) > -0.05 && b < 0.0 {
-                    continue;
-                }
-            }
-            let (base, m, r) = if which == 0 {
-                (sphere_base, sphere_m, sphere_r)
-            } else {
-                (plane_base, plane_m, plane_r)
-            };
-            let d2 = (light - p).length_squared();
-            let expected = spec_brdf(base.as_dvec3(), f64::from(m), f64::from(r), n, v, l)
-                * (f64::from(candela) * n.dot(l) / d2);
-            let ray = Ray::new(eye.as_vec3(), dir.as_vec3());
-            let got = tracer
-                .trace(&ray, &mut RayCounts::default())
-                .color
-                .as_dvec3();
-            let rel = ((got - expected).abs() / expected).max_element();
-            worst[which] = worst[which].max(rel);
-            checked[which] += 1;
-        }
-    }
+    let materials = [
+        gltf_material(sphere_base, sphere_m, sphere_r),
+        gltf_material(plane_base, plane_m, plane_r),
+    ];
+    let errors = point_lit::relative_errors(materials, |which, n, v, l| {
+        let (base, m, r) = if which == 0 {
+            (sphere_base, sphere_m, sphere_r)
+        } else {
+            (plane_base, plane_m, plane_r)
+        };
+        spec_brdf(base.as_dvec3(), f64::from(m), f64::from(r), n, v, l)
+    });
+    let worst = errors.each_ref().map(|e| point_lit::median_and_worst(e).1);
+    let checked = errors.each_ref().map(Vec::len);
     println!(
         "worst relative error: sphere {:.2e} ({} px), plane {:.2e} ({} px)",
         worst[0], checked[0], worst[1], checked[1]

@@ -636,11 +636,11 @@ fn deep_node_chain_loads_without_overflowing_the_stack() {
 fn unsupported_required_extension_is_an_error() {
     let json = embedded(TRIANGLE, [0, 1, 2]).replace(
         r#""asset": {"version": "2.0"},"#,
-        r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_texture_basisu"], "extensionsRequired": ["KHR_texture_basisu"],"#,
+        r#""asset": {"version": "2.0"}, "extensionsUsed": ["EXT_texture_avif"], "extensionsRequired": ["EXT_texture_avif"],"#,
     );
     assert_error(
-        &[("basisu.gltf", json.as_bytes())],
-        &["requires extension KHR_texture_basisu", "does not support"],
+        &[("avif.gltf", json.as_bytes())],
+        &["requires extension EXT_texture_avif", "does not support"],
     );
 }
 

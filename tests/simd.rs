@@ -1,7 +1,9 @@
 //! Both kernel sets (`RAIO_SIMD=portable` and the CPU's best, `auto`) in one process: the same
 //! hits, bit for bit, on the 100k knot's camera rays (packets), incoherent rays (the interleaved
 //! stream with prefetch) and shadow rays; renders whose bytes equal between 1 and 2 threads on
-//! each path, and whose mean FLIP between the paths is at most 1e-5.
+//! each path, and whose mean FLIP between the paths is at most 1e-5; and the eight-wide node
+//! step's twins, the same bits on random and adversarial inputs, never culling a box the exact
+//! ray enters.
 
 mod common;
 
@@ -15,7 +17,7 @@ use raio::job::render::render;
 use raio::measure::image_metrics::image_difference;
 use raio::sampler::PixelRng;
 use raio::scene::{Hit, Scene, builtin};
-use raio::simd::Kernels;
+use raio::simd::{Kernels, Planes8, SlabRay};
 
 /// Both kernel sets; on a CPU without AVX2 both are the portable ones (said on stderr).
 fn both() -> [Kernels; 2] {
@@ -146,4 +148,138 @@ fn renders_do_not_depend_on_the_threads_or_the_kernels() {
         assert!(flip <= 1e-5, "{name}: mean FLIP {flip}");
         assert_eq!(films[0].color, films[1].color, "{name}: the same colours");
     }
+}
+
+/// Plane values that break naive slab tests: infinities, NaN, signed zeros, the origin itself.
+const ODD: [f32; 8] = [
+    f32::INFINITY,
+    f32::NEG_INFINITY,
+    f32::NAN,
+    0.0,
+    -0.0,
+    1e30,
+    -1e-30,
+    0.5,
+];
+
+/// An eight-wide node test's inputs: planes, children, ray and far bound. With `odd`, most
+/// values come from [`ODD`] or equal the ray's origin (rays on a slab plane), and directions
+/// are zero, tiny, huge or infinite.
+fn enter8_inputs(rng: &mut PixelRng, odd: bool) -> (Planes8, [u32; 8], SlabRay, f32) {
+    let mut unit = || rng.next_f32();
+    let origin: [f32; 3] = std::array::from_fn(|_| 4.0 * unit() - 2.0);
+    let pick = |regular: f32, o: f32, u: f32| match (odd, (u * 10.0) as usize) {
+        (true, 0..=3) => ODD[(u * 80.0) as usize % 8],
+        (true, 4 | 5) => o,
+        _ => regular,
+    };
+    let planes: Planes8 = std::array::from_fn(|row| {
+        std::array::from_fn(|_| {
+            let (regular, u) = (3.0 * unit() - 1.5, unit());
+            pick(regular, origin[row / 2], u)
+        })
+    });
+    let inv_dir: [f32; 3] = std::array::from_fn(|_| {
+        let (d, u) = (2.0 * unit() - 1.0, unit());
+        let d = if odd && u < 0.3 {
+            [0.0, -0.0, 1e-38, f32::INFINITY, -f32::INFINITY, 1e30][(u * 20.0) as usize]
+        } else {
+            d
+        };
+        1.0 / d
+    });
+    let children = std::array::from_fn(|k| 100 + k as u32);
+    let t_min = if odd && unit() < 0.2 { -0.0 } else { unit() };
+    let t_far = if odd && unit() < 0.2 {
+        ODD[(unit() * 8.0) as usize % 8]
+    } else {
+        0.5 + 4.0 * unit()
+    };
+    (
+        planes,
+        children,
+        SlabRay::new(origin, inv_dir, t_min),
+        t_far,
+    )
+}
+
+/// Whether the exact (f64) ray from `o` along 1/`inv` meets box `lane` over [t_min, t_far].
+fn enters_exactly(planes: &Planes8, lane: usize, o: [f32; 3], inv: [f32; 3], t: [f32; 2]) -> bool {
+    let (mut near, mut far) = (f64::from(t[0]), f64::from(t[1]));
+    for axis in 0..3 {
+        let (lo, hi) = (planes[2 * axis][lane], planes[2 * axis + 1][lane]);
+        let (o, d) = (f64::from(o[axis]), 1.0 / f64::from(inv[axis]));
+        // The t where lo ≤ o + t·d ≤ hi (none where lo > hi).
+        let (a, b) = ((f64::from(lo) - o) / d, (f64::from(hi) - o) / d);
+        let (enter, leave) = if d > 0.0 { (a, b) } else { (b, a) };
+        near = near.max(enter);
+        far = far.min(leave);
+    }
+    near <= far
+}
+
+#[test]
+fn the_eight_wide_node_step_gives_the_same_bits_in_both_kernels() {
+    let [portable, best] = both();
+    let mut rng = PixelRng::new(3, 1, 4);
+    let (mut entered, mut odd_nan) = (0, 0);
+    for case in 0..200_000 {
+        let odd = case % 2 == 1;
+        let (planes, children, ray, t_far) = enter8_inputs(&mut rng, odd);
+        let scale = 1.0 + 4.0 * raio::geometry::robust::gamma(3);
+        let node = (&planes, &children);
+        let enter = |kernels: Kernels| {
+            let (mut keys, mut refs) = ([1; 8], [2; 8]);
+            let mask = kernels.enter8(node, &ray, t_far, scale, (&mut keys, &mut refs));
+            (mask, keys, refs)
+        };
+        let (a, b) = (enter(portable), enter(best));
+        assert_eq!(a, b, "case {case}: {planes:?} {ray:?} {t_far}");
+        // The keys: descending, the entered lanes' first, each naming its own child.
+        let (mask, keys, refs) = a;
+        let n = mask.count_ones() as usize;
+        assert!(keys.windows(2).all(|w| w[0] >= w[1]), "{a:?}");
+        let mut lanes: Vec<u32> = keys[..n].iter().map(|k| k & 7).collect();
+        lanes.sort_unstable();
+        let wanted: Vec<u32> = (0..8).filter(|l| mask >> l & 1 != 0).collect();
+        assert_eq!(lanes, wanted, "{a:?}");
+        for (k, &key) in keys.iter().enumerate() {
+            assert_eq!(refs[k], children[(key & 7) as usize]);
+        }
+        entered += n;
+        odd_nan += usize::from(odd && planes.iter().flatten().any(|p| p.is_nan()) && n > 0);
+    }
+    println!("{entered} boxes entered, {odd_nan} entered with a NaN plane");
+    assert!(entered > 100_000 && odd_nan > 1_000);
+}
+
+#[test]
+fn the_eight_wide_node_test_never_culls_a_box_the_exact_ray_enters() {
+    let mut rng = PixelRng::new(2, 7, 1);
+    let mut checked = 0;
+    for _ in 0..100_000 {
+        let (mut planes, children, _, t_far) = enter8_inputs(&mut rng, false);
+        // Boxes, not inverted ones (which no ray enters).
+        for pair in planes.chunks_exact_mut(2) {
+            let [lo, hi] = pair else { unreachable!() };
+            for (lo, hi) in lo.iter_mut().zip(hi.iter_mut()) {
+                (*lo, *hi) = (lo.min(*hi), lo.max(*hi));
+            }
+        }
+        // A ray the f64 test can follow: finite planes, origin and direction.
+        let mut unit = || rng.next_f32();
+        let origin: [f32; 3] = std::array::from_fn(|_| 4.0 * unit() - 2.0);
+        let inv: [f32; 3] = std::array::from_fn(|_| 1.0 / (2.0 * unit() - 1.0));
+        let ray = SlabRay::new(origin, inv, 0.0);
+        let scale = 1.0 + 4.0 * raio::geometry::robust::gamma(3);
+        let out = (&mut [0; 8], &mut [0; 8]);
+        let found = Kernels::detect().enter8((&planes, &children), &ray, t_far, scale, out);
+        for lane in 0..8 {
+            if enters_exactly(&planes, lane, origin, inv, [0.0, t_far]) {
+                checked += 1;
+                assert!(found >> lane & 1 != 0, "lane {lane} culled: {planes:?}");
+            }
+        }
+    }
+    assert!(checked > 10_000, "{checked} entered boxes checked");
 }

@@ -2,17 +2,18 @@
 
 ``raio.Mesh(vertices, faces)`` builds raio's BVH over a triangle mesh; its ``intersect``,
 ``occluded``, ``intersect_all`` and ``intersect_reference`` cast (k, 3) arrays of rays with the
-GIL released. ``render``, ``raster`` and ``compare`` render a scene file with the command line's
-options and return numpy arrays. ``raio.trimesh_ray.RayMeshIntersector`` lets trimesh cast its
+GIL released. ``render``, ``raster`` and ``compare`` render a scene (a file, a ``raio.Scene``
+loaded once for many renders, or a ``raio.Mesh``) with the command line's options and return
+numpy arrays. ``raio.trimesh_ray.RayMeshIntersector`` lets trimesh cast its
 rays through raio.
 """
 
 import json
 
-from ._raio import Mesh, raster, render
+from ._raio import Mesh, Scene, raster, render
 from ._raio import compare as _compare
 
-__all__ = ["Mesh", "render", "raster", "compare"]
+__all__ = ["Mesh", "Scene", "render", "raster", "compare"]
 
 
 def compare(scene=None, width=None, height=None, spp=None, **options):

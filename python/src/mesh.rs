@@ -3,7 +3,7 @@
 //! thread pool with the GIL released.
 
 use glam::Vec3;
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use rayon::prelude::*;
@@ -15,7 +15,7 @@ use raio::measure::benchmark::CHUNK;
 use raio::measure::reference::Reference;
 use raio::scene::{Hit, Mesh as SceneMesh, Scene};
 
-use crate::arrays::{self, RowsView};
+use crate::arrays::{self, Rows, RowsView};
 
 /// The most worker threads a mesh's pool may have.
 const MAX_THREADS: usize = 1024;
@@ -69,8 +69,52 @@ struct FlatHits {
     bary: Vec<f32>,
 }
 
+/// Where closest hits are written: t, face and 3 barycentrics per ray.
+struct HitSlices<'a> {
+    t: &'a mut [f32],
+    face: &'a mut [i64],
+    bary: &'a mut [f32],
+}
+
+/// Writes `found` into the slices of its rays (every slot: a miss is inf, -1 and zeros).
+fn write_hits(found: &[Option<Hit>], t: &mut [f32], face: &mut [i64], bary: &mut [f32]) {
+    for (k, hit) in found.iter().enumerate() {
+        let (tk, fk, bk) = match hit {
+            Some(hit) => (hit.t, i64::from(hit.prim), hit.bary),
+            None => (f32::INFINITY, -1, [0.0; 3]),
+        };
+        t[k] = tk;
+        face[k] = fk;
+        bary[3 * k..3 * k + 3].copy_from_slice(&bk);
+    }
+}
+
+/// Reads and checks origins and directions (same length) and the interval.
+fn read_rays<'py>(
+    origins: &Bound<'py, PyAny>,
+    directions: &Bound<'py, PyAny>,
+    interval: (f64, f64),
+) -> PyResult<(Rows<'py>, Rows<'py>, (f32, f32))> {
+    let interval = arrays::interval(interval.0, interval.1)?;
+    let o = arrays::float_rows(origins, "origins", "one ray origin per row")?;
+    let d = arrays::float_rows(directions, "directions", "one ray direction per row")?;
+    if o.len() != d.len() {
+        return Err(PyValueError::new_err(format!(
+            "directions: {} rows for {} origins (one direction per origin)",
+            d.len(),
+            o.len()
+        )));
+    }
+    Ok((o, d, interval))
+}
+
 impl Mesh {
-    /// Reads origins and directions (same length) and hands them to `trace` with the GIL
+    /// The mesh as a scene: one mesh of the default material, no lights.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// Reads origins and directions ([`read_rays`]) and hands them to `trace` with the GIL
     /// released.
     fn with_rays<T: Send>(
         &self,
@@ -80,23 +124,24 @@ impl Mesh {
         interval: (f64, f64),
         trace: impl FnOnce(&Mesh, RaySource) -> T + Send,
     ) -> PyResult<T> {
-        let interval = arrays::interval(interval.0, interval.1)?;
-        let o = arrays::float_rows(origins, "origins", "one ray origin per row")?;
-        let d = arrays::float_rows(directions, "directions", "one ray direction per row")?;
-        if o.len() != d.len() {
-            return Err(PyValueError::new_err(format!(
-                "directions: {} rows for {} origins (one direction per origin)",
-                d.len(),
-                o.len()
-            )));
-        }
+        let (o, d, interval) = read_rays(origins, directions, interval)?;
+        Ok(self.trace_rays(py, (&o, &d, interval), trace))
+    }
+
+    /// Hands the rays read by [`read_rays`] to `trace` with the GIL released.
+    fn trace_rays<T: Send>(
+        &self,
+        py: Python<'_>,
+        (o, d, interval): (&Rows, &Rows, (f32, f32)),
+        trace: impl FnOnce(&Mesh, RaySource) -> T + Send,
+    ) -> T {
         let source = RaySource {
             origins: o.view(),
             directions: d.view(),
             len: o.len(),
             interval,
         };
-        Ok(py.detach(|| trace(self, source)))
+        py.detach(|| trace(self, source))
     }
 
     /// `answer` for every ray into `out`, in parallel chunks of consecutive rays on the
@@ -119,23 +164,18 @@ impl Mesh {
     }
 
     /// The closest hit of every ray by `answer` (the BVH's or the reference's), written
-    /// chunk by chunk into the flat arrays.
+    /// chunk by chunk into `out` by the pool's workers (which also fault its fresh pages in).
     fn closest(
         &self,
         rays: RaySource,
+        out: HitSlices,
         answer: impl Fn(&[Ray], &mut [Option<Hit>]) + Sync,
-    ) -> FlatHits {
-        let n = rays.len;
-        let mut hits = FlatHits {
-            t: vec![f32::INFINITY; n],
-            face: vec![-1; n],
-            bary: vec![0.0; 3 * n],
-        };
-        let chunks = hits
+    ) {
+        let chunks = out
             .t
             .par_chunks_mut(CHUNK)
-            .zip(hits.face.par_chunks_mut(CHUNK))
-            .zip(hits.bary.par_chunks_mut(3 * CHUNK));
+            .zip(out.face.par_chunks_mut(CHUNK))
+            .zip(out.bary.par_chunks_mut(3 * CHUNK));
         self.pool.install(|| {
             chunks.enumerate().for_each_init(
                 || (Vec::new(), Vec::new()),
@@ -144,17 +184,40 @@ impl Mesh {
                     found.clear();
                     found.resize(t.len(), None);
                     answer(chunk, found);
-                    for (k, hit) in found.iter().enumerate() {
-                        if let Some(hit) = hit {
-                            t[k] = hit.t;
-                            face[k] = i64::from(hit.prim);
-                            bary[3 * k..3 * k + 3].copy_from_slice(&hit.bary);
-                        }
-                    }
+                    write_hits(found, t, face, bary);
                 },
             );
         });
-        hits
+    }
+
+    /// The closest hit of every ray by `answer`, into new numpy arrays (numpy's zeroed
+    /// memory, so that the pages are first touched by the workers that write them, in
+    /// parallel).
+    fn closest_arrays<'py>(
+        &self,
+        py: Python<'py>,
+        (origins, directions): (&Bound<'py, PyAny>, &Bound<'py, PyAny>),
+        interval: (f64, f64),
+        answer: impl Fn(&Mesh, &[Ray], &mut [Option<Hit>]) + Sync + Send,
+    ) -> PyResult<HitArrays<'py>> {
+        let (o, d, interval) = read_rays(origins, directions, interval)?;
+        let n = o.len();
+        let t = PyArray1::<f32>::zeros(py, n, false);
+        let face = PyArray1::<i64>::zeros(py, n, false);
+        let bary = PyArray2::<f32>::zeros(py, [n, 3], false);
+        {
+            let (mut t_rw, mut face_rw, mut bary_rw) =
+                (t.readwrite(), face.readwrite(), bary.readwrite());
+            let out = HitSlices {
+                t: t_rw.as_slice_mut()?,
+                face: face_rw.as_slice_mut()?,
+                bary: bary_rw.as_slice_mut()?,
+            };
+            self.trace_rays(py, (&o, &d, interval), |mesh, rays| {
+                mesh.closest(rays, out, |r, h| answer(mesh, r, h));
+            });
+        }
+        Ok((t, face, bary.into_any()))
     }
 }
 
@@ -250,10 +313,9 @@ impl Mesh {
         t_min: f64,
         t_max: f64,
     ) -> PyResult<HitArrays<'py>> {
-        let hits = self.with_rays(py, origins, directions, (t_min, t_max), |mesh, rays| {
-            mesh.closest(rays, |r, h| mesh.accel.intersect_stream(r, h))
-        })?;
-        hit_arrays(py, hits)
+        self.closest_arrays(py, (origins, directions), (t_min, t_max), |mesh, r, h| {
+            mesh.accel.intersect_stream(r, h)
+        })
     }
 
     /// occluded(origins, directions, t_min=0, t_max=inf) -> (k,) bool
@@ -329,15 +391,12 @@ impl Mesh {
         t_min: f64,
         t_max: f64,
     ) -> PyResult<HitArrays<'py>> {
-        let hits = self.with_rays(py, origins, directions, (t_min, t_max), |mesh, rays| {
-            let reference = Reference::new(&mesh.scene);
-            mesh.closest(rays, |r, h| {
-                for (ray, hit) in r.iter().zip(h.iter_mut()) {
-                    *hit = reference.intersect(ray);
-                }
-            })
-        })?;
-        hit_arrays(py, hits)
+        let reference = Reference::new(&self.scene);
+        self.closest_arrays(py, (origins, directions), (t_min, t_max), |_, r, h| {
+            for (ray, hit) in r.iter().zip(h.iter_mut()) {
+                *hit = reference.intersect(ray);
+            }
+        })
     }
 
     fn __repr__(&self) -> String {

@@ -3,10 +3,8 @@
 //! `--max-depth`), turned into the library's [`JobSpec`] and resolved by [`Job::prepare`], so
 //! the checks and their messages are the CLI's; a name the CLI does not know is refused.
 
-use std::path::PathBuf;
-
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
 
@@ -19,6 +17,8 @@ use raio::job::{Job, JobSpec};
 use raio::raster::{Method, RasterOptions};
 use raio::sampler::{PixelFilter, SamplePattern, SamplerKind};
 use raio::texture::TextureFilter;
+
+use crate::scene::SceneArg;
 
 /// `compare`'s answer: the metrics as JSON text, the traced and rasterized images and the
 /// FLIP heat map.
@@ -114,31 +114,24 @@ fn environment(options: &Options) -> PyResult<Option<String>> {
 }
 
 /// What the scene, size, sampling and keyword options ask for, as the library's job spec.
-fn job_spec(
-    scene: Option<PathBuf>,
-    (width, height, spp): Size,
-    aov: bool,
-    options: &Options,
-) -> PyResult<JobSpec> {
-    if let Some(path) = &scene
-        && !path.exists()
-    {
-        return Err(PyFileNotFoundError::new_err(format!(
-            "scene: {} does not exist",
-            path.display()
-        )));
-    }
+fn job_spec((width, height, spp): Size, aov: bool, options: &Options) -> PyResult<JobSpec> {
     let integrator = options.word("integrator", "whitted, path", IntegratorKind::from_name)?;
     let camera = match options.left.get_item("camera")? {
         Some(value) if !value.is_none() => Some(value.str()?.to_string()),
         _ => None,
     };
     options.left.del_item("camera").ok();
+    let animation = match options.left.get_item("animation")? {
+        Some(value) if !value.is_none() => Some(value.str()?.to_string()),
+        _ => None,
+    };
+    options.left.del_item("animation").ok();
     let presets = "fastest, very-fast, fast, medium, slow, very-slow";
     let number = "a number";
     let count = "a whole number ≥ 0";
     Ok(JobSpec {
-        scene,
+        scene: None,
+        animation,
         spp,
         width,
         height,
@@ -190,7 +183,7 @@ fn job_spec(
 }
 
 /// `time`, refused where the CLI's `--time` refuses it: NaN or infinite.
-fn finite_time(time: Option<f32>) -> PyResult<Option<f32>> {
+pub fn finite_time(time: Option<f32>) -> PyResult<Option<f32>> {
     match time {
         Some(t) if !t.is_finite() => Err(PyValueError::new_err(format!(
             "time: {t}: expected a finite number of seconds"
@@ -217,19 +210,28 @@ fn raster_options(options: &Options) -> PyResult<RasterOptions> {
     })
 }
 
-/// Prepares the job with the GIL released, then hands each scene warning to Python's
-/// `warnings` module.
-fn prepare(py: Python<'_>, spec: &JobSpec) -> PyResult<Job> {
+/// Prepares the job for `scene` with the GIL released (a file is loaded by the job), then hands
+/// each scene warning to Python's `warnings` module.
+fn prepare(py: Python<'_>, spec: &mut JobSpec, scene: SceneArg) -> PyResult<Job> {
     let (job, warnings) = py.detach(|| {
         let mut warnings = Vec::new();
-        let job = Job::prepare(spec, &mut |w: &str| warnings.push(w.to_string()));
+        let mut warn = |w: &str| warnings.push(w.to_string());
+        let job = match scene {
+            SceneArg::Builtin => Job::prepare(spec, &mut warn),
+            SceneArg::File(path) => {
+                spec.scene = Some(path);
+                Job::prepare(spec, &mut warn)
+            }
+            SceneArg::Loaded(scene, source) => Job::prepare_scene(spec, *scene, source, &mut warn),
+        };
         (job, warnings)
     });
     warn(py, &warnings)?;
     job.map_err(library_error)
 }
 
-fn warn(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
+/// Hands each of `warnings` to Python's `warnings` module as a `UserWarning`.
+pub fn warn(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
     let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
     for warning in warnings {
         PyErr::warn(
@@ -298,26 +300,51 @@ fn for_the_rasterizer(py: Python<'_>, job: &mut Job) -> PyResult<()> {
 /// Image size and samples per pixel as asked: width, height, spp.
 type Size = (Option<u32>, Option<u32>, Option<u32>);
 
+/// Image size and samples per pixel as Python gave them: any integers.
+type AskedSize = (Option<i64>, Option<i64>, Option<i64>);
+
+/// Width, height and spp as the job takes them: a number that no u32 holds (negative, or
+/// beyond 4,294,967,295) is refused naming the argument; the job checks the rest as the CLI does.
+fn size((width, height, spp): AskedSize) -> PyResult<Size> {
+    let one = |name: &str, value: Option<i64>| {
+        value
+            .map(|v| {
+                u32::try_from(v).map_err(|_| {
+                    PyValueError::new_err(format!(
+                        "{name}: {v} is out of range: expected a whole number ≥ 1"
+                    ))
+                })
+            })
+            .transpose()
+    };
+    Ok((
+        one("width", width)?,
+        one("height", height)?,
+        one("spp", spp)?,
+    ))
+}
+
 /// What `function` is asked: the job prepared (and set up for the rasterizer when
 /// `rasterizer`), the spec it came from and the rasterizer's options. `compare` has no `aov`.
 fn asked(
     py: Python<'_>,
     function: &str,
-    scene: Option<PathBuf>,
-    size: Size,
+    scene: Option<&Bound<'_, PyAny>>,
+    size_asked: AskedSize,
     options: Option<&Bound<'_, PyDict>>,
-    rasterizer: bool,
 ) -> PyResult<(Job, JobSpec, RasterOptions)> {
+    let rasterizer = function != "render";
     let options = Options::new(py, options)?;
     let aov = function != "compare" && options.flag("aov")?;
-    let spec = job_spec(scene, size, aov, &options)?;
+    let mut spec = job_spec(size(size_asked)?, aov, &options)?;
     let raster_options = if rasterizer {
         raster_options(&options)?
     } else {
         RasterOptions::default()
     };
     options.finish(function)?;
-    let mut job = prepare(py, &spec)?;
+    let scene = SceneArg::read(py, scene, (spec.time, spec.animation.clone()))?;
+    let mut job = prepare(py, &mut spec, scene)?;
     if rasterizer {
         for_the_rasterizer(py, &mut job)?;
     }
@@ -326,7 +353,9 @@ fn asked(
 
 /// render(scene=None, width=None, height=None, spp=None, **options)
 ///
-/// Ray traces a scene file (.gltf, .glb, .toml; None: the built-in scene) and returns its
+/// Ray traces a scene — a file (.gltf, .glb, .toml), a `raio.Scene` loaded before, a
+/// `raio.Mesh` (lit as a glTF file without lights is), or None for the built-in one — and
+/// returns its
 /// (height, width, 3) float32 linear RGB image; with aov=True, (image, {"depth", "normal"}).
 /// Options are `raio render`'s (integrator, max_depth, camera, seed, threads, bvh,
 /// environment, ...).
@@ -334,13 +363,13 @@ fn asked(
 #[pyo3(signature = (scene = None, width = None, height = None, spp = None, **options))]
 pub fn render<'py>(
     py: Python<'py>,
-    scene: Option<PathBuf>,
-    width: Option<u32>,
-    height: Option<u32>,
-    spp: Option<u32>,
+    scene: Option<&Bound<'py, PyAny>>,
+    width: Option<i64>,
+    height: Option<i64>,
+    spp: Option<i64>,
     options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (job, spec, _) = asked(py, "render", scene, (width, height, spp), options, false)?;
+    let (job, spec, _) = asked(py, "render", scene, (width, height, spp), options)?;
     let film =
         py.detach(|| raio::job::render::render(&job.scene, &job.accel, &job.camera, &job.options));
     result(py, &film.map_err(library_error)?.0, spec.aov)
@@ -354,13 +383,13 @@ pub fn render<'py>(
 #[pyo3(signature = (scene = None, width = None, height = None, spp = None, **options))]
 pub fn raster<'py>(
     py: Python<'py>,
-    scene: Option<PathBuf>,
-    width: Option<u32>,
-    height: Option<u32>,
-    spp: Option<u32>,
+    scene: Option<&Bound<'py, PyAny>>,
+    width: Option<i64>,
+    height: Option<i64>,
+    spp: Option<i64>,
     options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (job, spec, raster) = asked(py, "raster", scene, (width, height, spp), options, true)?;
+    let (job, spec, raster) = asked(py, "raster", scene, (width, height, spp), options)?;
     let film = py.detach(|| {
         raio::raster::raster(&job.scene, &job.accel, &job.camera, &job.options, &raster)
     });
@@ -376,13 +405,13 @@ pub fn raster<'py>(
 #[pyo3(signature = (scene = None, width = None, height = None, spp = None, **options))]
 pub fn compare<'py>(
     py: Python<'py>,
-    scene: Option<PathBuf>,
-    width: Option<u32>,
-    height: Option<u32>,
-    spp: Option<u32>,
+    scene: Option<&Bound<'py, PyAny>>,
+    width: Option<i64>,
+    height: Option<i64>,
+    spp: Option<i64>,
     options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Compared<'py>> {
-    let (job, spec, raster) = asked(py, "compare", scene, (width, height, spp), options, true)?;
+    let (job, spec, raster) = asked(py, "compare", scene, (width, height, spp), options)?;
     let comparison = py
         .detach(|| {
             raio::measure::compare::compare(

@@ -4,10 +4,10 @@
 
 use super::instance::InstanceRecord;
 use super::leaf::Analytic;
-use super::node::intersect_node4;
+use super::node::{Bvh4, intersect_node4};
 use super::traverse::{RayQuery, intersect_analytic};
 use super::triangle4::intersect_tri4;
-use super::wide::{Bvh4, Child, EMPTY, decode};
+use super::wide::{Child, EMPTY, decode};
 use crate::scene::Hit;
 use crate::simd::Kernel;
 

@@ -7,12 +7,15 @@
 
 mod bundle;
 mod every;
+mod fetch;
 mod instance;
 mod leaf;
 mod morton;
 mod node;
+mod node8;
 mod packet;
 mod ploc;
+mod preset;
 mod primitives;
 mod refit;
 pub mod sphere;
@@ -20,12 +23,12 @@ mod stream;
 mod traverse;
 pub mod triangle;
 mod triangle4;
+mod walk8;
 mod wide;
 
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
-use obvhs::BvhBuildParams;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
 
 use crate::geometry::ray::Ray;
@@ -33,70 +36,13 @@ use crate::scene::alpha::Cutout;
 use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
 use crate::simd::Kernels;
 use instance::InstanceRecord;
+use node::Bvh4;
+use node8::Bvh8;
 use primitives::Primitives;
-use traverse::RayQuery;
-use wide::Bvh4;
+use traverse::{OneRay, RayQuery};
+use wide::{Bvh, WideNode};
 
-/// obvhs's build presets (search radius, sort keys, reinsertion) of the binary BVH that raio's
-/// PLOC builds and raio collapses, from fastest build to (in obvhs's own traversal) fastest
-/// trace. After the collapse to raio's four-wide BVH they all trace the 1M knot within a few
-/// percent of each other, so the fastest build is the default.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum BuildPreset {
-    /// PLOC with the smallest search radius, no reinsertion.
-    #[default]
-    Fastest,
-    /// PLOC, minimal search, a little reinsertion.
-    VeryFast,
-    /// PLOC, low search radius, some reinsertion.
-    Fast,
-    /// obvhs's "about Embree's build time, faster traversal" preset.
-    Medium,
-    /// PLOC with a wide search, finer sort keys, more reinsertion.
-    Slow,
-    /// PLOC, finer sort keys, full reinsertion.
-    VerySlow,
-}
-
-impl BuildPreset {
-    /// All presets, fastest build first.
-    pub const ALL: [BuildPreset; 6] = [
-        BuildPreset::Fastest,
-        BuildPreset::VeryFast,
-        BuildPreset::Fast,
-        BuildPreset::Medium,
-        BuildPreset::Slow,
-        BuildPreset::VerySlow,
-    ];
-
-    /// The name used on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            BuildPreset::Fastest => "fastest",
-            BuildPreset::VeryFast => "very-fast",
-            BuildPreset::Fast => "fast",
-            BuildPreset::Medium => "medium",
-            BuildPreset::Slow => "slow",
-            BuildPreset::VerySlow => "very-slow",
-        }
-    }
-
-    /// The preset of a command-line name.
-    pub fn from_name(name: &str) -> Option<BuildPreset> {
-        BuildPreset::ALL.into_iter().find(|p| p.name() == name)
-    }
-
-    fn params(self) -> BvhBuildParams {
-        match self {
-            BuildPreset::Fastest => BvhBuildParams::fastest_build(),
-            BuildPreset::VeryFast => BvhBuildParams::very_fast_build(),
-            BuildPreset::Fast => BvhBuildParams::fast_build(),
-            BuildPreset::Medium => BvhBuildParams::medium_build(),
-            BuildPreset::Slow => BvhBuildParams::slow_build(),
-            BuildPreset::VerySlow => BvhBuildParams::very_slow_build(),
-        }
-    }
-}
+pub use preset::BuildPreset;
 
 #[derive(Clone, Copy, Debug)]
 struct InfinitePlane {
@@ -113,9 +59,36 @@ impl InfinitePlane {
     }
 }
 
+/// The width of the tree that the single-ray walks (one by one and interleaved) take: the
+/// eight-wide tree is an experiment, chosen by `RAIO_BVH_WIDTH=8`, and built beside the
+/// four-wide one, which packets and `intersect_all` keep walking. Every width finds the same hits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TreeWidth {
+    /// Four-wide nodes only.
+    #[default]
+    Four,
+    /// Eight-wide nodes for the single-ray walks.
+    Eight,
+}
+
+impl TreeWidth {
+    /// The environment variable that picks the width (`4` or `8`; anything else is `4`).
+    pub const ENV: &str = "RAIO_BVH_WIDTH";
+
+    /// The width `RAIO_BVH_WIDTH` selects.
+    pub fn selected() -> TreeWidth {
+        match std::env::var(TreeWidth::ENV).as_deref() {
+            Ok("8") => TreeWidth::Eight,
+            _ => TreeWidth::Four,
+        }
+    }
+}
+
 /// The BVH and the primitives it indexes, in BVH order.
 pub struct Accel {
     bvh: Bvh4,
+    /// The eight-wide tree, when [`TreeWidth::Eight`] was asked for.
+    bvh8: Option<Bvh8>,
     planes: Vec<InfinitePlane>,
     numbering: PrimNumbering,
     preset: BuildPreset,
@@ -126,24 +99,32 @@ pub struct Accel {
 impl Accel {
     /// Builds the BVH over the scene's geometry with the given preset: one BVH per prototype
     /// (in parallel with nothing else: each build is itself parallel), then the top level over
-    /// the world-space primitives and the instances' boxes.
+    /// the world-space primitives and the instances' boxes; of the width `RAIO_BVH_WIDTH` picks.
     pub fn build(scene: &Scene, preset: BuildPreset) -> Accel {
+        Accel::build_width(scene, preset, TreeWidth::selected())
+    }
+
+    /// [`Accel::build`] with the single-ray walks' tree of `width`.
+    pub fn build_width(scene: &Scene, preset: BuildPreset, width: TreeWidth) -> Accel {
         let start = Instant::now();
         let numbering = PrimNumbering::new(scene);
-        let prototypes: Vec<Bvh4> = scene
+        let eight = width == TreeWidth::Eight;
+        let (prototypes, prototypes8): (Vec<_>, Vec<_>) = scene
             .prototypes
             .iter()
             .map(|p| {
-                let mut bvh = build_bvh4(&Primitives::of_meshes(&p.meshes), preset.params());
-                bvh.cutout = Cutout::of_prototype(scene, &p.meshes);
-                bvh
+                let cutout = Cutout::of_prototype(scene, &p.meshes);
+                build_trees(&Primitives::of_meshes(&p.meshes), preset, eight, cutout)
             })
-            .collect();
+            .unzip();
         let records = instance_records(scene, &numbering);
         let prims = Primitives::new(&scene.meshes, &scene.spheres, &scene.curved, &records);
-        let mut bvh = build_bvh4(&prims, preset.params());
-        bvh.cutout = Cutout::new(scene, &numbering);
+        let cutout = Cutout::new(scene, &numbering);
+        let (mut bvh, mut bvh8) = build_trees(&prims, preset, eight, cutout);
         bvh.prototypes = prototypes;
+        if let Some(bvh8) = &mut bvh8 {
+            bvh8.prototypes = prototypes8.into_iter().flatten().collect();
+        }
         let first_plane = numbering.first_plane();
         let planes = scene
             .planes
@@ -157,6 +138,7 @@ impl Accel {
             .collect();
         Accel {
             bvh,
+            bvh8,
             planes,
             numbering,
             preset,
@@ -186,12 +168,12 @@ impl Accel {
             return false;
         }
         let start = Instant::now();
-        for (bvh, prototype) in self.bvh.prototypes.iter_mut().zip(&scene.prototypes) {
-            bvh.refit(&Primitives::of_meshes(&prototype.meshes));
-        }
         let records = instance_records(scene, &numbering);
         let prims = Primitives::new(&scene.meshes, &scene.spheres, &scene.curved, &records);
-        self.bvh.refit(&prims);
+        refit_tree(&mut self.bvh, scene, &prims);
+        if let Some(bvh8) = &mut self.bvh8 {
+            refit_tree(bvh8, scene, &prims);
+        }
         for (plane, p) in self.planes.iter_mut().zip(&scene.planes) {
             (plane.point, plane.normal) = (p.point, p.normal);
         }
@@ -235,12 +217,17 @@ impl Accel {
     /// ids), the analytic records and shapes, the instance records, every prototype's BVH once,
     /// and the infinite planes.
     pub fn bvh_bytes(&self) -> usize {
-        self.top_level_bytes() + self.bvh.prototypes.iter().map(tree_bytes).sum::<usize>()
+        let prototypes8 = self.bvh8.iter().flat_map(|b| &b.prototypes);
+        self.top_level_bytes()
+            + self.bvh.prototypes.iter().map(tree_bytes).sum::<usize>()
+            + prototypes8.map(tree_bytes).sum::<usize>()
     }
 
     /// [`Accel::bvh_bytes`] without the prototypes' BVHs: what grows with the instance count.
     pub fn top_level_bytes(&self) -> usize {
-        tree_bytes(&self.bvh) + std::mem::size_of_val(self.planes.as_slice())
+        tree_bytes(&self.bvh)
+            + self.bvh8.as_ref().map_or(0, tree_bytes)
+            + std::mem::size_of_val(self.planes.as_slice())
     }
 
     /// What a primitive id refers to.
@@ -257,7 +244,11 @@ impl Accel {
             return None;
         }
         let query = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
-        let best = self.kernels.run(traverse::ClosestWalk(&self.bvh, &query));
+        let k = self.kernels;
+        let best = match &self.bvh8 {
+            Some(bvh8) => k.run(OneRay::<walk8::Closest8>::new(k, bvh8, &query)),
+            None => k.run(OneRay::<traverse::Closest>::new(k, &self.bvh, &query)),
+        };
         self.with_planes(ray, best)
     }
 
@@ -297,25 +288,14 @@ impl Accel {
             for kz in 0..3 {
                 let queries = &batch.queries[kz];
                 let out = &mut batch.closest[..queries.len()];
-                match kz {
-                    0 => stream::stream::<traverse::Closest, 0>(
-                        self.kernels,
-                        &self.bvh,
-                        queries,
-                        out,
-                    ),
-                    1 => stream::stream::<traverse::Closest, 1>(
-                        self.kernels,
-                        &self.bvh,
-                        queries,
-                        out,
-                    ),
-                    _ => stream::stream::<traverse::Closest, 2>(
-                        self.kernels,
-                        &self.bvh,
-                        queries,
-                        out,
-                    ),
+                match &self.bvh8 {
+                    Some(bvh8) => {
+                        stream::by_axis::<walk8::Closest8>(self.kernels, bvh8, kz, queries, out);
+                    }
+                    None => {
+                        let bvh = &self.bvh;
+                        stream::by_axis::<traverse::Closest>(self.kernels, bvh, kz, queries, out);
+                    }
                 }
                 for (&i, &best) in batch.index[kz].iter().zip(out.iter()) {
                     hits[i] = self.with_planes(&rays[i], best);
@@ -394,10 +374,13 @@ impl Accel {
             for kz in 0..3 {
                 let queries = &batch.queries[kz];
                 let out = &mut batch.any[..queries.len()];
-                match kz {
-                    0 => stream::stream::<traverse::Any, 0>(self.kernels, &self.bvh, queries, out),
-                    1 => stream::stream::<traverse::Any, 1>(self.kernels, &self.bvh, queries, out),
-                    _ => stream::stream::<traverse::Any, 2>(self.kernels, &self.bvh, queries, out),
+                match &self.bvh8 {
+                    Some(bvh8) => {
+                        stream::by_axis::<walk8::Any8>(self.kernels, bvh8, kz, queries, out);
+                    }
+                    None => {
+                        stream::by_axis::<traverse::Any>(self.kernels, &self.bvh, kz, queries, out)
+                    }
                 }
                 for (&i, &hit) in batch.index[kz].iter().zip(out.iter()) {
                     blocked[i] = hit;
@@ -458,7 +441,11 @@ impl Accel {
             return true;
         }
         let query = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
-        self.kernels.run(traverse::AnyWalk(&self.bvh, &query))
+        let k = self.kernels;
+        match &self.bvh8 {
+            Some(bvh8) => k.run(OneRay::<walk8::Any8>::new(k, bvh8, &query)),
+            None => k.run(OneRay::<traverse::Any>::new(k, &self.bvh, &query)),
+        }
     }
 }
 
@@ -502,8 +489,16 @@ impl Batch {
     }
 }
 
-/// Bytes of one four-wide tree's nodes, leaves, analytic records, shapes and instance records.
-fn tree_bytes(bvh: &Bvh4) -> usize {
+/// Refits `bvh` and its prototypes' trees to `scene`, whose top-level primitives are `prims`.
+fn refit_tree<N: WideNode>(bvh: &mut Bvh<N>, scene: &Scene, prims: &Primitives) {
+    for (tree, prototype) in bvh.prototypes.iter_mut().zip(&scene.prototypes) {
+        tree.refit(&Primitives::of_meshes(&prototype.meshes));
+    }
+    bvh.refit(prims);
+}
+
+/// Bytes of one tree's nodes, leaves, analytic records, shapes and instance records.
+fn tree_bytes<N>(bvh: &Bvh<N>) -> usize {
     use std::mem::size_of_val;
     size_of_val(bvh.nodes.as_slice())
         + size_of_val(bvh.triangles.as_slice())
@@ -529,35 +524,28 @@ fn instance_records(scene: &Scene, numbering: &PrimNumbering) -> Vec<InstanceRec
         .collect()
 }
 
-/// The PLOC settings of an obvhs preset.
-fn ploc_params(params: &BvhBuildParams) -> ploc::PlocParams {
-    use obvhs::ploc::{PlocSearchDistance as D, SortPrecision};
-    ploc::PlocParams {
-        radius: match params.ploc_search_distance {
-            D::Minimum => 1,
-            D::VeryLow => 2,
-            D::Low => 6,
-            D::Medium => 14,
-            D::High => 24,
-            D::VeryHigh => 32,
-        },
-        adjacent_passes: params.search_depth_threshold,
-        keys: match params.sort_precision {
-            SortPrecision::U64 => ploc::SortKeys::Bits64,
-            SortPrecision::U128 => ploc::SortKeys::Bits128,
-        },
-    }
-}
-
 /// raio's PLOC over the primitive boxes, obvhs's reinsertion, then the collapse to four-wide
-/// nodes.
-fn build_bvh4(prims: &Primitives, params: BvhBuildParams) -> Bvh4 {
-    if prims.is_empty() {
-        return Bvh4::default();
+/// nodes and, when `eight`, from the same binary tree to eight-wide ones; both with `cutout`.
+fn build_trees(
+    prims: &Primitives,
+    preset: BuildPreset,
+    eight: bool,
+    cutout: Option<Cutout>,
+) -> (Bvh4, Option<Bvh8>) {
+    let (mut four, mut wide) = if prims.is_empty() {
+        (Bvh4::default(), eight.then(Bvh8::default))
+    } else {
+        let params = preset.params();
+        let aabbs = prims.bounds();
+        let mut bvh2 = ploc::build(&aabbs, preset::ploc_params(&params));
+        drop(aabbs);
+        ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
+        let wide = eight.then(|| Bvh8::collapse(&bvh2, prims));
+        (Bvh4::collapse(&bvh2, prims), wide)
+    };
+    if let Some(wide) = &mut wide {
+        wide.cutout = cutout.clone();
     }
-    let aabbs = prims.bounds();
-    let mut bvh2 = ploc::build(&aabbs, ploc_params(&params));
-    drop(aabbs);
-    ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
-    Bvh4::collapse(&bvh2, prims)
+    four.cutout = cutout;
+    (four, wide)
 }

@@ -1,4 +1,5 @@
-//! A conservative ray test against the four child boxes of a [`Node4`], one SIMD lane per child.
+//! The four-wide node, [`Node4`], and a conservative ray test against its four child boxes, one
+//! SIMD lane per child.
 //!
 //! Slab distances are (plane − origin) · (1/d): three roundings (the difference, the reciprocal,
 //! the product), so each is within γ(3) of its exact value, relative, and keeps its sign. Scaling
@@ -7,9 +8,61 @@
 //! ray's own t_min is used (no fixed floor), and a NaN anywhere counts as a hit, never a miss.
 
 use glam::{Vec3, Vec4};
+use obvhs::aabb::Aabb;
 
-use super::wide::Node4;
+use super::wide::{Bvh, EMPTY, WideNode};
 use crate::geometry::robust::gamma;
+use crate::simd::Kernels;
+
+/// An inner node: the boxes of its four children, lane k for child k.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub struct Node4 {
+    /// `bounds[axis][0]` holds the children's minima along `axis`, `bounds[axis][1]` their maxima.
+    pub bounds: [[Vec4; 2]; 3],
+    /// Child references (`EMPTY` for unused lanes).
+    pub children: [u32; 4],
+}
+
+/// The four-wide BVH.
+pub type Bvh4 = Bvh<Node4>;
+
+impl WideNode for Node4 {
+    const WIDTH: usize = 4;
+    const EMPTY: Node4 = Node4 {
+        bounds: [[Vec4::INFINITY, Vec4::NEG_INFINITY]; 3],
+        children: [EMPTY; 4],
+    };
+
+    fn set_child(&mut self, lane: usize, aabb: &Aabb, child: u32) {
+        for axis in 0..3 {
+            self.bounds[axis][0][lane] = aabb.min[axis];
+            self.bounds[axis][1][lane] = aabb.max[axis];
+        }
+        self.children[lane] = child;
+    }
+
+    #[inline(always)]
+    fn children(&self) -> &[u32] {
+        &self.children
+    }
+
+    #[inline(always)]
+    fn children_mut(&mut self) -> &mut [u32] {
+        &mut self.children
+    }
+
+    #[inline(always)]
+    fn touch(&self) -> u32 {
+        self.bounds[0][0].x.to_bits() ^ self.children[0]
+    }
+
+    #[inline(always)]
+    fn prefetch(&self, kernels: Kernels) {
+        kernels.prefetch(&self.bounds[0][0]);
+        kernels.prefetch(&self.children);
+    }
+}
 
 /// 1 + 4γ(3): enough to cover (1 + γ(3)) / (1 − γ(3)) after its own rounding.
 pub const T_FAR_SCALE: f32 = 1.0 + 4.0 * gamma(3);

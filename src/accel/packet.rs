@@ -14,10 +14,10 @@ use std::cmp::Ordering;
 
 use glam::{Vec3, Vec4};
 
-use super::node::T_FAR_SCALE;
+use super::node::{Bvh4, Node4, T_FAR_SCALE};
 use super::traverse::{LeafRay, NO_HIT, closest_in_leaf, consider};
 use super::triangle4::{ShearedRay4, intersect_relative, relative};
-use super::wide::{Bvh4, Child, EMPTY, Node4, decode};
+use super::wide::{Child, EMPTY, decode};
 use crate::geometry::ray::Ray;
 use crate::scene::Hit;
 use crate::simd::{Kernel, Kernels};
@@ -165,6 +165,7 @@ impl Packet {
     #[inline(always)]
     fn leaf<const KZ: usize>(
         &mut self,
+        kernels: Kernels,
         bvh: &Bvh4,
         leaf: Child,
         rays: u32,
@@ -208,7 +209,7 @@ impl Packet {
                 bits &= bits - 1;
                 let before = best[r].t;
                 let ray = self.leaf_ray(r);
-                closest_in_leaf::<KZ>(bvh, &ray, leaf, &mut best[r]);
+                closest_in_leaf::<_, KZ>(kernels, bvh, &ray, leaf, &mut best[r]);
                 if best[r].t < before {
                     improved = true;
                     self.far[r / 4][r % 4] = best[r].t.min(ray.t_max);
@@ -399,7 +400,7 @@ fn closest<const KZ: usize>(
                 }
             }
             leaf => {
-                if packet.leaf::<KZ>(bvh, leaf, current.rays, best) {
+                if packet.leaf::<KZ>(kernels, bvh, leaf, current.rays, best) {
                     t_max = packet.far_max();
                 }
             }

@@ -1,4 +1,4 @@
-//! Refitting the four-wide BVH to moved geometry: the same tree and the same leaves, with the
+//! Refitting a wide BVH (of any width) to moved geometry: the same tree and the same leaves, with the
 //! leaves' vertices, spheres, curved shapes and instance transforms read again and every box recomputed bottom-up as the exact union
 //! of what it holds. For a scene whose primitives keep their numbering and only move (the frames
 //! of a node animation) this replaces a rebuild; the boxes are as tight as a build's for the same
@@ -8,9 +8,9 @@ use obvhs::aabb::Aabb;
 
 use super::leaf::Analytic;
 use super::primitives::{Primitives, Shape};
-use super::wide::{Bvh4, Child, EMPTY, decode};
+use super::wide::{Bvh, Child, EMPTY, WideNode, decode};
 
-impl Bvh4 {
+impl<N: WideNode> Bvh<N> {
     /// Refits the tree to the current geometry of `prims` (same numbering as at the build).
     pub fn refit(&mut self, prims: &Primitives) {
         for block in &mut self.triangles {
@@ -34,7 +34,7 @@ impl Bvh4 {
         let mut stack = vec![self.root as usize];
         while let Some(n) = stack.pop() {
             order.push(n);
-            for &child in &self.nodes[n].children {
+            for &child in self.nodes[n].children() {
                 if child != EMPTY
                     && let Child::Node(c) = decode(child)
                 {
@@ -46,8 +46,8 @@ impl Bvh4 {
         for &n in order.iter().rev() {
             let mut node = self.nodes[n];
             let mut total = Aabb::empty();
-            for lane in 0..4 {
-                let child = node.children[lane];
+            for lane in 0..N::WIDTH {
+                let child = node.children()[lane];
                 if child == EMPTY {
                     continue;
                 }

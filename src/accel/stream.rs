@@ -3,17 +3,17 @@
 //! spend most of their time waiting for memory; this keeps several fetches in flight.
 
 use super::traverse::{RayQuery, Walk, walk};
-use super::wide::{Bvh4, EMPTY};
+use super::wide::{Bvh, EMPTY};
 use crate::simd::{Kernel, Kernels};
 
 /// Traversals in flight at once.
 const IN_FLIGHT: usize = 16;
 
 /// The answer of each query, `out[i]` for `queries[i]`, traversed as `W` (closest hit or any
-/// hit), with `kernels`. All queries must have dominant axis `KZ`.
+/// hit, in a tree of any width), with `kernels`. All queries must have dominant axis `KZ`.
 pub fn stream<W: Walk, const KZ: usize>(
     kernels: Kernels,
-    bvh: &Bvh4,
+    bvh: &Bvh<W::Node>,
     queries: &[RayQuery],
     out: &mut [W::Answer],
 ) {
@@ -25,11 +25,26 @@ pub fn stream<W: Walk, const KZ: usize>(
     });
 }
 
+/// [`stream`] for queries of dominant axis `kz`.
+pub fn by_axis<W: Walk>(
+    kernels: Kernels,
+    bvh: &Bvh<W::Node>,
+    kz: usize,
+    queries: &[RayQuery],
+    out: &mut [W::Answer],
+) {
+    match kz {
+        0 => stream::<W, 0>(kernels, bvh, queries, out),
+        1 => stream::<W, 1>(kernels, bvh, queries, out),
+        _ => stream::<W, 2>(kernels, bvh, queries, out),
+    }
+}
+
 /// The loop of `stream` (a few traversals advanced in turn), as work compiled for the kernels'
 /// instruction set.
 struct Interleave<'a, W: Walk, const KZ: usize> {
     kernels: Kernels,
-    bvh: &'a Bvh4,
+    bvh: &'a Bvh<W::Node>,
     queries: &'a [RayQuery],
     out: &'a mut [W::Answer],
 }
@@ -54,7 +69,7 @@ impl<W: Walk, const KZ: usize> Kernel for Interleave<'_, W, KZ> {
             // it overlaps, so one state walks them one after another.
             let mut state = W::new();
             for (query, answer) in queries.iter().zip(out.iter_mut()) {
-                *answer = walk::<W, KZ>(&mut state, bvh, query);
+                *answer = walk::<W, KZ>(&mut state, kernels, bvh, query);
             }
             return;
         }
@@ -78,7 +93,7 @@ impl<W: Walk, const KZ: usize> Kernel for Interleave<'_, W, KZ> {
                 if state.is_done() {
                     continue;
                 }
-                state.step::<KZ>(bvh, query);
+                state.step::<KZ>(kernels, bvh, query);
                 sink ^= bvh.fetch(kernels, state.current());
                 if state.is_done() {
                     out[*ray] = state.answer();

@@ -1,19 +1,21 @@
 //! Single-ray traversal of the four-wide BVH: closest hit (children visited nearest first,
 //! subtrees culled once they start beyond the best hit) and any hit (shadow rays: no ordering,
-//! stop at the first hit). The ray's dominant axis is a const parameter all the way down.
+//! stop at the first hit); and what every width's walks share: the prepared ray, the leaf tests
+//! and the [`Walk`] interface. The ray's dominant axis is a const parameter all the way down.
 
 use std::cmp::Ordering;
+use std::marker::PhantomData;
 
 use glam::{Vec3, Vec4};
 
 use super::instance::InstanceRecord;
 use super::leaf::{Analytic, AnalyticRecord};
-use super::node::{NodeRay, T_FAR_SCALE, intersect_node4};
+use super::node::{Bvh4, Node4, NodeRay, T_FAR_SCALE, intersect_node4};
 use super::sphere::intersect_sphere;
 use super::triangle4::{ShearedRay4, intersect_tri4};
-use super::wide::{Bvh4, Child, EMPTY, decode};
+use super::wide::{Bvh, Child, EMPTY, WideNode, decode};
 use crate::scene::Hit;
-use crate::simd::Kernel;
+use crate::simd::{Kernel, Kernels, SlabRay};
 
 /// A ray as the primitive tests of a leaf need it.
 #[derive(Clone, Copy, Debug)]
@@ -29,8 +31,10 @@ pub struct LeafRay {
 /// A ray prepared for every test of a traversal.
 #[derive(Clone, Copy, Debug)]
 pub struct RayQuery {
-    /// The ray for the node test.
+    /// The ray for the four-wide node test.
     pub node: NodeRay,
+    /// The ray for the eight-wide node test.
+    pub slab: SlabRay,
     /// The ray for the leaf tests.
     pub leaf: LeafRay,
     /// The dominant axis of the direction (`ShearedRay::kz`).
@@ -63,6 +67,7 @@ impl RayQuery {
                 negative: [inv.x, inv.y, inv.z].map(f32::is_sign_negative),
                 t_min: t_min.max(0.0),
             },
+            slab: SlabRay::new(origin.to_array(), inv.to_array(), t_min.max(0.0)),
             leaf: LeafRay {
                 sheared: ShearedRay4 {
                     origin,
@@ -136,9 +141,22 @@ pub fn consider(best: &mut Hit, t: f32, prim: u32, bary: impl FnOnce() -> [f32; 
     }
 }
 
+/// A node type with its single-ray walks, which instance leaves run on their prototypes' trees.
+pub trait Walks: WideNode {
+    /// The closest-hit walk.
+    type Closest: Walk<Node = Self, Answer = Hit>;
+    /// The any-hit walk.
+    type Any: Walk<Node = Self, Answer = bool>;
+}
+
+impl Walks for Node4 {
+    type Closest = Closest;
+    type Any = Any;
+}
+
 /// The nearest t in (t_min, t_max) where the ray meets an analytic shape of a leaf.
 #[inline(always)]
-pub fn intersect_analytic(bvh: &Bvh4, q: &LeafRay, record: &AnalyticRecord) -> Option<f32> {
+pub fn intersect_analytic<N>(bvh: &Bvh<N>, q: &LeafRay, record: &AnalyticRecord) -> Option<f32> {
     match record.shape {
         Analytic::Sphere { center, radius } => intersect_sphere(
             q.sheared.origin,
@@ -160,7 +178,13 @@ pub fn intersect_analytic(bvh: &Bvh4, q: &LeafRay, record: &AnalyticRecord) -> O
 /// BVH (with the walk of every BVH), and the hit comes back with the world parameter and the
 /// instance's primitive id.
 #[inline(never)]
-fn closest_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &LeafRay, best: &mut Hit) {
+fn closest_in_instance<N: Walks>(
+    kernels: Kernels,
+    bvh: &Bvh<N>,
+    instance: &InstanceRecord,
+    q: &LeafRay,
+    best: &mut Hit,
+) {
     let Some(ray) = instance.object_ray(
         q.sheared.origin,
         q.sheared.dir,
@@ -171,7 +195,7 @@ fn closest_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &LeafRay, best:
     };
     let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
     let prototype = &bvh.prototypes[instance.prototype as usize];
-    let hit = ClosestWalk(prototype, &query).run();
+    let hit = kernels.run(OneRay::<N::Closest>::new(kernels, prototype, &query));
     let t = hit.t + ray.shift;
     if hit.prim != u32::MAX && t < q.t_max {
         consider(best, t, instance.first_id + hit.prim, || hit.bary);
@@ -180,18 +204,29 @@ fn closest_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &LeafRay, best:
 
 /// True when anything of an instance lies on the ray in (t_min, t_max).
 #[inline(never)]
-fn any_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &LeafRay) -> bool {
+fn any_in_instance<N: Walks>(
+    kernels: Kernels,
+    bvh: &Bvh<N>,
+    instance: &InstanceRecord,
+    q: &LeafRay,
+) -> bool {
     let Some(ray) = instance.object_ray(q.sheared.origin, q.sheared.dir, q.t_min, q.t_max) else {
         return false;
     };
     let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
     let prototype = &bvh.prototypes[instance.prototype as usize];
-    AnyWalk(prototype, &query).run()
+    kernels.run(OneRay::<N::Any>::new(kernels, prototype, &query))
 }
 
 /// Tests one leaf for the closest hit.
 #[inline(always)]
-pub fn closest_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child, best: &mut Hit) {
+pub fn closest_in_leaf<N: Walks, const KZ: usize>(
+    kernels: Kernels,
+    bvh: &Bvh<N>,
+    q: &LeafRay,
+    leaf: Child,
+    best: &mut Hit,
+) {
     match leaf {
         Child::Triangles { block, count } => {
             let tri = &bvh.triangles[block];
@@ -211,7 +246,7 @@ pub fn closest_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child, be
         Child::Analytic { first, count } => {
             for record in &bvh.analytic[first..first + count] {
                 if let Analytic::Instance(i) = record.shape {
-                    closest_in_instance(bvh, &bvh.instances[i as usize], q, best);
+                    closest_in_instance(kernels, bvh, &bvh.instances[i as usize], q, best);
                 } else if let Some(t) = intersect_analytic(bvh, q, record) {
                     consider(best, t, record.id, || [0.0; 3]);
                 }
@@ -223,7 +258,12 @@ pub fn closest_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child, be
 
 /// True when the leaf holds anything in (t_min, t_max).
 #[inline(always)]
-fn any_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child) -> bool {
+pub fn any_in_leaf<N: Walks, const KZ: usize>(
+    kernels: Kernels,
+    bvh: &Bvh<N>,
+    q: &LeafRay,
+    leaf: Child,
+) -> bool {
     match leaf {
         Child::Triangles { block, count } => {
             let tri = &bvh.triangles[block];
@@ -240,7 +280,9 @@ fn any_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child) -> bool {
             bvh.analytic[first..first + count]
                 .iter()
                 .any(|record| match record.shape {
-                    Analytic::Instance(i) => any_in_instance(bvh, &bvh.instances[i as usize], q),
+                    Analytic::Instance(i) => {
+                        any_in_instance(kernels, bvh, &bvh.instances[i as usize], q)
+                    }
                     _ => intersect_analytic(bvh, q, record).is_some(),
                 })
         }
@@ -251,18 +293,23 @@ fn any_in_leaf<const KZ: usize>(bvh: &Bvh4, q: &LeafRay, leaf: Child) -> bool {
 /// A single-ray traversal advanced one node or leaf at a time, so that several can be
 /// interleaved (see `stream`).
 pub trait Walk {
+    /// The nodes of the tree walked.
+    type Node: Walks;
     /// What the finished traversal answers.
     type Answer: Copy;
     /// A traversal that has not started; its answer is the no-hit one.
     fn new() -> Self;
     /// Starts over at the root for a new ray, `q`.
-    fn restart(&mut self, bvh: &Bvh4, q: &RayQuery);
+    fn restart(&mut self, bvh: &Bvh<Self::Node>, q: &RayQuery);
     /// What is visited next.
     fn current(&self) -> u32;
     /// True once there is nothing left to do.
-    fn is_done(&self) -> bool;
-    /// Visits the current node or leaf.
-    fn step<const KZ: usize>(&mut self, bvh: &Bvh4, q: &RayQuery);
+    #[inline(always)]
+    fn is_done(&self) -> bool {
+        self.current() == EMPTY
+    }
+    /// Visits the current node or leaf, with `kernels`.
+    fn step<const KZ: usize>(&mut self, kernels: Kernels, bvh: &Bvh<Self::Node>, q: &RayQuery);
     /// The answer so far.
     fn answer(&self) -> Self::Answer;
 }
@@ -278,6 +325,7 @@ pub struct Closest {
 }
 
 impl Walk for Closest {
+    type Node = Node4;
     type Answer = Hit;
 
     /// A traversal that has not started.
@@ -305,16 +353,10 @@ impl Walk for Closest {
         self.current
     }
 
-    /// True once the traversal has nothing left to visit.
-    #[inline(always)]
-    fn is_done(&self) -> bool {
-        self.current == EMPTY
-    }
-
     /// Visits the current node (choosing the next one) or tests the current leaf (then takes
     /// the nearest pending subtree that may still hold a hit as near as the best one).
     #[inline(always)]
-    fn step<const KZ: usize>(&mut self, bvh: &Bvh4, q: &RayQuery) {
+    fn step<const KZ: usize>(&mut self, kernels: Kernels, bvh: &Bvh4, q: &RayQuery) {
         match decode(self.current) {
             Child::Node(i) => {
                 let node = &bvh.nodes[i];
@@ -338,7 +380,7 @@ impl Walk for Closest {
                 }
             }
             leaf => {
-                closest_in_leaf::<KZ>(bvh, &q.leaf, leaf, &mut self.best);
+                closest_in_leaf::<Node4, KZ>(kernels, bvh, &q.leaf, leaf, &mut self.best);
                 self.far = self.best.t.min(q.leaf.t_max);
             }
         }
@@ -390,19 +432,18 @@ pub const NO_HIT: Hit = Hit {
     bary: [0.0; 3],
 };
 
-/// The closest hit in the BVH (ties to the lower primitive id); prim `u32::MAX` if none.
-#[inline(always)]
-pub fn closest<const KZ: usize>(bvh: &Bvh4, q: &RayQuery) -> Hit {
-    walk::<Closest, KZ>(&mut Closest::new(), bvh, q)
-}
-
 /// One ray's walk from the root to its answer with `state` (which a caller may reuse from ray to
 /// ray, as its set-up is the costly part of a short walk).
 #[inline(always)]
-pub fn walk<W: Walk, const KZ: usize>(state: &mut W, bvh: &Bvh4, q: &RayQuery) -> W::Answer {
+pub fn walk<W: Walk, const KZ: usize>(
+    state: &mut W,
+    kernels: Kernels,
+    bvh: &Bvh<W::Node>,
+    q: &RayQuery,
+) -> W::Answer {
     state.restart(bvh, q);
     while !state.is_done() {
-        state.step::<KZ>(bvh, q);
+        state.step::<KZ>(kernels, bvh, q);
     }
     state.answer()
 }
@@ -416,6 +457,7 @@ pub struct Any {
 }
 
 impl Walk for Any {
+    type Node = Node4;
     type Answer = bool;
 
     /// A traversal that has not started.
@@ -441,15 +483,9 @@ impl Walk for Any {
         self.current
     }
 
-    /// True once something is hit or nothing is left to visit.
-    #[inline(always)]
-    fn is_done(&self) -> bool {
-        self.current == EMPTY
-    }
-
     /// Visits the current node or tests the current leaf.
     #[inline(always)]
-    fn step<const KZ: usize>(&mut self, bvh: &Bvh4, q: &RayQuery) {
+    fn step<const KZ: usize>(&mut self, kernels: Kernels, bvh: &Bvh4, q: &RayQuery) {
         match decode(self.current) {
             Child::Node(i) => {
                 let node = &bvh.nodes[i];
@@ -466,7 +502,7 @@ impl Walk for Any {
                 }
             }
             leaf => {
-                if any_in_leaf::<KZ>(bvh, &q.leaf, leaf) {
+                if any_in_leaf::<Node4, KZ>(kernels, bvh, &q.leaf, leaf) {
                     self.hit = true;
                     self.current = EMPTY;
                     return;
@@ -482,42 +518,43 @@ impl Walk for Any {
     }
 }
 
-/// True when anything in the BVH lies on the ray in (t_min, t_max).
-#[inline(always)]
-pub fn any<const KZ: usize>(bvh: &Bvh4, q: &RayQuery) -> bool {
-    walk::<Any, KZ>(&mut Any::new(), bvh, q)
+/// One ray's walk `W` (closest or any hit, of either width) on its dominant axis, as work for
+/// `Kernels::run`, run with `kernels` (the kernels it is run with).
+pub struct OneRay<'a, W: Walk> {
+    kernels: Kernels,
+    bvh: &'a Bvh<W::Node>,
+    query: &'a RayQuery,
+    walk: PhantomData<W>,
 }
 
-/// One ray's closest-hit walk ([`closest`] on its dominant axis), as work for `Kernels::run`.
-pub struct ClosestWalk<'a>(pub &'a Bvh4, pub &'a RayQuery);
-
-impl Kernel for ClosestWalk<'_> {
-    type Output = Hit;
-
-    #[inline(always)]
-    fn run(self) -> Hit {
-        let ClosestWalk(bvh, query) = self;
-        match query.kz {
-            0 => closest::<0>(bvh, query),
-            1 => closest::<1>(bvh, query),
-            _ => closest::<2>(bvh, query),
+impl<'a, W: Walk> OneRay<'a, W> {
+    /// The walk of `query` in `bvh`, run with `kernels`.
+    pub fn new(kernels: Kernels, bvh: &'a Bvh<W::Node>, query: &'a RayQuery) -> Self {
+        OneRay {
+            kernels,
+            bvh,
+            query,
+            walk: PhantomData,
         }
     }
 }
 
-/// One ray's any-hit walk ([`any`] on its dominant axis), as work for `Kernels::run`.
-pub struct AnyWalk<'a>(pub &'a Bvh4, pub &'a RayQuery);
-
-impl Kernel for AnyWalk<'_> {
-    type Output = bool;
+impl<W: Walk> Kernel for OneRay<'_, W> {
+    type Output = W::Answer;
 
     #[inline(always)]
-    fn run(self) -> bool {
-        let AnyWalk(bvh, query) = self;
+    fn run(self) -> W::Answer {
+        let OneRay {
+            kernels,
+            bvh,
+            query,
+            ..
+        } = self;
+        let state = &mut W::new();
         match query.kz {
-            0 => any::<0>(bvh, query),
-            1 => any::<1>(bvh, query),
-            _ => any::<2>(bvh, query),
+            0 => walk::<W, 0>(state, kernels, bvh, query),
+            1 => walk::<W, 1>(state, kernels, bvh, query),
+            _ => walk::<W, 2>(state, kernels, bvh, query),
         }
     }
 }

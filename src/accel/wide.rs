@@ -1,10 +1,11 @@
-//! The four-wide BVH that raio traverses, collapsed from the binary PLOC tree (in obvhs's `Bvh2`
-//! layout): every node holds its four children's boxes as exact f32 planes in SoA (one SIMD lane
-//! per child), and a leaf is one block of up to four primitives of one kind.
+//! The wide BVHs that raio traverses, collapsed from the binary PLOC tree (in obvhs's `Bvh2`
+//! layout) by one rule whatever the width: every node holds its children's boxes as exact f32
+//! planes in SoA (one SIMD lane per child; the node types are [`WideNode`]s, four-wide in
+//! `node`, eight-wide in `node8`), and a leaf is one block of up to four primitives of one kind.
 
 use std::sync::{Mutex, PoisonError};
 
-use glam::{Vec3, Vec4};
+use glam::Vec3;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use rayon::prelude::*;
@@ -28,16 +29,16 @@ pub const LEAF_SIZE: usize = 4;
 /// What a child reference points at.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Child {
-    /// An inner node: `Bvh4::nodes[i]`.
+    /// An inner node: `Bvh::nodes[i]`.
     Node(usize),
-    /// A leaf: `Bvh4::triangles[i]`, whose first `count` lanes are used.
+    /// A leaf: `Bvh::triangles[i]`, whose first `count` lanes are used.
     Triangles {
         /// Block index.
         block: usize,
         /// Triangles in the block.
         count: usize,
     },
-    /// A leaf: `Bvh4::analytic[first..first + count]`.
+    /// A leaf: `Bvh::analytic[first..first + count]`.
     Analytic {
         /// First record.
         first: usize,
@@ -73,38 +74,35 @@ fn encode_leaf(index: usize, count: usize, analytic: bool) -> u32 {
     LEAF | kind | ((count as u32 - 1) << COUNT_SHIFT) | index as u32
 }
 
-/// An inner node: the boxes of its four children, lane k for child k.
-#[derive(Clone, Copy, Debug)]
-#[repr(C, align(64))]
-pub struct Node4 {
-    /// `bounds[axis][0]` holds the children's minima along `axis`, `bounds[axis][1]` their maxima.
-    pub bounds: [[Vec4; 2]; 3],
-    /// Child references (`EMPTY` for unused lanes).
-    pub children: [u32; 4],
+/// An inner node of a wide BVH: the boxes and references of up to `WIDTH` children.
+pub trait WideNode: Copy + Send + Sync {
+    /// Children per node (at most [`MAX_WIDTH`]).
+    const WIDTH: usize;
+    /// A node whose slots are all empty.
+    const EMPTY: Self;
+    /// Puts `child` with box `aabb` in slot `lane`.
+    fn set_child(&mut self, lane: usize, aabb: &Aabb, child: u32);
+    /// The child references (`EMPTY` for unused slots).
+    fn children(&self) -> &[u32];
+    /// The child references, to change.
+    fn children_mut(&mut self) -> &mut [u32];
+    /// Reads a word from each cache line of the node (the portable kernels' prefetch); the
+    /// result means nothing.
+    fn touch(&self) -> u32;
+    /// Prefetches every cache line of the node.
+    fn prefetch(&self, kernels: Kernels);
 }
 
-impl Node4 {
-    const EMPTY: Node4 = Node4 {
-        bounds: [[Vec4::INFINITY, Vec4::NEG_INFINITY]; 3],
-        children: [EMPTY; 4],
-    };
-
-    pub(super) fn set_child(&mut self, lane: usize, aabb: &Aabb, child: u32) {
-        for axis in 0..3 {
-            self.bounds[axis][0][lane] = aabb.min[axis];
-            self.bounds[axis][1][lane] = aabb.max[axis];
-        }
-        self.children[lane] = child;
-    }
-}
+/// The widest node the collapse builds.
+pub const MAX_WIDTH: usize = 8;
 
 /// The collapsed tree and the primitives it indexes.
 #[derive(Debug)]
-pub struct Bvh4 {
+pub struct Bvh<N> {
     /// The root: `EMPTY` for a scene with no primitive, else a node or a leaf.
     pub root: u32,
     /// Inner nodes.
-    pub nodes: Vec<Node4>,
+    pub nodes: Vec<N>,
     /// Triangle leaves.
     pub triangles: Vec<Tri4>,
     /// Analytic leaves (contiguous runs).
@@ -117,13 +115,13 @@ pub struct Bvh4 {
     pub instances: Vec<InstanceRecord>,
     /// The BVHs of the prototypes the instances draw, in object space, by `Scene::prototypes`
     /// index (empty below the top level: instances do not nest).
-    pub prototypes: Vec<Bvh4>,
+    pub prototypes: Vec<Bvh<N>>,
 }
 
-impl Default for Bvh4 {
+impl<N> Default for Bvh<N> {
     /// The tree of a scene with no primitive.
-    fn default() -> Bvh4 {
-        Bvh4 {
+    fn default() -> Bvh<N> {
+        Bvh {
             root: EMPTY,
             nodes: Vec::new(),
             triangles: Vec::new(),
@@ -136,7 +134,7 @@ impl Default for Bvh4 {
     }
 }
 
-impl Bvh4 {
+impl<N: WideNode> Bvh<N> {
     /// The any-hit filter: true when a candidate hit of `prim` (barycentrics from `bary`) falls
     /// on a cut-out texel of a MASK material, so the ray goes on. Only flagged triangles pay
     /// for more than a test of `None`.
@@ -148,10 +146,10 @@ impl Bvh4 {
     }
 
     /// An empty tree with room for about `prims` primitives.
-    fn with_capacity(prims: usize) -> Bvh4 {
-        Bvh4 {
+    fn with_capacity(prims: usize) -> Bvh<N> {
+        Bvh {
             root: EMPTY,
-            nodes: Vec::with_capacity(prims / 4 + 16),
+            nodes: Vec::with_capacity(prims / N::WIDTH + 16),
             triangles: Vec::with_capacity(prims / 2 + 16),
             analytic: Vec::new(),
             curved: Vec::new(),
@@ -236,7 +234,7 @@ fn append_parts<T: Copy + Send + Sync>(
     );
 }
 
-/// Binary subtrees at this four-wide depth are collapsed in parallel.
+/// Binary subtrees at this wide depth are collapsed in parallel.
 const PARALLEL_DEPTH: usize = 3;
 
 /// A binary child of a node being built: its index, and its primitives if it is a leaf block.
@@ -246,14 +244,14 @@ struct Kid {
     leaf: Option<LeafPrims>,
 }
 
-impl Bvh4 {
+impl<N: WideNode> Bvh<N> {
     /// Collapses a binary BVH over `prims` (whose leaves hold one primitive each, as PLOC
-    /// builds them) into a four-wide one. Each node takes the four largest-area subtrees below
-    /// it; a subtree of at most four primitives of one kind becomes a leaf block. Below the top
+    /// builds them) into a `N::WIDTH`-wide one. Each node takes the `N::WIDTH` largest-area
+    /// subtrees below it; a subtree of at most four primitives of one kind becomes a leaf block. Below the top
     /// levels the subtrees are collapsed in parallel on the current rayon pool; the result does
     /// not depend on the thread count.
-    pub fn collapse(bvh2: &Bvh2, shapes: &Primitives) -> Bvh4 {
-        let mut out = Bvh4::with_capacity(shapes.len());
+    pub fn collapse(bvh2: &Bvh2, shapes: &Primitives) -> Bvh<N> {
+        let mut out = Bvh::with_capacity(shapes.len());
         out.curved = shapes.curved();
         out.instances = shapes.instances();
         if bvh2.nodes.is_empty() {
@@ -284,7 +282,7 @@ impl Bvh4 {
                 }
             })
         };
-        let parts: Vec<Mutex<Option<Bvh4>>> = jobs.iter().map(|_| Mutex::new(None)).collect();
+        let parts: Vec<Mutex<Option<Bvh<N>>>> = jobs.iter().map(|_| Mutex::new(None)).collect();
         let helpers = rayon::current_num_threads() - 1;
         rayon::scope(|scope| {
             for _ in 0..helpers {
@@ -293,7 +291,7 @@ impl Bvh4 {
                         // Room for a subtree four times its fair share, in untouched (so
                         // unpaged) memory: growing a vector copies it and faults its pages in
                         // twice.
-                        let mut part = Bvh4::with_capacity(4 * shapes.len() / jobs.len());
+                        let mut part = Bvh::<N>::with_capacity(4 * shapes.len() / jobs.len());
                         part.root =
                             part.subtree(bvh2, shapes, jobs[j].0, usize::MAX, &mut Vec::new());
                         *parts[j].lock().unwrap_or_else(PoisonError::into_inner) = Some(part);
@@ -302,12 +300,12 @@ impl Bvh4 {
             }
             while let Some(j) = take(false) {
                 let (index, (node, lane)) = jobs[j];
-                out.nodes[node].children[lane] =
+                out.nodes[node].children_mut()[lane] =
                     out.subtree(bvh2, shapes, index, usize::MAX, &mut Vec::new());
             }
         });
         let front = ends.into_inner().unwrap_or_else(PoisonError::into_inner).0;
-        let parts: Vec<Bvh4> = parts[front..]
+        let parts: Vec<Bvh<N>> = parts[front..]
             .iter()
             .map(|p| {
                 p.lock()
@@ -318,7 +316,7 @@ impl Bvh4 {
             .collect();
         let roots = out.append_all(&parts);
         for (root, &(_, (node, lane))) in roots.into_iter().zip(&jobs[front..]) {
-            out.nodes[node].children[lane] = root;
+            out.nodes[node].children_mut()[lane] = root;
         }
         out
     }
@@ -335,7 +333,7 @@ impl Bvh4 {
         jobs: &mut Vec<(usize, (usize, usize))>,
     ) -> u32 {
         let top = self.nodes.len();
-        self.nodes.push(Node4::EMPTY);
+        self.nodes.push(N::EMPTY);
         let mut work = vec![(root, top, 0usize)];
         while let Some((b2, slot, level)) = work.pop() {
             let kid = |index: usize| Kid {
@@ -347,9 +345,10 @@ impl Bvh4 {
                 index: 0,
                 leaf: None,
             };
-            let mut kids = [kid(first), kid(first + 1), unused, unused];
+            let mut kids = [unused; MAX_WIDTH];
+            (kids[0], kids[1]) = (kid(first), kid(first + 1));
             let mut len = 2;
-            while len < 4 {
+            while len < N::WIDTH {
                 // Open the largest child that is not a leaf block.
                 let widest = (0..len)
                     .filter(|&k| kids[k].leaf.is_none())
@@ -363,7 +362,7 @@ impl Bvh4 {
                 kids[len] = kid(first + 1);
                 len += 1;
             }
-            let mut node = Node4::EMPTY;
+            let mut node = N::EMPTY;
             for (lane, kid) in kids[..len].iter().enumerate() {
                 let child = match kid.leaf {
                     Some(prims) => self.leaf(shapes, prims),
@@ -376,7 +375,7 @@ impl Bvh4 {
                             !bvh2.nodes[kid.index].is_leaf(),
                             "binary leaves hold one primitive each"
                         );
-                        self.nodes.push(Node4::EMPTY);
+                        self.nodes.push(N::EMPTY);
                         work.push((kid.index, self.nodes.len() - 1, level + 1));
                         (self.nodes.len() - 1) as u32
                     }
@@ -390,7 +389,7 @@ impl Bvh4 {
 
     /// Appends the nodes and leaves of every part, relocated, and returns the parts' roots as
     /// references here. The copies are made in parallel, straight into the arrays' spare room.
-    fn append_all(&mut self, parts: &[Bvh4]) -> Vec<u32> {
+    fn append_all(&mut self, parts: &[Bvh<N>]) -> Vec<u32> {
         let mut starts = Vec::with_capacity(parts.len());
         let mut end = (self.nodes.len(), self.triangles.len(), self.analytic.len());
         for part in parts {
@@ -400,12 +399,13 @@ impl Bvh4 {
             end.2 += part.analytic.len();
         }
         let node_starts: Vec<usize> = starts.iter().map(|s| s.0).collect();
-        let node_parts: Vec<&[Node4]> = parts.iter().map(|p| p.nodes.as_slice()).collect();
+        let node_parts: Vec<&[N]> = parts.iter().map(|p| p.nodes.as_slice()).collect();
         append_parts(&mut self.nodes, &node_parts, &node_starts, |p, node| {
-            Node4 {
-                bounds: node.bounds,
-                children: node.children.map(relocation(starts[p])),
+            let mut node = *node;
+            for child in node.children_mut() {
+                *child = relocation(starts[p])(*child);
             }
+            node
         });
         let tri_starts: Vec<usize> = starts.iter().map(|s| s.1).collect();
         let tri_parts: Vec<&[Tri4]> = parts.iter().map(|p| p.triangles.as_slice()).collect();
@@ -418,61 +418,6 @@ impl Bvh4 {
             .zip(&starts)
             .map(|(part, &start)| relocation(start)(part.root))
             .collect()
-    }
-
-    /// Reads a word from each cache line of what `child` points at, so that the fetch starts now
-    /// (the portable kernels' prefetch); the result means nothing and is to be folded into a sink.
-    #[inline(always)]
-    fn touch(&self, child: u32) -> u32 {
-        if child == EMPTY {
-            return 0;
-        }
-        match decode(child) {
-            Child::Node(i) => {
-                let n = &self.nodes[i];
-                n.bounds[0][0].x.to_bits() ^ n.children[0]
-            }
-            Child::Triangles { block, .. } => {
-                let t = &self.triangles[block];
-                t.v[0][0].x.to_bits() ^ t.v[1][1].x.to_bits() ^ t.v[2][2].x.to_bits() ^ t.ids[0]
-            }
-            Child::Analytic { .. } => 0,
-        }
-    }
-
-    /// Prefetches every cache line of what `child` points at (nothing with the portable kernels).
-    #[inline(always)]
-    pub fn prefetch(&self, kernels: Kernels, child: u32) {
-        if child == EMPTY || kernels == Kernels::Portable {
-            return;
-        }
-        match decode(child) {
-            Child::Node(i) => {
-                let n = &self.nodes[i];
-                kernels.prefetch(&n.bounds[0][0]);
-                kernels.prefetch(&n.children);
-            }
-            Child::Triangles { block, .. } => {
-                let t = &self.triangles[block];
-                kernels.prefetch(&t.v[0][0]);
-                kernels.prefetch(&t.v[1][1]);
-                kernels.prefetch(&t.v[2][2]);
-                kernels.prefetch(&t.ids);
-            }
-            Child::Analytic { .. } => {}
-        }
-    }
-
-    /// Starts the fetch of what `child` points at, so that it is in cache when the walk gets
-    /// there: a prefetch, or with the portable kernels a read of each cache line whose result
-    /// (which means nothing) is to be folded into a sink.
-    #[inline(always)]
-    pub fn fetch(&self, kernels: Kernels, child: u32) -> u32 {
-        if kernels == Kernels::Portable {
-            return self.touch(child);
-        }
-        self.prefetch(kernels, child);
-        0
     }
 
     /// Makes a leaf block of `prims` (sorted by id).
@@ -506,22 +451,19 @@ impl Bvh4 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::accel::node::{Bvh4, Node4};
+    use crate::accel::node8::{Bvh8, Node8};
     use crate::accel::ploc::{self, PlocParams, SortKeys};
     use crate::sampler::PixelRng;
     use crate::scene::{Mesh, Sphere};
     use glam::Vec3;
 
-    /// The tree as numbers, to compare layouts exactly.
-    fn words(bvh: &Bvh4) -> Vec<u32> {
+    /// The tree as numbers, to compare layouts exactly; `planes` gives a node's boxes' bits.
+    fn words<N: WideNode>(bvh: &Bvh<N>, planes: impl Fn(&N) -> Vec<u32>) -> Vec<u32> {
         let mut w = vec![bvh.root];
         for n in &bvh.nodes {
-            w.extend(
-                n.bounds
-                    .iter()
-                    .flatten()
-                    .flat_map(|v| v.to_array().map(f32::to_bits)),
-            );
-            w.extend(n.children);
+            w.extend(planes(n));
+            w.extend(n.children());
         }
         for t in &bvh.triangles {
             w.extend(
@@ -533,6 +475,44 @@ mod tests {
         }
         w.extend(bvh.analytic.iter().map(|a| a.id));
         w
+    }
+
+    fn words4(bvh: &Bvh4) -> Vec<u32> {
+        words(bvh, |n: &Node4| {
+            let planes = n.bounds.iter().flatten();
+            planes
+                .flat_map(|v| v.to_array().map(f32::to_bits))
+                .collect()
+        })
+    }
+
+    fn words8(bvh: &Bvh8) -> Vec<u32> {
+        words(bvh, |n: &Node8| {
+            n.planes.iter().flatten().map(|p| p.to_bits()).collect()
+        })
+    }
+
+    /// The primitive ids of every leaf, each leaf's sorted, the leaves sorted.
+    fn leaves<N: WideNode>(bvh: &Bvh<N>) -> Vec<Vec<u32>> {
+        let mut out = Vec::new();
+        for child in bvh.nodes.iter().flat_map(|n| n.children().iter()) {
+            match (*child != EMPTY).then(|| decode(*child)) {
+                Some(Child::Triangles { block, count }) => {
+                    out.push(bvh.triangles[block].ids[..count].to_vec());
+                }
+                Some(Child::Analytic { first, count }) => {
+                    out.push(
+                        bvh.analytic[first..first + count]
+                            .iter()
+                            .map(|a| a.id)
+                            .collect(),
+                    );
+                }
+                _ => {}
+            }
+        }
+        out.sort();
+        out
     }
 
     #[test]
@@ -567,10 +547,31 @@ mod tests {
                 .num_threads(threads)
                 .build()
                 .unwrap();
-            pool.install(|| words(&Bvh4::collapse(&bvh2, &prims)))
+            pool.install(|| {
+                let (four, eight) = (Bvh4::collapse(&bvh2, &prims), Bvh8::collapse(&bvh2, &prims));
+                let nodes = (four.nodes.len(), eight.nodes.len());
+                (
+                    words4(&four),
+                    words8(&eight),
+                    leaves(&four),
+                    leaves(&eight),
+                    nodes,
+                )
+            })
         };
         let one = on(1);
-        assert!(one.len() > 100_000);
+        assert!(one.0.len() > 100_000 && one.1.len() > 100_000);
+        // Both widths open the binary tree down to the same leaf blocks: the 20,500 primitives,
+        // each in one leaf.
+        assert_eq!(one.2, one.3, "the same leaves at both widths");
+        assert_eq!(one.2.iter().map(Vec::len).sum::<usize>(), 20_500);
+        // Eight-wide nodes: under 70 % as many as four-wide ones (not half: a node stops
+        // opening children once all are leaf blocks).
+        let (four, eight) = one.4;
+        assert!(
+            10 * eight < 7 * four,
+            "{eight} eight-wide nodes against {four} four-wide"
+        );
         // Where the front and the back jobs meet depends on timing: a few runs each.
         for threads in [2, 3, 2, 3, 2, 4] {
             assert_eq!(one, on(threads), "{threads} threads");

@@ -239,6 +239,10 @@ pub struct JobArgs {
     /// Pose the scene's glTF animations at this time, seconds (default: the rest pose).
     #[arg(long, value_name = "SECONDS", value_parser = parse_time)]
     pub time: Option<f32>,
+    /// Play only this glTF animation (its name, or its index in the file) at --time or
+    /// --frames; by default all of the file's animations play together, as they are stored.
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub animation: Option<String>,
     /// Sample pattern: stratified (seeded), center-grid (the centre plus a k×k grid, spp = 1 + k²,
     /// POV-Ray's 5-ray pattern at spp 5) or sobol (Owen-scrambled Sobol' nets). Default: the
     /// scene's, else sobol for the path integrator with its Sobol' sampler, else stratified.
@@ -327,6 +331,7 @@ impl JobArgs {
             progress: !self.quiet,
             shard: None,
             time: self.time,
+            animation: self.animation.clone(),
             light_samples: self.light_samples,
             aperture: self.aperture,
             focus_distance: self.focus_distance,
@@ -388,7 +393,11 @@ impl Frames {
         };
         let file = match &mut self.file {
             Some(file) => file,
-            None => self.file.insert(Posed::open(path)?),
+            None => {
+                let mut opened = Posed::open(path)?;
+                opened.choose_animation(spec.animation.as_deref())?;
+                self.file.insert(opened)
+            }
         };
         let scene = file.scene_at(spec.time, self.previous.take())?;
         Ok(Job::prepare_scene(

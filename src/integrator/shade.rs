@@ -13,7 +13,7 @@ use glam::Vec3;
 use crate::geometry::ray::Ray;
 use crate::integrator::surface::SurfacePoint;
 use crate::light::{Attenuation, Light, LightKind};
-use crate::material::brdf;
+use crate::material::brdf::layered::{self, Normals};
 use crate::material::textures::{self, MapCoordinates};
 use crate::material::{Dielectric, Material, MetallicRoughness, Model, Shading};
 use crate::sampler::PixelRng;
@@ -282,10 +282,11 @@ fn environment_light(
     seen
 }
 
-/// The local intensity at `sp` of a glTF material `m`: its emission, the ambient term as an
-/// unoccluded uniform radiance (the diffuse albedo plus the mirror's Fresnel weight), every
-/// light through the spec's BRDF, and the environment on the diffuse lobe; the occlusion map
-/// darkens the ambient term and the environment, never a light.
+/// The local intensity at `sp` of a glTF material `m`: its emission (under its clear coat),
+/// the ambient term as an unoccluded uniform radiance (the diffuse albedo plus the mirror's
+/// Fresnel weight, under the layers), every light through the spec's BRDF and its layers, and
+/// the environment on the diffuse and sheen lobes; the occlusion map darkens the ambient term
+/// and the environment, never a light.
 fn shade_metallic_roughness(
     scene: &Scene,
     sp: &SurfacePoint,
@@ -308,13 +309,19 @@ fn shade_metallic_roughness(
     let occlusion = textures::occlusion(&scene.textures, m, map_coordinates(sp));
     let settings = &scene.settings;
     let n = sp.shading_normal;
+    let normals = Normals {
+        base: n,
+        coat: sp.coat_normal,
+    };
     let to_viewer = viewer.position - sp.p;
     let viewer_distance = to_viewer.length();
     let v = to_viewer / viewer_distance.max(f32::MIN_POSITIVE);
     let r = viewer.path_length + viewer_distance;
-    let n_dot_v = n.dot(v).max(0.0);
+    if m.layers.clearcoat > 0.0 {
+        color *= layered::emission_scale(&m.layers, sp.coat_normal, v);
+    }
     if settings.ambient != Vec3::ZERO {
-        let albedo = brdf::diffuse_albedo(m, base, n_dot_v) + brdf::mirror_weight(m, base, n_dot_v);
+        let albedo = layered::ambient_albedo(m, base, normals, v);
         color += settings.ambient * albedo * occlusion;
     }
     for_each_emitter(scene, sp, rng, |emitter| {
@@ -328,12 +335,12 @@ fn shade_metallic_roughness(
             * PI
             * emitter.light.cone_factor(-l)
             * settings.attenuation.factor(r, light_distance);
-        let contribution = brdf::evaluate(m, base, n, v, l) * intensity * n_dot_l;
+        let contribution = layered::evaluate(m, base, normals, v, l) * intensity * n_dot_l;
         if let Some(c) = unshadowed(scene, emitter, contribution, sp, true, &mut light_through) {
             color += c;
         }
     });
-    let diffuse = brdf::diffuse_albedo(m, base, n_dot_v);
+    let diffuse = layered::environment_albedo(m, base, normals, v);
     if diffuse.max_element() > 0.0 {
         color +=
             diffuse * occlusion * environment_light(scene, sp, n, true, rng, &mut light_through);

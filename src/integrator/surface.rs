@@ -6,8 +6,8 @@ use glam::{Mat3, Vec2, Vec3, Vec4};
 use crate::geometry::ray::Ray;
 use crate::geometry::robust::{gamma, transform_point_with_error};
 use crate::integrator::visibility::Visibility;
-use crate::material::MAP_KINDS;
 use crate::material::textures::{MapCoordinates, tangent_space_normal};
+use crate::material::{MAP_KINDS, Map};
 use crate::scene::{Hit, PrimRef};
 use crate::scene::{Instance, Mesh, Scene};
 use crate::texture::differential::SurfaceFootprint;
@@ -34,6 +34,9 @@ pub struct SurfacePoint {
     pub geometric_normal: Vec3,
     /// Unit shading normal (interpolated for smooth meshes), on the same side as the geometric one.
     pub shading_normal: Vec3,
+    /// The clear coat's unit normal (KHR_materials_clearcoat): its own normal map's where it has
+    /// one, else the shading normal before the base's normal map.
+    pub coat_normal: Vec3,
     /// Texture coordinates, when the material is textured.
     pub uv: Option<Vec2>,
     /// The emissive texture's coordinates, when a glTF material has one.
@@ -197,23 +200,28 @@ fn triangle_point(
         uvs: &map_uvs,
         changes: None,
     };
-    let local = material.and_then(|m| tangent_space_normal(&scene.textures, m, at));
-    let shading_normal = match (local, tangents) {
-        (Some(local), Some(corners)) => mapped_normal(
-            corners,
-            b,
-            shading_normal,
-            local,
-            geometric_normal,
-            -ray_dir.normalize_or(Vec3::Z),
-        ),
-        _ => shading_normal,
+    let map_normal = |normal_map: Option<(Map, f32)>| {
+        let local = tangent_space_normal(&scene.textures, normal_map, at);
+        match (local, tangents) {
+            (Some(local), Some(corners)) => mapped_normal(
+                corners,
+                b,
+                shading_normal,
+                local,
+                geometric_normal,
+                -ray_dir.normalize_or(Vec3::Z),
+            ),
+            _ => shading_normal,
+        }
     };
+    let coat_normal = map_normal(material.and_then(|m| m.maps.clearcoat_normal));
+    let shading_normal = map_normal(material.and_then(|m| m.maps.normal));
     SurfacePoint {
         p,
         p_error,
         geometric_normal,
         shading_normal,
+        coat_normal,
         uv: mesh
             .texcoords
             .as_ref()
@@ -275,6 +283,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 p_error,
                 geometric_normal: normal,
                 shading_normal: normal,
+                coat_normal: normal,
                 uv,
                 emissive_uv: uv,
                 map_uvs: [None; MAP_KINDS],
@@ -300,6 +309,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 p_error,
                 geometric_normal: normal,
                 shading_normal: normal,
+                coat_normal: normal,
                 uv: textured(scene, c.material).then(|| point.uv.as_vec2()),
                 emissive_uv: textured(scene, c.material).then(|| point.uv.as_vec2()),
                 map_uvs: [None; MAP_KINDS],
@@ -326,6 +336,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 p_error,
                 geometric_normal: plane.normal,
                 shading_normal: plane.normal,
+                coat_normal: plane.normal,
                 uv,
                 emissive_uv: uv,
                 map_uvs: [None; MAP_KINDS],
@@ -343,6 +354,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
         sp.front_face = false;
         sp.geometric_normal = -sp.geometric_normal;
         sp.shading_normal = -sp.shading_normal;
+        sp.coat_normal = -sp.coat_normal;
         if let Some(face) = &mut sp.face {
             face.normals = face.normals.map(|n| -n);
         }
@@ -350,6 +362,9 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
     if sp.shading_normal.dot(sp.geometric_normal) < 0.0 {
         // An interpolated normal on the wrong side would light the back: use the face's.
         sp.shading_normal = sp.geometric_normal;
+    }
+    if sp.coat_normal.dot(sp.geometric_normal) < 0.0 {
+        sp.coat_normal = sp.geometric_normal;
     }
     sp
 }

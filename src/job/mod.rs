@@ -45,6 +45,8 @@ pub struct JobSpec {
     pub scene: Option<PathBuf>,
     /// Sample the scene's animations at this time, seconds (`None`: the rest pose).
     pub time: Option<f32>,
+    /// The one glTF animation that plays, by name or index (`None`: all of them together).
+    pub animation: Option<String>,
     /// Samples per pixel.
     pub spp: Option<u32>,
     /// Worker threads (0: one per core).
@@ -126,7 +128,10 @@ impl Job {
     /// and options. Errors name the file or the option at fault.
     pub fn prepare(spec: &JobSpec, warn: &mut dyn FnMut(&str)) -> Result<Job> {
         let (scene, source) = match &spec.scene {
-            Some(path) => (Scene::load_at(path, spec.time)?, path.clone()),
+            Some(path) => (
+                Scene::load_animated(path, spec.time, spec.animation.as_deref())?,
+                path.clone(),
+            ),
             None => (
                 builtin::default_scene(),
                 PathBuf::from("built-in default scene"),

@@ -83,7 +83,7 @@ pub enum Model {
 }
 
 /// glTF's metallic-roughness material with the KHR_materials_specular, _ior, _emissive_strength
-/// and _unlit parameters.
+/// and _unlit parameters, and the layers of KHR_materials_clearcoat and _sheen over it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MetallicRoughness {
     /// baseColorFactor (linear RGB), multiplied at a point by the texture and vertex colour.
@@ -118,6 +118,31 @@ pub struct MetallicRoughness {
     pub double_sided: bool,
     /// The textures read at every hit besides the base-colour and emissive ones.
     pub maps: Maps,
+    /// The clearcoat and sheen layered over the base (both off without their extensions).
+    pub layers: Layers,
+}
+
+/// The layers glTF's extensions put over the metallic-roughness base
+/// ([`crate::material::brdf::layered`]): a layer whose factor (times its texture at a point)
+/// is zero is off.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Layers {
+    /// KHR_materials_clearcoat's clearcoatFactor (times its texture's red channel at a point).
+    pub clearcoat: f32,
+    /// clearcoatRoughnessFactor (times its texture's green channel): the coat's perceptual
+    /// roughness, GGX α = r².
+    pub clearcoat_roughness: f32,
+    /// KHR_materials_sheen's sheenColorFactor (times its sRGB texture's colour).
+    pub sheen_color: Vec3,
+    /// sheenRoughnessFactor (times its texture's alpha): the Charlie lobe's r, α_g = r².
+    pub sheen_roughness: f32,
+}
+
+impl Layers {
+    /// Whether no layer is on: the material is Appendix B's alone.
+    pub fn is_empty(&self) -> bool {
+        self.clearcoat <= 0.0 && self.sheen_color.max_element() <= 0.0
+    }
 }
 
 /// glTF's alphaMode: how a surface's alpha (factor × texture × vertex alpha) is read.
@@ -147,10 +172,10 @@ pub struct Map {
 
 /// How many kinds of per-hit map a material has (the fields of [`Maps`]): the most texture
 /// coordinate arrays they can need.
-pub const MAP_KINDS: usize = 6;
+pub const MAP_KINDS: usize = 11;
 
 /// A material's per-hit textures (normal, occlusion, metallic-roughness, specular,
-/// transmission); `None` where it has none.
+/// transmission, clearcoat and sheen); `None` where it has none.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Maps {
     /// normalTexture with its scale: the tangent-space normal (2·rgb − 1)·(scale, scale, 1).
@@ -165,6 +190,16 @@ pub struct Maps {
     pub specular_color: Option<Map>,
     /// KHR_materials_transmission's transmissionTexture: its red channel scales the share.
     pub transmission: Option<Map>,
+    /// KHR_materials_clearcoat's clearcoatTexture: its red channel scales the factor.
+    pub clearcoat: Option<Map>,
+    /// clearcoatRoughnessTexture: its green channel scales the coat's roughness.
+    pub clearcoat_roughness: Option<Map>,
+    /// clearcoatNormalTexture with its scale: the coat's own tangent-space normal.
+    pub clearcoat_normal: Option<(Map, f32)>,
+    /// KHR_materials_sheen's sheenColorTexture (sRGB): its colour scales the sheen colour.
+    pub sheen_color: Option<Map>,
+    /// sheenRoughnessTexture: its alpha scales the sheen roughness.
+    pub sheen_roughness: Option<Map>,
 }
 
 impl Maps {
@@ -177,6 +212,11 @@ impl Maps {
             self.specular,
             self.specular_color,
             self.transmission,
+            self.clearcoat,
+            self.clearcoat_roughness,
+            self.clearcoat_normal.map(|(m, _)| m),
+            self.sheen_color,
+            self.sheen_roughness,
         ]
         .into_iter()
         .flatten()
@@ -209,6 +249,7 @@ impl Default for MetallicRoughness {
             alpha_mode: AlphaMode::Opaque,
             double_sided: false,
             maps: Maps::default(),
+            layers: Layers::default(),
         }
     }
 }
@@ -280,7 +321,11 @@ impl Material {
                 *t += offset;
             }
             let maps = &mut m.maps;
-            let scaled = [&mut maps.normal, &mut maps.occlusion];
+            let scaled = [
+                &mut maps.normal,
+                &mut maps.occlusion,
+                &mut maps.clearcoat_normal,
+            ];
             for (map, _) in scaled.into_iter().flatten() {
                 map.texture += offset;
             }
@@ -289,6 +334,10 @@ impl Material {
                 &mut maps.specular,
                 &mut maps.specular_color,
                 &mut maps.transmission,
+                &mut maps.clearcoat,
+                &mut maps.clearcoat_roughness,
+                &mut maps.sheen_color,
+                &mut maps.sheen_roughness,
             ];
             for map in plain.into_iter().flatten() {
                 map.texture += offset;
@@ -341,6 +390,11 @@ mod tests {
                     specular: Some(map(5)),
                     specular_color: Some(map(6)),
                     transmission: Some(map(7)),
+                    clearcoat: Some(map(8)),
+                    clearcoat_roughness: Some(map(9)),
+                    clearcoat_normal: Some((map(10), 1.0)),
+                    sheen_color: Some(map(11)),
+                    sheen_roughness: Some(map(12)),
                 },
                 ..MetallicRoughness::default()
             },
@@ -350,7 +404,8 @@ mod tests {
         let m = material.gltf().unwrap();
         assert_eq!(material.base_color_texture, Some(10));
         assert_eq!(m.emissive_texture, Some(11));
-        let moved: Vec<usize> = m.maps.all().map(|map| map.texture).collect();
-        assert_eq!(moved, (12..18).collect::<Vec<_>>());
+        let mut moved: Vec<usize> = m.maps.all().map(|map| map.texture).collect();
+        moved.sort();
+        assert_eq!(moved, (12..23).collect::<Vec<_>>());
     }
 }

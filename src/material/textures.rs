@@ -1,4 +1,4 @@
-//! Every per-hit lookup of a material's textures, one function per channel: base colour, emission, normal, occlusion, metallic-roughness, specular, specular colour and transmission.
+//! Every per-hit lookup of a material's textures, one function per channel: base colour, emission, normal, occlusion, metallic-roughness, specular, specular colour, transmission and the clearcoat and sheen layers'.
 //!
 //! All of them read a texel through [`texel`], the one place where a texture is sampled for
 //! shading: filtered over the pixel's footprint where the point carries one (the changes of its
@@ -7,7 +7,7 @@
 
 use glam::{Vec2, Vec3, Vec4};
 
-use crate::material::{MAP_KINDS, Map, Material, MetallicRoughness, Model};
+use crate::material::{Layers, MAP_KINDS, Map, Material, MetallicRoughness, Model};
 use crate::texture::Texture;
 
 /// How a point's texture coordinates change across its pixel: (du, dv) along x and along y.
@@ -84,14 +84,14 @@ pub fn emission(
     }
 }
 
-/// The normal map's tangent-space normal (2·rgb − 1)·(scale, scale, 1), not normalised;
-/// `None` without a normal map.
+/// A normal map's (the base's `normalTexture`, or the clear coat's) tangent-space normal
+/// (2·rgb − 1)·(scale, scale, 1), not normalised; `None` without the map.
 pub fn tangent_space_normal(
     textures: &[Texture],
-    m: &MetallicRoughness,
+    normal_map: Option<(Map, f32)>,
     at: MapCoordinates,
 ) -> Option<Vec3> {
-    let (map, scale) = m.maps.normal?;
+    let (map, scale) = normal_map?;
     let rgb = map_texel(textures, Some(map), at, false)?.truncate();
     Some((2.0 * rgb - Vec3::ONE) * Vec3::new(scale, scale, 1.0))
 }
@@ -141,9 +141,32 @@ pub fn transmission(textures: &[Texture], m: &MetallicRoughness, at: MapCoordina
     map_texel(textures, m.maps.transmission, at, true).map_or(1.0, |t| t.x.clamp(0.0, 1.0))
 }
 
-/// The material's parameters at a point: `m` with metallic, roughness, specular and specular
-/// colour read from their textures, and the share transmitted there (factor × texture ×
-/// (1 − metallic)).
+/// The clear coat and sheen at a point: each factor times its texture's channel (clearcoat's
+/// red, its roughness's green, the sheen colour's sRGB colour, its roughness's alpha).
+pub fn layers(textures: &[Texture], m: &MetallicRoughness, at: MapCoordinates) -> Layers {
+    let l = &m.layers;
+    if l.is_empty() {
+        return *l;
+    }
+    let maps = &m.maps;
+    let read = |map: Option<Map>| map_texel(textures, map, at, true);
+    Layers {
+        clearcoat: read(maps.clearcoat).map_or(l.clearcoat, |t| l.clearcoat * t.x.clamp(0.0, 1.0)),
+        clearcoat_roughness: read(maps.clearcoat_roughness).map_or(l.clearcoat_roughness, |t| {
+            l.clearcoat_roughness * t.y.clamp(0.0, 1.0)
+        }),
+        sheen_color: read(maps.sheen_color).map_or(l.sheen_color, |t| {
+            l.sheen_color * t.truncate().max(Vec3::ZERO)
+        }),
+        sheen_roughness: read(maps.sheen_roughness).map_or(l.sheen_roughness, |t| {
+            l.sheen_roughness * t.w.clamp(0.0, 1.0)
+        }),
+    }
+}
+
+/// The material's parameters at a point: `m` with metallic, roughness, specular, specular
+/// colour and the layers read from their textures, and the share transmitted there (factor ×
+/// texture × (1 − metallic)).
 pub fn parameters_at(
     textures: &[Texture],
     m: &MetallicRoughness,
@@ -157,6 +180,7 @@ pub fn parameters_at(
         specular_color: specular_color(textures, m, at),
         transmission: (m.transmission * transmission(textures, m, at) * (1.0 - metallic))
             .clamp(0.0, 1.0),
+        layers: layers(textures, m, at),
         ..*m
     }
 }

@@ -193,6 +193,20 @@ impl Posed {
         }
     }
 
+    /// Plays animation `wanted` (a name, or an index in the file) alone instead of all of a
+    /// glTF file's animations together (`None`: all of them). A TOML scene has none to choose
+    /// from: an error.
+    pub fn choose_animation(&mut self, wanted: Option<&str>) -> Result<()> {
+        match (self, wanted) {
+            (Posed::Gltf(file), _) => file.choose_animation(wanted),
+            (Posed::Toml(_), None) => Ok(()),
+            (Posed::Toml(path), Some(wanted)) => Err(Error::file(
+                path,
+                format!("a TOML scene is static: it has no animation '{wanted}' to play"),
+            )),
+        }
+    }
+
     /// The scene at `time` (`None`: the rest pose), checked and prepared for rendering;
     /// `previous`, a scene this file gave before, lends what does not change with time (a glTF
     /// file's materials and textures).
@@ -252,7 +266,14 @@ impl Scene {
     /// is the rest pose). TOML scenes are static: their `[[gltf]]` placements keep their rest
     /// pose, with a warning when a time is asked for.
     pub fn load_at(path: &Path, time: Option<f32>) -> Result<Scene> {
-        Posed::open(path)?.scene_at(time, None)
+        Scene::load_animated(path, time, None)
+    }
+
+    /// [`Scene::load_at`] with only `animation` (a name or index; `None`: all) playing.
+    pub fn load_animated(path: &Path, time: Option<f32>, animation: Option<&str>) -> Result<Scene> {
+        let mut file = Posed::open(path)?;
+        file.choose_animation(animation)?;
+        file.scene_at(time, None)
     }
 
     /// Checks a loaded scene and prepares it for rendering; errors name `path`.

@@ -10,6 +10,8 @@ pub mod footprint;
 pub mod mipmap;
 pub mod texels;
 
+use std::sync::Arc;
+
 use glam::{Vec2, Vec4};
 
 use crate::texture::mipmap::{MipLevel, pyramid};
@@ -96,7 +98,7 @@ pub struct Texture {
     /// How levels are chosen where it is minified.
     pub mip_filter: MipFilter,
     /// The levels below the image: half its size each, down to 1 × 1 (see [`crate::texture::mipmap`]).
-    pub mips: Vec<MipLevel>,
+    pub mips: Arc<Vec<MipLevel>>,
 }
 
 fn wrap_index(i: i64, n: u32, wrap: Wrap) -> usize {
@@ -166,7 +168,7 @@ impl Texture {
     /// A texture of `width` × `height` linear texels (repeat, bilinear, trilinear between
     /// levels), its pyramid built.
     pub fn new(name: String, width: u32, height: u32, texels: Vec<Vec4>) -> Texture {
-        Texture::of_texels(name, width, height, Texels::Float(texels))
+        Texture::of_texels(name, width, height, Texels::Float(Arc::new(texels)))
     }
 
     /// A texture of `width` × `height` texels kept as given (repeat, bilinear, trilinear), its
@@ -174,6 +176,27 @@ impl Texture {
     pub fn of_texels(name: String, width: u32, height: u32, texels: Texels) -> Texture {
         let row = width as usize;
         let mips = pyramid(width, height, |j, out| texels.read(j * row, out));
+        Texture::with_levels(name, width, height, texels, mips)
+    }
+
+    /// A texture of `width` × `height` texels whose pyramid comes with it (a KTX2 file's
+    /// levels): `mips`, each level half the size of the one above (rounded down, at least 1),
+    /// down to 1 × 1, as [`pyramid`] makes them.
+    pub fn with_levels(
+        name: String,
+        width: u32,
+        height: u32,
+        texels: Texels,
+        mips: Vec<MipLevel>,
+    ) -> Texture {
+        Texture {
+            mips: Arc::new(mips),
+            ..Texture::of_texels_without_pyramid(name, width, height, texels)
+        }
+    }
+
+    /// The texture without the levels below it.
+    fn of_texels_without_pyramid(name: String, width: u32, height: u32, texels: Texels) -> Texture {
         Texture {
             name,
             width,
@@ -183,7 +206,7 @@ impl Texture {
             wrap_v: Wrap::Repeat,
             filter: Filter::Bilinear,
             mip_filter: MipFilter::Linear,
-            mips,
+            mips: Arc::new(Vec::new()),
         }
     }
 

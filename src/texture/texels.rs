@@ -6,7 +6,7 @@
 //! `scene/gltf/images.rs`). The sRGB transfer functions live here too. (Pyramid levels
 //! are f32: see [`crate::texture::mipmap`].)
 
-use std::sync::LazyLock;
+use std::sync::{Arc, LazyLock};
 
 use glam::Vec4;
 
@@ -37,15 +37,16 @@ impl Encoding {
     }
 }
 
-/// Row-major texels from the top row.
+/// Row-major texels from the top row, shared (never changed once made): a scene's copy shares
+/// its textures' texels with the scene it came from.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Texels {
     /// Linear RGBA.
-    Float(Vec<Vec4>),
+    Float(Arc<Vec<Vec4>>),
     /// Four bytes a texel (RGBA), the colour encoded as `encoding` says.
     Bytes {
         /// R, G, B, A, R, G, B, A...
-        rgba: Vec<u8>,
+        rgba: Arc<Vec<u8>>,
         /// The colour channels' encoding.
         encoding: Encoding,
     },

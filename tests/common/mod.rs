@@ -1,12 +1,14 @@
 //! What the integration tests share: small scene builders and ray sets here, the `raio` binary's
-//! runs in `cli` (re-exported), and beside them the Appendix B reference, tiny glTF files and
-//! the benchmark knot.
+//! runs in `cli` (re-exported), and beside them the Appendix B reference (with the material
+//! layers'), the point-lit sphere and plane it is checked on, tiny glTF files and the benchmark
+//! knot.
 #![allow(dead_code)]
 
 pub mod appendix_b;
 pub mod cli;
 pub mod gltf_files;
 pub mod knot;
+pub mod point_lit;
 
 use glam::{Mat4, Vec3};
 use raio::camera::CameraSpec;

@@ -1,6 +1,7 @@
 //! The BSDF of a surface point, its textures looked up: glass (with the indices on either side
 //! from the media the path is in), glTF's metallic-roughness BRDF, or the lecture's material as
-//! modified Phong (each of the last two as Lambert where it has no specular or mirror part).
+//! modified Phong (each of the last two as Lambert where it has no specular or mirror part); a
+//! glTF material with a clear coat or sheen as the layered BSDF.
 
 use glam::Vec3;
 
@@ -8,12 +9,13 @@ use crate::integrator::shade::{base_color, glass_at, parameters_at};
 use crate::integrator::surface::SurfacePoint;
 use crate::material::Dielectric;
 use crate::material::Model;
-use crate::material::bsdf::Bsdf;
 use crate::material::bsdf::dielectric::SmoothDielectric;
 use crate::material::bsdf::gltf::GltfBsdf;
 use crate::material::bsdf::lambert::Lambert;
+use crate::material::bsdf::layered::LayeredBsdf;
 use crate::material::bsdf::phong::ModifiedPhong;
 use crate::material::bsdf::rough_dielectric::RoughDielectric;
+use crate::material::bsdf::{Bsdf, Frame};
 use crate::material::dielectric::Media;
 use crate::material::glossy::MIRROR_ROUGHNESS;
 use crate::scene::Scene;
@@ -36,7 +38,15 @@ pub fn bsdf_at(
         Model::MetallicRoughness(m) => {
             let material = parameters_at(scene, sp, m);
             let base = m.base_color * base_color(scene, sp);
-            if material.metallic == 0.0 && material.specular == 0.0 {
+            if !material.layers.is_empty() {
+                // The shading frame the path integrator uses for a surface that does not
+                // transmit.
+                let frame = Frame::around(sp.shading_normal);
+                Bsdf::Layered(LayeredBsdf {
+                    base: GltfBsdf { material, base },
+                    coat_normal: frame.to_local(sp.coat_normal),
+                })
+            } else if material.metallic == 0.0 && material.specular == 0.0 {
                 // Appendix B without its specular layer is (1 − transmission)·base/π.
                 Bsdf::Lambert(Lambert {
                     albedo: base * (1.0 - material.transmission),

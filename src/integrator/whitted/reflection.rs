@@ -1,6 +1,7 @@
 //! The Whitted tree's reflection rays: one mirror ray for a smooth surface (the lecture's k_r,
 //! or glTF's Fresnel weight), or rays drawn from the GGX normals visible from the viewer for a
-//! rough one, each weighted by Smith's masking and its Fresnel term.
+//! rough one, each weighted by Smith's masking and its Fresnel term; a glTF material's clear
+//! coat reflects by its own rays about its own normal, over the base's (darkened by the layers).
 
 use glam::Vec3;
 
@@ -10,10 +11,11 @@ use crate::integrator::surface::SurfacePoint;
 use crate::integrator::visibility::Visibility;
 use crate::integrator::whitted::{Branch, Leaving};
 use crate::integrator::{CONTRIBUTION_CUTOFF, RayCounts, Tracer};
-use crate::material::Model;
 use crate::material::brdf;
+use crate::material::brdf::layered::Stack;
 use crate::material::dielectric::Media;
 use crate::material::glossy::{MIRROR_ROUGHNESS, sample_visible_normal, smith_masking};
+use crate::material::{MetallicRoughness, Model};
 use crate::sampler::{PixelRng, jittered_grid};
 use crate::texture::differential::RayDifferential;
 
@@ -47,60 +49,127 @@ impl<V: Visibility> Tracer<'_, V> {
             Model::MetallicRoughness(m) if !m.unlit => {
                 let base = m.base_color * base_color(self.scene, sp);
                 let m = &parameters_at(self.scene, sp, m);
-                if m.roughness <= MIRROR_ROUGHNESS {
-                    // A smooth surface mirrors by its Fresnel weight at H = N.
-                    let n_dot_v = (-d).dot(sp.shading_normal).max(0.0);
-                    let kr = brdf::mirror_weight(m, base, n_dot_v);
-                    Some(self.reflection(
-                        sp,
-                        d,
-                        mirror_direction(sp, d),
-                        (kr, 1),
-                        0.0,
-                        |_| Vec3::ONE,
-                        branch,
-                        next,
-                        rng,
-                        counts,
-                    ))
-                } else {
-                    // A rough surface reflects through the GGX lobe, each ray by the Fresnel
-                    // mix of both layers at its microfacet (conductor_fresnel for the metal,
-                    // the dielectric's specular layer for the rest). A dielectric's lobe carries
-                    // a few per cent of the light: one ray per hit is enough for it, and its
-                    // tree stops at the contribution cut-off like glass.
-                    let n_dot_v = (-d).dot(sp.shading_normal).max(0.0);
-                    let expected = brdf::mirror_weight(m, base, n_dot_v);
-                    if (branch.weight * expected).max_element() >= CONTRIBUTION_CUTOFF {
-                        let fresnel = |v_dot_h: f32| brdf::mirror_weight(m, base, v_dot_h);
-                        let rays = if m.metallic > 0.0 {
-                            self.scene.settings.glossy_samples
-                        } else {
-                            1
-                        };
-                        let lobe = Branch {
-                            weight: branch.weight * expected,
-                            ..*branch
-                        };
-                        Some(self.reflection(
-                            sp,
-                            d,
-                            mirror_direction(sp, d),
-                            (Vec3::ONE, rays),
-                            m.roughness,
-                            fresnel,
-                            &lobe,
-                            next,
-                            rng,
-                            counts,
-                        ))
-                    } else {
-                        None
-                    }
+                if m.layers.is_empty() {
+                    return self.gltf_reflections(at, m, base, rng, counts);
+                }
+                // The base's reflections under the layers, and the coat's own.
+                let v = -d;
+                let n_dot_v = v.dot(sp.shading_normal).max(0.0);
+                let stack = Stack::at(&m.layers, v.dot(sp.coat_normal), n_dot_v, n_dot_v);
+                let under = self.gltf_reflections(at, m, base, rng, counts);
+                let coat = self.coat_reflection(at, m, stack.coat, rng, counts);
+                match (under, coat) {
+                    (None, None) => None,
+                    _ => Some(
+                        under.unwrap_or(Vec3::ZERO) * stack.under() + coat.unwrap_or(Vec3::ZERO),
+                    ),
                 }
             }
             _ => None,
         }
+    }
+
+    /// What the reflection rays of a glTF material's base (`m` at the point, of base colour
+    /// `base`) bring back: the mirror at roughness ≤ [`MIRROR_ROUGHNESS`], else its GGX lobe.
+    fn gltf_reflections(
+        &self,
+        at: &Leaving<impl Fn(Vec3, Media) -> Branch>,
+        m: &MetallicRoughness,
+        base: Vec3,
+        rng: &mut PixelRng,
+        counts: &mut RayCounts,
+    ) -> Option<Vec3> {
+        let (sp, d, branch, next) = (at.sp, at.d, at.branch, at.next);
+        if m.roughness <= MIRROR_ROUGHNESS {
+            // A smooth surface mirrors by its Fresnel weight at H = N.
+            let n_dot_v = (-d).dot(sp.shading_normal).max(0.0);
+            let kr = brdf::mirror_weight(m, base, n_dot_v);
+            Some(self.reflection(
+                sp,
+                d,
+                mirror_direction(sp, d),
+                (kr, 1),
+                0.0,
+                |_| Vec3::ONE,
+                branch,
+                next,
+                rng,
+                counts,
+            ))
+        } else {
+            // A rough surface reflects through the GGX lobe, each ray by the Fresnel
+            // mix of both layers at its microfacet (conductor_fresnel for the metal,
+            // the dielectric's specular layer for the rest). A dielectric's lobe carries
+            // a few per cent of the light: one ray per hit is enough for it, and its
+            // tree stops at the contribution cut-off like glass.
+            let n_dot_v = (-d).dot(sp.shading_normal).max(0.0);
+            let expected = brdf::mirror_weight(m, base, n_dot_v);
+            if (branch.weight * expected).max_element() >= CONTRIBUTION_CUTOFF {
+                let fresnel = |v_dot_h: f32| brdf::mirror_weight(m, base, v_dot_h);
+                let rays = if m.metallic > 0.0 {
+                    self.scene.settings.glossy_samples
+                } else {
+                    1
+                };
+                let lobe = Branch {
+                    weight: branch.weight * expected,
+                    ..*branch
+                };
+                Some(self.reflection(
+                    sp,
+                    d,
+                    mirror_direction(sp, d),
+                    (Vec3::ONE, rays),
+                    m.roughness,
+                    fresnel,
+                    &lobe,
+                    next,
+                    rng,
+                    counts,
+                ))
+            } else {
+                None
+            }
+        }
+    }
+
+    /// What the clear coat's reflection rays bring back, times its share `coat` (= c·F_c): a
+    /// mirror about the coat's normal, or rays of its GGX lobe about it.
+    fn coat_reflection(
+        &self,
+        at: &Leaving<impl Fn(Vec3, Media) -> Branch>,
+        m: &MetallicRoughness,
+        coat: f32,
+        rng: &mut PixelRng,
+        counts: &mut RayCounts,
+    ) -> Option<Vec3> {
+        let (d, branch, next) = (at.d, at.branch, at.next);
+        let kr = Vec3::splat(coat);
+        if coat <= 0.0 || (branch.weight * kr).max_element() < CONTRIBUTION_CUTOFF {
+            return None;
+        }
+        let sp = &SurfacePoint {
+            shading_normal: at.sp.coat_normal,
+            ..*at.sp
+        };
+        let roughness = m.layers.clearcoat_roughness;
+        let rays = if roughness <= MIRROR_ROUGHNESS {
+            1
+        } else {
+            self.scene.settings.glossy_samples
+        };
+        Some(self.reflection(
+            sp,
+            d,
+            mirror_direction(sp, d),
+            (kr, rays),
+            roughness,
+            |_| Vec3::ONE,
+            branch,
+            next,
+            rng,
+            counts,
+        ))
     }
 
     /// What the reflection rays of `sp` (hit along unit `d`) bring back, times `kr`: one ray

@@ -11,11 +11,13 @@
 //! Fresnel mix, a delta mirror at roughness ≤ [`crate::material::glossy::MIRROR_ROUGHNESS`]) and
 //! [`dielectric`] (smooth glass: the Fresnel choice between reflection and refraction, total
 //! internal reflection, thin walls) and [`rough_dielectric`] (rough glass: a GGX microfacet
-//! interface that reflects and refracts, glTF's transmission with roughness).
+//! interface that reflects and refracts, glTF's transmission with roughness) and [`layered`]
+//! (the glTF BSDF under its clear coat and sheen).
 
 pub mod dielectric;
 pub mod gltf;
 pub mod lambert;
+pub mod layered;
 pub mod phong;
 pub mod rough_dielectric;
 
@@ -26,6 +28,7 @@ use glam::{Vec2, Vec3};
 use crate::material::bsdf::dielectric::SmoothDielectric;
 use crate::material::bsdf::gltf::GltfBsdf;
 use crate::material::bsdf::lambert::Lambert;
+use crate::material::bsdf::layered::LayeredBsdf;
 use crate::material::bsdf::phong::ModifiedPhong;
 use crate::material::bsdf::rough_dielectric::RoughDielectric;
 
@@ -113,6 +116,8 @@ pub enum Bsdf {
     Phong(ModifiedPhong),
     /// glTF's metallic-roughness BRDF.
     Gltf(GltfBsdf),
+    /// glTF's BRDF under its clear coat and sheen.
+    Layered(LayeredBsdf),
     /// Smooth glass.
     Dielectric(SmoothDielectric),
     /// Rough glass.
@@ -126,6 +131,7 @@ impl Bsdf {
             Bsdf::Lambert(b) => b.eval(wo, wi),
             Bsdf::Phong(b) => b.eval(wo, wi),
             Bsdf::Gltf(b) => b.eval(wo, wi),
+            Bsdf::Layered(b) => b.eval(wo, wi),
             Bsdf::Dielectric(_) => Vec3::ZERO,
             Bsdf::RoughDielectric(b) => b.eval(wo, wi),
         }
@@ -137,6 +143,7 @@ impl Bsdf {
             Bsdf::Lambert(b) => b.pdf(wo, wi),
             Bsdf::Phong(b) => b.pdf(wo, wi),
             Bsdf::Gltf(b) => b.pdf(wo, wi),
+            Bsdf::Layered(b) => b.pdf(wo, wi),
             Bsdf::Dielectric(_) => 0.0,
             Bsdf::RoughDielectric(b) => b.pdf(wo, wi),
         }
@@ -149,6 +156,7 @@ impl Bsdf {
             Bsdf::Lambert(b) => b.sample(wo, u),
             Bsdf::Phong(b) => b.sample(wo, u, u_lobe),
             Bsdf::Gltf(b) => b.sample(wo, u, u_lobe),
+            Bsdf::Layered(b) => b.sample(wo, u, u_lobe),
             Bsdf::Dielectric(b) => b.sample(wo, u_lobe),
             Bsdf::RoughDielectric(b) => b.sample(wo, u, u_lobe),
         }
@@ -159,6 +167,7 @@ impl Bsdf {
         match self {
             Bsdf::Lambert(_) | Bsdf::Phong(_) | Bsdf::RoughDielectric(_) => true,
             Bsdf::Gltf(b) => b.has_smooth_lobes(),
+            Bsdf::Layered(b) => b.has_smooth_lobes(),
             Bsdf::Dielectric(_) => false,
         }
     }
@@ -200,4 +209,19 @@ pub fn reflected(wi: Vec3, f: Vec3, pdf: f32, lobe: Lobe) -> Option<BsdfSample> 
 /// The mirror image of local `wo` about +Z.
 pub fn mirror(wo: Vec3) -> Vec3 {
     Vec3::new(-wo.x, -wo.y, wo.z)
+}
+
+/// The sample points the BSDF tests draw with: an n×n jittered grid of u (seeded) and, for the
+/// lobe choice, a Weyl sequence (spread evenly, unrelated to u's grid).
+#[cfg(test)]
+pub(crate) fn test_samples(n: u32, seed: u64) -> impl Iterator<Item = (Vec2, f32)> {
+    let mut rng = crate::sampler::PixelRng::new(seed, 1, 2);
+    (0..n * n).map(move |k| {
+        let (i, j) = (k / n, k % n);
+        let u = Vec2::new(
+            (i as f32 + rng.next_f32()) / n as f32,
+            (j as f32 + rng.next_f32()) / n as f32,
+        );
+        (u, (f64::from(k) * 0.618_033_988_749_895).fract() as f32)
+    })
 }

@@ -203,26 +203,17 @@ mod tests {
     /// The mean weight of `n` stratified samples, reflected and transmitted apart.
     fn albedo_by_sampling(b: &RoughDielectric, wo: Vec3, n: u32) -> (f64, f64) {
         let (mut reflected, mut transmitted) = (0.0, 0.0);
-        let mut rng = crate::sampler::PixelRng::new(5, 1, 2);
-        for i in 0..n {
-            for j in 0..n {
-                let u = Vec2::new(
-                    (i as f32 + rng.next_f32()) / n as f32,
-                    (j as f32 + rng.next_f32()) / n as f32,
-                );
-                // The lobe's number from a Weyl sequence: spread evenly, unrelated to u's grid.
-                let u_lobe = (f64::from(i * n + j) * 0.618_033_988_749_895).fract() as f32;
-                let Some(s) = b.sample(wo, u, u_lobe) else {
-                    continue;
-                };
-                let expected = b.eval(wo, s.wi) * s.wi.z.abs() / b.pdf(wo, s.wi);
-                assert!((s.weight - expected).abs().max_element() <= 1e-4 * expected.x.max(1.0));
-                let w = f64::from(s.weight.x);
-                if s.wi.z > 0.0 {
-                    reflected += w;
-                } else {
-                    transmitted += w;
-                }
+        for (u, u_lobe) in crate::material::bsdf::test_samples(n, 5) {
+            let Some(s) = b.sample(wo, u, u_lobe) else {
+                continue;
+            };
+            let expected = b.eval(wo, s.wi) * s.wi.z.abs() / b.pdf(wo, s.wi);
+            assert!((s.weight - expected).abs().max_element() <= 1e-4 * expected.x.max(1.0));
+            let w = f64::from(s.weight.x);
+            if s.wi.z > 0.0 {
+                reflected += w;
+            } else {
+                transmitted += w;
             }
         }
         let count = f64::from(n * n);

@@ -3,7 +3,7 @@
 //! vectors and slerps quaternions along the shorter arc, CUBICSPLINE evaluates the Hermite spline
 //! with the keys' in- and out-tangents scaled by the key interval (quaternions normalized after)
 //! — and clamped to the first and last keys outside their range. All animations of the file play
-//! together. Morph-target weight channels are sampled the same way, each weight on its own
+//! together, or the one chosen (`--animation`). Morph-target weight channels are sampled the same way, each weight on its own
 //! (glTF 2.0 §3.11: one scalar per target a key, CUBICSPLINE's tangents per target too).
 
 use std::ops::{Add, Mul, Sub};
@@ -95,15 +95,16 @@ pub struct Channels {
 }
 
 impl Channels {
-    /// The channels of the file `root` with buffers `buffers`; `targets(node)`: how many morph
-    /// targets the node's mesh has, if it has a mesh.
+    /// The channels of the file `root` with buffers `buffers` (of animation `only` alone, or of
+    /// all); `targets(node)`: how many morph targets the node's mesh has, if it has a mesh.
     pub fn read(
         root: &json::Root,
         buffers: &Buffers,
+        only: Option<usize>,
         targets: impl Fn(usize) -> Option<usize>,
     ) -> Res<Channels> {
         let mut warnings = Vec::new();
-        let (moves, weights) = channels(root, buffers, targets, &mut warnings)?;
+        let (moves, weights) = channels(root, buffers, only, targets, &mut warnings)?;
         Ok(Channels {
             moves,
             weights,
@@ -118,12 +119,18 @@ impl Channels {
 fn channels(
     root: &json::Root,
     buffers: &Buffers,
+    only: Option<usize>,
     targets: impl Fn(usize) -> Option<usize>,
     warnings: &mut Vec<String>,
 ) -> Res<(Vec<Channel>, Vec<WeightsChannel>)> {
     let mut moves = Vec::new();
     let mut weights = Vec::new();
-    for (a, animation) in root.animations.iter().enumerate() {
+    let chosen = root
+        .animations
+        .iter()
+        .enumerate()
+        .filter(|(a, _)| only.is_none_or(|o| o == *a));
+    for (a, animation) in chosen {
         for (c, channel) in animation.channels.iter().enumerate() {
             let what = format!("animation {a} channel {c}");
             let path = match channel.target.path {

@@ -14,6 +14,7 @@ const SUPPORTED: &[&str] = &[
     "EXT_meshopt_compression",
     "KHR_draco_mesh_compression",
     "EXT_texture_webp",
+    "KHR_texture_basisu",
     "KHR_texture_transform",
 ];
 

@@ -1,10 +1,13 @@
-//! Material textures: PNG, JPEG and WebP (EXT_texture_webp) images decoded from files, data: URIs or buffer views, kept as their 8-bit texels where they have 8 bits a channel, else as linear RGBA.
+//! Material textures: PNG, JPEG, WebP (EXT_texture_webp) and KTX2 (KHR_texture_basisu, see
+//! [`super::ktx2`]) images decoded from files, data: URIs or buffer views, kept as their 8-bit
+//! texels where they have 8 bits a channel, else as linear RGBA.
 //!
 //! Colour textures (base colour, emissive, specular colour) are decoded from sRGB, the others
 //! (normal, occlusion, metallic-roughness...) read as stored. Each image is decoded once per
 //! encoding; textures that share it with other sampler settings copy its texels.
 
 use std::io::Cursor;
+use std::sync::Arc;
 
 use glam::Vec4;
 use gltf::json::{
@@ -15,7 +18,7 @@ use gltf::json::{
 use image::{DynamicImage, ImageReader, Limits};
 use rayon::prelude::*;
 
-use super::{Loader, Res, uri};
+use super::{Loader, Res, ktx2, uri};
 use crate::texture::texels::{Encoding, Texels};
 use crate::texture::{Filter, MipFilter, Texture, Wrap, srgb_to_linear};
 
@@ -47,32 +50,45 @@ fn image_label(image: &json::Image, index: usize) -> String {
     }
 }
 
-/// The image each texture shows (`None`: none raio can decode, with a warning): its
-/// EXT_texture_webp image where it has one, else its `source`.
-pub(super) fn texture_images(root: &json::Root) -> (Vec<Option<usize>>, Vec<String>) {
+/// The image a texture shows, and the one it falls back to where that cannot be decoded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct TextureImage {
+    /// The image to decode: the texture's KHR_texture_basisu (KTX2) image, else its
+    /// EXT_texture_webp image, else its `source`.
+    pub image: usize,
+    /// The texture's own `source` (PNG or JPEG), where `image` is an extension's image.
+    pub fallback: Option<usize>,
+}
+
+/// The image each texture shows (`None`: it has none, with a warning).
+pub(super) fn texture_images(root: &json::Root) -> (Vec<Option<TextureImage>>, Vec<String>) {
     let mut warnings = Vec::new();
     let images = root
         .textures
         .iter()
         .enumerate()
         .map(|(t, texture)| {
-            let extension =
-                |name: &str| texture.extensions.as_ref().and_then(|e| e.others.get(name));
-            let webp = extension("EXT_texture_webp")
-                .and_then(|w| w.get("source"))
-                .and_then(serde_json::Value::as_u64);
+            let extension = |name: &str| {
+                texture
+                    .extensions
+                    .as_ref()
+                    .and_then(|e| e.others.get(name))
+                    .and_then(|w| w.get("source"))
+                    .and_then(serde_json::Value::as_u64)
+                    .and_then(|i| usize::try_from(i).ok())
+            };
             // Without `source`, the gltf crate reads u32::MAX.
-            let source = Some(texture.source.value() as u64).filter(|&s| s != u64::from(u32::MAX));
-            let image = webp.or(source).and_then(|i| usize::try_from(i).ok());
-            if image.is_none() {
-                let why = if extension("KHR_texture_basisu").is_some() {
-                    "only a KHR_texture_basisu (KTX2) image, which raio does not decode"
-                } else {
-                    "no image"
-                };
-                warnings.push(format!("texture {t} has {why}: it is not applied"));
+            let source = Some(texture.source.value()).filter(|&s| s != u32::MAX as usize);
+            let chosen = extension("KHR_texture_basisu")
+                .or_else(|| extension("EXT_texture_webp"))
+                .or(source);
+            if chosen.is_none() {
+                warnings.push(format!("texture {t} has no image: it is not applied"));
             }
-            image
+            chosen.map(|image| TextureImage {
+                image,
+                fallback: source.filter(|&s| s != image),
+            })
         })
         .collect();
     (images, warnings)
@@ -80,14 +96,17 @@ pub(super) fn texture_images(root: &json::Root) -> (Vec<Option<usize>>, Vec<Stri
 
 /// The (image, sRGB) pairs the file's materials refer to, each once, in order of first
 /// reference: what [`Loader::predecode`] decodes before the materials are built.
-fn images_referenced(root: &json::Root, texture_images: &[Option<usize>]) -> Vec<(usize, bool)> {
+fn images_referenced(
+    root: &json::Root,
+    texture_images: &[Option<TextureImage>],
+) -> Vec<(usize, bool)> {
     let mut wanted = Vec::new();
     for (texture, srgb) in root
         .materials
         .iter()
         .flat_map(super::materials::texture_references)
     {
-        if let Some(&Some(image)) = texture_images.get(texture)
+        if let Some(&Some(TextureImage { image, .. })) = texture_images.get(texture)
             && !wanted.contains(&(image, srgb))
         {
             wanted.push((image, srgb));
@@ -136,7 +155,7 @@ impl Loader<'_> {
             .textures
             .get(index)
             .ok_or_else(|| format!("texture {index} does not exist"))?;
-        let Some(image) = self.texture_images.get(index).copied().flatten() else {
+        let Some(source) = self.texture_images.get(index).copied().flatten() else {
             return Ok(None);
         };
         let sampler = match json.sampler {
@@ -163,30 +182,53 @@ impl Loader<'_> {
             )) => MipFilter::Nearest,
             _ => MipFilter::Linear,
         };
-        let key = (image, srgb, wrap_u, wrap_v, filter, mip_filter);
-        let scene_index = if let Some(&(_, t)) = self.image_cache.iter().find(|(k, _)| *k == key) {
-            t
-        } else {
-            let decoded_before = self
-                .image_cache
-                .iter()
-                .find(|(k, _)| (k.0, k.1) == (image, srgb))
-                .and_then(|&(_, t)| self.scene.textures.get(t).cloned());
-            let mut texture = match decoded_before {
-                Some(texture) => texture,
-                None => self.decoded_image(image, srgb)?,
-            };
-            texture.wrap_u = wrap_u;
-            texture.wrap_v = wrap_v;
-            texture.filter = filter;
-            texture.mip_filter = mip_filter;
-            let t = self.scene.textures.len();
-            self.scene.textures.push(texture);
-            self.image_cache.push((key, t));
-            t
+        let sampling = (wrap_u, wrap_v, filter, mip_filter);
+        let scene_index = match self.scene_texture(source.image, srgb, sampling) {
+            Ok(t) => t,
+            Err(e) => {
+                let Some(fallback) = source.fallback else {
+                    return Err(e);
+                };
+                self.warn(format!(
+                    "texture {index}: {e}; its fallback image {fallback} is used instead"
+                ));
+                self.scene_texture(fallback, srgb, sampling)?
+            }
         };
         self.texture_cache.push(((index, srgb), scene_index));
         Ok(Some(scene_index))
+    }
+
+    /// The scene texture of glTF image `image` (from sRGB when `srgb` is set) with the sampler
+    /// settings `sampling`: one made before, a copy of one with other settings (sharing its
+    /// texels), or the image decoded now.
+    fn scene_texture(
+        &mut self,
+        image: usize,
+        srgb: bool,
+        (wrap_u, wrap_v, filter, mip_filter): (Wrap, Wrap, Filter, MipFilter),
+    ) -> Res<usize> {
+        let key = (image, srgb, wrap_u, wrap_v, filter, mip_filter);
+        if let Some(&(_, t)) = self.image_cache.iter().find(|(k, _)| *k == key) {
+            return Ok(t);
+        }
+        let decoded_before = self
+            .image_cache
+            .iter()
+            .find(|(k, _)| (k.0, k.1) == (image, srgb))
+            .and_then(|&(_, t)| self.scene.textures.get(t).cloned());
+        let mut texture = match decoded_before {
+            Some(texture) => texture,
+            None => self.decoded_image(image, srgb)?,
+        };
+        texture.wrap_u = wrap_u;
+        texture.wrap_v = wrap_v;
+        texture.filter = filter;
+        texture.mip_filter = mip_filter;
+        let t = self.scene.textures.len();
+        self.scene.textures.push(texture);
+        self.image_cache.push((key, t));
+        Ok(t)
     }
 
     /// The encoded bytes of glTF image `index` and a label naming it in messages.
@@ -216,14 +258,32 @@ impl Loader<'_> {
     fn decode_image(&self, index: usize, srgb: bool) -> Res<Texture> {
         let (label, bytes) = self.image_bytes(index)?;
         let image = &self.root.images[index];
-        let decoded = decode(&bytes, srgb).map_err(|e| format!("{label}: {e}"))?;
         let name = image
             .name
             .clone()
             .or_else(|| image.uri.as_deref().map(uri::shown))
             .unwrap_or_else(|| format!("image {index}"));
-        Ok(Texture::of_texels(name, decoded.0, decoded.1, decoded.2))
+        let texture = if ktx2::is_ktx2(&bytes) {
+            ktx2::decode(&bytes, srgb, name, check_size)
+        } else {
+            decode(&bytes, srgb).map(|(w, h, texels)| Texture::of_texels(name, w, h, texels))
+        };
+        texture.map_err(|e| format!("{label}: {e}"))
     }
+}
+
+/// Refuses an image of no texels, or larger than raio accepts.
+fn check_size(width: u32, height: u32) -> Res<()> {
+    if width == 0 || height == 0 {
+        return Err(format!("the image is {width}×{height} pixels"));
+    }
+    if width > MAX_SIDE || height > MAX_SIDE || u64::from(width) * u64::from(height) > MAX_PIXELS {
+        return Err(format!(
+            "the image is {width}×{height} pixels, larger than raio accepts ({MAX_SIDE} a side, \
+             256 Mpx in all)"
+        ));
+    }
+    Ok(())
 }
 
 /// Decodes PNG, JPEG or WebP bytes into (width, height, RGBA texels from the top row), converting
@@ -241,15 +301,7 @@ fn decode(bytes: &[u8], srgb: bool) -> Res<(u32, u32, Texels)> {
     let (width, height) = probe
         .into_dimensions()
         .map_err(|e| format!("cannot decode the image: {e}"))?;
-    if width == 0 || height == 0 {
-        return Err(format!("the image is {width}×{height} pixels"));
-    }
-    if width > MAX_SIDE || height > MAX_SIDE || u64::from(width) * u64::from(height) > MAX_PIXELS {
-        return Err(format!(
-            "the image is {width}×{height} pixels, larger than raio accepts ({MAX_SIDE} a side, \
-             256 Mpx in all)"
-        ));
-    }
+    check_size(width, height)?;
     let mut limits = Limits::default();
     limits.max_image_width = Some(MAX_SIDE);
     limits.max_image_height = Some(MAX_SIDE);
@@ -280,7 +332,7 @@ fn texels_of(image: DynamicImage, srgb: bool) -> Texels {
         | DynamicImage::ImageLumaA8(_)
         | DynamicImage::ImageRgb8(_)
         | DynamicImage::ImageRgba8(_) => Texels::Bytes {
-            rgba: image.into_rgba8().into_raw(),
+            rgba: Arc::new(image.into_rgba8().into_raw()),
             encoding,
         },
         other => {
@@ -290,7 +342,7 @@ fn texels_of(image: DynamicImage, srgb: bool) -> Texels {
                 let [r, g, b, a] = p.0;
                 Vec4::new(decode(r), decode(g), decode(b), a)
             });
-            Texels::Float(texels.collect())
+            Texels::Float(Arc::new(texels.collect()))
         }
     }
 }
@@ -346,7 +398,7 @@ mod tests {
         }
         // Read without the sRGB table, colour texels are far off.
         let plain = Texels::Bytes {
-            rgba: vec![128, 128, 128, 255],
+            rgba: Arc::new(vec![128, 128, 128, 255]),
             encoding: Encoding::Linear,
         };
         assert!((plain.get(0).x - srgb_to_linear(128.0 / 255.0)).abs() > 0.2);

@@ -4,7 +4,10 @@ use glam::{Mat4, Vec3};
 use gltf::json::{self, extensions::scene::khr_lights_punctual::Type, validation::Checked};
 
 use super::graph::node_label;
+use crate::camera::view::{GLTF_FRAMING_DIRECTION, framing_camera_along};
+use crate::job::limits::DEFAULT_ASPECT;
 use crate::light::{Light, LightKind};
+use crate::scene::Scene;
 
 /// The direction the default light travels in, in camera space: right, down and away from the
 /// viewer, as from a lamp over their left shoulder.
@@ -88,4 +91,20 @@ pub fn default_light(world_from_camera: &Mat4) -> Light {
         intensity: Light::from_photometric(Vec3::splat(DEFAULT_LUX)),
         casts_shadows: true,
     }
+}
+
+/// Lights `scene` the way a glTF file without lights is lit: the default light, placed for its
+/// first camera (or the camera that frames it), and the default ambient term. Path mode takes
+/// them away again (`settings.default_light` says they were added).
+pub fn add_default_light(scene: &mut Scene) {
+    let view = match scene.cameras.first() {
+        Some(camera) => camera.world_from_camera,
+        None => {
+            framing_camera_along(&scene.bounds(), DEFAULT_ASPECT, GLTF_FRAMING_DIRECTION)
+                .world_from_camera
+        }
+    };
+    scene.lights.push(default_light(&view));
+    scene.settings.default_light = true;
+    scene.settings.ambient = Vec3::splat(DEFAULT_AMBIENT);
 }

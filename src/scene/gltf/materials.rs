@@ -4,7 +4,8 @@
 //! per texel: base colour, emissive, normal (with its scale), occlusion (with its strength),
 //! metallic-roughness, KHR_materials_specular's two and KHR_materials_transmission's; with
 //! KHR_materials_ior, _emissive_strength and _unlit, and KHR_materials_transmission / ior /
-//! volume as a dielectric; alphaMode (with alphaCutoff and the factor's alpha) and doubleSided.
+//! volume as a dielectric; alphaMode (with alphaCutoff and the factor's alpha) and doubleSided;
+//! the clearcoat and sheen layers with their textures (read by [`super::layers`]).
 
 use glam::{Vec2, Vec3};
 use gltf::json::texture::Info;
@@ -35,10 +36,17 @@ const MAP_NAMES: [&str; MAP_KINDS] = [
     "specular",
     "specular-colour",
     "transmission",
+    "clearcoat",
+    "clearcoat-roughness",
+    "clearcoat-normal",
+    "sheen-colour",
+    "sheen-roughness",
 ];
 
 /// Which per-hit maps' texels are sRGB colours (the specular colour), in the same order.
-const MAP_IS_SRGB: [bool; MAP_KINDS] = [false, false, false, false, true, false];
+const MAP_IS_SRGB: [bool; MAP_KINDS] = [
+    false, false, false, false, true, false, false, false, false, true, false,
+];
 
 /// The texture coordinate arrays a primitive keeps for its material's per-hit maps.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -48,31 +56,6 @@ pub(super) struct MapTexcoords {
     pub arrays: Vec<(u32, UvTransform)>,
     /// Which array each kind of map reads (see [`Textured::maps`]).
     pub of_map: [Option<usize>; MAP_KINDS],
-}
-
-/// A normal or occlusion texture reference as a textureInfo, its KHR_texture_transform read
-/// from the extensions the gltf crate leaves untyped there.
-fn as_info(
-    index: gltf::json::Index<gltf::json::Texture>,
-    tex_coord: u32,
-    extensions: Option<&serde_json::Map<String, serde_json::Value>>,
-) -> Res<Info> {
-    let transform = match extensions.and_then(|e| e.get("KHR_texture_transform")) {
-        Some(value) => Some(
-            serde_json::from_value(value.clone())
-                .map_err(|e| format!("KHR_texture_transform: {e}"))?,
-        ),
-        None => None,
-    };
-    Ok(Info {
-        index,
-        tex_coord,
-        extensions: transform.map(|t| gltf::json::extensions::texture::Info {
-            texture_transform: Some(t),
-            others: Default::default(),
-        }),
-        extras: Default::default(),
-    })
 }
 
 /// Every texture a material refers to, with whether its colour is sRGB-encoded: base colour,
@@ -98,14 +81,14 @@ pub(super) fn texture_references(json: &gltf::json::Material) -> Vec<(usize, boo
 /// The texture references of a material's per-hit maps, in the order of [`Maps`]' fields.
 fn map_infos(json: &gltf::json::Material) -> Res<[Option<Info>; MAP_KINDS]> {
     let normal = json.normal_texture.as_ref().map(|t| {
-        as_info(
+        super::layers::as_info(
             t.index,
             t.tex_coord,
             t.extensions.as_ref().map(|e| &e.others),
         )
     });
     let occlusion = json.occlusion_texture.as_ref().map(|t| {
-        as_info(
+        super::layers::as_info(
             t.index,
             t.tex_coord,
             t.extensions.as_ref().map(|e| &e.others),
@@ -113,6 +96,16 @@ fn map_infos(json: &gltf::json::Material) -> Res<[Option<Info>; MAP_KINDS]> {
     });
     let ext = json.extensions.as_ref();
     let specular = ext.and_then(|e| e.specular.as_ref());
+    let (
+        [
+            coat,
+            coat_roughness,
+            coat_normal,
+            sheen_color,
+            sheen_roughness,
+        ],
+        _,
+    ) = super::layers::layer_infos(json)?;
     Ok([
         normal.transpose()?,
         occlusion.transpose()?,
@@ -123,6 +116,11 @@ fn map_infos(json: &gltf::json::Material) -> Res<[Option<Info>; MAP_KINDS]> {
         specular.and_then(|s| s.specular_color_texture.clone()),
         ext.and_then(|e| e.transmission.as_ref())
             .and_then(|t| t.transmission_texture.clone()),
+        coat,
+        coat_roughness,
+        coat_normal,
+        sheen_color,
+        sheen_roughness,
     ])
 }
 
@@ -230,7 +228,13 @@ impl Loader<'_> {
         let Some(json) = material.and_then(|m| self.root.materials.get(m)) else {
             return Ok(out);
         };
-        let infos = map_infos(json)?;
+        let infos = map_infos(json).map_err(|e| {
+            let name = json
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("material {}", material.unwrap_or_default()));
+            format!("material '{name}': {e}")
+        })?;
         for (kind, info) in infos.iter().enumerate() {
             let Some(info) = info else { continue };
             let (set, transform) =
@@ -367,6 +371,7 @@ impl Loader<'_> {
             alpha_mode,
             double_sided: json.double_sided,
             maps,
+            layers: super::layers::layers(json).map_err(|e| format!("material '{name}': {e}"))?,
         };
         let mut material = Material::metallic_roughness(name, parameters);
         material.dielectric = dielectric.map(|(glass, _)| glass);
@@ -397,6 +402,7 @@ impl Loader<'_> {
             .occlusion_texture
             .as_ref()
             .map_or(1.0, |t| t.strength.0);
+        let coat_scale = super::layers::layer_infos(json)?.1;
         if !scale.is_finite() || !strength.is_finite() {
             return Err(
                 "the normal texture's scale or the occlusion's strength is not finite".to_string(),
@@ -409,6 +415,11 @@ impl Loader<'_> {
             specular: map(3)?,
             specular_color: map(4)?,
             transmission: map(5)?,
+            clearcoat: map(6)?,
+            clearcoat_roughness: map(7)?,
+            clearcoat_normal: map(8)?.map(|m| (m, coat_scale)),
+            sheen_color: map(9)?,
+            sheen_roughness: map(10)?,
         })
     }
 

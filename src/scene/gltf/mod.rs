@@ -19,6 +19,8 @@ mod draco;
 mod glb;
 mod graph;
 mod images;
+mod ktx2;
+mod layers;
 mod lights;
 pub(super) mod materials;
 mod meshopt;
@@ -27,6 +29,8 @@ mod tangents;
 mod triangles;
 mod uri;
 
+pub use lights::add_default_light;
+
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
@@ -34,9 +38,8 @@ use gltf::json;
 
 use super::{Scene, Settings};
 use crate::camera::CameraSpec;
-use crate::camera::view::{GLTF_FRAMING_DIRECTION, framing_camera_along};
+use crate::camera::view::GLTF_FRAMING_DIRECTION;
 use crate::error::{Error, Result};
-use crate::job::limits::DEFAULT_ASPECT;
 use crate::light::Attenuation;
 use crate::material::Shading;
 use crate::texture::Texture;
@@ -70,13 +73,15 @@ pub struct Posable {
     /// The buffers' bytes.
     buffers: buffers::Buffers,
     /// The glTF image of each glTF texture (`None`: none raio decodes).
-    texture_images: Vec<Option<usize>>,
+    texture_images: Vec<Option<images::TextureImage>>,
     /// What reading the document found to warn about.
     warnings: Vec<String>,
     /// The materials and textures converted so far, with the caches that index them.
     converted: Converted,
     /// The animation channels, read when a time is first asked for.
     channels: Option<animation::Channels>,
+    /// The one animation that plays (`None`: all of them together).
+    animation: Option<usize>,
 }
 
 /// Materials and textures as a [`Loader`] converts them, kept from one scene to the next.
@@ -102,6 +107,65 @@ impl Posable {
     /// The file's path.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Plays animation `wanted` alone (its name, or its index in the file) instead of all of
+    /// them together (`None`: all together again); an error names the file's animations when
+    /// there is no such one.
+    pub fn choose_animation(&mut self, wanted: Option<&str>) -> Result<()> {
+        let Some(wanted) = wanted else {
+            self.animation = None;
+            self.channels = None;
+            return Ok(());
+        };
+        let animations = &self.root.animations;
+        let by_name = animations
+            .iter()
+            .position(|a| a.name.as_deref() == Some(wanted));
+        let by_index = wanted
+            .parse::<usize>()
+            .ok()
+            .filter(|&i| i < animations.len());
+        let Some(index) = by_name.or(by_index) else {
+            let names: Vec<String> = animations
+                .iter()
+                .enumerate()
+                .map(|(i, a)| match &a.name {
+                    Some(name) => format!("{i} '{name}'"),
+                    None => i.to_string(),
+                })
+                .collect();
+            let listed = if names.is_empty() {
+                "it has none".to_string()
+            } else {
+                format!("it has {}", names.join(", "))
+            };
+            return Err(Error::file(
+                &self.path,
+                format!("no animation '{wanted}' ({listed})"),
+            ));
+        };
+        self.animation = Some(index);
+        self.channels = None;
+        Ok(())
+    }
+
+    /// The warning for a file whose several animations all play at `time` together.
+    fn animations_warning(&self) -> Option<String> {
+        let animations = &self.root.animations;
+        if self.animation.is_some() || animations.len() < 2 {
+            return None;
+        }
+        let names: Vec<String> = animations
+            .iter()
+            .enumerate()
+            .map(|(i, a)| a.name.clone().unwrap_or_else(|| i.to_string()))
+            .collect();
+        Some(format!(
+            "{} animations ({}) play together: --animation NAME plays one",
+            animations.len(),
+            names.join(", ")
+        ))
     }
 
     /// The scene at `time` (`None`: the rest pose). `previous`, a scene this file gave before,
@@ -148,9 +212,13 @@ impl Posable {
                         let mesh = root.nodes.get(node)?.mesh?;
                         root.meshes.get(mesh.value()).map(deform::target_count)
                     };
-                    let read = animation::Channels::read(root, &self.buffers, targets)
-                        .map_err(|message| Error::file(&self.path, message))?;
+                    let read =
+                        animation::Channels::read(root, &self.buffers, self.animation, targets)
+                            .map_err(|message| Error::file(&self.path, message))?;
                     self.channels = Some(read);
+                }
+                if let Some(warning) = self.animations_warning() {
+                    loader.warn(warning);
                 }
                 let channels = self.channels.as_ref().map(|c| (c, t));
                 loader.build(channels)
@@ -182,7 +250,7 @@ struct Loader<'a> {
     /// Scene material index by (glTF material index or `None` for the default, textured).
     material_cache: Vec<((Option<usize>, materials::Textured), usize)>,
     /// The glTF image of each glTF texture (`None`: none raio decodes).
-    texture_images: Vec<Option<usize>>,
+    texture_images: Vec<Option<images::TextureImage>>,
     /// Scene texture index by (glTF texture index, decoded from sRGB).
     texture_cache: Vec<((usize, bool), usize)>,
     /// Scene texture index by (image, sRGB, wrap u, wrap v, filter): decoded texels are reused.
@@ -236,6 +304,7 @@ fn open_bytes(path: &Path, bytes: &[u8]) -> Res<Posable> {
         warnings,
         converted: Converted::default(),
         channels: None,
+        animation: None,
     })
 }
 
@@ -307,17 +376,7 @@ impl Loader<'_> {
             }
         }
         if self.scene.lights.is_empty() {
-            let view = match self.scene.cameras.first() {
-                Some(camera) => camera.world_from_camera,
-                None => {
-                    let bounds = self.scene.bounds();
-                    framing_camera_along(&bounds, DEFAULT_ASPECT, GLTF_FRAMING_DIRECTION)
-                        .world_from_camera
-                }
-            };
-            self.scene.lights.push(lights::default_light(&view));
-            self.scene.settings.default_light = true;
-            self.scene.settings.ambient = Vec3::splat(lights::DEFAULT_AMBIENT);
+            add_default_light(&mut self.scene);
             self.warn(NO_LIGHTS_WARNING);
         }
         if self.scene.meshes.is_empty() && self.scene.instances.is_empty() {

@@ -225,8 +225,10 @@ impl Loader<'_> {
         let mut normals = self.read_normals(&attributes)?;
         let material = primitive.material.map(|m| m.value());
         let texcoords = self.read_texcoords(&attributes, material)?;
+        // The tangent frame of the normal map, else of the clear coat's (both share it).
+        let tangent_array = texcoords.of_map[0].or(texcoords.of_map[8]);
         let mut file_tangents =
-            self.read_tangents(&attributes, texcoords.of_map[0], normals.is_some())?;
+            self.read_tangents(&attributes, tangent_array, normals.is_some())?;
         let (colors, alphas) = self.read_colors(&attributes)?;
         let Some(mut triangles) = self.read_triangles(&attributes, mode)? else {
             return Ok(None);
@@ -269,7 +271,7 @@ impl Loader<'_> {
                 t.swap(1, 2);
             }
         }
-        let tangents = texcoords.of_map[0].map(|array| match (&file_tangents, &normals) {
+        let tangents = tangent_array.map(|array| match (&file_tangents, &normals) {
             (Some(file), Some(normals)) => tangents::from_attribute(
                 file,
                 normals,

@@ -13,6 +13,14 @@
 //! s is specularFactor (1 without the extension, where f0_d = 0.04 and max(F_d) = F_d: the core
 //! spec's fresnel_mix). A smooth surface's (roughness 0) D is a delta: α is kept at least
 //! [`MIN_ALPHA`] for point lights, whose reflection of a delta lobe would otherwise be nothing.
+//!
+//! The folder: this base BRDF here, the layers glTF's extensions put over it — the clear coat
+//! ([`clearcoat`]) and the sheen ([`sheen`]) — and the layering formula that stacks them
+//! ([`layered`]).
+
+pub mod clearcoat;
+pub mod layered;
+pub mod sheen;
 
 use std::f32::consts::PI;
 

@@ -1,0 +1,121 @@
+//! The material layers of KHR_materials_clearcoat and KHR_materials_sheen, read from the
+//! extension objects the gltf crate leaves untyped: their factors (checked finite and clamped to
+//! their ranges) and their five textures' references; and the textureInfo of a normal or
+//! occlusion texture (the base's, the coat's).
+
+use glam::Vec3;
+use gltf::json::material::NormalTexture;
+use gltf::json::texture::Info;
+
+use super::Res;
+use crate::material::Layers;
+
+/// KHR_materials_clearcoat as the file writes it.
+#[derive(serde::Deserialize, Default)]
+#[serde(rename_all = "camelCase", default)]
+struct Clearcoat {
+    clearcoat_factor: f32,
+    clearcoat_texture: Option<Info>,
+    clearcoat_roughness_factor: f32,
+    clearcoat_roughness_texture: Option<Info>,
+    clearcoat_normal_texture: Option<NormalTexture>,
+}
+
+/// KHR_materials_sheen as the file writes it.
+#[derive(serde::Deserialize, Default)]
+#[serde(rename_all = "camelCase", default)]
+struct Sheen {
+    sheen_color_factor: [f32; 3],
+    sheen_color_texture: Option<Info>,
+    sheen_roughness_factor: f32,
+    sheen_roughness_texture: Option<Info>,
+}
+
+/// A normal or occlusion texture reference as a textureInfo, its KHR_texture_transform read
+/// from the extensions the gltf crate leaves untyped there.
+pub(super) fn as_info(
+    index: gltf::json::Index<gltf::json::Texture>,
+    tex_coord: u32,
+    extensions: Option<&serde_json::Map<String, serde_json::Value>>,
+) -> Res<Info> {
+    let transform = match extensions.and_then(|e| e.get("KHR_texture_transform")) {
+        Some(value) => Some(
+            serde_json::from_value(value.clone())
+                .map_err(|e| format!("KHR_texture_transform: {e}"))?,
+        ),
+        None => None,
+    };
+    Ok(Info {
+        index,
+        tex_coord,
+        extensions: transform.map(|t| gltf::json::extensions::texture::Info {
+            texture_transform: Some(t),
+            others: Default::default(),
+        }),
+        extras: Default::default(),
+    })
+}
+
+/// The extension `name` of material `json`, parsed; `None` where the material lacks it.
+fn extension<T: serde::de::DeserializeOwned>(
+    json: &gltf::json::Material,
+    name: &str,
+) -> Res<Option<T>> {
+    let Some(value) = json.extensions.as_ref().and_then(|e| e.others.get(name)) else {
+        return Ok(None);
+    };
+    serde_json::from_value(value.clone())
+        .map(Some)
+        .map_err(|e| format!("{name}: {e}"))
+}
+
+/// The references of the layers' textures, in the order of [`crate::material::Maps`]' layer
+/// fields (clearcoat, its roughness, its normal, sheen colour, sheen roughness), the normal's
+/// as a textureInfo with its scale.
+pub(super) fn layer_infos(json: &gltf::json::Material) -> Res<([Option<Info>; 5], f32)> {
+    let coat: Clearcoat = extension(json, "KHR_materials_clearcoat")?.unwrap_or_default();
+    let sheen: Sheen = extension(json, "KHR_materials_sheen")?.unwrap_or_default();
+    let (normal, scale) = match coat.clearcoat_normal_texture {
+        Some(t) => {
+            let info = as_info(
+                t.index,
+                t.tex_coord,
+                t.extensions.as_ref().map(|e| &e.others),
+            )?;
+            (Some(info), t.scale)
+        }
+        None => (None, 1.0),
+    };
+    if !scale.is_finite() {
+        return Err("KHR_materials_clearcoat: the normal texture's scale is not finite".into());
+    }
+    let infos = [
+        coat.clearcoat_texture,
+        coat.clearcoat_roughness_texture,
+        normal,
+        sheen.sheen_color_texture,
+        sheen.sheen_roughness_texture,
+    ];
+    Ok((infos, scale))
+}
+
+/// The layers' factors of material `json` (all off without the extensions).
+pub(super) fn layers(json: &gltf::json::Material) -> Res<Layers> {
+    let coat: Clearcoat = extension(json, "KHR_materials_clearcoat")?.unwrap_or_default();
+    let sheen: Sheen = extension(json, "KHR_materials_sheen")?.unwrap_or_default();
+    let color = Vec3::from_array(sheen.sheen_color_factor);
+    let factors = [
+        coat.clearcoat_factor,
+        coat.clearcoat_roughness_factor,
+        sheen.sheen_roughness_factor,
+    ];
+    if factors.iter().any(|f| !f.is_finite()) || !color.is_finite() {
+        return Err("KHR_materials_clearcoat or _sheen has a non-finite factor".into());
+    }
+    Ok(Layers {
+        clearcoat: coat.clearcoat_factor.clamp(0.0, 1.0),
+        clearcoat_roughness: coat.clearcoat_roughness_factor.clamp(0.0, 1.0),
+        sheen_color: color.clamp(Vec3::ZERO, Vec3::ONE),
+        sheen_roughness: sheen.sheen_roughness_factor.clamp(0.0, 1.0),
+    })
+}
