@@ -326,7 +326,7 @@ fn frames_of_a_skinned_figure_match_single_renders_from_any_start() {
 
 /// The skinned vertices of the fox at `time` with `animation` playing, and the scene's warnings.
 fn fox_at(fox: &Path, time: f32, animation: Option<&str>) -> (Vec<Vec3>, Vec<String>) {
-    let scene = Scene::load_animated(fox, Some(time), animation).unwrap();
+    let scene = Scene::load_chosen(fox, Some(time), animation, None).unwrap();
     let positions = scene
         .meshes
         .iter()
@@ -371,7 +371,7 @@ fn one_animation_of_several_plays_alone_when_chosen() {
         walk,
         "an index names the same animation"
     );
-    let error = Scene::load_animated(&fox, Some(0.5), Some("Trot"))
+    let error = Scene::load_chosen(&fox, Some(0.5), Some("Trot"), None)
         .unwrap_err()
         .to_string();
     assert!(

@@ -121,17 +121,17 @@ fn job_spec((width, height, spp): Size, aov: bool, options: &Options) -> PyResul
         _ => None,
     };
     options.left.del_item("camera").ok();
-    let animation = match options.left.get_item("animation")? {
-        Some(value) if !value.is_none() => Some(value.str()?.to_string()),
-        _ => None,
-    };
+    let animation = crate::scene::name_or_index(options.left.get_item("animation")?.as_ref())?;
     options.left.del_item("animation").ok();
+    let variant = crate::scene::name_or_index(options.left.get_item("variant")?.as_ref())?;
+    options.left.del_item("variant").ok();
     let presets = "fastest, very-fast, fast, medium, slow, very-slow";
     let number = "a number";
     let count = "a whole number ≥ 0";
     Ok(JobSpec {
         scene: None,
         animation,
+        variant,
         spp,
         width,
         height,
@@ -343,7 +343,15 @@ fn asked(
         RasterOptions::default()
     };
     options.finish(function)?;
-    let scene = SceneArg::read(py, scene, (spec.time, spec.animation.clone()))?;
+    let scene = SceneArg::read(
+        py,
+        scene,
+        crate::scene::Pose {
+            time: spec.time,
+            animation: spec.animation.clone(),
+            variant: spec.variant.clone(),
+        },
+    )?;
     let mut job = prepare(py, &mut spec, scene)?;
     if rasterizer {
         for_the_rasterizer(py, &mut job)?;

@@ -14,14 +14,24 @@ use raio::scene::{Posed, Scene as LoadedScene};
 
 use crate::mesh::Mesh;
 
-/// A time (`None`: the rest pose) and the animation that plays (`None`: all of them).
-type Pose = (Option<f32>, Option<String>);
+/// What a glTF scene is posed and dressed with: a time (`None`: the rest pose), the animation
+/// that plays (`None`: all of them) and the material variant shown (`None`: the file's default
+/// materials).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Pose {
+    /// Seconds into the animations.
+    pub time: Option<f32>,
+    /// The animation that plays, by name or index.
+    pub animation: Option<String>,
+    /// The KHR_materials_variants variant, by name or index.
+    pub variant: Option<String>,
+}
 
 /// What `Posed` holds and the scene it gave last, with its pose.
 struct Posing {
     file: Posed,
     scene: LoadedScene,
-    /// The time and the animation (`None`: all) the scene was posed with.
+    /// What the scene was posed with.
     pose: Pose,
     /// The warnings given so far: a pose repeats the file's, which are not given again.
     warned: Vec<String>,
@@ -29,11 +39,13 @@ struct Posing {
 
 /// A scene file loaded once.
 ///
-/// Scene(path, time=None, animation=None): a .gltf, .glb or .toml file, read, decoded and
-/// checked now (errors name the file; its warnings become `UserWarning`s), posed at `time`
-/// seconds (None: the rest pose) with only `animation` playing (a name or index; None: all). Pass it to `render`, `raster` or `compare` in place of the path: each call renders the
-/// scene in memory; a call with another `time` or `animation` re-poses it (a glTF file keeps its decoded
-/// buffers, materials and textures).
+/// Scene(path, time=None, animation=None, variant=None): a .gltf, .glb or .toml file, read,
+/// decoded and checked now (errors name the file; its warnings become `UserWarning`s), posed at
+/// `time` seconds (None: the rest pose) with only `animation` playing (a name or index; None:
+/// all) and the KHR_materials_variants `variant` shown (a name or index; None: the file's
+/// default materials). Pass it to `render`, `raster` or `compare` in place of the path: each
+/// call renders the scene in memory; a call with another `time`, `animation` or `variant`
+/// re-poses it (a glTF file keeps its decoded buffers, materials and textures).
 #[pyclass(module = "raio", frozen)]
 pub struct Scene {
     path: PathBuf,
@@ -46,14 +58,20 @@ impl Scene {
     fn at(&self, py: Python<'_>, pose: Pose) -> PyResult<LoadedScene> {
         let posed = py.detach(|| -> raio::Result<(LoadedScene, Vec<String>)> {
             let mut posing = self.posing.lock().unwrap_or_else(PoisonError::into_inner);
-            // A call that names no animation keeps the one the scene was loaded with.
-            let pose = (pose.0, pose.1.or_else(|| posing.pose.1.clone()));
+            // A call that names no animation or variant keeps the one the scene was loaded with.
+            let pose = Pose {
+                time: pose.time,
+                animation: pose.animation.or_else(|| posing.pose.animation.clone()),
+                variant: pose.variant.or_else(|| posing.pose.variant.clone()),
+            };
             if posing.pose == pose {
                 return Ok((posing.scene.clone(), Vec::new()));
             }
-            posing.file.choose_animation(pose.1.as_deref())?;
+            posing
+                .file
+                .choose(pose.animation.as_deref(), pose.variant.as_deref())?;
             let previous = posing.scene.clone();
-            let mut scene = posing.file.scene_at(pose.0, Some(previous))?;
+            let mut scene = posing.file.scene_at(pose.time, Some(previous))?;
             let mut warnings = std::mem::take(&mut scene.warnings);
             warnings.retain(|w| !posing.warned.contains(w));
             posing.warned.extend(warnings.iter().cloned());
@@ -82,22 +100,23 @@ fn scene_or_error<T>(result: raio::Result<T>, path: &std::path::Path) -> PyResul
 #[pymethods]
 impl Scene {
     #[new]
-    #[pyo3(signature = (path, time = None, animation = None))]
+    #[pyo3(signature = (path, time = None, animation = None, variant = None))]
     fn new(
         py: Python<'_>,
         path: PathBuf,
         time: Option<f32>,
         animation: Option<&Bound<'_, PyAny>>,
+        variant: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Scene> {
         let time = crate::render::finite_time(time)?;
-        let animation = match animation.filter(|a| !a.is_none()) {
-            Some(a) => Some(a.str()?.to_string()),
-            None => None,
+        let pose = Pose {
+            time,
+            animation: name_or_index(animation)?,
+            variant: name_or_index(variant)?,
         };
-        let pose = (time, animation);
         let loaded = py.detach(|| {
             let mut file = Posed::open(&path)?;
-            file.choose_animation(pose.1.as_deref())?;
+            file.choose(pose.animation.as_deref(), pose.variant.as_deref())?;
             let scene = file.scene_at(time, None)?;
             Ok::<_, raio::Error>((file, scene))
         });
@@ -159,6 +178,14 @@ impl Scene {
     }
 }
 
+/// A name or an index given as a Python object (None: not given), as its text.
+pub fn name_or_index(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<String>> {
+    match value.filter(|v| !v.is_none()) {
+        Some(v) => Ok(Some(v.str()?.to_string())),
+        None => Ok(None),
+    }
+}
+
 impl Scene {
     /// `read` of the scene as last posed.
     fn with<T>(&self, read: impl FnOnce(&LoadedScene) -> T) -> T {
@@ -185,7 +212,7 @@ pub enum SceneArg {
 
 impl SceneArg {
     /// Reads `render`'s first argument: None, a path (str or os.PathLike), a `raio.Scene` or a
-    /// `raio.Mesh`; a `raio.Scene` is posed as `pose` says (time, animation).
+    /// `raio.Mesh`; a `raio.Scene` is posed as `pose` says.
     pub fn read(
         py: Python<'_>,
         scene: Option<&Bound<'_, PyAny>>,

@@ -109,3 +109,54 @@ def test_one_animation_plays_alone_when_named():
     assert np.abs(walk - together).max() > 0.05
     with pytest.raises(ValueError, match="no animation 'Trot'.*1 'Walk'"):
         raio.render(fox, 48, 36, 1, time=0.5, animation="Trot")
+
+
+def write_variants_file(folder):
+    """A two-triangle glTF file whose left triangle has the variant 'Red' (white by default)."""
+    import json
+    import struct
+
+    def triangle(x0):
+        return struct.pack("<9f", x0, -0.5, 0, x0 + 1, -0.5, 0, x0 + 0.5, 0.5, 0)
+
+    (folder / "two.bin").write_bytes(triangle(-1.2) + triangle(0.2))
+    material = lambda name, rgb: {"name": name, "pbrMetallicRoughness": {
+        "baseColorFactor": [*rgb, 1], "metallicFactor": 0}}
+    accessor = lambda view, x0: {"bufferView": view, "componentType": 5126, "count": 3,
+                                 "type": "VEC3", "min": [x0, -0.5, 0], "max": [x0 + 1, 0.5, 0]}
+    document = {
+        "asset": {"version": "2.0"}, "scene": 0,
+        "extensionsUsed": ["KHR_materials_variants"],
+        "extensions": {"KHR_materials_variants": {"variants": [{"name": "Red"}]}},
+        "scenes": [{"nodes": [0, 1]}], "nodes": [{"mesh": 0}, {"mesh": 1}],
+        "materials": [material("white", [1, 1, 1]), material("red", [1, 0, 0])],
+        "meshes": [
+            {"primitives": [{"attributes": {"POSITION": 0}, "material": 0, "extensions": {
+                "KHR_materials_variants": {"mappings": [{"material": 1, "variants": [0]}]}}}]},
+            {"primitives": [{"attributes": {"POSITION": 1}, "material": 0}]}],
+        "buffers": [{"uri": "two.bin", "byteLength": 72}],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
+                        {"buffer": 0, "byteOffset": 36, "byteLength": 36}],
+        "accessors": [accessor(0, -1.2), accessor(1, 0.2)],
+    }
+    path = folder / "variants.gltf"
+    path.write_text(json.dumps(document))
+    return path
+
+
+def test_a_material_variant_is_shown_when_named(tmp_path):
+    path = write_variants_file(tmp_path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        plain = raio.render(path, 60, 30, 1)
+        red = raio.render(path, 60, 30, 1, variant="Red")
+        scene = raio.Scene(path, variant="Red")
+        np.testing.assert_array_equal(raio.render(scene, 60, 30, 1), red)
+        np.testing.assert_array_equal(raio.render(raio.Scene(path), 60, 30, 1, variant=0), red)
+    changed = np.any(plain != red, axis=-1)
+    assert changed.sum() > 20
+    # Only the left triangle changes, and it loses its green.
+    assert not changed[:, 30:].any()
+    assert (red[changed][:, 1] < 0.05 * plain[changed][:, 1]).all()
+    with pytest.raises(ValueError, match="no material variant 'Blue'.*0 'Red'"):
+        raio.render(path, 60, 30, 1, variant="Blue")

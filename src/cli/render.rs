@@ -243,6 +243,10 @@ pub struct JobArgs {
     /// --frames; by default all of the file's animations play together, as they are stored.
     #[arg(long, value_name = "NAME|INDEX")]
     pub animation: Option<String>,
+    /// Show this glTF material variant (KHR_materials_variants: its name, or its index in the
+    /// file); by default each primitive keeps its own material, the file's default look.
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub variant: Option<String>,
     /// Sample pattern: stratified (seeded), center-grid (the centre plus a k×k grid, spp = 1 + k²,
     /// POV-Ray's 5-ray pattern at spp 5) or sobol (Owen-scrambled Sobol' nets). Default: the
     /// scene's, else sobol for the path integrator with its Sobol' sampler, else stratified.
@@ -332,6 +336,7 @@ impl JobArgs {
             shard: None,
             time: self.time,
             animation: self.animation.clone(),
+            variant: self.variant.clone(),
             light_samples: self.light_samples,
             aperture: self.aperture,
             focus_distance: self.focus_distance,
@@ -395,7 +400,7 @@ impl Frames {
             Some(file) => file,
             None => {
                 let mut opened = Posed::open(path)?;
-                opened.choose_animation(spec.animation.as_deref())?;
+                opened.choose(spec.animation.as_deref(), spec.variant.as_deref())?;
                 self.file.insert(opened)
             }
         };

@@ -47,6 +47,9 @@ pub struct JobSpec {
     pub time: Option<f32>,
     /// The one glTF animation that plays, by name or index (`None`: all of them together).
     pub animation: Option<String>,
+    /// The glTF material variant shown (KHR_materials_variants), by name or index (`None`: the
+    /// file's default materials).
+    pub variant: Option<String>,
     /// Samples per pixel.
     pub spp: Option<u32>,
     /// Worker threads (0: one per core).
@@ -129,7 +132,12 @@ impl Job {
     pub fn prepare(spec: &JobSpec, warn: &mut dyn FnMut(&str)) -> Result<Job> {
         let (scene, source) = match &spec.scene {
             Some(path) => (
-                Scene::load_animated(path, spec.time, spec.animation.as_deref())?,
+                Scene::load_chosen(
+                    path,
+                    spec.time,
+                    spec.animation.as_deref(),
+                    spec.variant.as_deref(),
+                )?,
                 path.clone(),
             ),
             None => (

@@ -9,6 +9,7 @@ mod hit;
 mod instance;
 mod normals;
 mod numbering;
+mod posed;
 pub mod shapes;
 pub mod toml;
 
@@ -34,6 +35,7 @@ pub use hit::{Hit, PrimRef};
 pub use instance::{Instance, Prototype, mesh_in_world};
 pub use normals::averaged_vertex_normals;
 pub use numbering::PrimNumbering;
+pub use posed::Posed;
 
 /// A triangle mesh in world space.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -165,68 +167,6 @@ impl Default for Settings {
     }
 }
 
-/// A scene file opened once to be loaded at one time after another (`--frames`): a glTF file is
-/// read and decoded once and posed again for each time ([`gltf::Posable`]); a TOML scene is
-/// loaded again (it is static, and cheap).
-pub enum Posed {
-    /// A .gltf or .glb file (boxed: it holds the whole document).
-    Gltf(Box<gltf::Posable>),
-    /// A .toml scene.
-    Toml(std::path::PathBuf),
-}
-
-impl Posed {
-    /// Opens a scene file, choosing the format by extension (.gltf, .glb or .toml).
-    pub fn open(path: &Path) -> Result<Posed> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .unwrap_or_default();
-        match ext.as_str() {
-            "gltf" | "glb" => Ok(Posed::Gltf(Box::new(gltf::Posable::open(path)?))),
-            "toml" => Ok(Posed::Toml(path.to_path_buf())),
-            _ => Err(Error::file(
-                path,
-                "unknown scene format: expected a .gltf, .glb or .toml file",
-            )),
-        }
-    }
-
-    /// Plays animation `wanted` (a name, or an index in the file) alone instead of all of a
-    /// glTF file's animations together (`None`: all of them). A TOML scene has none to choose
-    /// from: an error.
-    pub fn choose_animation(&mut self, wanted: Option<&str>) -> Result<()> {
-        match (self, wanted) {
-            (Posed::Gltf(file), _) => file.choose_animation(wanted),
-            (Posed::Toml(_), None) => Ok(()),
-            (Posed::Toml(path), Some(wanted)) => Err(Error::file(
-                path,
-                format!("a TOML scene is static: it has no animation '{wanted}' to play"),
-            )),
-        }
-    }
-
-    /// The scene at `time` (`None`: the rest pose), checked and prepared for rendering;
-    /// `previous`, a scene this file gave before, lends what does not change with time (a glTF
-    /// file's materials and textures).
-    pub fn scene_at(&mut self, time: Option<f32>, previous: Option<Scene>) -> Result<Scene> {
-        match self {
-            Posed::Gltf(file) => file.scene_at(time, previous)?.finish(file.path()),
-            Posed::Toml(path) => {
-                let mut scene = toml::load(path)?;
-                if time.is_some() {
-                    scene.warnings.push(format!(
-                        "{}: a TOML scene is static: --time does not animate its [[gltf]] placements",
-                        path.display()
-                    ));
-                }
-                scene.finish(path)
-            }
-        }
-    }
-}
-
 /// Everything the renderer needs, in world space.
 #[derive(Clone, Debug, Default)]
 pub struct Scene {
@@ -266,13 +206,19 @@ impl Scene {
     /// is the rest pose). TOML scenes are static: their `[[gltf]]` placements keep their rest
     /// pose, with a warning when a time is asked for.
     pub fn load_at(path: &Path, time: Option<f32>) -> Result<Scene> {
-        Scene::load_animated(path, time, None)
+        Scene::load_chosen(path, time, None, None)
     }
 
-    /// [`Scene::load_at`] with only `animation` (a name or index; `None`: all) playing.
-    pub fn load_animated(path: &Path, time: Option<f32>, animation: Option<&str>) -> Result<Scene> {
+    /// [`Scene::load_at`] with only `animation` (a name or index; `None`: all) playing and the
+    /// material variant `variant` (a name or index; `None`: the default materials) shown.
+    pub fn load_chosen(
+        path: &Path,
+        time: Option<f32>,
+        animation: Option<&str>,
+        variant: Option<&str>,
+    ) -> Result<Scene> {
         let mut file = Posed::open(path)?;
-        file.choose_animation(animation)?;
+        file.choose(animation, variant)?;
         file.scene_at(time, None)
     }
 

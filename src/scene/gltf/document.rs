@@ -16,6 +16,7 @@ const SUPPORTED: &[&str] = &[
     "EXT_texture_webp",
     "KHR_texture_basisu",
     "KHR_texture_transform",
+    "KHR_materials_variants",
 ];
 
 /// Required extensions raio may ignore and still render a faithful enough picture.

@@ -28,6 +28,7 @@ mod primitives;
 mod tangents;
 mod triangles;
 mod uri;
+mod variants;
 
 pub use lights::add_default_light;
 
@@ -82,6 +83,8 @@ pub struct Posable {
     channels: Option<animation::Channels>,
     /// The one animation that plays (`None`: all of them together).
     animation: Option<usize>,
+    /// The KHR_materials_variants variant shown (`None`: the file's default materials).
+    variant: Option<usize>,
 }
 
 /// Materials and textures as a [`Loader`] converts them, kept from one scene to the next.
@@ -113,41 +116,60 @@ impl Posable {
     /// them together (`None`: all together again); an error names the file's animations when
     /// there is no such one.
     pub fn choose_animation(&mut self, wanted: Option<&str>) -> Result<()> {
-        let Some(wanted) = wanted else {
-            self.animation = None;
-            self.channels = None;
-            return Ok(());
-        };
-        let animations = &self.root.animations;
-        let by_name = animations
+        let names: Vec<Option<String>> = self
+            .root
+            .animations
             .iter()
-            .position(|a| a.name.as_deref() == Some(wanted));
-        let by_index = wanted
-            .parse::<usize>()
-            .ok()
-            .filter(|&i| i < animations.len());
-        let Some(index) = by_name.or(by_index) else {
-            let names: Vec<String> = animations
-                .iter()
-                .enumerate()
-                .map(|(i, a)| match &a.name {
-                    Some(name) => format!("{i} '{name}'"),
-                    None => i.to_string(),
-                })
-                .collect();
-            let listed = if names.is_empty() {
-                "it has none".to_string()
-            } else {
-                format!("it has {}", names.join(", "))
-            };
-            return Err(Error::file(
-                &self.path,
-                format!("no animation '{wanted}' ({listed})"),
-            ));
-        };
-        self.animation = Some(index);
+            .map(|a| a.name.clone())
+            .collect();
+        self.animation = self.pick("animation", &names, wanted)?;
         self.channels = None;
         Ok(())
+    }
+
+    /// Shows the KHR_materials_variants variant `wanted` (its name, or its index in the file;
+    /// `None`: the file's default materials); an error names the file's variants when there is
+    /// no such one.
+    pub fn choose_variant(&mut self, wanted: Option<&str>) -> Result<()> {
+        let names = variants::names(&self.root).map_err(|m| Error::file(&self.path, m))?;
+        // The converted materials stay: they are keyed by the file's material index.
+        self.variant = self.pick("material variant", &names, wanted)?;
+        Ok(())
+    }
+
+    /// The index of `wanted` among `names` (a name, else an index), `None` for `None`; an error
+    /// listing them (`kind` says what they are) where none matches.
+    fn pick(
+        &self,
+        kind: &str,
+        names: &[Option<String>],
+        wanted: Option<&str>,
+    ) -> Result<Option<usize>> {
+        let Some(wanted) = wanted else {
+            return Ok(None);
+        };
+        let by_name = names.iter().position(|n| n.as_deref() == Some(wanted));
+        let by_index = wanted.parse::<usize>().ok().filter(|&i| i < names.len());
+        if let Some(index) = by_name.or(by_index) {
+            return Ok(Some(index));
+        }
+        let listed: Vec<String> = names
+            .iter()
+            .enumerate()
+            .map(|(i, name)| match name {
+                Some(name) => format!("{i} '{name}'"),
+                None => i.to_string(),
+            })
+            .collect();
+        let listed = if listed.is_empty() {
+            "it has none".to_string()
+        } else {
+            format!("it has {}", listed.join(", "))
+        };
+        Err(Error::file(
+            &self.path,
+            format!("no {kind} '{wanted}' ({listed})"),
+        ))
     }
 
     /// The warning for a file whose several animations all play at `time` together.
@@ -196,6 +218,7 @@ impl Posable {
             texture_cache: converted.texture_cache,
             image_cache: converted.image_cache,
             predecoded: Vec::new(),
+            variant: self.variant,
         };
         for w in &self.warnings {
             loader.warn(w);
@@ -257,6 +280,8 @@ struct Loader<'a> {
     image_cache: Vec<(images::ImageKey, usize)>,
     /// Images decoded ahead of use, by (image, sRGB), until a texture takes them.
     predecoded: Vec<((usize, bool), Res<Texture>)>,
+    /// The KHR_materials_variants variant shown (`None`: the default materials).
+    variant: Option<usize>,
 }
 
 impl Loader<'_> {
@@ -305,6 +330,7 @@ fn open_bytes(path: &Path, bytes: &[u8]) -> Res<Posable> {
         converted: Converted::default(),
         channels: None,
         animation: None,
+        variant: None,
     })
 }
 

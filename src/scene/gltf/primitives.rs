@@ -17,7 +17,7 @@ use gltf::json::{
 use super::deform::{self, Deform, Deformed, Vertices};
 use super::materials::{Textured, UvTransform};
 use super::triangles::{assemble, mode_name};
-use super::{Loader, Res, accessor, tangents};
+use super::{Loader, Res, accessor, tangents, variants};
 use crate::material::MAP_KINDS;
 use crate::scene::{Instance, Mesh, Prototype};
 
@@ -223,7 +223,7 @@ impl Loader<'_> {
             vertex_count: positions.len(),
         };
         let mut normals = self.read_normals(&attributes)?;
-        let material = primitive.material.map(|m| m.value());
+        let material = variants::material_of(self.root, primitive, label, self.variant)?;
         let texcoords = self.read_texcoords(&attributes, material)?;
         // The tangent frame of the normal map, else of the clear coat's (both share it).
         let tangent_array = texcoords.of_map[0].or(texcoords.of_map[8]);
