@@ -146,9 +146,14 @@ pub fn base_color(scene: &Scene, sp: &SurfacePoint) -> Vec3 {
     ) * sp.vertex_color
 }
 
-/// A glTF material's parameters at `sp`: `m` with its textures read there.
+/// A glTF material's parameters at `sp`: `m` with its textures read there, and its anisotropy's
+/// direction in world space (the tangent-space direction in the point's tangent frame).
 pub fn parameters_at(scene: &Scene, sp: &SurfacePoint, m: &MetallicRoughness) -> MetallicRoughness {
-    textures::parameters_at(&scene.textures, m, map_coordinates(sp))
+    let mut at = textures::parameters_at(&scene.textures, m, map_coordinates(sp));
+    if let Some(a) = &mut at.anisotropy {
+        a.direction = sp.tangent_direction(a.rotation);
+    }
+    at
 }
 
 /// Where `sp` reads its material's per-hit maps.

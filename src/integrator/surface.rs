@@ -41,6 +41,9 @@ pub struct SurfacePoint {
     pub uv: Option<Vec2>,
     /// The emissive texture's coordinates, when a glTF material has one.
     pub emissive_uv: Option<Vec2>,
+    /// The mesh's tangent at the point (xyz interpolated from the corners', w the bitangent's
+    /// handedness), where the mesh carries tangents.
+    pub tangent: Option<Vec4>,
     /// The coordinates of a glTF material's per-hit maps (see `Mesh::map_texcoords`).
     pub map_uvs: [Option<Vec2>; MAP_KINDS],
     /// Vertex colour, white when the mesh has none.
@@ -68,6 +71,20 @@ where
 }
 
 impl SurfacePoint {
+    /// The unit world direction of tangent-space `local` (x along the tangent, y along the
+    /// bitangent B = w·(N × T)) in the plane of the shading normal; the frame is any where the
+    /// point has no tangent.
+    pub fn tangent_direction(&self, local: Vec2) -> Vec3 {
+        let n = self.shading_normal;
+        let (t, w) = match self.tangent {
+            Some(t) => (t.truncate(), t.w),
+            None => (n.any_orthonormal_vector(), 1.0),
+        };
+        let t = (t - n * n.dot(t)).normalize_or(n.any_orthonormal_vector());
+        let b = if w < 0.0 { -n.cross(t) } else { n.cross(t) };
+        (t * local.x + b * local.y).normalize_or(t)
+    }
+
     /// The point shadow rays of a smoothly shaded triangle start from: the hit moved towards the
     /// curved surface the vertex normals describe (Hanika, *Ray Tracing Gems II* ch. 4). Without
     /// it, a coarse mesh lit by its interpolated normals shadows itself along the terminator in
@@ -222,6 +239,9 @@ fn triangle_point(
         geometric_normal,
         shading_normal,
         coat_normal,
+        tangent: tangents.map(|corners| {
+            weighted(corners.map(|c| c.truncate()), b).extend(weighted(corners.map(|c| c.w), b))
+        }),
         uv: mesh
             .texcoords
             .as_ref()
@@ -284,6 +304,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 geometric_normal: normal,
                 shading_normal: normal,
                 coat_normal: normal,
+                tangent: None,
                 uv,
                 emissive_uv: uv,
                 map_uvs: [None; MAP_KINDS],
@@ -310,6 +331,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 geometric_normal: normal,
                 shading_normal: normal,
                 coat_normal: normal,
+                tangent: None,
                 uv: textured(scene, c.material).then(|| point.uv.as_vec2()),
                 emissive_uv: textured(scene, c.material).then(|| point.uv.as_vec2()),
                 map_uvs: [None; MAP_KINDS],
@@ -337,6 +359,7 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 geometric_normal: plane.normal,
                 shading_normal: plane.normal,
                 coat_normal: plane.normal,
+                tangent: None,
                 uv,
                 emissive_uv: uv,
                 map_uvs: [None; MAP_KINDS],

@@ -1,6 +1,7 @@
 //! Glossy reflection by the GGX (Trowbridge–Reitz) microfacet lobe: its distribution of normals,
 //! Smith's masking term and Heitz's sampling of the normals visible from the viewer (JCGT 2018),
-//! so that a sampled reflection ray weighs only the masking of its own direction.
+//! so that a sampled reflection ray weighs only the masking of its own direction; and the
+//! anisotropic lobe of two widths (KHR_materials_anisotropy's), sampled the same way.
 //!
 //! With the separable masking-shadowing G = G1(v)·G1(l), the lobe f = F·D·G/(4|n·v||n·l|)
 //! sampled by visible normals has f·|n·l|/pdf = F·G1(l): each glossy ray brings back what it
@@ -35,11 +36,37 @@ pub fn smith_masking(cos: f32, alpha: f32) -> f32 {
     2.0 * cos / (cos + (a2 + (1.0 - a2) * cos * cos).sqrt())
 }
 
+/// The anisotropic GGX distribution of normals D(h) for widths α_x, α_y (`alpha`) along the
+/// frame's x and y axes, in the frame where the surface normal is +Z:
+/// 1/(π·α_x·α_y·((h_x/α_x)² + (h_y/α_y)² + h_z²)²); [`ggx_distribution`] where they are equal.
+pub fn ggx_distribution_anisotropic(h: Vec3, alpha: Vec2) -> f32 {
+    if h.z <= 0.0 {
+        return 0.0;
+    }
+    let d = Vec3::new(h.x / alpha.x, h.y / alpha.y, h.z).length_squared();
+    1.0 / (PI * alpha.x * alpha.y * d * d)
+}
+
+/// Smith's masking G1 of unit `w` (normal +Z) for anisotropic GGX of widths `alpha`:
+/// 2·w_z/(w_z + |(α_x·w_x, α_y·w_y, w_z)|).
+pub fn smith_masking_anisotropic(w: Vec3, alpha: Vec2) -> f32 {
+    if w.z <= 0.0 {
+        return 0.0;
+    }
+    let stretched = Vec3::new(alpha.x * w.x, alpha.y * w.y, w.z).length();
+    2.0 * w.z / (w.z + stretched)
+}
+
 /// A microfacet normal drawn from the GGX normals of width α visible from `v` (unit, in the
 /// frame where the surface normal is +Z, v.z > 0), from the unit-square point `u`.
 pub fn sample_visible_normal(v: Vec3, alpha: f32, u: Vec2) -> Vec3 {
+    sample_visible_normal_anisotropic(v, Vec2::splat(alpha), u)
+}
+
+/// [`sample_visible_normal`] for anisotropic GGX of widths `alpha` along the frame's x and y.
+pub fn sample_visible_normal_anisotropic(v: Vec3, alpha: Vec2, u: Vec2) -> Vec3 {
     // Stretch the view into the frame where the lobe is the hemisphere of the unit sphere.
-    let vh = Vec3::new(alpha * v.x, alpha * v.y, v.z).normalize();
+    let vh = Vec3::new(alpha.x * v.x, alpha.y * v.y, v.z).normalize();
     let across = vh.x * vh.x + vh.y * vh.y;
     let t1 = if across > 0.0 {
         Vec3::new(-vh.y, vh.x, 0.0) / across.sqrt()
@@ -57,7 +84,7 @@ pub fn sample_visible_normal(v: Vec3, alpha: f32, u: Vec2) -> Vec3 {
     let up = (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt();
     let nh = p1 * t1 + p2 * t2 + up * vh;
     // Unstretch.
-    Vec3::new(alpha * nh.x, alpha * nh.y, nh.z.max(0.0)).normalize()
+    Vec3::new(alpha.x * nh.x, alpha.y * nh.y, nh.z.max(0.0)).normalize()
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@ pub mod dielectric;
 pub mod glossy;
 pub mod textures;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 /// How a surface's intensity is computed across a face (the lecture's three methods).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
@@ -120,6 +120,24 @@ pub struct MetallicRoughness {
     pub maps: Maps,
     /// The clearcoat and sheen layered over the base (both off without their extensions).
     pub layers: Layers,
+    /// KHR_materials_anisotropy (`None` without the extension): the specular lobe stretched
+    /// along a direction of the tangent plane.
+    pub anisotropy: Option<Anisotropy>,
+}
+
+/// KHR_materials_anisotropy on a material, and at a point once its texture is read there.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Anisotropy {
+    /// anisotropyStrength (times the texture's blue channel at a point), 0 to 1: the lobe's
+    /// α along the direction is mix(α, 1, strength²) ([`crate::material::brdf::anisotropy`]).
+    pub strength: f32,
+    /// (cos, sin) of anisotropyRotation, the direction's angle from the tangent towards the
+    /// bitangent; at a point, the unit direction in tangent space (the texture's direction
+    /// turned by that angle).
+    pub rotation: Vec2,
+    /// At a point: the unit direction of increased roughness, perpendicular to the shading
+    /// normal, in the frame the BRDF is evaluated in (zero on the material itself).
+    pub direction: Vec3,
 }
 
 /// The layers glTF's extensions put over the metallic-roughness base
@@ -172,10 +190,10 @@ pub struct Map {
 
 /// How many kinds of per-hit map a material has (the fields of [`Maps`]): the most texture
 /// coordinate arrays they can need.
-pub const MAP_KINDS: usize = 11;
+pub const MAP_KINDS: usize = 12;
 
 /// A material's per-hit textures (normal, occlusion, metallic-roughness, specular,
-/// transmission, clearcoat and sheen); `None` where it has none.
+/// transmission, clearcoat, sheen and anisotropy); `None` where it has none.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Maps {
     /// normalTexture with its scale: the tangent-space normal (2·rgb − 1)·(scale, scale, 1).
@@ -200,6 +218,9 @@ pub struct Maps {
     pub sheen_color: Option<Map>,
     /// sheenRoughnessTexture: its alpha scales the sheen roughness.
     pub sheen_roughness: Option<Map>,
+    /// KHR_materials_anisotropy's anisotropyTexture: red and green the direction in tangent
+    /// space (2·rg − 1), blue a scale of the strength.
+    pub anisotropy: Option<Map>,
 }
 
 impl Maps {
@@ -217,6 +238,7 @@ impl Maps {
             self.clearcoat_normal.map(|(m, _)| m),
             self.sheen_color,
             self.sheen_roughness,
+            self.anisotropy,
         ]
         .into_iter()
         .flatten()
@@ -250,6 +272,7 @@ impl Default for MetallicRoughness {
             double_sided: false,
             maps: Maps::default(),
             layers: Layers::default(),
+            anisotropy: None,
         }
     }
 }
@@ -338,6 +361,7 @@ impl Material {
                 &mut maps.clearcoat_roughness,
                 &mut maps.sheen_color,
                 &mut maps.sheen_roughness,
+                &mut maps.anisotropy,
             ];
             for map in plain.into_iter().flatten() {
                 map.texture += offset;
@@ -395,6 +419,7 @@ mod tests {
                     clearcoat_normal: Some((map(10), 1.0)),
                     sheen_color: Some(map(11)),
                     sheen_roughness: Some(map(12)),
+                    anisotropy: Some(map(13)),
                 },
                 ..MetallicRoughness::default()
             },
@@ -406,6 +431,6 @@ mod tests {
         assert_eq!(m.emissive_texture, Some(11));
         let mut moved: Vec<usize> = m.maps.all().map(|map| map.texture).collect();
         moved.sort();
-        assert_eq!(moved, (12..23).collect::<Vec<_>>());
+        assert_eq!(moved, (12..24).collect::<Vec<_>>());
     }
 }

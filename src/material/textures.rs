@@ -1,4 +1,4 @@
-//! Every per-hit lookup of a material's textures, one function per channel: base colour, emission, normal, occlusion, metallic-roughness, specular, specular colour, transmission and the clearcoat and sheen layers'.
+//! Every per-hit lookup of a material's textures, one function per channel: base colour, emission, normal, occlusion, metallic-roughness, specular, specular colour, transmission, the clearcoat and sheen layers' and the anisotropy's.
 //!
 //! All of them read a texel through [`texel`], the one place where a texture is sampled for
 //! shading: filtered over the pixel's footprint where the point carries one (the changes of its
@@ -7,7 +7,7 @@
 
 use glam::{Vec2, Vec3, Vec4};
 
-use crate::material::{Layers, MAP_KINDS, Map, Material, MetallicRoughness, Model};
+use crate::material::{Anisotropy, Layers, MAP_KINDS, Map, Material, MetallicRoughness, Model};
 use crate::texture::Texture;
 
 /// How a point's texture coordinates change across its pixel: (du, dv) along x and along y.
@@ -164,6 +164,28 @@ pub fn layers(textures: &[Texture], m: &MetallicRoughness, at: MapCoordinates) -
     }
 }
 
+/// KHR_materials_anisotropy at a point: the strength times the texture's blue channel, and in
+/// `rotation` the unit direction of increased roughness in tangent space, the texture's
+/// (2·rg − 1, normalised; the tangent without a texture) turned by anisotropyRotation. The
+/// world direction is left for the caller, who knows the tangent frame.
+pub fn anisotropy(
+    textures: &[Texture],
+    m: &MetallicRoughness,
+    at: MapCoordinates,
+) -> Option<Anisotropy> {
+    let a = m.anisotropy?;
+    let Some(t) = map_texel(textures, m.maps.anisotropy, at, true) else {
+        return Some(a);
+    };
+    let local = (2.0 * Vec2::new(t.x, t.y) - Vec2::ONE).normalize_or(Vec2::X);
+    let (c, s) = (a.rotation.x, a.rotation.y);
+    Some(Anisotropy {
+        strength: (a.strength * t.z).clamp(0.0, 1.0),
+        rotation: Vec2::new(c * local.x - s * local.y, s * local.x + c * local.y),
+        ..a
+    })
+}
+
 /// The material's parameters at a point: `m` with metallic, roughness, specular, specular
 /// colour and the layers read from their textures, and the share transmitted there (factor ×
 /// texture × (1 − metallic)).
@@ -181,6 +203,7 @@ pub fn parameters_at(
         transmission: (m.transmission * transmission(textures, m, at) * (1.0 - metallic))
             .clamp(0.0, 1.0),
         layers: layers(textures, m, at),
+        anisotropy: anisotropy(textures, m, at),
         ..*m
     }
 }

@@ -36,12 +36,14 @@ pub fn bsdf_at(
     let bsdf = match &material.model {
         Model::MetallicRoughness(m) if m.unlit => return None,
         Model::MetallicRoughness(m) => {
-            let material = parameters_at(scene, sp, m);
+            let mut material = parameters_at(scene, sp, m);
             let base = m.base_color * base_color(scene, sp);
+            // The shading frame the path integrator uses for a surface that does not transmit.
+            let frame = Frame::around(sp.shading_normal);
+            if let Some(a) = &mut material.anisotropy {
+                a.direction = frame.to_local(a.direction);
+            }
             if !material.layers.is_empty() {
-                // The shading frame the path integrator uses for a surface that does not
-                // transmit.
-                let frame = Frame::around(sp.shading_normal);
                 Bsdf::Layered(LayeredBsdf {
                     base: GltfBsdf { material, base },
                     coat_normal: frame.to_local(sp.coat_normal),

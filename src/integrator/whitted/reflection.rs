@@ -3,7 +3,7 @@
 //! rough one, each weighted by Smith's masking and its Fresnel term; a glTF material's clear
 //! coat reflects by its own rays about its own normal, over the base's (darkened by the layers).
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use crate::geometry::ray::Ray;
 use crate::integrator::shade::{base_color, parameters_at};
@@ -11,10 +11,12 @@ use crate::integrator::surface::SurfacePoint;
 use crate::integrator::visibility::Visibility;
 use crate::integrator::whitted::{Branch, Leaving};
 use crate::integrator::{CONTRIBUTION_CUTOFF, RayCounts, Tracer};
-use crate::material::brdf;
 use crate::material::brdf::layered::Stack;
+use crate::material::brdf::{self, anisotropy};
 use crate::material::dielectric::Media;
-use crate::material::glossy::{MIRROR_ROUGHNESS, sample_visible_normal, smith_masking};
+use crate::material::glossy::{
+    MIRROR_ROUGHNESS, sample_visible_normal_anisotropic, smith_masking, smith_masking_anisotropic,
+};
 use crate::material::{MetallicRoughness, Model};
 use crate::sampler::{PixelRng, jittered_grid};
 use crate::texture::differential::RayDifferential;
@@ -38,7 +40,7 @@ impl<V: Visibility> Tracer<'_, V> {
                     d,
                     mirror_direction(sp, d),
                     (kr, self.scene.settings.glossy_samples),
-                    material.roughness,
+                    Glossy::isotropic(material.roughness),
                     |_| Vec3::ONE,
                     branch,
                     next,
@@ -80,7 +82,7 @@ impl<V: Visibility> Tracer<'_, V> {
         counts: &mut RayCounts,
     ) -> Option<Vec3> {
         let (sp, d, branch, next) = (at.sp, at.d, at.branch, at.next);
-        if m.roughness <= MIRROR_ROUGHNESS {
+        if brdf::is_mirror(m) {
             // A smooth surface mirrors by its Fresnel weight at H = N.
             let n_dot_v = (-d).dot(sp.shading_normal).max(0.0);
             let kr = brdf::mirror_weight(m, base, n_dot_v);
@@ -89,7 +91,7 @@ impl<V: Visibility> Tracer<'_, V> {
                 d,
                 mirror_direction(sp, d),
                 (kr, 1),
-                0.0,
+                Glossy::isotropic(0.0),
                 |_| Vec3::ONE,
                 branch,
                 next,
@@ -120,7 +122,7 @@ impl<V: Visibility> Tracer<'_, V> {
                     d,
                     mirror_direction(sp, d),
                     (Vec3::ONE, rays),
-                    m.roughness,
+                    Glossy::of(m, sp.shading_normal),
                     fresnel,
                     &lobe,
                     next,
@@ -163,7 +165,7 @@ impl<V: Visibility> Tracer<'_, V> {
             d,
             mirror_direction(sp, d),
             (kr, rays),
-            roughness,
+            Glossy::isotropic(roughness),
             |_| Vec3::ONE,
             branch,
             next,
@@ -183,14 +185,14 @@ impl<V: Visibility> Tracer<'_, V> {
         d: Vec3,
         mirror: Vec3,
         (kr, rays): (Vec3, u32),
-        roughness: f32,
+        lobe: Glossy,
         fresnel: impl Fn(f32) -> Vec3,
         branch: &Branch,
         next: &impl Fn(Vec3, Media) -> Branch,
         rng: &mut PixelRng,
         counts: &mut RayCounts,
     ) -> Vec3 {
-        if roughness <= MIRROR_ROUGHNESS {
+        if lobe.is_mirror() {
             let next_ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror);
             counts.reflection += 1;
             let next = Branch {
@@ -201,18 +203,17 @@ impl<V: Visibility> Tracer<'_, V> {
             return kr * seen;
         }
         let count = if branch.depth == 0 { rays.max(1) } else { 1 };
-        let alpha = roughness * roughness;
         let n = sp.shading_normal;
-        let (t, b) = n.any_orthonormal_pair();
+        let (t, b, alpha) = lobe.frame(n);
         let to_viewer = -d;
         let v = Vec3::new(to_viewer.dot(t), to_viewer.dot(b), to_viewer.dot(n));
         let share = 1.0 / count as f32;
         let weight = next(branch.weight * kr * share, branch.media);
         let mut seen = Vec3::ZERO;
         jittered_grid(rng, count, |u, rng| {
-            let h = sample_visible_normal(v.with_z(v.z.max(1e-4)), alpha, u);
+            let h = sample_visible_normal_anisotropic(v.with_z(v.z.max(1e-4)), alpha, u);
             let l = 2.0 * v.dot(h) * h - v;
-            let masking = smith_masking(l.z, alpha);
+            let masking = lobe.weight(alpha, v.with_z(v.z.max(1e-4)), l);
             let f = fresnel(v.dot(h));
             let l = l.x * t + l.y * b + l.z * n;
             // Directions under the surface (or masked) are lost to the lobe.
@@ -224,6 +225,70 @@ impl<V: Visibility> Tracer<'_, V> {
             seen += masking * self.radiance(&ray, &weight, rng, counts, &mut None) * f;
         });
         kr * seen * share
+    }
+}
+
+/// The GGX lobe a reflection samples: its perceptual roughness (α = roughness²), and
+/// KHR_materials_anisotropy's direction (world, perpendicular to the shading normal) and widths
+/// where the material stretches it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Glossy {
+    roughness: f32,
+    stretched: Option<(Vec3, Vec2)>,
+}
+
+impl Glossy {
+    /// The round lobe of `roughness`.
+    fn isotropic(roughness: f32) -> Glossy {
+        Glossy {
+            roughness,
+            stretched: None,
+        }
+    }
+
+    /// The lobe of glTF material `m` (at a point) about the unit normal `n`.
+    fn of(m: &MetallicRoughness, n: Vec3) -> Glossy {
+        Glossy {
+            roughness: m.roughness,
+            stretched: m.anisotropy.as_ref().map(|a| {
+                (
+                    anisotropy::direction(a, n),
+                    anisotropy::widths(m.roughness, a),
+                )
+            }),
+        }
+    }
+
+    /// Whether one mirror ray stands for the lobe.
+    fn is_mirror(&self) -> bool {
+        self.roughness <= MIRROR_ROUGHNESS && self.stretched.is_none()
+    }
+
+    /// The lobe's frame about the unit normal `n` (its direction and n × it, any pair for a
+    /// round lobe) and its widths along both.
+    fn frame(&self, n: Vec3) -> (Vec3, Vec3, Vec2) {
+        match self.stretched {
+            Some((t, widths)) => (t, n.cross(t), widths),
+            None => {
+                let (t, b) = n.any_orthonormal_pair();
+                (t, b, Vec2::splat(self.roughness * self.roughness))
+            }
+        }
+    }
+
+    /// What a ray along `l` (local: the lobe's frame) drawn by the normals visible from `v`
+    /// brings back before its Fresnel term: f·cos/pdf. The round lobe's separable masking
+    /// leaves G1(l); the stretched lobe's height-correlated V leaves 4·V·(n·v)(n·l)/G1(v).
+    fn weight(&self, alpha: Vec2, v: Vec3, l: Vec3) -> f32 {
+        if self.stretched.is_none() {
+            return smith_masking(l.z, alpha.x);
+        }
+        if l.z <= 0.0 {
+            return 0.0;
+        }
+        let g1 = smith_masking_anisotropic(v, alpha);
+        let visibility = anisotropy::visibility(alpha, Vec3::Z, Vec3::X, v, l);
+        4.0 * visibility * v.z * l.z / g1.max(f32::MIN_POSITIVE)
     }
 }
 

@@ -14,10 +14,13 @@
 //! spec's fresnel_mix). A smooth surface's (roughness 0) D is a delta: α is kept at least
 //! [`MIN_ALPHA`] for point lights, whose reflection of a delta lobe would otherwise be nothing.
 //!
-//! The folder: this base BRDF here, the layers glTF's extensions put over it — the clear coat
-//! ([`clearcoat`]) and the sheen ([`sheen`]) — and the layering formula that stacks them
-//! ([`layered`]).
+//! KHR_materials_anisotropy replaces D·V by its stretched lobe ([`anisotropy`]).
+//!
+//! The folder: this base BRDF here, its anisotropic lobe, the layers glTF's extensions put over
+//! it — the clear coat ([`clearcoat`]) and the sheen ([`sheen`]) — and the layering formula that
+//! stacks them ([`layered`]).
 
+pub mod anisotropy;
 pub mod clearcoat;
 pub mod layered;
 pub mod sheen;
@@ -27,9 +30,22 @@ use std::f32::consts::PI;
 use glam::Vec3;
 
 use crate::material::MetallicRoughness;
+use crate::material::glossy::MIRROR_ROUGHNESS;
 
 /// The smallest α the lobe is evaluated with (roughness 0.01): D stays finite for point lights.
 pub const MIN_ALPHA: f32 = 1e-4;
+
+/// Whether `m`'s specular lobe is a mirror (a delta): roughness at most [`MIRROR_ROUGHNESS`]
+/// and, with KHR_materials_anisotropy, its stretched width α_t at most MIRROR_ROUGHNESS².
+pub fn is_mirror(m: &MetallicRoughness) -> bool {
+    let smooth = m.roughness <= MIRROR_ROUGHNESS;
+    match &m.anisotropy {
+        None => smooth,
+        Some(a) => {
+            smooth && anisotropy::widths(m.roughness, a).x <= MIRROR_ROUGHNESS * MIRROR_ROUGHNESS
+        }
+    }
+}
 
 /// Schlick's Fresnel from f0 towards 1 at `cos` (= |V·H|).
 pub fn schlick(f0: Vec3, cos: f32) -> Vec3 {
@@ -75,9 +91,16 @@ pub fn evaluate(m: &MetallicRoughness, base: Vec3, n: Vec3, v: Vec3, l: Vec3) ->
     }
     let h = (v + l).normalize_or(n);
     let v_dot_h = v.dot(h);
-    let alpha = (m.roughness * m.roughness).max(MIN_ALPHA);
-    let specular =
-        distribution(n.dot(h), alpha) * visibility(n_dot_l, n_dot_v, l.dot(h), v_dot_h, alpha);
+    let specular = match &m.anisotropy {
+        Some(a) => {
+            let t = anisotropy::direction(a, n);
+            anisotropy::lobe(anisotropy::widths(m.roughness, a), n, t, (v, l, h))
+        }
+        None => {
+            let alpha = (m.roughness * m.roughness).max(MIN_ALPHA);
+            distribution(n.dot(h), alpha) * visibility(n_dot_l, n_dot_v, l.dot(h), v_dot_h, alpha)
+        }
+    };
     let diffuse = base * ((1.0 - m.transmission) / PI);
     let mut f = Vec3::ZERO;
     if m.metallic < 1.0 {

@@ -2,18 +2,21 @@
 //! BSDF: f is [`crate::material::brdf::evaluate`] itself; the diffuse lobe is sampled by cosine,
 //! the specular one by the GGX normals visible from the viewer (Heitz 2018), each chosen in
 //! proportion to its albedo seen from the viewer (the Fresnel weight at H = N against the
-//! diffuse share). At roughness ≤ [`MIRROR_ROUGHNESS`] the specular lobe is a delta mirror of
-//! weight [`brdf::mirror_weight`], as in the Whitted tracer.
+//! diffuse share). At roughness ≤ [`crate::material::glossy::MIRROR_ROUGHNESS`] the specular
+//! lobe is a delta mirror of weight [`brdf::mirror_weight`], as in the Whitted tracer. With
+//! KHR_materials_anisotropy the lobe is the stretched one, sampled by its visible normals in the
+//! frame of its direction.
 
 use std::f32::consts::FRAC_1_PI;
 
 use glam::{Vec2, Vec3};
 
 use crate::material::MetallicRoughness;
-use crate::material::brdf;
+use crate::material::brdf::{self, anisotropy};
 use crate::material::bsdf::{BsdfSample, Lobe, cosine_hemisphere, luminance, mirror, reflected};
 use crate::material::glossy::{
-    MIRROR_ROUGHNESS, ggx_distribution, sample_visible_normal, smith_masking,
+    ggx_distribution, ggx_distribution_anisotropic, sample_visible_normal,
+    sample_visible_normal_anisotropic, smith_masking, smith_masking_anisotropic,
 };
 
 /// The BRDF at a point: the material's parameters with its textures applied, and its base
@@ -28,7 +31,48 @@ pub struct GltfBsdf {
 
 impl GltfBsdf {
     fn smooth(&self) -> bool {
-        self.material.roughness <= MIRROR_ROUGHNESS
+        brdf::is_mirror(&self.material)
+    }
+
+    /// KHR_materials_anisotropy's lobe: its direction t (local, perpendicular to +Z), n × t
+    /// and its widths along both.
+    fn stretched(&self) -> Option<(Vec3, Vec3, Vec2)> {
+        let a = self.material.anisotropy.as_ref()?;
+        let t = anisotropy::direction(a, Vec3::Z);
+        Some((
+            t,
+            Vec3::Z.cross(t),
+            anisotropy::widths(self.material.roughness, a),
+        ))
+    }
+
+    /// The density of the visible normal `h` (local) for a viewer at `wo`, per solid angle of
+    /// the reflected direction: D_v(h)/(4 v·h) with D_v(h) = G1(v)·(v·h)·D(h)/v.z.
+    fn specular_pdf(&self, wo: Vec3, h: Vec3) -> f32 {
+        match self.stretched() {
+            Some((t, b, widths)) => {
+                let lobe = |w: Vec3| Vec3::new(w.dot(t), w.dot(b), w.z);
+                smith_masking_anisotropic(lobe(wo), widths)
+                    * ggx_distribution_anisotropic(lobe(h), widths)
+                    / (4.0 * wo.z)
+            }
+            None => {
+                let alpha = self.alpha();
+                smith_masking(wo.z, alpha) * ggx_distribution(h.z, alpha) / (4.0 * wo.z)
+            }
+        }
+    }
+
+    /// A normal drawn from the specular lobe's normals visible from `wo`.
+    fn sample_normal(&self, wo: Vec3, u: Vec2) -> Vec3 {
+        match self.stretched() {
+            Some((t, b, widths)) => {
+                let v = Vec3::new(wo.dot(t), wo.dot(b), wo.z);
+                let h = sample_visible_normal_anisotropic(v, widths, u);
+                h.x * t + h.y * b + h.z * Vec3::Z
+            }
+            None => sample_visible_normal(wo, self.alpha(), u),
+        }
     }
 
     fn alpha(&self) -> f32 {
@@ -70,10 +114,7 @@ impl GltfBsdf {
             return diffuse;
         }
         let h = (wo + wi).normalize_or_zero();
-        let alpha = self.alpha();
-        // D_v(h)/(4 v·h) with D_v(h) = G1(v)·(v·h)·D(h)/v.z.
-        let specular = smith_masking(wo.z, alpha) * ggx_distribution(h.z, alpha) / (4.0 * wo.z);
-        diffuse + p_specular * specular
+        diffuse + p_specular * self.specular_pdf(wo, h)
     }
 
     /// A direction from the lobe `u_lobe` chooses.
@@ -92,7 +133,7 @@ impl GltfBsdf {
             });
         }
         let (wi, lobe) = if specular {
-            let h = sample_visible_normal(wo, self.alpha(), u);
+            let h = self.sample_normal(wo, u);
             (2.0 * wo.dot(h) * h - wo, Lobe::GLOSSY)
         } else {
             (cosine_hemisphere(u), Lobe::DIFFUSE)

@@ -1,14 +1,17 @@
-//! The material layers of KHR_materials_clearcoat and KHR_materials_sheen, read from the
-//! extension objects the gltf crate leaves untyped: their factors (checked finite and clamped to
-//! their ranges) and their five textures' references; and the textureInfo of a normal or
-//! occlusion texture (the base's, the coat's).
+//! The material layers of KHR_materials_clearcoat and KHR_materials_sheen, and the lobe of
+//! KHR_materials_anisotropy, read from the extension objects the gltf crate leaves untyped:
+//! their factors (checked finite and clamped to their ranges) and their six textures'
+//! references; and the textureInfo of a normal or occlusion texture (the base's, the coat's).
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use gltf::json::material::NormalTexture;
 use gltf::json::texture::Info;
 
 use super::Res;
-use crate::material::Layers;
+use crate::material::{Anisotropy, Layers};
+
+/// The extension's name.
+const ANISOTROPY: &str = "KHR_materials_anisotropy";
 
 /// KHR_materials_clearcoat as the file writes it.
 #[derive(serde::Deserialize, Default)]
@@ -29,6 +32,15 @@ struct Sheen {
     sheen_color_texture: Option<Info>,
     sheen_roughness_factor: f32,
     sheen_roughness_texture: Option<Info>,
+}
+
+/// KHR_materials_anisotropy as the file writes it.
+#[derive(serde::Deserialize, Default)]
+#[serde(rename_all = "camelCase", default)]
+struct AnisotropyJson {
+    anisotropy_strength: f32,
+    anisotropy_rotation: f32,
+    anisotropy_texture: Option<Info>,
 }
 
 /// A normal or occlusion texture reference as a textureInfo, its KHR_texture_transform read
@@ -118,4 +130,36 @@ pub(super) fn layers(json: &gltf::json::Material) -> Res<Layers> {
         sheen_color: color.clamp(Vec3::ZERO, Vec3::ONE),
         sheen_roughness: sheen.sheen_roughness_factor.clamp(0.0, 1.0),
     })
+}
+
+/// Whether material `json` carries KHR_materials_anisotropy (its primitives then need tangents).
+pub(super) fn is_anisotropic(json: &gltf::json::Material) -> bool {
+    json.extensions
+        .as_ref()
+        .is_some_and(|e| e.others.contains_key(ANISOTROPY))
+}
+
+/// The anisotropy texture's reference of material `json`.
+pub(super) fn anisotropy_info(json: &gltf::json::Material) -> Res<Option<Info>> {
+    let read: Option<AnisotropyJson> = extension(json, ANISOTROPY)?;
+    Ok(read.and_then(|a| a.anisotropy_texture))
+}
+
+/// KHR_materials_anisotropy of material `json` (`None` without it): the strength clamped to
+/// [0, 1], the rotation as its cosine and sine.
+pub(super) fn anisotropy(json: &gltf::json::Material) -> Res<Option<Anisotropy>> {
+    let Some(read) = extension::<AnisotropyJson>(json, ANISOTROPY)? else {
+        return Ok(None);
+    };
+    let (strength, rotation) = (read.anisotropy_strength, read.anisotropy_rotation);
+    if !strength.is_finite() || !rotation.is_finite() {
+        return Err(format!(
+            "{ANISOTROPY} has a non-finite strength or rotation"
+        ));
+    }
+    Ok(Some(Anisotropy {
+        strength: strength.clamp(0.0, 1.0),
+        rotation: Vec2::new(rotation.cos(), rotation.sin()),
+        direction: Vec3::ZERO,
+    }))
 }

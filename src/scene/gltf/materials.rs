@@ -41,11 +41,12 @@ const MAP_NAMES: [&str; MAP_KINDS] = [
     "clearcoat-normal",
     "sheen-colour",
     "sheen-roughness",
+    "anisotropy",
 ];
 
 /// Which per-hit maps' texels are sRGB colours (the specular colour), in the same order.
 const MAP_IS_SRGB: [bool; MAP_KINDS] = [
-    false, false, false, false, true, false, false, false, false, true, false,
+    false, false, false, false, true, false, false, false, false, true, false, false,
 ];
 
 /// The texture coordinate arrays a primitive keeps for its material's per-hit maps.
@@ -121,6 +122,7 @@ fn map_infos(json: &gltf::json::Material) -> Res<[Option<Info>; MAP_KINDS]> {
         coat_normal,
         sheen_color,
         sheen_roughness,
+        super::layers::anisotropy_info(json)?,
     ])
 }
 
@@ -372,6 +374,8 @@ impl Loader<'_> {
             double_sided: json.double_sided,
             maps,
             layers: super::layers::layers(json).map_err(|e| format!("material '{name}': {e}"))?,
+            anisotropy: super::layers::anisotropy(json)
+                .map_err(|e| format!("material '{name}': {e}"))?,
         };
         let mut material = Material::metallic_roughness(name, parameters);
         material.dielectric = dielectric.map(|(glass, _)| glass);
@@ -420,6 +424,7 @@ impl Loader<'_> {
             clearcoat_normal: map(8)?.map(|m| (m, coat_scale)),
             sheen_color: map(9)?,
             sheen_roughness: map(10)?,
+            anisotropy: map(11)?,
         })
     }
 

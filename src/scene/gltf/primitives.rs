@@ -225,10 +225,16 @@ impl Loader<'_> {
         let mut normals = self.read_normals(&attributes)?;
         let material = variants::material_of(self.root, primitive, label, self.variant)?;
         let texcoords = self.read_texcoords(&attributes, material)?;
-        // The tangent frame of the normal map, else of the clear coat's (both share it).
-        let tangent_array = texcoords.of_map[0].or(texcoords.of_map[8]);
-        let mut file_tangents =
-            self.read_tangents(&attributes, tangent_array, normals.is_some())?;
+        // The tangent frame of the normal map, else of the clear coat's or the anisotropy's
+        // (all share it); an anisotropic material needs one even without a map.
+        let tangent_array = texcoords.of_map[0]
+            .or(texcoords.of_map[8])
+            .or(texcoords.of_map[11]);
+        let anisotropic = material
+            .and_then(|m| self.root.materials.get(m))
+            .is_some_and(super::layers::is_anisotropic);
+        let wants_frame = tangent_array.is_some() || anisotropic;
+        let mut file_tangents = self.read_tangents(&attributes, wants_frame, normals.is_some())?;
         let (colors, alphas) = self.read_colors(&attributes)?;
         let Some(mut triangles) = self.read_triangles(&attributes, mode)? else {
             return Ok(None);
@@ -271,21 +277,29 @@ impl Loader<'_> {
                 t.swap(1, 2);
             }
         }
-        let tangents = tangent_array.map(|array| match (&file_tangents, &normals) {
-            (Some(file), Some(normals)) => tangents::from_attribute(
+        let tangents = match (&file_tangents, &normals, tangent_array) {
+            (Some(file), Some(normals), _) => Some(tangents::from_attribute(
                 file,
                 normals,
                 &triangles,
                 Mat3::from_mat4(placement.world),
                 placement.mirrors,
-            ),
-            _ => tangents::generate(
+            )),
+            (_, _, Some(array)) => Some(tangents::generate(
                 &positions,
                 normals.as_deref(),
                 &texcoords.maps[array],
                 &triangles,
-            ),
-        });
+            )),
+            _ => None,
+        };
+        if anisotropic && tangents.is_none() {
+            self.warn(format!(
+                "{label}: its material is anisotropic (KHR_materials_anisotropy) but it has no \
+                 TANGENT and no texture to derive tangents from: the anisotropy follows an \
+                 arbitrary direction"
+            ));
+        }
         Ok(Some(Mesh {
             name,
             positions,
@@ -425,18 +439,18 @@ impl Loader<'_> {
         Ok(Some(uv.into_iter().map(|t| transform.apply(t)).collect()))
     }
 
-    /// TANGENT, when a normal map reads `normal_map`'s array and the primitive has NORMAL
-    /// (`has_normals`) and TANGENT.
+    /// TANGENT, when the material `wanted` a tangent frame (a normal map, anisotropy) and the
+    /// primitive has NORMAL (`has_normals`) and TANGENT.
     fn read_tangents(
         &self,
         attributes: &Attributes,
-        normal_map: Option<usize>,
+        wanted: bool,
         has_normals: bool,
     ) -> Res<Option<Vec<Vec4>>> {
         let label = attributes.label;
-        match (normal_map, attributes.get(Semantic::Tangents)) {
+        match (wanted, attributes.get(Semantic::Tangents)) {
             // glTF 2.0 §3.7.2.1: without NORMAL the faces are flat and TANGENT is ignored.
-            (Some(_), Some(a)) if has_normals => {
+            (true, Some(a)) if has_normals => {
                 let tangents = accessor::read_tangents(self.root, self.buffers, a)
                     .map_err(|e| format!("{label}: TANGENT: {e}"))?;
                 attributes.same_count("TANGENT", tangents.len())?;
