@@ -123,6 +123,24 @@ pub struct MetallicRoughness {
     /// KHR_materials_anisotropy (`None` without the extension): the specular lobe stretched
     /// along a direction of the tangent plane.
     pub anisotropy: Option<Anisotropy>,
+    /// KHR_materials_iridescence (`None` without the extension): a thin film over the base
+    /// whose interference colours its specular reflection.
+    pub iridescence: Option<Iridescence>,
+}
+
+/// KHR_materials_iridescence on a material, and at a point once its textures are read there.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Iridescence {
+    /// iridescenceFactor (times its texture's red channel at a point), 0 to 1: how much of the
+    /// film's Fresnel replaces the base's ([`crate::material::brdf::iridescence`]).
+    pub factor: f32,
+    /// iridescenceIor: the film's index of refraction.
+    pub ior: f32,
+    /// iridescenceThicknessMinimum and Maximum, nm.
+    pub thickness_range: (f32, f32),
+    /// The film's thickness, nm: the maximum, or at a point with a thickness texture
+    /// mix(minimum, maximum, its green channel).
+    pub thickness: f32,
 }
 
 /// KHR_materials_anisotropy on a material, and at a point once its texture is read there.
@@ -190,10 +208,10 @@ pub struct Map {
 
 /// How many kinds of per-hit map a material has (the fields of [`Maps`]): the most texture
 /// coordinate arrays they can need.
-pub const MAP_KINDS: usize = 12;
+pub const MAP_KINDS: usize = 14;
 
 /// A material's per-hit textures (normal, occlusion, metallic-roughness, specular,
-/// transmission, clearcoat, sheen and anisotropy); `None` where it has none.
+/// transmission, clearcoat, sheen, anisotropy and iridescence); `None` where it has none.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Maps {
     /// normalTexture with its scale: the tangent-space normal (2·rgb − 1)·(scale, scale, 1).
@@ -221,6 +239,10 @@ pub struct Maps {
     /// KHR_materials_anisotropy's anisotropyTexture: red and green the direction in tangent
     /// space (2·rg − 1), blue a scale of the strength.
     pub anisotropy: Option<Map>,
+    /// KHR_materials_iridescence's iridescenceTexture: its red channel scales the factor.
+    pub iridescence: Option<Map>,
+    /// iridescenceThicknessTexture: its green channel mixes the film's thickness range.
+    pub iridescence_thickness: Option<Map>,
 }
 
 impl Maps {
@@ -239,6 +261,8 @@ impl Maps {
             self.sheen_color,
             self.sheen_roughness,
             self.anisotropy,
+            self.iridescence,
+            self.iridescence_thickness,
         ]
         .into_iter()
         .flatten()
@@ -273,6 +297,7 @@ impl Default for MetallicRoughness {
             maps: Maps::default(),
             layers: Layers::default(),
             anisotropy: None,
+            iridescence: None,
         }
     }
 }
@@ -362,6 +387,8 @@ impl Material {
                 &mut maps.sheen_color,
                 &mut maps.sheen_roughness,
                 &mut maps.anisotropy,
+                &mut maps.iridescence,
+                &mut maps.iridescence_thickness,
             ];
             for map in plain.into_iter().flatten() {
                 map.texture += offset;
@@ -420,6 +447,8 @@ mod tests {
                     sheen_color: Some(map(11)),
                     sheen_roughness: Some(map(12)),
                     anisotropy: Some(map(13)),
+                    iridescence: Some(map(14)),
+                    iridescence_thickness: Some(map(15)),
                 },
                 ..MetallicRoughness::default()
             },
@@ -431,6 +460,6 @@ mod tests {
         assert_eq!(m.emissive_texture, Some(11));
         let mut moved: Vec<usize> = m.maps.all().map(|map| map.texture).collect();
         moved.sort();
-        assert_eq!(moved, (12..24).collect::<Vec<_>>());
+        assert_eq!(moved, (12..26).collect::<Vec<_>>());
     }
 }

@@ -1,4 +1,4 @@
-//! Every per-hit lookup of a material's textures, one function per channel: base colour, emission, normal, occlusion, metallic-roughness, specular, specular colour, transmission, the clearcoat and sheen layers' and the anisotropy's.
+//! Every per-hit lookup of a material's textures, one function per channel: base colour, emission, normal, occlusion, metallic-roughness, specular, specular colour, transmission, the clearcoat and sheen layers', the anisotropy's and the iridescence's.
 //!
 //! All of them read a texel through [`texel`], the one place where a texture is sampled for
 //! shading: filtered over the pixel's footprint where the point carries one (the changes of its
@@ -7,7 +7,9 @@
 
 use glam::{Vec2, Vec3, Vec4};
 
-use crate::material::{Anisotropy, Layers, MAP_KINDS, Map, Material, MetallicRoughness, Model};
+use crate::material::{
+    Anisotropy, Iridescence, Layers, MAP_KINDS, Map, Material, MetallicRoughness, Model,
+};
 use crate::texture::Texture;
 
 /// How a point's texture coordinates change across its pixel: (du, dv) along x and along y.
@@ -186,6 +188,24 @@ pub fn anisotropy(
     })
 }
 
+/// KHR_materials_iridescence at a point: the factor times its texture's red channel, the
+/// thickness mix(minimum, maximum, the thickness texture's green) (the maximum without one).
+pub fn iridescence(
+    textures: &[Texture],
+    m: &MetallicRoughness,
+    at: MapCoordinates,
+) -> Option<Iridescence> {
+    let i = m.iridescence?;
+    let read = |map: Option<Map>| map_texel(textures, map, at, true);
+    let (low, high) = i.thickness_range;
+    Some(Iridescence {
+        factor: read(m.maps.iridescence).map_or(i.factor, |t| i.factor * t.x.clamp(0.0, 1.0)),
+        thickness: read(m.maps.iridescence_thickness)
+            .map_or(i.thickness, |t| low + (high - low) * t.y.clamp(0.0, 1.0)),
+        ..i
+    })
+}
+
 /// The material's parameters at a point: `m` with metallic, roughness, specular, specular
 /// colour and the layers read from their textures, and the share transmitted there (factor ×
 /// texture × (1 − metallic)).
@@ -204,6 +224,7 @@ pub fn parameters_at(
             .clamp(0.0, 1.0),
         layers: layers(textures, m, at),
         anisotropy: anisotropy(textures, m, at),
+        iridescence: iridescence(textures, m, at),
         ..*m
     }
 }

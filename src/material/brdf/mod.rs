@@ -14,7 +14,10 @@
 //! spec's fresnel_mix). A smooth surface's (roughness 0) D is a delta: α is kept at least
 //! [`MIN_ALPHA`] for point lights, whose reflection of a delta lobe would otherwise be nothing.
 //!
-//! KHR_materials_anisotropy replaces D·V by its stretched lobe ([`anisotropy`]).
+//! KHR_materials_anisotropy replaces D·V by its stretched lobe ([`anisotropy`]);
+//! KHR_materials_iridescence mixes its thin film's Fresnel into F_d and F_m by its factor k
+//! ([`iridescence`]): s·F_d becomes mix(s·F_d, F_film(s·f0_d), k) and F_m mix(F_m,
+//! F_film(base), k), both at V·H, and max(s·F_d) the largest channel of the mix.
 //!
 //! The folder: this base BRDF here, its anisotropic lobe, the layers glTF's extensions put over
 //! it — the clear coat ([`clearcoat`]) and the sheen ([`sheen`]) — and the layering formula that
@@ -22,6 +25,7 @@
 
 pub mod anisotropy;
 pub mod clearcoat;
+pub mod iridescence;
 pub mod layered;
 pub mod sheen;
 
@@ -104,15 +108,54 @@ pub fn evaluate(m: &MetallicRoughness, base: Vec3, n: Vec3, v: Vec3, l: Vec3) ->
     let diffuse = base * ((1.0 - m.transmission) / PI);
     let mut f = Vec3::ZERO;
     if m.metallic < 1.0 {
-        let fr = schlick(dielectric_f0(m), v_dot_h);
-        let dielectric =
-            (1.0 - m.specular * fr.max_element()) * diffuse + m.specular * fr * specular;
+        let dielectric = match &m.iridescence {
+            None => {
+                let fr = schlick(dielectric_f0(m), v_dot_h);
+                (1.0 - m.specular * fr.max_element()) * diffuse + m.specular * fr * specular
+            }
+            Some(_) => {
+                let weight = dielectric_fresnel(m, v_dot_h);
+                (1.0 - weight.max_element()) * diffuse + weight * specular
+            }
+        };
         f += (1.0 - m.metallic) * dielectric;
     }
     if m.metallic > 0.0 {
-        f += m.metallic * schlick(base, v_dot_h) * specular;
+        f += m.metallic * conductor_fresnel(m, base, v_dot_h) * specular;
     }
     f
+}
+
+/// The dielectric's specular weight s·F_d at `cos` (= |V·H|), the film's mixed in by its
+/// factor where the material is iridescent.
+pub fn dielectric_fresnel(m: &MetallicRoughness, cos: f32) -> Vec3 {
+    let weight = m.specular * schlick(dielectric_f0(m), cos);
+    match &m.iridescence {
+        Some(i) if i.factor > 0.0 => {
+            let film = iridescence::fresnel(
+                1.0,
+                i.ior,
+                m.specular * dielectric_f0(m),
+                i.thickness,
+                cos.abs(),
+            );
+            weight.lerp(film, i.factor)
+        }
+        _ => weight,
+    }
+}
+
+/// The metal's Fresnel F_m at `cos` (= |V·H|) for base colour `base`, the film's mixed in by
+/// its factor where the material is iridescent.
+pub fn conductor_fresnel(m: &MetallicRoughness, base: Vec3, cos: f32) -> Vec3 {
+    let fresnel = schlick(base, cos);
+    match &m.iridescence {
+        Some(i) if i.factor > 0.0 => {
+            let film = iridescence::fresnel(1.0, i.ior, base, i.thickness, cos.abs());
+            fresnel.lerp(film, i.factor)
+        }
+        _ => fresnel,
+    }
 }
 
 /// The diffuse part of [`evaluate`] alone (its Fresnel layer taken at the half vector): what a
@@ -124,13 +167,17 @@ pub fn evaluate_diffuse(m: &MetallicRoughness, base: Vec3, n: Vec3, v: Vec3, l: 
         return Vec3::ZERO;
     }
     let v_dot_h = v.dot((v + l).normalize_or(n));
-    let fr = schlick(dielectric_f0(m), v_dot_h).max_element();
-    (1.0 - m.metallic) * (1.0 - m.specular * fr) * (1.0 - m.transmission) / PI * base
+    let fr = dielectric_fresnel(m, v_dot_h).max_element();
+    (1.0 - m.metallic) * (1.0 - fr) * (1.0 - m.transmission) / PI * base
 }
 
 /// What multiplies the light a smooth surface mirrors towards a viewer at `n_dot_v` from its
 /// normal (H = N): the mix of the dielectric's s·F_d and the metal's F_m.
 pub fn mirror_weight(m: &MetallicRoughness, base: Vec3, n_dot_v: f32) -> Vec3 {
+    if m.iridescence.is_some() {
+        return (1.0 - m.metallic) * dielectric_fresnel(m, n_dot_v)
+            + m.metallic * conductor_fresnel(m, base, n_dot_v);
+    }
     (1.0 - m.metallic) * m.specular * schlick(dielectric_f0(m), n_dot_v)
         + m.metallic * schlick(base, n_dot_v)
 }
@@ -140,6 +187,6 @@ pub fn mirror_weight(m: &MetallicRoughness, base: Vec3, n_dot_v: f32) -> Vec3 {
 /// albedo with the Fresnel of its layer taken at H = N (exact for a smooth surface, an
 /// approximation for a rough one).
 pub fn diffuse_albedo(m: &MetallicRoughness, base: Vec3, n_dot_v: f32) -> Vec3 {
-    let fr = schlick(dielectric_f0(m), n_dot_v).max_element();
-    (1.0 - m.metallic) * (1.0 - m.specular * fr) * (1.0 - m.transmission) * base
+    let fr = dielectric_fresnel(m, n_dot_v).max_element();
+    (1.0 - m.metallic) * (1.0 - fr) * (1.0 - m.transmission) * base
 }

@@ -1,6 +1,7 @@
-//! The material layers of KHR_materials_clearcoat and KHR_materials_sheen, and the lobe of
-//! KHR_materials_anisotropy, read from the extension objects the gltf crate leaves untyped:
-//! their factors (checked finite and clamped to their ranges) and their six textures'
+//! The material layers of KHR_materials_clearcoat and KHR_materials_sheen, the lobe of
+//! KHR_materials_anisotropy and the film of KHR_materials_iridescence, read from the extension
+//! objects the gltf crate leaves untyped: their factors (checked finite and clamped to their
+//! ranges) and their eight textures'
 //! references; and the textureInfo of a normal or occlusion texture (the base's, the coat's).
 
 use glam::{Vec2, Vec3};
@@ -8,10 +9,11 @@ use gltf::json::material::NormalTexture;
 use gltf::json::texture::Info;
 
 use super::Res;
-use crate::material::{Anisotropy, Layers};
+use crate::material::{Anisotropy, Iridescence, Layers};
 
-/// The extension's name.
+/// The extensions' names.
 const ANISOTROPY: &str = "KHR_materials_anisotropy";
+const IRIDESCENCE: &str = "KHR_materials_iridescence";
 
 /// KHR_materials_clearcoat as the file writes it.
 #[derive(serde::Deserialize, Default)]
@@ -41,6 +43,31 @@ struct AnisotropyJson {
     anisotropy_strength: f32,
     anisotropy_rotation: f32,
     anisotropy_texture: Option<Info>,
+}
+
+/// KHR_materials_iridescence as the file writes it, with the extension's defaults.
+#[derive(serde::Deserialize)]
+#[serde(rename_all = "camelCase", default)]
+struct IridescenceJson {
+    iridescence_factor: f32,
+    iridescence_texture: Option<Info>,
+    iridescence_ior: f32,
+    iridescence_thickness_minimum: f32,
+    iridescence_thickness_maximum: f32,
+    iridescence_thickness_texture: Option<Info>,
+}
+
+impl Default for IridescenceJson {
+    fn default() -> Self {
+        IridescenceJson {
+            iridescence_factor: 0.0,
+            iridescence_texture: None,
+            iridescence_ior: 1.3,
+            iridescence_thickness_minimum: 100.0,
+            iridescence_thickness_maximum: 400.0,
+            iridescence_thickness_texture: None,
+        }
+    }
 }
 
 /// A normal or occlusion texture reference as a textureInfo, its KHR_texture_transform read
@@ -161,5 +188,44 @@ pub(super) fn anisotropy(json: &gltf::json::Material) -> Res<Option<Anisotropy>>
         strength: strength.clamp(0.0, 1.0),
         rotation: Vec2::new(rotation.cos(), rotation.sin()),
         direction: Vec3::ZERO,
+    }))
+}
+
+/// The iridescence textures' references of material `json` (factor, thickness).
+pub(super) fn iridescence_infos(json: &gltf::json::Material) -> Res<[Option<Info>; 2]> {
+    let read: Option<IridescenceJson> = extension(json, IRIDESCENCE)?;
+    Ok(read.map_or([None, None], |i| {
+        [i.iridescence_texture, i.iridescence_thickness_texture]
+    }))
+}
+
+/// KHR_materials_iridescence of material `json` (`None` without it): the factor clamped to
+/// [0, 1]; the film's index and thickness range finite, the index above 0 and the range not
+/// negative.
+pub(super) fn iridescence(json: &gltf::json::Material) -> Res<Option<Iridescence>> {
+    let Some(read) = extension::<IridescenceJson>(json, IRIDESCENCE)? else {
+        return Ok(None);
+    };
+    let (low, high) = (
+        read.iridescence_thickness_minimum,
+        read.iridescence_thickness_maximum,
+    );
+    let values = [read.iridescence_factor, read.iridescence_ior, low, high];
+    if values.iter().any(|v| !v.is_finite())
+        || read.iridescence_ior <= 0.0
+        || low < 0.0
+        || high < 0.0
+    {
+        return Err(format!(
+            "{IRIDESCENCE}: the factor, ior and thicknesses must be finite, the ior above 0 and \
+             the thicknesses at least 0 (factor {}, ior {}, thickness {low} to {high} nm)",
+            read.iridescence_factor, read.iridescence_ior
+        ));
+    }
+    Ok(Some(Iridescence {
+        factor: read.iridescence_factor.clamp(0.0, 1.0),
+        ior: read.iridescence_ior,
+        thickness_range: (low, high),
+        thickness: high,
     }))
 }

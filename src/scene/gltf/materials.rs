@@ -42,11 +42,13 @@ const MAP_NAMES: [&str; MAP_KINDS] = [
     "sheen-colour",
     "sheen-roughness",
     "anisotropy",
+    "iridescence",
+    "iridescence-thickness",
 ];
 
 /// Which per-hit maps' texels are sRGB colours (the specular colour), in the same order.
 const MAP_IS_SRGB: [bool; MAP_KINDS] = [
-    false, false, false, false, true, false, false, false, false, true, false, false,
+    false, false, false, false, true, false, false, false, false, true, false, false, false, false,
 ];
 
 /// The texture coordinate arrays a primitive keeps for its material's per-hit maps.
@@ -107,6 +109,7 @@ fn map_infos(json: &gltf::json::Material) -> Res<[Option<Info>; MAP_KINDS]> {
         ],
         _,
     ) = super::layers::layer_infos(json)?;
+    let [iridescence, iridescence_thickness] = super::layers::iridescence_infos(json)?;
     Ok([
         normal.transpose()?,
         occlusion.transpose()?,
@@ -123,6 +126,8 @@ fn map_infos(json: &gltf::json::Material) -> Res<[Option<Info>; MAP_KINDS]> {
         sheen_color,
         sheen_roughness,
         super::layers::anisotropy_info(json)?,
+        iridescence,
+        iridescence_thickness,
     ])
 }
 
@@ -376,6 +381,8 @@ impl Loader<'_> {
             layers: super::layers::layers(json).map_err(|e| format!("material '{name}': {e}"))?,
             anisotropy: super::layers::anisotropy(json)
                 .map_err(|e| format!("material '{name}': {e}"))?,
+            iridescence: super::layers::iridescence(json)
+                .map_err(|e| format!("material '{name}': {e}"))?,
         };
         let mut material = Material::metallic_roughness(name, parameters);
         material.dielectric = dielectric.map(|(glass, _)| glass);
@@ -425,6 +432,8 @@ impl Loader<'_> {
             sheen_color: map(9)?,
             sheen_roughness: map(10)?,
             anisotropy: map(11)?,
+            iridescence: map(12)?,
+            iridescence_thickness: map(13)?,
         })
     }
 

@@ -1,0 +1,193 @@
+//! KHR_materials_iridescence means what its extension says: a sphere and a plane under a point
+//! light against the extension's thin-film Fresnel computed here in f64 (the material without
+//! its film shown failing), and the loader reading SunglassesKhronos's film and refusing a bad
+//! one by the material's name.
+
+mod common;
+
+use std::f64::consts::PI;
+
+use glam::{DMat3, DVec3, Vec3};
+use raio::material::{Iridescence, Material, MetallicRoughness};
+use raio::scene::Scene;
+
+use common::appendix_b::{ggx_lobe, spec_brdf};
+use common::point_lit::{median_and_worst, relative_errors};
+
+/// (base colour, metallic, roughness, factor, film ior, thickness nm) of the sphere and plane.
+const SURFACES: [(Vec3, f32, f32, f32, f32, f32); 2] = [
+    (Vec3::new(0.9, 0.75, 0.5), 1.0, 0.3, 1.0, 1.8, 350.0),
+    (Vec3::new(0.2, 0.3, 0.6), 0.0, 0.25, 0.7, 1.3, 520.0),
+];
+
+fn iridescent(
+    (base, metallic, roughness, factor, ior, thickness): (Vec3, f32, f32, f32, f32, f32),
+) -> Material {
+    Material::metallic_roughness(
+        "film".into(),
+        MetallicRoughness {
+            base_color: base,
+            metallic,
+            roughness,
+            iridescence: Some(Iridescence {
+                factor,
+                ior,
+                thickness_range: (100.0, thickness),
+                thickness,
+            }),
+            ..MetallicRoughness::default()
+        },
+    )
+}
+
+/// The XYZ sensitivities' Fourier transform at optical path difference `opd` (nm), phase
+/// `shift`, in linear Rec. 709 (the extension's Gaussian fit), f64.
+fn sensitivity(opd: f64, shift: DVec3) -> DVec3 {
+    let phase = 2.0 * PI * opd * 1e-9;
+    let term = |val: f64, pos: f64, var: f64, shift: f64| {
+        val * (2.0 * PI * var).sqrt() * (pos * phase + shift).cos() * (-phase * phase * var).exp()
+    };
+    let xyz = DVec3::new(
+        term(5.4856e-13, 1.6810e6, 4.3278e9, shift.x)
+            + term(9.7470e-14, 2.2399e6, 4.5282e9, shift.x),
+        term(4.4201e-13, 1.7953e6, 9.3046e9, shift.y),
+        term(5.2481e-13, 2.2084e6, 6.6121e9, shift.z),
+    ) / 1.0685e-7;
+    let to_rgb = DMat3::from_cols(
+        DVec3::new(3.2404542, -0.9692660, 0.0556434),
+        DVec3::new(-1.5371385, 1.8760108, -0.2040259),
+        DVec3::new(-0.4985314, 0.0415560, 1.0572252),
+    );
+    to_rgb * xyz
+}
+
+/// The film's Fresnel (the extension's iridescent_fresnel), air outside, f64.
+fn film(film_ior: f64, base_f0: DVec3, thickness: f64, cos1: f64) -> DVec3 {
+    let schlick = |f0: f64, c: f64| f0 + (1.0 - f0) * (1.0 - c).powi(5);
+    let r12 = schlick(((film_ior - 1.0) / (film_ior + 1.0)).powi(2), cos1);
+    let t121 = 1.0 - r12;
+    let cos2_sq = 1.0 - (1.0 - cos1 * cos1) / (film_ior * film_ior);
+    if cos2_sq < 0.0 {
+        return DVec3::ONE;
+    }
+    let cos2 = cos2_sq.sqrt();
+    let opd = 2.0 * film_ior * thickness * cos2;
+    let phi12 = if film_ior < 1.0 { PI } else { 0.0 };
+    let mut out = DVec3::ZERO;
+    for c in 0..3 {
+        let root = (base_f0[c] + 1e-4).min(0.9999).sqrt();
+        let base_ior = (1.0 + root) / (1.0 - root);
+        let r23 = schlick(
+            ((base_ior - film_ior) / (base_ior + film_ior)).powi(2),
+            cos2,
+        );
+        let phi23 = if base_ior < film_ior { PI } else { 0.0 };
+        let phi = PI - phi12 + phi23;
+        let r123 = (r12 * r23).clamp(1e-5, 0.9999);
+        let rs = t121 * t121 * r23 / (1.0 - r123);
+        let mut value = r12 + rs;
+        let mut cm = rs - t121;
+        for m in 1..=2 {
+            cm *= r123.sqrt();
+            let m = f64::from(m);
+            value += cm * 2.0 * sensitivity(m * opd, DVec3::splat(m * phi))[c];
+        }
+        out[c] = value.max(0.0);
+    }
+    out
+}
+
+/// Appendix B's f with the film's Fresnel mixed in, in f64.
+fn reference(which: usize, n: DVec3, v: DVec3, l: DVec3) -> DVec3 {
+    let (base, metallic, roughness, factor, ior, thickness) = SURFACES[which];
+    let (base, k) = (base.as_dvec3(), f64::from(factor));
+    let lobe = ggx_lobe(f64::from(roughness), n, v, l);
+    let vh = v.dot((v + l).normalize());
+    let schlick = |f0: DVec3| f0 + (DVec3::ONE - f0) * (1.0 - vh).powi(5);
+    let (ior, thickness) = (f64::from(ior), f64::from(thickness));
+    let metal = schlick(base).lerp(film(ior, base, thickness, vh), k) * lobe;
+    let f0 = DVec3::splat(0.04);
+    let weight = schlick(f0).lerp(film(ior, f0, thickness, vh), k);
+    let dielectric = (1.0 - weight.max_element()) * base / PI + weight * lobe;
+    dielectric.lerp(metal, f64::from(metallic))
+}
+
+#[test]
+fn an_iridescent_film_under_a_point_light_matches_the_extensions_formula() {
+    let materials = SURFACES.map(iridescent);
+    let errors = relative_errors(materials.clone(), reference);
+    for (surface, e) in ["sphere", "plane"].iter().zip(&errors) {
+        let (median, worst) = median_and_worst(e);
+        println!(
+            "iridescence, {surface}: median relative error {median:.2e}, worst {worst:.2e} ({} px)",
+            e.len()
+        );
+        assert!(e.len() > 500, "{surface}: {} px", e.len());
+        assert!(median <= 1e-4, "{surface}: median {median:.2e}");
+    }
+    // Without its film the material is far off.
+    let plain = relative_errors(materials, |which, n, v, l| {
+        let (base, metallic, roughness, ..) = SURFACES[which];
+        spec_brdf(
+            base.as_dvec3(),
+            f64::from(metallic),
+            f64::from(roughness),
+            n,
+            v,
+            l,
+        )
+    });
+    // The plane's dielectric reflects a few per cent, so its diffuse base hides most of it.
+    for ((surface, e), least) in ["sphere", "plane"].iter().zip(&plain).zip([0.1, 1e-3]) {
+        let (median, _) = median_and_worst(e);
+        println!("without the film, {surface}: median relative error {median:.2e}");
+        assert!(median > least, "{surface}: {median}");
+    }
+}
+
+#[test]
+fn the_loader_reads_the_sunglasses_film_and_refuses_a_bad_one() {
+    let Some(dir) = common::shared_folder("gltf-corpus/anim-materials/SunglassesKhronos") else {
+        return;
+    };
+    let scene = Scene::load(&dir.join("SunglassesKhronos.glb")).unwrap();
+    let lens = scene
+        .materials
+        .iter()
+        .find(|m| m.name.contains("lens_exterior"))
+        .and_then(|m| m.gltf())
+        .expect("lens_exterior");
+    let film = lens.iridescence.expect("the lens's film");
+    assert_eq!((film.factor, film.ior), (1.0, 2.0));
+    assert!((film.thickness - 300.01).abs() < 1e-3, "{film:?}");
+    assert_eq!(film.thickness_range.0, 100.0);
+    // A film of index 0 is refused, naming the material.
+    let folder = tempfile::tempdir().unwrap();
+    let path = folder.path().join("bad.gltf");
+    std::fs::write(
+        &path,
+        r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+            "nodes": [{"mesh": 0}],
+            "materials": [{"name": "oil", "extensions": {"KHR_materials_iridescence":
+                {"iridescenceFactor": 1, "iridescenceIor": 0}}}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}]}],
+            "buffers": [{"byteLength": 36,
+                "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],
+            "bufferViews": [{"buffer": 0, "byteLength": 36}],
+            "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                "min": [0, 0, 0], "max": [1, 1, 0]}]}"#,
+    )
+    .unwrap();
+    let message = Scene::load(&path)
+        .map(|_| ())
+        .expect_err("a film of index 0 was accepted")
+        .to_string();
+    for words in [
+        "bad.gltf",
+        "material 'oil'",
+        "KHR_materials_iridescence",
+        "ior 0",
+    ] {
+        assert!(message.contains(words), "no '{words}' in: {message}");
+    }
+}
