@@ -191,3 +191,62 @@ fn the_loader_reads_the_sunglasses_film_and_refuses_a_bad_one() {
         assert!(message.contains(words), "no '{words}' in: {message}");
     }
 }
+
+#[test]
+fn a_film_on_glass_colours_its_reflection_in_both_integrators() {
+    use raio::material::brdf::iridescence::glass_reflectance;
+    use raio::material::bsdf::dielectric::SmoothDielectric;
+    // SunglassesKhronos's outer lens: glass of index 1 under a film of index 2, 300 nm.
+    let film = Iridescence {
+        factor: 1.0,
+        ior: 2.0,
+        thickness_range: (100.0, 300.0),
+        thickness: 300.0,
+    };
+    let glass = SmoothDielectric {
+        n1: 1.0,
+        n2: 1.0,
+        transmission: Vec3::ONE,
+        thin_walled: true,
+        film: Some(film),
+    };
+    for cos in [0.95f32, 0.6, 0.2] {
+        let expected = film_on(2.0, 300.0, f64::from(cos));
+        // The Whitted tracer's split: the reflected ray carries the film's colour.
+        let whitted = glass_reflectance(Some(&film), cos, 1.0, 1.0).as_dvec3();
+        // The path integrator's choice: reflection by the largest channel, the colour over it.
+        let n = 4096;
+        let wo = Vec3::new((1.0 - cos * cos).sqrt(), 0.0, cos);
+        let (mut reflected, mut transmitted) = (DVec3::ZERO, DVec3::ZERO);
+        for k in 0..n {
+            let sample = glass.sample(wo, (k as f32 + 0.5) / n as f32).unwrap();
+            if sample.wi.z > 0.0 {
+                reflected += sample.weight.as_dvec3();
+            } else {
+                transmitted += sample.weight.as_dvec3();
+            }
+        }
+        let (reflected, transmitted) = (reflected / f64::from(n), transmitted / f64::from(n));
+        println!(
+            "cos {cos}: film {expected:.5}, Whitted {whitted:.5}, path {reflected:.5}, \
+             transmitted {transmitted:.5}"
+        );
+        assert!(
+            (whitted - expected).abs().max_element() < 1e-5,
+            "{whitted} vs {expected}"
+        );
+        assert!(
+            (reflected - expected).abs().max_element() < 1e-3,
+            "{reflected} vs {expected}"
+        );
+        let through = 1.0 - expected.max_element();
+        assert!((transmitted - DVec3::splat(through)).abs().max_element() < 1e-3);
+        // Without the film an index-1 lens reflects nothing.
+        assert!(expected.max_element() > 0.05, "{expected}");
+    }
+}
+
+/// The film's Fresnel over an index-matched interface (f0 = 0), air outside.
+fn film_on(film_ior: f64, thickness: f64, cos: f64) -> DVec3 {
+    film(film_ior, DVec3::ZERO, thickness, cos)
+}

@@ -15,7 +15,7 @@ use crate::integrator::surface::SurfacePoint;
 use crate::light::{Attenuation, Light, LightKind};
 use crate::material::brdf::layered::{self, Normals};
 use crate::material::textures::{self, MapCoordinates};
-use crate::material::{Dielectric, Material, MetallicRoughness, Model, Shading};
+use crate::material::{Dielectric, Iridescence, Material, MetallicRoughness, Model, Shading};
 use crate::sampler::PixelRng;
 use crate::scene::Scene;
 
@@ -181,6 +181,18 @@ pub fn glass_at(scene: &Scene, sp: &SurfacePoint) -> Option<Dielectric> {
         transmission: m.base_color.clamp(Vec3::ZERO, Vec3::ONE) * share,
         ..glass
     })
+}
+
+/// The thin film (KHR_materials_iridescence) over the `glass` at `sp`, read at the point: seen
+/// from outside (the front face), or from either side of a thin wall; `None` from inside a
+/// volume and without a film.
+pub fn film_at(scene: &Scene, sp: &SurfacePoint, glass: &Dielectric) -> Option<Iridescence> {
+    let m = scene.materials[sp.material].gltf()?;
+    m.iridescence?;
+    if !(sp.front_face || glass.thin_walled) {
+        return None;
+    }
+    parameters_at(scene, sp, m).iridescence
 }
 
 /// The shadow ray from `sp` towards `target`. Smoothly shaded triangles start it from

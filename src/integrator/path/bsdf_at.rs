@@ -5,7 +5,7 @@
 
 use glam::Vec3;
 
-use crate::integrator::shade::{base_color, glass_at, parameters_at};
+use crate::integrator::shade::{base_color, film_at, glass_at, parameters_at};
 use crate::integrator::surface::SurfacePoint;
 use crate::material::Dielectric;
 use crate::material::Model;
@@ -102,5 +102,6 @@ fn glass_bsdf(scene: &Scene, sp: &SurfacePoint, media: &Media, glass: &Dielectri
         n2,
         transmission,
         thin_walled,
+        film: film_at(scene, sp, glass),
     })
 }

@@ -5,13 +5,15 @@
 use glam::Vec3;
 
 use crate::geometry::ray::Ray;
+use crate::integrator::shade::film_at;
 use crate::integrator::surface::SurfacePoint;
 use crate::integrator::visibility::Visibility;
 use crate::integrator::whitted::reflection::{mirror_direction, mirrored};
 use crate::integrator::whitted::{Branch, Leaving};
 use crate::integrator::{CONTRIBUTION_CUTOFF, RayCounts, Tracer};
 use crate::material::Dielectric;
-use crate::material::dielectric::{Media, fresnel_reflectance, refract};
+use crate::material::brdf::iridescence::glass_reflectance;
+use crate::material::dielectric::{Media, refract};
 use crate::sampler::PixelRng;
 use crate::texture::differential::RayDifferential;
 
@@ -38,7 +40,7 @@ impl<V: Visibility> Tracer<'_, V> {
         };
         let n = sp.geometric_normal;
         let cos_i = -d.dot(n);
-        let reflectance = fresnel_reflectance(cos_i, n1, n2);
+        let reflectance = glass_reflectance(film_at(self.scene, sp, glass).as_ref(), cos_i, n1, n2);
         let reflected_weight = branch.weight * reflectance;
         if reflected_weight.max_element() >= CONTRIBUTION_CUTOFF {
             let dir = mirror_direction(sp, d);
@@ -51,7 +53,7 @@ impl<V: Visibility> Tracer<'_, V> {
             let seen = self.radiance(&ray, &next, rng, counts, &mut None);
             color += reflectance * seen;
         }
-        let transmitted = (1.0 - reflectance) * glass.transmission;
+        let transmitted = (1.0 - reflectance.max_element()) * glass.transmission;
         let transmitted_weight = branch.weight * transmitted;
         let crossing = if glass.thin_walled {
             Some(d)

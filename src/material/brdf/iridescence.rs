@@ -12,12 +12,18 @@
 //! R123 = clamp(R12·R23, 10⁻⁵, 0.9999),  Rs = T121²·R23/(1 − R123)
 //! F = max(R12 + Rs + Σ_{m=1,2} (Rs − T121)·√R123^m · 2·S(m·OPD, m·φ), 0)
 //! ```
+//!
+//! On smooth glass the film's reflectance is mixed into the exact Fresnel
+//! ([`glass_reflectance`]): the reflected ray carries it (RGB), the refracted one 1 − its largest
+//! channel, as the extension's rgb_mix weighs a transmissive base.
 
 use std::f32::consts::PI;
 
 use glam::{Mat3, Vec3};
 
 use super::schlick;
+use crate::material::Iridescence;
+use crate::material::dielectric::fresnel_reflectance;
 
 /// CIE XYZ to linear Rec. 709 RGB (D65).
 const XYZ_TO_REC709: Mat3 = Mat3::from_cols_array(&[
@@ -94,4 +100,20 @@ pub fn fresnel(outside_ior: f32, film_ior: f32, base_f0: Vec3, thickness: f32, c
         reflectance += cm * 2.0 * sensitivity(m * opd, m * phi);
     }
     reflectance.max(Vec3::ZERO)
+}
+
+/// The reflectance of smooth glass of index `n2` seen from index `n1` at `cos_i` from its
+/// normal, under `film`: the exact Fresnel mixed with the film's (over a base of the
+/// interface's f0 = ((n2 − n1)/(n2 + n1))², the viewer's medium outside) by the film's factor,
+/// at most 1; the exact Fresnel alone without a film and under total internal reflection.
+pub fn glass_reflectance(film: Option<&Iridescence>, cos_i: f32, n1: f32, n2: f32) -> Vec3 {
+    let exact = fresnel_reflectance(cos_i, n1, n2);
+    match film {
+        Some(f) if f.factor > 0.0 && exact < 1.0 => {
+            let r = (n2 - n1) / (n2 + n1);
+            let thin = fresnel(n1, f.ior, Vec3::splat(r * r), f.thickness, cos_i);
+            Vec3::splat(exact).lerp(thin, f.factor).min(Vec3::ONE)
+        }
+        _ => Vec3::splat(exact),
+    }
 }

@@ -2,10 +2,13 @@
 //! mirror reflection and the refraction by Snell's law (total internal reflection leaves only
 //! the first), so each ray carries its whole weight on; a thin wall lets the transmitted share
 //! through unbent. Radiance crossing from index n2 into n1 is scaled by (n1/n2)² (it is L/n²
-//! that is conserved along a ray), and by the transmission colour.
+//! that is conserved along a ray), and by the transmission colour. A thin film over it
+//! (KHR_materials_iridescence) colours the reflectance.
 
 use glam::Vec3;
 
+use crate::material::Iridescence;
+use crate::material::brdf::iridescence::glass_reflectance;
 use crate::material::bsdf::{BsdfSample, Lobe, mirror};
 use crate::material::dielectric::{fresnel_reflectance, refract};
 
@@ -21,6 +24,8 @@ pub struct SmoothDielectric {
     pub transmission: Vec3,
     /// A thin wall: light crosses unbent into the medium it came from.
     pub thin_walled: bool,
+    /// The thin film over the interface on the viewer's side (KHR_materials_iridescence).
+    pub film: Option<Iridescence>,
 }
 
 impl SmoothDielectric {
@@ -31,7 +36,16 @@ impl SmoothDielectric {
             return None;
         }
         let (n1, n2) = (self.n1, self.n2);
-        let reflectance = fresnel_reflectance(wo.z, n1, n2);
+        // With a film the reflectance is a colour: the reflection is chosen by its largest
+        // channel and carries the colour over it.
+        let (reflectance, tint) = match &self.film {
+            None => (fresnel_reflectance(wo.z, n1, n2), Vec3::ONE),
+            Some(film) => {
+                let rgb = glass_reflectance(Some(film), wo.z, n1, n2);
+                let most = rgb.max_element();
+                (most, rgb / most.max(f32::MIN_POSITIVE))
+            }
+        };
         let crossing = if self.thin_walled {
             Some(-wo)
         } else {
@@ -53,7 +67,7 @@ impl SmoothDielectric {
             }
             _ => Some(BsdfSample {
                 wi: mirror(wo),
-                weight: Vec3::ONE,
+                weight: tint,
                 pdf: reflectance,
                 lobe: Lobe::REFLECTION | Lobe::DELTA,
             }),
