@@ -71,6 +71,8 @@ pub enum Analytic {
     },
     /// `Bvh4::curved[i]`.
     Curved(u32),
+    /// `Bvh4::csg[i]`, whose hits add the leaf's number to the record's id.
+    Csg(u32),
     /// `Bvh4::instances[i]` (top level only).
     Instance(u32),
 }

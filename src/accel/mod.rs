@@ -118,7 +118,8 @@ impl Accel {
             })
             .unzip();
         let records = instance_records(scene, &numbering);
-        let prims = Primitives::new(&scene.meshes, &scene.spheres, &scene.curved, &records);
+        let prims = Primitives::new(&scene.meshes, &scene.spheres, &scene.curved, &records)
+            .with_csg(&scene.csg);
         let cutout = Cutout::new(scene, &numbering);
         let (mut bvh, mut bvh8) = build_trees(&prims, preset, eight, cutout);
         bvh.prototypes = prototypes;
@@ -169,7 +170,8 @@ impl Accel {
         }
         let start = Instant::now();
         let records = instance_records(scene, &numbering);
-        let prims = Primitives::new(&scene.meshes, &scene.spheres, &scene.curved, &records);
+        let prims = Primitives::new(&scene.meshes, &scene.spheres, &scene.curved, &records)
+            .with_csg(&scene.csg);
         refit_tree(&mut self.bvh, scene, &prims);
         if let Some(bvh8) = &mut self.bvh8 {
             refit_tree(bvh8, scene, &prims);

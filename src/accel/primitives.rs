@@ -1,15 +1,18 @@
 //! The primitives one BVH indexes, by index: the triangles of every mesh in mesh order, then the
-//! spheres, then the curved shapes, then the instances. The indices of triangles, spheres and
-//! curved shapes are their primitive ids; instances (top level only) stand for their triangles'
-//! ids. Infinite planes come after them all and stay outside the BVH.
+//! spheres, then the curved shapes, then the CSG solids, then the instances. The indices of
+//! triangles, spheres and curved shapes are their primitive ids; a CSG solid stands for its
+//! leaves' ids and an instance (top level only) for its triangles'. Infinite planes come after them all and stay outside the BVH.
+
+use std::sync::Arc;
 
 use glam::Vec3;
 use obvhs::aabb::Aabb;
 use rayon::prelude::*;
 
 use super::instance::InstanceRecord;
+use crate::geometry::csg::Csg;
 use crate::geometry::curved::CurvedShape;
-use crate::scene::{Curved, Mesh, Sphere};
+use crate::scene::{CsgObject, Curved, Mesh, Sphere};
 
 /// A primitive's geometry.
 #[derive(Clone, Copy, Debug)]
@@ -29,6 +32,15 @@ pub enum Shape {
         index: u32,
         /// Its geometry.
         shape: CurvedShape,
+    },
+    /// A CSG solid: `Scene::csg[index]`, whose leaves' ids start at `first_id`.
+    Csg {
+        /// Index into `Scene::csg`.
+        index: u32,
+        /// The id of its first leaf.
+        first_id: u32,
+        /// Its world box.
+        bounds: Aabb,
     },
     /// An instance: `Bvh4::instances[index]`.
     Instance {
@@ -52,7 +64,7 @@ impl Shape {
                 let (lo, hi) = shape.bounds();
                 Aabb::new(lo.into(), hi.into())
             }
-            Shape::Instance { bounds, .. } => bounds,
+            Shape::Csg { bounds, .. } | Shape::Instance { bounds, .. } => bounds,
         }
     }
 }
@@ -63,13 +75,18 @@ pub struct Primitives<'a> {
     meshes: &'a [Mesh],
     spheres: &'a [Sphere],
     curved: &'a [Curved],
+    csg: &'a [CsgObject],
     instances: &'a [InstanceRecord],
+    /// The id of each CSG solid's first leaf.
+    csg_first_id: Vec<u32>,
     /// The index of each mesh's first triangle.
     mesh_first: Vec<u32>,
     /// The index of the first sphere (the number of triangles), kept at hand for the hot path.
     first_sphere: u32,
     /// The index of the first curved shape (triangles and spheres).
     first_curved: u32,
+    /// The index of the first CSG solid (triangles, spheres and curved shapes).
+    first_csg: u32,
     /// The index of the first instance.
     first_instance: u32,
 }
@@ -93,12 +110,32 @@ impl<'a> Primitives<'a> {
             meshes,
             spheres,
             curved,
+            csg: &[],
             instances,
+            csg_first_id: Vec::new(),
             mesh_first,
             first_sphere: next,
             first_curved,
+            first_csg: first_curved + curved.len() as u32,
             first_instance: first_curved + curved.len() as u32,
         }
+    }
+
+    /// The same primitives with the CSG solids `csg` after the curved shapes, their leaves
+    /// numbered from the first id after the curved shapes'.
+    pub fn with_csg(mut self, csg: &'a [CsgObject]) -> Primitives<'a> {
+        let mut next = self.first_csg;
+        self.csg_first_id = csg
+            .iter()
+            .map(|c| {
+                let first = next;
+                next += c.csg.solids.len() as u32;
+                first
+            })
+            .collect();
+        self.csg = csg;
+        self.first_instance = self.first_csg + csg.len() as u32;
+        self
     }
 
     /// The triangles of `meshes` alone (a prototype's, in object space).
@@ -137,6 +174,15 @@ impl<'a> Primitives<'a> {
                 bounds: self.instances[i as usize].bounds,
             };
         }
+        if index >= self.first_csg {
+            let i = index - self.first_csg;
+            let (lo, hi) = self.csg[i as usize].csg.bounds();
+            return Shape::Csg {
+                index: i,
+                first_id: self.csg_first_id[i as usize],
+                bounds: Aabb::new(lo.into(), hi.into()),
+            };
+        }
         if index >= self.first_curved {
             let i = index - self.first_curved;
             return Shape::Curved {
@@ -165,6 +211,11 @@ impl<'a> Primitives<'a> {
     /// The curved shapes, by `Scene::curved` index.
     pub fn curved(&self) -> Vec<CurvedShape> {
         self.curved.iter().map(|c| c.shape).collect()
+    }
+
+    /// The CSG trees, by `Scene::csg` index.
+    pub fn csg(&self) -> Vec<Arc<Csg>> {
+        self.csg.iter().map(|c| Arc::clone(&c.csg)).collect()
     }
 
     /// The instance records, by instance index.

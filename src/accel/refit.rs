@@ -25,6 +25,7 @@ impl<N: WideNode> Bvh<N> {
             }
         }
         self.curved = prims.curved();
+        self.csg = prims.csg();
         self.instances = prims.instances();
         if self.root == EMPTY || !matches!(decode(self.root), Child::Node(_)) {
             return;
@@ -70,6 +71,10 @@ impl<N: WideNode> Bvh<N> {
                                     shape: self.curved[i as usize],
                                 }
                                 .bounds(),
+                                Analytic::Csg(i) => {
+                                    let (lo, hi) = self.csg[i as usize].bounds();
+                                    Aabb::new(lo.into(), hi.into())
+                                }
                                 Analytic::Instance(i) => self.instances[i as usize].bounds,
                             })
                         }),

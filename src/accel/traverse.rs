@@ -169,6 +169,9 @@ pub fn intersect_analytic<N>(bvh: &Bvh<N>, q: &LeafRay, record: &AnalyticRecord)
         Analytic::Curved(i) => {
             bvh.curved[i as usize].intersect(q.sheared.origin, q.sheared.dir, q.t_min, q.t_max)
         }
+        Analytic::Csg(i) => bvh.csg[i as usize]
+            .intersect(q.sheared.origin, q.sheared.dir, q.t_min, q.t_max)
+            .map(|(t, _)| t),
         // Instances are walked by `closest_in_instance` and `any_in_instance`.
         Analytic::Instance(_) => None,
     }
@@ -247,6 +250,11 @@ pub fn closest_in_leaf<N: Walks, const KZ: usize>(
             for record in &bvh.analytic[first..first + count] {
                 if let Analytic::Instance(i) = record.shape {
                     closest_in_instance(kernels, bvh, &bvh.instances[i as usize], q, best);
+                } else if let Analytic::Csg(i) = record.shape {
+                    let (o, d) = (q.sheared.origin, q.sheared.dir);
+                    if let Some((t, leaf)) = bvh.csg[i as usize].intersect(o, d, q.t_min, best.t) {
+                        consider(best, t, record.id + leaf, || [0.0; 3]);
+                    }
                 } else if let Some(t) = intersect_analytic(bvh, q, record) {
                     consider(best, t, record.id, || [0.0; 3]);
                 }

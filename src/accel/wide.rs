@@ -3,7 +3,7 @@
 //! planes in SoA (one SIMD lane per child; the node types are [`WideNode`]s, four-wide in
 //! `node`, eight-wide in `node8`), and a leaf is one block of up to four primitives of one kind.
 
-use std::sync::{Mutex, PoisonError};
+use std::sync::{Arc, Mutex, PoisonError};
 
 use glam::Vec3;
 use obvhs::aabb::Aabb;
@@ -13,6 +13,7 @@ use rayon::prelude::*;
 use super::instance::InstanceRecord;
 use super::leaf::{Analytic, AnalyticRecord, Tri4};
 use super::primitives::{Primitives, Shape};
+use crate::geometry::csg::Csg;
 use crate::geometry::curved::CurvedShape;
 use crate::scene::alpha::Cutout;
 use crate::simd::Kernels;
@@ -109,6 +110,8 @@ pub struct Bvh<N> {
     pub analytic: Vec<AnalyticRecord>,
     /// The curved shapes the analytic records point at, by `Scene::curved` index.
     pub curved: Vec<CurvedShape>,
+    /// The CSG trees the analytic records point at, by `Scene::csg` index.
+    pub csg: Vec<Arc<Csg>>,
     /// The triangles of MASK materials, which the any-hit filter tests (`None`: there are none).
     pub cutout: Option<Cutout>,
     /// The instances the analytic records point at, by `Scene::instances` index.
@@ -127,6 +130,7 @@ impl<N> Default for Bvh<N> {
             triangles: Vec::new(),
             analytic: Vec::new(),
             curved: Vec::new(),
+            csg: Vec::new(),
             cutout: None,
             instances: Vec::new(),
             prototypes: Vec::new(),
@@ -153,6 +157,7 @@ impl<N: WideNode> Bvh<N> {
             triangles: Vec::with_capacity(prims / 2 + 16),
             analytic: Vec::new(),
             curved: Vec::new(),
+            csg: Vec::new(),
             cutout: None,
             instances: Vec::new(),
             prototypes: Vec::new(),
@@ -253,6 +258,7 @@ impl<N: WideNode> Bvh<N> {
     pub fn collapse(bvh2: &Bvh2, shapes: &Primitives) -> Bvh<N> {
         let mut out = Bvh::with_capacity(shapes.len());
         out.curved = shapes.curved();
+        out.csg = shapes.csg();
         out.instances = shapes.instances();
         if bvh2.nodes.is_empty() {
             return out;
@@ -426,14 +432,17 @@ impl<N: WideNode> Bvh<N> {
         prims.sort_unstable();
         if shapes.is_analytic(prims[0]) {
             let first = self.analytic.len();
-            self.analytic.extend(prims.iter().map(|&p| AnalyticRecord {
-                shape: match shapes.shape(p) {
-                    Shape::Sphere { center, radius } => Analytic::Sphere { center, radius },
-                    Shape::Curved { index, .. } => Analytic::Curved(index),
-                    Shape::Instance { index, .. } => Analytic::Instance(index),
+            self.analytic.extend(prims.iter().map(|&p| {
+                let (shape, id) = match shapes.shape(p) {
+                    Shape::Sphere { center, radius } => (Analytic::Sphere { center, radius }, p),
+                    Shape::Curved { index, .. } => (Analytic::Curved(index), p),
+                    Shape::Csg {
+                        index, first_id, ..
+                    } => (Analytic::Csg(index), first_id),
+                    Shape::Instance { index, .. } => (Analytic::Instance(index), p),
                     Shape::Triangle(_) => unreachable!("a leaf holds one kind"),
-                },
-                id: p,
+                };
+                AnalyticRecord { shape, id }
             }));
             encode_leaf(first, n, true)
         } else {

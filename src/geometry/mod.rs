@@ -3,6 +3,7 @@
 //! torus) and their tessellation into triangles for the rasterizer.
 
 pub mod bounds;
+pub mod csg;
 pub mod curved;
 pub mod quartic;
 pub mod ray;

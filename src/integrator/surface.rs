@@ -1,7 +1,7 @@
 //! The full description of a hit surface point — position with its error bound, normals, texture
 //! coordinates, colour — computed only for the hit that shading actually uses.
 
-use glam::{Mat3, Vec2, Vec3, Vec4};
+use glam::{DVec3, Mat3, Vec2, Vec3, Vec4};
 
 use crate::geometry::ray::Ray;
 use crate::geometry::robust::{gamma, transform_point_with_error};
@@ -250,6 +250,39 @@ fn triangle_point(
     }
 }
 
+/// The hit point of `ray` at `hit.t`, in f64.
+fn hit_point_f64(ray: &Ray, hit: &Hit) -> DVec3 {
+    ray.origin.as_dvec3() + f64::from(hit.t) * ray.dir.as_dvec3()
+}
+
+/// The shading point of a point (with its error bound) on an exact surface — a sphere, a curved
+/// shape, a CSG solid — of unit normal `normal`, its texture coordinates from `uv`.
+fn exact_point(
+    scene: &Scene,
+    (p, p_error): (Vec3, Vec3),
+    normal: Vec3,
+    uv: impl FnOnce() -> Vec2,
+    material: usize,
+) -> SurfacePoint {
+    let uv = textured(scene, material).then(uv);
+    SurfacePoint {
+        p,
+        p_error,
+        geometric_normal: normal,
+        shading_normal: normal,
+        coat_normal: normal,
+        uv,
+        emissive_uv: uv,
+        map_uvs: [None; MAP_KINDS],
+        vertex_color: Vec3::ONE,
+        vertex_alpha: 1.0,
+        material,
+        face: None,
+        front_face: true,
+        footprint: None,
+    }
+}
+
 /// Completes a preliminary hit of `ray` into a shading point.
 pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hit) -> SurfacePoint {
     let mut sp = match accel.prim_ref(hit.prim) {
@@ -277,49 +310,39 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
             let offset = normal * s.radius;
             let p = s.center + offset;
             let p_error = gamma(5) * (offset.abs() + s.center.abs());
-            let uv = textured(scene, s.material).then(|| sphere_uv(normal));
-            SurfacePoint {
-                p,
-                p_error,
-                geometric_normal: normal,
-                shading_normal: normal,
-                coat_normal: normal,
-                uv,
-                emissive_uv: uv,
-                map_uvs: [None; MAP_KINDS],
-                vertex_color: Vec3::ONE,
-                vertex_alpha: 1.0,
-                material: s.material,
-                face: None,
-                front_face: true,
-                footprint: None,
-            }
+            exact_point(
+                scene,
+                (p, p_error),
+                normal,
+                || sphere_uv(normal),
+                s.material,
+            )
         }
         PrimRef::Curved(i) => {
             let c = &scene.curved[i];
-            let hit_point = ray.origin.as_dvec3() + f64::from(hit.t) * ray.dir.as_dvec3();
             // Projected onto the surface in f64: the error is the rounding to f32 and of the
             // frame's f32 numbers, not t's.
-            let point = c.shape.surface_at(hit_point);
-            let p = point.p.as_vec3();
-            let p_error = gamma(5) * (p.abs() + c.shape.origin.abs());
+            let point = c.shape.surface_at(hit_point_f64(ray, hit));
+            let p_error = gamma(5) * (point.p.as_vec3().abs() + c.shape.origin.abs());
             let normal = point.normal.as_vec3().normalize_or(c.shape.axes[1]);
-            SurfacePoint {
-                p,
-                p_error,
-                geometric_normal: normal,
-                shading_normal: normal,
-                coat_normal: normal,
-                uv: textured(scene, c.material).then(|| point.uv.as_vec2()),
-                emissive_uv: textured(scene, c.material).then(|| point.uv.as_vec2()),
-                map_uvs: [None; MAP_KINDS],
-                vertex_color: Vec3::ONE,
-                vertex_alpha: 1.0,
-                material: c.material,
-                face: None,
-                front_face: true,
-                footprint: None,
-            }
+            let uv = || point.uv.as_vec2();
+            exact_point(scene, (point.p.as_vec3(), p_error), normal, uv, c.material)
+        }
+        PrimRef::Csg { csg, leaf } => {
+            let c = &scene.csg[csg];
+            let point = c.csg.surface_at(leaf as u32, hit_point_f64(ray, hit));
+            // The solids' transforms and their numbers in f64 add their own rounding.
+            let (lo, hi) = c.csg.bounds();
+            let p_error = gamma(8) * (point.p.as_vec3().abs() + lo.abs().max(hi.abs()));
+            let normal = point.normal.as_vec3().normalize_or(Vec3::Z);
+            let uv = || point.uv.as_vec2();
+            exact_point(
+                scene,
+                (point.p.as_vec3(), p_error),
+                normal,
+                uv,
+                c.materials[leaf],
+            )
         }
         PrimRef::Plane(i) => {
             let plane = &scene.planes[i];

@@ -9,9 +9,12 @@
 //! already f64 in the BVH path: the reference calls the same code
 //! ([`CurvedShape::intersect_f64`]) on the exact f64 ray.
 
+use std::sync::Arc;
+
 use glam::DVec3;
 
 use crate::accel::triangle::intersect_triangle_f64;
+use crate::geometry::csg::Csg;
 use crate::geometry::curved::CurvedShape;
 use crate::geometry::ray::Ray;
 use crate::integrator::visibility::Visibility;
@@ -26,11 +29,16 @@ const GROUP: usize = 32;
 /// Relative growth of every box, far beyond the f64 rounding of the slab test.
 const BOX_MARGIN: f64 = 1e-9;
 
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 enum Shape {
     Triangle([DVec3; 3]),
-    Sphere { center: DVec3, radius: f64 },
+    Sphere {
+        center: DVec3,
+        radius: f64,
+    },
     Curved(CurvedShape),
+    /// A leaf of a CSG solid: its hits are the solid's hits on that leaf's surface.
+    CsgLeaf(Arc<Csg>, u32),
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -47,6 +55,13 @@ impl Bounds64 {
 
     fn of(shape: &Shape) -> Bounds64 {
         match *shape {
+            Shape::CsgLeaf(ref csg, _) => {
+                let (min, max) = csg.bounds();
+                Bounds64 {
+                    min: min.as_dvec3(),
+                    max: max.as_dvec3(),
+                }
+            }
             Shape::Triangle([a, b, c]) => Bounds64 {
                 min: a.min(b).min(c),
                 max: a.max(b).max(c),
@@ -183,6 +198,10 @@ impl Reference {
             radius: f64::from(s.radius),
         }));
         shapes.extend(scene.curved.iter().map(|c| Shape::Curved(c.shape)));
+        for c in &scene.csg {
+            let leaves = 0..c.csg.solids.len() as u32;
+            shapes.extend(leaves.map(|leaf| Shape::CsgLeaf(Arc::clone(&c.csg), leaf)));
+        }
         for (k, instance) in scene.instances.iter().enumerate() {
             for (m, mesh) in scene.prototypes[instance.prototype]
                 .meshes
@@ -237,6 +256,10 @@ impl Reference {
 
     fn surface_hit(&self, id: usize, ray: &Ray64, t_max: f64) -> Option<(f64, [f64; 3])> {
         match self.shapes[id] {
+            Shape::CsgLeaf(ref csg, leaf) => csg
+                .intersect_f64(ray.origin, ray.dir, ray.t_min, t_max)
+                .filter(|&(_, hit)| hit == leaf)
+                .map(|(t, _)| (t, [0.0; 3])),
             Shape::Triangle(p) => intersect_triangle_f64(ray.origin, ray.dir, &p, ray.t_min, t_max),
             Shape::Sphere { center, radius } => {
                 intersect_sphere_f64(ray, center, radius, t_max).map(|t| (t, [0.0; 3]))

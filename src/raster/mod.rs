@@ -16,6 +16,7 @@
 //! it from the exact surface under the sample (its tessellation decides only what is visible, and
 //! its geometric error is reported).
 
+mod abuffer;
 mod clip;
 mod scanline;
 mod sources;
@@ -195,7 +196,7 @@ fn draw(
     let clip_from_world = camera.clip_from_world_f64();
     let (spheres, curved) = levels_of_detail(scene, camera, &clip_from_world, options);
     let reach = samples.reach();
-    let frame = frame(
+    let mut frame = frame(
         scene,
         camera,
         clip_from_world,
@@ -203,6 +204,7 @@ fn draw(
         reach,
         options.cull_back_faces,
     );
+    frame.csg = abuffer::tessellate_csg(scene, camera, options.sphere_tolerance_px);
     let spp = samples.spp.max(1) as usize;
     let positions = sample_positions(&window.rows(), samples);
     let (prim, bary, results) =
@@ -307,6 +309,7 @@ fn frame<'a>(
             .zip(curved)
             .map(|(c, lod)| tessellate_curved(&c.shape, lod.level.segments, lod.level.rings))
             .collect(),
+        csg: Vec::new(),
     }
 }
 
@@ -397,6 +400,7 @@ struct BandCounts {
 fn draw_band(frame: &Frame, band: &mut Band, reach: f64, method: Method) -> BandCounts {
     if method == Method::ZBuffer {
         let triangles = rasterize_band(frame, band, reach);
+        abuffer::draw_csg(frame, band, band_rows(band, reach), reach);
         return BandCounts {
             triangles,
             fragments: band.fragments,
@@ -423,6 +427,7 @@ fn draw_band(frame: &Frame, band: &mut Band, reach: f64, method: Method) -> Band
     for t in &masked {
         band.draw(t, reach, cutout);
     }
+    abuffer::draw_csg(frame, band, band_rows(band, reach), reach);
     counts
 }
 
@@ -496,6 +501,18 @@ fn resolve(scene: &Scene, numbering: &PrimNumbering, ray: &Ray, prim: u32, bary:
             shape
                 .intersect(ray.origin, ray.dir, ray.t_min, ray.t_max)
                 .map_or_else(|| along(shape.bounding_sphere().0), f64::from)
+        }
+        PrimRef::Csg { csg, leaf } => {
+            // The A-buffer chose the leaf; its exact surface nearest the fragment is the point.
+            let fragment = along(glam::Vec3::from_array(bary).as_dvec3());
+            scene.csg[csg]
+                .csg
+                .events(o, d)
+                .iter()
+                .filter(|e| e.leaf == leaf as u32)
+                .map(|e| e.t)
+                .min_by(|a, b| (a - fragment).abs().total_cmp(&(b - fragment).abs()))
+                .unwrap_or(fragment)
         }
         PrimRef::Plane(k) => {
             let (point, tangent, bitangent) = plane_frame(&scene.planes[k]);

@@ -17,8 +17,11 @@ pub(super) struct Source {
     pub cullable: bool,
 }
 
+/// The tessellation of one CSG leaf, world space, counter-clockwise seen from outside.
+pub(super) type LeafMesh = (Vec<DVec3>, Vec<[u32; 3]>);
+
 /// Barycentric basis: a triangle's vertex k carries the k-th unit vector.
-const BARYCENTRIC: [DVec3; 3] = [DVec3::X, DVec3::Y, DVec3::Z];
+pub(super) const BARYCENTRIC: [DVec3; 3] = [DVec3::X, DVec3::Y, DVec3::Z];
 
 /// A point of the plane and two unit tangents T, B spanning it (B = N × T).
 pub fn plane_frame(plane: &Plane) -> (DVec3, DVec3, DVec3) {
@@ -49,6 +52,8 @@ pub(super) struct Frame<'a> {
     pub cutout: Option<Cutout>,
     pub spheres: Vec<(Vec<DVec3>, Vec<[u32; 3]>)>,
     pub curved: Vec<(Vec<DVec3>, Vec<[u32; 3]>)>,
+    /// Each CSG tree's leaves, tessellated (drawn by the A-buffer, not as sources).
+    pub csg: Vec<Vec<LeafMesh>>,
 }
 
 impl Frame<'_> {

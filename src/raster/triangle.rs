@@ -7,7 +7,7 @@
 use glam::{DVec2, DVec4};
 
 use super::clip::{ClipVertex, ScreenVertex, clip_polygon, to_screen};
-use super::sources::Frame;
+use super::sources::{Frame, Source};
 
 /// The signed doubled area of (a, b, p), computed with the edge's endpoints in a fixed order so
 /// that the two triangles sharing an edge see exactly opposite values (no gaps, no overlaps).
@@ -82,6 +82,11 @@ impl ScreenTriangle {
         })
     }
 
+    /// The same triangle as part of clipped polygon `polygon`.
+    pub fn in_polygon(self, polygon: u32) -> ScreenTriangle {
+        ScreenTriangle { polygon, ..self }
+    }
+
     /// The smallest and largest corner of the bounding box.
     pub fn bounds(&self) -> (DVec2, DVec2) {
         let v = &self.v;
@@ -147,64 +152,102 @@ pub(super) struct TriangleCounts {
 /// `top..=bottom` (a clipped polygon as a fan of triangles), in primitive-id order.
 pub(super) fn screen_triangles(
     frame: &Frame,
-    (top, bottom): (f64, f64),
+    rows: (f64, f64),
     mut visit: impl FnMut(ScreenTriangle),
 ) -> TriangleCounts {
     let mut counts = TriangleCounts::default();
-    let mut poly = Vec::with_capacity(12);
-    let mut scratch = Vec::with_capacity(12);
+    let mut buffers = ClipBuffers::default();
     frame.for_each_source(|source| {
         counts.triangles += 1;
         if frame.cull && source.cullable && frame.is_back_face(&source.vertices) {
             counts.back_faces += 1;
             return;
         }
-        let corners: [ClipVertex; 3] = std::array::from_fn(|k| ClipVertex {
-            clip: frame.clip_from_world * source.vertices[k],
-            weights: source.attributes[k],
-        });
-        let outside_of = |plane: &DVec4| corners.iter().all(|c| plane.dot(c.clip) < 0.0);
-        if frame.planes.iter().any(outside_of) {
-            counts.outside += 1;
-            return;
-        }
-        poly.clear();
-        poly.extend_from_slice(&corners);
-        let mut cut = false;
-        for plane in &frame.planes {
-            if poly.iter().all(|c| plane.dot(c.clip) >= 0.0) {
-                continue;
-            }
-            cut = true;
-            clip_polygon(&poly, *plane, &mut scratch);
-            std::mem::swap(&mut poly, &mut scratch);
-            if poly.len() < 3 {
-                break;
-            }
-        }
-        counts.clipped += u64::from(cut);
-        if poly.len() < 3 {
-            return;
-        }
-        let screen: Vec<ScreenVertex> = poly
-            .iter()
-            .map(|c| to_screen(c, frame.width, frame.height))
-            .collect();
-        let (low, high) = screen
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(t, b), v| {
-                (t.min(v.p.y), b.max(v.p.y))
-            });
-        if high < top || low > bottom {
-            return;
-        }
-        for k in 1..screen.len() - 1 {
-            let polygon = (counts.triangles - 1) as u32;
-            let corners = [screen[0], screen[k], screen[k + 1]];
-            if let Some(t) = ScreenTriangle::new(source.prim, polygon, corners) {
-                visit(t);
-            }
+        let polygon = (counts.triangles - 1) as u32;
+        let mut fan = |t: ScreenTriangle| visit(t.in_polygon(polygon));
+        match screen_source(frame, source, rows, &mut buffers, &mut fan) {
+            Reached::Outside => counts.outside += 1,
+            Reached::Clipped => counts.clipped += 1,
+            Reached::Whole => {}
         }
     });
     counts
+}
+
+/// The polygon being clipped and the clipper's scratch space, reused from triangle to triangle.
+#[derive(Default)]
+pub(super) struct ClipBuffers {
+    poly: Vec<ClipVertex>,
+    scratch: Vec<ClipVertex>,
+}
+
+/// What clipping did to a source triangle.
+pub(super) enum Reached {
+    /// Nothing of it is in the view volume.
+    Outside,
+    /// A clip plane cut it.
+    Clipped,
+    /// It lies inside.
+    Whole,
+}
+
+/// Clips and divides one source triangle and hands to `visit` the triangles of its fan that
+/// reach raster rows `top..=bottom` (with polygon number 0).
+pub(super) fn screen_source(
+    frame: &Frame,
+    source: &Source,
+    (top, bottom): (f64, f64),
+    buffers: &mut ClipBuffers,
+    visit: &mut impl FnMut(ScreenTriangle),
+) -> Reached {
+    let corners: [ClipVertex; 3] = std::array::from_fn(|k| ClipVertex {
+        clip: frame.clip_from_world * source.vertices[k],
+        weights: source.attributes[k],
+    });
+    let outside_of = |plane: &DVec4| corners.iter().all(|c| plane.dot(c.clip) < 0.0);
+    if frame.planes.iter().any(outside_of) {
+        return Reached::Outside;
+    }
+    let ClipBuffers { poly, scratch } = buffers;
+    poly.clear();
+    poly.extend_from_slice(&corners);
+    let mut cut = false;
+    for plane in &frame.planes {
+        if poly.iter().all(|c| plane.dot(c.clip) >= 0.0) {
+            continue;
+        }
+        cut = true;
+        clip_polygon(poly, *plane, scratch);
+        std::mem::swap(poly, scratch);
+        if poly.len() < 3 {
+            break;
+        }
+    }
+    let reached = if cut {
+        Reached::Clipped
+    } else {
+        Reached::Whole
+    };
+    if poly.len() < 3 {
+        return reached;
+    }
+    let screen: Vec<ScreenVertex> = poly
+        .iter()
+        .map(|c| to_screen(c, frame.width, frame.height))
+        .collect();
+    let (low, high) = screen
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(t, b), v| {
+            (t.min(v.p.y), b.max(v.p.y))
+        });
+    if high < top || low > bottom {
+        return reached;
+    }
+    for k in 1..screen.len() - 1 {
+        let corners = [screen[0], screen[k], screen[k + 1]];
+        if let Some(t) = ScreenTriangle::new(source.prim, 0, corners) {
+            visit(t);
+        }
+    }
+    reached
 }

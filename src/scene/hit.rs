@@ -16,6 +16,8 @@ pub enum PrimRef {
     Sphere(usize),
     /// `Scene::curved[i]`.
     Curved(usize),
+    /// The surface of leaf `leaf` of `Scene::csg[csg]`.
+    Csg { csg: usize, leaf: usize },
     /// `Scene::planes[i]`.
     Plane(usize),
 }
@@ -25,7 +27,7 @@ pub enum PrimRef {
 pub struct Hit {
     /// Ray parameter.
     pub t: f32,
-    /// Primitive id (triangles first, in mesh order, then spheres, curved shapes, instanced
+    /// Primitive id (triangles first, in mesh order, then spheres, curved shapes, CSG leaves, instanced
     /// triangles instance by instance, planes).
     pub prim: u32,
     /// Barycentric weights of a triangle's vertices 0, 1, 2 (zero for other primitives).

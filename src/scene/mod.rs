@@ -3,6 +3,7 @@
 
 pub mod alpha;
 pub mod builtin;
+mod csg;
 pub mod environment_map;
 pub mod gltf;
 mod hit;
@@ -30,6 +31,7 @@ use crate::material::{AlphaMode, Material, Shading};
 use crate::sampler::SamplePattern;
 use crate::texture::{Texture, TextureFilter};
 
+pub use csg::CsgObject;
 pub use hit::{Hit, PrimRef};
 pub use instance::{Instance, Prototype, mesh_in_world};
 pub use normals::averaged_vertex_normals;
@@ -240,6 +242,8 @@ pub struct Scene {
     pub spheres: Vec<Sphere>,
     /// Analytic cylinders, cones, disks and tori.
     pub curved: Vec<Curved>,
+    /// CSG solids.
+    pub csg: Vec<CsgObject>,
     /// Infinite planes.
     pub planes: Vec<Plane>,
     /// Materials; every primitive's material index is valid.
@@ -311,6 +315,7 @@ impl Scene {
             b.grow(lo);
             b.grow(hi);
         }
+        self.grow_by_csg(&mut b);
         b
     }
 
@@ -358,12 +363,12 @@ impl Scene {
         Ok(())
     }
 
-    /// The spheres, the curved shapes and the planes: finite, sized, with a material.
+    /// The spheres, curved shapes, planes and CSG solids: finite, sized, with a material.
     fn validate_shapes(&self) -> std::result::Result<(), String> {
         let nmat = self.materials.len();
         for (i, s) in self.spheres.iter().enumerate() {
-            if s.material >= nmat || !finite3(s.center) || !(s.radius.is_finite() && s.radius > 0.0)
-            {
+            let sized = s.center.is_finite() && s.radius.is_finite() && s.radius > 0.0;
+            if s.material >= nmat || !sized {
                 return Err(format!(
                     "sphere {i}: needs a finite centre, a radius > 0 and a material"
                 ));
@@ -380,8 +385,8 @@ impl Scene {
         }
         for (i, p) in self.planes.iter().enumerate() {
             if p.material >= nmat
-                || !finite3(p.point)
-                || !finite3(p.normal)
+                || !p.point.is_finite()
+                || !p.normal.is_finite()
                 || p.normal.length() < 0.5
             {
                 return Err(format!(
@@ -389,13 +394,13 @@ impl Scene {
                 ));
             }
         }
-        Ok(())
+        self.validate_csg()
     }
 
     /// The lights, the cameras and the background and ambient colours: finite.
     fn validate_lights_cameras_settings(&self) -> std::result::Result<(), String> {
         for l in &self.lights {
-            if !finite3(l.position) || !finite3(l.direction) || !finite3(l.intensity) {
+            if !l.position.is_finite() || !l.direction.is_finite() || !l.intensity.is_finite() {
                 return Err(format!("light '{}' has a non-finite value", l.name));
             }
         }
@@ -408,7 +413,7 @@ impl Scene {
             }
         }
         let s = &self.settings;
-        if !finite3(s.background) || !finite3(s.ambient) {
+        if !s.background.is_finite() || !s.ambient.is_finite() {
             return Err("the background or ambient colour is not finite".to_string());
         }
         Ok(())
@@ -456,11 +461,11 @@ impl Scene {
         }
     }
 
-    /// Triangles (instanced ones once per instance), spheres and curved shapes: what the BVH
-    /// answers for.
+    /// Triangles (instanced ones once per instance), spheres, curved shapes and CSG leaves: what
+    /// the BVH answers for.
     pub fn primitive_count(&self) -> u64 {
-        (self.triangle_count() + self.spheres.len() + self.curved.len()) as u64
-            + self.instanced_triangle_count()
+        let analytic = self.spheres.len() + self.curved.len() + self.csg_leaf_count();
+        (self.triangle_count() + analytic) as u64 + self.instanced_triangle_count()
     }
 
     /// Number of triangles over the world-space meshes (instanced ones are counted by
@@ -470,11 +475,6 @@ impl Scene {
     }
 }
 
-/// Whether every component of `v` is finite.
-fn finite3(v: Vec3) -> bool {
-    v.is_finite()
-}
-
 /// One mesh (of the scene or of a prototype): its material among `nmat`, finite positions,
 /// triangles over existing vertices, and every attribute one value a vertex (tangents one a
 /// triangle), finite.
@@ -482,7 +482,7 @@ fn validate_mesh(mesh: &Mesh, nmat: usize) -> std::result::Result<(), String> {
     if mesh.material >= nmat {
         return Err(format!("mesh '{}' uses a missing material", mesh.name));
     }
-    if let Some(i) = mesh.positions.iter().position(|p| !finite3(*p)) {
+    if let Some(i) = mesh.positions.iter().position(|p| !p.is_finite()) {
         return Err(format!(
             "mesh '{}': vertex {i} has a non-finite position {:?}",
             mesh.name, mesh.positions[i]
@@ -499,7 +499,7 @@ fn validate_mesh(mesh: &Mesh, nmat: usize) -> std::result::Result<(), String> {
     }
     let attribute_ok = |len: usize| len == nv;
     if let Some(n) = &mesh.normals
-        && (!attribute_ok(n.len()) || n.iter().any(|v| !finite3(*v)))
+        && (!attribute_ok(n.len()) || n.iter().any(|v| !v.is_finite()))
     {
         return Err(format!(
             "mesh '{}': normals are missing or not finite",
@@ -526,7 +526,7 @@ fn validate_mesh(mesh: &Mesh, nmat: usize) -> std::result::Result<(), String> {
         ));
     }
     if let Some(c) = &mesh.colors
-        && (!attribute_ok(c.len()) || c.iter().any(|v| !finite3(*v)))
+        && (!attribute_ok(c.len()) || c.iter().any(|v| !v.is_finite()))
     {
         return Err(format!(
             "mesh '{}': vertex colours are missing or not finite",
@@ -548,7 +548,7 @@ fn validate_mesh(mesh: &Mesh, nmat: usize) -> std::result::Result<(), String> {
 /// textures among the scene's `ntex`.
 fn validate_material(m: &Material, ntex: usize) -> std::result::Result<(), String> {
     let values = [m.ambient, m.diffuse, m.specular, m.reflectivity];
-    if values.iter().any(|v| !finite3(*v)) || !m.shininess.is_finite() {
+    if values.iter().any(|v| !v.is_finite()) || !m.shininess.is_finite() {
         return Err(format!(
             "material '{}' has a non-finite coefficient",
             m.name
@@ -558,7 +558,7 @@ fn validate_material(m: &Material, ntex: usize) -> std::result::Result<(), Strin
         let unit = |x: f32| (0.0..=1.0).contains(&x);
         let valid = [g.base_color, g.specular_color, g.emission]
             .iter()
-            .all(|v| finite3(*v) && v.min_element() >= 0.0)
+            .all(|v| v.is_finite() && v.min_element() >= 0.0)
             && [g.metallic, g.roughness, g.specular, g.transmission]
                 .into_iter()
                 .all(unit)

@@ -1,5 +1,6 @@
 //! The primitive ids every visibility query answers with: a scene's triangles first, mesh by
-//! mesh, then its spheres, its curved shapes, the triangles of its instances (instance by
+//! mesh, then its spheres, its curved shapes, the leaves of its CSG solids (one id per leaf,
+//! solid by solid), the triangles of its instances (instance by
 //! instance, each in its prototype's mesh order), its planes. The BVH and the f64 reference
 //! number alike.
 
@@ -14,7 +15,9 @@ pub struct PrimNumbering {
     first_sphere: u32,
     /// The id of the first curved shape (triangles plus spheres).
     first_curved: u32,
-    /// The id of the first instanced triangle (triangles, spheres and curved shapes).
+    /// The id of each CSG solid's first leaf (after the curved shapes).
+    csg_first_id: Vec<u32>,
+    /// The id of the first instanced triangle (triangles, spheres, curved shapes, CSG leaves).
     first_instanced: u32,
     /// The id of each instance's first triangle.
     instance_first_id: Vec<u32>,
@@ -42,13 +45,22 @@ impl PrimNumbering {
     pub fn new(scene: &Scene) -> PrimNumbering {
         let (mesh_first_id, triangles) = first_ids(&scene.meshes);
         let first_curved = triangles.saturating_add(scene.spheres.len() as u32);
-        let first_instanced = first_curved.saturating_add(scene.curved.len() as u32);
+        let mut next = first_curved.saturating_add(scene.curved.len() as u32);
+        let csg_first_id = scene
+            .csg
+            .iter()
+            .map(|c| {
+                let first = next;
+                next = next.saturating_add(c.csg.solids.len() as u32);
+                first
+            })
+            .collect();
+        let first_instanced = next;
         let (prototype_mesh_first, prototype_sizes): (Vec<_>, Vec<_>) = scene
             .prototypes
             .iter()
             .map(|p| first_ids(&p.meshes))
             .unzip();
-        let mut next = first_instanced;
         let instance_first_id = scene
             .instances
             .iter()
@@ -62,6 +74,7 @@ impl PrimNumbering {
             mesh_first_id,
             first_sphere: triangles,
             first_curved,
+            csg_first_id,
             first_instanced,
             instance_first_id,
             instance_prototype: scene.instances.iter().map(|i| i.prototype).collect(),
@@ -73,6 +86,11 @@ impl PrimNumbering {
     /// The id of the first sphere (the number of triangles).
     pub fn first_sphere(&self) -> u32 {
         self.first_sphere
+    }
+
+    /// The id of CSG solid `i`'s first leaf.
+    pub fn csg_first_id(&self, i: usize) -> u32 {
+        self.csg_first_id[i]
     }
 
     /// The id of the first instanced triangle.
@@ -104,7 +122,16 @@ impl PrimNumbering {
         } else if id < self.first_curved {
             PrimRef::Sphere((id - self.first_sphere) as usize)
         } else if id < self.first_instanced {
-            PrimRef::Curved((id - self.first_curved) as usize)
+            let first_csg = self
+                .csg_first_id
+                .first()
+                .copied()
+                .unwrap_or(self.first_instanced);
+            if id < first_csg {
+                return PrimRef::Curved((id - self.first_curved) as usize);
+            }
+            let (csg, leaf) = mesh_and_triangle(&self.csg_first_id, id);
+            PrimRef::Csg { csg, leaf }
         } else if id < self.first_plane {
             let instance = self.instance_first_id.partition_point(|&first| first <= id) - 1;
             let local = id - self.instance_first_id[instance];
@@ -126,6 +153,7 @@ impl PrimNumbering {
             PrimRef::Triangle { mesh, triangle } => self.mesh_first_id[mesh] + triangle as u32,
             PrimRef::Sphere(i) => self.first_sphere + i as u32,
             PrimRef::Curved(i) => self.first_curved + i as u32,
+            PrimRef::Csg { csg, leaf } => self.csg_first_id[csg] + leaf as u32,
             PrimRef::Instanced {
                 instance,
                 mesh,

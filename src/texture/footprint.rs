@@ -116,10 +116,14 @@ pub fn surface_footprint(
             }
             (f.dndx, f.dndy) = (f.dndx * side, f.dndy * side);
         }
-        PrimRef::Curved(i) => {
-            let shape = &scene.curved[i].shape;
-            let here = shape.surface_at(sp.p.as_dvec3());
-            let moved = |dp: Vec3| shape.surface_at(sp.p.as_dvec3() + DVec3::from(dp));
+        prim @ (PrimRef::Curved(_) | PrimRef::Csg { .. }) => {
+            let surface = |p: DVec3| match prim {
+                PrimRef::Csg { csg, leaf } => scene.csg[csg].csg.surface_at(leaf as u32, p),
+                PrimRef::Curved(i) => scene.curved[i].shape.surface_at(p),
+                _ => unreachable!("a curved shape or CSG solid"),
+            };
+            let here = surface(sp.p.as_dvec3());
+            let moved = |dp: Vec3| surface(sp.p.as_dvec3() + DVec3::from(dp));
             let (x, y) = (moved(dpdx), moved(dpdy));
             f.dndx = (x.normal - here.normal).as_vec3() * side;
             f.dndy = (y.normal - here.normal).as_vec3() * side;

@@ -243,7 +243,7 @@ impl CurvedShape {
 
     /// Calls `found(t)` for every t where the ray meets the surface (the torus only looks in
     /// `t_range`, and a little beyond).
-    fn hits(&self, origin: DVec3, dir: DVec3, t_range: (f64, f64), mut found: impl FnMut(f64)) {
+    pub fn hits(&self, origin: DVec3, dir: DVec3, t_range: (f64, f64), mut found: impl FnMut(f64)) {
         let m = self.local_from_world();
         let o = m * (origin - self.origin.as_dvec3());
         let d = m * dir;

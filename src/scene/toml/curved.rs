@@ -1,5 +1,6 @@
 //! `[[cylinder]]`, `[[cone]]`, `[[disk]]` and `[[torus]]`: POV-Ray's curved shapes, each with its
-//! numbers checked where they are read.
+//! numbers checked where they are read (the cylinder's, cone's and torus's shapes also serve as
+//! CSG operands).
 
 use glam::Vec3;
 use toml::Spanned;
@@ -42,26 +43,6 @@ impl Builder<'_> {
         Ok(())
     }
 
-    /// A cylinder or cone along `base` → `cap` (defaults: the origin and +y) with its radii.
-    fn axial(
-        &mut self,
-        what: &str,
-        (base, cap): (Option<Xyz>, Option<Xyz>),
-        (base_radius, cap_radius): (f32, f32),
-        open: Option<bool>,
-        material: Option<&str>,
-    ) -> Result<(), String> {
-        let base = base.map_or(Vec3::ZERO, vec3);
-        let (axis, height) = axis(what, base, cap.map_or(Vec3::Y, vec3))?;
-        let kind = CurvedKind::Cone(Cone {
-            base_radius,
-            cap_radius,
-            height,
-            open: open.unwrap_or(false),
-        });
-        self.add_curved(what, CurvedShape::new(kind, base, axis), material)
-    }
-
     pub(super) fn cylinder(
         &mut self,
         index: usize,
@@ -69,33 +50,15 @@ impl Builder<'_> {
     ) -> Result<(), String> {
         let what = self.label("cylinder", index, None, t.span());
         let t = t.into_inner();
-        let radius = positive(&what, "radius", t.radius.map_or(1.0, |r| r.0))?;
-        let ends = (t.base, t.cap);
-        self.axial(&what, ends, (radius, radius), t.open, t.material.as_deref())
+        let shape = cylinder_shape(&what, &t)?;
+        self.add_curved(&what, shape, t.material.as_deref())
     }
 
     pub(super) fn cone(&mut self, index: usize, t: Spanned<ConeTable>) -> Result<(), String> {
         let what = self.label("cone", index, None, t.span());
         let t = t.into_inner();
-        let radius = |field: &str, v: Option<Num>, default: f32| {
-            let r = v.map_or(default, |r| r.0);
-            if r >= 0.0 {
-                Ok(r)
-            } else {
-                Err(format!("{what}: `{field}` must be ≥ 0, found {r}"))
-            }
-        };
-        let radii = (
-            radius("base_radius", t.base_radius, 1.0)?,
-            radius("cap_radius", t.cap_radius, 0.0)?,
-        );
-        if radii == (0.0, 0.0) {
-            return Err(format!(
-                "{what}: `base_radius` and `cap_radius` must not both be 0"
-            ));
-        }
-        let ends = (t.base, t.cap);
-        self.axial(&what, ends, radii, t.open, t.material.as_deref())
+        let shape = cone_shape(&what, &t)?;
+        self.add_curved(&what, shape, t.material.as_deref())
     }
 
     pub(super) fn disk(&mut self, index: usize, t: Spanned<DiskTable>) -> Result<(), String> {
@@ -124,25 +87,78 @@ impl Builder<'_> {
     pub(super) fn torus(&mut self, index: usize, t: Spanned<TorusTable>) -> Result<(), String> {
         let what = self.label("torus", index, None, t.span());
         let t = t.into_inner();
-        let major = positive(&what, "major_radius", t.major_radius.map_or(1.0, |r| r.0))?;
-        let minor = positive(
-            &what,
-            "minor_radius",
-            t.minor_radius.map_or(DEFAULT_MINOR_RADIUS, |r| r.0),
-        )?;
-        if minor >= major {
-            return Err(format!(
-                "{what}: `minor_radius` ({minor}) must be less than `major_radius` ({major}): \
-                 raio draws ring tori only (POV-Ray's horn and spindle tori are not supported)"
-            ));
-        }
-        let mut shape = CurvedShape::new(CurvedKind::Torus { major, minor }, Vec3::ZERO, Vec3::Y);
-        let place = Transform::new(
-            t.center.map_or(Vec3::ZERO, vec3),
-            t.rotate.map_or(Vec3::ZERO, vec3),
-            Vec3::ONE,
-        );
-        place.apply_curved(&mut shape);
+        let shape = torus_shape(&what, &t)?;
         self.add_curved(&what, shape, t.material.as_deref())
     }
+}
+
+/// A cylinder or cone along `base` → `cap` (defaults: the origin and +y) with its radii.
+fn axial(
+    what: &str,
+    (base, cap): (Option<Xyz>, Option<Xyz>),
+    (base_radius, cap_radius): (f32, f32),
+    open: Option<bool>,
+) -> Result<CurvedShape, String> {
+    let base = base.map_or(Vec3::ZERO, vec3);
+    let (axis, height) = axis(what, base, cap.map_or(Vec3::Y, vec3))?;
+    let kind = CurvedKind::Cone(Cone {
+        base_radius,
+        cap_radius,
+        height,
+        open: open.unwrap_or(false),
+    });
+    Ok(CurvedShape::new(kind, base, axis))
+}
+
+/// The shape of a `[[cylinder]]` table.
+pub(super) fn cylinder_shape(what: &str, t: &CylinderTable) -> Result<CurvedShape, String> {
+    let radius = positive(what, "radius", t.radius.map_or(1.0, |r| r.0))?;
+    axial(what, (t.base, t.cap), (radius, radius), t.open)
+}
+
+/// The shape of a `[[cone]]` table.
+pub(super) fn cone_shape(what: &str, t: &ConeTable) -> Result<CurvedShape, String> {
+    let radius = |field: &str, v: Option<Num>, default: f32| {
+        let r = v.map_or(default, |r| r.0);
+        if r >= 0.0 {
+            Ok(r)
+        } else {
+            Err(format!("{what}: `{field}` must be ≥ 0, found {r}"))
+        }
+    };
+    let radii = (
+        radius("base_radius", t.base_radius, 1.0)?,
+        radius("cap_radius", t.cap_radius, 0.0)?,
+    );
+    if radii == (0.0, 0.0) {
+        return Err(format!(
+            "{what}: `base_radius` and `cap_radius` must not both be 0"
+        ));
+    }
+    axial(what, (t.base, t.cap), radii, t.open)
+}
+
+/// The shape of a `[[torus]]` table.
+pub(super) fn torus_shape(what: &str, t: &TorusTable) -> Result<CurvedShape, String> {
+    let major = positive(what, "major_radius", t.major_radius.map_or(1.0, |r| r.0))?;
+    let minor = positive(
+        what,
+        "minor_radius",
+        t.minor_radius.map_or(DEFAULT_MINOR_RADIUS, |r| r.0),
+    )?;
+    if minor >= major {
+        return Err(format!(
+            "{what}: `minor_radius` ({minor}) must be less than `major_radius` ({major}): \
+             raio draws ring tori only (POV-Ray's horn and spindle tori are not supported)"
+        ));
+    }
+    let mut shape = CurvedShape::new(CurvedKind::Torus { major, minor }, Vec3::ZERO, Vec3::Y);
+    let place = Transform::new(
+        t.center.map_or(Vec3::ZERO, vec3),
+        t.rotate.map_or(Vec3::ZERO, vec3),
+        Vec3::ONE,
+    );
+    place.apply_curved(&mut shape);
+    shape.check().map_err(|e| format!("{what}: {e}"))?;
+    Ok(shape)
 }

@@ -157,15 +157,20 @@ fn procedural(what: &str, shape: ShapeName, t: &MeshTable) -> Result<Geometry, S
     Ok(g)
 }
 
+/// The mesh's vertices and triangles, procedural or inline, before its transform.
+pub(super) fn geometry(what: &str, t: &mut MeshTable) -> Result<Geometry, String> {
+    match t.shape {
+        Some(shape) => procedural(what, shape, t),
+        None => inline(what, t),
+    }
+}
+
 impl Builder<'_> {
     pub(super) fn mesh(&mut self, index: usize, t: Spanned<MeshTable>) -> Result<(), String> {
         let span = t.span();
         let mut t = t.into_inner();
         let what = self.label("mesh", index, t.name.as_deref(), span);
-        let geometry = match t.shape {
-            Some(shape) => procedural(&what, shape, &t)?,
-            None => inline(&what, &mut t)?,
-        };
+        let geometry = geometry(&what, &mut t)?;
         let transform = transform(&what, t.translate, t.rotate, t.scale)?;
         let material = self.material_index(&what, t.material.as_deref())?;
         if self.scene.materials[material].base_color_texture.is_some() && geometry.uvs.is_none() {

@@ -1,6 +1,6 @@
 //! The TOML scene format (documented field by field in `scenes/README.md`): render settings, a
-//! camera, materials of the lecture's model, spheres, cylinders, cones, disks, tori, planes,
-//! lights, inline and procedural meshes, and glTF files placed with a transform.
+//! camera, materials of the lecture's model, spheres, cylinders, cones, disks, tori, boxes, CSG
+//! solids, planes, lights, inline and procedural meshes, and glTF files placed with a transform.
 //!
 //! Every field has a default, so an empty file is an empty scene; unknown fields, non-finite
 //! numbers and fields that have no effect where they are written are errors naming the file and
@@ -8,6 +8,7 @@
 
 mod area_light;
 mod camera;
+mod csg;
 mod curved;
 mod environment;
 mod mesh;
@@ -112,6 +113,12 @@ impl Builder<'_> {
         }
         for (i, t) in d.torus.into_iter().enumerate() {
             self.torus(i + 1, t)?;
+        }
+        for (i, t) in d.boxes.into_iter().enumerate() {
+            self.cuboid(i + 1, t)?;
+        }
+        for (i, t) in d.csg.into_iter().enumerate() {
+            self.csg(i + 1, t)?;
         }
         for (i, t) in d.plane.into_iter().enumerate() {
             self.plane(i + 1, t)?;

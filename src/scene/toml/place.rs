@@ -103,6 +103,7 @@ fn merge(
         instances,
         spheres,
         curved,
+        csg: _,
         planes,
         mut materials,
         mut textures,

@@ -130,6 +130,11 @@ pub struct Document {
     pub disk: Vec<Spanned<DiskTable>>,
     /// `[[torus]]`.
     pub torus: Vec<Spanned<TorusTable>>,
+    /// `[[box]]`.
+    #[serde(rename = "box")]
+    pub boxes: Vec<Spanned<BoxTable>>,
+    /// `[[csg]]`.
+    pub csg: Vec<Spanned<CsgTable>>,
     /// `[[plane]]`.
     pub plane: Vec<Spanned<PlaneTable>>,
     /// `[[light]]`.
@@ -326,6 +331,50 @@ pub struct TorusTable {
     pub major_radius: Option<Num>,
     pub minor_radius: Option<Num>,
     pub rotate: Option<Xyz>,
+    pub material: Option<String>,
+}
+
+/// `[[box]]`, and a CSG operand's `box`: the axis-aligned box from `min` to `max`, then moved.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BoxTable {
+    pub min: Option<Xyz>,
+    pub max: Option<Xyz>,
+    pub translate: Option<Xyz>,
+    pub rotate: Option<Xyz>,
+    pub scale: Option<Triple>,
+    pub material: Option<String>,
+}
+
+/// `[[csg]]`, and a CSG operand's `csg`: an operation over two or more operands.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CsgTable {
+    pub name: Option<String>,
+    pub operation: Option<String>,
+    pub operand: Vec<OperandTable>,
+    pub translate: Option<Xyz>,
+    pub rotate: Option<Xyz>,
+    pub scale: Option<Triple>,
+    pub material: Option<String>,
+}
+
+/// One `[[csg.operand]]`: exactly one solid, with an optional material and transform.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OperandTable {
+    pub sphere: Option<SphereTable>,
+    #[serde(rename = "box")]
+    pub cuboid: Option<BoxTable>,
+    pub cylinder: Option<CylinderTable>,
+    pub cone: Option<ConeTable>,
+    pub torus: Option<TorusTable>,
+    pub mesh: Option<MeshTable>,
+    pub csg: Option<Box<CsgTable>>,
+    pub disk: Option<DiskTable>,
+    pub translate: Option<Xyz>,
+    pub rotate: Option<Xyz>,
+    pub scale: Option<Triple>,
     pub material: Option<String>,
 }
 

@@ -1,0 +1,51 @@
+//! The CSG solids of a scene: each a tree of closed solids ([`crate::geometry::csg`]) with one
+//! material per leaf, its primitive ids one per leaf (so that a hit names the solid whose surface
+//! it is), checked with the rest of the scene.
+
+use std::sync::Arc;
+
+use super::Scene;
+use crate::geometry::bounds::Bounds;
+use crate::geometry::csg::Csg;
+
+/// A CSG solid placed in the world.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CsgObject {
+    /// Name, for messages.
+    pub name: String,
+    /// The tree, world space (shared with the BVH).
+    pub csg: Arc<Csg>,
+    /// Per leaf, an index into `Scene::materials`.
+    pub materials: Vec<usize>,
+}
+
+impl Scene {
+    /// The CSG solids: a material per leaf, and solids the tree can trace.
+    pub(super) fn validate_csg(&self) -> Result<(), String> {
+        for c in &self.csg {
+            if c.materials.len() != c.csg.solids.len()
+                || c.materials.iter().any(|&m| m >= self.materials.len())
+            {
+                return Err(format!("csg '{}': an operand has no material", c.name));
+            }
+            c.csg
+                .check()
+                .map_err(|e| format!("csg '{}': {e}", c.name))?;
+        }
+        Ok(())
+    }
+
+    /// Grows `b` by the boxes of the CSG solids.
+    pub(super) fn grow_by_csg(&self, b: &mut Bounds) {
+        for c in &self.csg {
+            let (lo, hi) = c.csg.bounds();
+            b.grow(lo);
+            b.grow(hi);
+        }
+    }
+
+    /// The number of CSG leaves (each a primitive id).
+    pub fn csg_leaf_count(&self) -> usize {
+        self.csg.iter().map(|c| c.csg.solids.len()).sum()
+    }
+}
