@@ -222,3 +222,28 @@ fn unknown_formats() {
     common::assert_refused(&out, &["image.jpg"], "a .jpg output");
     assert!(file_names(dir.path()).is_empty(), "nothing written");
 }
+
+#[test]
+fn bad_csg_tables() {
+    let open_mesh = "[[csg]]\noperation = \"union\"\n[[csg.operand]]\nsphere = {}\n\
+        [[csg.operand]]\nmesh = { name = \"lid\", positions = [[0, 0, 0], [1, 0, 0], [0, 1, 0]], \
+        triangles = [[0, 1, 2]] }\n";
+    refused(&[text("open.toml", open_mesh)], &[], &["lid", "not closed"]);
+    let unknown = "[[csg]]\noperation = \"xor\"\n[[csg.operand]]\nsphere = {}\n\
+        [[csg.operand]]\nbox = {}\n";
+    refused(&[text("xor.toml", unknown)], &[], &["xor", "difference"]);
+    let nan = "[[csg]]\noperation = \"difference\"\n[[csg.operand]]\n\
+        box = { min = [0, nan, 0] }\n[[csg.operand]]\nsphere = {}\n";
+    refused(&[text("nan_box.toml", nan)], &[], &["finite"]);
+    let empty = "[[csg]]\noperation = \"intersection\"\n";
+    refused(
+        &[text("empty_csg.toml", empty)],
+        &[],
+        &["at least two operands"],
+    );
+    let flat = "[[box]]\nmin = [0, 0, 0]\nmax = [1, 0, 1]\n";
+    refused(&[text("flat_box.toml", flat)], &[], &["min", "max"]);
+    let disk = "[[csg]]\noperation = \"merge\"\n[[csg.operand]]\ndisk = {}\n\
+        [[csg.operand]]\nsphere = {}\n";
+    refused(&[text("disk.toml", disk)], &[], &["disk", "closed solid"]);
+}

@@ -1364,3 +1364,80 @@ fn an_instance_far_from_the_origin_stays_watertight_and_free_of_self_hits() {
         "Möller–Trumbore should leak (no teeth)"
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// CSG: coinciding faces.
+
+/// The box [lo, hi] as a CSG solid.
+fn csg_box(lo: DVec3, hi: DVec3) -> raio::geometry::csg::Solid {
+    use raio::geometry::csg::{Solid, SolidKind};
+    Solid::new(SolidKind::Box { lo, hi }, glam::DAffine3::IDENTITY)
+}
+
+/// A box minus a box that shares five of its faces' planes (the right half of the cube taken
+/// away): seen from above and in front, no ray may meet a surface in the removed half (a speck),
+/// where the naive difference — each operand's crossings kept by the other's inside test at the
+/// f32 hit point — keeps the coinciding faces by the rounding of that point.
+#[test]
+fn a_box_minus_a_box_sharing_its_faces_leaves_no_specks() {
+    use raio::geometry::csg::{Csg, Node, Op};
+    use raio::scene::CsgObject;
+    let (a, b) = (
+        csg_box(DVec3::splat(-1.0), DVec3::ONE),
+        csg_box(DVec3::new(0.0, -1.0, -1.0), DVec3::ONE),
+    );
+    let root = Node::Op(
+        Op::Difference,
+        Box::new(Node::Leaf(0)),
+        Box::new(Node::Leaf(1)),
+    );
+    let csg = Csg::new(root, vec![a, b]);
+    let mut scene = scene_of(vec![], vec![], vec![]);
+    scene.csg.push(CsgObject {
+        name: "cut cube".into(),
+        csg: std::sync::Arc::new(csg),
+        materials: vec![0, 0],
+    });
+    scene.validate().expect("valid");
+    let accel = accel_of(&scene);
+    let csg = &scene.csg[0].csg;
+    let cam = camera(
+        Vec3::new(2.5, 3.0, 4.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        45.0,
+        0.01,
+        400,
+    );
+    let (mut specks, mut naive_specks, mut hits) = (0, 0, 0);
+    for j in 0..400 {
+        for i in 0..400 {
+            let ray = cam.ray(f64::from(i) + 0.5, f64::from(j) + 0.5);
+            if let Some(hit) = accel.intersect(&ray) {
+                hits += 1;
+                specks += usize::from(ray.at(hit.t).x > 1e-4);
+            }
+            let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
+            let mut crossings = Vec::new();
+            for (k, s) in csg.solids.iter().enumerate() {
+                s.spans(o, d, &mut |t0, t1| crossings.extend([(t0, k), (t1, k)]));
+            }
+            crossings.sort_by(|x, y| x.0.total_cmp(&y.0));
+            let first = crossings.into_iter().find(|&(t, k)| {
+                let p = ray.at(t as f32).as_dvec3();
+                t > 0.0 && (k == 0) != csg.solids[1 - k].contains(p)
+            });
+            naive_specks += usize::from(first.is_some_and(|(t, _)| ray.at(t as f32).x > 1e-4));
+        }
+    }
+    println!("cut cube: {hits} hits, {specks} specks; naive difference {naive_specks} specks");
+    assert!(hits > 10_000, "only {hits} rays hit the cut cube");
+    assert_eq!(
+        specks, 0,
+        "{specks} rays meet a surface of the removed half"
+    );
+    assert!(
+        naive_specks > 1000,
+        "the naive difference shows only {naive_specks} specks"
+    );
+}
