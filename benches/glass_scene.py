@@ -78,23 +78,31 @@ def scale(c, k):
     return tuple(x * k for x in c)
 
 
+def pov_preamble(mapping, max_depth, background, view, size):
+    """The mapping as comments, the version, global settings, background and camera (the
+    horizontal angle POV-Ray takes from raio's vertical field of view) of a twin scene."""
+    (eye, target, vfov), (width, height) = view, size
+    hfov = 2 * math.degrees(math.atan(math.tan(math.radians(vfov / 2)) * width / height))
+    o = ["// " + line for line in mapping.splitlines()]
+    o.append("#version 3.7;")
+    o.append(f"global_settings {{ assumed_gamma 1.0 max_trace_level {max_depth + 1} adc_bailout 0.001 "
+             "ambient_light rgb 1 }")
+    o.append(f"background {{ rgb {vec(background)} }}")
+    o.append("camera { perspective")
+    o.append(f"  location {vec(eye)}")
+    o.append("  up y  right -x*image_width/image_height  sky y")
+    o.append(f"  angle {hfov:.6f}   // horizontal; = vertical {fmt(vfov)} deg at {width}:{height}")
+    o.append(f"  look_at {vec(target)}")
+    o.append("}")
+    return o
+
+
 def write_pov(path):
-    hfov = 2 * math.degrees(math.atan(math.tan(math.radians(VFOV / 2)) * WIDTH / HEIGHT))
     o = []
     o.append("// The glass comparison scene for POV-Ray 3.7 (written by benches/glass_scene.py;")
     o.append("// raio's twin is scenes/glass_peers.toml). Rendered by benches/peers.sh with")
     o.append(f"//   povray +Ibenches/glass.pov +W{WIDTH} +H{HEIGHT} +AM1 +A0.0 +R2 -J +WT2 File_Gamma=sRGB")
-    o.extend("// " + line for line in MAPPING.splitlines())
-    o.append("#version 3.7;")
-    o.append(f"global_settings {{ assumed_gamma 1.0 max_trace_level {MAX_DEPTH + 1} adc_bailout 0.001 "
-             "ambient_light rgb 1 }")
-    o.append(f"background {{ rgb {vec(BACKGROUND)} }}")
-    o.append("camera { perspective")
-    o.append(f"  location {vec(EYE)}")
-    o.append("  up y  right -x*image_width/image_height  sky y")
-    o.append(f"  angle {hfov:.6f}   // horizontal; = vertical {fmt(VFOV)} deg at {WIDTH}:{HEIGHT}")
-    o.append(f"  look_at {vec(TARGET)}")
-    o.append("}")
+    o.extend(pov_preamble(MAPPING, MAX_DEPTH, BACKGROUND, (EYE, TARGET, VFOV), (WIDTH, HEIGHT)))
     n1, n2 = LIGHT["grid"]
     o.append(f"light_source {{ {vec(LIGHT['center'])} color rgb {vec(LIGHT['color'])}")
     o.append(f"  area_light {vec(LIGHT['axis1'])}, {vec(LIGHT['axis2'])}, {n1}, {n2}  area_illumination on")

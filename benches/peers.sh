@@ -4,6 +4,7 @@
 #   bash ../shared/peers/run-all.sh   # once per machine: installs Embree 3 and POV-Ray, writes /tmp/peers-data
 #   bash benches/peers.sh [ROUNDS]    # this script (default 3 rounds; medians over the rounds)
 #   bash benches/peers.sh [ROUNDS] glass  # only the glass scene (needs only povray: apt-get install povray)
+#   bash benches/peers.sh [ROUNDS] csg    # only the CSG scene (the same; benches/csg_scene.py)
 #
 # Each round runs every case once, raio's run right beside its peers' (so that both see the same
 # load on a shared machine); each figure is the median over the rounds, and each ratio, that of
@@ -16,22 +17,25 @@
 # per pixel, same bounces. Glass: raio's scenes/glass_peers.toml against POV-Ray's
 # benches/glass.pov (both written by benches/glass_scene.py: refraction with exact Fresnel, a
 # hollow sphere, a grid area light, a checkered floor, a mirror), 640x360, 5 camera rays per
-# pixel, 2 threads, mean FLIP between them, interleaved in the same way.
+# pixel, 2 threads, mean FLIP between them, interleaved in the same way. CSG: scenes/csg.toml
+# against benches/csg.pov (both written by benches/csg_scene.py: glass difference and
+# intersection, an opaque merge with a nested difference, a union), timed and compared the same way.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROUNDS=${1:-3}
 PART=${2:-all}
 OUT=${PEERS_OUT:-/tmp/raio-peers}
 
-# The glass scene, both renderers timed the same way (whole process, wall; ROUNDS runs of each,
-# interleaved, medians).
-glass() {
+# A twin scene (NAME: benches/POV and scenes/TOML), both renderers timed the same way (whole
+# process, wall; ROUNDS runs of each, interleaved, medians).
+twin() {
+    local name=$1 pov=$2 toml=$3
     command -v povray >/dev/null || { echo "povray is not installed (apt-get install povray)" >&2; exit 1; }
     cargo build --release --quiet
     mkdir -p "$OUT"
-    python3 - "$OUT" "$ROUNDS" target/release/raio <<'PY'
+    python3 - "$OUT" "$ROUNDS" target/release/raio "$name" "$pov" "$toml" <<'PY'
 import os, resource, statistics, subprocess, sys, time
-out, reps, raio = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+out, reps, raio, name, pov, toml = sys.argv[1], int(sys.argv[2]), *sys.argv[3:]
 env = dict(os.environ, HOME=os.environ.get("PEERS_HOME", "/tmp/peers-home"))
 def run(args):
     """Wall and CPU seconds (user + system) of one whole process."""
@@ -39,26 +43,28 @@ def run(args):
     subprocess.run(args, check=True, capture_output=True, env=env)
     t, r1 = time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_CHILDREN)
     return t, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
-pov_png, raio_png = f"{out}/glass_povray.png", f"{out}/glass_raio.png"
-pov_cmd = ["povray", "-D", "-V", "+Ibenches/glass.pov", f"+O{pov_png}", "+FN", "File_Gamma=sRGB",
+pov_png, raio_png = f"{out}/{name}_povray.png", f"{out}/{name}_raio.png"
+pov_cmd = ["povray", "-D", "-V", f"+I{pov}", f"+O{pov_png}", "+FN", "File_Gamma=sRGB",
            "+W640", "+H360", "+AM1", "+A0.0", "+R2", "-J", "+WT2"]
-raio_cmd = [raio, "render", "scenes/glass_peers.toml", "-o", raio_png, "--threads", "2", "--quiet"]
+raio_cmd = [raio, "render", toml, "-o", raio_png, "--threads", "2", "--quiet"]
 # Interleaved, so that both see the same load on a shared machine; medians.
 runs = [(run(pov_cmd), run(raio_cmd)) for _ in range(reps)]
 t_pov, c_pov = (statistics.median(r[0][i] for r in runs) for i in (0, 1))
 t_raio, c_raio = (statistics.median(r[1][i] for r in runs) for i in (0, 1))
-line = subprocess.run([raio, "bench", "images", pov_png, raio_png, "--heat-map", f"{out}/glass_flip.png"],
+line = subprocess.run([raio, "bench", "images", pov_png, raio_png, "--heat-map", f"{out}/{name}_flip.png"],
                       check=True, capture_output=True, text=True).stdout.strip()
-print(f"glass render 2T vs POV-Ray: raio {t_raio:.2f} s, POV-Ray {t_pov:.2f} s wall, {t_pov / t_raio:.2f}x; "
+print(f"{name} render 2T vs POV-Ray: raio {t_raio:.2f} s, POV-Ray {t_pov:.2f} s wall, {t_pov / t_raio:.2f}x; "
       f"CPU raio {c_raio:.2f} s, POV-Ray {c_pov:.2f} s, {c_pov / c_raio:.2f}x (above 1: raio is faster)")
-print(f"image difference raio vs POV-Ray, glass: {line.split(': ', 1)[1]} (heat map {out}/glass_flip.png)")
+print(f"image difference raio vs POV-Ray, {name}: {line.split(': ', 1)[1]} (heat map {out}/{name}_flip.png)")
 print(f"  {' '.join(pov_cmd)}")
 print(f"  {' '.join(raio_cmd)}")
 PY
 }
-if [ "$PART" = glass ]; then
+glass() { twin glass benches/glass.pov scenes/glass_peers.toml; }
+csg() { twin csg benches/csg.pov scenes/csg.toml; }
+if [ "$PART" = glass ] || [ "$PART" = csg ]; then
     echo "machine: $(nproc) cpus, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
-    glass
+    "$PART"
     exit 0
 fi
 DATA=${PEERS_DATA:-/tmp/peers-data}

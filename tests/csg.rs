@@ -169,3 +169,48 @@ fn rays_from_inside_a_difference_find_its_inner_surfaces() {
     let csg = &scene.csg[0].csg;
     assert!(csg.contains(DVec3::new(-1.2, 0.0, 0.0)) && !csg.contains(DVec3::ZERO));
 }
+
+#[test]
+fn the_rasterizers_a_buffer_sees_what_the_tracer_sees() {
+    use raio::camera::Camera;
+    use raio::job::options::RenderOptions;
+    use raio::measure::compare::compare;
+    use raio::raster::{Method, RasterOptions};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/csg.toml");
+    let scene = Scene::load(&path).expect("scenes/csg.toml loads");
+    let accel = Accel::build(&scene, BuildPreset::default());
+    let camera = Camera::new(&scene.cameras[0], 320, 180);
+    let options = RenderOptions {
+        spp: 1,
+        ..RenderOptions::default()
+    };
+    for method in Method::ALL {
+        let raster = RasterOptions {
+            method,
+            ..RasterOptions::default()
+        };
+        let c = compare(&scene, &accel, &camera, &options, &raster).expect("compare");
+        let cov = &c.coverage;
+        println!(
+            "{}: agreement {:.5}, silhouette {}, interior {:?}, FLIP {:.5}",
+            method.name(),
+            cov.agreement(),
+            cov.silhouette,
+            cov.interior,
+            c.difference.mean_flip
+        );
+        assert!(
+            cov.agreement() >= 0.999,
+            "{}: {}",
+            method.name(),
+            cov.agreement()
+        );
+        assert!(
+            cov.interior.is_empty(),
+            "{}: {:?}",
+            method.name(),
+            cov.interior
+        );
+        assert!(c.difference.mean_flip <= 0.005);
+    }
+}
