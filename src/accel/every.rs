@@ -85,6 +85,16 @@ fn every<const KZ: usize>(bvh: &Bvh4, q: &RayQuery, out: &mut Vec<Hit>) {
                 for record in &bvh.analytic[first..first + count] {
                     if let Analytic::Instance(i) = record.shape {
                         every_in_instance(bvh, &bvh.instances[i as usize], q, out);
+                    } else if let Analytic::Csg(i) = record.shape {
+                        let (leaf, csg) = (&q.leaf, &bvh.csg[i as usize]);
+                        let (o, d) = (leaf.sheared.origin, leaf.sheared.dir);
+                        if let Some((t, k)) = csg.intersect(o, d, leaf.t_min, leaf.t_max) {
+                            out.push(Hit {
+                                t,
+                                prim: record.id + k,
+                                bary: [0.0; 3],
+                            });
+                        }
                     } else if let Some(t) = intersect_analytic(bvh, &q.leaf, record) {
                         out.push(Hit {
                             t,

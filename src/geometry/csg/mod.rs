@@ -104,6 +104,10 @@ impl Csg {
             Node::Leaf(i) => leaf(*i),
             Node::Op(op, a, b) => {
                 let (left, in_a) = self.walk(a, leaf);
+                if left.is_empty() && !in_a && matches!(op, Op::Intersection | Op::Difference) {
+                    // Nothing of the first operand on the line: nothing of the result either.
+                    return (left, false);
+                }
                 let (right, in_b) = self.walk(b, leaf);
                 (
                     combine(*op, &left, &right, (in_a, in_b)),
