@@ -214,3 +214,56 @@ fn the_rasterizers_a_buffer_sees_what_the_tracer_sees() {
         assert!(c.difference.mean_flip <= 0.005);
     }
 }
+
+#[test]
+fn toml_trees_nest_inherit_materials_and_compose_transforms() {
+    let text = r#"
+[[material]]
+name = "glass"
+transmission = 1
+[[material]]
+name = "red"
+diffuse = [0.8, 0.1, 0.1]
+
+[[box]]
+min = [-1, -1, -1]
+max = [1, 1, 1]
+translate = [0, 0, -10]
+material = "red"
+
+[[csg]]
+operation = "merge"
+material = "glass"
+translate = [5, 0, 0]
+[[csg.operand]]
+csg = { operation = "difference", operand = [
+    { box = { min = [-1, -1, -1], max = [1, 1, 1] } },
+    { sphere = { radius = 1.2 }, material = "red" },
+] }
+[[csg.operand]]
+torus = { major_radius = 2, minor_radius = 0.5 }
+scale = 2
+"#;
+    let scene = raio::scene::toml::parse(text, std::path::Path::new("t.toml")).expect("parses");
+    assert_eq!(scene.csg.len(), 2);
+    let (glass, red) = (0, 1);
+    assert_eq!(scene.csg[0].materials, vec![red]);
+    assert_eq!(scene.csg[1].materials, vec![glass, red, glass]);
+    let accel = Accel::build(&scene, BuildPreset::default());
+    // The box moved to z = −10: its front face at z = −9 (the ray starts past the torus).
+    let hit = accel
+        .intersect(&Ray::new(Vec3::new(0.5, 0.2, -8.5), Vec3::NEG_Z))
+        .unwrap();
+    assert!((hit.t - 0.5).abs() < 1e-5, "t {}", hit.t);
+    assert_eq!(accel.prim_ref(hit.prim), PrimRef::Csg { csg: 0, leaf: 0 });
+    // The tree moved to x = 5; the torus scaled by 2 (tube 1 around a circle of radius 4): from
+    // above at x = 5 + 4, the tube's top at y = 1; at x = 5.95 the cube's top face, which lies
+    // outside the subtracted ball there (0.95² + 1² > 1.2²).
+    let down = |x: f32| accel.intersect(&Ray::new(Vec3::new(x, 10.0, 0.0), Vec3::NEG_Y));
+    let tube = down(9.0).unwrap();
+    assert!((tube.t - 9.0).abs() < 1e-4, "t {}", tube.t);
+    assert_eq!(accel.prim_ref(tube.prim), PrimRef::Csg { csg: 1, leaf: 2 });
+    let top = down(5.95).unwrap();
+    assert!((top.t - 9.0).abs() < 1e-5, "t {}", top.t);
+    assert_eq!(accel.prim_ref(top.prim), PrimRef::Csg { csg: 1, leaf: 0 });
+}
