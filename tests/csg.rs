@@ -267,3 +267,47 @@ scale = 2
     assert!((top.t - 9.0).abs() < 1e-5, "t {}", top.t);
     assert_eq!(accel.prim_ref(top.prim), PrimRef::Csg { csg: 1, leaf: 0 });
 }
+
+/// The tree's leaves under a union chain: what a z-buffer that draws every operand sees.
+fn as_union(csg: &Csg) -> Csg {
+    let n = csg.solids.len() as u32;
+    let root = (1..n).fold(Node::Leaf(0), |left, k| {
+        Node::Op(Op::Union, Box::new(left), Box::new(Node::Leaf(k)))
+    });
+    Csg::new(root, csg.solids.clone())
+}
+
+#[test]
+fn the_a_buffer_agrees_with_the_tracer_where_a_plain_z_buffer_of_the_operands_does_not() {
+    use raio::camera::Camera;
+    use raio::job::options::RenderOptions;
+    use raio::raster::{RasterOptions, visibility};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/csg.toml");
+    let scene = Scene::load(&path).expect("scenes/csg.toml loads");
+    let mut naive = scene.clone();
+    for c in &mut naive.csg {
+        c.csg = Arc::new(as_union(&c.csg));
+    }
+    let accel = Accel::build(&scene, BuildPreset::default());
+    let camera = Camera::new(&scene.cameras[0], 320, 180);
+    let options = RenderOptions {
+        spp: 1,
+        ..RenderOptions::default()
+    };
+    let (window, samples) = (options.window(&camera), options.samples());
+    let raster = RasterOptions::default();
+    let (ours, _) = visibility(&scene, &camera, window, &samples, &raster);
+    let (plain, _) = visibility(&naive, &camera, window, &samples, &raster);
+    let (mut off, mut naive_off) = (0, 0);
+    for (k, ray) in ours.rays.iter().enumerate() {
+        let traced = accel.intersect(ray).map(|h| h.prim);
+        off += usize::from(ours.hits[k].map(|h| h.prim) != traced);
+        naive_off += usize::from(plain.hits[k].map(|h| h.prim) != traced);
+    }
+    println!(
+        "A-buffer: {off} of {} samples see another surface than the tracer; plain z-buffer of the operands: {naive_off}",
+        ours.rays.len()
+    );
+    assert!(off < 100, "{off}");
+    assert!(naive_off > 10 * off.max(100), "{naive_off}");
+}
