@@ -114,11 +114,13 @@ impl Kernels {
     /// The eight-wide node step: which of eight boxes the ray enters over [t_min, `t_far`]
     /// (the far end of each slab interval multiplied by `far_scale`; a NaN counts as entered),
     /// as a mask (bit k for box k), and the entered children ordered far to near, written to
-    /// `out` (see [`Out8`]; the walk passes its stack's next eight slots). The AVX2 kernels
-    /// test each slab plane in one 256-bit operation and sort with min/max and permutes; the
-    /// portable twin computes the same bits lane by lane.
+    /// `out` (see [`Out8`]; the walk passes its stack's next eight slots). With `SHORTCUT`,
+    /// when one box is entered (the child is `children[mask.trailing_zeros()]`) or none, `out`
+    /// is left as it was: no sorting network, no stores, but a branch on the count. The AVX2
+    /// kernels test each slab plane in one 256-bit operation and sort with min/max and
+    /// permutes; the portable twin computes the same bits lane by lane.
     #[inline(always)]
-    pub fn enter8(
+    pub fn enter8<const SHORTCUT: bool>(
         self,
         node: Node8Ref,
         ray: &SlabRay,
@@ -127,13 +129,15 @@ impl Kernels {
         out: Out8,
     ) -> u32 {
         match self {
-            Kernels::Portable => enter8_portable(node, ray, [t_far, far_scale], out),
+            Kernels::Portable => enter8_portable::<SHORTCUT>(node, ray, [t_far, far_scale], out),
             #[cfg(target_arch = "x86_64")]
             // SAFETY: a `Detected` exists only where `detect` saw AVX2 (and the rest of the set
             // `enter8_avx2` enables), so its instructions run on this CPU.
-            Kernels::Avx2(_) => unsafe { enter8_avx2(node, ray, [t_far, far_scale], out) },
+            Kernels::Avx2(_) => unsafe {
+                enter8_avx2::<SHORTCUT>(node, ray, [t_far, far_scale], out)
+            },
             #[cfg(not(target_arch = "x86_64"))]
-            Kernels::Avx2(_) => enter8_portable(node, ray, [t_far, far_scale], out),
+            Kernels::Avx2(_) => enter8_portable::<SHORTCUT>(node, ray, [t_far, far_scale], out),
         }
     }
 }
@@ -176,7 +180,8 @@ pub type Node8Ref<'a> = (&'a Planes8, &'a [u32; 8]);
 /// Each entered lane has the key (entry distance's bits with the low three cleared, which rounds
 /// the non-negative distance down) | lane, each other lane the key 0; the keys go out sorted in
 /// descending (unsigned) order, each with the child of its lane beside it, so the first
-/// `mask.count_ones()` are the entered children, far to near.
+/// `mask.count_ones()` are the entered children, far to near. With the shortcut, written only
+/// when the mask has two bits or more.
 pub type Out8<'a> = (&'a mut [u32; 8], &'a mut [u32; 8]);
 
 /// The entry distance (rounded down) of a key that [`Kernels::enter8`] writes.
@@ -212,14 +217,14 @@ fn min_as_sse(a: f32, b: f32) -> f32 {
 
 /// The portable twin of [`enter8_avx2`]: the same operations in the same order, lane by lane.
 #[inline(always)]
-fn enter8_portable(
+fn enter8_portable<const SHORTCUT: bool>(
     (planes, children): Node8Ref,
     ray: &SlabRay,
     [t_far, far_scale]: [f32; 2],
     (out_keys, out_children): Out8,
 ) -> u32 {
     let mut keys = [0u32; 8];
-    let mut mask = 0;
+    let mut mask = 0u32;
     for (lane, key) in keys.iter_mut().enumerate() {
         let mut near = ray.t_min;
         let mut far = t_far;
@@ -233,6 +238,9 @@ fn enter8_portable(
             mask |= 1 << lane;
             *key = (near.to_bits() & !7) | lane as u32;
         }
+    }
+    if SHORTCUT && mask & mask.wrapping_sub(1) == 0 {
+        return mask;
     }
     for (partner, smaller) in SORT8 {
         let before = keys;
@@ -279,7 +287,7 @@ fn sort8_layer<const SMALLER: i32>(
 #[cfg(target_arch = "x86_64")]
 #[inline]
 #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-fn enter8_avx2(
+fn enter8_avx2<const SHORTCUT: bool>(
     (planes, children): Node8Ref,
     ray: &SlabRay,
     [t_far, far_scale]: [f32; 2],
@@ -306,6 +314,9 @@ fn enter8_avx2(
     let far = _mm256_mul_ps(far, _mm256_set1_ps(far_scale));
     let entered = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_NGT_UQ>(near, far));
     let mask = _mm256_movemask_ps(_mm256_castsi256_ps(entered)) as u32;
+    if SHORTCUT && mask & mask.wrapping_sub(1) == 0 {
+        return mask;
+    }
     let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     let bits = _mm256_and_si256(_mm256_castps_si256(near), _mm256_set1_epi32(!7));
     let mut keys = _mm256_and_si256(_mm256_or_si256(bits, lanes), entered);

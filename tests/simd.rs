@@ -228,16 +228,31 @@ fn the_eight_wide_node_step_gives_the_same_bits_in_both_kernels() {
         let (planes, children, ray, t_far) = enter8_inputs(&mut rng, odd);
         let scale = 1.0 + 4.0 * raio::geometry::robust::gamma(3);
         let node = (&planes, &children);
-        let enter = |kernels: Kernels| {
+        let enter = |kernels: Kernels, shortcut: bool| {
             let (mut keys, mut refs) = ([1; 8], [2; 8]);
-            let mask = kernels.enter8(node, &ray, t_far, scale, (&mut keys, &mut refs));
+            let out = (&mut keys, &mut refs);
+            let mask = if shortcut {
+                kernels.enter8::<true>(node, &ray, t_far, scale, out)
+            } else {
+                kernels.enter8::<false>(node, &ray, t_far, scale, out)
+            };
             (mask, keys, refs)
         };
-        let (a, b) = (enter(portable), enter(best));
+        let (a, b) = (enter(portable, false), enter(best, false));
         assert_eq!(a, b, "case {case}: {planes:?} {ray:?} {t_far}");
+        let (short_a, short_b) = (enter(portable, true), enter(best, true));
+        assert_eq!(
+            short_a, short_b,
+            "case {case}, shortcut: {planes:?} {ray:?} {t_far}"
+        );
         // The keys: descending, the entered lanes' first, each naming its own child.
         let (mask, keys, refs) = a;
         let n = mask.count_ones() as usize;
+        entered += n;
+        odd_nan += usize::from(odd && planes.iter().flatten().any(|p| p.is_nan()) && n > 0);
+        // With the shortcut, one child or none is taken from the mask and nothing is written.
+        let untouched = (mask, [1; 8], [2; 8]);
+        assert_eq!(short_a, if n < 2 { untouched } else { a }, "{a:?}");
         assert!(keys.windows(2).all(|w| w[0] >= w[1]), "{a:?}");
         let mut lanes: Vec<u32> = keys[..n].iter().map(|k| k & 7).collect();
         lanes.sort_unstable();
@@ -246,8 +261,6 @@ fn the_eight_wide_node_step_gives_the_same_bits_in_both_kernels() {
         for (k, &key) in keys.iter().enumerate() {
             assert_eq!(refs[k], children[(key & 7) as usize]);
         }
-        entered += n;
-        odd_nan += usize::from(odd && planes.iter().flatten().any(|p| p.is_nan()) && n > 0);
     }
     println!("{entered} boxes entered, {odd_nan} entered with a NaN plane");
     assert!(entered > 100_000 && odd_nan > 1_000);
@@ -273,7 +286,8 @@ fn the_eight_wide_node_test_never_culls_a_box_the_exact_ray_enters() {
         let ray = SlabRay::new(origin, inv, 0.0);
         let scale = 1.0 + 4.0 * raio::geometry::robust::gamma(3);
         let out = (&mut [0; 8], &mut [0; 8]);
-        let found = Kernels::detect().enter8((&planes, &children), &ray, t_far, scale, out);
+        let found =
+            Kernels::detect().enter8::<false>((&planes, &children), &ray, t_far, scale, out);
         for lane in 0..8 {
             if enters_exactly(&planes, lane, origin, inv, [0.0, t_far]) {
                 checked += 1;

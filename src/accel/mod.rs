@@ -246,7 +246,7 @@ impl Accel {
         let query = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
         let k = self.kernels;
         let best = match &self.bvh8 {
-            Some(bvh8) => k.run(OneRay::<walk8::Closest8>::new(k, bvh8, &query)),
+            Some(bvh8) => k.run(OneRay::<walk8::Closest8<true>>::new(k, bvh8, &query)),
             None => k.run(OneRay::<traverse::Closest>::new(k, &self.bvh, &query)),
         };
         self.with_planes(ray, best)
@@ -290,7 +290,13 @@ impl Accel {
                 let out = &mut batch.closest[..queries.len()];
                 match &self.bvh8 {
                     Some(bvh8) => {
-                        stream::by_axis::<walk8::Closest8>(self.kernels, bvh8, kz, queries, out);
+                        stream::by_axis::<walk8::Closest8<false>>(
+                            self.kernels,
+                            bvh8,
+                            kz,
+                            queries,
+                            out,
+                        );
                     }
                     None => {
                         let bvh = &self.bvh;
@@ -376,7 +382,7 @@ impl Accel {
                 let out = &mut batch.any[..queries.len()];
                 match &self.bvh8 {
                     Some(bvh8) => {
-                        stream::by_axis::<walk8::Any8>(self.kernels, bvh8, kz, queries, out);
+                        stream::by_axis::<walk8::Any8<false>>(self.kernels, bvh8, kz, queries, out);
                     }
                     None => {
                         stream::by_axis::<traverse::Any>(self.kernels, &self.bvh, kz, queries, out)
@@ -443,7 +449,7 @@ impl Accel {
         let query = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
         let k = self.kernels;
         match &self.bvh8 {
-            Some(bvh8) => k.run(OneRay::<walk8::Any8>::new(k, bvh8, &query)),
+            Some(bvh8) => k.run(OneRay::<walk8::Any8<true>>::new(k, bvh8, &query)),
             None => k.run(OneRay::<traverse::Any>::new(k, &self.bvh, &query)),
         }
     }

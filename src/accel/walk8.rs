@@ -1,7 +1,9 @@
 //! Single-ray traversal of the eight-wide BVH. A node step is one `Kernels::enter8` call (the
 //! eight slab tests, the entered children's keys sorted far to near) and one store of the sorted
 //! child references and one of their keys onto the stack, which grows by the number entered:
-//! no branch per child and none on their count. The walk then pops the nearest entry that may
+//! no branch per child. The single-ray walks take a node's one entered child at once, without
+//! the sort and the stores (most nodes of a small tree enter one); the interleaved streams do
+//! not, as on incoherent rays that branch on the count mispredicts more than it saves. The walk then pops the nearest entry that may
 //! still hold a hit as near as the best one (closest hit) or any entry (any hit).
 
 use std::cmp::Ordering;
@@ -14,8 +16,10 @@ use crate::scene::Hit;
 use crate::simd::{Kernels, SlabRay, key_distance};
 
 /// Slots of the stack's arrays (a power of two, so that an index masked by `SLOTS - 1` needs no
-/// bounds check).
-const SLOTS: usize = 128;
+/// bounds check). The arrays are initialised for every single-ray query (the interleaved
+/// streams reuse theirs), so they are kept small: 256 bytes, eight vector stores; a walk with
+/// more than `SLOTS - 8` pending entries spills to the heap.
+const SLOTS: usize = 32;
 
 /// The traversal stack: child references and their keys (`Kernels::enter8`'s: the entry
 /// distance rounded down, with the lane in the low bits) in two arrays, into which a node's
@@ -45,23 +49,40 @@ impl Stack8 {
         self.spill.clear();
     }
 
-    /// Pushes the children of `node` that the ray enters over [t_min, `far`], far to near (so
-    /// the nearest is on top).
+    /// Tests the children of `node` over [t_min, `far`] and pushes the entered ones far to near
+    /// (so the nearest is on top). With `SHORTCUT`, when the ray enters one child, that child,
+    /// which the walk takes at once, nothing pushed.
     #[inline(always)]
-    fn push_entered(&mut self, kernels: Kernels, node: &Node8, ray: &SlabRay, far: f32) {
+    fn enter<const SHORTCUT: bool>(
+        &mut self,
+        kernels: Kernels,
+        node: &Node8,
+        ray: &SlabRay,
+        far: f32,
+    ) -> Option<u32> {
         let at = self.len;
-        let node = (&node.planes, &node.children);
-        if at <= SLOTS - 8 {
+        let refs = (&node.planes, &node.children);
+        let several = |mask: u32| !SHORTCUT || mask & mask.wrapping_sub(1) != 0;
+        let mask = if at <= SLOTS - 8 {
             let keys = <&mut [u32; 8]>::try_from(&mut self.keys[at..at + 8]).expect("eight");
-            let refs = <&mut [u32; 8]>::try_from(&mut self.children[at..at + 8]).expect("eight");
-            let mask = kernels.enter8(node, ray, far, T_FAR_SCALE, (keys, refs));
-            self.len = at + mask.count_ones() as usize;
+            let out = <&mut [u32; 8]>::try_from(&mut self.children[at..at + 8]).expect("eight");
+            let mask = kernels.enter8::<SHORTCUT>(refs, ray, far, T_FAR_SCALE, (keys, out));
+            if several(mask) {
+                self.len = at + mask.count_ones() as usize;
+            }
+            mask
         } else {
-            let (mut keys, mut refs) = ([0; 8], [0; 8]);
-            let mask = kernels.enter8(node, ray, far, T_FAR_SCALE, (&mut keys, &mut refs));
-            let n = mask.count_ones() as usize;
-            self.spill.extend(refs.into_iter().zip(keys).take(n));
-        }
+            let (mut keys, mut out) = ([0; 8], [0; 8]);
+            let mask =
+                kernels.enter8::<SHORTCUT>(refs, ray, far, T_FAR_SCALE, (&mut keys, &mut out));
+            if several(mask) {
+                let n = mask.count_ones() as usize;
+                self.spill.extend(out.into_iter().zip(keys).take(n));
+            }
+            mask
+        };
+        (SHORTCUT && mask.is_power_of_two())
+            .then(|| node.children[mask.trailing_zeros() as usize & 7])
     }
 
     /// An entry (a child reference and its key): the top of the arrays, else of the spill.
@@ -76,8 +97,9 @@ impl Stack8 {
     }
 }
 
-/// The state of one ray's closest-hit traversal of the eight-wide BVH.
-pub struct Closest8 {
+/// The state of one ray's closest-hit traversal of the eight-wide BVH; with `SHORTCUT`, a node
+/// entering one child skips the sort and the stores (see [`Kernels::enter8`]).
+pub struct Closest8<const SHORTCUT: bool> {
     stack: Stack8,
     current: u32,
     best: Hit,
@@ -85,7 +107,7 @@ pub struct Closest8 {
     far: f32,
 }
 
-impl Walk for Closest8 {
+impl<const SHORTCUT: bool> Walk for Closest8<SHORTCUT> {
     type Node = Node8;
     type Answer = Hit;
 
@@ -118,8 +140,13 @@ impl Walk for Closest8 {
         match decode(self.current) {
             Child::Node(i) => {
                 let far = self.far;
-                self.stack
-                    .push_entered(kernels, &bvh.nodes[i], &q.slab, far);
+                if let Some(child) =
+                    self.stack
+                        .enter::<SHORTCUT>(kernels, &bvh.nodes[i], &q.slab, far)
+                {
+                    self.current = child;
+                    return;
+                }
             }
             leaf => {
                 closest_in_leaf::<Node8, KZ>(kernels, bvh, &q.leaf, leaf, &mut self.best);
@@ -146,14 +173,15 @@ impl Walk for Closest8 {
     }
 }
 
-/// The state of one ray's any-hit traversal of the eight-wide BVH.
-pub struct Any8 {
+/// The state of one ray's any-hit traversal of the eight-wide BVH; `SHORTCUT` as for
+/// [`Closest8`].
+pub struct Any8<const SHORTCUT: bool> {
     stack: Stack8,
     current: u32,
     hit: bool,
 }
 
-impl Walk for Any8 {
+impl<const SHORTCUT: bool> Walk for Any8<SHORTCUT> {
     type Node = Node8;
     type Answer = bool;
 
@@ -183,8 +211,13 @@ impl Walk for Any8 {
         match decode(self.current) {
             Child::Node(i) => {
                 let far = q.leaf.t_max;
-                self.stack
-                    .push_entered(kernels, &bvh.nodes[i], &q.slab, far);
+                if let Some(child) =
+                    self.stack
+                        .enter::<SHORTCUT>(kernels, &bvh.nodes[i], &q.slab, far)
+                {
+                    self.current = child;
+                    return;
+                }
             }
             leaf => {
                 if any_in_leaf::<Node8, KZ>(kernels, bvh, &q.leaf, leaf) {
@@ -203,7 +236,8 @@ impl Walk for Any8 {
     }
 }
 
+/// Instances' prototypes are walked one ray at a time, with the shortcut.
 impl Walks for Node8 {
-    type Closest = Closest8;
-    type Any = Any8;
+    type Closest = Closest8<true>;
+    type Any = Any8<true>;
 }
