@@ -1,6 +1,7 @@
-//! The eight-wide tree (`TreeWidth::Eight`, an experiment behind `RAIO_BVH_WIDTH=8`) answers
-//! every query as the four-wide one does, bit for bit (the closest hit's t, primitive and
-//! barycentrics; occlusion), one ray at a time and as interleaved streams, with both kernel sets:
+//! The eight-wide tree (`TreeWidth::Eight`, `RAIO_BVH_WIDTH=8`) answers every query as the
+//! four-wide one does, bit for bit (the closest hit's t, primitive and barycentrics; every hit;
+//! occlusion), one ray at a time, as interleaved streams and as packets (which the eight-wide
+//! tree traces one ray at a time), with both kernel sets:
 //! on meshes with spheres and a plane, on 400 instances, on the 100k knot, and after a refit;
 //! and renders give the same bytes.
 
@@ -15,7 +16,8 @@ use raio::job::render::render;
 use raio::scene::{Hit, Scene, builtin};
 use raio::simd::Kernels;
 
-/// Every answer for `rays`: batch and single closest hits as bits, batch and single occlusion.
+/// Every answer for `rays`: batch, stream and single closest hits as bits, then every hit of
+/// the first 2,000 rays (each ray's list ended by a `None`); batch and single occlusion.
 type Answers = (Vec<Option<(u32, u32, [u32; 3])>>, Vec<bool>);
 
 fn answers(accel: &Accel, rays: &[Ray]) -> Answers {
@@ -24,8 +26,16 @@ fn answers(accel: &Accel, rays: &[Ray]) -> Answers {
     let mut blocked = vec![false; rays.len()];
     accel.intersect_batch(rays, &mut hits);
     accel.occluded_batch(rays, &mut blocked);
-    let mut closest: Vec<_> = hits.into_iter().map(bits).collect();
+    let mut closest: Vec<_> = hits.iter().copied().map(bits).collect();
+    accel.intersect_stream(rays, &mut hits);
+    closest.extend(hits.into_iter().map(bits));
     closest.extend(rays.iter().map(|r| bits(accel.intersect(r))));
+    let mut all = Vec::new();
+    for ray in &rays[..rays.len().min(2_000)] {
+        accel.intersect_all(ray, &mut all);
+        closest.extend(all.iter().map(|&h| bits(Some(h))));
+        closest.push(None);
+    }
     blocked.extend(rays.iter().map(|r| accel.occluded(r)));
     (closest, blocked)
 }
@@ -50,9 +60,11 @@ fn same_answers(name: &str, scene: &Scene, rays: &[Ray]) -> usize {
         );
         assert_eq!(differ, 0, "{name}, {}", kernels.name());
     }
+    let (four_bytes, eight_bytes) = (four.bvh_bytes(), eight.bvh_bytes());
+    println!("{name}: {four_bytes} B four-wide, {eight_bytes} B eight-wide");
     assert!(
-        eight.bvh_bytes() > four.bvh_bytes(),
-        "the eight-wide tree is built"
+        eight_bytes != four_bytes && eight_bytes < four_bytes * 3 / 2,
+        "one eight-wide tree, not two"
     );
     hit
 }

@@ -4,56 +4,90 @@
 
 use super::instance::InstanceRecord;
 use super::leaf::Analytic;
-use super::node::{Bvh4, intersect_node4};
+use super::node::{Node4, T_FAR_SCALE, intersect_node4};
+use super::node8::Node8;
 use super::traverse::{RayQuery, intersect_analytic};
 use super::triangle4::intersect_tri4;
-use super::wide::{Child, EMPTY, decode};
+use super::wide::{Bvh, Child, EMPTY, WideNode, decode};
 use crate::scene::Hit;
-use crate::simd::Kernel;
+use crate::simd::{Kernel, Kernels};
+
+/// A node whose children the every-hit walk tests.
+pub trait Entered: WideNode {
+    /// Pushes onto `pending` every child the ray of `q` enters over [t_min, t_max].
+    fn push_entered(&self, kernels: Kernels, q: &RayQuery, pending: &mut Vec<u32>);
+}
+
+impl Entered for Node4 {
+    #[inline(always)]
+    fn push_entered(&self, _: Kernels, q: &RayQuery, pending: &mut Vec<u32>) {
+        let (mut mask, _) = intersect_node4(self, &q.node, q.leaf.t_max);
+        while mask != 0 {
+            let lane = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            pending.push(self.children[lane]);
+        }
+    }
+}
+
+impl Entered for Node8 {
+    #[inline(always)]
+    fn push_entered(&self, kernels: Kernels, q: &RayQuery, pending: &mut Vec<u32>) {
+        let (mut keys, mut refs) = ([0; 8], [0; 8]);
+        let node = (&self.planes, &self.children);
+        let out = (&mut keys, &mut refs);
+        let mask = kernels.enter8::<false>(node, &q.slab, q.leaf.t_max, T_FAR_SCALE, out);
+        pending.extend_from_slice(&refs[..mask.count_ones() as usize]);
+    }
+}
 
 /// Appends to `out` every hit of the query in `bvh`: each triangle met in the interval once
 /// (a ray through an edge two triangles share meets both), an analytic shape at its nearest
 /// point in the interval, and instances' hits with the world parameter and their ids.
-pub struct EveryWalk<'a> {
+pub struct EveryWalk<'a, N> {
+    /// The kernels of the node test.
+    pub kernels: Kernels,
     /// The tree walked.
-    pub bvh: &'a Bvh4,
+    pub bvh: &'a Bvh<N>,
     /// The ray.
     pub query: &'a RayQuery,
     /// Where the hits go, in the order the walk finds them.
     pub out: &'a mut Vec<Hit>,
 }
 
-impl Kernel for EveryWalk<'_> {
+impl<N: Entered> Kernel for EveryWalk<'_, N> {
     type Output = ();
 
     #[inline(always)]
     fn run(self) {
-        let EveryWalk { bvh, query, out } = self;
+        let EveryWalk {
+            kernels,
+            bvh,
+            query,
+            out,
+        } = self;
         match query.kz {
-            0 => every::<0>(bvh, query, out),
-            1 => every::<1>(bvh, query, out),
-            _ => every::<2>(bvh, query, out),
+            0 => every::<N, 0>(kernels, bvh, query, out),
+            1 => every::<N, 1>(kernels, bvh, query, out),
+            _ => every::<N, 2>(kernels, bvh, query, out),
         }
     }
 }
 
 /// The walk of [`EveryWalk`] on dominant axis `KZ`.
-fn every<const KZ: usize>(bvh: &Bvh4, q: &RayQuery, out: &mut Vec<Hit>) {
+fn every<N: Entered, const KZ: usize>(
+    kernels: Kernels,
+    bvh: &Bvh<N>,
+    q: &RayQuery,
+    out: &mut Vec<Hit>,
+) {
     if bvh.root == EMPTY {
         return;
     }
     let mut pending = vec![bvh.root];
     while let Some(current) = pending.pop() {
         match decode(current) {
-            Child::Node(i) => {
-                let node = &bvh.nodes[i];
-                let (mut mask, _) = intersect_node4(node, &q.node, q.leaf.t_max);
-                while mask != 0 {
-                    let lane = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    pending.push(node.children[lane]);
-                }
-            }
+            Child::Node(i) => bvh.nodes[i].push_entered(kernels, q, &mut pending),
             Child::Triangles { block, count } => {
                 let tri = &bvh.triangles[block];
                 let leaf = &q.leaf;
@@ -84,7 +118,8 @@ fn every<const KZ: usize>(bvh: &Bvh4, q: &RayQuery, out: &mut Vec<Hit>) {
             Child::Analytic { first, count } => {
                 for record in &bvh.analytic[first..first + count] {
                     if let Analytic::Instance(i) = record.shape {
-                        every_in_instance(bvh, &bvh.instances[i as usize], q, out);
+                        let instance = &bvh.instances[i as usize];
+                        every_in_instance(kernels, bvh, instance, q, out);
                     } else if let Some(t) = intersect_analytic(bvh, &q.leaf, record) {
                         out.push(Hit {
                             t,
@@ -100,7 +135,13 @@ fn every<const KZ: usize>(bvh: &Bvh4, q: &RayQuery, out: &mut Vec<Hit>) {
 
 /// Every hit in an instance: the ray moved into its object space walks the prototype's tree,
 /// and each hit comes back with the world parameter and the instance's primitive id.
-fn every_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &RayQuery, out: &mut Vec<Hit>) {
+fn every_in_instance<N: Entered>(
+    kernels: Kernels,
+    bvh: &Bvh<N>,
+    instance: &InstanceRecord,
+    q: &RayQuery,
+    out: &mut Vec<Hit>,
+) {
     let leaf = &q.leaf;
     let (origin, dir) = (leaf.sheared.origin, leaf.sheared.dir);
     let Some(ray) = instance.object_ray(origin, dir, leaf.t_min, leaf.t_max) else {
@@ -110,6 +151,7 @@ fn every_in_instance(bvh: &Bvh4, instance: &InstanceRecord, q: &RayQuery, out: &
     let prototype = &bvh.prototypes[instance.prototype as usize];
     let first = out.len();
     EveryWalk {
+        kernels,
         bvh: prototype,
         query: &query,
         out,

@@ -1,7 +1,7 @@
 //! The acceleration structure and the only code that talks to obvhs: raio's PLOC builds a binary
 //! BVH in obvhs's layout over the scene's triangles, spheres and curved shapes, obvhs's
-//! reinsertion refines it (in the slower presets), raio collapses it into its own four-wide BVH
-//! (infinite planes are tested beside it); instanced meshes get one such BVH per prototype, in
+//! reinsertion refines it (in the slower presets), raio collapses it into its own four-wide or
+//! eight-wide BVH (`tree`; infinite planes are tested beside it); instanced meshes get one such BVH per prototype, in
 //! object space, and the top level holds the instances as leaves and answers closest-hit and
 //! any-hit queries with its own robust primitive and node tests.
 
@@ -21,6 +21,7 @@ mod refit;
 pub mod sphere;
 mod stream;
 mod traverse;
+mod tree;
 pub mod triangle;
 mod triangle4;
 mod walk8;
@@ -29,20 +30,17 @@ mod wide;
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
-use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
 
 use crate::geometry::ray::Ray;
-use crate::scene::alpha::Cutout;
 use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
 use crate::simd::Kernels;
-use instance::InstanceRecord;
-use node::Bvh4;
-use node8::Bvh8;
 use primitives::Primitives;
 use traverse::{OneRay, RayQuery};
-use wide::{Bvh, WideNode};
+use tree::Tree;
+use walk8::{Any8, Closest8};
 
 pub use preset::BuildPreset;
+pub use tree::TreeWidth;
 
 #[derive(Clone, Copy, Debug)]
 struct InfinitePlane {
@@ -59,36 +57,9 @@ impl InfinitePlane {
     }
 }
 
-/// The width of the tree that the single-ray walks (one by one and interleaved) take: the
-/// eight-wide tree is an experiment, chosen by `RAIO_BVH_WIDTH=8`, and built beside the
-/// four-wide one, which packets and `intersect_all` keep walking. Every width finds the same hits.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum TreeWidth {
-    /// Four-wide nodes only.
-    #[default]
-    Four,
-    /// Eight-wide nodes for the single-ray walks.
-    Eight,
-}
-
-impl TreeWidth {
-    /// The environment variable that picks the width (`4` or `8`; anything else is `4`).
-    pub const ENV: &str = "RAIO_BVH_WIDTH";
-
-    /// The width `RAIO_BVH_WIDTH` selects.
-    pub fn selected() -> TreeWidth {
-        match std::env::var(TreeWidth::ENV).as_deref() {
-            Ok("8") => TreeWidth::Eight,
-            _ => TreeWidth::Four,
-        }
-    }
-}
-
 /// The BVH and the primitives it indexes, in BVH order.
 pub struct Accel {
-    bvh: Bvh4,
-    /// The eight-wide tree, when [`TreeWidth::Eight`] was asked for.
-    bvh8: Option<Bvh8>,
+    tree: Tree,
     planes: Vec<InfinitePlane>,
     numbering: PrimNumbering,
     preset: BuildPreset,
@@ -104,27 +75,11 @@ impl Accel {
         Accel::build_width(scene, preset, TreeWidth::selected())
     }
 
-    /// [`Accel::build`] with the single-ray walks' tree of `width`.
+    /// [`Accel::build`] with a tree of `width` (the only one kept: every query walks it).
     pub fn build_width(scene: &Scene, preset: BuildPreset, width: TreeWidth) -> Accel {
         let start = Instant::now();
         let numbering = PrimNumbering::new(scene);
-        let eight = width == TreeWidth::Eight;
-        let (prototypes, prototypes8): (Vec<_>, Vec<_>) = scene
-            .prototypes
-            .iter()
-            .map(|p| {
-                let cutout = Cutout::of_prototype(scene, &p.meshes);
-                build_trees(&Primitives::of_meshes(&p.meshes), preset, eight, cutout)
-            })
-            .unzip();
-        let records = instance_records(scene, &numbering);
-        let prims = Primitives::new(&scene.meshes, &scene.spheres, &scene.curved, &records);
-        let cutout = Cutout::new(scene, &numbering);
-        let (mut bvh, mut bvh8) = build_trees(&prims, preset, eight, cutout);
-        bvh.prototypes = prototypes;
-        if let Some(bvh8) = &mut bvh8 {
-            bvh8.prototypes = prototypes8.into_iter().flatten().collect();
-        }
+        let tree = Tree::build(scene, &numbering, preset, width);
         let first_plane = numbering.first_plane();
         let planes = scene
             .planes
@@ -137,8 +92,7 @@ impl Accel {
             })
             .collect();
         Accel {
-            bvh,
-            bvh8,
+            tree,
             planes,
             numbering,
             preset,
@@ -154,10 +108,10 @@ impl Accel {
     /// Returns false, changing nothing, when they are not.
     pub fn refit(&mut self, scene: &Scene) -> bool {
         let numbering = PrimNumbering::new(scene);
-        let same_prototypes = self.bvh.instances.len() == scene.instances.len()
+        let same_prototypes = self.tree.instances().len() == scene.instances.len()
             && self
-                .bvh
-                .instances
+                .tree
+                .instances()
                 .iter()
                 .zip(&scene.instances)
                 .all(|(r, i)| r.prototype as usize == i.prototype);
@@ -168,12 +122,9 @@ impl Accel {
             return false;
         }
         let start = Instant::now();
-        let records = instance_records(scene, &numbering);
+        let records = tree::instance_records(scene, &numbering);
         let prims = Primitives::new(&scene.meshes, &scene.spheres, &scene.curved, &records);
-        refit_tree(&mut self.bvh, scene, &prims);
-        if let Some(bvh8) = &mut self.bvh8 {
-            refit_tree(bvh8, scene, &prims);
-        }
+        self.tree.refit(scene, &prims);
         for (plane, p) in self.planes.iter_mut().zip(&scene.planes) {
             (plane.point, plane.normal) = (p.point, p.normal);
         }
@@ -202,32 +153,21 @@ impl Accel {
         self.build_time
     }
 
-    /// Number of BVH nodes (four-wide), top level and prototypes'.
+    /// Number of BVH nodes (of the tree's width), top level and prototypes'.
     pub fn node_count(&self) -> usize {
-        self.bvh.nodes.len()
-            + self
-                .bvh
-                .prototypes
-                .iter()
-                .map(|p| p.nodes.len())
-                .sum::<usize>()
+        self.tree.node_count()
     }
 
     /// Bytes the traversal reads: the nodes, the four-triangle leaves (with their vertices and
     /// ids), the analytic records and shapes, the instance records, every prototype's BVH once,
     /// and the infinite planes.
     pub fn bvh_bytes(&self) -> usize {
-        let prototypes8 = self.bvh8.iter().flat_map(|b| &b.prototypes);
-        self.top_level_bytes()
-            + self.bvh.prototypes.iter().map(tree_bytes).sum::<usize>()
-            + prototypes8.map(tree_bytes).sum::<usize>()
+        self.tree.bytes(true) + std::mem::size_of_val(self.planes.as_slice())
     }
 
     /// [`Accel::bvh_bytes`] without the prototypes' BVHs: what grows with the instance count.
     pub fn top_level_bytes(&self) -> usize {
-        tree_bytes(&self.bvh)
-            + self.bvh8.as_ref().map_or(0, tree_bytes)
-            + std::mem::size_of_val(self.planes.as_slice())
+        self.tree.bytes(false) + std::mem::size_of_val(self.planes.as_slice())
     }
 
     /// What a primitive id refers to.
@@ -245,9 +185,9 @@ impl Accel {
         }
         let query = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
         let k = self.kernels;
-        let best = match &self.bvh8 {
-            Some(bvh8) => k.run(OneRay::<walk8::Closest8<true>>::new(k, bvh8, &query)),
-            None => k.run(OneRay::<traverse::Closest>::new(k, &self.bvh, &query)),
+        let best = match &self.tree {
+            Tree::Four(bvh) => k.run(OneRay::<traverse::Closest>::new(k, bvh, &query)),
+            Tree::Eight(bvh) => k.run(OneRay::<Closest8<true>>::new(k, bvh, &query)),
         };
         self.with_planes(ray, best)
     }
@@ -288,19 +228,12 @@ impl Accel {
             for kz in 0..3 {
                 let queries = &batch.queries[kz];
                 let out = &mut batch.closest[..queries.len()];
-                match &self.bvh8 {
-                    Some(bvh8) => {
-                        stream::by_axis::<walk8::Closest8<false>>(
-                            self.kernels,
-                            bvh8,
-                            kz,
-                            queries,
-                            out,
-                        );
-                    }
-                    None => {
-                        let bvh = &self.bvh;
+                match &self.tree {
+                    Tree::Four(bvh) => {
                         stream::by_axis::<traverse::Closest>(self.kernels, bvh, kz, queries, out);
+                    }
+                    Tree::Eight(bvh) => {
+                        stream::by_axis::<Closest8<false>>(self.kernels, bvh, kz, queries, out);
                     }
                 }
                 for (&i, &best) in batch.index[kz].iter().zip(out.iter()) {
@@ -352,7 +285,11 @@ impl Accel {
         found: &mut [Hit; packet::PACKET],
         mut write: impl FnMut(usize, Option<Hit>),
     ) -> bool {
-        if !packet::closest_packet(self.kernels, &self.bvh, run, found) {
+        // The eight-wide tree has no packet walk: its rays go one by one.
+        let Tree::Four(bvh) = &self.tree else {
+            return false;
+        };
+        if !packet::closest_packet(self.kernels, bvh, run, found) {
             return false;
         }
         for (k, (ray, &best)) in run.iter().zip(found.iter()).enumerate() {
@@ -380,12 +317,12 @@ impl Accel {
             for kz in 0..3 {
                 let queries = &batch.queries[kz];
                 let out = &mut batch.any[..queries.len()];
-                match &self.bvh8 {
-                    Some(bvh8) => {
-                        stream::by_axis::<walk8::Any8<false>>(self.kernels, bvh8, kz, queries, out);
+                match &self.tree {
+                    Tree::Four(bvh) => {
+                        stream::by_axis::<traverse::Any>(self.kernels, bvh, kz, queries, out);
                     }
-                    None => {
-                        stream::by_axis::<traverse::Any>(self.kernels, &self.bvh, kz, queries, out)
+                    Tree::Eight(bvh) => {
+                        stream::by_axis::<Any8<false>>(self.kernels, bvh, kz, queries, out);
                     }
                 }
                 for (&i, &hit) in batch.index[kz].iter().zip(out.iter()) {
@@ -421,11 +358,21 @@ impl Accel {
             return;
         }
         let query = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
-        self.kernels.run(every::EveryWalk {
-            bvh: &self.bvh,
-            query: &query,
-            out: hits,
-        });
+        let kernels = self.kernels;
+        match &self.tree {
+            Tree::Four(bvh) => kernels.run(every::EveryWalk {
+                kernels,
+                bvh,
+                query: &query,
+                out: hits,
+            }),
+            Tree::Eight(bvh) => kernels.run(every::EveryWalk {
+                kernels,
+                bvh,
+                query: &query,
+                out: hits,
+            }),
+        }
         for plane in &self.planes {
             if let Some(t) = plane.intersect(ray) {
                 hits.push(Hit {
@@ -448,9 +395,9 @@ impl Accel {
         }
         let query = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
         let k = self.kernels;
-        match &self.bvh8 {
-            Some(bvh8) => k.run(OneRay::<walk8::Any8<true>>::new(k, bvh8, &query)),
-            None => k.run(OneRay::<traverse::Any>::new(k, &self.bvh, &query)),
+        match &self.tree {
+            Tree::Four(bvh) => k.run(OneRay::<traverse::Any>::new(k, bvh, &query)),
+            Tree::Eight(bvh) => k.run(OneRay::<Any8<true>>::new(k, bvh, &query)),
         }
     }
 }
@@ -493,65 +440,4 @@ impl Batch {
         self.queries[q.kz].push(q);
         self.index[q.kz].push(i);
     }
-}
-
-/// Refits `bvh` and its prototypes' trees to `scene`, whose top-level primitives are `prims`.
-fn refit_tree<N: WideNode>(bvh: &mut Bvh<N>, scene: &Scene, prims: &Primitives) {
-    for (tree, prototype) in bvh.prototypes.iter_mut().zip(&scene.prototypes) {
-        tree.refit(&Primitives::of_meshes(&prototype.meshes));
-    }
-    bvh.refit(prims);
-}
-
-/// Bytes of one tree's nodes, leaves, analytic records, shapes and instance records.
-fn tree_bytes<N>(bvh: &Bvh<N>) -> usize {
-    use std::mem::size_of_val;
-    size_of_val(bvh.nodes.as_slice())
-        + size_of_val(bvh.triangles.as_slice())
-        + size_of_val(bvh.analytic.as_slice())
-        + size_of_val(bvh.curved.as_slice())
-        + size_of_val(bvh.instances.as_slice())
-}
-
-/// The scene's instances as the top level holds them.
-fn instance_records(scene: &Scene, numbering: &PrimNumbering) -> Vec<InstanceRecord> {
-    let bounds: Vec<_> = scene.prototypes.iter().map(|p| p.bounds()).collect();
-    scene
-        .instances
-        .iter()
-        .enumerate()
-        .map(|(i, instance)| {
-            InstanceRecord::new(
-                instance,
-                bounds[instance.prototype],
-                numbering.instance_first_id(i),
-            )
-        })
-        .collect()
-}
-
-/// raio's PLOC over the primitive boxes, obvhs's reinsertion, then the collapse to four-wide
-/// nodes and, when `eight`, from the same binary tree to eight-wide ones; both with `cutout`.
-fn build_trees(
-    prims: &Primitives,
-    preset: BuildPreset,
-    eight: bool,
-    cutout: Option<Cutout>,
-) -> (Bvh4, Option<Bvh8>) {
-    let (mut four, mut wide) = if prims.is_empty() {
-        (Bvh4::default(), eight.then(Bvh8::default))
-    } else {
-        let params = preset.params();
-        let aabbs = prims.bounds();
-        let mut bvh2 = ploc::build(&aabbs, preset::ploc_params(&params));
-        drop(aabbs);
-        ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
-        let wide = eight.then(|| Bvh8::collapse(&bvh2, prims));
-        (Bvh4::collapse(&bvh2, prims), wide)
-    };
-    if let Some(wide) = &mut wide {
-        wide.cutout = cutout.clone();
-    }
-    four.cutout = cutout;
-    (four, wide)
 }
