@@ -1,7 +1,6 @@
 //! The eight-wide tree (`TreeWidth::Eight`, `RAIO_BVH_WIDTH=8`) answers every query as the
 //! four-wide one does, bit for bit (the closest hit's t, primitive and barycentrics; every hit;
-//! occlusion), one ray at a time, as interleaved streams and as packets (which the eight-wide
-//! tree traces one ray at a time), with both kernel sets:
+//! occlusion), one ray at a time, as interleaved streams and as packets, with both kernel sets:
 //! on meshes with spheres and a plane, on 400 instances, on the 100k knot, and after a refit;
 //! and renders give the same bytes.
 

@@ -285,11 +285,11 @@ impl Accel {
         found: &mut [Hit; packet::PACKET],
         mut write: impl FnMut(usize, Option<Hit>),
     ) -> bool {
-        // The eight-wide tree has no packet walk: its rays go one by one.
-        let Tree::Four(bvh) = &self.tree else {
-            return false;
+        let packed = match &self.tree {
+            Tree::Four(bvh) => packet::closest_packet(self.kernels, bvh, run, found),
+            Tree::Eight(bvh) => packet::closest_packet(self.kernels, bvh, run, found),
         };
-        if !packet::closest_packet(self.kernels, bvh, run, found) {
+        if !packed {
             return false;
         }
         for (k, (ray, &best)) in run.iter().zip(found.iter()).enumerate() {

@@ -1,9 +1,10 @@
 //! Packet traversal for coherent rays (camera rays through neighbouring pixels): sixteen rays
 //! with one origin, one dominant axis and the same direction signs walk the BVH together.
 //!
-//! Inner nodes are tested once for the whole packet with interval arithmetic on the rays'
-//! reciprocal directions: a lower bound of every ray's entry distance and an upper bound of
-//! every ray's exit distance, so a child that any ray enters is entered by the packet. Since
+//! Inner nodes (of either width, four children at a time) are tested once for the whole packet
+//! with interval arithmetic on the rays' reciprocal directions: a lower bound of every ray's
+//! entry distance and an upper bound of every ray's exit distance, so a child that any ray
+//! enters is entered by the packet. Since
 //! rounding is monotonic, the bounds hold for the rounded per-ray distances too, and the same
 //! [`T_FAR_SCALE`] as the single-ray test makes them conservative. A leaf child is then tested
 //! against each ray (four at a time, with exactly the single-ray node test's arithmetic) and only
@@ -14,16 +15,49 @@ use std::cmp::Ordering;
 
 use glam::{Vec3, Vec4};
 
-use super::node::{Bvh4, Node4, T_FAR_SCALE};
-use super::traverse::{LeafRay, NO_HIT, closest_in_leaf, consider};
+use super::node::{Node4, T_FAR_SCALE};
+use super::node8::Node8;
+use super::traverse::{LeafRay, NO_HIT, Walks, closest_in_leaf, consider};
 use super::triangle4::{ShearedRay4, intersect_relative, relative};
-use super::wide::{Child, EMPTY, decode};
+use super::wide::{Bvh, Child, EMPTY, MAX_WIDTH, decode};
 use crate::geometry::ray::Ray;
 use crate::scene::Hit;
 use crate::simd::{Kernel, Kernels};
 
 /// Rays in a packet.
 pub const PACKET: usize = 16;
+
+/// A node whose children the packet tests four at a time (either width).
+pub trait PacketNode: Walks {
+    /// Groups of four children.
+    const QUADS: usize;
+    /// The boxes of children 4·`quad`..4·`quad` + 3, as `Node4::bounds` holds them.
+    fn quad(&self, quad: usize) -> [[Vec4; 2]; 3];
+}
+
+impl PacketNode for Node4 {
+    const QUADS: usize = 1;
+
+    #[inline(always)]
+    fn quad(&self, _: usize) -> [[Vec4; 2]; 3] {
+        self.bounds
+    }
+}
+
+impl PacketNode for Node8 {
+    const QUADS: usize = 2;
+
+    #[inline(always)]
+    fn quad(&self, quad: usize) -> [[Vec4; 2]; 3] {
+        let half = |row: &[f32; 8]| Vec4::from_slice(&row[4 * quad..]);
+        std::array::from_fn(|axis| {
+            [
+                half(&self.planes[2 * axis]),
+                half(&self.planes[2 * axis + 1]),
+            ]
+        })
+    }
+}
 const GROUPS: usize = PACKET / 4;
 const ALL: u32 = (1 << PACKET) - 1;
 
@@ -163,10 +197,10 @@ impl Packet {
 
     /// Tests the leaf for the rays in `rays`; true when a ray's best hit got nearer.
     #[inline(always)]
-    fn leaf<const KZ: usize>(
+    fn leaf<N: Walks, const KZ: usize>(
         &mut self,
         kernels: Kernels,
-        bvh: &Bvh4,
+        bvh: &Bvh<N>,
         leaf: Child,
         rays: u32,
         best: &mut [Hit; PACKET],
@@ -227,10 +261,15 @@ impl Packet {
             .max_element()
     }
 
-    /// The children of `node` that some ray may enter, and a lower bound of each one's entry
-    /// distance; also each child's near and far planes relative to the origin.
+    /// The children of four `bounds` (a node's, or half of one) that some ray may enter, and a
+    /// lower bound of each one's entry distance; also each child's near and far planes relative
+    /// to the origin.
     #[inline(always)]
-    fn intersect_node(&self, node: &Node4, t_max: f32) -> (u32, Vec4, [Vec4; 3], [Vec4; 3]) {
+    fn intersect_node(
+        &self,
+        bounds: &[[Vec4; 2]; 3],
+        t_max: f32,
+    ) -> (u32, Vec4, [Vec4; 3], [Vec4; 3]) {
         let mut t_near = self.t_min_lo;
         let mut t_far = Vec4::splat(t_max);
         let mut rel_near = [Vec4::ZERO; 3];
@@ -238,7 +277,7 @@ impl Packet {
         for axis in 0..3 {
             let near = usize::from(self.negative[axis]);
             let far = usize::from(!self.negative[axis]);
-            let planes = &node.bounds[axis];
+            let planes = &bounds[axis];
             let (lo, hi) = (self.inv_lo[axis], self.inv_hi[axis]);
             rel_near[axis] = planes[near] - self.origin[axis];
             rel_far[axis] = planes[far] - self.origin[axis];
@@ -282,9 +321,9 @@ const STACK: usize = 64;
 
 /// The closest hits of sixteen rays into `best` (prim `u32::MAX` where none); false (and `best`
 /// untouched) when the rays are not coherent enough for a packet; run with `kernels`.
-pub fn closest_packet(
+pub fn closest_packet<N: PacketNode>(
     kernels: Kernels,
-    bvh: &Bvh4,
+    bvh: &Bvh<N>,
     rays: &[Ray; PACKET],
     best: &mut [Hit; PACKET],
 ) -> bool {
@@ -302,14 +341,14 @@ pub fn closest_packet(
 }
 
 /// The walk of `closest_packet`, as work compiled for the kernels' instruction set.
-struct PacketWalk<'a> {
+struct PacketWalk<'a, N> {
     kernels: Kernels,
-    bvh: &'a Bvh4,
+    bvh: &'a Bvh<N>,
     packet: &'a mut Packet,
     best: &'a mut [Hit; PACKET],
 }
 
-impl Kernel for PacketWalk<'_> {
+impl<N: PacketNode> Kernel for PacketWalk<'_, N> {
     type Output = ();
 
     #[inline(always)]
@@ -321,17 +360,17 @@ impl Kernel for PacketWalk<'_> {
             best,
         } = self;
         match packet.kz {
-            0 => closest::<0>(kernels, bvh, packet, best),
-            1 => closest::<1>(kernels, bvh, packet, best),
-            _ => closest::<2>(kernels, bvh, packet, best),
+            0 => closest::<N, 0>(kernels, bvh, packet, best),
+            1 => closest::<N, 1>(kernels, bvh, packet, best),
+            _ => closest::<N, 2>(kernels, bvh, packet, best),
         }
     }
 }
 
 #[inline(always)]
-fn closest<const KZ: usize>(
+fn closest<N: PacketNode, const KZ: usize>(
     kernels: Kernels,
-    bvh: &Bvh4,
+    bvh: &Bvh<N>,
     packet: &mut Packet,
     best: &mut [Hit; PACKET],
 ) {
@@ -355,35 +394,38 @@ fn closest<const KZ: usize>(
         match decode(current.child) {
             Child::Node(i) => {
                 let node = &bvh.nodes[i];
-                let (mask, t_near, rel_near, rel_far) = packet.intersect_node(node, t_max);
-                let t = t_near.to_array();
-                let mut order = [current; 4];
+                let mut order = [current; MAX_WIDTH];
                 let mut n = 0;
-                let mut bits = mask;
-                while bits != 0 {
-                    let lane = bits.trailing_zeros() as usize;
-                    bits &= bits - 1;
-                    let child = node.children[lane];
-                    let rays = match decode(child) {
-                        Child::Node(_) => current.rays,
-                        _ => packet.rays_entering(&rel_near, &rel_far, lane) & current.rays,
-                    };
-                    if rays == 0 {
-                        continue;
+                for quad in 0..N::QUADS {
+                    let bounds = node.quad(quad);
+                    let (mask, t_near, rel_near, rel_far) = packet.intersect_node(&bounds, t_max);
+                    let t = t_near.to_array();
+                    let mut bits = mask;
+                    while bits != 0 {
+                        let lane = bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        let child = node.children()[4 * quad + lane];
+                        let rays = match decode(child) {
+                            Child::Node(_) => current.rays,
+                            _ => packet.rays_entering(&rel_near, &rel_far, lane) & current.rays,
+                        };
+                        if rays == 0 {
+                            continue;
+                        }
+                        // Insertion sort, far to near.
+                        let entry = Entry {
+                            child,
+                            t: t[lane],
+                            rays,
+                        };
+                        let mut k = n;
+                        while k > 0 && order[k - 1].t < entry.t {
+                            order[k] = order[k - 1];
+                            k -= 1;
+                        }
+                        order[k] = entry;
+                        n += 1;
                     }
-                    // Insertion sort, far to near.
-                    let entry = Entry {
-                        child,
-                        t: t[lane],
-                        rays,
-                    };
-                    let mut k = n;
-                    while k > 0 && order[k - 1].t < entry.t {
-                        order[k] = order[k - 1];
-                        k -= 1;
-                    }
-                    order[k] = entry;
-                    n += 1;
                 }
                 if n > 0 {
                     for &entry in &order[..n - 1] {
@@ -400,7 +442,7 @@ fn closest<const KZ: usize>(
                 }
             }
             leaf => {
-                if packet.leaf::<KZ>(kernels, bvh, leaf, current.rays, best) {
+                if packet.leaf::<N, KZ>(kernels, bvh, leaf, current.rays, best) {
                     t_max = packet.far_max();
                 }
             }

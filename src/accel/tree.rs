@@ -16,11 +16,11 @@ use crate::scene::{PrimNumbering, Scene};
 /// The width of the tree's nodes: four (the default) or eight (`RAIO_BVH_WIDTH=8`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum TreeWidth {
-    /// Four-wide nodes: the single-ray walks' children sorted four at a time, packets of sixteen
-    /// rays for camera rays.
+    /// Four-wide nodes.
     #[default]
     Four,
-    /// Eight-wide nodes: one 256-bit slab test per node, camera rays traced one by one.
+    /// Eight-wide nodes: one 256-bit slab test per node and ray (packets test them four at a
+    /// time).
     Eight,
 }
 
