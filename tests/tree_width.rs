@@ -1,4 +1,4 @@
-//! The eight-wide tree (`TreeWidth::Eight`, `RAIO_BVH_WIDTH=8`) answers every query as the
+//! The eight-wide tree (`TreeWidth::Eight`, the default) answers every query as the
 //! four-wide one does, bit for bit (the closest hit's t, primitive and barycentrics; every hit;
 //! occlusion), one ray at a time, as interleaved streams and as packets, with both kernel sets:
 //! on meshes with spheres and a plane, on 400 instances, on the 100k knot, and after a refit;

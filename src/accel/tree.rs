@@ -13,14 +13,15 @@ use super::{BuildPreset, ploc, preset};
 use crate::scene::alpha::Cutout;
 use crate::scene::{PrimNumbering, Scene};
 
-/// The width of the tree's nodes: four (the default) or eight (`RAIO_BVH_WIDTH=8`).
+/// The width of the tree's nodes: eight (the default) or four (`RAIO_BVH_WIDTH=4`, the switch
+/// back).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum TreeWidth {
     /// Four-wide nodes.
-    #[default]
     Four,
     /// Eight-wide nodes: one 256-bit slab test per node and ray (packets test them four at a
     /// time).
+    #[default]
     Eight,
 }
 
