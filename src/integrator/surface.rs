@@ -276,7 +276,7 @@ fn hit_point_f64(ray: &Ray, hit: &Hit) -> DVec3 {
 }
 
 /// The shading point of a point (with its error bound) on an exact surface — a sphere, a curved
-/// shape, a CSG solid — of unit normal `normal`, its texture coordinates from `uv`.
+/// shape, a CSG solid, a plane — of unit normal `normal`, its texture coordinates from `uv`.
 fn exact_point(
     scene: &Scene,
     (p, p_error): (Vec3, Vec3),
@@ -370,28 +370,12 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
             let raw = ray.at(hit.t);
             let p = raw - (raw - plane.point).dot(plane.normal) * plane.normal;
             let p_error = gamma(6) * (p.abs() + plane.point.abs());
-            let uv = textured(scene, plane.material).then(|| {
+            let uv = || {
                 let (tangent, bitangent) = plane_axes(plane.normal);
                 let rel = p - plane.point;
                 Vec2::new(rel.dot(tangent), rel.dot(bitangent))
-            });
-            SurfacePoint {
-                p,
-                p_error,
-                geometric_normal: plane.normal,
-                shading_normal: plane.normal,
-                coat_normal: plane.normal,
-                tangent: None,
-                uv,
-                emissive_uv: uv,
-                map_uvs: [None; MAP_KINDS],
-                vertex_color: Vec3::ONE,
-                vertex_alpha: 1.0,
-                material: plane.material,
-                face: None,
-                front_face: true,
-                footprint: None,
-            }
+            };
+            exact_point(scene, (p, p_error), plane.normal, uv, plane.material)
         }
     };
     // Two-sided shading: both normals face the side the ray came from.
