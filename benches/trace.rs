@@ -13,7 +13,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use glam::Vec3;
 use raio::accel::{Accel, BuildPreset};
 use raio::camera::Camera;
-use raio::geometry::ray::Ray;
+use raio::geometry::ray::{NO_PRIM, Ray};
 use raio::job::options::RenderOptions;
 use raio::job::render::render;
 use raio::measure::benchmark::{Query, cast, read_ray_file};
@@ -99,6 +99,7 @@ fn shadow_rays(accel: &Accel, primary: &[Ray], light: Vec3) -> Vec<Ray> {
                 dir: light - p,
                 t_min: 0.0,
                 t_max: 1.0,
+                leaving: NO_PRIM,
             })
         })
         .collect()

@@ -241,3 +241,41 @@ fn a_mesh_shared_by_two_nodes_renders_as_before() {
         "{differing} pixels differ from the flattened render, by up to {largest}"
     );
 }
+
+/// A ray that leaves a triangle (`Ray::leaving`, as rays spawned off a triangle do) skips that
+/// one triangle and nothing else: its closest hit is the nearest of every other hit on the ray,
+/// and it is occluded exactly when another hit exists, whether the triangle is the world's or
+/// an instance's. (An instance walk given the world id unmapped would find the triangle itself;
+/// one that mapped it wrongly would skip another triangle of the prototype: both fail here.)
+#[test]
+fn a_ray_leaving_a_triangle_skips_that_triangle_alone() {
+    let scene = instanced_scene(12, 0.0);
+    let accel = Accel::build(&scene, BuildPreset::default());
+    let (mut checked, mut instanced) = (0, 0);
+    let mut every = Vec::new();
+    for ray in &rays(20_000) {
+        accel.intersect_all(ray, &mut every);
+        let Some(first) = every.first().copied() else {
+            continue;
+        };
+        match accel.prim_ref(first.prim) {
+            PrimRef::Instanced { .. } => instanced += 1,
+            PrimRef::Triangle { .. } => {}
+            _ => continue,
+        }
+        let leaving = ray.leaving(first.prim);
+        let rest: Vec<_> = every.iter().filter(|h| h.prim != first.prim).collect();
+        let got = accel.intersect(&leaving);
+        assert_eq!(
+            got.map(|h| h.t),
+            rest.first().map(|h| h.t),
+            "{ray:?} leaving {first:?}"
+        );
+        assert_eq!(accel.occluded(&leaving), !rest.is_empty(), "{ray:?}");
+        checked += 1;
+    }
+    assert!(
+        checked > 1_000 && instanced > 300,
+        "{checked} rays, {instanced} instanced"
+    );
+}

@@ -21,7 +21,7 @@ use raio::camera::CameraSpec;
 use raio::camera::projection::Projection;
 use raio::camera::{Camera, look_at};
 use raio::geometry::curved::{CurvedKind, CurvedShape};
-use raio::geometry::ray::{Ray, SHADOW_EPSILON};
+use raio::geometry::ray::{NO_PRIM, Ray, SHADOW_EPSILON};
 use raio::integrator::surface::surface_point;
 use raio::job::options::RenderOptions;
 use raio::job::render::render;
@@ -361,6 +361,7 @@ fn spawned_rays_never_hit_their_own_triangle() {
                 dir: target - origin,
                 t_min: 0.0,
                 t_max: 1.0 - SHADOW_EPSILON,
+                leaving: NO_PRIM,
             };
             naive_shadow_hits += usize::from(accel.occluded(&naive));
         }
@@ -508,6 +509,7 @@ fn a_sphere_resting_on_a_plane_leaks_no_light_under_it() {
                         dir: light - origin,
                         t_min: 0.0,
                         t_max: 1.0 - SHADOW_EPSILON,
+                        leaving: NO_PRIM,
                     };
                     naive_leaks += usize::from(!accel.occluded(&naive));
                 }
@@ -1335,6 +1337,7 @@ fn an_instance_far_from_the_origin_stays_watertight_and_free_of_self_hits() {
                 dir: ray.origin - origin,
                 t_min: 0.0,
                 t_max: 1.0 - SHADOW_EPSILON,
+                leaving: NO_PRIM,
             };
             naive_self_hits += usize::from(accel.occluded(&naive));
         }

@@ -6,7 +6,7 @@ use super::instance::InstanceRecord;
 use super::leaf::Analytic;
 use super::node::{Node4, T_FAR_SCALE, intersect_node4};
 use super::node8::Node8;
-use super::traverse::{RayQuery, intersect_analytic};
+use super::traverse::{RayQuery, intersect_analytic, leaving_in_instance};
 use super::triangle4::intersect_tri4;
 use super::wide::{Bvh, Child, EMPTY, WideNode, decode};
 use crate::scene::Hit;
@@ -157,7 +157,8 @@ fn every_in_instance<N: Entered>(
     let Some(ray) = instance.object_ray(origin, dir, leaf.t_min, leaf.t_max) else {
         return;
     };
-    let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
+    let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max)
+        .leaving(leaving_in_instance(leaf.sheared.leaving, instance.first_id));
     let prototype = &bvh.prototypes[instance.prototype as usize];
     let first = out.len();
     EveryWalk {

@@ -184,7 +184,7 @@ impl Accel {
         if !ray.is_valid() {
             return None;
         }
-        let query = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
+        let query = RayQuery::of(ray);
         let k = self.kernels;
         let best = match &self.tree {
             Tree::Four(bvh) => k.run(OneRay::<traverse::Closest>::new(k, bvh, &query)),
@@ -358,7 +358,7 @@ impl Accel {
         if !ray.is_valid() {
             return;
         }
-        let query = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
+        let query = RayQuery::of(ray);
         let kernels = self.kernels;
         match &self.tree {
             Tree::Four(bvh) => kernels.run(every::EveryWalk {
@@ -394,7 +394,7 @@ impl Accel {
         if self.planes.iter().any(|p| p.intersect(ray).is_some()) {
             return true;
         }
-        let query = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
+        let query = RayQuery::of(ray);
         let k = self.kernels;
         match &self.tree {
             Tree::Four(bvh) => k.run(OneRay::<traverse::Any>::new(k, bvh, &query)),
@@ -437,7 +437,7 @@ impl Batch {
 
     /// Adds a valid ray, index `i` in the chunk.
     fn push(&mut self, i: usize, ray: &Ray) {
-        let q = RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max);
+        let q = RayQuery::of(ray);
         self.queries[q.kz].push(q);
         self.index[q.kz].push(i);
     }

@@ -18,7 +18,7 @@ use glam::{Vec3, Vec4};
 use super::node::{Node4, T_FAR_SCALE};
 use super::node8::Node8;
 use super::traverse::{LeafRay, NO_HIT, Walks, closest_in_leaf, consider};
-use super::triangle4::{ShearedRay4, intersect_relative, relative};
+use super::triangle4::{NO_PRIM, ShearedRay4, intersect_relative, relative};
 use super::wide::{Bvh, Child, EMPTY, MAX_WIDTH, decode};
 use crate::geometry::ray::Ray;
 use crate::scene::Hit;
@@ -189,6 +189,7 @@ impl Packet {
                 origin,
                 dir,
                 shear: Vec3::from_array(shear),
+                leaving: NO_PRIM,
             },
             t_min: self.t_min[g][l],
             t_max: self.t_max[g][l],
@@ -220,7 +221,9 @@ impl Packet {
                     Vec3::new(self.origin[0].x, self.origin[1].x, self.origin[2].x),
                     Vec3::new(self.dir[g][0][l], self.dir[g][1][l], self.dir[g][2][l]),
                 );
-                if let Some(h) = intersect_relative::<KZ>(&rel, tri, scalar, shear, count, bounds) {
+                if let Some(h) =
+                    intersect_relative::<KZ>(&rel, tri, scalar, shear, (1 << count) - 1, bounds)
+                {
                     let before = best[r].t;
                     let t = h.t.to_array();
                     let mut lanes = h.mask;

@@ -12,8 +12,9 @@ use super::instance::InstanceRecord;
 use super::leaf::{Analytic, AnalyticRecord};
 use super::node::{Bvh4, Node4, NodeRay, T_FAR_SCALE, intersect_node4};
 use super::sphere::intersect_sphere;
-use super::triangle4::{ShearedRay4, intersect_tri4};
+use super::triangle4::{NO_PRIM, ShearedRay4, intersect_tri4};
 use super::wide::{Bvh, Child, EMPTY, WideNode, decode};
+use crate::geometry::ray::Ray;
 use crate::scene::Hit;
 use crate::simd::{Kernel, Kernels, SlabRay};
 
@@ -73,12 +74,38 @@ impl RayQuery {
                     origin,
                     dir,
                     shear: shear.truncate(),
+                    leaving: NO_PRIM,
                 },
                 t_min,
                 t_max,
             },
             kz,
         }
+    }
+
+    /// The query of `ray` (its t_min clamped at 0), which does not meet the triangle it leaves.
+    #[inline(always)]
+    pub fn of(ray: &Ray) -> RayQuery {
+        RayQuery::new(ray.origin, ray.dir, ray.t_min.max(0.0), ray.t_max).leaving(ray.leaving)
+    }
+
+    /// The same query for a ray that leaves triangle `prim` ([`NO_PRIM`]: none).
+    #[inline(always)]
+    pub fn leaving(mut self, prim: u32) -> RayQuery {
+        self.leaf.sheared.leaving = prim;
+        self
+    }
+}
+
+/// The id in an instance's prototype (whose first triangle is `first_id` in the world) of the
+/// world triangle `prim` a ray leaves: a triangle of another instance or of the world maps to
+/// an id the prototype does not hold.
+#[inline(always)]
+pub(super) fn leaving_in_instance(prim: u32, first_id: u32) -> u32 {
+    if prim == NO_PRIM {
+        NO_PRIM
+    } else {
+        prim.wrapping_sub(first_id)
     }
 }
 
@@ -196,7 +223,8 @@ fn closest_in_instance<N: Walks>(
     ) else {
         return;
     };
-    let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
+    let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max)
+        .leaving(leaving_in_instance(q.sheared.leaving, instance.first_id));
     let prototype = &bvh.prototypes[instance.prototype as usize];
     let hit = kernels.run(OneRay::<N::Closest>::new(kernels, prototype, &query));
     let t = hit.t + ray.shift;
@@ -216,7 +244,8 @@ fn any_in_instance<N: Walks>(
     let Some(ray) = instance.object_ray(q.sheared.origin, q.sheared.dir, q.t_min, q.t_max) else {
         return false;
     };
-    let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max);
+    let query = RayQuery::new(ray.origin, ray.dir, ray.t_min, ray.t_max)
+        .leaving(leaving_in_instance(q.sheared.leaving, instance.first_id));
     let prototype = &bvh.prototypes[instance.prototype as usize];
     kernels.run(OneRay::<N::Any>::new(kernels, prototype, &query))
 }

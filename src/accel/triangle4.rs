@@ -7,6 +7,7 @@ use glam::{Vec3, Vec4};
 
 use super::leaf::Tri4;
 use super::triangle::{FEEDBACK_MAX, REFINE_ABOVE, ShearedRay, TINY, intersect_triangle, refined};
+pub use crate::geometry::ray::NO_PRIM;
 use crate::geometry::robust::gamma;
 
 /// The sheared ray of `super::triangle::ShearedRay` as the four-lane test needs it: its values
@@ -19,6 +20,23 @@ pub struct ShearedRay4 {
     pub dir: Vec3,
     /// Shear of x by z, shear of y by z, scale of z.
     pub shear: Vec3,
+    /// The id of the triangle the ray leaves ([`NO_PRIM`] for none), which it cannot meet
+    /// again: a flat triangle lies wholly behind a ray spawned off it.
+    pub leaving: u32,
+}
+
+impl ShearedRay4 {
+    /// The lanes of the first `count` of `tri` that are not the triangle the ray leaves.
+    #[inline(always)]
+    fn lanes(&self, tri: &Tri4, count: usize) -> u32 {
+        let mut valid = (1u32 << count) - 1;
+        if self.leaving != NO_PRIM {
+            for (lane, &id) in tri.ids.iter().enumerate() {
+                valid &= !(u32::from(id == self.leaving) << lane);
+            }
+        }
+        valid
+    }
 }
 
 /// The lanes of a block that the ray hits, with what a hit needs.
@@ -52,8 +70,9 @@ pub fn relative(tri: &Tri4, origin: &[Vec4; 3]) -> Relative {
         .map(|p| [p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]])
 }
 
-/// Tests the first `count` triangles of `tri` over (t_min, t_max), keeping only hits with
-/// t ≤ t_best. `KZ` is the ray's dominant axis (`ShearedRay::kz`).
+/// Tests the first `count` triangles of `tri` (less the one the ray leaves) over
+/// (t_min, t_max), keeping only hits with t ≤ t_best. `KZ` is the ray's dominant axis
+/// (`ShearedRay::kz`).
 #[inline(always)]
 pub fn intersect_tri4<const KZ: usize>(
     ray: &ShearedRay4,
@@ -70,14 +89,14 @@ pub fn intersect_tri4<const KZ: usize>(
         tri,
         (ray.origin, ray.dir),
         shear,
-        count,
+        ray.lanes(tri, count),
         [t_min, t_max, t_best],
     )
 }
 
 /// [`intersect_tri4`] on vertices already relative to the ray origin (`rel`, made from `tri`),
-/// with the ray's (origin, direction), its shear (sx, sy, sz) and its bounds
-/// [t_min, t_max, t_best].
+/// with the ray's (origin, direction), its shear (sx, sy, sz), the lanes to test (bit k for
+/// lane k) and its bounds [t_min, t_max, t_best].
 ///
 /// Lanes the fast path cannot settle the way the one-triangle test does — an edge function that
 /// rounds to zero, a tiny or non-finite determinant or t, a t whose rounding bound exceeds
@@ -89,7 +108,7 @@ pub fn intersect_relative<const KZ: usize>(
     tri: &Tri4,
     (origin, dir): (Vec3, Vec3),
     [sx, sy, sz]: [Vec4; 3],
-    count: usize,
+    valid: u32,
     [t_min, t_max, t_best]: [f32; 3],
 ) -> Option<Tri4Hits> {
     let kx = (KZ + 1) % 3;
@@ -99,7 +118,6 @@ pub fn intersect_relative<const KZ: usize>(
     let e0 = b[0] * c[1] - b[1] * c[0];
     let e1 = c[0] * a[1] - c[1] * a[0];
     let e2 = a[0] * b[1] - a[1] * b[0];
-    let valid = (1u32 << count) - 1;
     let zero = Vec4::ZERO;
     let any_zero = (e0.cmpeq(zero) | e1.cmpeq(zero) | e2.cmpeq(zero)).bitmask() & valid;
     let negative = e0.cmplt(zero) | e1.cmplt(zero) | e2.cmplt(zero);
@@ -237,6 +255,7 @@ mod tests {
             origin: ray.origin,
             dir: ray.dir,
             shear: Vec3::new(ray.sx, ray.sy, ray.sz),
+            leaving: NO_PRIM,
         }
     }
 

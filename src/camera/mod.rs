@@ -13,7 +13,7 @@ pub mod wireframe;
 use glam::{DMat3, DMat4, DVec3, DVec4, Mat4, Vec2, Vec3};
 
 use crate::camera::projection::Projection;
-use crate::geometry::ray::Ray;
+use crate::geometry::ray::{NO_PRIM, Ray};
 use crate::sampler::concentric_disk;
 use crate::texture::differential::RayDifferential;
 
@@ -148,6 +148,7 @@ impl Camera {
             dir: dir.as_vec3(),
             t_min: (near - origin).length() as f32,
             t_max,
+            leaving: NO_PRIM,
         }
     }
 }
@@ -233,6 +234,7 @@ impl Camera {
             dir,
             t_min: pinhole.t_min * cos / new_cos,
             t_max: pinhole.t_max * cos / new_cos,
+            leaving: NO_PRIM,
         }
     }
 }

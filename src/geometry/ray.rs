@@ -15,7 +15,14 @@ pub struct Ray {
     pub t_min: f32,
     /// Hits at t ≥ t_max are ignored.
     pub t_max: f32,
+    /// The primitive id of the flat triangle the ray leaves ([`NO_PRIM`]: none), which it
+    /// cannot meet again: spawned past the triangle's plane, the ray lies wholly on one side of
+    /// it, so visibility skips that triangle instead of testing (and refining) a hit at t ≈ 0.
+    pub leaving: u32,
 }
+
+/// No primitive: the [`Ray::leaving`] of a ray that starts on no triangle.
+pub const NO_PRIM: u32 = u32::MAX;
 
 impl Ray {
     /// A ray over (0, ∞).
@@ -25,6 +32,15 @@ impl Ray {
             dir,
             t_min: 0.0,
             t_max: f32::INFINITY,
+            leaving: NO_PRIM,
+        }
+    }
+
+    /// The same ray, leaving the flat triangle `prim` ([`NO_PRIM`]: none).
+    pub fn leaving(self, prim: u32) -> Ray {
+        Ray {
+            leaving: prim,
+            ..self
         }
     }
 
@@ -58,6 +74,7 @@ impl Ray {
             dir: target - origin,
             t_min: 0.0,
             t_max: 1.0 - SHADOW_EPSILON,
+            leaving: NO_PRIM,
         }
     }
 
@@ -88,6 +105,7 @@ impl Ray {
             dir: target - origin,
             t_min: 0.0,
             t_max: 1.0 - SHADOW_EPSILON,
+            leaving: NO_PRIM,
         }
     }
 }

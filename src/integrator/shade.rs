@@ -195,17 +195,24 @@ pub fn film_at(scene: &Scene, sp: &SurfacePoint, glass: &Dielectric) -> Option<I
     parameters_at(scene, sp, m).iridescence
 }
 
-/// The shadow ray from `sp` towards `target`. Smoothly shaded triangles start it from
-/// [`SurfacePoint::terminator_safe_point`].
+/// The shadow ray from `sp` towards `target`, skipping the triangle it leaves. Smoothly shaded
+/// triangles start it from [`SurfacePoint::terminator_safe_point`] (from which a ray towards
+/// the face's back may cross the face: that one tests it).
 pub fn shadow_ray(target: LightTarget, sp: &SurfacePoint, smooth: bool) -> Ray {
     let (p, p_error) = if smooth {
         sp.terminator_safe_point()
     } else {
         (sp.p, sp.p_error)
     };
-    match target {
+    let ray = match target {
         LightTarget::Direction(l) => Ray::spawn(p, p_error, sp.geometric_normal, l),
         LightTarget::Point(q) => Ray::spawn_to(p, p_error, sp.geometric_normal, q),
+    };
+    // From the lifted point a ray towards the back of the face may cross the face itself.
+    if !smooth || ray.dir.dot(sp.geometric_normal) > 0.0 {
+        ray.leaving(sp.leaving)
+    } else {
+        ray
     }
 }
 

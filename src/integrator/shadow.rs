@@ -72,8 +72,9 @@ impl<V: Visibility> Tracer<'_, V> {
             // `Ray::spawn_to` ends just short of `at(1)`), or in the same direction.
             ray = if ray.t_max.is_finite() {
                 Ray::spawn_to(sp.p, sp.p_error, sp.geometric_normal, ray.at(1.0))
+                    .leaving(sp.leaving)
             } else {
-                Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, ray.dir)
+                Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, ray.dir).leaving(sp.leaving)
             };
             count(counts);
         }

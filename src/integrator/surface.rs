@@ -3,7 +3,7 @@
 
 use glam::{DVec3, Mat3, Vec2, Vec3, Vec4};
 
-use crate::geometry::ray::Ray;
+use crate::geometry::ray::{NO_PRIM, Ray};
 use crate::geometry::robust::{gamma, transform_point_with_error};
 use crate::integrator::visibility::Visibility;
 use crate::material::textures::{MapCoordinates, tangent_space_normal};
@@ -54,6 +54,9 @@ pub struct SurfacePoint {
     pub material: usize,
     /// The triangle, for meshes.
     pub face: Option<Face>,
+    /// The primitive id of the flat triangle the point lies on ([`NO_PRIM`] on other
+    /// surfaces, which a ray leaving them may meet again): rays spawned here skip it.
+    pub leaving: u32,
     /// True when the ray hit the surface's front (its outward side: the side a mesh's
     /// counter-clockwise normal, a sphere's radius, a curved shape's outward normal — a disk's
     /// given normal — or a plane's normal points to).
@@ -265,6 +268,7 @@ fn triangle_point(
             normals,
             bary: b,
         }),
+        leaving: NO_PRIM,
         front_face: true,
         footprint: None,
     }
@@ -299,6 +303,7 @@ fn exact_point(
         vertex_alpha: 1.0,
         material,
         face: None,
+        leaving: NO_PRIM,
         front_face: true,
         footprint: None,
     }
@@ -306,7 +311,8 @@ fn exact_point(
 
 /// Completes a preliminary hit of `ray` into a shading point.
 pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hit) -> SurfacePoint {
-    let mut sp = match accel.prim_ref(hit.prim) {
+    let prim = accel.prim_ref(hit.prim);
+    let mut sp = match prim {
         PrimRef::Triangle { mesh, triangle } => triangle_point(
             scene,
             &scene.meshes[mesh],
@@ -378,6 +384,9 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
             exact_point(scene, (p, p_error), plane.normal, uv, plane.material)
         }
     };
+    if let PrimRef::Triangle { .. } | PrimRef::Instanced { .. } = prim {
+        sp.leaving = hit.prim;
+    }
     // Two-sided shading: both normals face the side the ray came from.
     if sp.geometric_normal.dot(ray.dir) > 0.0 {
         sp.front_face = false;

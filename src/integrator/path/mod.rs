@@ -270,7 +270,8 @@ impl<V: Visibility> Tracer<'_, V> {
         if s.crossings > MAX_CROSSINGS {
             return false;
         }
-        let mut next = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, s.ray.dir);
+        let mut next =
+            Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, s.ray.dir).leaving(sp.leaving);
         next.t_max = s.ray.t_max - s.hit.map_or(0.0, |h| h.t);
         s.path_length += travelled;
         s.ray = next;
@@ -405,8 +406,8 @@ impl<V: Visibility> Tracer<'_, V> {
             }
             through *= 1.0 - alpha;
             ray = match light.point {
-                Some(p) => Ray::spawn_to(q.p, q.p_error, q.geometric_normal, p),
-                None => Ray::spawn(q.p, q.p_error, q.geometric_normal, light.wi),
+                Some(p) => Ray::spawn_to(q.p, q.p_error, q.geometric_normal, p).leaving(q.leaving),
+                None => Ray::spawn(q.p, q.p_error, q.geometric_normal, light.wi).leaving(q.leaving),
             };
         }
         Vec3::ZERO
@@ -462,7 +463,7 @@ impl<V: Visibility> Tracer<'_, V> {
                 sample.pdf
             },
         };
-        s.ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, wi);
+        s.ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, wi).leaving(sp.leaving);
         s.hit = self.accel.intersect(&s.ray);
         s.bounces += 1;
         s.crossings = 0;

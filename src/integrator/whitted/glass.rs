@@ -44,7 +44,7 @@ impl<V: Visibility> Tracer<'_, V> {
         let reflected_weight = branch.weight * reflectance;
         if reflected_weight.max_element() >= CONTRIBUTION_CUTOFF {
             let dir = mirror_direction(sp, d);
-            let ray = Ray::spawn(sp.p, sp.p_error, n, dir);
+            let ray = Ray::spawn(sp.p, sp.p_error, n, dir).leaving(sp.leaving);
             counts.reflection += 1;
             let next = Branch {
                 differential: mirrored(branch, sp, d, dir),
@@ -63,7 +63,7 @@ impl<V: Visibility> Tracer<'_, V> {
         if let Some(t) = crossing
             && transmitted_weight.max_element() >= CONTRIBUTION_CUTOFF
         {
-            let ray = Ray::spawn(sp.p, sp.p_error, n, t);
+            let ray = Ray::spawn(sp.p, sp.p_error, n, t).leaving(sp.leaving);
             counts.refraction += 1;
             let eta = if glass.thin_walled { 1.0 } else { n2 / n1 };
             let next = Branch {

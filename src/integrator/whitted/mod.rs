@@ -203,7 +203,8 @@ impl<V: Visibility> Tracer<'_, V> {
         if branch.layers >= MAX_SEE_THROUGH_LAYERS {
             return Vec3::ZERO;
         }
-        let mut next = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, ray.dir);
+        let mut next =
+            Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, ray.dir).leaving(sp.leaving);
         next.t_max = ray.t_max - hit.t;
         let beyond = Branch {
             layers: branch.layers + 1,

@@ -193,7 +193,8 @@ impl<V: Visibility> Tracer<'_, V> {
         counts: &mut RayCounts,
     ) -> Vec3 {
         if lobe.is_mirror() {
-            let next_ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror);
+            let next_ray =
+                Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, mirror).leaving(sp.leaving);
             counts.reflection += 1;
             let next = Branch {
                 differential: mirrored(branch, sp, d, mirror),
@@ -220,7 +221,7 @@ impl<V: Visibility> Tracer<'_, V> {
             if masking <= 0.0 || l.dot(sp.geometric_normal) <= 0.0 {
                 return;
             }
-            let ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, l);
+            let ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, l).leaving(sp.leaving);
             counts.reflection += 1;
             seen += masking * self.radiance(&ray, &weight, rng, counts, &mut None) * f;
         });
