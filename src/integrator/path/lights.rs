@@ -240,17 +240,23 @@ impl PathLights {
         }
     }
 
-    /// One light drawn for the point `x` (a viewer `path_length` along the path from the eye,
-    /// for the lecture's attenuation): the emitter by `u_choice`, its point or direction by `u`.
+    /// The emitter drawn by the number `u` gives (its index and probability); with one emitter
+    /// (or none) no number is drawn.
+    pub fn choose(&self, u: impl FnOnce() -> f32) -> Option<(usize, f32)> {
+        let u = if self.table.len() > 1 { u() } else { 0.0 };
+        self.table.sample(u)
+    }
+
+    /// The light of the emitter `(index, chosen)` ([`PathLights::choose`]) for the point `x` (a
+    /// viewer `path_length` along the path from the eye, for the lecture's attenuation): its
+    /// point or direction by the numbers `u` gives, which a punctual light does not draw.
     pub fn sample(
         &self,
         scene: &Scene,
-        x: Vec3,
-        path_length: f32,
-        u_choice: f32,
-        u: Vec2,
+        (index, chosen): (usize, f32),
+        (x, path_length): (Vec3, f32),
+        u: impl FnOnce() -> Vec2,
     ) -> Option<LightSample> {
-        let (index, chosen) = self.table.sample(u_choice)?;
         let mut sample = match self.emitters[index] {
             Emitter::Punctual(i) => punctual(scene, &scene.lights[i], x, path_length),
             Emitter::Area(i) => {
@@ -258,14 +264,14 @@ impl PathLights {
                 let LightKind::Area(area) = light.kind else {
                     return None;
                 };
-                area_sample(&area, light, x, u)
+                area_sample(&area, light, x, u())
             }
             Emitter::Triangle {
                 source,
                 triangle,
                 area,
-            } => triangle_sample(scene, (source, triangle, area), x, u),
-            Emitter::Environment => environment_sample(scene.settings.environment.as_ref()?, u),
+            } => triangle_sample(scene, (source, triangle, area), x, u()),
+            Emitter::Environment => environment_sample(scene.settings.environment.as_ref()?, u()),
         }?;
         sample.pdf *= chosen;
         Some(sample)

@@ -340,13 +340,18 @@ impl<V: Visibility> Tracer<'_, V> {
         sampler: &mut PathSampler,
         counts: &mut RayCounts,
     ) -> Vec3 {
-        let u_choice = sampler.get_1d(dimension(s.bounces, LIGHT_CHOICE));
-        let u = sampler.get_2d(dimension(s.bounces, LIGHT));
-        let path_length = s.path_length;
-        let Some(light) = mode
+        // Numbers are drawn only where they are used (one light needs no choice, a point light
+        // no point): the Sobol' dimensions stay where they are, the independent stream moves up.
+        let Some(choice) = mode
             .lights
-            .sample(self.scene, sp.p, path_length, u_choice, u)
+            .choose(|| sampler.get_1d(dimension(s.bounces, LIGHT_CHOICE)))
         else {
+            return Vec3::ZERO;
+        };
+        let at = (sp.p, s.path_length);
+        let Some(light) = mode.lights.sample(self.scene, choice, at, || {
+            sampler.get_2d(dimension(s.bounces, LIGHT))
+        }) else {
             return Vec3::ZERO;
         };
         if !light.delta && mode.strategy == Strategy::BsdfOnly {
@@ -427,7 +432,6 @@ impl<V: Visibility> Tracer<'_, V> {
     ) -> bool {
         let u_lobe = sampler.get_1d(dimension(s.bounces, LOBE));
         let u = sampler.get_2d(dimension(s.bounces, DIRECTION));
-        let u_roulette = sampler.get_1d(dimension(s.bounces, ROULETTE));
         let Some(sample) = bsdf.sample(wo, u, u_lobe) else {
             return false;
         };
@@ -439,7 +443,7 @@ impl<V: Visibility> Tracer<'_, V> {
         s.throughput *= sample.weight;
         if s.bounces >= ROULETTE_START && roulette {
             let survive = s.throughput.max_element().min(1.0);
-            if u_roulette >= survive {
+            if sampler.get_1d(dimension(s.bounces, ROULETTE)) >= survive {
                 return false;
             }
             s.throughput /= survive;
