@@ -8,7 +8,6 @@ use glam::Vec3;
 use crate::integrator::shade::{base_color, film_at, glass_at, parameters_at};
 use crate::integrator::surface::SurfacePoint;
 use crate::material::Dielectric;
-use crate::material::Model;
 use crate::material::bsdf::dielectric::SmoothDielectric;
 use crate::material::bsdf::gltf::GltfBsdf;
 use crate::material::bsdf::lambert::Lambert;
@@ -18,6 +17,7 @@ use crate::material::bsdf::rough_dielectric::RoughDielectric;
 use crate::material::bsdf::{Bsdf, Frame};
 use crate::material::dielectric::Media;
 use crate::material::glossy::MIRROR_ROUGHNESS;
+use crate::material::{MetallicRoughness, Model};
 use crate::scene::Scene;
 
 /// The scattering at `sp` for a path travelling in `media`, with the glass whose media a path
@@ -35,6 +35,9 @@ pub fn bsdf_at(
     let material = &scene.materials[sp.material];
     let bsdf = match &material.model {
         Model::MetallicRoughness(m) if m.unlit => return None,
+        Model::MetallicRoughness(m) if is_lambert(m) => Bsdf::Lambert(Lambert {
+            albedo: m.base_color * base_color(scene, sp),
+        }),
         Model::MetallicRoughness(m) => {
             let mut material = parameters_at(scene, sp, m);
             let base = m.base_color * base_color(scene, sp);
@@ -73,6 +76,13 @@ pub fn bsdf_at(
         }
     };
     Some((bsdf, None))
+}
+
+/// Whether `m` is Lambert's BRDF wherever it is read: with no metallic, specular or
+/// transmission factor (which its textures only scale) and no layer, Appendix B leaves
+/// base/π, the branch below reached without reading the material's textures.
+fn is_lambert(m: &MetallicRoughness) -> bool {
+    m.metallic == 0.0 && m.specular == 0.0 && m.transmission == 0.0 && m.layers.is_empty()
 }
 
 /// The interface of `glass` at `sp` for a path in `media`: smooth, or rough where a glTF
