@@ -168,24 +168,7 @@ fn the_sampled_lobe_integrates_as_its_f64_quadrature() {
     for theta in [0.3f64, 0.9, 1.3] {
         let wo = DVec3::new(theta.sin() * 0.6, theta.sin() * 0.8, theta.cos());
         let (albedo, mass) = quadrature(&bsdf, wo, f64::from(rotation));
-        let (mut sum, mut drawn) = (DVec3::ZERO, 0u32);
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
-        for k in 0..n * n {
-            let u = Vec2::new(
-                ((k / n) as f32 + next()) / n as f32,
-                ((k % n) as f32 + next()) / n as f32,
-            );
-            if let Some(s) = bsdf.sample(wo.as_vec3(), u, next()) {
-                sum += s.weight.as_dvec3();
-                drawn += 1;
-            }
-        }
+        let (sum, _, drawn) = common::sample_sums(&bsdf, wo.as_vec3(), n, 0x2545_f491_4f6c_dd1d);
         let count = f64::from(n * n);
         let (estimate, share) = (sum / count, f64::from(drawn) / count);
         let error = ((estimate - albedo) / albedo).abs().max_element();

@@ -13,6 +13,7 @@ use glam::Vec3;
 use crate::geometry::ray::Ray;
 use crate::integrator::surface::SurfacePoint;
 use crate::light::{Attenuation, Light, LightKind};
+use crate::material::brdf;
 use crate::material::brdf::layered::{self, Normals};
 use crate::material::textures::{self, MapCoordinates};
 use crate::material::{Dielectric, Iridescence, Material, MetallicRoughness, Model, Shading};
@@ -344,14 +345,18 @@ fn shade_metallic_roughness(
     if m.layers.clearcoat > 0.0 {
         color *= layered::emission_scale(&m.layers, sp.coat_normal, v);
     }
+    // KHR_materials_diffuse_transmission: what the far side's light brings through.
+    let through = brdf::transmission_albedo(m, n.dot(v).max(0.0))
+        * layered::transmission_scale(&m.layers, normals, v);
     if settings.ambient != Vec3::ZERO {
-        let albedo = layered::ambient_albedo(m, base, normals, v);
+        let albedo = layered::ambient_albedo(m, base, normals, v) + through;
         color += settings.ambient * albedo * occlusion;
     }
     for_each_emitter(scene, sp, rng, |emitter| {
         let (l, light_distance) = emitter.target.from(sp.p);
         let n_dot_l = n.dot(l);
-        if n_dot_l.is_nan() || n_dot_l <= 0.0 {
+        let behind = n_dot_l <= 0.0 && through != Vec3::ZERO;
+        if n_dot_l.is_nan() || n_dot_l <= 0.0 && !behind {
             return;
         }
         // π·I_p is the light's own intensity (candela, or lux): f·I·cos/d² exactly.
@@ -359,8 +364,13 @@ fn shade_metallic_roughness(
             * PI
             * emitter.light.cone_factor(-l)
             * settings.attenuation.factor(r, light_distance);
-        let contribution = layered::evaluate(m, base, normals, v, l) * intensity * n_dot_l;
-        if let Some(c) = unshadowed(scene, emitter, contribution, sp, true, &mut light_through) {
+        let contribution = if behind {
+            layered::evaluate_transmission(m, normals, v, l) * intensity * -n_dot_l
+        } else {
+            layered::evaluate(m, base, normals, v, l) * intensity * n_dot_l
+        };
+        let smooth = !behind;
+        if let Some(c) = unshadowed(scene, emitter, contribution, sp, smooth, &mut light_through) {
             color += c;
         }
     });
@@ -368,6 +378,10 @@ fn shade_metallic_roughness(
     if diffuse.max_element() > 0.0 {
         color +=
             diffuse * occlusion * environment_light(scene, sp, n, true, rng, &mut light_through);
+    }
+    if through.max_element() > 0.0 {
+        color +=
+            through * occlusion * environment_light(scene, sp, -n, false, rng, &mut light_through);
     }
     color
 }

@@ -126,6 +126,20 @@ pub struct MetallicRoughness {
     /// KHR_materials_iridescence (`None` without the extension): a thin film over the base
     /// whose interference colours its specular reflection.
     pub iridescence: Option<Iridescence>,
+    /// KHR_materials_diffuse_transmission (`None` without the extension): a share of the
+    /// diffuse base passed through the (thin) surface as a Lambertian transmitter.
+    pub diffuse_transmission: Option<DiffuseTransmission>,
+}
+
+/// KHR_materials_diffuse_transmission's parameters: the diffuse base becomes
+/// mix(diffuse_brdf(base colour), diffuse_btdf(colour), factor), the specular layer and its
+/// Fresnel weight unchanged ([`crate::material::brdf::evaluate_transmission`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiffuseTransmission {
+    /// diffuseTransmissionFactor (times its texture's alpha at a point), 0 to 1.
+    pub factor: f32,
+    /// diffuseTransmissionColorFactor (times its sRGB texture's colour at a point).
+    pub color: Vec3,
 }
 
 /// KHR_materials_iridescence on a material, and at a point once its textures are read there.
@@ -208,10 +222,11 @@ pub struct Map {
 
 /// How many kinds of per-hit map a material has (the fields of [`Maps`]): the most texture
 /// coordinate arrays they can need.
-pub const MAP_KINDS: usize = 14;
+pub const MAP_KINDS: usize = 16;
 
 /// A material's per-hit textures (normal, occlusion, metallic-roughness, specular,
-/// transmission, clearcoat, sheen, anisotropy and iridescence); `None` where it has none.
+/// transmission, clearcoat, sheen, anisotropy, iridescence and diffuse transmission); `None`
+/// where it has none.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Maps {
     /// normalTexture with its scale: the tangent-space normal (2·rgb − 1)·(scale, scale, 1).
@@ -243,6 +258,11 @@ pub struct Maps {
     pub iridescence: Option<Map>,
     /// iridescenceThicknessTexture: its green channel mixes the film's thickness range.
     pub iridescence_thickness: Option<Map>,
+    /// KHR_materials_diffuse_transmission's diffuseTransmissionTexture: its alpha scales the
+    /// factor.
+    pub diffuse_transmission: Option<Map>,
+    /// diffuseTransmissionColorTexture (sRGB): its colour scales the colour factor.
+    pub diffuse_transmission_color: Option<Map>,
 }
 
 impl Maps {
@@ -263,6 +283,8 @@ impl Maps {
             self.anisotropy,
             self.iridescence,
             self.iridescence_thickness,
+            self.diffuse_transmission,
+            self.diffuse_transmission_color,
         ]
         .into_iter()
         .flatten()
@@ -298,6 +320,7 @@ impl Default for MetallicRoughness {
             layers: Layers::default(),
             anisotropy: None,
             iridescence: None,
+            diffuse_transmission: None,
         }
     }
 }
@@ -389,6 +412,8 @@ impl Material {
                 &mut maps.anisotropy,
                 &mut maps.iridescence,
                 &mut maps.iridescence_thickness,
+                &mut maps.diffuse_transmission,
+                &mut maps.diffuse_transmission_color,
             ];
             for map in plain.into_iter().flatten() {
                 map.texture += offset;
@@ -449,6 +474,8 @@ mod tests {
                     anisotropy: Some(map(13)),
                     iridescence: Some(map(14)),
                     iridescence_thickness: Some(map(15)),
+                    diffuse_transmission: Some(map(16)),
+                    diffuse_transmission_color: Some(map(17)),
                 },
                 ..MetallicRoughness::default()
             },
@@ -460,6 +487,6 @@ mod tests {
         assert_eq!(m.emissive_texture, Some(11));
         let mut moved: Vec<usize> = m.maps.all().map(|map| map.texture).collect();
         moved.sort();
-        assert_eq!(moved, (12..26).collect::<Vec<_>>());
+        assert_eq!(moved, (12..28).collect::<Vec<_>>());
     }
 }

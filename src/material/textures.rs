@@ -8,7 +8,8 @@
 use glam::{Vec2, Vec3, Vec4};
 
 use crate::material::{
-    Anisotropy, Iridescence, Layers, MAP_KINDS, Map, Material, MetallicRoughness, Model,
+    Anisotropy, DiffuseTransmission, Iridescence, Layers, MAP_KINDS, Map, Material,
+    MetallicRoughness, Model,
 };
 use crate::texture::Texture;
 
@@ -206,6 +207,23 @@ pub fn iridescence(
     })
 }
 
+/// KHR_materials_diffuse_transmission at a point: the factor times the texture's alpha, the
+/// colour times the colour texture's.
+pub fn diffuse_transmission(
+    textures: &[Texture],
+    m: &MetallicRoughness,
+    at: MapCoordinates,
+) -> Option<DiffuseTransmission> {
+    let d = m.diffuse_transmission?;
+    let read = |map: Option<Map>| map_texel(textures, map, at, true);
+    Some(DiffuseTransmission {
+        factor: read(m.maps.diffuse_transmission)
+            .map_or(d.factor, |t| d.factor * t.w.clamp(0.0, 1.0)),
+        color: read(m.maps.diffuse_transmission_color)
+            .map_or(d.color, |t| d.color * t.truncate().max(Vec3::ZERO)),
+    })
+}
+
 /// The material's parameters at a point: `m` with metallic, roughness, specular, specular
 /// colour and the layers read from their textures, and the share transmitted there (factor ×
 /// texture × (1 − metallic)).
@@ -225,6 +243,7 @@ pub fn parameters_at(
         layers: layers(textures, m, at),
         anisotropy: anisotropy(textures, m, at),
         iridescence: iridescence(textures, m, at),
+        diffuse_transmission: diffuse_transmission(textures, m, at),
         ..*m
     }
 }

@@ -198,3 +198,36 @@ pub fn read_rgb(path: &std::path::Path) -> (usize, usize, Vec<Vec3>) {
     let h = pixels.len() / w;
     (w, h, pixels)
 }
+
+/// Draws `n`² directions from `bsdf` for a viewer at `wo` (u jittered on an n × n grid, the
+/// lobe number uniform, both from a xorshift generator seeded with `seed`): the sum of the
+/// sampled weights, the sum of those below the surface, and how many were drawn.
+pub fn sample_sums(
+    bsdf: &raio::material::bsdf::Bsdf,
+    wo: Vec3,
+    n: u32,
+    seed: u64,
+) -> (glam::DVec3, glam::DVec3, u32) {
+    let mut state = seed;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let (mut sum, mut below, mut drawn) = (glam::DVec3::ZERO, glam::DVec3::ZERO, 0u32);
+    for k in 0..n * n {
+        let u = glam::Vec2::new(
+            ((k / n) as f32 + next()) / n as f32,
+            ((k % n) as f32 + next()) / n as f32,
+        );
+        if let Some(s) = bsdf.sample(wo, u, next()) {
+            sum += s.weight.as_dvec3();
+            if s.wi.z < 0.0 {
+                below += s.weight.as_dvec3();
+            }
+            drawn += 1;
+        }
+    }
+    (sum, below, drawn)
+}

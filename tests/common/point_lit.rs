@@ -11,7 +11,7 @@ use raio::material::Material;
 use raio::scene::{Plane, Scene, Sphere};
 
 /// The light's intensity (cd) and position.
-const CANDELA: f64 = 40.0;
+pub const CANDELA: f64 = 40.0;
 const LIGHT_AT: DVec3 = DVec3::new(2.0, 4.0, 3.0);
 
 /// The relative error (largest over the channels) of every checked pixel of a 96² view of a
@@ -23,27 +23,15 @@ pub fn relative_errors(
     materials: [Material; 2],
     reference: impl Fn(usize, DVec3, DVec3, DVec3) -> DVec3,
 ) -> [Vec<f64>; 2] {
-    let mut scene = Scene {
-        spheres: vec![Sphere {
+    let scene = lit_scene(
+        vec![Sphere {
             center: Vec3::new(0.0, 1.0, 0.0),
             radius: 1.0,
             material: 0,
         }],
-        planes: vec![Plane {
-            point: Vec3::ZERO,
-            normal: Vec3::Y,
-            material: 1,
-        }],
-        materials: materials.to_vec(),
-        lights: vec![Light {
-            intensity: Light::from_photometric(Vec3::splat(CANDELA as f32)),
-            ..super::point_light(LIGHT_AT.as_vec3(), Vec3::ONE)
-        }],
-        ..Scene::default()
-    };
-    scene.settings.ambient = Vec3::ZERO;
-    scene.settings.attenuation = Attenuation::InverseSquare;
-    scene.validate().unwrap();
+        materials.to_vec(),
+        LIGHT_AT,
+    );
     let accel = Accel::build(&scene, BuildPreset::Medium);
     // No reflection rays: the test is about the BRDF under the light.
     let tracer = Tracer::new(&scene, &accel, 0);
@@ -96,6 +84,30 @@ pub fn relative_errors(
         }
     }
     errors
+}
+
+/// `spheres` on the plane y = 0 (of the second of `materials`, or of the only one) under one point light of
+/// [`CANDELA`] at `light_at`, without ambient light, the light falling off as 1/d², validated.
+pub fn lit_scene(spheres: Vec<Sphere>, materials: Vec<Material>, light_at: DVec3) -> Scene {
+    let plane_material = materials.len().min(2) - 1;
+    let mut scene = Scene {
+        spheres,
+        planes: vec![Plane {
+            point: Vec3::ZERO,
+            normal: Vec3::Y,
+            material: plane_material,
+        }],
+        materials,
+        lights: vec![Light {
+            intensity: Light::from_photometric(Vec3::splat(CANDELA as f32)),
+            ..super::point_light(light_at.as_vec3(), Vec3::ONE)
+        }],
+        ..Scene::default()
+    };
+    scene.settings.ambient = Vec3::ZERO;
+    scene.settings.attenuation = Attenuation::InverseSquare;
+    scene.validate().unwrap();
+    scene
 }
 
 /// The median and the largest of `errors`.

@@ -51,7 +51,12 @@ pub fn bsdf_at(
                     base: GltfBsdf { material, base },
                     coat_normal: frame.to_local(sp.coat_normal),
                 })
-            } else if material.metallic == 0.0 && material.specular == 0.0 {
+            } else if material.metallic == 0.0
+                && material.specular == 0.0
+                && material
+                    .diffuse_transmission
+                    .is_none_or(|d| d.factor <= 0.0)
+            {
                 // Appendix B without its specular layer is (1 − transmission)·base/π.
                 Bsdf::Lambert(Lambert {
                     albedo: base * (1.0 - material.transmission),
@@ -79,10 +84,15 @@ pub fn bsdf_at(
 }
 
 /// Whether `m` is Lambert's BRDF wherever it is read: with no metallic, specular or
-/// transmission factor (which its textures only scale) and no layer, Appendix B leaves
+/// transmission factor (which its textures only scale), no layer and no diffuse transmission,
+/// Appendix B leaves
 /// base/π, the branch below reached without reading the material's textures.
 fn is_lambert(m: &MetallicRoughness) -> bool {
-    m.metallic == 0.0 && m.specular == 0.0 && m.transmission == 0.0 && m.layers.is_empty()
+    m.metallic == 0.0
+        && m.specular == 0.0
+        && m.transmission == 0.0
+        && m.layers.is_empty()
+        && m.diffuse_transmission.is_none()
 }
 
 /// The interface of `glass` at `sp` for a path in `media`: smooth, or rough where a glTF

@@ -221,7 +221,7 @@ impl<V: Visibility> Tracer<'_, V> {
             return false;
         }
         let wo_world = -s.ray.dir.normalize_or_zero();
-        let frame = if bsdf.transmits() {
+        let frame = if bsdf.geometric_frame() {
             Frame::around(sp.geometric_normal)
         } else {
             Frame::around(sp.shading_normal)

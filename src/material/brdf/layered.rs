@@ -123,6 +123,27 @@ pub fn environment_albedo(m: &MetallicRoughness, base: Vec3, normals: Normals, v
     all_around(m, normals, v, 0.0, brdf::diffuse_albedo(m, base, n_dot_v))
 }
 
+/// What the layers leave of light the base passes up towards `v` from beneath (diffuse
+/// transmission, [`brdf::evaluate_transmission`]): (1 − c·F_c)·s, the sheen's scaling taken
+/// at the viewer alone (an approximation: the light arrives through the base, not the sheen).
+pub fn transmission_scale(layers: &Layers, normals: Normals, v: Vec3) -> f32 {
+    if layers.is_empty() {
+        return 1.0;
+    }
+    let n_dot_v = normals.base.dot(v).max(0.0);
+    Stack::at(layers, normals.coat.dot(v), n_dot_v, n_dot_v).under()
+}
+
+/// The layered f(v, l) per steradian of a light `l` on the far side of the surface: the
+/// base's diffuse transmission under the layers ([`transmission_scale`]).
+pub fn evaluate_transmission(m: &MetallicRoughness, normals: Normals, v: Vec3, l: Vec3) -> Vec3 {
+    let through = brdf::evaluate_transmission(m, normals.base, v, l);
+    if through == Vec3::ZERO {
+        return through;
+    }
+    through * transmission_scale(&m.layers, normals, v)
+}
+
 /// What the coat leaves of the light emitted beneath it towards `v`: 1 − c·F_c.
 pub fn emission_scale(layers: &Layers, coat_normal: Vec3, v: Vec3) -> f32 {
     1.0 - clearcoat::weight(layers.clearcoat, coat_normal.dot(v))

@@ -14,6 +14,9 @@
 //! spec's fresnel_mix). A smooth surface's (roughness 0) D is a delta: α is kept at least
 //! [`MIN_ALPHA`] for point lights, whose reflection of a delta lobe would otherwise be nothing.
 //!
+//! KHR_materials_diffuse_transmission moves the share `factor` of the diffuse base to a
+//! Lambertian transmitter of its colour ([`evaluate_transmission`]), the Fresnel weighting kept.
+//!
 //! KHR_materials_anisotropy replaces D·V by its stretched lobe ([`anisotropy`]);
 //! KHR_materials_iridescence mixes its thin film's Fresnel into F_d and F_m by its factor k
 //! ([`iridescence`]): s·F_d becomes mix(s·F_d, F_film(s·f0_d), k) and F_m mix(F_m,
@@ -105,7 +108,7 @@ pub fn evaluate(m: &MetallicRoughness, base: Vec3, n: Vec3, v: Vec3, l: Vec3) ->
             distribution(n.dot(h), alpha) * visibility(n_dot_l, n_dot_v, l.dot(h), v_dot_h, alpha)
         }
     };
-    let diffuse = base * ((1.0 - m.transmission) / PI);
+    let diffuse = base * (diffuse_share(m) / PI);
     let mut f = Vec3::ZERO;
     if m.metallic < 1.0 {
         let dielectric = match &m.iridescence {
@@ -168,7 +171,7 @@ pub fn evaluate_diffuse(m: &MetallicRoughness, base: Vec3, n: Vec3, v: Vec3, l: 
     }
     let v_dot_h = v.dot((v + l).normalize_or(n));
     let fr = dielectric_fresnel(m, v_dot_h).max_element();
-    (1.0 - m.metallic) * (1.0 - fr) * (1.0 - m.transmission) / PI * base
+    (1.0 - m.metallic) * (1.0 - fr) * diffuse_share(m) / PI * base
 }
 
 /// What multiplies the light a smooth surface mirrors towards a viewer at `n_dot_v` from its
@@ -188,5 +191,42 @@ pub fn mirror_weight(m: &MetallicRoughness, base: Vec3, n_dot_v: f32) -> Vec3 {
 /// approximation for a rough one).
 pub fn diffuse_albedo(m: &MetallicRoughness, base: Vec3, n_dot_v: f32) -> Vec3 {
     let fr = dielectric_fresnel(m, n_dot_v).max_element();
-    (1.0 - m.metallic) * (1.0 - fr) * (1.0 - m.transmission) * base
+    (1.0 - m.metallic) * (1.0 - fr) * diffuse_share(m) * base
+}
+
+/// The share of the diffuse base that is reflected: what KHR_materials_transmission leaves of
+/// it, less KHR_materials_diffuse_transmission's factor.
+fn diffuse_share(m: &MetallicRoughness) -> f32 {
+    let through = m.diffuse_transmission.map_or(0.0, |d| d.factor);
+    (1.0 - m.transmission) * (1.0 - through)
+}
+
+/// What KHR_materials_diffuse_transmission passes through the surface, per steradian, from a
+/// light `l` on the other side of the unit normal `n` from the viewer `v`:
+/// (1 − metallic)(1 − s·max F_d)(1 − transmission)·factor·colour/π, the Fresnel weight taken at
+/// the half vector of `v` and `l` mirrored to the viewer's side (the layer the light crosses
+/// is the specular one above the base). Zero without the extension or with both on one side.
+pub fn evaluate_transmission(m: &MetallicRoughness, n: Vec3, v: Vec3, l: Vec3) -> Vec3 {
+    let Some(d) = m.diffuse_transmission else {
+        return Vec3::ZERO;
+    };
+    let (n_dot_v, n_dot_l) = (n.dot(v), n.dot(l));
+    if n_dot_v.is_nan() || n_dot_v <= 0.0 || n_dot_l.is_nan() || n_dot_l >= 0.0 {
+        return Vec3::ZERO;
+    }
+    let mirrored = l - 2.0 * n_dot_l * n;
+    let v_dot_h = v.dot((v + mirrored).normalize_or(n));
+    let fr = dielectric_fresnel(m, v_dot_h).max_element();
+    (1.0 - m.metallic) * (1.0 - fr) * (1.0 - m.transmission) * d.factor / PI * d.color
+}
+
+/// The share of light from all around the far side that KHR_materials_diffuse_transmission
+/// passes to a viewer at `n_dot_v` (the Fresnel weight at H = N, as [`diffuse_albedo`] takes
+/// it).
+pub fn transmission_albedo(m: &MetallicRoughness, n_dot_v: f32) -> Vec3 {
+    let Some(d) = m.diffuse_transmission else {
+        return Vec3::ZERO;
+    };
+    let fr = dielectric_fresnel(m, n_dot_v).max_element();
+    (1.0 - m.metallic) * (1.0 - fr) * (1.0 - m.transmission) * d.factor * d.color
 }

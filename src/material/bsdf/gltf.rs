@@ -5,7 +5,8 @@
 //! diffuse share). At roughness ≤ [`crate::material::glossy::MIRROR_ROUGHNESS`] the specular
 //! lobe is a delta mirror of weight [`brdf::mirror_weight`], as in the Whitted tracer. With
 //! KHR_materials_anisotropy the lobe is the stretched one, sampled by its visible normals in the
-//! frame of its direction.
+//! frame of its direction. KHR_materials_diffuse_transmission adds a third lobe below the
+//! surface, sampled by cosine there.
 
 use std::f32::consts::FRAC_1_PI;
 
@@ -79,37 +80,57 @@ impl GltfBsdf {
         (self.material.roughness * self.material.roughness).max(brdf::MIN_ALPHA)
     }
 
-    /// The probability of sampling the specular lobe for a viewer at `cos_v` from the normal.
-    fn specular_choice(&self, cos_v: f32) -> f32 {
-        let specular = luminance(brdf::mirror_weight(&self.material, self.base, cos_v)).max(0.0);
-        let diffuse = luminance(brdf::diffuse_albedo(&self.material, self.base, cos_v)).max(0.0);
-        if specular + diffuse <= 0.0 {
-            return 0.0;
+    /// The probabilities of sampling the specular lobe, the diffuse reflection and the diffuse
+    /// transmission (KHR_materials_diffuse_transmission) for a viewer at `cos_v` from the
+    /// normal, in proportion to their albedos.
+    fn lobe_choice(&self, cos_v: f32) -> [f32; 3] {
+        let m = &self.material;
+        let specular = luminance(brdf::mirror_weight(m, self.base, cos_v)).max(0.0);
+        let diffuse = luminance(brdf::diffuse_albedo(m, self.base, cos_v)).max(0.0);
+        let through = luminance(brdf::transmission_albedo(m, cos_v)).max(0.0);
+        let total = specular + diffuse + through;
+        if total <= 0.0 {
+            return [0.0, 1.0, 0.0];
         }
-        specular / (specular + diffuse)
+        let (p_specular, p_through) = (specular / total, through / total);
+        [p_specular, 1.0 - p_specular - p_through, p_through]
     }
 
     /// Whether a lobe other than the delta mirror carries light.
     pub fn has_smooth_lobes(&self) -> bool {
-        !self.smooth() || self.specular_choice(1.0) < 1.0
+        !self.smooth() || self.lobe_choice(1.0)[0] < 1.0
     }
 
-    /// f(wo, wi): Appendix B's BRDF, or at a mirror only its diffuse part.
+    /// Whether light crosses the surface (KHR_materials_diffuse_transmission).
+    pub fn transmits(&self) -> bool {
+        self.material
+            .diffuse_transmission
+            .is_some_and(|d| d.factor > 0.0)
+    }
+
+    /// f(wo, wi): Appendix B's BRDF, or at a mirror only its diffuse part; below the surface
+    /// the diffuse transmission.
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        if self.smooth() {
+        if wi.z < 0.0 {
+            brdf::evaluate_transmission(&self.material, Vec3::Z, wo, wi)
+        } else if self.smooth() {
             brdf::evaluate_diffuse(&self.material, self.base, Vec3::Z, wo, wi)
         } else {
             brdf::evaluate(&self.material, self.base, Vec3::Z, wo, wi)
         }
     }
 
-    /// The mixed density of the cosine and visible-normal sampling.
+    /// The mixed density of the cosine, visible-normal and (below) transmitted cosine
+    /// sampling.
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
+        if wo.z <= 0.0 || wi.z == 0.0 || wi.z.is_nan() {
             return 0.0;
         }
-        let p_specular = self.specular_choice(wo.z);
-        let diffuse = (1.0 - p_specular) * wi.z * FRAC_1_PI;
+        let [p_specular, p_diffuse, p_through] = self.lobe_choice(wo.z);
+        if wi.z < 0.0 {
+            return p_through * -wi.z * FRAC_1_PI;
+        }
+        let diffuse = p_diffuse * wi.z * FRAC_1_PI;
         if self.smooth() {
             return diffuse;
         }
@@ -122,7 +143,7 @@ impl GltfBsdf {
         if wo.z <= 0.0 {
             return None;
         }
-        let p_specular = self.specular_choice(wo.z);
+        let [p_specular, p_diffuse, _] = self.lobe_choice(wo.z);
         let specular = u_lobe < p_specular;
         if specular && self.smooth() {
             return Some(BsdfSample {
@@ -130,6 +151,17 @@ impl GltfBsdf {
                 weight: brdf::mirror_weight(&self.material, self.base, wo.z) / p_specular,
                 pdf: p_specular,
                 lobe: Lobe::REFLECTION | Lobe::DELTA,
+            });
+        }
+        if !specular && u_lobe >= p_specular + p_diffuse && self.transmits() {
+            let up = cosine_hemisphere(u);
+            let wi = Vec3::new(up.x, up.y, -up.z);
+            let pdf = self.pdf(wo, wi);
+            return (pdf > 0.0).then(|| BsdfSample {
+                wi,
+                weight: self.eval(wo, wi) * (up.z / pdf),
+                pdf,
+                lobe: Lobe::TRANSMISSION | Lobe::DIFFUSE,
             });
         }
         let (wi, lobe) = if specular {

@@ -57,7 +57,9 @@ impl LayeredBsdf {
         let sheen = (1.0 - stack.coat)
             * luminance(layers.sheen_color)
             * sheen::albedo(layers.sheen_roughness, wo.z);
-        let albedo = brdf::mirror_weight(m, base, wo.z) + brdf::diffuse_albedo(m, base, wo.z);
+        let albedo = brdf::mirror_weight(m, base, wo.z)
+            + brdf::diffuse_albedo(m, base, wo.z)
+            + brdf::transmission_albedo(m, wo.z);
         let under = stack.under() * luminance(albedo).max(0.0);
         let total = stack.coat + sheen + under;
         if total <= 0.0 {
@@ -82,8 +84,12 @@ impl LayeredBsdf {
     }
 
     /// f(wo, wi): the stack of the coat's lobe (none for a smooth coat, whose mirror is a
-    /// delta), the sheen's and the base's.
+    /// delta), the sheen's and the base's; below the surface the base's diffuse transmission
+    /// under the layers.
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        if wo.z > 0.0 && wi.z < 0.0 {
+            return self.base.eval(wo, wi) * self.stack(wo, wo).under();
+        }
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Vec3::ZERO;
         }
@@ -111,8 +117,12 @@ impl LayeredBsdf {
         smith_masking(o.z, alpha) * ggx_distribution(h.z, alpha) / (4.0 * o.z)
     }
 
-    /// The mixed density of the three strategies (their non-delta lobes).
+    /// The mixed density of the three strategies (their non-delta lobes); below the surface
+    /// the base's alone.
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        if wo.z > 0.0 && wi.z < 0.0 {
+            return self.choice(wo).base * self.base.pdf(wo, wi);
+        }
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return 0.0;
         }
@@ -140,6 +150,14 @@ impl LayeredBsdf {
         }
         let rest = ((u_lobe - choice.coat - choice.sheen) / choice.base).min(1.0 - f32::EPSILON);
         let s = self.base.sample(wo, u, rest)?;
+        if s.lobe.contains(Lobe::TRANSMISSION) {
+            let pdf = self.pdf(wo, s.wi);
+            return (pdf > 0.0).then(|| BsdfSample {
+                weight: self.eval(wo, s.wi) * (-s.wi.z / pdf),
+                pdf,
+                ..s
+            });
+        }
         if s.lobe.is_delta() {
             return Some(BsdfSample {
                 weight: s.weight * (self.stack(wo, s.wi).under() / choice.base),

@@ -172,9 +172,20 @@ impl Bsdf {
         }
     }
 
-    /// Whether light crosses the surface (glass): its local frame is then the geometric normal
-    /// turned to the viewer, and light from below it can reach the viewer.
+    /// Whether light crosses the surface (glass, glTF's diffuse transmission): light from
+    /// below it can reach the viewer.
     pub fn transmits(&self) -> bool {
+        match self {
+            Bsdf::Dielectric(_) | Bsdf::RoughDielectric(_) => true,
+            Bsdf::Gltf(b) => b.transmits(),
+            Bsdf::Layered(b) => b.base.transmits(),
+            Bsdf::Lambert(_) | Bsdf::Phong(_) => false,
+        }
+    }
+
+    /// Whether the local frame is the geometric normal turned to the viewer (glass, which
+    /// refracts about it) rather than the shading normal.
+    pub fn geometric_frame(&self) -> bool {
         matches!(self, Bsdf::Dielectric(_) | Bsdf::RoughDielectric(_))
     }
 }

@@ -44,11 +44,14 @@ const MAP_NAMES: [&str; MAP_KINDS] = [
     "anisotropy",
     "iridescence",
     "iridescence-thickness",
+    "diffuse-transmission",
+    "diffuse-transmission-colour",
 ];
 
 /// Which per-hit maps' texels are sRGB colours (the specular colour), in the same order.
 const MAP_IS_SRGB: [bool; MAP_KINDS] = [
     false, false, false, false, true, false, false, false, false, true, false, false, false, false,
+    false, true,
 ];
 
 /// The texture coordinate arrays a primitive keeps for its material's per-hit maps.
@@ -110,6 +113,8 @@ fn map_infos(json: &gltf::json::Material) -> Res<[Option<Info>; MAP_KINDS]> {
         _,
     ) = super::layers::layer_infos(json)?;
     let [iridescence, iridescence_thickness] = super::layers::iridescence_infos(json)?;
+    let [diffuse_transmission, diffuse_transmission_color] =
+        super::diffuse_transmission::infos(json)?;
     Ok([
         normal.transpose()?,
         occlusion.transpose()?,
@@ -128,6 +133,8 @@ fn map_infos(json: &gltf::json::Material) -> Res<[Option<Info>; MAP_KINDS]> {
         super::layers::anisotropy_info(json)?,
         iridescence,
         iridescence_thickness,
+        diffuse_transmission,
+        diffuse_transmission_color,
     ])
 }
 
@@ -383,6 +390,8 @@ impl Loader<'_> {
                 .map_err(|e| format!("material '{name}': {e}"))?,
             iridescence: super::layers::iridescence(json)
                 .map_err(|e| format!("material '{name}': {e}"))?,
+            diffuse_transmission: super::diffuse_transmission::parameters(json)
+                .map_err(|e| format!("material '{name}': {e}"))?,
         };
         let mut material = Material::metallic_roughness(name, parameters);
         material.dielectric = dielectric.map(|(glass, _)| glass);
@@ -434,6 +443,8 @@ impl Loader<'_> {
             anisotropy: map(11)?,
             iridescence: map(12)?,
             iridescence_thickness: map(13)?,
+            diffuse_transmission: map(14)?,
+            diffuse_transmission_color: map(15)?,
         })
     }
 

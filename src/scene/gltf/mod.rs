@@ -14,6 +14,7 @@ mod animation;
 mod buffers;
 mod cameras;
 mod deform;
+mod diffuse_transmission;
 mod document;
 mod draco;
 mod glb;
