@@ -136,6 +136,7 @@ fn glass(ior: f32, absorption: Vec3) -> Material {
             transmission: Vec3::ONE,
             absorption,
             thin_walled: false,
+            dispersion: 0.0,
         }),
         ..Material::default()
     }

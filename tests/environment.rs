@@ -179,6 +179,7 @@ fn a_clear_glass_sphere_renders_the_environment() {
             transmission: Vec3::ONE,
             absorption: Vec3::ZERO,
             thin_walled: false,
+            dispersion: 0.0,
         }),
         ..Material::default()
     };

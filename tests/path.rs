@@ -24,23 +24,8 @@ use common::{icosphere, lambert, perspective_camera, raio, read_rgb};
 
 /// The mean colour of a `size`² path-traced view of `scene` from `eye` towards the origin.
 fn mean_radiance(scene: &Scene, eye: Vec3, size: u32, spp: u32, max_depth: u32) -> Vec3 {
-    let accel = Accel::build(scene, BuildPreset::Medium);
-    let camera = Camera::new(&perspective_camera(eye, Vec3::ZERO, 60.0), size, size);
-    let options = RenderOptions {
-        spp,
-        seed: 11,
-        max_depth,
-        integrator: IntegratorKind::Path,
-        ..RenderOptions::default()
-    };
-    let (film, _) = render(scene, &accel, &camera, &options).unwrap();
-    let mut sum = Vec3::ZERO;
-    for y in 0..size {
-        for x in 0..size {
-            sum += film.get(x, y).color;
-        }
-    }
-    sum / (size * size) as f32
+    let pixels = common::path_traced(scene, eye, size, spp, max_depth);
+    pixels.iter().sum::<Vec3>() / pixels.len() as f32
 }
 
 /// A closed sphere of Lambertian albedo `a` (glTF: specular 0, roughness 1) emitting radiance 1

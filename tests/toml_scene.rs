@@ -66,7 +66,9 @@ fn every_shipped_scene_loads() {
             path
         };
         let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        assert!(!scene.lights.is_empty(), "{name} has no light");
+        // A path-traced scene may be lit by its emitting materials alone.
+        let emits = scene.materials.iter().any(|m| m.emits());
+        assert!(!scene.lights.is_empty() || emits, "{name} has no light");
         assert!(scene.warnings.is_empty(), "{name}: {:?}", scene.warnings);
         seen += 1;
     }

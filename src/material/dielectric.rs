@@ -36,6 +36,40 @@ pub fn refract(d: Vec3, n: Vec3, n1: f32, n2: f32) -> Option<Vec3> {
     Some((eta * d + (eta * cos_i - cos_t) * n).normalize())
 }
 
+/// The wavelengths (nm) the red, green and blue channels are traced at through dispersive glass:
+/// Fraunhofer's C, d and F lines, those of the Abbe number V_d = (n_d − 1)/(n_F − n_C), so that
+/// green sees the material's own index and red and blue the ends of its spread.
+pub const CHANNEL_WAVELENGTHS: [f32; 3] = [656.3, 587.6, 486.1];
+
+/// KHR_materials_dispersion's index at channel `channel` ([`CHANNEL_WAVELENGTHS`]) of glass of
+/// index `ior` (n_d) and dispersion `dispersion` (20/V_d): the two-term Cauchy fit the extension
+/// gives, max(n_d + (n_d − 1)/V_d·(523655/λ² − 1.5168), 1). `ior` itself without dispersion.
+pub fn dispersed_ior(ior: f32, dispersion: f32, channel: usize) -> f32 {
+    if dispersion <= 0.0 {
+        return ior;
+    }
+    let lambda = CHANNEL_WAVELENGTHS[channel.min(2)];
+    let inverse_abbe = dispersion / 20.0;
+    (ior + (ior - 1.0) * inverse_abbe * (523_655.0 / (lambda * lambda) - 1.5168)).max(1.0)
+}
+
+impl Media {
+    /// The index of refraction the ray travels in now, at channel `channel` where it is
+    /// traced by one channel through dispersive glass.
+    pub fn ior_at(&self, channel: Option<usize>) -> f32 {
+        match (self.current(), channel) {
+            (Some(m), Some(c)) => dispersed_ior(m.ior, m.dispersion, c),
+            (Some(m), None) => m.ior,
+            (None, _) => 1.0,
+        }
+    }
+
+    /// Whether the ray travels in dispersive glass.
+    pub fn disperses(&self) -> bool {
+        self.current().is_some_and(|m| m.dispersion > 0.0)
+    }
+}
+
 /// A medium a ray travels in: which material bounds it, its index of refraction and its
 /// Beer–Lambert absorption coefficient per colour channel (per unit length).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,6 +80,8 @@ pub struct Medium {
     pub ior: f32,
     /// Absorption coefficient σ: radiance falls by exp(−σ·d) over a distance d.
     pub absorption: Vec3,
+    /// Its glass's dispersion (20/V_d, 0: none).
+    pub dispersion: f32,
 }
 
 /// The most media one ray can be inside at once; deeper nesting keeps the innermost.
@@ -98,6 +134,7 @@ impl Media {
                 material,
                 ior: glass.ior,
                 absorption: glass.absorption,
+                dispersion: glass.dispersion,
             })
         } else {
             self.leaving(material)

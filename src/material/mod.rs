@@ -337,6 +337,9 @@ pub struct Dielectric {
     /// A thin wall (a soap film, a window pane seen as one surface; glTF's transmission without
     /// a volume): light splits by Fresnel at the surface but crosses it unbent, into no medium.
     pub thin_walled: bool,
+    /// KHR_materials_dispersion's 20/V_d (0: none): the index varies with the wavelength
+    /// ([`crate::material::dielectric::dispersed_ior`]; the path integrator's glass).
+    pub dispersion: f32,
 }
 
 impl Default for Material {

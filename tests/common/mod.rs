@@ -231,3 +231,22 @@ pub fn sample_sums(
     }
     (sum, below, drawn)
 }
+
+/// The pixels (row by row) of a `size`² path-traced view of `scene` from `eye` towards the
+/// origin (60° field of view, seed 11, `spp` samples, paths of at most `max_depth` bounces).
+pub fn path_traced(scene: &Scene, eye: Vec3, size: u32, spp: u32, max_depth: u32) -> Vec<Vec3> {
+    use raio::accel::{Accel, BuildPreset};
+    let accel = Accel::build(scene, BuildPreset::Medium);
+    let camera = raio::camera::Camera::new(&perspective_camera(eye, Vec3::ZERO, 60.0), size, size);
+    let options = raio::job::options::RenderOptions {
+        spp,
+        seed: 11,
+        max_depth,
+        integrator: raio::integrator::IntegratorKind::Path,
+        ..raio::job::options::RenderOptions::default()
+    };
+    let (film, _) = raio::job::render::render(scene, &accel, &camera, &options).unwrap();
+    (0..size * size)
+        .map(|i| film.get(i % size, i / size).color)
+        .collect()
+}

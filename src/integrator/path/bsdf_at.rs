@@ -20,17 +20,18 @@ use crate::material::glossy::MIRROR_ROUGHNESS;
 use crate::material::{MetallicRoughness, Model};
 use crate::scene::Scene;
 
-/// The scattering at `sp` for a path travelling in `media`, with the glass whose media a path
-/// that crosses the surface enters or leaves ([`Media::beyond`]; `None` for every other
-/// surface, which no path crosses by scattering). `None`: an unlit glTF surface, which only
-/// shows its colour.
+/// The scattering at `sp` for a path travelling in `media` (traced by one colour channel
+/// `channel` where it met dispersive glass), with the glass whose media a path that crosses
+/// the surface enters or leaves ([`Media::beyond`]; `None` for every other surface, which no
+/// path crosses by scattering). `None`: an unlit glTF surface, which only shows its colour.
 pub fn bsdf_at(
     scene: &Scene,
     sp: &SurfacePoint,
     media: &Media,
+    channel: Option<usize>,
 ) -> Option<(Bsdf, Option<Dielectric>)> {
     if let Some(glass) = glass_at(scene, sp) {
-        return Some((glass_bsdf(scene, sp, media, &glass), Some(glass)));
+        return Some((glass_bsdf(scene, sp, (media, channel), &glass), Some(glass)));
     }
     let material = &scene.materials[sp.material];
     let bsdf = match &material.model {
@@ -95,16 +96,25 @@ fn is_lambert(m: &MetallicRoughness) -> bool {
         && m.diffuse_transmission.is_none()
 }
 
-/// The interface of `glass` at `sp` for a path in `media`: smooth, or rough where a glTF
-/// material's roughness (factor × texture) passes [`MIRROR_ROUGHNESS`] (KHR_materials_
-/// transmission's BTDF shares the BRDF's roughness; the lecture's glass is smooth).
-fn glass_bsdf(scene: &Scene, sp: &SurfacePoint, media: &Media, glass: &Dielectric) -> Bsdf {
+/// The interface of `glass` at `sp` for a path in `media` (at `channel`'s indices through
+/// dispersive glass): smooth, or rough where a glTF material's roughness (factor × texture)
+/// passes [`MIRROR_ROUGHNESS`] (KHR_materials_transmission's BTDF shares the BRDF's roughness;
+/// the lecture's glass is smooth).
+fn glass_bsdf(
+    scene: &Scene,
+    sp: &SurfacePoint,
+    (media, channel): (&Media, Option<usize>),
+    glass: &Dielectric,
+) -> Bsdf {
     let n2 = if glass.thin_walled {
         glass.ior
     } else {
-        media.beyond(glass, sp.material, sp.front_face).ior()
+        media
+            .beyond(glass, sp.material, sp.front_face)
+            .ior_at(channel)
     };
-    let (n1, transmission, thin_walled) = (media.ior(), glass.transmission, glass.thin_walled);
+    let n1 = media.ior_at(channel);
+    let (transmission, thin_walled) = (glass.transmission, glass.thin_walled);
     let roughness = scene.materials[sp.material]
         .gltf()
         .map_or(0.0, |m| parameters_at(scene, sp, m).roughness);

@@ -53,6 +53,9 @@ const ROULETTE: u32 = 6;
 const CROSSING: u32 = 7;
 /// The dimensions a bounce takes.
 const BOUNCE_DIMENSIONS: u32 = 8;
+/// The top bits that make the crossing dimension the choice of a colour channel (no path
+/// crosses 255 surfaces at one bounce).
+const CHANNEL_CHOICE: u32 = 0xff << 24;
 
 /// The sampler dimension of `slot` at `bounce`.
 fn dimension(bounce: u32, slot: u32) -> u32 {
@@ -141,6 +144,8 @@ struct PathState {
     path_length: f32,
     bounces: u32,
     crossings: u32,
+    /// The colour channel the path is traced by since it met dispersive glass (`None`: all).
+    channel: Option<usize>,
 }
 
 impl<V: Visibility> Tracer<'_, V> {
@@ -166,6 +171,7 @@ impl<V: Visibility> Tracer<'_, V> {
             path_length: 0.0,
             bounces: 0,
             crossings: 0,
+            channel: None,
         };
         let mut first = None;
         while self.path_step(&mut state, mode, sampler, counts, &mut first) {}
@@ -213,7 +219,10 @@ impl<V: Visibility> Tracer<'_, V> {
         }
         s.path_length += travelled;
         self.add_emission(s, &sp, hit.prim, mode);
-        let Some((bsdf, glass)) = bsdf_at(self.scene, &sp, &s.media) else {
+        if s.channel.is_none() && self.disperses_at(&sp, &s.media) {
+            self.choose_channel(s, sampler);
+        }
+        let Some((bsdf, glass)) = bsdf_at(self.scene, &sp, &s.media, s.channel) else {
             s.color += s.throughput * self.unlit_color(&sp);
             return false;
         };
@@ -256,6 +265,27 @@ impl<V: Visibility> Tracer<'_, V> {
             return false;
         }
         sampler.get_1d(dim) >= self.blend_alpha(material, sp)
+    }
+
+    /// Whether the path meets dispersive glass at `sp` (KHR_materials_dispersion), or travels
+    /// in it.
+    fn disperses_at(&self, sp: &SurfacePoint, media: &Media) -> bool {
+        media.disperses()
+            || self.scene.materials[sp.material]
+                .dielectric
+                .is_some_and(|d| d.dispersion > 0.0)
+    }
+
+    /// Traces the rest of the path by one colour channel, drawn uniformly: its index varies
+    /// with the channel's wavelength, and the throughput keeps that channel alone, three times
+    /// over (unbiased: the mean over the three draws is the whole colour).
+    fn choose_channel(&self, s: &mut PathState, sampler: &mut PathSampler) {
+        let u = sampler.get_1d(dimension(s.bounces, CROSSING) ^ CHANNEL_CHOICE);
+        let channel = ((u * 3.0) as usize).min(2);
+        let mut keep = Vec3::ZERO;
+        keep[channel] = 3.0;
+        s.throughput *= keep;
+        s.channel = Some(channel);
     }
 
     /// Continues the path's ray from just past `sp`.

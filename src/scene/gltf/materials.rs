@@ -496,11 +496,15 @@ impl Loader<'_> {
             }
             _ => (true, Vec3::ZERO),
         };
+        // Dispersion bends the colours apart inside a volume; a thin wall bends nothing.
+        let dispersion =
+            super::dispersion::dispersion(json).map_err(|e| format!("material '{name}': {e}"))?;
         let glass = Dielectric {
             ior,
             transmission: base.clamp(Vec3::ZERO, Vec3::ONE) * share,
             absorption,
             thin_walled,
+            dispersion: if thin_walled { 0.0 } else { dispersion },
         };
         Ok(Some((glass, factor.clamp(0.0, 1.0))))
     }

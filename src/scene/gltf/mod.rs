@@ -15,6 +15,7 @@ mod buffers;
 mod cameras;
 mod deform;
 mod diffuse_transmission;
+mod dispersion;
 mod document;
 mod draco;
 mod glb;

@@ -32,7 +32,9 @@ fn point_intensity(what: &str, t: &LightTable) -> Result<f32, String> {
 
 /// The transparent part of a material table: `transmission` (the colour light keeps crossing the
 /// surface) makes it a dielectric of index `ior` (default 1.5), with Beer–Lambert absorption that
-/// leaves the colour `absorption` after `absorption_distance` units inside (default 1).
+/// leaves the colour `absorption` after `absorption_distance` units inside (default 1), and
+/// `dispersion` (20/V_d, as KHR_materials_dispersion; default 0) spreading its index over the
+/// colours in path mode.
 fn dielectric(what: &str, t: &MaterialTable) -> Result<Option<Dielectric>, String> {
     let Some(transmission) = t.transmission.map(|c| c.0) else {
         for (field, given) in [
@@ -40,6 +42,7 @@ fn dielectric(what: &str, t: &MaterialTable) -> Result<Option<Dielectric>, Strin
             ("absorption", t.absorption.is_some()),
             ("absorption_distance", t.absorption_distance.is_some()),
             ("thin_walled", t.thin_walled.is_some()),
+            ("dispersion", t.dispersion.is_some()),
         ] {
             reject(
                 what,
@@ -74,11 +77,25 @@ fn dielectric(what: &str, t: &MaterialTable) -> Result<Option<Dielectric>, Strin
             "{what}: `absorption` (the colour left after `absorption_distance`) must lie in (0, 1] per channel, found {remaining:?}"
         ));
     }
+    let thin_walled = t.thin_walled.unwrap_or(false);
+    let dispersion = t.dispersion.map_or(0.0, |n| n.0);
+    if !(dispersion.is_finite() && dispersion >= 0.0) {
+        return Err(format!(
+            "{what}: `dispersion` must be ≥ 0, found {dispersion}"
+        ));
+    }
+    reject(
+        what,
+        "dispersion",
+        thin_walled && dispersion > 0.0,
+        "a thin wall bends no light to spread (drop `thin_walled`)",
+    )?;
     Ok(Some(Dielectric {
         ior,
         transmission,
         absorption: -remaining.map(f32::ln) / distance,
-        thin_walled: t.thin_walled.unwrap_or(false),
+        thin_walled,
+        dispersion,
     }))
 }
 

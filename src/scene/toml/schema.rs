@@ -277,6 +277,7 @@ pub struct MaterialTable {
     pub absorption_distance: Option<Num>,
     pub roughness: Option<Num>,
     pub thin_walled: Option<bool>,
+    pub dispersion: Option<Num>,
     pub emission: Option<Triple>,
 }
 
