@@ -196,13 +196,7 @@ fn the_loader_reads_the_sunglasses_film_and_refuses_a_bad_one() {
 fn a_film_on_glass_colours_its_reflection_in_both_integrators() {
     use raio::material::brdf::iridescence::glass_reflectance;
     use raio::material::bsdf::dielectric::SmoothDielectric;
-    // SunglassesKhronos's outer lens: glass of index 1 under a film of index 2, 300 nm.
-    let film = Iridescence {
-        factor: 1.0,
-        ior: 2.0,
-        thickness_range: (100.0, 300.0),
-        thickness: 300.0,
-    };
+    let film = SUNGLASSES_FILM;
     let glass = SmoothDielectric {
         n1: 1.0,
         n2: 1.0,
@@ -246,7 +240,73 @@ fn a_film_on_glass_colours_its_reflection_in_both_integrators() {
     }
 }
 
+/// SunglassesKhronos's outer lens's film: index 2, 300 nm, over glass of index 1.
+const SUNGLASSES_FILM: Iridescence = Iridescence {
+    factor: 1.0,
+    ior: 2.0,
+    thickness_range: (100.0, 300.0),
+    thickness: 300.0,
+};
+
 /// The film's Fresnel over an index-matched interface (f0 = 0), air outside.
 fn film_on(film_ior: f64, thickness: f64, cos: f64) -> DVec3 {
     film(film_ior, DVec3::ZERO, thickness, cos)
+}
+
+#[test]
+fn a_film_on_rough_glass_colours_each_microfacets_reflection() {
+    use raio::material::bsdf::rough_dielectric::RoughDielectric;
+    let film = SUNGLASSES_FILM;
+    let rough = |alpha: f32, film: Option<Iridescence>| RoughDielectric {
+        n1: 1.0,
+        n2: 1.0,
+        alpha,
+        transmission: Vec3::ONE,
+        thin_walled: true,
+        film,
+    };
+    let means = |glass: &RoughDielectric, cos: f32| {
+        let n = 1000u32;
+        let wo = Vec3::new((1.0 - cos * cos).sqrt(), 0.0, cos);
+        let (mut reflected, mut transmitted) = (DVec3::ZERO, DVec3::ZERO);
+        for k in 0..n * n {
+            let u = glam::Vec2::new(
+                ((k / n) as f32 + 0.5) / n as f32,
+                ((k % n) as f32 + 0.5) / n as f32,
+            );
+            let u_lobe = ((k * 7919) % (n * n)) as f32 / (n * n) as f32;
+            if let Some(s) = glass.sample(wo, u, u_lobe) {
+                if s.wi.z > 0.0 {
+                    reflected += s.weight.as_dvec3();
+                } else {
+                    transmitted += s.weight.as_dvec3();
+                }
+            }
+        }
+        let count = f64::from(n * n);
+        (reflected / count, transmitted / count)
+    };
+    for cos in [0.95f32, 0.6] {
+        // Nearly smooth, the microfacets all face +Z: the smooth film's colour and 1 − its
+        // largest channel.
+        let (reflected, transmitted) = means(&rough(1e-3, Some(film)), cos);
+        let expected = film_on(2.0, 300.0, f64::from(cos));
+        println!("cos {cos}: α 1e-3 reflects {reflected:.5}, the film {expected:.5}");
+        assert!(
+            (reflected - expected).abs().max_element() < 2e-3,
+            "{reflected}"
+        );
+        let through = 1.0 - expected.max_element();
+        assert!((transmitted - DVec3::splat(through)).abs().max_element() < 2e-3);
+        // Rough, the film still tints the reflection; without it an index-1 wall reflects
+        // nothing.
+        let (tinted, _) = means(&rough(0.3, Some(film)), cos);
+        let (plain, _) = means(&rough(0.3, None), cos);
+        println!("cos {cos}: α 0.3 reflects {tinted:.5} with the film, {plain:.5} without");
+        assert!(tinted.max_element() > 0.05 && plain.max_element() < 1e-6);
+        assert!(
+            tinted.max_element() > 1.2 * tinted.min_element(),
+            "{tinted}"
+        );
+    }
 }

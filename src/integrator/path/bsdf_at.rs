@@ -125,6 +125,7 @@ fn glass_bsdf(
             alpha: roughness * roughness,
             transmission,
             thin_walled,
+            film: film_at(scene, sp, glass),
         });
     }
     Bsdf::Dielectric(SmoothDielectric {

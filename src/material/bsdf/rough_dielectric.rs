@@ -6,10 +6,15 @@
 //! G1(wo)·G1(wi). A microfacet normal is drawn from those visible to the viewer (Heitz 2018), as
 //! the glTF BRDF's specular lobe draws it. Radiance crossing from n2 into n1 is scaled by
 //! (n1/n2)², as at a smooth interface. A thin wall lets the transmitted share through unbent: the
-//! reflection lobe mirrored to the far side.
+//! reflection lobe mirrored to the far side. Under a thin film (KHR_materials_iridescence) each
+//! microfacet reflects the film's colour ([`glass_reflectance`] at the viewer's angle to it):
+//! the reflection is chosen by its largest channel, the refraction carries 1 − that channel,
+//! as on smooth glass.
 
 use glam::{Vec2, Vec3};
 
+use crate::material::Iridescence;
+use crate::material::brdf::iridescence::glass_reflectance;
 use crate::material::bsdf::{BsdfSample, Lobe};
 use crate::material::dielectric::{fresnel_reflectance, refract};
 use crate::material::glossy::{ggx_distribution, sample_visible_normal, smith_masking};
@@ -27,6 +32,8 @@ pub struct RoughDielectric {
     pub transmission: Vec3,
     /// A thin wall: light crosses unbent into the medium it came from.
     pub thin_walled: bool,
+    /// The thin film over the interface on the viewer's side (KHR_materials_iridescence).
+    pub film: Option<Iridescence>,
 }
 
 /// Where a direction `wi` leaves a rough interface seen from `wo`: the microfacet normal that
@@ -60,9 +67,19 @@ impl RoughDielectric {
         (facing && refracts_through).then_some(Microfacet { h, crosses })
     }
 
-    /// The reflectance of the microfacet `h` for the viewer `wo`.
+    /// The reflectance of the microfacet `h` for the viewer `wo` (under a film, its largest
+    /// channel: what chooses the reflection and what the refraction lacks).
     fn fresnel(&self, wo: Vec3, h: Vec3) -> f32 {
-        fresnel_reflectance(wo.dot(h), self.n1, self.n2)
+        match &self.film {
+            None => fresnel_reflectance(wo.dot(h), self.n1, self.n2),
+            Some(_) => self.reflected_colour(wo, h).max_element(),
+        }
+    }
+
+    /// The colour the microfacet `h` reflects to the viewer `wo`: the exact Fresnel, or the
+    /// film's.
+    fn reflected_colour(&self, wo: Vec3, h: Vec3) -> Vec3 {
+        glass_reflectance(self.film.as_ref(), wo.dot(h), self.n1, self.n2)
     }
 
     /// The radiance scale of light crossing into the viewer's medium.
@@ -85,6 +102,9 @@ impl RoughDielectric {
             * smith_masking(cos_o, self.alpha)
             * smith_masking(cos_i, self.alpha);
         if !crosses {
+            if self.film.is_some() {
+                return self.reflected_colour(wo, h) * (dg / (4.0 * cos_o * cos_i));
+            }
             return Vec3::splat(reflectance * dg / (4.0 * cos_o * cos_i));
         }
         let share = (1.0 - reflectance) * dg / (cos_o * cos_i);
@@ -169,6 +189,7 @@ mod tests {
             alpha,
             transmission: Vec3::ONE,
             thin_walled,
+            film: None,
         }
     }
 
