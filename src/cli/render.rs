@@ -368,6 +368,15 @@ pub fn check_output(output: &Path, aov: bool) -> Result<()> {
     Ok(())
 }
 
+/// Prints, unless `quiet`, the warnings the render left (isosurfaces steeper than their
+/// `max_gradient`, as POV-Ray reports them after its render).
+pub fn after_render(scene: &Scene, quiet: bool) {
+    let mut print = printer(quiet);
+    for warning in scene.gradient_warnings() {
+        print(&warning);
+    }
+}
+
 /// Resolves a job spec, printing the scene's warnings unless `quiet`.
 pub fn prepare(spec: &JobSpec, quiet: bool) -> Result<Job> {
     Ok(Job::prepare(spec, &mut printer(quiet))?)
@@ -518,6 +527,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             render(&job.scene, &job.accel, camera, &job.options)
         })?,
     };
+    after_render(&job.scene, args.job.quiet);
     if !args.job.quiet {
         let rays = stats.rays;
         eprintln!(

@@ -1,6 +1,7 @@
-//! Axis-aligned bounding boxes of scene geometry, for framing cameras and sizing views.
+//! Axis-aligned bounding boxes of scene geometry, for framing cameras and sizing views, and the
+//! slabs test of a line against a box.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 /// An axis-aligned box.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,4 +39,22 @@ impl Bounds {
     pub fn radius(&self) -> f32 {
         0.5 * (self.max - self.min).length()
     }
+}
+
+/// Where the line o + t·d is inside the box [lo, hi] by the slabs method: (t_near, t_far),
+/// `None` when it misses (t_near > t_far, or parallel to a slab outside it).
+pub fn slabs(lo: DVec3, hi: DVec3, o: DVec3, d: DVec3) -> Option<(f64, f64)> {
+    let (mut near, mut far) = (f64::NEG_INFINITY, f64::INFINITY);
+    for k in 0..3 {
+        if d[k] == 0.0 {
+            if o[k] < lo[k] || o[k] > hi[k] {
+                return None;
+            }
+            continue;
+        }
+        let (a, b) = ((lo[k] - o[k]) / d[k], (hi[k] - o[k]) / d[k]);
+        near = near.max(a.min(b));
+        far = far.min(a.max(b));
+    }
+    (near <= far).then_some((near, far))
 }

@@ -1,10 +1,12 @@
 //! Geometry: the parametric ray R(t) = P0 + t·V, bounding boxes, floating-point error bounds and
 //! robust ray offsets, the real-root solver, the curved analytic surfaces (cylinder, cone, disk,
-//! torus) and their tessellation into triangles for the rasterizer.
+//! torus) and their tessellation into triangles for the rasterizer, the implicit surfaces
+//! (isosurfaces and blobs) and the CSG solids.
 
 pub mod bounds;
 pub mod csg;
 pub mod curved;
+pub mod implicit;
 pub mod quartic;
 pub mod ray;
 pub mod robust;

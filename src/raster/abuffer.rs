@@ -21,6 +21,7 @@ use super::triangle::{ClipBuffers, ScreenTriangle, screen_source};
 use super::zbuffer::Band;
 use crate::camera::Camera;
 use crate::geometry::csg::{Csg, Event, Solid, SolidKind};
+use crate::geometry::implicit::cells_for_segments;
 use crate::geometry::tessellate::{choose_curved_lod, choose_lod, tessellate, tessellate_curved};
 use crate::scene::Scene;
 
@@ -71,6 +72,10 @@ fn tessellate_solid(s: &Solid, radius: f64, size: Option<f64>, tolerance_px: f64
         SolidKind::Curved(shape) => {
             let level = choose_curved_lod(0, shape, size, tolerance_px).level;
             tessellate_curved(shape, level.segments, level.rings)
+        }
+        SolidKind::Implicit(i) => {
+            let segments = choose_lod(0, radius, size, tolerance_px).level.segments;
+            i.tessellate(cells_for_segments(segments))
         }
         SolidKind::Mesh(mesh) => {
             let positions: Vec<DVec3> = mesh.triangles().iter().flatten().copied().collect();

@@ -6,7 +6,8 @@ use std::sync::Arc;
 
 use super::Scene;
 use crate::geometry::bounds::Bounds;
-use crate::geometry::csg::Csg;
+use crate::geometry::csg::{Csg, SolidKind};
+use crate::geometry::implicit::Implicit;
 
 /// A CSG solid placed in the world.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,5 +48,25 @@ impl Scene {
     /// The number of CSG leaves (each a primitive id).
     pub fn csg_leaf_count(&self) -> usize {
         self.csg.iter().map(|c| c.csg.solids.len()).sum()
+    }
+
+    /// What the renders so far found wrong with the scene's isosurfaces, POV-Ray's warning:
+    /// one line for each whose function's slope along the rays exceeded its `max_gradient`.
+    pub fn gradient_warnings(&self) -> Vec<String> {
+        let solids = self
+            .csg
+            .iter()
+            .flat_map(|c| c.csg.solids.iter().map(move |s| (&c.name, s)));
+        solids
+            .filter_map(|(name, s)| match &s.kind {
+                SolidKind::Implicit(i) => match i.as_ref() {
+                    Implicit::Isosurface(surface) => surface
+                        .gradient_warning()
+                        .map(|w| format!("isosurface '{name}': {w}")),
+                    Implicit::Blob(_) => None,
+                },
+                _ => None,
+            })
+            .collect()
     }
 }

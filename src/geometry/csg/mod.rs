@@ -25,6 +25,8 @@ pub use combine::{Event, Op, combine};
 pub use mesh::ClosedMesh;
 pub use solid::{Solid, SolidKind};
 
+pub use crate::geometry::bounds::slabs;
+
 use crate::geometry::curved::CurvedPoint;
 
 /// A node of a CSG tree.
@@ -198,24 +200,6 @@ fn mark_inverted(node: &Node, flipped: bool, out: &mut [bool]) {
             mark_inverted(b, flipped ^ (*op == Op::Difference), out);
         }
     }
-}
-
-/// Where the line o + t·d is inside the box [lo, hi] by the slabs method: (t_near, t_far),
-/// `None` when it misses (t_near > t_far, or parallel to a slab outside it).
-pub fn slabs(lo: DVec3, hi: DVec3, o: DVec3, d: DVec3) -> Option<(f64, f64)> {
-    let (mut near, mut far) = (f64::NEG_INFINITY, f64::INFINITY);
-    for k in 0..3 {
-        if d[k] == 0.0 {
-            if o[k] < lo[k] || o[k] > hi[k] {
-                return None;
-            }
-            continue;
-        }
-        let (a, b) = ((lo[k] - o[k]) / d[k], (hi[k] - o[k]) / d[k]);
-        near = near.max(a.min(b));
-        far = far.min(a.max(b));
-    }
-    (near <= far).then_some((near, far))
 }
 
 #[cfg(test)]

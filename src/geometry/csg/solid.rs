@@ -1,17 +1,20 @@
-//! The closed solids a CSG tree combines — sphere, box, closed cylinder or cone, torus and closed
-//! triangle mesh — each with its transform: where a line enters and leaves it (its spans), its
+//! The closed solids a CSG tree combines — sphere, box, closed cylinder or cone, torus, closed
+//! triangle mesh, isosurface and blob — each with its transform: where a line enters and leaves it (its spans), its
 //! exact inside test, its surface point nearest a point, and its box.
 //!
 //! A sphere's and a box's spans come straight from their roots (the sphere's stable root pair,
-//! the box's slabs). A cone, torus or mesh gives its crossings, and each stretch between two
+//! the box's slabs). A cone, torus, mesh or implicit solid gives its crossings, and each stretch between two
 //! crossings is classified by the exact inside test at its middle, so a tangent root (a double
 //! root, or a ray through a mesh's edge found twice) never turns inside and outside around.
+
+use std::sync::Arc;
 
 use glam::{DAffine3, DVec2, DVec3};
 
 use super::mesh::ClosedMesh;
 use super::slabs;
 use crate::geometry::curved::{CurvedKind, CurvedPoint, CurvedShape};
+use crate::geometry::implicit::Implicit;
 
 /// A solid in its own coordinates.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,6 +37,8 @@ pub enum SolidKind {
     Curved(CurvedShape),
     /// A closed triangle mesh.
     Mesh(ClosedMesh),
+    /// An isosurface or a blob (shared: its gradient meter is the renders').
+    Implicit(Arc<Implicit>),
 }
 
 /// A solid placed in the world: its kind and, unless it is the identity, the transform from
@@ -61,6 +66,7 @@ impl Solid {
             SolidKind::Box { .. } => "box",
             SolidKind::Curved(c) => c.kind.name(),
             SolidKind::Mesh(_) => "mesh",
+            SolidKind::Implicit(i) => i.name(),
         }
     }
 
@@ -87,6 +93,10 @@ impl Solid {
                 true
             }
             SolidKind::Mesh(_) => true,
+            SolidKind::Implicit(i) => {
+                i.check().map_err(|e| format!("{}: {e}", i.name()))?;
+                true
+            }
         };
         if fine {
             Ok(())
@@ -123,6 +133,11 @@ impl Solid {
                 m.crossings(o, d, &mut ts);
                 classified(ts, o, d, |p| m.contains(p), span);
             }
+            SolidKind::Implicit(i) => {
+                let mut ts = Vec::new();
+                i.crossings(o, d, &mut ts);
+                classified(ts, o, d, |p| i.contains(p), span);
+            }
         }
     }
 
@@ -136,6 +151,7 @@ impl Solid {
             SolidKind::Box { lo, hi } => p.cmpge(*lo).all() && p.cmple(*hi).all(),
             SolidKind::Curved(c) => curved_inside(c, p),
             SolidKind::Mesh(m) => m.contains(p),
+            SolidKind::Implicit(i) => i.contains(p),
         }
     }
 
@@ -159,6 +175,7 @@ impl Solid {
             SolidKind::Box { lo, hi } => box_point(*lo, *hi, q),
             SolidKind::Curved(c) => c.surface_at(q),
             SolidKind::Mesh(m) => m.surface_at(q),
+            SolidKind::Implicit(i) => i.surface_at(q),
         };
         match &self.transform {
             None => local,
@@ -180,6 +197,7 @@ impl Solid {
                 (lo.as_dvec3(), hi.as_dvec3())
             }
             SolidKind::Mesh(m) => m.bounds(),
+            SolidKind::Implicit(i) => i.bounds(),
         };
         let (lo, hi) = match &self.transform {
             None => (lo, hi),

@@ -1,5 +1,6 @@
 //! `[[box]]` and `[[csg]]`: boxes, and POV-Ray's union, merge, intersection and difference of
-//! closed solids (sphere, box, closed cylinder and cone, torus, closed mesh, or a nested `csg`),
+//! closed solids (sphere, box, closed cylinder and cone, torus, closed mesh, isosurface, blob,
+//! or a nested `csg`),
 //! each operand with its own material (else the nearest enclosing `csg`'s, else the default)
 //! and its own `translate`/`rotate`/`scale`, composed with every enclosing one. A box on its own
 //! is a CSG tree of one leaf.
@@ -10,8 +11,9 @@ use glam::{DAffine3, DVec3, Vec3};
 use toml::Spanned;
 
 use super::curved::{cone_shape, cylinder_shape, torus_shape};
-use super::mesh::{geometry, transform};
-use super::schema::{BoxTable, CsgTable, MeshTable, OperandTable, Triple, Xyz, vec3};
+use super::implicit::{blob_solid, isosurface_solid};
+use super::mesh::{geometry, placement};
+use super::schema::{BoxTable, CsgTable, MeshTable, OperandTable, vec3};
 use super::{Builder, positive};
 use crate::geometry::csg::{ClosedMesh, Csg, Node, Op, Solid, SolidKind};
 use crate::scene::CsgObject;
@@ -21,15 +23,6 @@ use crate::scene::CsgObject;
 struct Leaves {
     solids: Vec<Solid>,
     materials: Vec<Option<String>>,
-}
-
-/// The affine map of a table's `translate`, `rotate` and `scale`, in f64.
-fn placement(
-    what: &str,
-    (translate, rotate, scale): (Option<Xyz>, Option<Xyz>, Option<Triple>),
-) -> Result<DAffine3, String> {
-    let t = transform(what, translate, rotate, scale)?;
-    Ok(DAffine3::from_mat4(t.matrix.as_dmat4()))
 }
 
 impl Builder<'_> {
@@ -58,7 +51,7 @@ impl Builder<'_> {
         self.push_csg(&what, name, Csg::new(root, leaves.solids), materials)
     }
 
-    fn push_csg(
+    pub(super) fn push_csg(
         &mut self,
         what: &str,
         name: String,
@@ -133,12 +126,14 @@ fn operand(
         o.mesh.is_some(),
         o.csg.is_some(),
         o.disk.is_some(),
+        o.isosurface.is_some(),
+        o.blob.is_some(),
     ];
     let count = given.iter().filter(|&&g| g).count();
     if count != 1 {
         return Err(format!(
-            "{what}: an operand holds exactly one of sphere, box, cylinder, cone, torus, mesh \
-             or csg, found {count}"
+            "{what}: an operand holds exactly one of sphere, box, cylinder, cone, torus, mesh, \
+             isosurface, blob or csg, found {count}"
         ));
     }
     let here = parent * placement(what, (o.translate, o.rotate, o.scale))?;
@@ -179,6 +174,14 @@ fn leaf(what: &str, o: OperandTable, here: DAffine3) -> Result<(Solid, Option<St
     }
     if let Some(m) = o.mesh {
         return mesh_solid(what, m, here);
+    }
+    if let Some(i) = o.isosurface {
+        let material = i.material.clone();
+        return Ok((isosurface_solid(what, i, here)?, material));
+    }
+    if let Some(b) = o.blob {
+        let material = b.material.clone();
+        return Ok((blob_solid(what, b, here)?, material));
     }
     Err(format!(
         "{what}: a disk encloses no volume: a CSG operand must be a closed solid (sphere, box, \

@@ -1,6 +1,6 @@
 //! `[[mesh]]`: inline vertex data or a procedural shape, placed with translate/rotate/scale.
 
-use glam::{Vec2, Vec3};
+use glam::{DAffine3, Vec2, Vec3};
 use toml::Spanned;
 
 use super::schema::{MeshTable, NormalsName, ShapeName, Triple, Xyz, vec3};
@@ -35,6 +35,15 @@ pub(super) fn transform(
         rotate.map_or(Vec3::ZERO, vec3),
         scale,
     ))
+}
+
+/// The affine map of a table's `translate`, `rotate` and `scale`, in f64.
+pub(super) fn placement(
+    what: &str,
+    (translate, rotate, scale): (Option<Xyz>, Option<Xyz>, Option<Triple>),
+) -> Result<DAffine3, String> {
+    let t = transform(what, translate, rotate, scale)?;
+    Ok(DAffine3::from_mat4(t.matrix.as_dmat4()))
 }
 
 /// The inline `positions`/`triangles`/`normals`/`uvs`, checked against each other.

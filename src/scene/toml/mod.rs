@@ -1,6 +1,6 @@
 //! The TOML scene format (documented field by field in `scenes/README.md`): render settings, a
 //! camera, materials of the lecture's model, spheres, cylinders, cones, disks, tori, boxes, CSG
-//! solids, planes, lights, inline and procedural meshes, and glTF files placed with a transform.
+//! solids, isosurfaces, blobs, planes, lights, inline and procedural meshes, and glTF files placed with a transform.
 //!
 //! Every field has a default, so an empty file is an empty scene; unknown fields, non-finite
 //! numbers and fields that have no effect where they are written are errors naming the file and
@@ -11,6 +11,7 @@ mod camera;
 mod csg;
 mod curved;
 mod environment;
+mod implicit;
 mod mesh;
 mod objects;
 mod paths;
@@ -119,6 +120,12 @@ impl Builder<'_> {
         }
         for (i, t) in d.csg.into_iter().enumerate() {
             self.csg(i + 1, t)?;
+        }
+        for (i, t) in d.isosurface.into_iter().enumerate() {
+            self.lone_solid("isosurface", i + 1, t)?;
+        }
+        for (i, t) in d.blob.into_iter().enumerate() {
+            self.lone_solid("blob", i + 1, t)?;
         }
         for (i, t) in d.plane.into_iter().enumerate() {
             self.plane(i + 1, t)?;

@@ -135,6 +135,10 @@ pub struct Document {
     pub boxes: Vec<Spanned<BoxTable>>,
     /// `[[csg]]`.
     pub csg: Vec<Spanned<CsgTable>>,
+    /// `[[isosurface]]`.
+    pub isosurface: Vec<Spanned<IsosurfaceTable>>,
+    /// `[[blob]]`.
+    pub blob: Vec<Spanned<BlobTable>>,
     /// `[[plane]]`.
     pub plane: Vec<Spanned<PlaneTable>>,
     /// `[[light]]`.
@@ -372,10 +376,59 @@ pub struct OperandTable {
     pub mesh: Option<MeshTable>,
     pub csg: Option<Box<CsgTable>>,
     pub disk: Option<DiskTable>,
+    pub isosurface: Option<IsosurfaceTable>,
+    pub blob: Option<BlobTable>,
     pub translate: Option<Xyz>,
     pub rotate: Option<Xyz>,
     pub scale: Option<Triple>,
     pub material: Option<String>,
+}
+
+/// `[[isosurface]]`, and a CSG operand's `isosurface`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IsosurfaceTable {
+    pub name: Option<String>,
+    pub function: Option<String>,
+    pub threshold: Option<Num>,
+    pub max_gradient: Option<Num>,
+    pub contained_by: Option<ContainerTable>,
+    pub translate: Option<Xyz>,
+    pub rotate: Option<Xyz>,
+    pub scale: Option<Triple>,
+    pub material: Option<String>,
+}
+
+/// An isosurface's `contained_by`: a box (`min`, `max`) or a sphere (`center`, `radius`).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContainerTable {
+    pub min: Option<Xyz>,
+    pub max: Option<Xyz>,
+    pub center: Option<Xyz>,
+    pub radius: Option<Num>,
+}
+
+/// `[[blob]]`, and a CSG operand's `blob`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BlobTable {
+    pub name: Option<String>,
+    pub threshold: Option<Num>,
+    pub component: Vec<ComponentTable>,
+    pub translate: Option<Xyz>,
+    pub rotate: Option<Xyz>,
+    pub scale: Option<Triple>,
+    pub material: Option<String>,
+}
+
+/// One `[[blob.component]]`: a sphere of influence.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ComponentTable {
+    pub center: Option<Xyz>,
+    pub radius: Option<Num>,
+    pub strength: Option<Num>,
 }
 
 /// `[[plane]]`.
