@@ -1441,3 +1441,88 @@ fn a_box_minus_a_box_sharing_its_faces_leaves_no_specks() {
         "the naive difference shows only {naive_specks} specks"
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// Implicit surfaces.
+
+/// An isosurface (interval arithmetic, no gradient bound) and a blob, each a CSG tree of one.
+fn implicit_scene() -> Scene {
+    use raio::geometry::csg::{Csg, Node, Solid, SolidKind};
+    use raio::geometry::implicit::{Blob, Component, Container, Implicit, Isosurface};
+    use raio::scene::CsgObject;
+    use std::sync::Arc;
+    let container = Container::Box {
+        lo: DVec3::splat(-1.5),
+        hi: DVec3::splat(1.5),
+    };
+    let wobbly = "f_sphere(x, y, z, 1) + 0.05*sin(7*x)*sin(7*y)*sin(7*z)";
+    let iso = Isosurface::new(wobbly, 0.0, container, None).unwrap();
+    let at = |x: f64| Component {
+        center: DVec3::new(x, 0.0, 0.0),
+        radius: 1.0,
+        strength: 1.0,
+    };
+    let blob = Blob::new(vec![at(4.0), at(4.7)], 0.4);
+    let mut scene = scene_of(vec![], vec![], vec![]);
+    for (name, shape) in [
+        ("iso", Implicit::Isosurface(iso)),
+        ("blob", Implicit::Blob(blob)),
+    ] {
+        let solid = Solid::new(
+            SolidKind::Implicit(Arc::new(shape)),
+            glam::DAffine3::IDENTITY,
+        );
+        scene.csg.push(CsgObject {
+            name: name.into(),
+            csg: Arc::new(Csg::new(Node::Leaf(0), vec![solid])),
+            materials: vec![0],
+        });
+    }
+    scene.prepare();
+    scene
+}
+
+/// Tolerance: 0 self-hits of rays spawned from an isosurface's and a blob's hit points (32×32
+/// camera rays on each, 24 directions in the normal's hemisphere from each hit; a self-hit is a
+/// hit of the same surface within 1e-3); a ray from the rounded hit point itself, with no
+/// offset, must self-hit.
+#[test]
+fn spawned_rays_never_hit_their_own_implicit_surface() {
+    let scene = implicit_scene();
+    let accel = accel_of(&scene);
+    let mut rng = PixelRng::new(9, 1, 2);
+    let (mut rays, mut self_hits, mut naive_hits) = (0, 0, 0);
+    for centre in [Vec3::ZERO, Vec3::new(4.35, 0.0, 0.0)] {
+        for i in 0..32 {
+            for j in 0..32 {
+                let (u, v) = ((i as f32 + 0.5) / 16.0 - 1.0, (j as f32 + 0.5) / 16.0 - 1.0);
+                let camera_ray = Ray::new(centre + Vec3::new(0.0, 0.0, 6.0), Vec3::new(u, v, -6.0));
+                let Some(hit) = accel.intersect(&camera_ray) else {
+                    continue;
+                };
+                let sp = surface_point(&scene, &accel, &camera_ray, &hit);
+                let n = sp.geometric_normal;
+                for _ in 0..24 {
+                    let mut w = uniform_direction(&mut rng);
+                    if w.dot(n) < 0.0 {
+                        w = -w;
+                    }
+                    rays += 1;
+                    // A hit of the same surface within 1e-3 is the spawn's own point (the surfaces'
+                    // concave parts are met again legitimately further away).
+                    let own = |h: Option<Hit>| {
+                        usize::from(h.is_some_and(|h| h.prim == hit.prim && h.t < 1e-3))
+                    };
+                    self_hits += own(accel.intersect(&Ray::spawn(sp.p, sp.p_error, n, w)));
+                    naive_hits += own(accel.intersect(&Ray::new(sp.p, w)));
+                }
+            }
+        }
+    }
+    println!(
+        "{rays} rays spawned from implicit surfaces: {self_hits} self-hits (no offset: {naive_hits})"
+    );
+    assert!(rays > 20_000, "only {rays} rays");
+    assert_eq!(self_hits, 0, "spawned rays hit their own implicit surface");
+    assert!(naive_hits > 0, "the unoffset ray should self-hit");
+}
