@@ -99,11 +99,11 @@ def pov_solid(op, material, operands, depth=0):
     return lines
 
 
-def write_pov(path):
-    o = ["// The CSG comparison scene for POV-Ray 3.7 (written by benches/csg_scene.py; raio's twin",
-         "// is scenes/csg.toml). Rendered by benches/peers.sh csg with",
-         f"//   povray +Ibenches/csg.pov +W{WIDTH} +H{HEIGHT} +AM1 +A0.0 +R2 -J +WT2 File_Gamma=sRGB"]
-    o += pov_preamble(MAPPING, MAX_DEPTH, BACKGROUND, (EYE, TARGET, VFOV), (WIDTH, HEIGHT))
+def pov_head(comment, mapping, view):
+    """A twin scene's POV-Ray lines before its objects: the `comment` lines, the preamble with the
+    `mapping`, the light and the checkered floor."""
+    o = list(comment)
+    o += pov_preamble(mapping, MAX_DEPTH, BACKGROUND, view, (WIDTH, HEIGHT))
     o.append(f"light_source {{ {vec(LIGHT['position'])} color rgb {vec(LIGHT['color'])} }}")
     o.append("plane { y, 0")
     o.append("  clipped_by { box { <-10, -1, -12>, <10, 1, 14> } }")
@@ -111,6 +111,14 @@ def write_pov(path):
              "translate <0, -0.5, 0> }")
     o.append(f"    finish {{ ambient {fmt(FLOOR_FINISH['ambient'])} diffuse {fmt(FLOOR_FINISH['diffuse'])} }} }}")
     o.append("}")
+    return o
+
+
+def write_pov(path):
+    o = pov_head(["// The CSG comparison scene for POV-Ray 3.7 (written by benches/csg_scene.py; raio's twin",
+                  "// is scenes/csg.toml). Rendered by benches/peers.sh csg with",
+                  f"//   povray +Ibenches/csg.pov +W{WIDTH} +H{HEIGHT} +AM1 +A0.0 +R2 -J +WT2 File_Gamma=sRGB"],
+                 MAPPING, (EYE, TARGET, VFOV))
     for op, material, operands in SOLIDS:
         o += pov_solid(op, material, operands)
     with open(path, "w") as out:
@@ -153,15 +161,15 @@ def toml_shape(kind, p):
             f"minor_radius = {fmt(p['minor'])} }}")
 
 
-def write_toml(path):
-    o = ["# The CSG comparison scene for raio (written by benches/csg_scene.py; POV-Ray's twin is",
-         "# benches/csg.pov): a glass sphere with a box bitten out, a glass lens, a drilled copper",
-         "# box merged with a red ball, a torus and cone union, a checkered floor, one point light.",
-         "#"]
-    o.extend(("# " + line).rstrip() for line in MAPPING.splitlines())
+def toml_head(comment, mapping, view):
+    """A twin scene's TOML lines before its objects: the `comment` lines and the `mapping` as
+    comments, the settings, camera and light, the floor's, glass's and COLORS' materials."""
+    eye, target, vfov = view
+    o = list(comment)
+    o.extend(("# " + line).rstrip() for line in mapping.splitlines())
     o += ["", "[render]", f"width = {WIDTH}", f"height = {HEIGHT}", "spp = 5", 'pattern = "center-grid"',
           f"max_depth = {MAX_DEPTH}", f"background = {arr(BACKGROUND)}", "ambient = 1", 'attenuation = "none"',
-          "", "[camera]", f"eye = {arr(EYE)}", f"target = {arr(TARGET)}", "up = [0, 1, 0]", f"fov = {fmt(VFOV)}",
+          "", "[camera]", f"eye = {arr(eye)}", f"target = {arr(target)}", "up = [0, 1, 0]", f"fov = {fmt(vfov)}",
           "", "[[light]]", f"position = {arr(LIGHT['position'])}", f"color = {arr(LIGHT['color'])}"]
     ff = FLOOR_FINISH
     for n, c in enumerate(CHECKER):
@@ -174,9 +182,12 @@ def write_toml(path):
         o += ["", "[[material]]", f'name = "{name}"', f"ambient = {arr(scale(c, f['ambient']))}",
               f"diffuse = {arr(scale(c, f['diffuse']))}", f"specular = {fmt(f['phong'])}",
               f"shininess = {f['phong_size']}"]
-    for op, material, operands in SOLIDS:
-        o += ["", "[[csg]]", f'operation = "{op}"', f'material = "{material}"']
-        o += toml_operands(operands, "csg.")
+    return o
+
+
+def toml_floor():
+    """The checkered floor as two meshes, one per colour."""
+    o = []
     for parity in (0, 1):
         positions, triangles = floor_mesh(parity)
         o += ["", "[[mesh]]", f'name = "floor {parity}"', "positions = ["]
@@ -184,6 +195,18 @@ def write_toml(path):
         o += ["]", "triangles = ["]
         o += ["    " + ", ".join(arr(t) for t in triangles[j:j + 8]) + "," for j in range(0, len(triangles), 8)]
         o += ["]", f'material = "floor {parity}"']
+    return o
+
+
+def write_toml(path):
+    o = toml_head(["# The CSG comparison scene for raio (written by benches/csg_scene.py; POV-Ray's twin is",
+                   "# benches/csg.pov): a glass sphere with a box bitten out, a glass lens, a drilled copper",
+                   "# box merged with a red ball, a torus and cone union, a checkered floor, one point light.",
+                   "#"], MAPPING, (EYE, TARGET, VFOV))
+    for op, material, operands in SOLIDS:
+        o += ["", "[[csg]]", f'operation = "{op}"', f'material = "{material}"']
+        o += toml_operands(operands, "csg.")
+    o += toml_floor()
     with open(path, "w") as out:
         out.write("\n".join(o) + "\n")
 
