@@ -365,6 +365,11 @@ blob_radius.toml | component 1; radius > 0
 [[blob.component]]
 radius = 0
 ---
+negative_blob.toml | no component has a strength > 0
+[[blob]]
+[[blob.component]]
+strength = -1
+---
 operand.toml | operand 2; unbalanced '('
 [[csg]]
 operation = "union"
@@ -384,7 +389,7 @@ fn bad_isosurface_and_blob_tables_are_refused_naming_the_file_and_the_problem() 
             (name, body.to_string(), words.split("; ").collect())
         })
         .collect();
-    assert_eq!(cases.len(), 9);
+    assert_eq!(cases.len(), 10);
     let dir = tempfile::tempdir().unwrap();
     for (name, body, words) in cases {
         common::write(dir.path(), name, body);

@@ -1485,21 +1485,28 @@ fn implicit_scene() -> Scene {
 /// Tolerance: 0 self-hits of rays spawned from an isosurface's and a blob's hit points (32×32
 /// camera rays on each, 24 directions in the normal's hemisphere from each hit; a self-hit is a
 /// hit of the same surface within 1e-3); a ray from the rounded hit point itself, with no
-/// offset, must self-hit.
+/// offset, must self-hit. The camera rays also agree with the f64 reference (primitive, t to
+/// 1e-5).
 #[test]
 fn spawned_rays_never_hit_their_own_implicit_surface() {
     let scene = implicit_scene();
     let accel = accel_of(&scene);
+    let reference = Reference::new(&scene);
     let mut rng = PixelRng::new(9, 1, 2);
-    let (mut rays, mut self_hits, mut naive_hits) = (0, 0, 0);
+    let (mut rays, mut self_hits, mut naive_hits, mut reference_off) = (0, 0, 0, 0);
     for centre in [Vec3::ZERO, Vec3::new(4.35, 0.0, 0.0)] {
         for i in 0..32 {
             for j in 0..32 {
                 let (u, v) = ((i as f32 + 0.5) / 16.0 - 1.0, (j as f32 + 0.5) / 16.0 - 1.0);
                 let camera_ray = Ray::new(centre + Vec3::new(0.0, 0.0, 6.0), Vec3::new(u, v, -6.0));
+                let exact = reference.closest(&camera_ray);
                 let Some(hit) = accel.intersect(&camera_ray) else {
+                    reference_off += usize::from(exact.is_some());
                     continue;
                 };
+                reference_off += usize::from(exact.is_none_or(|e| {
+                    e.prim != hit.prim || (e.t - f64::from(hit.t)).abs() > 1e-5 * e.t
+                }));
                 let sp = surface_point(&scene, &accel, &camera_ray, &hit);
                 let n = sp.geometric_normal;
                 for _ in 0..24 {
@@ -1520,8 +1527,10 @@ fn spawned_rays_never_hit_their_own_implicit_surface() {
         }
     }
     println!(
-        "{rays} rays spawned from implicit surfaces: {self_hits} self-hits (no offset: {naive_hits})"
+        "{rays} rays spawned from implicit surfaces: {self_hits} self-hits (no offset: \
+         {naive_hits}); camera rays off the f64 reference: {reference_off}"
     );
+    assert_eq!(reference_off, 0, "the BVH and the f64 reference disagree");
     assert!(rays > 20_000, "only {rays} rays");
     assert_eq!(self_hits, 0, "spawned rays hit their own implicit surface");
     assert!(naive_hits > 0, "the unoffset ray should self-hit");

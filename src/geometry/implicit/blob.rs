@@ -88,8 +88,11 @@ impl Blob {
                 self.threshold
             ));
         }
-        if self.components.is_empty() {
-            return Err("it has no components".to_string());
+        if !self.components.iter().any(|c| c.strength > 0.0) {
+            return Err(
+                "no component has a strength > 0: the field never reaches the threshold"
+                    .to_string(),
+            );
         }
         for (i, c) in self.components.iter().enumerate() {
             let fine = c.center.is_finite() && c.radius.is_finite() && c.radius > 0.0;

@@ -74,8 +74,9 @@ pub enum Op {
 /// A compiled expression: its instructions, postfix.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Program {
-    /// The instructions.
-    pub ops: Vec<Op>,
+    /// The instructions (only [`compile`] makes them, so every program is well formed: each
+    /// instruction finds its operands on the stack, and the stack fits [`MAX_STACK`]).
+    pub(super) ops: Vec<Op>,
 }
 
 /// What is wrong with an expression, and where.
