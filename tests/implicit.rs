@@ -399,3 +399,59 @@ fn bad_isosurface_and_blob_tables_are_refused_naming_the_file_and_the_problem() 
         assert!(said.contains(name), "{name}: the file is not named: {said}");
     }
 }
+
+#[test]
+fn an_isosurface_and_a_blob_serve_as_csg_operands() {
+    use raio::geometry::csg::Op;
+    let ball = Solid::new(
+        SolidKind::Sphere {
+            center: DVec3::ZERO,
+            radius: 1.0,
+        },
+        DAffine3::IDENTITY,
+    );
+    let container = Container::Box {
+        lo: DVec3::splat(-1.0),
+        hi: DVec3::splat(1.0),
+    };
+    let core = Isosurface::new("x^2 + y^2 + z^2 - 0.25", 0.0, container, None).unwrap();
+    let blob = Blob::new(
+        vec![Component {
+            center: DVec3::new(1.0, 0.0, 0.0),
+            radius: 0.6 * 2f64.sqrt(),
+            strength: 1.0,
+        }],
+        0.25,
+    );
+    let implicit = |i: Implicit| Solid::new(SolidKind::Implicit(Arc::new(i)), DAffine3::IDENTITY);
+    // (ball − core) ∪ blob: the blob is the ball of radius 0.6 around (1, 0, 0).
+    let hollow = Node::Op(
+        Op::Difference,
+        Box::new(Node::Leaf(0)),
+        Box::new(Node::Leaf(1)),
+    );
+    let root = Node::Op(Op::Union, Box::new(hollow), Box::new(Node::Leaf(2)));
+    let csg = Csg::new(
+        root,
+        vec![
+            ball,
+            implicit(Implicit::Isosurface(core)),
+            implicit(Implicit::Blob(blob)),
+        ],
+    );
+    let o = DVec3::new(-5.0, 0.0, 0.0);
+    let hits: Vec<(f64, u32)> = csg
+        .events(o, DVec3::X)
+        .iter()
+        .map(|e| (e.t, e.leaf))
+        .collect();
+    println!("(ball − core) ∪ blob along x: {hits:?}");
+    let expected: [(f64, u32); 6] = [(4.0, 0), (4.5, 1), (5.4, 2), (5.5, 1), (6.0, 0), (6.6, 2)];
+    assert_eq!(hits.len(), expected.len(), "{hits:?}");
+    for ((t, leaf), (te, le)) in hits.iter().zip(expected) {
+        assert!((t - te).abs() < 1e-9 && *leaf == le, "{hits:?}");
+    }
+    assert!(!csg.contains(DVec3::ZERO) && csg.contains(DVec3::new(0.7, 0.0, 0.0)));
+    let cut = csg.surface_at(1, DVec3::new(-0.5, 0.0, 0.0));
+    assert!(cut.normal.abs_diff_eq(DVec3::X, 1e-9), "{cut:?}");
+}
