@@ -247,3 +247,30 @@ fn bad_csg_tables() {
         [[csg.operand]]\nsphere = {}\n";
     refused(&[text("disk.toml", disk)], &[], &["disk", "closed solid"]);
 }
+
+#[test]
+fn bad_bezier_patches() {
+    let points = |n: usize| {
+        let p: Vec<String> = (0..n)
+            .map(|i| format!("[{}, 0, {}]", i % 4, i / 4))
+            .collect();
+        format!("[[bezier_patch]]\npoints = [{}]\n", p.join(", "))
+    };
+    refused(
+        &[text("fifteen.toml", &points(15))],
+        &[],
+        &["bezier_patch", "16 control points", "found 15"],
+    );
+    let nan = points(16).replacen("[0, 0, 0]", "[0, nan, 0]", 1);
+    refused(&[text("nan_patch.toml", &nan)], &[], &["finite"]);
+    let both = format!("{}shape = \"teapot\"\n", points(16));
+    refused(&[text("both.toml", &both)], &[], &["either", "not both"]);
+    let neither = "[[bezier_patch]]\nmaterial = \"x\"\n";
+    refused(
+        &[text("neither.toml", neither)],
+        &[],
+        &["16 control points"],
+    );
+    let unknown = "[[bezier_patch]]\nshape = \"kettle\"\n";
+    refused(&[text("kettle.toml", unknown)], &[], &["kettle", "teapot"]);
+}

@@ -1441,3 +1441,101 @@ fn a_box_minus_a_box_sharing_its_faces_leaves_no_specks() {
         "the naive difference shows only {naive_specks} specks"
     );
 }
+
+/// The wave y = h(x, z) over [0, 3]²: a patch whose control points sit on a uniform grid in x
+/// and z (so x = 3u, z = 3v exactly), a ridge (top 0.26 at z ≈ 0.63) then a trough along x.
+fn bump_net() -> [Vec3; 16] {
+    let heights = [0.0f32, 0.9, -0.9, 0.0];
+    std::array::from_fn(|k| {
+        let (i, j) = (k / 4, k % 4);
+        Vec3::new(j as f32, heights[i], i as f32)
+    })
+}
+
+#[test]
+fn a_bezier_patch_seen_edge_on_is_hit_at_the_height_field() {
+    use raio::geometry::bezier::{Piece, local};
+    let net = bump_net();
+    let wide = net.map(|p| p.as_dvec3());
+    let mut scene = scene_of(vec![], vec![], vec![]);
+    for piece in Piece::pieces(net) {
+        let shape = CurvedShape {
+            kind: CurvedKind::Patch(piece),
+            origin: Vec3::ZERO,
+            axes: [Vec3::X, Vec3::Y, Vec3::Z],
+        };
+        scene.curved.push(Curved { shape, material: 0 });
+    }
+    let accel = accel_of(&scene);
+    let height = |p: DVec3| local(&wide, p.x / 3.0, p.z / 3.0).p.y;
+    let (mut crossing, mut wrong, mut naive_wrong, mut worst) = (0, 0, 0, 0.0f64);
+    for k in 0..400 {
+        // Rays along +z through the ridge, up to just under its top, dipping by 1e-4 to 1e-2
+        // radians: each enters the ridge, leaves it, and meets the patch again past the trough.
+        let slope = 10f64.powf(-4.0 + 2.0 * f64::from(k % 7) / 6.0);
+        let top = 0.259 - 0.15 * f64::from(k % 20) / 19.0;
+        let o = DVec3::new(0.2 + 2.6 * f64::from(k / 20) / 19.0, top, -1.0);
+        let d = DVec3::new(0.0, -slope, 1.0).normalize();
+        // Truth: the first sign change of ray height minus surface height, by fine steps and
+        // bisection in f64.
+        let above = |t: f64| (o + d * t).y - height(o + d * t);
+        let steps = 20_000;
+        let t_end = 4.0 / d.z;
+        let first = (1..=steps)
+            .map(|s| t_end * f64::from(s) / f64::from(steps))
+            .find(|&t| (o + d * t).z >= 0.0 && (o + d * t).z <= 3.0 && above(t) <= 0.0);
+        let ray = Ray::new(o.as_vec3(), d.as_vec3());
+        let fast = accel.intersect(&ray).map(|h| f64::from(h.t));
+        let naive = whole_patch_newton(&wide, o, d);
+        let Some(t_in) = first else {
+            // No crossing the steps see: a hit must still lie on the surface (a tangent one).
+            wrong += usize::from(fast.is_some_and(|t| above(t).abs() > 1e-6));
+            continue;
+        };
+        let (mut lo, mut hi) = (t_in - t_end / f64::from(steps), t_in);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if above(mid) > 0.0 { lo = mid } else { hi = mid }
+        }
+        crossing += 1;
+        match fast {
+            Some(t) if (t - hi).abs() <= 1e-5 * t_end => {
+                let p = o + d * t;
+                worst = worst.max((p.y - height(p)).abs());
+            }
+            _ => wrong += 1,
+        }
+        if naive.is_none_or(|t| (t - hi).abs() > 1e-5 * t_end) {
+            naive_wrong += 1;
+        }
+    }
+    eprintln!(
+        "edge-on patch: {crossing} rays cross it, {wrong} wrong (plain Newton on the whole \
+         patch: {naive_wrong}); worst |y - h| {worst:.2e}"
+    );
+    // Not yet none: a ray all but tangent to the ridge's top can meet one piece twice close
+    // together and be given the farther root (docs/bezier.md).
+    assert!(crossing > 100);
+    assert!(100 * wrong <= crossing, "{wrong} of {crossing}");
+    assert!(naive_wrong > 10 * wrong.max(1));
+    assert!(worst < 1e-6);
+}
+
+/// The textbook method: Newton on the whole patch from its centre, undamped, 16 steps.
+fn whole_patch_newton(net: &[DVec3; 16], o: DVec3, d: DVec3) -> Option<f64> {
+    let (n1, n2) = d.any_orthonormal_pair();
+    let (mut u, mut v) = (0.5, 0.5);
+    for _ in 0..16 {
+        let l = raio::geometry::bezier::local(net, u, v);
+        let r = l.p - o;
+        let (f, g) = (n1.dot(r), n2.dot(r));
+        let (a, b, c, e) = (n1.dot(l.pu), n1.dot(l.pv), n2.dot(l.pu), n2.dot(l.pv));
+        let det = a * e - b * c;
+        u -= (e * f - b * g) / det;
+        v -= (a * g - c * f) / det;
+    }
+    let p = raio::geometry::bezier::local(net, u, v).p;
+    let on_ray = (p - o).reject_from_normalized(d).length() < 1e-9;
+    let inside = (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v);
+    (on_ray && inside).then(|| (p - o).dot(d))
+}

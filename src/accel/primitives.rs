@@ -16,6 +16,8 @@ use crate::scene::{CsgObject, Curved, Mesh, Sphere};
 
 /// A primitive's geometry.
 #[derive(Clone, Copy, Debug)]
+// `Curved` is large for a Bézier piece (its 16 control points); shapes are built one at a time.
+#[allow(clippy::large_enum_variant)]
 pub enum Shape {
     /// A triangle's three vertices.
     Triangle([Vec3; 3]),

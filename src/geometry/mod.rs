@@ -1,7 +1,9 @@
 //! Geometry: the parametric ray R(t) = P0 + t·V, bounding boxes, floating-point error bounds and
 //! robust ray offsets, the real-root solver, the curved analytic surfaces (cylinder, cone, disk,
-//! torus) and their tessellation into triangles for the rasterizer.
+//! torus, and the pieces of bicubic Bézier patches) and their tessellation into triangles for the
+//! rasterizer.
 
+pub mod bezier;
 pub mod bounds;
 pub mod csg;
 pub mod curved;

@@ -24,7 +24,8 @@ pub struct Level {
     /// Slices around the axis (a sphere's polar axis).
     pub segments: u32,
     /// A sphere's bands from pole to pole (segments / 2, so the faces are roughly square); a
-    /// torus's slices around its tube; 1 for the other shapes.
+    /// torus's slices around its tube; a Bézier patch piece's cells along each side; 1 for the
+    /// other shapes.
     pub rings: u32,
     /// Number of triangles.
     pub triangles: usize,
@@ -107,7 +108,7 @@ fn coarsest(
 pub struct CurvedLod {
     /// Index into `Scene::curved`.
     pub curved: usize,
-    /// "cylinder", "cone", "disk" or "torus".
+    /// "cylinder", "cone", "disk", "torus" or "bezier_patch".
     pub kind: &'static str,
     /// Its level.
     #[serde(flatten)]
@@ -128,6 +129,12 @@ fn tube_segments(major: f64, minor: f64, segments: u32) -> u32 {
         .max(MIN_SEGMENTS / 2)
 }
 
+/// The cells along each side of a Bézier patch's piece at `segments`: a quarter of them (a
+/// piece is a part of its patch; [`MIN_SEGMENTS`] makes a 2 × 2 grid).
+fn patch_grid(segments: u32) -> u32 {
+    (segments / 4).max(1)
+}
+
 /// The (segments, rings, error) of a curved shape at `segments` slices around its axis.
 fn curved_level(kind: &CurvedKind, segments: u32) -> (u32, u32, f64) {
     match *kind {
@@ -146,6 +153,10 @@ fn curved_level(kind: &CurvedKind, segments: u32) -> (u32, u32, f64) {
             let rings = tube_segments(major, minor, segments);
             let error = chord_height(major + minor, segments) + chord_height(minor, rings);
             (segments, rings, error)
+        }
+        CurvedKind::Patch(piece) => {
+            let n = patch_grid(segments);
+            (segments, n, piece.grid_error(n))
         }
     }
 }
@@ -190,7 +201,7 @@ fn ring_point(radius: f64, y: f64, j: u32, segments: u32) -> DVec3 {
 
 /// Vertex positions (world space) and counter-clockwise (seen from outside, or from a disk's
 /// front) triangles of a curved shape at `segments` slices around its axis and `rings` around
-/// a torus's tube.
+/// a torus's tube (a Bézier patch's piece: `rings` × `rings` cells).
 pub fn tessellate_curved(
     shape: &CurvedShape,
     segments: u32,
@@ -246,6 +257,7 @@ pub fn tessellate_curved(
                 }
             }
         }
+        CurvedKind::Patch(piece) => return piece.grid(rings),
         CurvedKind::Torus { major, minor } => {
             let (major, minor) = (f64::from(major), f64::from(minor));
             let m = rings;

@@ -30,6 +30,8 @@ const GROUP: usize = 32;
 const BOX_MARGIN: f64 = 1e-9;
 
 #[derive(Clone, Debug)]
+// `Curved` is large for a Bézier piece (its 16 control points).
+#[allow(clippy::large_enum_variant)]
 enum Shape {
     Triangle([DVec3; 3]),
     Sphere {

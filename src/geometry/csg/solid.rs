@@ -15,6 +15,8 @@ use crate::geometry::curved::{CurvedKind, CurvedPoint, CurvedShape};
 
 /// A solid in its own coordinates.
 #[derive(Clone, Debug, PartialEq)]
+// `Curved` is large for a Bézier piece (its 16 control points; patches are no CSG operands).
+#[allow(clippy::large_enum_variant)]
 pub enum SolidKind {
     /// A ball.
     Sphere {
@@ -272,7 +274,7 @@ fn curved_inside(c: &CurvedShape, p: DVec3) -> bool {
             let (big, small) = (f64::from(major), f64::from(minor));
             (rho - big).powi(2) + q.y * q.y <= small * small
         }
-        CurvedKind::Disk { .. } => false,
+        CurvedKind::Disk { .. } | CurvedKind::Patch(_) => false,
     }
 }
 

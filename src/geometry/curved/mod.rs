@@ -1,6 +1,7 @@
 //! The curved analytic surfaces beside the sphere — POV-Ray's cylinder, cone, disk and torus —
 //! each in its own orthonormal frame (the shape's axis is the local y axis), intersected,
-//! bounded and evaluated there.
+//! bounded and evaluated there; and the pieces of bicubic Bézier patches
+//! ([`crate::geometry::bezier`]), whose frame is the world's.
 //!
 //! All of it is in f64: the frame change alone turns an f32 ray into local coordinates that have
 //! lost the bits the quadratic's constant term needs near the surface (spawned rays), and the
@@ -24,8 +25,13 @@ use cone::{cone_hits, cone_point};
 use disk::{disk_hit, disk_point};
 use torus::{torus_hits, torus_point};
 
+use crate::geometry::bezier::Piece;
+
 /// The shape in its local frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
+// A Bézier piece carries its patch's 16 control points so that the shapes stay `Copy` and
+// self-contained; the other variants are small.
+#[allow(clippy::large_enum_variant)]
 pub enum CurvedKind {
     /// A truncated cone, a cylinder or a pointed cone.
     Cone(Cone),
@@ -44,6 +50,9 @@ pub enum CurvedKind {
         /// Radius of the tube.
         minor: f32,
     },
+    /// A piece of a bicubic Bézier patch, its control points in world space (the shape's frame
+    /// is the identity).
+    Patch(Piece),
 }
 
 impl CurvedKind {
@@ -58,6 +67,7 @@ impl CurvedKind {
             CurvedKind::Cone(Cone { .. }) => "cone",
             CurvedKind::Disk { .. } => "disk",
             CurvedKind::Torus { .. } => "torus",
+            CurvedKind::Patch(_) => "bezier_patch",
         }
     }
 
@@ -86,6 +96,7 @@ impl CurvedKind {
                 major: major * s,
                 minor: minor * s,
             },
+            CurvedKind::Patch(piece) => CurvedKind::Patch(piece.mapped(|p| p * s)),
         }
     }
 
@@ -93,7 +104,7 @@ impl CurvedKind {
     pub fn is_closed(&self) -> bool {
         match *self {
             CurvedKind::Cone(Cone { open, .. }) => !open,
-            CurvedKind::Disk { .. } => false,
+            CurvedKind::Disk { .. } | CurvedKind::Patch(_) => false,
             CurvedKind::Torus { .. } => true,
         }
     }
@@ -137,6 +148,7 @@ impl CurvedKind {
                     ));
                 }
             }
+            CurvedKind::Patch(piece) => piece.check()?,
         }
         Ok(())
     }
@@ -268,6 +280,7 @@ impl CurvedShape {
                 t_range,
                 &mut found,
             ),
+            CurvedKind::Patch(piece) => piece.hits(o, d, t_range, found),
         }
     }
 
@@ -291,6 +304,7 @@ impl CurvedShape {
             CurvedKind::Torus { major, minor } => {
                 (self.origin.as_dvec3(), f64::from(major) + f64::from(minor))
             }
+            CurvedKind::Patch(piece) => piece.bounding_sphere(),
         }
     }
 
@@ -319,6 +333,10 @@ impl CurvedShape {
                 let e = reach(f64::from(major)) + DVec3::splat(f64::from(minor));
                 (o - e, o + e)
             }
+            CurvedKind::Patch(piece) => {
+                let (lo, hi) = piece.bounds();
+                (lo.as_dvec3(), hi.as_dvec3())
+            }
         };
         let pad = 1e-6 * (lo.abs().max(hi.abs()) + (hi - lo)) + DVec3::splat(1e-30);
         ((lo - pad).as_vec3(), (hi + pad).as_vec3())
@@ -343,6 +361,10 @@ impl CurvedShape {
             CurvedKind::Disk { radius, .. } => disk_point(f64::from(radius), q),
             CurvedKind::Torus { major, minor } => {
                 torus_point(f64::from(major), f64::from(minor), q, radial, around)
+            }
+            CurvedKind::Patch(piece) => {
+                let (p, normal, uv) = piece.surface_at(p);
+                return CurvedPoint { p, normal, uv };
             }
         };
         let to_world = self.local_from_world().inverse();

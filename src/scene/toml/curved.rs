@@ -31,7 +31,7 @@ fn axis(what: &str, base: Vec3, cap: Vec3) -> Result<(Vec3, f32), String> {
 impl Builder<'_> {
     /// Adds `shape` with `material` after the shape's own check (which catches, for one, a
     /// length that overflows f32).
-    fn add_curved(
+    pub(super) fn add_curved(
         &mut self,
         what: &str,
         shape: CurvedShape,

@@ -1,12 +1,14 @@
 //! The TOML scene format (documented field by field in `scenes/README.md`): render settings, a
-//! camera, materials of the lecture's model, spheres, cylinders, cones, disks, tori, boxes, CSG
-//! solids, planes, lights, inline and procedural meshes, and glTF files placed with a transform.
+//! camera, materials of the lecture's model, spheres, cylinders, cones, disks, tori, Bézier
+//! patches, boxes, CSG solids, planes, lights, inline and procedural meshes, and glTF files
+//! placed with a transform.
 //!
 //! Every field has a default, so an empty file is an empty scene; unknown fields, non-finite
 //! numbers and fields that have no effect where they are written are errors naming the file and
 //! the table (with its line).
 
 mod area_light;
+mod bezier;
 mod camera;
 mod csg;
 mod curved;
@@ -113,6 +115,9 @@ impl Builder<'_> {
         }
         for (i, t) in d.torus.into_iter().enumerate() {
             self.torus(i + 1, t)?;
+        }
+        for (i, t) in d.bezier_patch.into_iter().enumerate() {
+            self.bezier_patch(i + 1, t)?;
         }
         for (i, t) in d.boxes.into_iter().enumerate() {
             self.cuboid(i + 1, t)?;

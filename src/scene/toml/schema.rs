@@ -130,6 +130,8 @@ pub struct Document {
     pub disk: Vec<Spanned<DiskTable>>,
     /// `[[torus]]`.
     pub torus: Vec<Spanned<TorusTable>>,
+    /// `[[bezier_patch]]`.
+    pub bezier_patch: Vec<Spanned<BezierPatchTable>>,
     /// `[[box]]`.
     #[serde(rename = "box")]
     pub boxes: Vec<Spanned<BoxTable>>,
@@ -332,6 +334,27 @@ pub struct TorusTable {
     pub minor_radius: Option<Num>,
     pub rotate: Option<Xyz>,
     pub material: Option<String>,
+}
+
+/// `[[bezier_patch]]`: a bicubic patch's 16 control points (four rows of four) or a built-in
+/// set of patches, then moved.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BezierPatchTable {
+    pub points: Option<Vec<Xyz>>,
+    pub shape: Option<PatchSetName>,
+    pub translate: Option<Xyz>,
+    pub rotate: Option<Xyz>,
+    pub scale: Option<Triple>,
+    pub material: Option<String>,
+}
+
+/// The built-in patch sets a `[[bezier_patch]]` may name as its `shape`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PatchSetName {
+    /// Newell's teapot: 32 patches, y up, 3.15 tall.
+    Teapot,
 }
 
 /// `[[box]]`, and a CSG operand's `box`: the axis-aligned box from `min` to `max`, then moved.

@@ -9,7 +9,7 @@ use glam::{Mat3, Mat4, Vec3};
 
 use crate::camera::CameraSpec;
 use crate::camera::projection::Projection;
-use crate::geometry::curved::CurvedShape;
+use crate::geometry::curved::{CurvedKind, CurvedShape};
 use crate::light::area::AreaShape;
 use crate::light::{Light, LightKind};
 use crate::scene::{Mesh, Plane, Sphere};
@@ -107,9 +107,14 @@ impl Transform {
     /// Transforms a curved shape: its frame moves and turns with M (kept orthonormal and
     /// right-handed: the shapes are symmetric about their axis, so a mirroring changes nothing
     /// but the frame's handedness), its lengths scale by [`Transform::mean_scale`], as a
-    /// sphere's radius does.
+    /// sphere's radius does. A Bézier patch's piece moves with its control points (an affine map
+    /// of the net is the same map of the surface, non-uniform scales included).
     pub fn apply_curved(&self, shape: &mut CurvedShape) {
         if self.is_identity() {
+            return;
+        }
+        if let CurvedKind::Patch(piece) = &shape.kind {
+            shape.kind = CurvedKind::Patch(piece.mapped(|p| self.point(p)));
             return;
         }
         let y = self.vector(shape.axes[1]).normalize_or_zero();
