@@ -11,7 +11,8 @@ as in benches/glass_scene.py (whose helpers this reuses); the mapping is in both
 """
 import os
 
-from glass_scene import CHECKER, FLOOR_FINISH, arr, floor_mesh, fmt, pov_preamble, scale, vec
+from glass_scene import (arr, fmt, pov_floor, pov_preamble, scale, toml_floor_materials,
+                         toml_floor_meshes, vec)
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 
@@ -105,12 +106,7 @@ def write_pov(path):
          f"//   povray +Ibenches/csg.pov +W{WIDTH} +H{HEIGHT} +AM1 +A0.0 +R2 -J +WT2 File_Gamma=sRGB"]
     o += pov_preamble(MAPPING, MAX_DEPTH, BACKGROUND, (EYE, TARGET, VFOV), (WIDTH, HEIGHT))
     o.append(f"light_source {{ {vec(LIGHT['position'])} color rgb {vec(LIGHT['color'])} }}")
-    o.append("plane { y, 0")
-    o.append("  clipped_by { box { <-10, -1, -12>, <10, 1, 14> } }")
-    o.append(f"  texture {{ pigment {{ checker rgb {vec(CHECKER[0])}, rgb {vec(CHECKER[1])} "
-             "translate <0, -0.5, 0> }")
-    o.append(f"    finish {{ ambient {fmt(FLOOR_FINISH['ambient'])} diffuse {fmt(FLOOR_FINISH['diffuse'])} }} }}")
-    o.append("}")
+    o += pov_floor()
     for op, material, operands in SOLIDS:
         o += pov_solid(op, material, operands)
     with open(path, "w") as out:
@@ -163,10 +159,7 @@ def write_toml(path):
           f"max_depth = {MAX_DEPTH}", f"background = {arr(BACKGROUND)}", "ambient = 1", 'attenuation = "none"',
           "", "[camera]", f"eye = {arr(EYE)}", f"target = {arr(TARGET)}", "up = [0, 1, 0]", f"fov = {fmt(VFOV)}",
           "", "[[light]]", f"position = {arr(LIGHT['position'])}", f"color = {arr(LIGHT['color'])}"]
-    ff = FLOOR_FINISH
-    for n, c in enumerate(CHECKER):
-        o += ["", "[[material]]", f'name = "floor {n}"', f"ambient = {arr(scale(c, ff['ambient']))}",
-              f"diffuse = {arr(scale(c, ff['diffuse']))}", "specular = 0"]
+    o += toml_floor_materials()
     o += ["", "[[material]]", 'name = "glass"', "ambient = 0", "diffuse = 0", f"specular = {fmt(GLASS_PHONG)}",
           f"shininess = {GLASS_PHONG_SIZE}", f"transmission = {arr(TINT)}", f"ior = {fmt(IOR)}"]
     f = OPAQUE_FINISH
@@ -177,13 +170,7 @@ def write_toml(path):
     for op, material, operands in SOLIDS:
         o += ["", "[[csg]]", f'operation = "{op}"', f'material = "{material}"']
         o += toml_operands(operands, "csg.")
-    for parity in (0, 1):
-        positions, triangles = floor_mesh(parity)
-        o += ["", "[[mesh]]", f'name = "floor {parity}"', "positions = ["]
-        o += ["    " + ", ".join(arr(p) for p in positions[j:j + 8]) + "," for j in range(0, len(positions), 8)]
-        o += ["]", "triangles = ["]
-        o += ["    " + ", ".join(arr(t) for t in triangles[j:j + 8]) + "," for j in range(0, len(triangles), 8)]
-        o += ["]", f'material = "floor {parity}"']
+    o += toml_floor_meshes()
     with open(path, "w") as out:
         out.write("\n".join(o) + "\n")
 

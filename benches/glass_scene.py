@@ -155,6 +155,39 @@ def floor_mesh(parity):
     return positions, triangles
 
 
+def pov_floor():
+    """The checkered floor of the twin scenes as POV-Ray lines (see write_pov for the checker's
+    offset)."""
+    return ["plane { y, 0",
+            f"  clipped_by {{ box {{ <{X0}, -1, {Z0}>, <{X1}, 1, {Z1}> }} }}",
+            f"  texture {{ pigment {{ checker rgb {vec(CHECKER[0])}, rgb {vec(CHECKER[1])} "
+            "translate <0, -0.5, 0> }",
+            f"    finish {{ ambient {fmt(FLOOR_FINISH['ambient'])} diffuse {fmt(FLOOR_FINISH['diffuse'])} }} }}",
+            "}"]
+
+
+def toml_floor_materials():
+    """The floor's two materials, "floor 0" and "floor 1", as TOML lines."""
+    o, ff = [], FLOOR_FINISH
+    for n, c in enumerate(CHECKER):
+        o += ["", "[[material]]", f'name = "floor {n}"', f"ambient = {arr(scale(c, ff['ambient']))}",
+              f"diffuse = {arr(scale(c, ff['diffuse']))}", "specular = 0"]
+    return o
+
+
+def toml_floor_meshes():
+    """The floor's squares as two TOML meshes, one per checker colour."""
+    o = []
+    for parity in (0, 1):
+        positions, triangles = floor_mesh(parity)
+        o += ["", "[[mesh]]", f'name = "floor {parity}"', "positions = ["]
+        o += ["    " + ", ".join(arr(p) for p in positions[j:j + 8]) + "," for j in range(0, len(positions), 8)]
+        o += ["]", "triangles = ["]
+        o += ["    " + ", ".join(arr(t) for t in triangles[j:j + 8]) + "," for j in range(0, len(triangles), 8)]
+        o += ["]", f'material = "floor {parity}"']
+    return o
+
+
 def write_toml(path):
     o = []
     o.append("# The glass comparison scene for raio (written by benches/glass_scene.py; POV-Ray's twin is")

@@ -5,6 +5,7 @@
 #   bash benches/peers.sh [ROUNDS]    # this script (default 3 rounds; medians over the rounds)
 #   bash benches/peers.sh [ROUNDS] glass  # only the glass scene (needs only povray: apt-get install povray)
 #   bash benches/peers.sh [ROUNDS] csg    # only the CSG scene (the same; benches/csg_scene.py)
+#   bash benches/peers.sh [ROUNDS] teapot # only the teapot (the same; benches/teapot_scene.py)
 #
 # Each round runs every case once, raio's run right beside its peers' (so that both see the same
 # load on a shared machine); each figure is the median over the rounds, and each ratio, that of
@@ -20,6 +21,8 @@
 # pixel, 2 threads, mean FLIP between them, interleaved in the same way. CSG: scenes/csg.toml
 # against benches/csg.pov (both written by benches/csg_scene.py: glass difference and
 # intersection, an opaque merge with a nested difference, a union), timed and compared the same way.
+# Teapot: scenes/teapot.toml (Newell's 32 patches traced exactly) against benches/teapot.pov (the
+# same patches as POV-Ray bicubic_patch objects; both written by benches/teapot_scene.py), the same.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROUNDS=${1:-3}
@@ -62,7 +65,8 @@ PY
 }
 glass() { twin glass benches/glass.pov scenes/glass_peers.toml; }
 csg() { twin csg benches/csg.pov scenes/csg.toml; }
-if [ "$PART" = glass ] || [ "$PART" = csg ]; then
+teapot() { twin teapot benches/teapot.pov scenes/teapot.toml; }
+if [ "$PART" = glass ] || [ "$PART" = csg ] || [ "$PART" = teapot ]; then
     echo "machine: $(nproc) cpus, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
     "$PART"
     exit 0
