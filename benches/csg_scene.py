@@ -12,7 +12,7 @@ as in benches/glass_scene.py (whose helpers this reuses); the mapping is in both
 import os
 
 from glass_scene import (arr, fmt, pov_floor, pov_preamble, scale, toml_floor_materials,
-                         toml_floor_meshes, vec)
+                         toml_floor_meshes, toml_twin_header, vec)
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 
@@ -155,10 +155,7 @@ def write_toml(path):
          "# box merged with a red ball, a torus and cone union, a checkered floor, one point light.",
          "#"]
     o.extend(("# " + line).rstrip() for line in MAPPING.splitlines())
-    o += ["", "[render]", f"width = {WIDTH}", f"height = {HEIGHT}", "spp = 5", 'pattern = "center-grid"',
-          f"max_depth = {MAX_DEPTH}", f"background = {arr(BACKGROUND)}", "ambient = 1", 'attenuation = "none"',
-          "", "[camera]", f"eye = {arr(EYE)}", f"target = {arr(TARGET)}", "up = [0, 1, 0]", f"fov = {fmt(VFOV)}",
-          "", "[[light]]", f"position = {arr(LIGHT['position'])}", f"color = {arr(LIGHT['color'])}"]
+    o += toml_twin_header((WIDTH, HEIGHT), MAX_DEPTH, BACKGROUND, (EYE, TARGET, VFOV), LIGHT)
     o += toml_floor_materials()
     o += ["", "[[material]]", 'name = "glass"', "ambient = 0", "diffuse = 0", f"specular = {fmt(GLASS_PHONG)}",
           f"shininess = {GLASS_PHONG_SIZE}", f"transmission = {arr(TINT)}", f"ior = {fmt(IOR)}"]

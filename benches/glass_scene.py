@@ -166,6 +166,17 @@ def pov_floor():
             "}"]
 
 
+def toml_twin_header(size, max_depth, background, view, light):
+    """The [render], [camera] and point [[light]] tables of a twin scene whose POV-Ray side uses
+    +AM1 +A0.0 +R2 (5 camera rays per pixel on a centred grid) and ambient_light 1."""
+    (width, height), (eye, target, vfov) = size, view
+    return ["", "[render]", f"width = {width}", f"height = {height}", "spp = 5", 'pattern = "center-grid"',
+            f"max_depth = {max_depth}", f"background = {arr(background)}", "ambient = 1",
+            'attenuation = "none"', "", "[camera]", f"eye = {arr(eye)}", f"target = {arr(target)}",
+            "up = [0, 1, 0]", f"fov = {fmt(vfov)}", "", "[[light]]", f"position = {arr(light['position'])}",
+            f"color = {arr(light['color'])}"]
+
+
 def toml_floor_materials():
     """The floor's two materials, "floor 0" and "floor 1", as TOML lines."""
     o, ff = [], FLOOR_FINISH

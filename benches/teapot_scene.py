@@ -8,21 +8,18 @@ Newell's teapot (its 32 bicubic patches, read from src/geometry/bezier/teapot.rs
 as raio's `shape = "teapot"` does) on a checkered floor, one point light. POV-Ray gets the
 patches as 32 `bicubic_patch` objects (type 1, flatness 0, u_steps and v_steps 5: each patch cut
 into 32 x 32 pairs of smooth triangles, POV-Ray's own approximation); raio traces them exactly.
-The terms map as in benches/glass_scene.py (whose helpers this reuses).
+The terms map as in benches/glass_scene.py (whose helpers this reuses); the size, light and
+background are the CSG scene's.
 """
 
 import os
 import re
 
+from csg_scene import BACKGROUND, HEIGHT, LIGHT, MAX_DEPTH, ROOT, WIDTH
 from glass_scene import (arr, fmt, pov_floor, pov_preamble, scale, toml_floor_materials,
-                         toml_floor_meshes, vec)
+                         toml_floor_meshes, toml_twin_header, vec)
 
-ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
-WIDTH, HEIGHT = 640, 360
-MAX_DEPTH = 10
-BACKGROUND = (0.35, 0.45, 0.6)
 EYE, TARGET, VFOV = (2.4, 3.6, 6.4), (0.2, 1.0, 0.0), 40.0
-LIGHT = {"position": (-4.0, 7.0, 5.0), "color": (1.0, 1.0, 1.0)}
 COLOR = (0.8, 0.3, 0.25)
 FINISH = {"ambient": 0.1, "diffuse": 0.7, "phong": 0.6, "phong_size": 40}
 SCALE, TRANSLATE = 0.8, (0.0, 0.0, 0.0)
@@ -78,10 +75,7 @@ def write_toml(path):
          "# is benches/teapot.pov): Newell's teapot, its 32 bicubic patches traced exactly, on a",
          "# checkered floor, one point light.", "#"]
     o.extend(("# " + line).rstrip() for line in MAPPING.splitlines())
-    o += ["", "[render]", f"width = {WIDTH}", f"height = {HEIGHT}", "spp = 5", 'pattern = "center-grid"',
-          f"max_depth = {MAX_DEPTH}", f"background = {arr(BACKGROUND)}", "ambient = 1", 'attenuation = "none"',
-          "", "[camera]", f"eye = {arr(EYE)}", f"target = {arr(TARGET)}", "up = [0, 1, 0]", f"fov = {fmt(VFOV)}",
-          "", "[[light]]", f"position = {arr(LIGHT['position'])}", f"color = {arr(LIGHT['color'])}"]
+    o += toml_twin_header((WIDTH, HEIGHT), MAX_DEPTH, BACKGROUND, (EYE, TARGET, VFOV), LIGHT)
     o += toml_floor_materials()
     f = FINISH
     o += ["", "[[material]]", 'name = "porcelain"', f"ambient = {arr(scale(COLOR, f['ambient']))}",
