@@ -11,7 +11,8 @@ as in benches/glass_scene.py (whose helpers this reuses); the mapping is in both
 """
 import os
 
-from glass_scene import CHECKER, FLOOR_FINISH, arr, floor_mesh, fmt, pov_preamble, scale, vec
+from glass_scene import (arr, fmt, pov_floor, pov_preamble, scale, toml_floor_materials, toml_floor_meshes,
+                         toml_twin_header, vec)
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 
@@ -105,13 +106,7 @@ def pov_head(comment, mapping, view):
     o = list(comment)
     o += pov_preamble(mapping, MAX_DEPTH, BACKGROUND, view, (WIDTH, HEIGHT))
     o.append(f"light_source {{ {vec(LIGHT['position'])} color rgb {vec(LIGHT['color'])} }}")
-    o.append("plane { y, 0")
-    o.append("  clipped_by { box { <-10, -1, -12>, <10, 1, 14> } }")
-    o.append(f"  texture {{ pigment {{ checker rgb {vec(CHECKER[0])}, rgb {vec(CHECKER[1])} "
-             "translate <0, -0.5, 0> }")
-    o.append(f"    finish {{ ambient {fmt(FLOOR_FINISH['ambient'])} diffuse {fmt(FLOOR_FINISH['diffuse'])} }} }}")
-    o.append("}")
-    return o
+    return o + pov_floor()
 
 
 def write_pov(path):
@@ -164,17 +159,10 @@ def toml_shape(kind, p):
 def toml_head(comment, mapping, view):
     """A twin scene's TOML lines before its objects: the `comment` lines and the `mapping` as
     comments, the settings, camera and light, the floor's, glass's and COLORS' materials."""
-    eye, target, vfov = view
     o = list(comment)
     o.extend(("# " + line).rstrip() for line in mapping.splitlines())
-    o += ["", "[render]", f"width = {WIDTH}", f"height = {HEIGHT}", "spp = 5", 'pattern = "center-grid"',
-          f"max_depth = {MAX_DEPTH}", f"background = {arr(BACKGROUND)}", "ambient = 1", 'attenuation = "none"',
-          "", "[camera]", f"eye = {arr(eye)}", f"target = {arr(target)}", "up = [0, 1, 0]", f"fov = {fmt(vfov)}",
-          "", "[[light]]", f"position = {arr(LIGHT['position'])}", f"color = {arr(LIGHT['color'])}"]
-    ff = FLOOR_FINISH
-    for n, c in enumerate(CHECKER):
-        o += ["", "[[material]]", f'name = "floor {n}"', f"ambient = {arr(scale(c, ff['ambient']))}",
-              f"diffuse = {arr(scale(c, ff['diffuse']))}", "specular = 0"]
+    o += toml_twin_header((WIDTH, HEIGHT), MAX_DEPTH, BACKGROUND, view, LIGHT)
+    o += toml_floor_materials()
     o += ["", "[[material]]", 'name = "glass"', "ambient = 0", "diffuse = 0", f"specular = {fmt(GLASS_PHONG)}",
           f"shininess = {GLASS_PHONG_SIZE}", f"transmission = {arr(TINT)}", f"ior = {fmt(IOR)}"]
     f = OPAQUE_FINISH
@@ -182,19 +170,6 @@ def toml_head(comment, mapping, view):
         o += ["", "[[material]]", f'name = "{name}"', f"ambient = {arr(scale(c, f['ambient']))}",
               f"diffuse = {arr(scale(c, f['diffuse']))}", f"specular = {fmt(f['phong'])}",
               f"shininess = {f['phong_size']}"]
-    return o
-
-
-def toml_floor():
-    """The checkered floor as two meshes, one per colour."""
-    o = []
-    for parity in (0, 1):
-        positions, triangles = floor_mesh(parity)
-        o += ["", "[[mesh]]", f'name = "floor {parity}"', "positions = ["]
-        o += ["    " + ", ".join(arr(p) for p in positions[j:j + 8]) + "," for j in range(0, len(positions), 8)]
-        o += ["]", "triangles = ["]
-        o += ["    " + ", ".join(arr(t) for t in triangles[j:j + 8]) + "," for j in range(0, len(triangles), 8)]
-        o += ["]", f'material = "floor {parity}"']
     return o
 
 
@@ -206,7 +181,7 @@ def write_toml(path):
     for op, material, operands in SOLIDS:
         o += ["", "[[csg]]", f'operation = "{op}"', f'material = "{material}"']
         o += toml_operands(operands, "csg.")
-    o += toml_floor()
+    o += toml_floor_meshes()
     with open(path, "w") as out:
         out.write("\n".join(o) + "\n")
 

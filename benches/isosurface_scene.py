@@ -12,7 +12,8 @@ helpers this reuses); the mapping of terms is in both files' header.
 import os
 
 from csg_scene import MAPPING as CSG_MAPPING
-from csg_scene import HEIGHT, WIDTH, pov_head, pov_texture, toml_floor, toml_head
+from csg_scene import HEIGHT, WIDTH, pov_head, pov_texture, toml_head
+from glass_scene import toml_floor_meshes
 from glass_scene import arr, fmt, vec
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
@@ -85,7 +86,7 @@ def toml_lines():
           f"translate = {arr(BLOB['translate'])}", 'material = "glass"']
     for c, r, k in BLOB["components"]:
         o += ["", "[[blob.component]]", f"center = {arr(c)}", f"radius = {fmt(r)}", f"strength = {fmt(k)}"]
-    return o + toml_floor()
+    return o + toml_floor_meshes()
 
 
 if __name__ == "__main__":
