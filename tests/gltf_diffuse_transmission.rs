@@ -205,20 +205,11 @@ fn the_path_bsdf_integrates_over_both_sides_as_its_f64_quadrature() {
     }
 }
 
-/// A one-triangle glTF file whose material carries `extension`.
+/// A one-triangle glTF file whose material "leaf" carries `extension`.
 fn file_with(extension: &str) -> String {
-    format!(
-        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
-            "nodes": [{{"mesh": 0}}],
-            "materials": [{{"name": "leaf", "extensions":
-                {{"KHR_materials_diffuse_transmission": {extension}}}}}],
-            "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "material": 0}}]}}],
-            "buffers": [{{"byteLength": 36,
-                "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}}],
-            "bufferViews": [{{"buffer": 0, "byteLength": 36}}],
-            "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
-                "min": [0, 0, 0], "max": [1, 1, 0]}}]}}"#
-    )
+    common::gltf_files::with_material(&format!(
+        r#"{{"name": "leaf", "extensions": {{"KHR_materials_diffuse_transmission": {extension}}}}}"#
+    ))
 }
 
 #[test]

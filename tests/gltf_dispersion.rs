@@ -134,24 +134,15 @@ fn a_dispersive_sphere_in_a_white_furnace_renders_one_in_every_channel() {
     assert!((mean - Vec3::ONE).abs().max_element() < 5e-3, "{mean}");
 }
 
-/// A one-triangle glTF file whose glass material (transmission 1, a volume) carries
+/// A one-triangle glTF file whose glass material "gem" (transmission 1, a volume) carries
 /// `dispersion` as its KHR_materials_dispersion object.
 fn glass_file(dispersion: &str) -> String {
-    format!(
-        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
-            "nodes": [{{"mesh": 0}}],
-            "materials": [{{"name": "gem", "pbrMetallicRoughness": {{"metallicFactor": 0}},
-                "extensions": {{
-                "KHR_materials_transmission": {{"transmissionFactor": 1}},
-                "KHR_materials_volume": {{"thicknessFactor": 1}},
-                "KHR_materials_dispersion": {dispersion}}}}}],
-            "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "material": 0}}]}}],
-            "buffers": [{{"byteLength": 36,
-                "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}}],
-            "bufferViews": [{{"buffer": 0, "byteLength": 36}}],
-            "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
-                "min": [0, 0, 0], "max": [1, 1, 0]}}]}}"#
-    )
+    common::gltf_files::with_material(&format!(
+        r#"{{"name": "gem", "pbrMetallicRoughness": {{"metallicFactor": 0}}, "extensions": {{
+            "KHR_materials_transmission": {{"transmissionFactor": 1}},
+            "KHR_materials_volume": {{"thicknessFactor": 1}},
+            "KHR_materials_dispersion": {dispersion}}}}}"#
+    ))
 }
 
 #[test]

@@ -166,16 +166,10 @@ fn the_loader_reads_the_sunglasses_film_and_refuses_a_bad_one() {
     let path = folder.path().join("bad.gltf");
     std::fs::write(
         &path,
-        r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
-            "nodes": [{"mesh": 0}],
-            "materials": [{"name": "oil", "extensions": {"KHR_materials_iridescence":
-                {"iridescenceFactor": 1, "iridescenceIor": 0}}}],
-            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}]}],
-            "buffers": [{"byteLength": 36,
-                "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],
-            "bufferViews": [{"buffer": 0, "byteLength": 36}],
-            "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
-                "min": [0, 0, 0], "max": [1, 1, 0]}]}"#,
+        common::gltf_files::with_material(
+            r#"{"name": "oil", "extensions": {"KHR_materials_iridescence":
+                {"iridescenceFactor": 1, "iridescenceIor": 0}}}"#,
+        ),
     )
     .unwrap();
     let message = Scene::load(&path)

@@ -87,3 +87,14 @@ pub fn add_point_light(json: &mut serde_json::Value, at: [f32; 3], candela: f32)
             "extensions": {"KHR_lights_punctual": {"light": 0}}}));
     json["scenes"][0]["nodes"] = serde_json::json!([0, 1]);
 }
+
+/// A one-triangle glTF (buffer embedded) whose one primitive has the material `material` (the
+/// JSON of a glTF material object).
+pub fn with_material(material: &str) -> String {
+    let mut json: serde_json::Value = serde_json::from_str(&embedded(TRIANGLE, [0, 1, 2])).unwrap();
+    json["materials"] = serde_json::json!([
+        serde_json::from_str::<serde_json::Value>(material).expect("a material's JSON")
+    ]);
+    json["meshes"][0]["primitives"][0]["material"] = 0.into();
+    json.to_string()
+}
