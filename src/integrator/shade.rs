@@ -346,8 +346,10 @@ fn shade_metallic_roughness(
         color *= layered::emission_scale(&m.layers, sp.coat_normal, v);
     }
     // KHR_materials_diffuse_transmission: what the far side's light brings through.
-    let through = brdf::transmission_albedo(m, n.dot(v).max(0.0))
-        * layered::transmission_scale(&m.layers, normals, v);
+    let mut through = brdf::transmission_albedo(m, n.dot(v).max(0.0));
+    if through != Vec3::ZERO {
+        through *= layered::transmission_scale(&m.layers, normals, v);
+    }
     if settings.ambient != Vec3::ZERO {
         let albedo = layered::ambient_albedo(m, base, normals, v) + through;
         color += settings.ambient * albedo * occlusion;
