@@ -12,9 +12,9 @@ use super::instance::InstanceRecord;
 use super::leaf::{Analytic, AnalyticRecord};
 use super::node::{Bvh4, Node4, NodeRay, T_FAR_SCALE, intersect_node4};
 use super::sphere::intersect_sphere;
-use super::triangle4::{NO_PRIM, ShearedRay4, intersect_tri4};
+use super::triangle4::{ShearedRay4, intersect_tri4};
 use super::wide::{Bvh, Child, EMPTY, WideNode, decode};
-use crate::geometry::ray::Ray;
+use crate::geometry::ray::{NO_PRIM, Ray};
 use crate::scene::Hit;
 use crate::simd::{Kernel, Kernels, SlabRay};
 

@@ -7,7 +7,7 @@ use glam::{Vec3, Vec4};
 
 use super::leaf::Tri4;
 use super::triangle::{FEEDBACK_MAX, REFINE_ABOVE, ShearedRay, TINY, intersect_triangle, refined};
-pub use crate::geometry::ray::NO_PRIM;
+use crate::geometry::ray::NO_PRIM;
 use crate::geometry::robust::gamma;
 
 /// The sheared ray of `super::triangle::ShearedRay` as the four-lane test needs it: its values
