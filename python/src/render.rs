@@ -13,6 +13,7 @@ use raio::camera::view::ProjectionKind;
 use raio::film::Film;
 use raio::integrator::IntegratorKind;
 use raio::integrator::path::Strategy;
+use raio::integrator::path::light_choice::LightSampler;
 use raio::job::{Job, JobSpec};
 use raio::raster::{Method, RasterOptions};
 use raio::sampler::{PixelFilter, SamplePattern, SamplerKind};
@@ -179,6 +180,7 @@ fn job_spec((width, height, spp): Size, aov: bool, options: &Options) -> PyResul
         strategy: options.word("strategy", "mis, light, bsdf", Strategy::from_name)?,
         roulette: options.flag("no_roulette")?.then_some(false),
         sampler: options.word("sampler", "sobol, independent", SamplerKind::from_name)?,
+        light_sampler: options.word("light_sampler", "tree, power", LightSampler::from_name)?,
     })
 }
 

@@ -16,6 +16,7 @@ use raio::film::shard::Shard;
 use raio::film::{Film, ImageFormat, write_exr_views};
 use raio::integrator::IntegratorKind;
 use raio::integrator::path::Strategy;
+use raio::integrator::path::light_choice::LightSampler;
 use raio::job::farm::frame_path;
 use raio::job::render::render;
 use raio::job::{Job, JobSpec};
@@ -207,6 +208,11 @@ pub struct JobArgs {
     /// The Whitted tracer keeps its stratified patterns.
     #[arg(long, value_parser = ["sobol", "independent"])]
     pub sampler: Option<String>,
+    /// Path mode: how each vertex chooses the one light it samples: `tree` (a light tree, by
+    /// each emitter's importance at the point: its power, distance and orientation; default)
+    /// or `power` (by power alone, the same everywhere).
+    #[arg(long, value_parser = ["tree", "power"])]
+    pub light_sampler: Option<String>,
     /// No secondary effects: no shadow and no reflection rays, only what the camera sees, shaded
     /// locally (for a pure visibility comparison).
     #[arg(long)]
@@ -355,6 +361,10 @@ impl JobArgs {
             strategy: self.strategy.as_deref().and_then(Strategy::from_name),
             roulette: self.no_roulette.then_some(false),
             sampler: self.sampler.as_deref().and_then(SamplerKind::from_name),
+            light_sampler: self
+                .light_sampler
+                .as_deref()
+                .and_then(LightSampler::from_name),
         })
     }
 }

@@ -19,6 +19,7 @@ use crate::accel::Accel;
 use crate::camera::Camera;
 use crate::geometry::ray::Ray;
 pub use crate::integrator::kind::IntegratorKind;
+use crate::integrator::path::light_choice::LightSampler;
 use crate::integrator::path::lights::PathLights;
 use crate::integrator::path::{PathMode, Strategy};
 use crate::integrator::surface::SurfacePoint;
@@ -132,14 +133,15 @@ impl<'a, V: Visibility> Tracer<'a, V> {
     }
 
     /// The same tracer in path mode, its light shared between the strategies by `strategy`,
-    /// with or without Russian roulette, its numbers from `sampler`.
+    /// with or without Russian roulette, its numbers from `sampler`, its lights chosen by
+    /// `light_sampler`.
     pub fn with_path(
         self,
-        strategy: Strategy,
-        roulette: bool,
+        (strategy, roulette): (Strategy, bool),
         sampler: SamplerKind,
+        light_sampler: LightSampler,
     ) -> Tracer<'a, V> {
-        let lights = PathLights::new(self.scene);
+        let lights = PathLights::new(self.scene, light_sampler);
         Tracer {
             path: Some(PathMode {
                 lights,

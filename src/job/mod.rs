@@ -23,6 +23,7 @@ use crate::error::{Error, Result};
 use crate::film::shard::Shard;
 use crate::film::window::PixelWindow;
 use crate::integrator::IntegratorKind;
+use crate::integrator::path::light_choice::LightSampler;
 use crate::integrator::path::{DEFAULT_PATH_DEPTH, Strategy};
 use crate::job::limits::{DEFAULT_HEIGHT, DEFAULT_WIDTH, check_size};
 use crate::job::options::{RenderOptions, check_adaptive};
@@ -108,6 +109,8 @@ pub struct JobSpec {
     pub roulette: Option<bool>,
     /// Path mode: where the paths' numbers come from (default: the scene's, else Sobol').
     pub sampler: Option<SamplerKind>,
+    /// Path mode: how a vertex chooses its light (default: the light tree).
+    pub light_sampler: Option<LightSampler>,
 }
 
 /// Everything a render needs, resolved from a [`JobSpec`] and the scene.
@@ -253,6 +256,7 @@ impl Job {
             strategy: spec.strategy.unwrap_or_default(),
             roulette: spec.roulette.unwrap_or(true),
             sampler,
+            light_sampler: spec.light_sampler.unwrap_or_default(),
         };
         Ok(Job {
             scene,

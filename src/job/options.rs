@@ -6,6 +6,7 @@ use crate::error::{Error, Result};
 use crate::film::shard::Shard;
 use crate::film::window::PixelWindow;
 use crate::integrator::path::Strategy;
+use crate::integrator::path::light_choice::LightSampler;
 use crate::integrator::visibility::Visibility;
 use crate::integrator::{IntegratorKind, Tracer};
 use crate::job::limits::{DEFAULT_MAX_DEPTH, check_size};
@@ -51,6 +52,8 @@ pub struct RenderOptions {
     pub roulette: bool,
     /// Path mode: where the paths' numbers come from.
     pub sampler: SamplerKind,
+    /// Path mode: how a vertex chooses the light it samples.
+    pub light_sampler: LightSampler,
 }
 
 impl Default for RenderOptions {
@@ -72,6 +75,7 @@ impl Default for RenderOptions {
             strategy: Strategy::default(),
             roulette: true,
             sampler: SamplerKind::default(),
+            light_sampler: LightSampler::default(),
         }
     }
 }
@@ -108,7 +112,11 @@ impl RenderOptions {
         };
         match self.integrator {
             IntegratorKind::Whitted => tracer,
-            IntegratorKind::Path => tracer.with_path(self.strategy, self.roulette, self.sampler),
+            IntegratorKind::Path => tracer.with_path(
+                (self.strategy, self.roulette),
+                self.sampler,
+                self.light_sampler,
+            ),
         }
     }
 

@@ -1,11 +1,14 @@
 //! Light sources (point, spot, directional, area) and the distance attenuation the lecture's model applies.
 //!
 //! The folder: the punctual lights and attenuation here ([`Light`]), area lights (`area`) and the
-//! environment at infinity (`environment`).
+//! environment at infinity (`environment`); for the path integrator's choice of one light
+//! among many, a power table (`power`) and a light tree (`tree`) over emission bounds (`cone`).
 
 pub mod area;
+pub mod cone;
 pub mod environment;
 pub mod power;
+pub mod tree;
 
 use glam::Vec3;
 

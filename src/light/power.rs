@@ -63,6 +63,16 @@ impl PowerTable {
         let p = self.probability(i);
         (p > 0.0).then_some((i, p))
     }
+
+    /// Where `u` lies inside the share of emitter `i` it fell on, as a number in [0, 1) again
+    /// (for a second choice by the same number).
+    pub fn rescaled(&self, i: usize, u: f32) -> f32 {
+        let p = self.probability(i);
+        if p <= 0.0 {
+            return 0.0;
+        }
+        ((u - self.cdf[i]) / p).clamp(0.0, 1.0 - f32::EPSILON / 2.0)
+    }
 }
 
 #[cfg(test)]

@@ -1,13 +1,15 @@
 //! The path integrator's rows of `raio bench error` (`--integrator path --sections path`): time
 //! and error against the long path-traced reference for samples per pixel 1, 4, 16, … of each
 //! series — the default (Sobol', MIS, Russian roulette), then one change each: independent
-//! numbers, light sampling alone, BSDF sampling alone, no Russian roulette — so the plot shows
+//! numbers, light sampling alone, BSDF sampling alone, no Russian roulette, lights chosen by
+//! power alone instead of by the light tree — so the plot shows
 //! what each part buys at equal time.
 
 use crate::error::{Error, Result};
 use crate::film::Film;
 use crate::integrator::IntegratorKind;
 use crate::integrator::path::Strategy;
+use crate::integrator::path::light_choice::LightSampler;
 use crate::job::options::RenderOptions;
 use crate::measure::error_sweep::{Bench, Row};
 use crate::measure::image_metrics::compare;
@@ -24,39 +26,53 @@ pub struct PathSeries {
     pub strategy: Strategy,
     /// Russian roulette on or off.
     pub roulette: bool,
+    /// How a vertex chooses its light.
+    pub lights: LightSampler,
 }
 
 /// The default series, then each with one part changed. A new variant is one more entry.
-pub const PATH_SERIES: [PathSeries; 5] = [
+pub const PATH_SERIES: [PathSeries; 6] = [
     PathSeries {
         section: "path sobol",
         sampler: SamplerKind::Sobol,
         strategy: Strategy::Mis,
         roulette: true,
+        lights: LightSampler::Tree,
     },
     PathSeries {
         section: "path independent",
         sampler: SamplerKind::Independent,
         strategy: Strategy::Mis,
         roulette: true,
+        lights: LightSampler::Tree,
     },
     PathSeries {
         section: "path light only",
         sampler: SamplerKind::Sobol,
         strategy: Strategy::LightOnly,
         roulette: true,
+        lights: LightSampler::Tree,
     },
     PathSeries {
         section: "path bsdf only",
         sampler: SamplerKind::Sobol,
         strategy: Strategy::BsdfOnly,
         roulette: true,
+        lights: LightSampler::Tree,
     },
     PathSeries {
         section: "path no roulette",
         sampler: SamplerKind::Sobol,
         strategy: Strategy::Mis,
         roulette: false,
+        lights: LightSampler::Tree,
+    },
+    PathSeries {
+        section: "path power lights",
+        sampler: SamplerKind::Sobol,
+        strategy: Strategy::Mis,
+        roulette: true,
+        lights: LightSampler::Power,
     },
 ];
 
@@ -86,6 +102,7 @@ impl Bench<'_> {
                     sampler: series.sampler,
                     strategy: series.strategy,
                     roulette: series.roulette,
+                    light_sampler: series.lights,
                     ..self.options.clone()
                 };
                 let (film, stats) = self.render_with_options(&self.scene, &self.accel, &options)?;

@@ -30,7 +30,7 @@ const BROWN: RGBColor = RGBColor(140, 80, 30);
 
 /// The sections drawn against the reference: (section, colour, legend, joined by a line). A new
 /// row kind is one more entry.
-const SWEEPS: [(&str, RGBColor, &str, bool); 10] = [
+const SWEEPS: [(&str, RGBColor, &str, bool); 11] = [
     ("spp", BLUE, "samples per pixel", true),
     ("adaptive", ORANGE, "adaptive threshold", true),
     ("lights", PURPLE, "area-light samples", true),
@@ -51,6 +51,12 @@ const SWEEPS: [(&str, RGBColor, &str, bool); 10] = [
     ),
     ("path bsdf only", BROWN, "path: BSDF sampling alone", true),
     ("path no roulette", GREY, "path: no Russian roulette", true),
+    (
+        "path power lights",
+        RED,
+        "path: lights by power alone",
+        true,
+    ),
 ];
 
 fn points(rows: &[Row], section: &str, metric: Metric, positive: bool) -> Vec<Point> {

@@ -1,4 +1,5 @@
-//! What the path integrator lights a point with, as one list of emitters chosen by power: the
+//! What the path integrator lights a point with, as one list of emitters (chosen by a light tree
+//! or by power, [`crate::integrator::path::light_choice`]): the
 //! punctual lights (point, spot, directional: deltas), area lights (rectangles, disks, spheres,
 //! sampled uniformly by area), the triangles of emissive materials (glTF's and TOML's, in the
 //! scene's meshes and in every instance's prototype meshes, placed by its transform), and the environment
@@ -17,8 +18,11 @@ use std::f32::consts::PI;
 
 use glam::{Vec2, Vec3};
 
+use crate::geometry::bounds::Bounds;
 use crate::geometry::ray::Ray;
+use crate::integrator::path::light_choice::{LightChoice, LightSampler};
 use crate::light::area::{AreaLight, AreaShape, Emission};
+use crate::light::cone::EmissionBounds;
 use crate::light::environment::{Environment, EnvironmentRadiance};
 use crate::light::power::PowerTable;
 use crate::light::{Light, LightKind};
@@ -80,6 +84,18 @@ impl TriangleSource {
         })
     }
 
+    /// The unit normal of `triangle`'s front in world space (a mirroring instance turns the
+    /// corners' winding: its front stays where the mesh's was).
+    fn front(self, scene: &Scene, triangle: usize) -> Vec3 {
+        let [a, b, c] = self.corners(scene, triangle);
+        let handedness = if self.mesh(scene).1.is_some_and(Instance::mirrors) {
+            -1.0
+        } else {
+            1.0
+        };
+        handedness * (b - a).cross(c - a).normalize_or_zero()
+    }
+
     /// The world-space corners of `triangle`.
     fn corners(self, scene: &Scene, triangle: usize) -> [Vec3; 3] {
         let (mesh, instance) = self.mesh(scene);
@@ -126,11 +142,11 @@ pub struct LightSample {
     pub delta: bool,
 }
 
-/// The scene's emitters with their power table.
+/// The scene's emitters and how one is chosen.
 #[derive(Clone, Debug)]
 pub struct PathLights {
     emitters: Vec<Emitter>,
-    table: PowerTable,
+    choice: LightChoice,
     /// Where each emissive triangle's primitive id stands in `emitters`.
     by_prim: HashMap<u32, usize>,
     /// Where the area lights stand in `emitters` (each ray looks for them).
@@ -142,8 +158,8 @@ pub struct PathLights {
 }
 
 impl PathLights {
-    /// The emitters of `scene`.
-    pub fn new(scene: &Scene) -> PathLights {
+    /// The emitters of `scene`, chosen by `sampler`.
+    pub fn new(scene: &Scene, sampler: LightSampler) -> PathLights {
         let bounds = scene.bounds();
         let radius = if bounds.min.cmple(bounds.max).all() {
             (0.5 * (bounds.max - bounds.min).length()).max(1e-3)
@@ -182,7 +198,7 @@ impl PathLights {
         let environment = emitters.iter().position(|e| *e == Emitter::Environment);
         let mut lights = PathLights {
             emitters,
-            table: PowerTable::new(&[]),
+            choice: LightChoice::Power(PowerTable::new(&[])),
             by_prim,
             areas,
             environment,
@@ -193,7 +209,12 @@ impl PathLights {
             .iter()
             .map(|e| lights.power(scene, e))
             .collect();
-        lights.table = PowerTable::new(&powers);
+        let bounds: Vec<Option<EmissionBounds>> = lights
+            .emitters
+            .iter()
+            .map(|e| emission_bounds(scene, e))
+            .collect();
+        lights.choice = LightChoice::new(sampler, &powers, &bounds);
         lights
     }
 
@@ -224,11 +245,14 @@ impl PathLights {
                     Emission::Spread => 4.0 * PI * PI * luminance(light.intensity),
                 }
             }
-            Emitter::Triangle { source, area, .. } => {
+            Emitter::Triangle {
+                source,
+                triangle,
+                area,
+            } => {
                 let material = &scene.materials[source.mesh(scene).0.material];
                 let sides = if material.emits_both_ways() { 2.0 } else { 1.0 };
-                let emission = material.gltf().map_or(material.emission, |m| m.emission);
-                sides * PI * luminance(emission) * area
+                sides * PI * luminance(mean_emission(scene, source, triangle)) * area
             }
             Emitter::Environment => {
                 match scene.settings.environment.as_ref().map(|e| &e.radiance) {
@@ -240,11 +264,10 @@ impl PathLights {
         }
     }
 
-    /// The emitter drawn by the number `u` gives (its index and probability); with one emitter
-    /// (or none) no number is drawn.
-    pub fn choose(&self, u: impl FnOnce() -> f32) -> Option<(usize, f32)> {
-        let u = if self.table.len() > 1 { u() } else { 0.0 };
-        self.table.sample(u)
+    /// The emitter drawn for the point `x` of unit normal `n` (zero: none) by the number `u`
+    /// gives (its index and probability); where there is no choice no number is drawn.
+    pub fn choose(&self, x: Vec3, n: Vec3, u: impl FnOnce() -> f32) -> Option<(usize, f32)> {
+        self.choice.choose(x, n, u)
     }
 
     /// The light of the emitter `(index, chosen)` ([`PathLights::choose`]) for the point `x` (a
@@ -278,15 +301,16 @@ impl PathLights {
     }
 
     /// The density (per solid angle, times the choice) with which [`PathLights::sample`] draws
-    /// the point `p` of emissive triangle `prim`, of unit geometric normal `n`, from `x`.
-    pub fn triangle_pdf(&self, prim: u32, x: Vec3, p: Vec3, n: Vec3) -> f32 {
+    /// the point `p` of emissive triangle `prim`, of unit geometric normal `n`, from `x` (of
+    /// unit normal `nx`).
+    pub fn triangle_pdf(&self, prim: u32, (x, nx): (Vec3, Vec3), p: Vec3, n: Vec3) -> f32 {
         let Some(&index) = self.by_prim.get(&prim) else {
             return 0.0;
         };
         let Emitter::Triangle { area, .. } = self.emitters[index] else {
             return 0.0;
         };
-        self.table.probability(index) * solid_angle_density(x, p, n, area)
+        self.choice.probability(index, x, nx) * solid_angle_density(x, p, n, area)
     }
 
     /// The density with which the environment is drawn along unit `d`.
@@ -299,12 +323,19 @@ impl PathLights {
             Some(EnvironmentRadiance::Uniform(_)) => 1.0 / (4.0 * PI),
             None => 0.0,
         };
-        self.table.probability(index) * density
+        // The environment's choice does not depend on the point.
+        self.choice.probability(index, Vec3::ZERO, Vec3::ZERO) * density
     }
 
     /// What the first area light `ray` meets before `t_max` shows it, with the density of
-    /// drawing that point by light sampling from the ray's origin: (t, radiance, pdf).
-    pub fn area_hit(&self, scene: &Scene, ray: &Ray, t_max: f32) -> Option<(f32, Vec3, f32)> {
+    /// drawing that point by light sampling from the ray's origin (of unit normal `n`):
+    /// (t, radiance, pdf).
+    pub fn area_hit(
+        &self,
+        scene: &Scene,
+        (ray, n_origin): (&Ray, Vec3),
+        t_max: f32,
+    ) -> Option<(f32, Vec3, f32)> {
         let mut best: Option<(f32, Vec3, f32)> = None;
         for &index in &self.areas {
             let Emitter::Area(i) = self.emitters[index] else {
@@ -323,11 +354,90 @@ impl PathLights {
             let Some(radiance) = area_radiance(&area, light, n, -d) else {
                 continue;
             };
-            let pdf =
-                self.table.probability(index) * solid_angle_density(ray.origin, p, n, area.area());
+            let pdf = self.choice.probability(index, ray.origin, n_origin)
+                * solid_angle_density(ray.origin, p, n, area.area());
             best = Some((t, radiance, pdf));
         }
         best
+    }
+}
+
+/// About the mean emission over `triangle`: its material's, times the emissive texture filtered
+/// over the triangle's footprint in the texture (a coarse mip level about its centroid). Where
+/// that is black the triangle is never drawn by light sampling, and BSDF sampling alone finds
+/// what it emits (its multiple importance weight is then 1): no light is lost.
+fn mean_emission(scene: &Scene, source: TriangleSource, triangle: usize) -> Vec3 {
+    let mesh = source.mesh(scene).0;
+    let material = &scene.materials[mesh.material];
+    let Some(m) = material.gltf() else {
+        return material.emission;
+    };
+    let uv = mesh.emissive_texcoords.as_ref().map(|t| {
+        let [a, b, c] = mesh.triangles[triangle].map(|i| t[i as usize]);
+        ((a + b + c) / 3.0, (b - a, c - a))
+    });
+    match uv {
+        Some((centroid, edges)) => {
+            textures::emission(&scene.textures, m, Some(centroid), Some(edges))
+        }
+        None => m.emission,
+    }
+}
+
+/// Where `emitter` is and how it shines, for the light tree (`None`: at infinity).
+fn emission_bounds(scene: &Scene, emitter: &Emitter) -> Option<EmissionBounds> {
+    let around = |c: Vec3, r: Vec3| Bounds {
+        min: c - r,
+        max: c + r,
+    };
+    match *emitter {
+        Emitter::Punctual(i) => {
+            let light = &scene.lights[i];
+            let at = around(light.position, Vec3::ZERO);
+            match light.kind {
+                LightKind::Directional => None,
+                LightKind::Spot { cos_outer, .. } => Some(EmissionBounds::spot(
+                    light.position,
+                    light.direction,
+                    cos_outer,
+                    0.0,
+                )),
+                _ => Some(EmissionBounds::everywhere(at, 0.0)),
+            }
+        }
+        Emitter::Area(i) => {
+            let light = &scene.lights[i];
+            let LightKind::Area(area) = light.kind else {
+                return None;
+            };
+            let c = light.position;
+            let (bounds, normal) = match area.shape {
+                AreaShape::Rect { axis1, axis2 } => (
+                    around(c, 0.5 * (axis1.abs() + axis2.abs())),
+                    axis1.cross(axis2).try_normalize(),
+                ),
+                AreaShape::Disk { normal, radius } => {
+                    (around(c, Vec3::splat(radius)), Some(normal))
+                }
+                AreaShape::Sphere { radius } => (around(c, Vec3::splat(radius)), None),
+            };
+            Some(match (area.emission, normal) {
+                (Emission::Radiance, Some(n)) => EmissionBounds::surface(bounds, n, false, 0.0),
+                _ => EmissionBounds::everywhere(bounds, 0.0),
+            })
+        }
+        Emitter::Triangle {
+            source, triangle, ..
+        } => {
+            let mut bounds = Bounds::EMPTY;
+            for p in source.corners(scene, triangle) {
+                bounds.grow(p);
+            }
+            let n = source.front(scene, triangle);
+            let both = scene.materials[source.mesh(scene).0.material].emits_both_ways();
+            Some(EmissionBounds::surface(bounds, n, both, 0.0))
+        }
+        Emitter::Environment => None,
     }
 }
 
@@ -407,20 +517,14 @@ fn triangle_sample(
     x: Vec3,
     u: Vec2,
 ) -> Option<LightSample> {
-    let (mesh, instance) = source.mesh(scene);
+    let mesh = source.mesh(scene).0;
     let material = &scene.materials[mesh.material];
     let idx = mesh.triangles[triangle].map(|i| i as usize);
     let [a, b, c] = source.corners(scene, triangle);
     let s = u.x.sqrt();
     let bary = [1.0 - s, s * (1.0 - u.y), s * u.y];
     let p = a * bary[0] + b * bary[1] + c * bary[2];
-    // A mirroring instance turns the corners' winding: its front stays where the mesh's was.
-    let handedness = if instance.is_some_and(Instance::mirrors) {
-        -1.0
-    } else {
-        1.0
-    };
-    let n = handedness * (b - a).cross(c - a).normalize_or_zero();
+    let n = source.front(scene, triangle);
     let wi = (p - x).normalize_or_zero();
     if !material.emits_both_ways() && n.dot(-wi) <= 0.0 {
         return None;

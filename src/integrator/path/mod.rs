@@ -1,17 +1,18 @@
-//! The path integrator: unidirectional path tracing with next-event estimation. At every
-//! vertex one light is drawn by power ([`lights`]) and a shadow ray sent to it, and the BSDF
-//! ([`bsdf_at`]) draws the next direction; where both strategies can find the same light (area
+//! The path integrator: unidirectional path tracing with next-event estimation. At every vertex one
+//! light is drawn ([`lights`]: by a light tree, or by power) and a shadow ray sent to it, and the
+//! BSDF ([`bsdf_at`]) draws the next direction; where both strategies can find the same light (area
 //! lights, emissive triangles, the environment) each is weighed by the power heuristic, so that
-//! neither a small bright light nor a sharp lobe makes noise. Russian roulette ends paths from
-//! the fourth vertex on by their throughput (unbiased: survivors are divided by the chance of
+//! neither a small bright light nor a sharp lobe makes noise. Russian roulette ends paths from the
+//! fourth vertex on by their throughput (unbiased: survivors are divided by the chance of
 //! surviving); `max_depth` bounds the number of bounces. Alpha BLEND surfaces are crossed with
 //! probability 1 − alpha and single-sided glTF surfaces seen from behind are crossed, as the
-//! Whitted tracer sees through them; glass tracks its media (indices and Beer–Lambert
-//! absorption). Shadow rays pass BLEND surfaces by 1 − alpha and stop at anything else: light
-//! through glass arrives by the paths that refract. Without an environment the background is a
-//! backdrop: cameras, mirrors and glass see it; it lights nothing.
+//! Whitted tracer sees through them; glass tracks its media (indices and Beer–Lambert absorption).
+//! Shadow rays pass BLEND surfaces by 1 − alpha and stop at anything else: light through glass
+//! arrives by the paths that refract. Without an environment the background is a backdrop: cameras,
+//! mirrors and glass see it; it lights nothing.
 
 pub mod bsdf_at;
+pub mod light_choice;
 pub mod lights;
 
 use glam::Vec3;
@@ -104,6 +105,8 @@ pub struct PathMode {
 struct Previous {
     /// Where the ray left from.
     origin: Vec3,
+    /// The unit normal of the BSDF's frame there (zero for the camera).
+    normal: Vec3,
     /// The BSDF's density for the ray's direction (0 after a delta lobe or from the camera:
     /// then light sampling could not have found what it hits, and emission counts whole).
     pdf: f32,
@@ -166,6 +169,7 @@ impl<V: Visibility> Tracer<'_, V> {
             media: Media::AIR,
             previous: Previous {
                 origin: ray.origin,
+                normal: Vec3::ZERO,
                 pdf: 0.0,
             },
             path_length: 0.0,
@@ -194,7 +198,10 @@ impl<V: Visibility> Tracer<'_, V> {
         first: &mut Option<(f32, Vec3)>,
     ) -> bool {
         let t_hit = s.hit.map_or(f32::INFINITY, |h| h.t);
-        if let Some((_, radiance, pdf)) = mode.lights.area_hit(self.scene, &s.ray, t_hit) {
+        if let Some((_, radiance, pdf)) =
+            mode.lights
+                .area_hit(self.scene, (&s.ray, s.previous.normal), t_hit)
+        {
             s.color +=
                 s.throughput * radiance * emission_weight(mode.strategy, s.previous.pdf, pdf);
         }
@@ -342,9 +349,10 @@ impl<V: Visibility> Tracer<'_, V> {
             return;
         }
         let emitted = textures::material_emission(&self.scene.textures, material, sp.emissive_uv);
-        let light_pdf =
-            mode.lights
-                .triangle_pdf(prim, s.previous.origin, sp.p, sp.geometric_normal);
+        let from = (s.previous.origin, s.previous.normal);
+        let light_pdf = mode
+            .lights
+            .triangle_pdf(prim, from, sp.p, sp.geometric_normal);
         s.color +=
             s.throughput * emitted * emission_weight(mode.strategy, s.previous.pdf, light_pdf);
     }
@@ -359,7 +367,7 @@ impl<V: Visibility> Tracer<'_, V> {
         }
     }
 
-    /// Next-event estimation at `sp`: one light drawn by power, its shadow ray, and its share
+    /// Next-event estimation at `sp`: one light drawn for it, its shadow ray, and its share
     /// through the BSDF weighed against BSDF sampling.
     fn next_event(
         &self,
@@ -372,10 +380,9 @@ impl<V: Visibility> Tracer<'_, V> {
     ) -> Vec3 {
         // Numbers are drawn only where they are used (one light needs no choice, a point light
         // no point): the Sobol' dimensions stay where they are, the independent stream moves up.
-        let Some(choice) = mode
-            .lights
-            .choose(|| sampler.get_1d(dimension(s.bounces, LIGHT_CHOICE)))
-        else {
+        let Some(choice) = mode.lights.choose(sp.p, frame.normal(), || {
+            sampler.get_1d(dimension(s.bounces, LIGHT_CHOICE))
+        }) else {
             return Vec3::ZERO;
         };
         let at = (sp.p, s.path_length);
@@ -491,6 +498,7 @@ impl<V: Visibility> Tracer<'_, V> {
         }
         s.previous = Previous {
             origin: sp.p,
+            normal: frame.normal(),
             pdf: if sample.lobe.is_delta() {
                 0.0
             } else {

@@ -94,6 +94,11 @@ impl Frame {
         Frame { t, b, n }
     }
 
+    /// The unit normal, +Z.
+    pub fn normal(&self) -> Vec3 {
+        self.n
+    }
+
     /// World direction `d` in the frame.
     pub fn to_local(&self, d: Vec3) -> Vec3 {
         Vec3::new(d.dot(self.t), d.dot(self.b), d.dot(self.n))
