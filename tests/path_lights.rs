@@ -2,7 +2,8 @@
 //! scenes/many_lights.toml (64 small lamps of different strengths): both choices converge to
 //! the same image (each is unbiased, and each gives multiple importance sampling the
 //! probability it drew with, for the lamps BSDF rays also find), the tree with less than half
-//! the error at equal samples; the tree's render has the same bytes on 1 and 2 threads.
+//! the error at equal samples; the tree's render has the same bytes on 1 and 2 threads, and
+//! the same bytes whether paths are traced one at a time or in flight together.
 
 mod common;
 
@@ -112,4 +113,52 @@ fn the_light_trees_render_has_the_same_bytes_on_one_and_two_threads() {
             .zip(&two)
             .all(|(a, b)| a.to_array() == b.to_array())
     );
+}
+
+#[test]
+fn paths_in_flight_together_give_the_bytes_of_one_path_at_a_time() {
+    // RAIO_PATH_STREAMS forces either way (by default the tree's size decides); glass with
+    // dispersion, area lights, an environment and a mesh.
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scenes = [
+        ("scenes/dispersion.toml", vec![]),
+        ("scenes/cornell_area.gltf", vec!["--integrator", "path"]),
+        ("scenes/many_lights.toml", vec![]),
+        (
+            "scenes/knot_100k.glb",
+            vec!["--integrator", "path", "--environment", "scenes/sky.hdr"],
+        ),
+    ];
+    for (scene, extra) in scenes {
+        let mut images = Vec::new();
+        for streams in ["on", "off"] {
+            let out = dir.path().join(format!("{streams}.exr"));
+            let mut args = vec![
+                "render",
+                scene,
+                "--width",
+                "48",
+                "--height",
+                "32",
+                "--spp",
+                "4",
+                "-q",
+                "-o",
+                out.to_str().unwrap(),
+            ];
+            args.extend_from_slice(&extra);
+            let run = common::cli::command(&args, root)
+                .env("RAIO_PATH_STREAMS", streams)
+                .output()
+                .unwrap();
+            assert!(
+                run.status.success(),
+                "{}",
+                String::from_utf8_lossy(&run.stderr)
+            );
+            images.push(std::fs::read(&out).unwrap());
+        }
+        assert!(images[0] == images[1], "{scene}: the bytes differ");
+    }
 }

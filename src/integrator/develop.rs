@@ -1,7 +1,8 @@
 //! The one shading pass: every sample of a [`SampleBuffer`] shaded by the tracer (whichever
 //! visibility method filled it), each pixel's samples averaged (the filter is in where the samples
 //! were placed, each weighs 1), and the pixels written to the film's colour, depth and normal
-//! layers.
+//! layers. In path mode, where the tree is larger than the caches, the samples' paths are traced
+//! in flight together ([`crate::integrator::path::wavefront`]), to the same bytes.
 
 use std::ops::Range;
 
@@ -11,7 +12,7 @@ use crate::film::sample_buffer::SampleBuffer;
 use crate::film::window::PixelWindow;
 use crate::film::{Film, FilmPixel};
 use crate::integrator::visibility::Visibility;
-use crate::integrator::{RayCounts, Tracer};
+use crate::integrator::{RayCounts, Sample, Tracer};
 use crate::sampler::SampleId;
 
 /// Shaded pixels of a buffer, ready for the film.
@@ -34,6 +35,16 @@ impl Shaded {
     }
 }
 
+/// Whether path mode traces its paths in flight together: where the tree is too large for the
+/// caches, unless `RAIO_PATH_STREAMS` says `on` or `off` (for measuring; the bytes are the same).
+fn streams<V: Visibility>(tracer: &Tracer<V>) -> bool {
+    match std::env::var("RAIO_PATH_STREAMS").as_deref() {
+        Ok("on") => true,
+        Ok("off") => false,
+        _ => tracer.accel.prefers_batches(),
+    }
+}
+
 /// Shades pixels `range` of `buffer` (indices into [`SampleBuffer::pixels`]).
 pub fn shade<V: Visibility>(
     tracer: &Tracer<V>,
@@ -44,22 +55,39 @@ pub fn shade<V: Visibility>(
     let inv_spp = 1.0 / buffer.spp as f32;
     let mut rays = RayCounts::default();
     let mut values = Vec::with_capacity(range.len());
+    let id = |s: usize| SampleId {
+        pixel: buffer.pixels[s / spp],
+        index: (s % spp) as u32,
+        count: buffer.spp,
+    };
+    let samples = range.start * spp..range.end * spp;
+    let in_flight: Option<Vec<Sample>> =
+        tracer
+            .path
+            .as_ref()
+            .filter(|_| streams(tracer))
+            .map(|mode| {
+                let inputs: Vec<_> = samples
+                    .clone()
+                    .map(|s| (buffer.rays[s], buffer.hits[s], id(s)))
+                    .collect();
+                tracer.path_samples(&inputs, mode, &mut rays)
+            });
     for k in range.clone() {
         let mut color = Vec3::ZERO;
         let mut depth_sum = 0.0f32;
         let mut depth_hits = 0u32;
         let mut normal = Vec3::ZERO;
-        for (index, s) in (k * spp..(k + 1) * spp).enumerate() {
-            let id = SampleId {
-                pixel: buffer.pixels[k],
-                index: index as u32,
-                count: buffer.spp,
+        for s in k * spp..(k + 1) * spp {
+            let sample = match &in_flight {
+                Some(done) => done[s - samples.start],
+                None => {
+                    let hit = buffer.hits[s].as_ref();
+                    let differential = hit
+                        .and_then(|_| tracer.sample_differential(buffer.positions[s], buffer.spp));
+                    tracer.shade_sample(&buffer.rays[s], differential, hit, id(s), &mut rays)
+                }
             };
-            let hit = buffer.hits[s].as_ref();
-            let differential =
-                hit.and_then(|_| tracer.sample_differential(buffer.positions[s], buffer.spp));
-            let ray = &buffer.rays[s];
-            let sample = tracer.shade_sample(ray, differential, hit, id, &mut rays);
             color += sample.color;
             if sample.depth.is_finite() {
                 depth_sum += sample.depth;

@@ -22,6 +22,18 @@ pub trait Visibility: Sync {
             *hit = self.intersect(ray);
         }
     }
+    /// Whether many incoherent rays are traced faster as one batch than one at a time (trees
+    /// larger than the caches hold); the answers are the same either way.
+    fn prefers_batches(&self) -> bool {
+        false
+    }
+    /// Whether each ray of `rays` is blocked, written to `blocked` (same length); the answers
+    /// are those of [`Visibility::occluded`].
+    fn occluded_batch(&self, rays: &[Ray], blocked: &mut [bool]) {
+        for (ray, b) in rays.iter().zip(blocked) {
+            *b = self.occluded(ray);
+        }
+    }
 }
 
 impl Visibility for Accel {
@@ -40,4 +52,18 @@ impl Visibility for Accel {
     fn intersect_batch(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
         Accel::intersect_batch(self, rays, hits);
     }
+
+    fn occluded_batch(&self, rays: &[Ray], blocked: &mut [bool]) {
+        Accel::occluded_batch(self, rays, blocked);
+    }
+
+    fn prefers_batches(&self) -> bool {
+        self.bvh_bytes() + self.top_level_bytes() >= BATCHES_FROM_BYTES
+    }
 }
+
+/// The tree size from which incoherent rays are traced in batches: path mode on this project's
+/// machine (1 MiB of L2 a core) gained nothing at 1.3 MB of tree (DamagedHelmet), 3 % at
+/// 7.7 MB (the 100k knot), 9 % at 23 MB and 17 % at 76 MB, and lost 6 % on the 2 KB Cornell box
+/// (docs/path.md).
+const BATCHES_FROM_BYTES: usize = 4 << 20;

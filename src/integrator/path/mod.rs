@@ -14,6 +14,7 @@
 pub mod bsdf_at;
 pub mod light_choice;
 pub mod lights;
+pub mod wavefront;
 
 use glam::Vec3;
 
@@ -136,10 +137,46 @@ fn emission_weight(strategy: Strategy, bsdf_pdf: f32, light_pdf: f32) -> f32 {
     }
 }
 
+/// Where a shadow ray towards a sampled light goes.
+fn light_target(light: &LightSample) -> LightTarget {
+    match light.point {
+        Some(p) => LightTarget::Point(p),
+        None => LightTarget::Direction(light.wi),
+    }
+}
+
+/// A shadow ray a path waits on, and the light it brings unless something blocks it.
+#[derive(Clone, Copy, Debug)]
+struct ShadowQuery {
+    ray: Ray,
+    /// The path's throughput when the light was sampled.
+    throughput: Vec3,
+    /// The light's share through the BSDF, unshadowed.
+    unshadowed: Vec3,
+}
+
+impl ShadowQuery {
+    /// What the path gains, given whether the shadow ray is blocked.
+    fn light(&self, blocked: bool) -> Vec3 {
+        let through = if blocked { Vec3::ZERO } else { Vec3::ONE };
+        self.throughput * (self.unshadowed * through)
+    }
+}
+
+/// What next-event estimation found: light to add now, or a shadow ray to trace first.
+enum NextEvent {
+    Now(Vec3),
+    Shadow(Ray, Vec3),
+}
+
 /// The state of one path.
 struct PathState {
     ray: Ray,
     hit: Option<Hit>,
+    /// Whether `ray` waits for its closest hit (`hit` is not yet known).
+    needs_hit: bool,
+    /// The shadow ray of the last vertex's next-event estimation, not yet traced.
+    shadow: Option<ShadowQuery>,
     throughput: Vec3,
     color: Vec3,
     media: Media,
@@ -151,19 +188,14 @@ struct PathState {
     channel: Option<usize>,
 }
 
-impl<V: Visibility> Tracer<'_, V> {
-    /// What a camera ray that hit `hit` brings back along the path drawn from `sampler`.
-    pub(super) fn path_sample(
-        &self,
-        ray: &Ray,
-        hit: &Hit,
-        mode: &PathMode,
-        sampler: &mut PathSampler,
-        counts: &mut RayCounts,
-    ) -> Sample {
-        let mut state = PathState {
+impl PathState {
+    /// The path of a camera ray that hit `hit`.
+    fn new(ray: &Ray, hit: &Hit) -> PathState {
+        PathState {
             ray: *ray,
             hit: Some(*hit),
+            needs_hit: false,
+            shadow: None,
             throughput: Vec3::ONE,
             color: Vec3::ZERO,
             media: Media::AIR,
@@ -176,15 +208,47 @@ impl<V: Visibility> Tracer<'_, V> {
             bounces: 0,
             crossings: 0,
             channel: None,
-        };
-        let mut first = None;
-        while self.path_step(&mut state, mode, sampler, counts, &mut first) {}
+        }
+    }
+
+    /// The camera sample of the finished path, whose first scattering vertex was `first`
+    /// (distance, shading normal).
+    fn sample(&self, first: Option<(f32, Vec3)>) -> Sample {
         let (depth, normal) = first.unwrap_or((f32::INFINITY, Vec3::ZERO));
         Sample {
-            color: state.color,
+            color: self.color,
             depth,
             normal,
         }
+    }
+}
+
+impl<V: Visibility> Tracer<'_, V> {
+    /// What a camera ray that hit `hit` brings back along the path drawn from `sampler`.
+    pub(super) fn path_sample(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        mode: &PathMode,
+        sampler: &mut PathSampler,
+        counts: &mut RayCounts,
+    ) -> Sample {
+        let mut state = PathState::new(ray, hit);
+        let mut first = None;
+        loop {
+            let more = self.path_step(&mut state, mode, sampler, counts, &mut first);
+            if let Some(query) = state.shadow.take() {
+                state.color += query.light(self.accel.occluded(&query.ray));
+            }
+            if !more {
+                break;
+            }
+            if state.needs_hit {
+                state.hit = self.accel.intersect(&state.ray);
+                state.needs_hit = false;
+            }
+        }
+        state.sample(first)
     }
 
     /// One vertex of the path: what the ray found (emission, or the environment on a miss),
@@ -244,8 +308,16 @@ impl<V: Visibility> Tracer<'_, V> {
         };
         let wo = frame.to_local(wo_world);
         if bsdf.has_smooth_lobes() {
-            s.color +=
-                s.throughput * self.next_event(&sp, (&bsdf, &frame, wo), s, mode, sampler, counts);
+            match self.next_event(&sp, (&bsdf, &frame, wo), s, mode, sampler, counts) {
+                NextEvent::Now(light) => s.color += s.throughput * light,
+                NextEvent::Shadow(ray, unshadowed) => {
+                    s.shadow = Some(ShadowQuery {
+                        ray,
+                        throughput: s.throughput,
+                        unshadowed,
+                    });
+                }
+            }
         }
         self.scatter(
             s,
@@ -313,7 +385,7 @@ impl<V: Visibility> Tracer<'_, V> {
         s.path_length += travelled;
         s.ray = next;
         counts.refraction += 1;
-        s.hit = self.accel.intersect(&s.ray);
+        s.needs_hit = true;
         true
     }
 
@@ -367,8 +439,9 @@ impl<V: Visibility> Tracer<'_, V> {
         }
     }
 
-    /// Next-event estimation at `sp`: one light drawn for it, its shadow ray, and its share
-    /// through the BSDF weighed against BSDF sampling.
+    /// Next-event estimation at `sp`: one light drawn for it, its share through the BSDF
+    /// weighed against BSDF sampling, and the shadow ray that decides whether it arrives (traced
+    /// here past BLEND surfaces; otherwise left to the caller).
     fn next_event(
         &self,
         sp: &SurfacePoint,
@@ -377,28 +450,28 @@ impl<V: Visibility> Tracer<'_, V> {
         mode: &PathMode,
         sampler: &mut PathSampler,
         counts: &mut RayCounts,
-    ) -> Vec3 {
+    ) -> NextEvent {
         // Numbers are drawn only where they are used (one light needs no choice, a point light
         // no point): the Sobol' dimensions stay where they are, the independent stream moves up.
         let Some(choice) = mode.lights.choose(sp.p, frame.normal(), || {
             sampler.get_1d(dimension(s.bounces, LIGHT_CHOICE))
         }) else {
-            return Vec3::ZERO;
+            return NextEvent::Now(Vec3::ZERO);
         };
         let at = (sp.p, s.path_length);
         let Some(light) = mode.lights.sample(self.scene, choice, at, || {
             sampler.get_2d(dimension(s.bounces, LIGHT))
         }) else {
-            return Vec3::ZERO;
+            return NextEvent::Now(Vec3::ZERO);
         };
         if !light.delta && mode.strategy == Strategy::BsdfOnly {
-            return Vec3::ZERO;
+            return NextEvent::Now(Vec3::ZERO);
         }
         let wi = frame.to_local(light.wi);
         let f = bsdf.eval(wo, wi);
         let behind = light.wi.dot(sp.geometric_normal) <= 0.0;
         if f == Vec3::ZERO || behind && !bsdf.transmits() {
-            return Vec3::ZERO;
+            return NextEvent::Now(Vec3::ZERO);
         }
         let weight = if light.delta || mode.strategy != Strategy::Mis {
             1.0
@@ -407,13 +480,18 @@ impl<V: Visibility> Tracer<'_, V> {
         };
         let unshadowed = f * wi.z.abs() * light.radiance * (weight / light.pdf);
         if unshadowed.max_element() <= 0.0 || !self.scene.settings.shadows {
-            return unshadowed;
+            return NextEvent::Now(unshadowed);
         }
-        unshadowed * self.transmittance(sp, &light, !bsdf.transmits(), counts)
+        let smooth = !bsdf.transmits();
+        if self.has_blend {
+            return NextEvent::Now(unshadowed * self.transmittance(sp, &light, smooth, counts));
+        }
+        counts.shadow += 1;
+        NextEvent::Shadow(shadow_ray(light_target(&light), sp, smooth), unshadowed)
     }
 
-    /// How much of a sampled light gets to `sp`: through BLEND surfaces by 1 − alpha, blocked
-    /// by anything else. `smooth`: the shadow ray leaves from the terminator-safe point (not
+    /// How much of a sampled light gets to `sp` in a scene with BLEND surfaces: through them by
+    /// 1 − alpha, blocked by anything else. `smooth`: the shadow ray leaves from the terminator-safe point (not
     /// for glass, whose light may come from below and which is shaded by its geometric normal).
     fn transmittance(
         &self,
@@ -422,21 +500,10 @@ impl<V: Visibility> Tracer<'_, V> {
         smooth: bool,
         counts: &mut RayCounts,
     ) -> Vec3 {
-        let target = match light.point {
-            Some(p) => LightTarget::Point(p),
-            None => LightTarget::Direction(light.wi),
-        };
-        let mut ray = shadow_ray(target, sp, smooth);
+        let mut ray = shadow_ray(light_target(light), sp, smooth);
         let mut through = Vec3::ONE;
         for _ in 0..MAX_CROSSINGS {
             counts.shadow += 1;
-            if !self.has_blend {
-                return if self.accel.occluded(&ray) {
-                    Vec3::ZERO
-                } else {
-                    through
-                };
-            }
             let Some(hit) = self.accel.intersect(&ray) else {
                 return through;
             };
@@ -506,7 +573,7 @@ impl<V: Visibility> Tracer<'_, V> {
             },
         };
         s.ray = Ray::spawn(sp.p, sp.p_error, sp.geometric_normal, wi).leaving(sp.leaving);
-        s.hit = self.accel.intersect(&s.ray);
+        s.needs_hit = true;
         s.bounces += 1;
         s.crossings = 0;
         true
