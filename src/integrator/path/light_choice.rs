@@ -46,6 +46,8 @@ pub enum LightChoice {
         slot: Vec<Option<usize>>,
         /// The tree over the rest.
         tree: LightTree,
+        /// The one emitter there is to choose, if so (no number drawn, no walk).
+        sole: Option<usize>,
     },
 }
 
@@ -80,22 +82,33 @@ impl LightChoice {
         for (k, &i) in infinite.iter().enumerate() {
             slot[i] = Some(k);
         }
+        let sole = match (infinite.as_slice(), tree.chooses()) {
+            ([], false) => placed.iter().find(|(_, b)| b.power > 0.0).map(|(i, _)| *i),
+            ([i], false) if tree.is_empty() => Some(*i),
+            _ => None,
+        };
         LightChoice::Tree {
             top: PowerTable::new(&top_powers),
             infinite,
             slot,
             tree,
+            sole,
         }
     }
 
     /// The emitter drawn for the point `x` of unit normal `n` (zero: none) by the number `u`
     /// gives, with its probability; `u` is drawn only where there is a choice to make.
+    #[inline]
     pub fn choose(&self, x: Vec3, n: Vec3, u: impl FnOnce() -> f32) -> Option<(usize, f32)> {
         match self {
             LightChoice::Power(table) => {
                 let u = if table.len() > 1 { u() } else { 0.0 };
                 table.sample(u)
             }
+            LightChoice::Tree {
+                sole: Some(emitter),
+                ..
+            } => Some((*emitter, 1.0)),
             LightChoice::Tree {
                 top,
                 infinite,
@@ -126,6 +139,7 @@ impl LightChoice {
                 infinite,
                 slot,
                 tree,
+                ..
             } => match slot[emitter] {
                 Some(entry) => top.probability(entry),
                 None => top.probability(infinite.len()) * tree.probability(emitter, x, n),
