@@ -2,9 +2,11 @@
 //!
 //! The folder: the punctual lights and attenuation here ([`Light`]), area lights (`area`) and the
 //! environment at infinity (`environment`); for the path integrator's choice of one light
-//! among many, a power table (`power`) and a light tree (`tree`) over emission bounds (`cone`).
+//! among many, a power table (`power`) and a light tree (`tree`) over emission bounds (`cone`);
+//! a box tree to find the area lights a ray meets (`area_tree`).
 
 pub mod area;
+pub mod area_tree;
 pub mod cone;
 pub mod environment;
 pub mod power;

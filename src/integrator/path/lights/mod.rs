@@ -13,6 +13,8 @@
 //! radiance from its front (a sphere outwards), one of `Spread` emission (POV-Ray's) spreads π·I_p
 //! over its area, each point an isotropic emitter.
 
+mod estimate;
+
 use std::collections::HashMap;
 use std::f32::consts::PI;
 
@@ -22,6 +24,7 @@ use crate::geometry::bounds::Bounds;
 use crate::geometry::ray::Ray;
 use crate::integrator::path::light_choice::{LightChoice, LightSampler};
 use crate::light::area::{AreaLight, AreaShape, Emission};
+use crate::light::area_tree::AreaTree;
 use crate::light::cone::EmissionBounds;
 use crate::light::environment::{Environment, EnvironmentRadiance};
 use crate::light::power::PowerTable;
@@ -31,6 +34,7 @@ use crate::material::textures;
 use crate::scene::PrimNumbering;
 use crate::scene::PrimRef;
 use crate::scene::{Instance, Mesh, Scene};
+use estimate::{area_box, emission_bounds, mean_emission};
 
 /// One emitter of the list.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -151,6 +155,8 @@ pub struct PathLights {
     by_prim: HashMap<u32, usize>,
     /// Where the area lights stand in `emitters` (each ray looks for them).
     areas: Vec<usize>,
+    /// The area lights' boxes, in the order of `areas`.
+    area_tree: AreaTree,
     /// Where the environment stands in `emitters`, if the scene has one.
     environment: Option<usize>,
     /// Radius of the scene's bounds (for the power of lights at infinity).
@@ -192,15 +198,23 @@ impl PathLights {
         if scene.settings.environment.is_some() {
             emitters.push(Emitter::Environment);
         }
-        let areas = (0..emitters.len())
+        let areas: Vec<usize> = (0..emitters.len())
             .filter(|&i| matches!(emitters[i], Emitter::Area(_)))
             .collect();
         let environment = emitters.iter().position(|e| *e == Emitter::Environment);
+        let area_boxes: Vec<Bounds> = areas
+            .iter()
+            .filter_map(|&i| match emitters[i] {
+                Emitter::Area(l) => area_box(&scene.lights[l]),
+                _ => None,
+            })
+            .collect();
         let mut lights = PathLights {
             emitters,
             choice: LightChoice::Power(PowerTable::new(&[])),
             by_prim,
             areas,
+            area_tree: AreaTree::new(&area_boxes),
             environment,
             radius,
         };
@@ -336,108 +350,41 @@ impl PathLights {
         (ray, n_origin): (&Ray, Vec3),
         t_max: f32,
     ) -> Option<(f32, Vec3, f32)> {
-        let mut best: Option<(f32, Vec3, f32)> = None;
-        for &index in &self.areas {
+        // The nearest light the ray meets; at equal distances the first in the list.
+        let mut best: Option<(f32, usize)> = None;
+        let span = (ray.t_min, t_max.min(ray.t_max));
+        self.area_tree.visit((ray.origin, ray.dir), span, |k, _| {
+            let index = self.areas[k];
             let Emitter::Area(i) = self.emitters[index] else {
-                continue;
+                return None;
             };
-            let light = &scene.lights[i];
-            let LightKind::Area(area) = light.kind else {
-                continue;
-            };
-            let limit = best.map_or(t_max, |b| b.0);
-            let Some((t, n)) = intersect_area(&area, light.position, ray, limit) else {
-                continue;
-            };
-            let p = ray.at(t);
-            let d = ray.dir.normalize_or_zero();
-            let Some(radiance) = area_radiance(&area, light, n, -d) else {
-                continue;
-            };
-            let pdf = self.choice.probability(index, ray.origin, n_origin)
-                * solid_angle_density(ray.origin, p, n, area.area());
-            best = Some((t, radiance, pdf));
-        }
-        best
-    }
-}
-
-/// About the mean emission over `triangle`: its material's, times the emissive texture filtered
-/// over the triangle's footprint in the texture (a coarse mip level about its centroid). Where
-/// that is black the triangle is never drawn by light sampling, and BSDF sampling alone finds
-/// what it emits (its multiple importance weight is then 1): no light is lost.
-fn mean_emission(scene: &Scene, source: TriangleSource, triangle: usize) -> Vec3 {
-    let mesh = source.mesh(scene).0;
-    let material = &scene.materials[mesh.material];
-    let Some(m) = material.gltf() else {
-        return material.emission;
-    };
-    let uv = mesh.emissive_texcoords.as_ref().map(|t| {
-        let [a, b, c] = mesh.triangles[triangle].map(|i| t[i as usize]);
-        ((a + b + c) / 3.0, (b - a, c - a))
-    });
-    match uv {
-        Some((centroid, edges)) => {
-            textures::emission(&scene.textures, m, Some(centroid), Some(edges))
-        }
-        None => m.emission,
-    }
-}
-
-/// Where `emitter` is and how it shines, for the light tree (`None`: at infinity).
-fn emission_bounds(scene: &Scene, emitter: &Emitter) -> Option<EmissionBounds> {
-    let around = |c: Vec3, r: Vec3| Bounds {
-        min: c - r,
-        max: c + r,
-    };
-    match *emitter {
-        Emitter::Punctual(i) => {
-            let light = &scene.lights[i];
-            let at = around(light.position, Vec3::ZERO);
-            match light.kind {
-                LightKind::Directional => None,
-                LightKind::Spot { cos_outer, .. } => Some(EmissionBounds::spot(
-                    light.position,
-                    light.direction,
-                    cos_outer,
-                    0.0,
-                )),
-                _ => Some(EmissionBounds::everywhere(at, 0.0)),
-            }
-        }
-        Emitter::Area(i) => {
             let light = &scene.lights[i];
             let LightKind::Area(area) = light.kind else {
                 return None;
             };
-            let c = light.position;
-            let (bounds, normal) = match area.shape {
-                AreaShape::Rect { axis1, axis2 } => (
-                    around(c, 0.5 * (axis1.abs() + axis2.abs())),
-                    axis1.cross(axis2).try_normalize(),
-                ),
-                AreaShape::Disk { normal, radius } => {
-                    (around(c, Vec3::splat(radius)), Some(normal))
-                }
-                AreaShape::Sphere { radius } => (around(c, Vec3::splat(radius)), None),
-            };
-            Some(match (area.emission, normal) {
-                (Emission::Radiance, Some(n)) => EmissionBounds::surface(bounds, n, false, 0.0),
-                _ => EmissionBounds::everywhere(bounds, 0.0),
-            })
-        }
-        Emitter::Triangle {
-            source, triangle, ..
-        } => {
-            let mut bounds = Bounds::EMPTY;
-            for p in source.corners(scene, triangle) {
-                bounds.grow(p);
+            let (t, n) = intersect_area(&area, light.position, ray, t_max)?;
+            let d = ray.dir.normalize_or_zero();
+            area_radiance(&area, light, n, -d)?;
+            if best.is_none_or(|(bt, bk)| t < bt || t == bt && k < bk) {
+                best = Some((t, k));
             }
-            let n = source.front(scene, triangle);
-            let both = scene.materials[source.mesh(scene).0.material].emits_both_ways();
-            Some(EmissionBounds::surface(bounds, n, both, 0.0))
-        }
-        Emitter::Environment => None,
+            Some(t)
+        });
+        let (t, k) = best?;
+        let Emitter::Area(i) = self.emitters[self.areas[k]] else {
+            return None;
+        };
+        let light = &scene.lights[i];
+        let LightKind::Area(area) = light.kind else {
+            return None;
+        };
+        let (_, n) = intersect_area(&area, light.position, ray, t_max)?;
+        let p = ray.at(t);
+        let d = ray.dir.normalize_or_zero();
+        let radiance = area_radiance(&area, light, n, -d)?;
+        let pdf = self.choice.probability(self.areas[k], ray.origin, n_origin)
+            * solid_angle_density(ray.origin, p, n, area.area());
+        Some((t, radiance, pdf))
     }
 }
 
