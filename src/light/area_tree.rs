@@ -1,12 +1,14 @@
 //! A bounding-volume hierarchy over a handful to thousands of boxes — the area lights a path
 //! ray may meet — so that a ray tests the lights its path could reach instead of every one:
 //! a binary tree split at the median of the boxes' centres on their widest axis, walked near
-//! child first with the slabs test in f64 over boxes padded outwards (a flat rectangle's box
-//! has no thickness), so no box the ray meets is skipped.
+//! child first with the slabs test in f64 (on the ray's reciprocal direction) over boxes padded
+//! outwards (a flat rectangle's box has no thickness), so no box the ray meets is skipped.
 
 use glam::{DVec3, Vec3};
 
-use crate::geometry::bounds::{Bounds, slabs};
+use crate::geometry::bounds::Bounds;
+#[cfg(test)]
+use crate::geometry::bounds::slabs;
 
 /// A node: its box, and its item or the index of its second child (the first follows it).
 #[derive(Clone, Debug, PartialEq)]
@@ -101,10 +103,21 @@ impl AreaTree {
             return;
         }
         let (o, d) = (origin.as_dvec3(), dir.as_dvec3());
+        let inv = d.recip();
         let enters = |node: &Node, t_far: f32| {
-            slabs(node.lo, node.hi, o, d)
-                .filter(|&(near, far)| near <= f64::from(t_far) && far >= f64::from(t_min))
-                .map(|(near, _)| near)
+            let (mut near, mut far) = (f64::from(t_min), f64::from(t_far));
+            for k in 0..3 {
+                if d[k] == 0.0 {
+                    if o[k] < node.lo[k] || o[k] > node.hi[k] {
+                        return None;
+                    }
+                    continue;
+                }
+                let (a, b) = ((node.lo[k] - o[k]) * inv[k], (node.hi[k] - o[k]) * inv[k]);
+                near = near.max(a.min(b));
+                far = far.min(a.max(b));
+            }
+            (near <= far).then_some(near)
         };
         let mut pending = vec![0usize];
         while let Some(index) = pending.pop() {
