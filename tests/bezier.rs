@@ -1,9 +1,9 @@
 //! Bicubic Bézier patches traced exactly: 10⁵ random rays at Newell's teapot (a third of them
 //! grazing, a sixth aimed at the lid's and bottom's poles) meet the surface where an independent
-//! f64 evaluation of the patch puts it, |P(u, v) − R(t)| ≤ 1e-6 × the teapot's size, and few
-//! rays aimed at a point of the surface miss it (or find only a farther root), at most a fifth
-//! of the rate of a plain Newton iteration (undamped, no fallback) at the poles and grazing. The normals at the poles are finite and unit where Pu × Pv is
-//! zero.
+//! f64 evaluation of the patch puts it, |P(u, v) − R(t)| ≤ 1e-6 × the teapot's size, and none
+//! aimed at a point of the surface misses it or finds only a farther root (a plain Newton
+//! iteration, undamped, no subdivision, misses some in every group). The normals at the poles are
+//! finite and unit where Pu × Pv is zero.
 
 use glam::{DVec3, Vec3};
 use raio::geometry::bezier::{Piece, local, normal, teapot_patches};
@@ -201,16 +201,10 @@ fn rays_meet_the_teapot_where_the_f64_patch_is() {
          {naive_misses:?}"
     );
     assert!(worst <= 1e-6 * SCALE, "{worst}");
-    // Not yet none: a ray that meets one piece twice close together can be given the farther
-    // root (docs/bezier.md). At most 2 % of the rays, and a fifth of plain Newton's rate at the
-    // poles and for grazing rays.
-    assert!(misses.iter().sum::<usize>() <= rays / 50, "{misses:?}");
-    for g in 0..2 {
-        assert!(
-            5 * misses[g] <= 10 * naive_misses[g],
-            "{misses:?} {naive_misses:?}"
-        );
-    }
+    // Every ray meets the surface at its aimed point or nearer, in every group; plain Newton
+    // misses some in each (the test can fail).
+    assert_eq!(misses, [0; 3], "{misses:?}");
+    assert!(naive_misses.iter().all(|&m| m > 0), "{naive_misses:?}");
 }
 
 #[test]

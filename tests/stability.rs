@@ -1610,11 +1610,11 @@ fn a_bezier_patch_seen_edge_on_is_hit_at_the_height_field() {
         "edge-on patch: {crossing} rays cross it, {wrong} wrong (plain Newton on the whole \
          patch: {naive_wrong}); worst |y - h| {worst:.2e}"
     );
-    // Not yet none: a ray all but tangent to the ridge's top can meet one piece twice close
-    // together and be given the farther root (docs/bezier.md).
+    // None wrong, rays all but tangent to the ridge's top included; the textbook method gets
+    // most wrong (the test can fail).
     assert!(crossing > 100);
-    assert!(100 * wrong <= crossing, "{wrong} of {crossing}");
-    assert!(naive_wrong > 10 * wrong.max(1));
+    assert_eq!(wrong, 0, "{wrong} of {crossing}");
+    assert!(naive_wrong > 10);
     assert!(worst < 1e-6);
 }
 

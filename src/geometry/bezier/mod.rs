@@ -1,24 +1,22 @@
 //! Bicubic Bézier patches (POV-Ray's `bicubic_patch`, and Newell's teapot made of 32 of them),
 //! traced exactly.
 //!
-//! A patch is cut at load time into pieces flat enough that a ray meets each at most about once
+//! A patch is cut at load time into pieces flat enough that few rays meet one twice
 //! (`split.rs`); each piece goes into the BVH as a primitive of its own, boxed by its control
-//! net's hull (the convex hull property: no hit is lost). A ray that reaches a piece is refined
-//! by damped Newton steps on the whole patch from the piece's parameter centre (`newton.rs`),
-//! and its hit is accepted only when (u, v) lies inside the piece's parameter box, so that
-//! neighbouring pieces share their seams exactly. A refinement that meets the patch outside the
-//! box, or settles beside the ray, is a miss of the piece (it is flat: the patch's continuation
-//! there is the only root near). When the refinement is lost (no convergence, or it left the box)
-//! or meets the patch outside the ray's range (a ray leaving the patch may meet it again), or
-//! meets it at a grazing angle (a nearer root may lie in the same piece), the piece is quartered, each quarter tested against its own hull and refined again, at most
-//! [`FALLBACK_DEPTH`] levels
-//! down: bounded work, no loop. Normals come from Pu × Pv with the poles' limit (`eval.rs`).
+//! net's hull (the convex hull property: no hit is lost). A ray that reaches a piece gets the
+//! nearest root in it from a subdivision of the piece's parameter box that rejects boxes by their
+//! nets' hulls seen from the ray and refines by damped Newton steps on the whole patch
+//! (`newton.rs`) only in boxes proven to hold at most one root (`search.rs`): rays through the
+//! poles and grazing rays with two roots close together included, in bounded work. A root on a
+//! seam between pieces is found by both (the same polynomial, a little slack). Normals come
+//! from Pu × Pv with the poles' limit (`eval.rs`).
 //!
 //! All of it in f64 on the patch's f32 control points as given, in world space.
 
 mod eval;
 mod grid;
 mod newton;
+mod search;
 mod split;
 mod teapot;
 
@@ -26,12 +24,10 @@ use glam::{DVec2, DVec3, Vec3};
 
 pub use eval::{Local, Net, local, normal};
 pub use newton::ParamBox;
-use newton::{Outcome, point_model, ray_model, refine};
-use split::{flat_pieces, hull, ray_meets_box, sub_net};
+use newton::{Outcome, point_model, refine};
+use search::nearest_root;
+use split::{flat_pieces, hull, sub_net};
 pub use teapot::teapot_patches;
-
-/// How many times a piece is quartered, at most, when Newton's refinement fails on it.
-pub const FALLBACK_DEPTH: u32 = 4;
 
 /// A piece of a bicubic patch: the whole patch's net and the parameter box it covers.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,28 +42,6 @@ pub struct Piece {
     lo: Vec3,
     hi: Vec3,
 }
-
-/// What one refinement on a parameter box found.
-enum Found {
-    /// The ray meets the patch in the box at this t, inside the ray's range; `true` when it
-    /// meets it at a grazing angle (another, nearer root may lie in the same box).
-    Hit(f64, bool),
-    /// The refinement met the patch outside the box, or settled beside the ray: for a piece flat
-    /// enough, the ray misses the box's part of the patch.
-    Outside,
-    /// The refinement was lost or left the box, or met the patch outside the ray's range (a ray
-    /// leaving the patch, which may meet it again further on): the box is searched more finely.
-    Unsure,
-}
-
-/// A ray's query on one piece: the patch's net in f64 and the ray (origin, direction).
-struct Query {
-    net: Net,
-    ray: (DVec3, DVec3),
-}
-
-/// A hit whose ray makes a cosine below this with the normal is grazing.
-const GRAZING: f64 = 0.5;
 
 /// A point found on a piece: position, unit normal (Pu × Pv's direction) and the patch's (u, v).
 pub type PiecePoint = (DVec3, DVec3, DVec2);
@@ -137,81 +111,13 @@ impl Piece {
         Ok(())
     }
 
-    /// Where the ray meets the patch inside `within` for t in `range`, from Newton's refinement
-    /// started at the box's centre.
-    fn solve(&self, q: &Query, within: ParamBox, range: (f64, f64)) -> Found {
-        let (o, d) = q.ray;
-        let length = d.length();
-        let unit = d / length;
-        let tolerance = 1e-13 * (self.scale() + o.abs().max_element());
-        match refine(&q.net, within, tolerance, ray_model(o, unit)) {
-            Outcome::Met((u, v, l, _)) => {
-                if !within.holds((u, v), 1e-9) {
-                    return Found::Outside;
-                }
-                let t = (l.p - o).dot(unit) / length;
-                if t > range.0 && t < range.1 {
-                    let n = l.pu.cross(l.pv);
-                    Found::Hit(t, n.dot(unit).abs() < GRAZING * n.length())
-                } else {
-                    Found::Unsure
-                }
-            }
-            Outcome::Settled(_) => Found::Outside,
-            Outcome::Left(_) | Outcome::Lost(_) => Found::Unsure,
-        }
-    }
-
-    /// Refines on `within` (first tested against its own hull when `hull`) and reports the hit,
-    /// searching its quarters `depth` more times where the refinement is unsure, or found a
-    /// grazing hit (then for nearer roots only).
-    fn search(
-        &self,
-        q: &Query,
-        (within, hull_first): (ParamBox, bool),
-        depth: u32,
-        range: (f64, f64),
-        found: &mut impl FnMut(f64),
-    ) {
-        if hull_first {
-            let (lo, hi) = hull(&sub_net(&q.net, within));
-            let pad = DVec3::splat(1e-9 * self.scale());
-            if !ray_meets_box(q.ray.0, q.ray.1, (lo - pad, hi + pad), range) {
-                return;
-            }
-        }
-        let range = match self.solve(q, within, range) {
-            Found::Hit(t, grazing) => {
-                found(t);
-                if !grazing {
-                    return;
-                }
-                (range.0, t)
-            }
-            Found::Unsure => range,
-            Found::Outside => return,
-        };
-        if depth > 0 {
-            for quarter in within.quarters() {
-                self.search(q, (quarter, true), depth - 1, range, found);
-            }
-        }
-    }
-
-    /// Calls `found(t)` for the t in `range` where the ray o + t·d meets the piece (the caller
-    /// has tested the piece's box).
+    /// Calls `found(t)` with the nearest t in `range` where the ray o + t·d meets the piece
+    /// (the caller has tested the piece's box), if any (`search.rs`).
     pub fn hits(&self, o: DVec3, d: DVec3, range: (f64, f64), mut found: impl FnMut(f64)) {
-        let q = Query {
-            net: self.net64(),
-            ray: (o, d),
-        };
-        self.search(
-            &q,
-            (self.params(), false),
-            FALLBACK_DEPTH,
-            range,
-            &mut found,
-        );
+        let root = nearest_root(&self.net64(), self.params(), (o, d), range, self.scale());
+        if let Some(t) = root {
+            found(t);
+        }
     }
 
     /// The point of the piece nearest `q` (a hit point: on the surface up to the rounding of

@@ -1,7 +1,7 @@
 //! Subdivision of a patch: the control net of any parameter box (the blossom of the patch
 //! restricted to it), that net's bounding box (the convex hull property makes it a bound of the
-//! surface over the box), the flatness test that decides how far a patch is cut before it goes
-//! into the BVH, and the ray's box test.
+//! surface over the box), and the flatness test that decides how far a patch is cut before it
+//! goes into the BVH.
 
 use glam::DVec3;
 
@@ -100,21 +100,4 @@ pub fn flat_pieces(net: &Net) -> Vec<ParamBox> {
         }
     }
     out
-}
-
-/// Whether the ray o + t·d meets the box [lo, hi] for some t in `range`.
-pub fn ray_meets_box(o: DVec3, d: DVec3, (lo, hi): (DVec3, DVec3), range: (f64, f64)) -> bool {
-    let (mut near, mut far) = range;
-    for k in 0..3 {
-        if d[k] == 0.0 {
-            if o[k] < lo[k] || o[k] > hi[k] {
-                return false;
-            }
-            continue;
-        }
-        let (a, b) = ((lo[k] - o[k]) / d[k], (hi[k] - o[k]) / d[k]);
-        near = near.max(a.min(b));
-        far = far.min(a.max(b));
-    }
-    near <= far
 }
