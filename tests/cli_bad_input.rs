@@ -274,3 +274,73 @@ fn bad_bezier_patches() {
     let unknown = "[[bezier_patch]]\nshape = \"kettle\"\n";
     refused(&[text("kettle.toml", unknown)], &[], &["kettle", "teapot"]);
 }
+
+#[test]
+fn bad_curves() {
+    let curve = |points: usize, extra: &str| {
+        let p: Vec<String> = (0..points).map(|i| format!("[{i}, 0, 0]")).collect();
+        format!(
+            "[[curve]]\npoints = [{}]\nradius = 0.1\n{extra}",
+            p.join(", ")
+        )
+    };
+    refused(
+        &[text("three.toml", &curve(3, "basis = \"bspline\"\n"))],
+        &[],
+        &["[[curve]] #1", "at least 4 control points", "found 3"],
+    );
+    refused(
+        &[text("five.toml", &curve(5, ""))],
+        &[],
+        &["3k + 1", "found 5"],
+    );
+    let nan = curve(4, "").replacen("[1, 0, 0]", "[1, nan, 0]", 1);
+    refused(&[text("nan_curve.toml", &nan)], &[], &["finite"]);
+    let negative = curve(4, "").replace("radius = 0.1", "radii = [0.1, -0.2, 0.1, 0.1]");
+    refused(
+        &[text("negative.toml", &negative)],
+        &[],
+        &["[[curve]] #1", "must not be negative", "-0.2"],
+    );
+    let count = curve(4, "").replace("radius = 0.1", "radii = [0.1, 0.1]");
+    refused(
+        &[text("radii.toml", &count)],
+        &[],
+        &["one radius per point", "found 2"],
+    );
+    refused(
+        &[text("basis.toml", &curve(4, "basis = \"nurbs\"\n"))],
+        &[],
+        &["nurbs", "bspline"],
+    );
+    refused(
+        &[text("kind.toml", &curve(4, "kind = \"square\"\n"))],
+        &[],
+        &["square", "round"],
+    );
+    refused(
+        &[text("neither_curve.toml", "[[curve]]\nradius = 1\n")],
+        &[],
+        &["`points`", "`file`"],
+    );
+    let file = "[[curve]]\nfile = \"hair.txt\"\n";
+    refused(
+        &[
+            text("file.toml", file),
+            text("hair.txt", "0 0 0 0.1 1 0 0 0.1 2 0 0\n"),
+        ],
+        &[],
+        &["hair.txt line 1", "x y z r", "found 11"],
+    );
+    refused(
+        &[
+            text("file_nan.toml", file),
+            text(
+                "hair.txt",
+                "# hair\n0 0 0 0.1 1 0 0 nan 2 0 0 0.1 3 0 0 0.1\n",
+            ),
+        ],
+        &[],
+        &["hair.txt line 2", "finite"],
+    );
+}

@@ -1636,3 +1636,59 @@ fn whole_patch_newton(net: &[DVec3; 16], o: DVec3, d: DVec3) -> Option<f64> {
     let inside = (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v);
     (on_ray && inside).then(|| (p - o).dot(d))
 }
+
+/// A straight round curve seen end-on: rays along its axis (exactly, and tilted by 1e-9) meet
+/// the end sphere where the analytic sphere does, to 1e-9 of the distance; there the leaf's
+/// tangent-cone quadratic has a zero leading and middle coefficient, and the textbook root
+/// formula (−b − √disc) / a divides 0 by 0.
+#[test]
+fn a_round_curve_seen_end_on_is_hit_on_its_end_sphere() {
+    use raio::geometry::curve::Segment;
+    let r = 0.2f32;
+    let points = [0.0f32, 1.0, 2.0, 3.0].map(|z| Vec3::new(0.0, 0.0, z));
+    let pieces: Vec<CurvedShape> = Segment::pieces(points, [r; 4], false)
+        .into_iter()
+        .map(|piece| CurvedShape {
+            kind: CurvedKind::Curve(piece),
+            origin: Vec3::ZERO,
+            axes: [Vec3::X, Vec3::Y, Vec3::Z],
+        })
+        .collect();
+    let mut rng = PixelRng::new(7, 0, 0);
+    let (mut worst, mut wrong, mut naive_nan) = (0.0f64, 0, 0);
+    for i in 0..400 {
+        let rho = if i == 0 {
+            0.0
+        } else {
+            0.999 * f64::from(r) * f64::from(rng.next_f32()).sqrt()
+        };
+        let phi = std::f64::consts::TAU * f64::from(rng.next_f32());
+        let tilt = if i % 2 == 0 { 0.0 } else { 1e-9 };
+        let o = DVec3::new(rho * phi.cos(), rho * phi.sin(), 10.0);
+        let d = DVec3::new(tilt, 0.0, -1.0).normalize();
+        let hit = pieces
+            .iter()
+            .filter_map(|s| s.intersect_f64(o, d, 0.0, f64::INFINITY))
+            .min_by(f64::total_cmp);
+        // The end sphere at z = 3 (the ray's x drifts by at most 1e-8 over its length).
+        let q = o - DVec3::new(0.0, 0.0, 3.0);
+        let (b, c) = (q.dot(d), q.dot(q) - f64::from(r).powi(2));
+        let expected = -b - (b * b - c).sqrt();
+        match hit {
+            Some(t) => worst = worst.max((t - expected).abs()),
+            None => wrong += 1,
+        }
+        // The textbook cone-side quadratic of the straight piece (axis z, constant radius).
+        let (a, bb) = (d.x * d.x + d.y * d.y, o.x * d.x + o.y * d.y);
+        let disc = bb * bb - a * (o.x * o.x + o.y * o.y - f64::from(r).powi(2));
+        if !((-bb - disc.sqrt()) / a).is_finite() {
+            naive_nan += 1;
+        }
+    }
+    println!(
+        "end-on curve: worst |t - t_sphere| {worst:.1e}, {wrong} of 400 wrong; textbook quadratic non-finite in {naive_nan}"
+    );
+    assert_eq!(wrong, 0);
+    assert!(worst <= 1e-8, "{worst}");
+    assert!(naive_nan >= 100, "{naive_nan}");
+}

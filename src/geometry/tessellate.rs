@@ -24,8 +24,8 @@ pub struct Level {
     /// Slices around the axis (a sphere's polar axis).
     pub segments: u32,
     /// A sphere's bands from pole to pole (segments / 2, so the faces are roughly square); a
-    /// torus's slices around its tube; a Bézier patch piece's cells along each side; 1 for the
-    /// other shapes.
+    /// torus's slices around its tube; a Bézier patch piece's cells along each side; a curve
+    /// piece's spans between rings along it; 1 for the other shapes.
     pub rings: u32,
     /// Number of triangles.
     pub triangles: usize,
@@ -108,7 +108,7 @@ fn coarsest(
 pub struct CurvedLod {
     /// Index into `Scene::curved`.
     pub curved: usize,
-    /// "cylinder", "cone", "disk", "torus" or "bezier_patch".
+    /// "cylinder", "cone", "disk", "torus", "bezier_patch" or "curve".
     pub kind: &'static str,
     /// Its level.
     #[serde(flatten)]
@@ -157,6 +157,10 @@ fn curved_level(kind: &CurvedKind, segments: u32) -> (u32, u32, f64) {
         CurvedKind::Patch(piece) => {
             let n = patch_grid(segments);
             (segments, n, piece.grid_error(n))
+        }
+        CurvedKind::Curve(piece) => {
+            let n = patch_grid(segments);
+            (segments, n, piece.tube_error(segments, n))
         }
     }
 }
@@ -258,6 +262,7 @@ pub fn tessellate_curved(
             }
         }
         CurvedKind::Patch(piece) => return piece.grid(rings),
+        CurvedKind::Curve(piece) => return piece.tube(segments, rings),
         CurvedKind::Torus { major, minor } => {
             let (major, minor) = (f64::from(major), f64::from(minor));
             let m = rings;

@@ -349,7 +349,9 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
             let c = &scene.curved[i];
             // Projected onto the surface in f64: the error is the rounding to f32 and of the
             // frame's f32 numbers, not t's.
-            let point = c.shape.surface_at(hit_point_f64(ray, hit));
+            let point = c
+                .shape
+                .surface_seen(hit_point_f64(ray, hit), ray.dir.as_dvec3());
             let p_error = gamma(5) * (point.p.as_vec3().abs() + c.shape.origin.abs());
             let normal = point.normal.as_vec3().normalize_or(c.shape.axes[1]);
             let uv = || point.uv.as_vec2();

@@ -292,7 +292,7 @@ fn curved_inside(c: &CurvedShape, p: DVec3) -> bool {
             let (big, small) = (f64::from(major), f64::from(minor));
             (rho - big).powi(2) + q.y * q.y <= small * small
         }
-        CurvedKind::Disk { .. } | CurvedKind::Patch(_) => false,
+        CurvedKind::Disk { .. } | CurvedKind::Patch(_) | CurvedKind::Curve(_) => false,
     }
 }
 

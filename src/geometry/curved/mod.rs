@@ -1,7 +1,8 @@
 //! The curved analytic surfaces beside the sphere — POV-Ray's cylinder, cone, disk and torus —
 //! each in its own orthonormal frame (the shape's axis is the local y axis), intersected,
 //! bounded and evaluated there; and the pieces of bicubic Bézier patches
-//! ([`crate::geometry::bezier`]), whose frame is the world's.
+//! ([`crate::geometry::bezier`]) and of curves ([`crate::geometry::curve`]), whose frame is the
+//! world's.
 //!
 //! All of it is in f64: the frame change alone turns an f32 ray into local coordinates that have
 //! lost the bits the quadratic's constant term needs near the surface (spawned rays), and the
@@ -26,6 +27,7 @@ use disk::{disk_hit, disk_point};
 use torus::{torus_hits, torus_point};
 
 use crate::geometry::bezier::Piece;
+use crate::geometry::curve::Segment;
 
 /// The shape in its local frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,6 +55,9 @@ pub enum CurvedKind {
     /// A piece of a bicubic Bézier patch, its control points in world space (the shape's frame
     /// is the identity).
     Patch(Piece),
+    /// A piece of a curve's cubic segment, round or flat, its control points in world space (the
+    /// shape's frame is the identity).
+    Curve(Segment),
 }
 
 impl CurvedKind {
@@ -68,6 +73,7 @@ impl CurvedKind {
             CurvedKind::Disk { .. } => "disk",
             CurvedKind::Torus { .. } => "torus",
             CurvedKind::Patch(_) => "bezier_patch",
+            CurvedKind::Curve(_) => "curve",
         }
     }
 
@@ -97,6 +103,7 @@ impl CurvedKind {
                 minor: minor * s,
             },
             CurvedKind::Patch(piece) => CurvedKind::Patch(piece.mapped(|p| p * s)),
+            CurvedKind::Curve(piece) => CurvedKind::Curve(piece.mapped(|p| p * s, s)),
         }
     }
 
@@ -106,6 +113,7 @@ impl CurvedKind {
             CurvedKind::Cone(Cone { open, .. }) => !open,
             CurvedKind::Disk { .. } | CurvedKind::Patch(_) => false,
             CurvedKind::Torus { .. } => true,
+            CurvedKind::Curve(piece) => !piece.flat,
         }
     }
 
@@ -149,6 +157,7 @@ impl CurvedKind {
                 }
             }
             CurvedKind::Patch(piece) => piece.check()?,
+            CurvedKind::Curve(piece) => piece.check()?,
         }
         Ok(())
     }
@@ -281,6 +290,7 @@ impl CurvedShape {
                 &mut found,
             ),
             CurvedKind::Patch(piece) => piece.hits(o, d, t_range, found),
+            CurvedKind::Curve(piece) => piece.hits(o, d, t_range, found),
         }
     }
 
@@ -305,6 +315,7 @@ impl CurvedShape {
                 (self.origin.as_dvec3(), f64::from(major) + f64::from(minor))
             }
             CurvedKind::Patch(piece) => piece.bounding_sphere(),
+            CurvedKind::Curve(piece) => piece.bounding_sphere(),
         }
     }
 
@@ -337,9 +348,23 @@ impl CurvedShape {
                 let (lo, hi) = piece.bounds();
                 (lo.as_dvec3(), hi.as_dvec3())
             }
+            CurvedKind::Curve(piece) => {
+                let (lo, hi) = piece.bounds();
+                (lo.as_dvec3(), hi.as_dvec3())
+            }
         };
         let pad = 1e-6 * (lo.abs().max(hi.abs()) + (hi - lo)) + DVec3::splat(1e-30);
         ((lo - pad).as_vec3(), (hi + pad).as_vec3())
+    }
+
+    /// [`CurvedShape::surface_at`] for a hit by a ray along `dir`: a flat curve's normal faces
+    /// the ray.
+    pub fn surface_seen(&self, p: DVec3, dir: DVec3) -> CurvedPoint {
+        let mut point = self.surface_at(p);
+        if let CurvedKind::Curve(Segment { flat: true, .. }) = self.kind {
+            point.normal = -dir.normalize_or(point.normal);
+        }
+        point
     }
 
     /// The point of the surface nearest the world point `p` (a hit point: on the surface up to
@@ -363,6 +388,10 @@ impl CurvedShape {
                 torus_point(f64::from(major), f64::from(minor), q, radial, around)
             }
             CurvedKind::Patch(piece) => {
+                let (p, normal, uv) = piece.surface_at(p);
+                return CurvedPoint { p, normal, uv };
+            }
+            CurvedKind::Curve(piece) => {
                 let (p, normal, uv) = piece.surface_at(p);
                 return CurvedPoint { p, normal, uv };
             }

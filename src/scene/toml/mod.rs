@@ -1,6 +1,6 @@
 //! The TOML scene format (documented field by field in `scenes/README.md`): render settings, a
 //! camera, materials of the lecture's model, spheres, cylinders, cones, disks, tori, Bézier
-//! patches, boxes, CSG solids, isosurfaces, blobs, planes, lights, inline and procedural meshes,
+//! patches, curves, boxes, CSG solids, isosurfaces, blobs, planes, lights, inline and procedural meshes,
 //! and glTF files placed with a transform.
 //!
 //! Every field has a default, so an empty file is an empty scene; unknown fields, non-finite
@@ -11,11 +11,13 @@ mod area_light;
 mod bezier;
 mod camera;
 mod csg;
+mod curve;
 mod curved;
 mod environment;
 mod implicit;
 mod mesh;
 mod objects;
+mod one_or_many;
 mod paths;
 mod place;
 mod schema;
@@ -119,6 +121,9 @@ impl Builder<'_> {
         }
         for (i, t) in d.bezier_patch.into_iter().enumerate() {
             self.bezier_patch(i + 1, t)?;
+        }
+        for (i, t) in d.curve.into_iter().enumerate() {
+            self.curve(i + 1, t)?;
         }
         for (i, t) in d.boxes.into_iter().enumerate() {
             self.cuboid(i + 1, t)?;

@@ -7,9 +7,10 @@ use std::fmt;
 
 use glam::Vec3;
 use serde::Deserialize;
-use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use toml::Spanned;
 
+pub use super::one_or_many::OneOrMany;
 use crate::material::Shading;
 use crate::sampler::SamplePattern;
 
@@ -84,30 +85,6 @@ impl<'de> Deserialize<'de> for Triple {
     }
 }
 
-/// `[camera]` (one table) or `[[camera]]` (an array of tables).
-#[derive(Clone, Debug, PartialEq)]
-pub struct OneOrMany<T>(pub Vec<T>);
-
-impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V<T>(std::marker::PhantomData<T>);
-        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
-            type Value = OneOrMany<T>;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a table or an array of tables")
-            }
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
-                T::deserialize(de::value::MapAccessDeserializer::new(map))
-                    .map(|t| OneOrMany(vec![t]))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
-                Vec::<T>::deserialize(de::value::SeqAccessDeserializer::new(seq)).map(OneOrMany)
-            }
-        }
-        d.deserialize_any(V(std::marker::PhantomData))
-    }
-}
-
 /// The whole file.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -132,6 +109,8 @@ pub struct Document {
     pub torus: Vec<Spanned<TorusTable>>,
     /// `[[bezier_patch]]`.
     pub bezier_patch: Vec<Spanned<BezierPatchTable>>,
+    /// `[[curve]]`.
+    pub curve: Vec<Spanned<CurveTable>>,
     /// `[[box]]`.
     #[serde(rename = "box")]
     pub boxes: Vec<Spanned<BoxTable>>,
@@ -352,6 +331,40 @@ pub struct BezierPatchTable {
     pub rotate: Option<Xyz>,
     pub scale: Option<Triple>,
     pub material: Option<String>,
+}
+
+/// `[[curve]]`: one curve's control points and radii, or a file of many curves, with a basis, a
+/// kind (round or flat), a material and a transform.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CurveTable {
+    pub points: Option<Vec<Xyz>>,
+    pub radii: Option<Vec<Num>>,
+    pub radius: Option<Num>,
+    pub file: Option<String>,
+    pub basis: Option<CurveBasisName>,
+    pub kind: Option<CurveKindName>,
+    pub translate: Option<Xyz>,
+    pub rotate: Option<Xyz>,
+    pub scale: Option<Triple>,
+    pub material: Option<String>,
+}
+
+/// A `[[curve]]`'s `basis`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CurveBasisName {
+    Bezier,
+    Bspline,
+    CatmullRom,
+}
+
+/// A `[[curve]]`'s `kind`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CurveKindName {
+    Round,
+    Flat,
 }
 
 /// The built-in patch sets a `[[bezier_patch]]` may name as its `shape`.

@@ -108,13 +108,18 @@ impl Transform {
     /// right-handed: the shapes are symmetric about their axis, so a mirroring changes nothing
     /// but the frame's handedness), its lengths scale by [`Transform::mean_scale`], as a
     /// sphere's radius does. A Bézier patch's piece moves with its control points (an affine map
-    /// of the net is the same map of the surface, non-uniform scales included).
+    /// of the net is the same map of the surface, non-uniform scales included); a curve's piece
+    /// with its control points, its radii by [`Transform::mean_scale`].
     pub fn apply_curved(&self, shape: &mut CurvedShape) {
         if self.is_identity() {
             return;
         }
         if let CurvedKind::Patch(piece) = &shape.kind {
             shape.kind = CurvedKind::Patch(piece.mapped(|p| self.point(p)));
+            return;
+        }
+        if let CurvedKind::Curve(piece) = &shape.kind {
+            shape.kind = CurvedKind::Curve(piece.mapped(|p| self.point(p), self.mean_scale()));
             return;
         }
         let y = self.vector(shape.axes[1]).normalize_or_zero();
