@@ -7,6 +7,7 @@
 #   bash benches/peers.sh [ROUNDS] csg    # only the CSG scene (the same; benches/csg_scene.py)
 #   bash benches/peers.sh [ROUNDS] isosurface  # only the implicit-surface scene (benches/isosurface_scene.py)
 #   bash benches/peers.sh [ROUNDS] teapot # only the teapot (the same; benches/teapot_scene.py)
+#   bash benches/peers.sh [ROUNDS] curves # only the sphere sweeps (the same; benches/curves_scene.py)
 #
 # Each round runs every case once, raio's run right beside its peers' (so that both see the same
 # load on a shared machine); each figure is the median over the rounds, and each ratio, that of
@@ -26,6 +27,8 @@
 # benches/isosurface_scene.py: two isosurfaces with max_gradient, a glass blob), the same way.
 # Teapot: scenes/teapot.toml (Newell's 32 patches traced exactly) against benches/teapot.pov (the
 # same patches as POV-Ray bicubic_patch objects; both written by benches/teapot_scene.py), the same.
+# Curves: scenes/curves.toml (round B-spline curves) against benches/curves.pov (the same points as
+# POV-Ray sphere_sweep b_spline objects; both written by benches/curves_scene.py), the same.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROUNDS=${1:-3}
@@ -70,7 +73,8 @@ glass() { twin glass benches/glass.pov scenes/glass_peers.toml; }
 csg() { twin csg benches/csg.pov scenes/csg.toml; }
 isosurface() { twin isosurface benches/isosurface.pov scenes/isosurface.toml; }
 teapot() { twin teapot benches/teapot.pov scenes/teapot.toml; }
-if [ "$PART" = glass ] || [ "$PART" = csg ] || [ "$PART" = isosurface ] || [ "$PART" = teapot ]; then
+curves() { twin curves benches/curves.pov scenes/curves.toml; }
+if [ "$PART" = glass ] || [ "$PART" = csg ] || [ "$PART" = isosurface ] || [ "$PART" = teapot ] || [ "$PART" = curves ]; then
     echo "machine: $(nproc) cpus, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
     "$PART"
     exit 0
