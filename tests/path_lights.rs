@@ -118,17 +118,14 @@ fn the_light_trees_render_has_the_same_bytes_on_one_and_two_threads() {
 #[test]
 fn paths_in_flight_together_give_the_bytes_of_one_path_at_a_time() {
     // RAIO_PATH_STREAMS forces either way (by default the tree's size decides); glass with
-    // dispersion, area lights, an environment and a mesh.
+    // dispersion, area lights, an environment map, a glTF mesh and depth of field.
     let dir = tempfile::tempdir().unwrap();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let scenes = [
         ("scenes/dispersion.toml", vec![]),
         ("scenes/cornell_area.gltf", vec!["--integrator", "path"]),
         ("scenes/many_lights.toml", vec![]),
-        (
-            "scenes/knot_100k.glb",
-            vec!["--integrator", "path", "--environment", "scenes/sky.hdr"],
-        ),
+        ("scenes/showcase.toml", vec!["--integrator", "path"]),
     ];
     for (scene, extra) in scenes {
         let mut images = Vec::new();
