@@ -350,12 +350,13 @@ impl PathLights {
         (ray, n_origin): (&Ray, Vec3),
         t_max: f32,
     ) -> Option<(f32, Vec3, f32)> {
-        // The nearest light the ray meets; at equal distances the first in the list.
-        let mut best: Option<(f32, usize)> = None;
+        // The nearest light the ray meets; at equal distances the first in the list:
+        // (t, its place in `areas`, the normal there, the radiance it shows, its area).
+        let mut best: Option<(f32, usize, Vec3, Vec3, f32)> = None;
         let span = (ray.t_min, t_max.min(ray.t_max));
+        let d = ray.dir.normalize_or_zero();
         self.area_tree.visit((ray.origin, ray.dir), span, |k, _| {
-            let index = self.areas[k];
-            let Emitter::Area(i) = self.emitters[index] else {
+            let Emitter::Area(i) = self.emitters[self.areas[k]] else {
                 return None;
             };
             let light = &scene.lights[i];
@@ -363,27 +364,15 @@ impl PathLights {
                 return None;
             };
             let (t, n) = intersect_area(&area, light.position, ray, t_max)?;
-            let d = ray.dir.normalize_or_zero();
-            area_radiance(&area, light, n, -d)?;
-            if best.is_none_or(|(bt, bk)| t < bt || t == bt && k < bk) {
-                best = Some((t, k));
+            let radiance = area_radiance(&area, light, n, -d)?;
+            if best.is_none_or(|(bt, bk, ..)| t < bt || t == bt && k < bk) {
+                best = Some((t, k, n, radiance, area.area()));
             }
             Some(t)
         });
-        let (t, k) = best?;
-        let Emitter::Area(i) = self.emitters[self.areas[k]] else {
-            return None;
-        };
-        let light = &scene.lights[i];
-        let LightKind::Area(area) = light.kind else {
-            return None;
-        };
-        let (_, n) = intersect_area(&area, light.position, ray, t_max)?;
-        let p = ray.at(t);
-        let d = ray.dir.normalize_or_zero();
-        let radiance = area_radiance(&area, light, n, -d)?;
+        let (t, k, n, radiance, area) = best?;
         let pdf = self.choice.probability(self.areas[k], ray.origin, n_origin)
-            * solid_angle_density(ray.origin, p, n, area.area());
+            * solid_angle_density(ray.origin, ray.at(t), n, area);
         Some((t, radiance, pdf))
     }
 }
