@@ -179,6 +179,7 @@ fn as_one_instance(scene: &Scene) -> Scene {
     instanced.prototypes.push(Prototype {
         name: "knot".into(),
         meshes: std::mem::take(&mut instanced.meshes),
+        ..Default::default()
     });
     instanced.instances.push(Instance {
         prototype: 0,

@@ -344,3 +344,34 @@ fn bad_curves() {
         &["hair.txt line 2", "finite"],
     );
 }
+
+#[test]
+fn bad_arrays_of_surfaces() {
+    let teapots = |count: &str| {
+        format!("[[bezier_patch]]\nshape = \"teapot\"\narray = {{ count = {count} }}\n")
+    };
+    refused(
+        &[text("no_copies.toml", &teapots("[0, 1, 1]"))],
+        &[],
+        &["[[bezier_patch]] #1", "array.count", "1 to 1000000 copies"],
+    );
+    refused(
+        &[text("too_many.toml", &teapots("[1000, 1000, 2]"))],
+        &[],
+        &["array.count", "1000 × 1000 × 2"],
+    );
+    let flat = "[[isosurface]]\nfunction = \"x*x + y*y + z*z - 1\"\nscale = [1, 0, 1]\n\
+        array = { count = [2, 1, 1] }\n";
+    refused(
+        &[text("flat_copies.toml", flat)],
+        &[],
+        &["[[isosurface]] #1", "scale", "zero"],
+    );
+    let inside = "[[csg]]\noperation = \"union\"\n[[csg.operand]]\nsphere = {}\n\
+        [[csg.operand]]\nblob = { component = [{}], array = { count = [2, 1, 1] } }\n";
+    refused(
+        &[text("operand_array.toml", inside)],
+        &[],
+        &["operand 2", "`array`", "top-level table"],
+    );
+}

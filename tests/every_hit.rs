@@ -109,6 +109,7 @@ fn mixed_with_instances() -> Scene {
     scene.prototypes.push(Prototype {
         name: "ball".into(),
         meshes: vec![icosphere(2, 0.4, Vec3::ZERO)],
+        ..Default::default()
     });
     for (k, mirror) in [(0, 1.0), (1, -1.0)] {
         scene.instances.push(Instance {

@@ -25,6 +25,7 @@ fn instanced_scene(count: usize, lift: f32) -> Scene {
             icosphere(2, 0.3, Vec3::ZERO),
             icosphere(1, 0.15, Vec3::new(0.35, 0.2, 0.0)),
         ],
+        ..Default::default()
     });
     for k in 0..count {
         let angle = k as f32 * std::f32::consts::TAU / count as f32;
@@ -152,6 +153,7 @@ fn bvh_bytes_grow_by_the_top_level_only() {
         scene.prototypes.push(Prototype {
             name: "ball".into(),
             meshes: vec![icosphere(5, 1.0, Vec3::ZERO)],
+            ..Default::default()
         });
         for k in 0..n {
             scene.instances.push(Instance {

@@ -192,6 +192,7 @@ fn emissive_instances_are_sampled_as_lights_where_their_transforms_put_them() {
         prototypes: vec![raio::scene::Prototype {
             name: "panel".into(),
             meshes: vec![panel],
+            ..Default::default()
         }],
         ..raio::scene::Scene::default()
     };

@@ -1274,6 +1274,7 @@ fn instanced_sphere(world_from_object: glam::Mat4) -> Scene {
     scene.prototypes.push(raio::scene::Prototype {
         name: "sphere".into(),
         meshes: vec![icosphere(3, 1.0, Vec3::ZERO)],
+        ..Default::default()
     });
     scene.instances.push(raio::scene::Instance {
         prototype: 0,

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use super::instance::InstanceRecord;
 use crate::geometry::csg::Csg;
 use crate::geometry::curved::CurvedShape;
-use crate::scene::{CsgObject, Curved, Mesh, Sphere};
+use crate::scene::{CsgObject, Curved, Mesh, Prototype, Sphere};
 
 /// A primitive's geometry.
 #[derive(Clone, Copy, Debug)]
@@ -140,9 +140,10 @@ impl<'a> Primitives<'a> {
         self
     }
 
-    /// The triangles of `meshes` alone (a prototype's, in object space).
-    pub fn of_meshes(meshes: &'a [Mesh]) -> Primitives<'a> {
-        Primitives::new(meshes, &[], &[], &[])
+    /// A prototype's triangles, curved shapes and CSG solids, in object space, numbered as
+    /// [`crate::scene::PrimNumbering`] numbers an instance's primitives from its first id.
+    pub fn of_prototype(prototype: &'a Prototype) -> Primitives<'a> {
+        Primitives::new(&prototype.meshes, &[], &prototype.curved, &[]).with_csg(&prototype.csg)
     }
 
     /// Triangles, spheres, curved shapes and instances.

@@ -116,7 +116,7 @@ fn build_levels<N: WideNode>(
         .iter()
         .map(|p| {
             let cutout = Cutout::of_prototype(scene, &p.meshes);
-            build_tree(&Primitives::of_meshes(&p.meshes), preset, cutout)
+            build_tree(&Primitives::of_prototype(p), preset, cutout)
         })
         .collect();
     let records = instance_records(scene, numbering);
@@ -151,7 +151,7 @@ fn build_tree<N: WideNode>(
 /// Refits `bvh` and its prototypes' trees to `scene`, whose top-level primitives are `prims`.
 fn refit_levels<N: WideNode>(bvh: &mut Bvh<N>, scene: &Scene, prims: &Primitives) {
     for (tree, prototype) in bvh.prototypes.iter_mut().zip(&scene.prototypes) {
-        tree.refit(&Primitives::of_meshes(&prototype.meshes));
+        tree.refit(&Primitives::of_prototype(prototype));
     }
     bvh.refit(prims);
 }

@@ -309,6 +309,55 @@ fn exact_point(
     }
 }
 
+/// The shading point of a hit on a curved shape or a CSG leaf, of the world or of an instance:
+/// projected onto the exact surface in f64, so that its error is the rounding to f32 and of the
+/// shape's own f32 numbers (and of the instance's transform), not t's.
+fn analytic_point(scene: &Scene, prim: PrimRef, ray: &Ray, hit: &Hit) -> SurfacePoint {
+    let dir = ray.dir.as_dvec3();
+    let Some((point, material, instance)) =
+        scene.analytic_surface(prim, hit_point_f64(ray, hit), Some(dir))
+    else {
+        // Not reached: the other primitive kinds have arms of their own.
+        return exact_point(
+            scene,
+            (ray.at(hit.t), Vec3::ZERO),
+            -ray.dir,
+            || Vec2::ZERO,
+            0,
+        );
+    };
+    let p = point.p.as_vec3();
+    // The shape's own magnitude, the normal to fall back on, and the rounding steps.
+    let (size, fallback, steps) = match (scene.curved_of(prim), scene.csg_of(prim)) {
+        (Some((c, _)), _) if instance.is_none() => (c.shape.origin.abs(), c.shape.axes[1], 5),
+        (Some((c, _)), _) => (box_magnitude(c.shape.bounds()), c.shape.axes[1], 5),
+        (None, Some((c, _, _))) => (box_magnitude(c.csg.bounds()), Vec3::Z, 8),
+        (None, None) => (Vec3::ZERO, Vec3::Z, 8),
+    };
+    let p_error = match instance {
+        None => gamma(steps) * (p.abs() + size),
+        // Moved by the transform: its rounding on the object point's size, and the result's.
+        Some(i) => {
+            let linear = Mat3::from_mat4(i.world_from_object);
+            let abs = Mat3::from_cols(
+                linear.x_axis.abs(),
+                linear.y_axis.abs(),
+                linear.z_axis.abs(),
+            );
+            let moved = abs * size + i.world_from_object.w_axis.truncate().abs();
+            gamma(steps + 6) * (p.abs() + moved)
+        }
+    };
+    let normal = point.normal.as_vec3().normalize_or(fallback);
+    let uv = || point.uv.as_vec2();
+    exact_point(scene, (p, p_error), normal, uv, material)
+}
+
+/// The largest coordinate magnitudes of the box (min, max), per axis.
+fn box_magnitude((lo, hi): (Vec3, Vec3)) -> Vec3 {
+    lo.abs().max(hi.abs())
+}
+
 /// Completes a preliminary hit of `ray` into a shading point.
 pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hit) -> SurfacePoint {
     let prim = accel.prim_ref(hit.prim);
@@ -345,34 +394,10 @@ pub fn surface_point(scene: &Scene, accel: &impl Visibility, ray: &Ray, hit: &Hi
                 s.material,
             )
         }
-        PrimRef::Curved(i) => {
-            let c = &scene.curved[i];
-            // Projected onto the surface in f64: the error is the rounding to f32 and of the
-            // frame's f32 numbers, not t's.
-            let point = c
-                .shape
-                .surface_seen(hit_point_f64(ray, hit), ray.dir.as_dvec3());
-            let p_error = gamma(5) * (point.p.as_vec3().abs() + c.shape.origin.abs());
-            let normal = point.normal.as_vec3().normalize_or(c.shape.axes[1]);
-            let uv = || point.uv.as_vec2();
-            exact_point(scene, (point.p.as_vec3(), p_error), normal, uv, c.material)
-        }
-        PrimRef::Csg { csg, leaf } => {
-            let c = &scene.csg[csg];
-            let point = c.csg.surface_at(leaf as u32, hit_point_f64(ray, hit));
-            // The solids' transforms and their numbers in f64 add their own rounding.
-            let (lo, hi) = c.csg.bounds();
-            let p_error = gamma(8) * (point.p.as_vec3().abs() + lo.abs().max(hi.abs()));
-            let normal = point.normal.as_vec3().normalize_or(Vec3::Z);
-            let uv = || point.uv.as_vec2();
-            exact_point(
-                scene,
-                (point.p.as_vec3(), p_error),
-                normal,
-                uv,
-                c.materials[leaf],
-            )
-        }
+        prim @ (PrimRef::Curved(_)
+        | PrimRef::InstancedCurved { .. }
+        | PrimRef::Csg { .. }
+        | PrimRef::InstancedCsg { .. }) => analytic_point(scene, prim, ray, hit),
         PrimRef::Plane(i) => {
             let plane = &scene.planes[i];
             let raw = ray.at(hit.t);

@@ -11,16 +11,16 @@
 
 use std::sync::Arc;
 
-use glam::DVec3;
+use glam::{DAffine3, DVec3};
 
 use crate::accel::triangle::intersect_triangle_f64;
 use crate::geometry::csg::Csg;
 use crate::geometry::curved::CurvedShape;
 use crate::geometry::ray::Ray;
 use crate::integrator::visibility::Visibility;
-use crate::scene::Scene;
 use crate::scene::alpha::Cutout;
 use crate::scene::{Hit, PrimNumbering, PrimRef};
+use crate::scene::{Instance, Scene};
 
 /// Primitives per run, the unit of the first box level.
 const RUN: usize = 32;
@@ -41,6 +41,36 @@ enum Shape {
     Curved(CurvedShape),
     /// A leaf of a CSG solid: its hits are the solid's hits on that leaf's surface.
     CsgLeaf(Arc<Csg>, u32),
+    /// An instance's curved shape or CSG leaf: its object-space shape, met by the ray moved
+    /// into object space (the same parameters), and its world box.
+    Placed(Box<Placed>),
+}
+
+/// A shape of an instance's prototype, in its object space.
+#[derive(Clone, Debug)]
+struct Placed {
+    object_from_world: DAffine3,
+    world_bounds: Bounds64,
+    shape: Shape,
+}
+
+impl Placed {
+    /// `shape` (object space) placed by `world_from_object`.
+    fn shape(world_from_object: DAffine3, shape: Shape) -> Shape {
+        let object = Bounds64::of(&shape);
+        let mut world_bounds = Bounds64::EMPTY;
+        for k in 0..8 {
+            let pick = glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0);
+            let corner = DVec3::select(pick, object.max, object.min);
+            let p = world_from_object.transform_point3(corner);
+            world_bounds = world_bounds.union(Bounds64 { min: p, max: p });
+        }
+        Shape::Placed(Box::new(Placed {
+            object_from_world: world_from_object.inverse(),
+            world_bounds,
+            shape,
+        }))
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -57,6 +87,7 @@ impl Bounds64 {
 
     fn of(shape: &Shape) -> Bounds64 {
         match *shape {
+            Shape::Placed(ref placed) => placed.world_bounds,
             Shape::CsgLeaf(ref csg, _) => {
                 let (min, max) = csg.bounds();
                 Bounds64 {
@@ -183,6 +214,45 @@ fn intersect_sphere_f64(ray: &Ray64, center: DVec3, radius: f64, t_max: f64) -> 
     [t0, t1].into_iter().find(|&t| t > ray.t_min && t < t_max)
 }
 
+/// The hit of `shape` in (t_min, t_max) of `ray`, with a triangle's barycentrics.
+fn hit_f64(shape: &Shape, ray: &Ray64, t_max: f64) -> Option<(f64, [f64; 3])> {
+    match *shape {
+        Shape::CsgLeaf(ref csg, leaf) => csg
+            .intersect_f64(ray.origin, ray.dir, ray.t_min, t_max)
+            .filter(|&(_, hit)| hit == leaf)
+            .map(|(t, _)| (t, [0.0; 3])),
+        Shape::Triangle(p) => intersect_triangle_f64(ray.origin, ray.dir, &p, ray.t_min, t_max),
+        Shape::Sphere { center, radius } => {
+            intersect_sphere_f64(ray, center, radius, t_max).map(|t| (t, [0.0; 3]))
+        }
+        Shape::Curved(shape) => shape
+            .intersect_f64(ray.origin, ray.dir, ray.t_min, t_max)
+            .map(|t| (t, [0.0; 3])),
+        Shape::Placed(ref placed) => {
+            let m = &placed.object_from_world;
+            let object = Ray64 {
+                origin: m.transform_point3(ray.origin),
+                dir: m.transform_vector3(ray.dir),
+                ..*ray
+            };
+            hit_f64(&placed.shape, &object, t_max)
+        }
+    }
+}
+
+/// An instance's curved shapes and CSG leaves, in id order, placed.
+fn placed_shapes<'a>(scene: &'a Scene, instance: &Instance) -> impl Iterator<Item = Shape> + 'a {
+    let prototype = &scene.prototypes[instance.prototype];
+    let world = DAffine3::from_mat4(instance.world_from_object.as_dmat4());
+    let curved = prototype.curved.iter().map(|c| Shape::Curved(c.shape));
+    let leaves = prototype.csg.iter().flat_map(|c| {
+        (0..c.csg.solids.len() as u32).map(|leaf| Shape::CsgLeaf(Arc::clone(&c.csg), leaf))
+    });
+    curved
+        .chain(leaves)
+        .map(move |shape| Placed::shape(world, shape))
+}
+
 impl Reference {
     /// Converts the scene's triangles, spheres, curved shapes and planes to f64.
     pub fn new(scene: &Scene) -> Reference {
@@ -219,6 +289,7 @@ impl Reference {
                     scene.triangle_corners_f64(prim).map(Shape::Triangle)
                 }));
             }
+            shapes.extend(placed_shapes(scene, instance));
         }
         let run_bounds: Vec<Bounds64> = shapes
             .chunks(RUN)
@@ -257,19 +328,7 @@ impl Reference {
     }
 
     fn surface_hit(&self, id: usize, ray: &Ray64, t_max: f64) -> Option<(f64, [f64; 3])> {
-        match self.shapes[id] {
-            Shape::CsgLeaf(ref csg, leaf) => csg
-                .intersect_f64(ray.origin, ray.dir, ray.t_min, t_max)
-                .filter(|&(_, hit)| hit == leaf)
-                .map(|(t, _)| (t, [0.0; 3])),
-            Shape::Triangle(p) => intersect_triangle_f64(ray.origin, ray.dir, &p, ray.t_min, t_max),
-            Shape::Sphere { center, radius } => {
-                intersect_sphere_f64(ray, center, radius, t_max).map(|t| (t, [0.0; 3]))
-            }
-            Shape::Curved(shape) => shape
-                .intersect_f64(ray.origin, ray.dir, ray.t_min, t_max)
-                .map(|t| (t, [0.0; 3])),
-        }
+        hit_f64(&self.shapes[id], ray, t_max)
     }
 
     fn plane_hit(&self, i: usize, ray: &Ray64, t_max: f64) -> Option<f64> {

@@ -15,15 +15,16 @@
 
 use glam::{DAffine3, DVec3, DVec4};
 
+use super::instanced::{CsgDraw, LeafMesh, moved, world_from_object, world_sphere};
 use super::projected_radius_px;
-use super::sources::{BARYCENTRIC, Frame, LeafMesh, Source, Viewer};
+use super::sources::{BARYCENTRIC, Frame, Source, Viewer};
 use super::triangle::{ClipBuffers, ScreenTriangle, screen_source};
 use super::zbuffer::Band;
 use crate::camera::Camera;
 use crate::geometry::csg::{Csg, Event, Solid, SolidKind};
 use crate::geometry::implicit::cells_for_segments;
 use crate::geometry::tessellate::{choose_curved_lod, choose_lod, tessellate, tessellate_curved};
-use crate::scene::Scene;
+use crate::scene::{PrimNumbering, PrimRef, Scene};
 
 /// One covered sample of one leaf triangle.
 #[derive(Clone, Copy, Debug)]
@@ -35,30 +36,55 @@ struct Fragment {
     position: [f32; 3],
 }
 
-/// The leaves of every CSG tree of the scene, tessellated so that their geometric error stays
-/// within `tolerance_px` at their projected size.
-pub(super) fn tessellate_csg(
-    scene: &Scene,
+/// The leaves of every CSG tree of the scene and of its instances, tessellated so that their
+/// geometric error stays within `tolerance_px` at their projected size.
+pub(super) fn tessellate_csg<'a>(
+    scene: &'a Scene,
     camera: &Camera,
+    numbering: &PrimNumbering,
     tolerance_px: f64,
-) -> Vec<Vec<LeafMesh>> {
+) -> Vec<CsgDraw<'a>> {
     let m = camera.clip_from_world_f64();
-    scene
-        .csg
-        .iter()
-        .map(|c| {
-            c.csg
-                .solids
-                .iter()
-                .map(|s| {
-                    let (lo, hi) = s.bounds();
-                    let (center, radius) = (0.5 * (lo + hi), 0.5 * (hi - lo).max_element());
-                    let size = projected_radius_px(camera, &m, center, radius);
-                    tessellate_solid(s, radius, size, tolerance_px)
-                })
-                .collect()
+    let leaves = |csg: &Csg, placed: Option<&DAffine3>| -> Vec<LeafMesh> {
+        let solids = csg.solids.iter().map(|s| {
+            let (lo, hi) = s.bounds();
+            let (center, radius) = (0.5 * (lo + hi), 0.5 * (hi - lo).max_element());
+            let (world_center, world_radius) =
+                placed.map_or((center, radius), |p| world_sphere(p, center, radius));
+            let size = projected_radius_px(camera, &m, world_center, world_radius);
+            let mesh = tessellate_solid(s, radius, size, tolerance_px);
+            match placed {
+                Some(p) => moved(p, mesh),
+                None => mesh,
+            }
+        });
+        solids.collect()
+    };
+    let mut out: Vec<CsgDraw> = (scene.csg.iter().enumerate())
+        .map(|(c, object)| CsgDraw {
+            csg: &object.csg,
+            first_id: numbering.csg_first_id(c),
+            object_from_world: None,
+            leaves: leaves(&object.csg, None),
         })
-        .collect()
+        .collect();
+    for (k, instance) in scene.instances.iter().enumerate() {
+        let placed = world_from_object(instance);
+        for (c, object) in scene.prototypes[instance.prototype].csg.iter().enumerate() {
+            let first = PrimRef::InstancedCsg {
+                instance: k,
+                csg: c,
+                leaf: 0,
+            };
+            out.push(CsgDraw {
+                csg: &object.csg,
+                first_id: numbering.id(first),
+                object_from_world: Some(placed.inverse()),
+                leaves: leaves(&object.csg, Some(&placed)),
+            });
+        }
+    }
+    out
 }
 
 /// One solid as triangles, world space.
@@ -88,19 +114,8 @@ fn tessellate_solid(s: &Solid, radius: f64, size: Option<f64>, tolerance_px: f64
     };
     match &s.transform {
         None => (positions, triangles),
-        Some((m, _)) => transformed(m, positions, triangles),
+        Some((m, _)) => moved(m, (positions, triangles)),
     }
-}
-
-/// The mesh moved by `m`, its winding turned where `m` mirrors.
-fn transformed(m: &DAffine3, positions: Vec<DVec3>, mut triangles: Vec<[u32; 3]>) -> LeafMesh {
-    if m.matrix3.determinant() < 0.0 {
-        for t in &mut triangles {
-            t.swap(1, 2);
-        }
-    }
-    let positions = positions.iter().map(|&p| m.transform_point3(p)).collect();
-    (positions, triangles)
 }
 
 /// The box [lo, hi] as twelve outward triangles.
@@ -131,13 +146,17 @@ fn box_mesh(lo: DVec3, hi: DVec3) -> LeafMesh {
 /// Draws every CSG tree of the frame into `band`: per sample, its A-buffer's first surviving
 /// fragment, depth-tested against what the band holds.
 pub(super) fn draw_csg(frame: &Frame, band: &mut Band, rows: (f64, f64), reach: f64) {
-    for (c, leaves) in frame.csg.iter().enumerate() {
-        let csg = &frame.scene.csg[c].csg;
-        let first_id = frame.numbering.csg_first_id(c);
-        let mut fragments = gather(frame, band, leaves, rows, reach);
+    for draw in &frame.csg {
+        let (csg, first_id) = (draw.csg, draw.first_id);
+        let mut fragments = gather(frame, band, &draw.leaves, rows, reach);
         fragments.sort_by(|a, b| a.sample.cmp(&b.sample).then(b.depth.total_cmp(&a.depth)));
         let start: Vec<bool> = match frame.viewer {
-            Viewer::Eye(eye) => csg.solids.iter().map(|s| s.contains(eye)).collect(),
+            Viewer::Eye(eye) => {
+                let eye = draw
+                    .object_from_world
+                    .map_or(eye, |m| m.transform_point3(eye));
+                csg.solids.iter().map(|s| s.contains(eye)).collect()
+            }
             Viewer::Direction(_) => vec![false; csg.solids.len()],
         };
         for run in fragments.chunk_by(|a, b| a.sample == b.sample) {

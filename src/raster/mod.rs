@@ -18,6 +18,7 @@
 
 mod abuffer;
 mod clip;
+mod instanced;
 mod scanline;
 mod sources;
 mod triangle;
@@ -48,6 +49,7 @@ use crate::sampler::Samples;
 use crate::scene::alpha::Cutout;
 use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
 use clip::view_volume;
+use instanced::{along_in, object_ray};
 pub use scanline::ScanCounts;
 pub use sources::plane_frame;
 use sources::{Frame, Viewer};
@@ -204,7 +206,10 @@ fn draw(
         reach,
         options.cull_back_faces,
     );
-    frame.csg = abuffer::tessellate_csg(scene, camera, options.sphere_tolerance_px);
+    frame.csg =
+        abuffer::tessellate_csg(scene, camera, &frame.numbering, options.sphere_tolerance_px);
+    frame.instanced_curved =
+        instanced::instanced_curved(scene, camera, &frame.numbering, options.sphere_tolerance_px);
     let spp = samples.spp.max(1) as usize;
     let positions = sample_positions(&window.rows(), samples);
     let (prim, bary, results) =
@@ -309,6 +314,7 @@ fn frame<'a>(
             .zip(curved)
             .map(|(c, lod)| tessellate_curved(&c.shape, lod.level.segments, lod.level.rings))
             .collect(),
+        instanced_curved: Vec::new(),
         csg: Vec::new(),
     }
 }
@@ -496,17 +502,31 @@ fn resolve(scene: &Scene, numbering: &PrimNumbering, ray: &Ray, prim: u32, bary:
             )
             .map_or_else(|| along(s.center.as_dvec3()), f64::from)
         }
-        PrimRef::Curved(k) => {
-            let shape = &scene.curved[k].shape;
-            shape
-                .intersect(ray.origin, ray.dir, ray.t_min, ray.t_max)
-                .map_or_else(|| along(shape.bounding_sphere().0), f64::from)
+        r @ (PrimRef::Curved(_) | PrimRef::InstancedCurved { .. }) => {
+            let Some((c, instance)) = scene.curved_of(r) else {
+                return Hit { t: 0.0, prim, bary };
+            };
+            let t = match instance {
+                None => (c.shape)
+                    .intersect(ray.origin, ray.dir, ray.t_min, ray.t_max)
+                    .map(f64::from),
+                Some(_) => {
+                    let (o, d) = object_ray(instance, o, d);
+                    let range = (f64::from(ray.t_min), f64::from(ray.t_max));
+                    c.shape.intersect_f64(o, d, range.0, range.1)
+                }
+            };
+            let (o, d) = object_ray(instance, o, d);
+            t.unwrap_or_else(|| along_in(o, d, c.shape.bounding_sphere().0))
         }
-        PrimRef::Csg { csg, leaf } => {
+        r @ (PrimRef::Csg { .. } | PrimRef::InstancedCsg { .. }) => {
+            let Some((c, leaf, instance)) = scene.csg_of(r) else {
+                return Hit { t: 0.0, prim, bary };
+            };
             // The A-buffer chose the leaf; its exact surface nearest the fragment is the point.
             let fragment = along(glam::Vec3::from_array(bary).as_dvec3());
-            scene.csg[csg]
-                .csg
+            let (o, d) = object_ray(instance, o, d);
+            c.csg
                 .events(o, d)
                 .iter()
                 .filter(|e| e.leaf == leaf as u32)

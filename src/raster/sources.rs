@@ -4,6 +4,7 @@
 
 use glam::{DMat4, DVec3, DVec4};
 
+use super::instanced::{CsgDraw, InstancedMesh};
 use crate::scene::alpha::Cutout;
 use crate::scene::{Plane, PrimNumbering, PrimRef, Scene};
 
@@ -16,9 +17,6 @@ pub(super) struct Source {
     pub attributes: [DVec3; 3],
     pub cullable: bool,
 }
-
-/// The tessellation of one CSG leaf, world space, counter-clockwise seen from outside.
-pub(super) type LeafMesh = (Vec<DVec3>, Vec<[u32; 3]>);
 
 /// Barycentric basis: a triangle's vertex k carries the k-th unit vector.
 pub(super) const BARYCENTRIC: [DVec3; 3] = [DVec3::X, DVec3::Y, DVec3::Z];
@@ -52,8 +50,10 @@ pub(super) struct Frame<'a> {
     pub cutout: Option<Cutout>,
     pub spheres: Vec<(Vec<DVec3>, Vec<[u32; 3]>)>,
     pub curved: Vec<(Vec<DVec3>, Vec<[u32; 3]>)>,
+    /// The instances' curved shapes, tessellated and moved into the world.
+    pub instanced_curved: Vec<InstancedMesh>,
     /// Each CSG tree's leaves, tessellated (drawn by the A-buffer, not as sources).
-    pub csg: Vec<Vec<LeafMesh>>,
+    pub csg: Vec<CsgDraw<'a>>,
 }
 
 impl Frame<'_> {
@@ -129,6 +129,17 @@ impl Frame<'_> {
                     vertices: tri.map(|i| positions[i as usize].extend(1.0)),
                     attributes: BARYCENTRIC,
                     cullable,
+                });
+            }
+        }
+        for shape in &self.instanced_curved {
+            let (positions, triangles) = &shape.mesh;
+            for tri in triangles {
+                draw(&Source {
+                    prim: shape.prim,
+                    vertices: tri.map(|i| positions[i as usize].extend(1.0)),
+                    attributes: BARYCENTRIC,
+                    cullable: shape.cullable,
                 });
             }
         }

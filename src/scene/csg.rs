@@ -23,7 +23,8 @@ pub struct CsgObject {
 impl Scene {
     /// The CSG solids: a material per leaf, and solids the tree can trace.
     pub(super) fn validate_csg(&self) -> Result<(), String> {
-        for c in &self.csg {
+        let instanced = self.prototypes.iter().flat_map(|p| &p.csg);
+        for c in self.csg.iter().chain(instanced) {
             if c.materials.len() != c.csg.solids.len()
                 || c.materials.iter().any(|&m| m >= self.materials.len())
             {
@@ -53,9 +54,8 @@ impl Scene {
     /// What the renders so far found wrong with the scene's isosurfaces, POV-Ray's warning:
     /// one line for each whose function's slope along the rays exceeded its `max_gradient`.
     pub fn gradient_warnings(&self) -> Vec<String> {
-        let solids = self
-            .csg
-            .iter()
+        let instanced = self.prototypes.iter().flat_map(|p| &p.csg);
+        let solids = (self.csg.iter().chain(instanced))
             .flat_map(|c| c.csg.solids.iter().map(move |s| (&c.name, s)));
         solids
             .filter_map(|(name, s)| match &s.kind {

@@ -12,6 +12,15 @@ pub enum PrimRef {
         mesh: usize,
         triangle: usize,
     },
+    /// Curved shape `curved` of the prototype of `Scene::instances[instance]`.
+    InstancedCurved { instance: usize, curved: usize },
+    /// The surface of leaf `leaf` of CSG solid `csg` of the prototype of
+    /// `Scene::instances[instance]`.
+    InstancedCsg {
+        instance: usize,
+        csg: usize,
+        leaf: usize,
+    },
     /// `Scene::spheres[i]`.
     Sphere(usize),
     /// `Scene::curved[i]`.
@@ -27,8 +36,8 @@ pub enum PrimRef {
 pub struct Hit {
     /// Ray parameter.
     pub t: f32,
-    /// Primitive id (triangles first, in mesh order, then spheres, curved shapes, CSG leaves, instanced
-    /// triangles instance by instance, planes).
+    /// Primitive id (triangles first, in mesh order, then spheres, curved shapes, CSG leaves, instances'
+    /// primitives instance by instance, planes).
     pub prim: u32,
     /// Barycentric weights of a triangle's vertices 0, 1, 2 (zero for other primitives).
     pub bary: [f32; 3],

@@ -1,17 +1,23 @@
-//! Instancing: meshes stored once in their own space (a [`Prototype`]) and drawn many times,
-//! each [`Instance`] under its own object-to-world transform.
+//! Instancing: geometry stored once in its own space (a [`Prototype`]: meshes, curved shapes
+//! such as Bézier pieces and curves, CSG solids such as isosurfaces and blobs) and drawn many
+//! times, each [`Instance`] under its own object-to-world transform.
 
-use glam::{DVec3, Mat3, Mat4, Vec3};
+use glam::{DMat3, DVec3, Mat3, Mat4, Vec3};
 
-use super::{Mesh, PrimRef, Scene};
+use super::{CsgObject, Curved, Mesh, PrimRef, Scene};
+use crate::geometry::curved::CurvedPoint;
 
-/// Meshes stored once, in their own (object) space, and drawn by instances.
+/// Geometry stored once, in its own (object) space, and drawn by instances.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Prototype {
     /// Name, for messages.
     pub name: String,
     /// The meshes, object space.
     pub meshes: Vec<Mesh>,
+    /// Curved shapes (Bézier pieces, curve pieces, cylinders...), object space.
+    pub curved: Vec<Curved>,
+    /// CSG solids (isosurfaces and blobs among them), object space.
+    pub csg: Vec<CsgObject>,
 }
 
 /// A prototype placed in the world.
@@ -72,17 +78,51 @@ impl Prototype {
         self.meshes.iter().map(|m| m.triangles.len()).sum()
     }
 
-    /// The object-space bounds of the vertices, as (min, max); empty (min > max) when there
-    /// are none.
+    /// The primitive ids one instance of it takes: its triangles, curved shapes and CSG
+    /// leaves.
+    pub fn primitive_count(&self) -> usize {
+        let leaves: usize = self.csg.iter().map(|c| c.csg.solids.len()).sum();
+        self.triangle_count() + self.curved.len() + leaves
+    }
+
+    /// The object-space bounds of the vertices, curved shapes and solids, as (min, max); empty
+    /// (min > max) when there are none.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         let mut lo = Vec3::INFINITY;
         let mut hi = Vec3::NEG_INFINITY;
-        for p in self.meshes.iter().flat_map(|m| &m.positions) {
-            lo = lo.min(*p);
-            hi = hi.max(*p);
+        let corners = self
+            .meshes
+            .iter()
+            .flat_map(|m| m.positions.iter().map(|&p| (p, p)));
+        let curved = self.curved.iter().map(|c| c.shape.bounds());
+        let solids = self.csg.iter().map(|c| c.csg.bounds());
+        for (a, b) in corners.chain(curved).chain(solids) {
+            lo = lo.min(a);
+            hi = hi.max(b);
         }
         (lo, hi)
     }
+}
+
+/// The surface point `surface` gives for the world point `p` seen along `dir`: directly without
+/// an instance; in the instance's object space, moved back to the world, with one.
+fn seen_through(
+    instance: Option<&Instance>,
+    p: DVec3,
+    dir: Option<DVec3>,
+    surface: impl Fn(DVec3, Option<DVec3>) -> CurvedPoint,
+) -> CurvedPoint {
+    let Some(instance) = instance else {
+        return surface(p, dir);
+    };
+    let world = instance.world_from_object.as_dmat4();
+    let object = world.inverse();
+    let dir = dir.map(|d| object.transform_vector3(d));
+    let mut point = surface(object.transform_point3(p), dir);
+    point.p = world.transform_point3(point.p);
+    let normals = DMat3::from_mat4(object).transpose();
+    point.normal = (normals * point.normal).normalize_or(point.normal);
+    point
 }
 
 /// `mesh` moved to world space by `instance` in f32: positions by the transform, normals by its
@@ -119,17 +159,28 @@ pub fn mesh_in_world(mesh: &Mesh, instance: &Instance) -> Mesh {
 
 impl Scene {
     /// The same scene with every instance's meshes moved into world space and appended to
-    /// `meshes` (instance by instance), and no prototypes: what a renderer without instancing
-    /// draws. Its primitive ids are this scene's when it has no spheres or curved shapes
-    /// (instanced triangles are numbered after them).
+    /// `meshes` (instance by instance): what a renderer without instancing draws. Prototypes
+    /// with curved shapes or CSG solids keep those, still instanced (an instance's transform
+    /// may turn them into shapes of no kind of their own). Its primitive ids are this scene's
+    /// when it has no spheres, curved shapes or solids (instanced triangles are numbered after
+    /// them).
     pub fn flattened(&self) -> Scene {
         let mut flat = self.clone();
-        flat.prototypes.clear();
         flat.instances.clear();
         for instance in &self.instances {
-            for mesh in &self.prototypes[instance.prototype].meshes {
+            let prototype = &self.prototypes[instance.prototype];
+            for mesh in &prototype.meshes {
                 flat.meshes.push(mesh_in_world(mesh, instance));
             }
+            if !prototype.curved.is_empty() || !prototype.csg.is_empty() {
+                flat.instances.push(*instance);
+            }
+        }
+        for prototype in &mut flat.prototypes {
+            prototype.meshes.clear();
+        }
+        if flat.instances.is_empty() {
+            flat.prototypes.clear();
         }
         flat
     }
@@ -139,6 +190,14 @@ impl Scene {
         self.instances
             .iter()
             .map(|i| self.prototypes[i.prototype].triangle_count() as u64)
+            .sum()
+    }
+
+    /// Primitives drawn through instances (each instance counts its prototype's).
+    pub fn instanced_primitive_count(&self) -> u64 {
+        self.instances
+            .iter()
+            .map(|i| self.prototypes[i.prototype].primitive_count() as u64)
             .sum()
     }
 }
@@ -163,6 +222,61 @@ impl Scene {
             }
             _ => None,
         }
+    }
+
+    /// The curved shape of a curved primitive and the instance that places it (`None` for a
+    /// world-space shape); `None` for other primitives.
+    pub fn curved_of(&self, prim: PrimRef) -> Option<(&Curved, Option<&Instance>)> {
+        match prim {
+            PrimRef::Curved(i) => Some((&self.curved[i], None)),
+            PrimRef::InstancedCurved { instance, curved } => {
+                let instance = &self.instances[instance];
+                let prototype = &self.prototypes[instance.prototype];
+                Some((&prototype.curved[curved], Some(instance)))
+            }
+            _ => None,
+        }
+    }
+
+    /// The CSG solid of a CSG leaf primitive, the leaf, and the instance that places it
+    /// (`None` for a world-space solid); `None` for other primitives.
+    pub fn csg_of(&self, prim: PrimRef) -> Option<(&CsgObject, usize, Option<&Instance>)> {
+        match prim {
+            PrimRef::Csg { csg, leaf } => Some((&self.csg[csg], leaf, None)),
+            PrimRef::InstancedCsg {
+                instance,
+                csg,
+                leaf,
+            } => {
+                let instance = &self.instances[instance];
+                let prototype = &self.prototypes[instance.prototype];
+                Some((&prototype.csg[csg], leaf, Some(instance)))
+            }
+            _ => None,
+        }
+    }
+
+    /// The exact surface of a curved or CSG primitive at the world point `p` (on it up to
+    /// rounding), seen along `dir` if given (a flat curve faces it), in world space, with the material
+    /// there and the instance that places it; `None` for other primitives. An instance's shape is
+    /// evaluated in its object space, in f64, and moved back: points by the transform, normals
+    /// by its inverse transpose.
+    pub fn analytic_surface(
+        &self,
+        prim: PrimRef,
+        p: DVec3,
+        dir: Option<DVec3>,
+    ) -> Option<(CurvedPoint, usize, Option<&Instance>)> {
+        if let Some((c, instance)) = self.curved_of(prim) {
+            let point = seen_through(instance, p, dir, |p, d| match d {
+                Some(d) => c.shape.surface_seen(p, d),
+                None => c.shape.surface_at(p),
+            });
+            return Some((point, c.material, instance));
+        }
+        let (c, leaf, instance) = self.csg_of(prim)?;
+        let point = seen_through(instance, p, dir, |p, _| c.csg.surface_at(leaf as u32, p));
+        Some((point, c.materials[leaf], instance))
     }
 
     /// A triangle primitive's world-space corners in f32 (instanced ones moved in f32, as

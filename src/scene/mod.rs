@@ -246,10 +246,14 @@ impl Scene {
         // Every instanced vertex moved as a flattened mesh's is, so the bounds (and the
         // camera framed from them) are those of the scene drawn without instancing.
         for instance in &self.instances {
-            for mesh in &self.prototypes[instance.prototype].meshes {
+            let prototype = &self.prototypes[instance.prototype];
+            for mesh in &prototype.meshes {
                 for &p in &mesh.positions {
                     b.grow(instance.point(p));
                 }
+            }
+            if !prototype.curved.is_empty() || !prototype.csg.is_empty() {
+                grow_by_placed_box(&mut b, instance, prototype.bounds());
             }
         }
         for s in &self.spheres {
@@ -320,7 +324,8 @@ impl Scene {
                 ));
             }
         }
-        for (i, c) in self.curved.iter().enumerate() {
+        let instanced = self.prototypes.iter().flat_map(|p| &p.curved);
+        for (i, c) in self.curved.iter().chain(instanced).enumerate() {
             let name = c.shape.kind.name();
             if c.material >= nmat {
                 return Err(format!("{name} (curved shape {i}) uses a missing material"));
@@ -411,13 +416,21 @@ impl Scene {
     /// the BVH answers for.
     pub fn primitive_count(&self) -> u64 {
         let analytic = self.spheres.len() + self.curved.len() + self.csg_leaf_count();
-        (self.triangle_count() + analytic) as u64 + self.instanced_triangle_count()
+        (self.triangle_count() + analytic) as u64 + self.instanced_primitive_count()
     }
 
     /// Number of triangles over the world-space meshes (instanced ones are counted by
     /// [`Scene::instanced_triangle_count`]).
     pub fn triangle_count(&self) -> usize {
         self.meshes.iter().map(|m| m.triangles.len()).sum()
+    }
+}
+
+/// Grows `b` by the corners of the object-space box (lo, hi) placed by `instance`.
+fn grow_by_placed_box(b: &mut Bounds, instance: &Instance, (lo, hi): (Vec3, Vec3)) {
+    for k in 0..8 {
+        let pick = glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0);
+        b.grow(instance.point(Vec3::select(pick, hi, lo)));
     }
 }
 

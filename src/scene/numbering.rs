@@ -1,8 +1,8 @@
 //! The primitive ids every visibility query answers with: a scene's triangles first, mesh by
 //! mesh, then its spheres, its curved shapes, the leaves of its CSG solids (one id per leaf,
-//! solid by solid), the triangles of its instances (instance by
-//! instance, each in its prototype's mesh order), its planes. The BVH and the f64 reference
-//! number alike.
+//! solid by solid), the primitives of its instances (instance by instance, each numbered as its
+//! prototype's BVH numbers them: triangles in mesh order, then curved shapes, then CSG leaves),
+//! its planes. The BVH and the f64 reference number alike.
 
 use super::{Mesh, PrimRef, Scene};
 
@@ -25,6 +25,10 @@ pub struct PrimNumbering {
     instance_prototype: Vec<usize>,
     /// Per prototype, the offset of each mesh's first triangle in it.
     prototype_mesh_first: Vec<Vec<u32>>,
+    /// Per prototype, the offset of its first curved shape (its triangle count).
+    prototype_first_curved: Vec<u32>,
+    /// Per prototype, the offset of each CSG solid's first leaf in it.
+    prototype_csg_first: Vec<Vec<u32>>,
     /// The id of the first plane (everything else before it).
     first_plane: u32,
 }
@@ -56,11 +60,32 @@ impl PrimNumbering {
             })
             .collect();
         let first_instanced = next;
-        let (prototype_mesh_first, prototype_sizes): (Vec<_>, Vec<_>) = scene
+        let (prototype_mesh_first, prototype_first_curved): (Vec<_>, Vec<_>) = scene
             .prototypes
             .iter()
             .map(|p| first_ids(&p.meshes))
             .unzip();
+        let prototype_csg_first: Vec<Vec<u32>> = scene
+            .prototypes
+            .iter()
+            .zip(&prototype_first_curved)
+            .map(|(p, &triangles)| {
+                let mut next = triangles.saturating_add(p.curved.len() as u32);
+                p.csg
+                    .iter()
+                    .map(|c| {
+                        let first = next;
+                        next = next.saturating_add(c.csg.solids.len() as u32);
+                        first
+                    })
+                    .collect()
+            })
+            .collect();
+        let prototype_sizes: Vec<u32> = scene
+            .prototypes
+            .iter()
+            .map(|p| u32::try_from(p.primitive_count()).unwrap_or(u32::MAX))
+            .collect();
         let instance_first_id = scene
             .instances
             .iter()
@@ -79,6 +104,8 @@ impl PrimNumbering {
             instance_first_id,
             instance_prototype: scene.instances.iter().map(|i| i.prototype).collect(),
             prototype_mesh_first,
+            prototype_first_curved,
+            prototype_csg_first,
             first_plane: next,
         }
     }
@@ -134,14 +161,7 @@ impl PrimNumbering {
             PrimRef::Csg { csg, leaf }
         } else if id < self.first_plane {
             let instance = self.instance_first_id.partition_point(|&first| first <= id) - 1;
-            let local = id - self.instance_first_id[instance];
-            let meshes = &self.prototype_mesh_first[self.instance_prototype[instance]];
-            let (mesh, triangle) = mesh_and_triangle(meshes, local);
-            PrimRef::Instanced {
-                instance,
-                mesh,
-                triangle,
-            }
+            self.instanced_ref(instance, id - self.instance_first_id[instance])
         } else {
             PrimRef::Plane((id - self.first_plane) as usize)
         }
@@ -162,7 +182,48 @@ impl PrimNumbering {
                 let meshes = &self.prototype_mesh_first[self.instance_prototype[instance]];
                 self.instance_first_id[instance] + meshes[mesh] + triangle as u32
             }
+            PrimRef::InstancedCurved { instance, curved } => {
+                let prototype = self.instance_prototype[instance];
+                let first = self.prototype_first_curved[prototype];
+                self.instance_first_id[instance] + first + curved as u32
+            }
+            PrimRef::InstancedCsg {
+                instance,
+                csg,
+                leaf,
+            } => {
+                let solids = &self.prototype_csg_first[self.instance_prototype[instance]];
+                self.instance_first_id[instance] + solids[csg] + leaf as u32
+            }
             PrimRef::Plane(i) => self.first_plane + i as u32,
+        }
+    }
+
+    /// What the id `local` of an instance's prototype (its BVH's numbering) names.
+    fn instanced_ref(&self, instance: usize, local: u32) -> PrimRef {
+        let prototype = self.instance_prototype[instance];
+        let first_curved = self.prototype_first_curved[prototype];
+        let solids = &self.prototype_csg_first[prototype];
+        if local < first_curved {
+            let meshes = &self.prototype_mesh_first[prototype];
+            let (mesh, triangle) = mesh_and_triangle(meshes, local);
+            PrimRef::Instanced {
+                instance,
+                mesh,
+                triangle,
+            }
+        } else if solids.first().is_none_or(|&first| local < first) {
+            PrimRef::InstancedCurved {
+                instance,
+                curved: (local - first_curved) as usize,
+            }
+        } else {
+            let (csg, leaf) = mesh_and_triangle(solids, local);
+            PrimRef::InstancedCsg {
+                instance,
+                csg,
+                leaf,
+            }
         }
     }
 }

@@ -116,11 +116,13 @@ pub fn surface_footprint(
             }
             (f.dndx, f.dndy) = (f.dndx * side, f.dndy * side);
         }
-        prim @ (PrimRef::Curved(_) | PrimRef::Csg { .. }) => {
-            let surface = |p: DVec3| match prim {
-                PrimRef::Csg { csg, leaf } => scene.csg[csg].csg.surface_at(leaf as u32, p),
-                PrimRef::Curved(i) => scene.curved[i].shape.surface_at(p),
-                _ => unreachable!("a curved shape or CSG solid"),
+        prim @ (PrimRef::Curved(_)
+        | PrimRef::InstancedCurved { .. }
+        | PrimRef::Csg { .. }
+        | PrimRef::InstancedCsg { .. }) => {
+            let surface = |p: DVec3| match scene.analytic_surface(prim, p, None) {
+                Some((point, _, _)) => point,
+                None => unreachable!("a curved shape or CSG solid"),
             };
             let here = surface(sp.p.as_dvec3());
             let moved = |dp: Vec3| surface(sp.p.as_dvec3() + DVec3::from(dp));

@@ -186,7 +186,11 @@ impl Loader<'_> {
                 let name = json.name.clone().unwrap_or_else(|| format!("mesh {mesh}"));
                 let identity = Placement::new(Mat4::IDENTITY);
                 let meshes = self.mesh_primitives(json, &name, &identity, None)?;
-                self.scene.prototypes.push(Prototype { name, meshes });
+                self.scene.prototypes.push(Prototype {
+                    name,
+                    meshes,
+                    ..Prototype::default()
+                });
                 let p = self.scene.prototypes.len() - 1;
                 if let Some(slot) = prototypes.get_mut(mesh) {
                     *slot = Some(p);

@@ -136,6 +136,16 @@ fn operand(
              isosurface, blob or csg, found {count}"
         ));
     }
+    let arrayed = [
+        o.csg.as_ref().is_some_and(|c| c.array.is_some()),
+        o.isosurface.as_ref().is_some_and(|i| i.array.is_some()),
+        o.blob.as_ref().is_some_and(|b| b.array.is_some()),
+    ];
+    if arrayed.contains(&true) {
+        return Err(format!(
+            "{what}: `array` copies a top-level table; an operand is one solid of its tree"
+        ));
+    }
     let here = parent * placement(what, (o.translate, o.rotate, o.scale))?;
     let material = o.material.as_deref().or(inherited).map(str::to_string);
     if let Some(c) = o.csg.take() {

@@ -15,6 +15,7 @@ mod curve;
 mod curved;
 mod environment;
 mod implicit;
+mod instanced;
 mod mesh;
 mod objects;
 mod one_or_many;
@@ -120,22 +121,24 @@ impl Builder<'_> {
             self.torus(i + 1, t)?;
         }
         for (i, t) in d.bezier_patch.into_iter().enumerate() {
-            self.bezier_patch(i + 1, t)?;
+            self.maybe_arrayed("bezier_patch", i + 1, t, Builder::bezier_patch)?;
         }
         for (i, t) in d.curve.into_iter().enumerate() {
-            self.curve(i + 1, t)?;
+            self.maybe_arrayed("curve", i + 1, t, Builder::curve)?;
         }
         for (i, t) in d.boxes.into_iter().enumerate() {
             self.cuboid(i + 1, t)?;
         }
         for (i, t) in d.csg.into_iter().enumerate() {
-            self.csg(i + 1, t)?;
+            self.maybe_arrayed("csg", i + 1, t, Builder::csg)?;
         }
         for (i, t) in d.isosurface.into_iter().enumerate() {
-            self.lone_solid("isosurface", i + 1, t)?;
+            self.maybe_arrayed("isosurface", i + 1, t, |b, i, t| {
+                b.lone_solid("isosurface", i, t)
+            })?;
         }
         for (i, t) in d.blob.into_iter().enumerate() {
-            self.lone_solid("blob", i + 1, t)?;
+            self.maybe_arrayed("blob", i + 1, t, |b, i, t| b.lone_solid("blob", i, t))?;
         }
         for (i, t) in d.plane.into_iter().enumerate() {
             self.plane(i + 1, t)?;

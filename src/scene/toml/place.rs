@@ -55,7 +55,7 @@ impl Builder<'_> {
 const MAX_ARRAY_COPIES: u64 = 1_000_000;
 
 /// The offsets of an `array`'s copies, x fastest: (i·dx, j·dy, k·dz) for i < nx, j < ny, k < nz.
-fn array_offsets(what: &str, array: ArrayTable) -> Result<Vec<Vec3>, String> {
+pub(super) fn array_offsets(what: &str, array: ArrayTable) -> Result<Vec<Vec3>, String> {
     let [nx, ny, nz] = array.count;
     let copies = u64::from(nx) * u64::from(ny) * u64::from(nz);
     if copies == 0 || copies > MAX_ARRAY_COPIES {
@@ -159,6 +159,7 @@ fn merge(
         scene.prototypes.push(Prototype {
             name: file.to_string(),
             meshes,
+            ..Prototype::default()
         });
     } else {
         for mut mesh in meshes {

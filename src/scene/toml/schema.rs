@@ -130,7 +130,8 @@ pub struct Document {
     pub gltf: Vec<Spanned<GltfTable>>,
 }
 
-/// `array = { count = [nx, ny, nz], spacing = [dx, dy, dz] }` of a `[[gltf]]` table.
+/// `array = { count = [nx, ny, nz], spacing = [dx, dy, dz] }` of a `[[gltf]]`, `[[bezier_patch]]`,
+/// `[[curve]]`, `[[csg]]`, `[[isosurface]]` or `[[blob]]` table.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArrayTable {
@@ -330,6 +331,7 @@ pub struct BezierPatchTable {
     pub translate: Option<Xyz>,
     pub rotate: Option<Xyz>,
     pub scale: Option<Triple>,
+    pub array: Option<ArrayTable>,
     pub material: Option<String>,
 }
 
@@ -347,6 +349,7 @@ pub struct CurveTable {
     pub translate: Option<Xyz>,
     pub rotate: Option<Xyz>,
     pub scale: Option<Triple>,
+    pub array: Option<ArrayTable>,
     pub material: Option<String>,
 }
 
@@ -397,6 +400,7 @@ pub struct CsgTable {
     pub translate: Option<Xyz>,
     pub rotate: Option<Xyz>,
     pub scale: Option<Triple>,
+    pub array: Option<ArrayTable>,
     pub material: Option<String>,
 }
 
@@ -433,6 +437,7 @@ pub struct IsosurfaceTable {
     pub translate: Option<Xyz>,
     pub rotate: Option<Xyz>,
     pub scale: Option<Triple>,
+    pub array: Option<ArrayTable>,
     pub material: Option<String>,
 }
 
@@ -456,6 +461,7 @@ pub struct BlobTable {
     pub translate: Option<Xyz>,
     pub rotate: Option<Xyz>,
     pub scale: Option<Triple>,
+    pub array: Option<ArrayTable>,
     pub material: Option<String>,
 }
 
