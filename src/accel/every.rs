@@ -6,21 +6,65 @@ use super::instance::InstanceRecord;
 use super::leaf::Analytic;
 use super::node::{Node4, T_FAR_SCALE, intersect_node4};
 use super::node8::Node8;
-use super::traverse::{RayQuery, intersect_analytic, leaving_in_instance};
+use super::traverse::{LeafRay, RayQuery, intersect_analytic, leaving_in_instance};
 use super::triangle4::intersect_tri4;
 use super::wide::{Bvh, Child, EMPTY, WideNode, decode};
 use crate::scene::Hit;
 use crate::simd::{Kernel, Kernels};
 
+/// The subtrees a walk that visits every entered child has still to visit: on the call stack,
+/// spilling to the heap only for trees deeper than any sane build makes.
+pub struct Pending {
+    entries: [u32; PENDING_INLINE],
+    len: usize,
+    spill: Vec<u32>,
+}
+
+const PENDING_INLINE: usize = 64;
+
+impl Pending {
+    /// Only `root` to visit.
+    #[inline(always)]
+    pub fn new(root: u32) -> Pending {
+        let mut entries = [EMPTY; PENDING_INLINE];
+        entries[0] = root;
+        Pending {
+            entries,
+            len: 1,
+            spill: Vec::new(),
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, child: u32) {
+        if self.len < PENDING_INLINE {
+            self.entries[self.len] = child;
+            self.len += 1;
+        } else {
+            self.spill.push(child);
+        }
+    }
+
+    /// The subtree pushed last, if any is left.
+    #[inline(always)]
+    pub fn pop(&mut self) -> Option<u32> {
+        if let Some(child) = self.spill.pop() {
+            return Some(child);
+        }
+        self.len = self.len.checked_sub(1)?;
+        Some(self.entries[self.len])
+    }
+}
+
 /// A node whose children the every-hit walk tests.
 pub trait Entered: WideNode {
     /// Pushes onto `pending` every child the ray of `q` enters over [t_min, t_max].
-    fn push_entered(&self, kernels: Kernels, q: &RayQuery, pending: &mut Vec<u32>);
+    fn push_entered(&self, kernels: Kernels, q: &RayQuery, pending: &mut Pending);
 }
 
 impl Entered for Node4 {
     #[inline(always)]
-    fn push_entered(&self, _: Kernels, q: &RayQuery, pending: &mut Vec<u32>) {
+    fn push_entered(&self, _: Kernels, q: &RayQuery, pending: &mut Pending) {
         let (mut mask, _) = intersect_node4(self, &q.node, q.leaf.t_max);
         while mask != 0 {
             let lane = mask.trailing_zeros() as usize;
@@ -32,12 +76,14 @@ impl Entered for Node4 {
 
 impl Entered for Node8 {
     #[inline(always)]
-    fn push_entered(&self, kernels: Kernels, q: &RayQuery, pending: &mut Vec<u32>) {
+    fn push_entered(&self, kernels: Kernels, q: &RayQuery, pending: &mut Pending) {
         let (mut keys, mut refs) = ([0; 8], [0; 8]);
         let node = (&self.planes, &self.children);
         let out = (&mut keys, &mut refs);
         let mask = kernels.enter8::<false>(node, &q.slab, q.leaf.t_max, T_FAR_SCALE, out);
-        pending.extend_from_slice(&refs[..mask.count_ones() as usize]);
+        for &child in &refs[..mask.count_ones() as usize] {
+            pending.push(child);
+        }
     }
 }
 
@@ -74,6 +120,41 @@ impl<N: Entered> Kernel for EveryWalk<'_, N> {
     }
 }
 
+/// Calls `each` with every hit of the ray of `leaf` in its interval on the triangles of leaf
+/// block `block` (of `count` lanes), those on a cut-out texel left out, ids the tree's own;
+/// stops, answering false, as soon as `each` answers false.
+#[inline(always)]
+pub fn block_hits<N: WideNode, const KZ: usize>(
+    bvh: &Bvh<N>,
+    leaf: &LeafRay,
+    (block, count): (usize, usize),
+    mut each: impl FnMut(Hit) -> bool,
+) -> bool {
+    let tri = &bvh.triangles[block];
+    let (lo, hi) = (leaf.t_min, leaf.t_max);
+    let Some(h) = intersect_tri4::<KZ>(&leaf.sheared, tri, count, lo, hi, f32::INFINITY) else {
+        return true;
+    };
+    let t = h.t.to_array();
+    let mut bits = h.mask;
+    while bits != 0 {
+        let lane = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        let prim = tri.ids[lane];
+        if !bvh.passes_through(prim, || h.bary(lane)) {
+            let bary = h.bary(lane);
+            if !each(Hit {
+                t: t[lane],
+                prim,
+                bary,
+            }) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
 /// The walk of [`EveryWalk`] on dominant axis `KZ`.
 fn every<N: Entered, const KZ: usize>(
     kernels: Kernels,
@@ -84,36 +165,15 @@ fn every<N: Entered, const KZ: usize>(
     if bvh.root == EMPTY {
         return;
     }
-    let mut pending = vec![bvh.root];
+    let mut pending = Pending::new(bvh.root);
     while let Some(current) = pending.pop() {
         match decode(current) {
             Child::Node(i) => bvh.nodes[i].push_entered(kernels, q, &mut pending),
             Child::Triangles { block, count } => {
-                let tri = &bvh.triangles[block];
-                let leaf = &q.leaf;
-                let found = intersect_tri4::<KZ>(
-                    &leaf.sheared,
-                    tri,
-                    count,
-                    leaf.t_min,
-                    leaf.t_max,
-                    f32::INFINITY,
-                );
-                let Some(h) = found else { continue };
-                let t = h.t.to_array();
-                let mut bits = h.mask;
-                while bits != 0 {
-                    let lane = bits.trailing_zeros() as usize;
-                    bits &= bits - 1;
-                    let prim = tri.ids[lane];
-                    if !bvh.passes_through(prim, || h.bary(lane)) {
-                        out.push(Hit {
-                            t: t[lane],
-                            prim,
-                            bary: h.bary(lane),
-                        });
-                    }
-                }
+                block_hits::<N, KZ>(bvh, &q.leaf, (block, count), |hit| {
+                    out.push(hit);
+                    true
+                });
             }
             Child::Analytic { first, count } => {
                 for record in &bvh.analytic[first..first + count] {

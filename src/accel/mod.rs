@@ -8,6 +8,7 @@
 mod bundle;
 mod every;
 mod fetch;
+mod filtered;
 mod instance;
 mod leaf;
 mod morton;
@@ -39,6 +40,7 @@ use traverse::{OneRay, RayQuery};
 use tree::Tree;
 use walk8::{Any8, Closest8};
 
+pub use filtered::{Crossings, Filter};
 pub use preset::BuildPreset;
 pub use tree::TreeWidth;
 
@@ -384,6 +386,31 @@ impl Accel {
             }
         }
         hits.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.prim.cmp(&b.prim)));
+    }
+
+    /// The crossings of transparent surfaces on the ray of `f` in (t_min, t_max), into `out`
+    /// (emptied first, in no order), in one walk of the tree that stops at the first primitive
+    /// whose id `f` calls opaque (then, or past `f.limit` crossings, [`Crossings::Blocked`]).
+    /// Each triangle met counts (two at a shared edge), each root of an analytic shape, each
+    /// plane; see the `filtered` module for what it cannot list. Invalid rays meet nothing.
+    pub fn filtered_hits(&self, f: &Filter<impl Fn(u32) -> bool>, out: &mut Vec<Hit>) -> Crossings {
+        out.clear();
+        if !f.ray.is_valid() {
+            return Crossings::Listed;
+        }
+        for plane in &self.planes {
+            if let Some(t) = plane.intersect(&f.ray) {
+                let (prim, bary) = (plane.id, [0.0; 3]);
+                if (f.opaque)(prim) {
+                    return Crossings::Blocked;
+                }
+                out.push(Hit { t, prim, bary });
+            }
+        }
+        match &self.tree {
+            Tree::Four(bvh) => filtered::walk(self.kernels, bvh, f, out),
+            Tree::Eight(bvh) => filtered::walk(self.kernels, bvh, f, out),
+        }
     }
 
     /// True when anything lies on the ray in (t_min, t_max) (shadow rays).

@@ -16,6 +16,20 @@ pub fn intersect_sphere(
     t_min: f32,
     t_max: f32,
 ) -> Option<f32> {
+    let (t0, t1) = sphere_roots(origin, dir, center, radius)?;
+    if t0 > t_min && t0 < t_max {
+        Some(t0)
+    } else if t1 > t_min && t1 < t_max {
+        Some(t1)
+    } else {
+        None
+    }
+}
+
+/// Both parameters where the whole line o + t·d meets the sphere, smaller first (equal for a
+/// tangent line), if it does: the roots [`intersect_sphere`] picks from.
+#[inline]
+pub fn sphere_roots(origin: Vec3, dir: Vec3, center: Vec3, radius: f32) -> Option<(f32, f32)> {
     let f = origin - center;
     let a = dir.length_squared();
     let b_half = -f.dot(dir);
@@ -32,19 +46,12 @@ pub fn intersect_sphere(
         c = (offset.length_squared() - f64::from(radius) * f64::from(radius)) as f32;
     }
     let q = b_half + b_half.signum() * discriminant.sqrt();
-    let (t0, t1) = if q == 0.0 {
+    Some(if q == 0.0 {
         // Ray through the centre with the origin on the sphere, or a tangent ray at t = 0.
         let t = b_half / a;
         (t, t)
     } else {
         let (x, y) = (c / q, q / a);
         if x <= y { (x, y) } else { (y, x) }
-    };
-    if t0 > t_min && t0 < t_max {
-        Some(t0)
-    } else if t1 > t_min && t1 < t_max {
-        Some(t1)
-    } else {
-        None
-    }
+    })
 }

@@ -1,7 +1,8 @@
-//! The visibility queries the integrator asks — closest hit, any hit, and what a primitive id
-//! names — as a trait, so that the f32 BVH and the f64 reference stand behind the same integrator.
+//! The visibility queries the integrator asks — closest hit, any hit, the crossings of a shadow
+//! ray through transparent surfaces, and what a primitive id names — as a trait, so that the f32
+//! BVH and the f64 reference stand behind the same integrator.
 
-use crate::accel::Accel;
+use crate::accel::{Accel, Crossings, Filter};
 use crate::geometry::ray::Ray;
 use crate::scene::{Hit, PrimRef};
 
@@ -34,6 +35,28 @@ pub trait Visibility: Sync {
             *b = self.occluded(ray);
         }
     }
+    /// The hits on the ray of `f` in (t_min, t_max) of primitives that `f.opaque` (of a
+    /// primitive id) calls transparent, into `out` (emptied first, in any order), for a shadow
+    /// ray filtered through them: [`Crossings::Blocked`] when the ray meets an opaque one or more
+    /// than `f.limit` crossings; [`Crossings::Unlisted`] when the list may miss some. Every
+    /// crossing counts, so a ray through an edge two triangles share may list both at (nearly)
+    /// the same t.
+    ///
+    /// This default asks closest hits along the same ray, each from just past the last one's t;
+    /// the BVH answers in one walk (`Accel::filtered_hits`).
+    fn filtered_hits(&self, f: &Filter<impl Fn(u32) -> bool>, out: &mut Vec<Hit>) -> Crossings {
+        out.clear();
+        let mut rest = f.ray;
+        while let Some(hit) = self.intersect(&rest) {
+            if (f.opaque)(hit.prim) || out.len() == f.limit {
+                return Crossings::Blocked;
+            }
+            out.push(hit);
+            // Strictly past the hit (its t rounded to f32 may lie below the exact one).
+            rest.t_min = hit.t.next_up();
+        }
+        Crossings::Listed
+    }
 }
 
 impl Visibility for Accel {
@@ -55,6 +78,10 @@ impl Visibility for Accel {
 
     fn occluded_batch(&self, rays: &[Ray], blocked: &mut [bool]) {
         Accel::occluded_batch(self, rays, blocked);
+    }
+
+    fn filtered_hits(&self, f: &Filter<impl Fn(u32) -> bool>, out: &mut Vec<Hit>) -> Crossings {
+        Accel::filtered_hits(self, f, out)
     }
 
     fn prefers_batches(&self) -> bool {

@@ -179,15 +179,7 @@ fn on_shared_edge(scene: &Scene, accel: &Accel, a: Seen, b: Seen) -> bool {
 
 /// The surface a primitive belongs to: a mesh, a sphere or a plane (or the background).
 fn surface(accel: &Accel, prim: u32) -> Option<PrimRef> {
-    (prim != NO_PRIM).then(|| match accel.prim_ref(prim) {
-        PrimRef::Triangle { mesh, .. } => PrimRef::Triangle { mesh, triangle: 0 },
-        PrimRef::Instanced { instance, mesh, .. } => PrimRef::Instanced {
-            instance,
-            mesh,
-            triangle: 0,
-        },
-        other => other,
-    })
+    (prim != NO_PRIM).then(|| accel.prim_ref(prim).surface())
 }
 
 /// Pixels on a silhouette: a 4-neighbour sees another surface (or the background), or the same

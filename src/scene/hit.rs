@@ -1,5 +1,6 @@
 //! What a visibility query answers: the primitive a ray hits first, where on it, and what a
-//! primitive id names in the scene. Every visibility method (BVH, f64 reference, z-buffer) speaks it.
+//! primitive id names in the scene (and its material). Every visibility method (BVH, f64
+//! reference, z-buffer) speaks it.
 
 /// What a primitive id refers to in the scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -32,4 +33,36 @@ pub struct Hit {
     pub prim: u32,
     /// Barycentric weights of a triangle's vertices 0, 1, 2 (zero for other primitives).
     pub bary: [f32; 3],
+}
+
+impl PrimRef {
+    /// The surface the primitive is part of: its mesh for a triangle, else itself.
+    pub fn surface(self) -> PrimRef {
+        match self {
+            PrimRef::Triangle { mesh, .. } => PrimRef::Triangle { mesh, triangle: 0 },
+            PrimRef::Instanced { instance, mesh, .. } => PrimRef::Instanced {
+                instance,
+                mesh,
+                triangle: 0,
+            },
+            other => other,
+        }
+    }
+}
+
+impl super::Scene {
+    /// The index into `Scene::materials` of the surface of `prim`, without its surface point.
+    pub fn material_of(&self, prim: PrimRef) -> usize {
+        match prim {
+            PrimRef::Triangle { mesh, .. } => self.meshes[mesh].material,
+            PrimRef::Instanced { instance, mesh, .. } => {
+                let prototype = self.instances[instance].prototype;
+                self.prototypes[prototype].meshes[mesh].material
+            }
+            PrimRef::Sphere(i) => self.spheres[i].material,
+            PrimRef::Curved(i) => self.curved[i].material,
+            PrimRef::Csg { csg, leaf } => self.csg[csg].materials[leaf],
+            PrimRef::Plane(i) => self.planes[i].material,
+        }
+    }
 }

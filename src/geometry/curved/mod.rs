@@ -241,14 +241,39 @@ impl CurvedShape {
     /// The smallest t whose f32 value lies in (t_min, t_max) where the ray meets the surface.
     pub fn intersect(&self, origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
         let mut best: Option<f32> = None;
-        let range = (f64::from(t_min), f64::from(t_max));
-        self.hits(origin.as_dvec3(), dir.as_dvec3(), range, |t| {
-            let t = t as f32;
-            if t > t_min && t < t_max && best.is_none_or(|b| t < b) {
+        self.crossings(origin, dir, (t_min, t_max), |t| {
+            if best.is_none_or(|b| t < b) {
                 best = Some(t);
             }
         });
         best
+    }
+
+    /// Whether [`CurvedShape::crossings`] lists every crossing in its interval: a cone's, disk's
+    /// and torus's roots are all found; a Bézier or curve piece reports only its nearest hit.
+    pub fn lists_every_crossing(&self) -> bool {
+        matches!(
+            self.kind,
+            CurvedKind::Cone(_) | CurvedKind::Disk { .. } | CurvedKind::Torus { .. }
+        )
+    }
+
+    /// Calls `found(t)` for each t whose f32 value lies in (t_min, t_max) where the ray meets
+    /// the surface (every one where [`CurvedShape::lists_every_crossing`]), in no order.
+    pub fn crossings(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        (t_min, t_max): (f32, f32),
+        mut found: impl FnMut(f32),
+    ) {
+        let range = (f64::from(t_min), f64::from(t_max));
+        self.hits(origin.as_dvec3(), dir.as_dvec3(), range, |t| {
+            let t = t as f32;
+            if t > t_min && t < t_max {
+                found(t);
+            }
+        });
     }
 
     /// The smallest t in (t_min, t_max) where the f64 ray meets the surface.
