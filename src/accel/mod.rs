@@ -2,8 +2,9 @@
 //! BVH in obvhs's layout over the scene's triangles, spheres and curved shapes, obvhs's
 //! reinsertion refines it (in the slower presets), raio collapses it into its own four-wide or
 //! eight-wide BVH (`tree`; infinite planes are tested beside it); instanced meshes get one such BVH per prototype, in
-//! object space, and the top level holds the instances as leaves and answers closest-hit and
-//! any-hit queries with its own robust primitive and node tests.
+//! object space, and the top level holds the instances as leaves and answers closest-hit,
+//! any-hit and filtered shadow-ray queries (`filtered`) with its own robust primitive and node
+//! tests.
 
 mod bundle;
 mod every;
