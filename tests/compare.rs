@@ -3,7 +3,9 @@
 //! `../shared/scenes`, with secondary effects on and off, and for the authored and shared scenes
 //! through each image-space method (z-buffer, scan-line, Warnock), must
 //! agree on coverage (≥ 0.995, every disagreeing pixel on a silhouette), on depth (p99 relative
-//! error ≤ 1e-5) and on the image (mean FLIP ≤ 0.01). Also the `raio compare` command line.
+//! error ≤ 1e-5) and on the image (mean FLIP ≤ 0.01). A flat curve's strip covers the tracer's
+//! ribbon (≥ 0.99 through a pinhole and a parallel projection, where the tube drawn before does
+//! not). Also the `raio compare` command line.
 
 mod common;
 
@@ -16,7 +18,7 @@ use raio::camera::{Camera, CameraSpec};
 use raio::film::Film;
 use raio::film::sample_buffer::NO_PRIM;
 use raio::job::options::RenderOptions;
-use raio::measure::compare::{Comparison, compare};
+use raio::measure::compare::{Comparison, compare, coverage, raster_ids, trace_ids};
 use raio::measure::image_metrics::image_difference;
 use raio::raster::{Method, RasterOptions};
 use raio::scene::PrimRef;
@@ -335,4 +337,93 @@ fn raio_compare_writes_three_images_and_the_json_metrics() {
     assert!(dir.path().join("r.png").exists());
     let args = words("raster --projection isometric:elevation=3 -o x.png");
     assert_refused(&raio(&args, dir.path()), &[], "isometric:elevation=3");
+}
+
+/// A wide S-shaped flat ribbon before a floor, seen through `camera` (TOML lines): its strip
+/// must cover what the tracer's ribbon covers. `kind` is "flat" or "round".
+fn ribbon_scene(camera: &str, kind: &str) -> String {
+    format!(
+        r#"
+[render]
+width = {WIDTH}
+height = {HEIGHT}
+spp = 1
+background = [0.35, 0.45, 0.6]
+
+[camera]
+{camera}
+
+[[light]]
+position = [-4, 7, 5]
+color = [1, 1, 1]
+
+[[plane]]
+point = [0, -1.5, 0]
+
+[[curve]]
+kind = "{kind}"
+points = [[-2.2, -0.6, 0], [-0.8, 2.2, 1.2], [0.8, -2.2, -1.2], [2.2, 0.6, 0]]
+radii = [0.45, 0.6, 0.6, 0.5]
+"#
+    )
+}
+
+#[test]
+fn a_flat_curve_rasterizes_as_the_ribbon_the_tracer_sees() {
+    const MIN_RIBBON_AGREEMENT: f64 = 0.99;
+    let cameras = [
+        (
+            "perspective",
+            "eye = [0.5, 1, 6]\ntarget = [0, 0, 0]\nfov = 50",
+        ),
+        (
+            "orthographic",
+            "projection = \"orthographic\"\neye = [0.5, 1, 6]\ntarget = [0, 0, 0]\nheight = 5.5\nnear = 0.1\nfar = 40",
+        ),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (name, camera) in cameras {
+        let flat = dir.path().join(format!("{name}_flat.toml"));
+        let round = dir.path().join(format!("{name}_round.toml"));
+        std::fs::write(&flat, ribbon_scene(camera, "flat")).unwrap();
+        std::fs::write(&round, ribbon_scene(camera, "round")).unwrap();
+        // `raio compare` on the flat ribbon.
+        let args = [
+            "compare",
+            flat.to_str().unwrap(),
+            "--json",
+            "--out-dir",
+            "cmp",
+        ];
+        let out = raio(&args, dir.path());
+        assert_success(&out, "compare");
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let agreement = report["coverage_agreement"].as_f64().unwrap();
+        // The LOD line names the spans along the curve first, then the slices around.
+        let log = common::stderr(&out);
+        assert!(
+            log.contains("curve (curved shape 0): ") && log.contains(" spans along x "),
+            "{log}"
+        );
+        // The naive variant: the tube the rasterizer drew before (the round curve's own
+        // tessellation: the same pieces, so the same primitive ids) against the tracer's ribbon.
+        let scene = Scene::load(&flat).unwrap();
+        let tube_scene = Scene::load(&round).unwrap();
+        let accel = Accel::build(&scene, BuildPreset::Medium);
+        let camera = Camera::new(&scene.cameras[0], WIDTH, HEIGHT);
+        let window = RenderOptions::default().window(&camera);
+        let trace = trace_ids(&accel, &camera, window);
+        let tube = raster_ids(&tube_scene, &camera, window, &RasterOptions::default());
+        let naive = coverage(&scene, &accel, window, &trace, &tube).agreement();
+        println!(
+            "{name}: flat ribbon coverage agreement {agreement:.5} (strip), {naive:.5} (tube); \
+             mean FLIP {:.5}",
+            report["mean_flip"].as_f64().unwrap()
+        );
+        assert!(agreement >= MIN_RIBBON_AGREEMENT, "{name}: {agreement}");
+        assert!(
+            naive < MIN_RIBBON_AGREEMENT,
+            "{name}: the tube agrees ({naive})"
+        );
+    }
 }

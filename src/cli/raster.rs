@@ -169,16 +169,18 @@ pub fn sphere_lines(stats: &RasterStats) -> Vec<String> {
         ));
     }
     lines.extend(stats.curved.iter().take(SHOWN).map(|lod| {
-        let tube = if lod.level.rings > 1 {
-            format!(" x {} around the tube", lod.level.rings)
-        } else {
-            String::new()
+        let (segments, rings) = (lod.level.segments, lod.level.rings);
+        // What the two counts are depends on the shape (see `Level::rings`).
+        let size = match lod.kind {
+            "torus" => format!("{segments} segments x {rings} around the tube"),
+            "curve" => format!("{rings} spans along x {segments} around"),
+            "bezier_patch" => format!("{rings} x {rings} cells"),
+            _ => format!("{segments} segments"),
         };
         format!(
-            "{} (curved shape {}): {} segments{tube} {}",
+            "{} (curved shape {}): {size} {}",
             lod.kind,
             lod.curved,
-            lod.level.segments,
             level_text(&lod.level)
         )
     }));

@@ -103,6 +103,24 @@ fn coarsest(
     (segments, error)
 }
 
+/// Where the viewer is: the eye of a conical projection, or the direction of projection of a
+/// parallel one (for back-face removal, and for the flat curves' strips, which face it).
+#[derive(Clone, Copy, Debug)]
+pub enum Viewer {
+    Eye(DVec3),
+    Direction(DVec3),
+}
+
+impl Viewer {
+    /// The viewing direction at the world point `p` (not normalised).
+    pub fn toward(&self, p: DVec3) -> DVec3 {
+        match *self {
+            Viewer::Eye(eye) => p - eye,
+            Viewer::Direction(d) => d,
+        }
+    }
+}
+
 /// The level of detail chosen for one curved shape.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct CurvedLod {
@@ -160,17 +178,18 @@ fn curved_level(kind: &CurvedKind, segments: u32) -> (u32, u32, f64) {
         }
         CurvedKind::Curve(piece) => {
             let n = patch_grid(segments);
-            (segments, n, piece.tube_error(segments, n))
+            (segments, n, piece.triangles_error(segments, n))
         }
     }
 }
 
 /// The coarsest level whose error, seen at `projected_radius_px` pixels for the shape's
-/// bounding sphere, is at most `tolerance_px` pixels: the sphere's rule.
+/// bounding sphere, is at most `tolerance_px` pixels: the sphere's rule (`viewer` for the
+/// triangles of a flat curve, which face it).
 pub fn choose_curved_lod(
     curved: usize,
     shape: &CurvedShape,
-    projected_radius_px: Option<f64>,
+    (projected_radius_px, viewer): (Option<f64>, Viewer),
     tolerance_px: f64,
 ) -> CurvedLod {
     let (_, radius) = shape.bounding_sphere();
@@ -187,7 +206,7 @@ pub fn choose_curved_lod(
         level: Level {
             segments,
             rings,
-            triangles: tessellate_curved(shape, segments, rings).1.len(),
+            triangles: tessellate_curved(shape, segments, rings, viewer).1.len(),
             projected_radius_px,
             error,
             error_px: px_per_unit.map(|s| s * error),
@@ -205,11 +224,13 @@ fn ring_point(radius: f64, y: f64, j: u32, segments: u32) -> DVec3 {
 
 /// Vertex positions (world space) and counter-clockwise (seen from outside, or from a disk's
 /// front) triangles of a curved shape at `segments` slices around its axis and `rings` around
-/// a torus's tube (a Bézier patch's piece: `rings` × `rings` cells).
+/// a torus's tube (a Bézier patch's piece: `rings` × `rings` cells; a curve piece: `rings`
+/// spans along it, a flat one's strip facing `viewer`).
 pub fn tessellate_curved(
     shape: &CurvedShape,
     segments: u32,
     rings: u32,
+    viewer: Viewer,
 ) -> (Vec<DVec3>, Vec<[u32; 3]>) {
     let n = segments;
     let mut local: Vec<DVec3> = Vec::new();
@@ -262,7 +283,9 @@ pub fn tessellate_curved(
             }
         }
         CurvedKind::Patch(piece) => return piece.grid(rings),
-        CurvedKind::Curve(piece) => return piece.tube(segments, rings),
+        CurvedKind::Curve(piece) => {
+            return piece.triangles(segments, rings, |p| viewer.toward(p));
+        }
         CurvedKind::Torus { major, minor } => {
             let (major, minor) = (f64::from(major), f64::from(minor));
             let m = rings;
@@ -408,9 +431,10 @@ mod tests {
         ];
         for kind in kinds {
             let shape = CurvedShape::new(kind, Vec3::new(1.0, 2.0, -1.0), Vec3::new(0.3, 1.0, 0.2));
-            let lod = choose_curved_lod(0, &shape, Some(50.0), 0.25).level;
+            let viewer = Viewer::Direction(DVec3::Z);
+            let lod = choose_curved_lod(0, &shape, (Some(50.0), viewer), 0.25).level;
             assert!(lod.error_px.unwrap() <= 0.25, "{kind:?}");
-            let (positions, triangles) = tessellate_curved(&shape, lod.segments, lod.rings);
+            let (positions, triangles) = tessellate_curved(&shape, lod.segments, lod.rings, viewer);
             assert_eq!(triangles.len(), lod.triangles);
             for p in &positions {
                 let on = shape.surface_at(*p).p;

@@ -16,13 +16,15 @@
 use glam::{DAffine3, DVec3, DVec4};
 
 use super::projected_radius_px;
-use super::sources::{BARYCENTRIC, Frame, LeafMesh, Source, Viewer};
+use super::sources::{BARYCENTRIC, Frame, LeafMesh, Source};
 use super::triangle::{ClipBuffers, ScreenTriangle, screen_source};
 use super::zbuffer::Band;
 use crate::camera::Camera;
 use crate::geometry::csg::{Csg, Event, Solid, SolidKind};
 use crate::geometry::implicit::cells_for_segments;
-use crate::geometry::tessellate::{choose_curved_lod, choose_lod, tessellate, tessellate_curved};
+use crate::geometry::tessellate::{
+    Viewer, choose_curved_lod, choose_lod, tessellate, tessellate_curved,
+};
 use crate::scene::Scene;
 
 /// One covered sample of one leaf triangle.
@@ -36,10 +38,11 @@ struct Fragment {
 }
 
 /// The leaves of every CSG tree of the scene, tessellated so that their geometric error stays
-/// within `tolerance_px` at their projected size.
+/// within `tolerance_px` at their projected size (seen by `viewer`).
 pub(super) fn tessellate_csg(
     scene: &Scene,
     camera: &Camera,
+    viewer: Viewer,
     tolerance_px: f64,
 ) -> Vec<Vec<LeafMesh>> {
     let m = camera.clip_from_world_f64();
@@ -54,7 +57,7 @@ pub(super) fn tessellate_csg(
                     let (lo, hi) = s.bounds();
                     let (center, radius) = (0.5 * (lo + hi), 0.5 * (hi - lo).max_element());
                     let size = projected_radius_px(camera, &m, center, radius);
-                    tessellate_solid(s, radius, size, tolerance_px)
+                    tessellate_solid(s, radius, (size, viewer), tolerance_px)
                 })
                 .collect()
         })
@@ -62,7 +65,12 @@ pub(super) fn tessellate_csg(
 }
 
 /// One solid as triangles, world space.
-fn tessellate_solid(s: &Solid, radius: f64, size: Option<f64>, tolerance_px: f64) -> LeafMesh {
+fn tessellate_solid(
+    s: &Solid,
+    radius: f64,
+    (size, viewer): (Option<f64>, Viewer),
+    tolerance_px: f64,
+) -> LeafMesh {
     let (positions, triangles) = match &s.kind {
         SolidKind::Sphere { center, radius: r } => {
             let segments = choose_lod(0, radius, size, tolerance_px).level.segments;
@@ -70,8 +78,8 @@ fn tessellate_solid(s: &Solid, radius: f64, size: Option<f64>, tolerance_px: f64
         }
         SolidKind::Box { lo, hi } => box_mesh(*lo, *hi),
         SolidKind::Curved(shape) => {
-            let level = choose_curved_lod(0, shape, size, tolerance_px).level;
-            tessellate_curved(shape, level.segments, level.rings)
+            let level = choose_curved_lod(0, shape, (size, viewer), tolerance_px).level;
+            tessellate_curved(shape, level.segments, level.rings, viewer)
         }
         SolidKind::Implicit(i) => {
             let segments = choose_lod(0, radius, size, tolerance_px).level.segments;

@@ -39,7 +39,7 @@ use crate::film::sample_buffer::{NO_PRIM, SampleBuffer, sample_positions};
 use crate::film::window::PixelWindow;
 use crate::geometry::ray::Ray;
 use crate::geometry::tessellate::{
-    CurvedLod, SphereLod, choose_curved_lod, choose_lod, tessellate, tessellate_curved,
+    CurvedLod, SphereLod, Viewer, choose_curved_lod, choose_lod, tessellate, tessellate_curved,
 };
 use crate::integrator::RayCounts;
 use crate::integrator::develop::{Shaded, shade};
@@ -49,8 +49,8 @@ use crate::scene::alpha::Cutout;
 use crate::scene::{Hit, PrimNumbering, PrimRef, Scene};
 use clip::view_volume;
 pub use scanline::ScanCounts;
+use sources::Frame;
 pub use sources::plane_frame;
-use sources::{Frame, Viewer};
 use triangle::{TriangleCounts, screen_triangles};
 pub use warnock::AreaCounts;
 use zbuffer::{Band, band_rows, rasterize_band};
@@ -194,7 +194,8 @@ fn draw(
 ) -> (ZBuffer, RasterStats) {
     let start = Instant::now();
     let clip_from_world = camera.clip_from_world_f64();
-    let (spheres, curved) = levels_of_detail(scene, camera, &clip_from_world, options);
+    let viewer = viewer(camera);
+    let (spheres, curved) = levels_of_detail(scene, (camera, viewer), &clip_from_world, options);
     let reach = samples.reach();
     let mut frame = frame(
         scene,
@@ -204,7 +205,7 @@ fn draw(
         reach,
         options.cull_back_faces,
     );
-    frame.csg = abuffer::tessellate_csg(scene, camera, options.sphere_tolerance_px);
+    frame.csg = abuffer::tessellate_csg(scene, camera, viewer, options.sphere_tolerance_px);
     let spp = samples.spp.max(1) as usize;
     let positions = sample_positions(&window.rows(), samples);
     let (prim, bary, results) =
@@ -233,7 +234,7 @@ fn draw(
 /// its geometric error stays within the options' tolerance.
 fn levels_of_detail(
     scene: &Scene,
-    camera: &Camera,
+    (camera, viewer): (&Camera, Viewer),
     clip_from_world: &DMat4,
     options: &RasterOptions,
 ) -> (Vec<SphereLod>, Vec<CurvedLod>) {
@@ -254,10 +255,25 @@ fn levels_of_detail(
         .map(|(i, c)| {
             let (center, radius) = c.shape.bounding_sphere();
             let size = projected_radius_px(camera, clip_from_world, center, radius);
-            choose_curved_lod(i, &c.shape, size, options.sphere_tolerance_px)
+            choose_curved_lod(i, &c.shape, (size, viewer), options.sphere_tolerance_px)
         })
         .collect();
     (spheres, curved)
+}
+
+/// The camera's viewer: the eye of a conical projection, the direction of the centre ray of a
+/// parallel one (every ray's).
+fn viewer(camera: &Camera) -> Viewer {
+    match camera.center_of_projection() {
+        Some(eye) => Viewer::Eye(eye.as_dvec3()),
+        None => {
+            let centre = camera.ray(
+                0.5 * f64::from(camera.width),
+                0.5 * f64::from(camera.height),
+            );
+            Viewer::Direction(centre.dir.as_dvec3())
+        }
+    }
 }
 
 /// What every band draws from: the projection, the view volume widened by the filter's
@@ -272,16 +288,7 @@ fn frame<'a>(
     cull: bool,
 ) -> Frame<'a> {
     let (spheres, curved) = lods;
-    let viewer = match camera.center_of_projection() {
-        Some(eye) => Viewer::Eye(eye.as_dvec3()),
-        None => {
-            let centre = camera.ray(
-                0.5 * f64::from(camera.width),
-                0.5 * f64::from(camera.height),
-            );
-            Viewer::Direction(centre.dir.as_dvec3())
-        }
-    };
+    let viewer = viewer(camera);
     // The frustum, widened so that samples up to `reach` outside the image stay inside it.
     let gx = 1.0 + 2.0 * (reach + 1.0) / f64::from(camera.width);
     let gy = 1.0 + 2.0 * (reach + 1.0) / f64::from(camera.height);
@@ -307,7 +314,9 @@ fn frame<'a>(
             .curved
             .iter()
             .zip(curved)
-            .map(|(c, lod)| tessellate_curved(&c.shape, lod.level.segments, lod.level.rings))
+            .map(|(c, lod)| {
+                tessellate_curved(&c.shape, lod.level.segments, lod.level.rings, viewer)
+            })
             .collect(),
         csg: Vec::new(),
     }

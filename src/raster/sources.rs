@@ -4,6 +4,7 @@
 
 use glam::{DMat4, DVec3, DVec4};
 
+use crate::geometry::tessellate::Viewer;
 use crate::scene::alpha::Cutout;
 use crate::scene::{Plane, PrimNumbering, PrimRef, Scene};
 
@@ -28,14 +29,6 @@ pub fn plane_frame(plane: &Plane) -> (DVec3, DVec3, DVec3) {
     let normal = plane.normal.as_dvec3();
     let tangent = normal.any_orthonormal_vector();
     (plane.point.as_dvec3(), tangent, normal.cross(tangent))
-}
-
-/// Where the viewer is, for back-face removal: the eye of a conical projection, or the
-/// direction of projection of a parallel one.
-#[derive(Clone, Copy, Debug)]
-pub(super) enum Viewer {
-    Eye(DVec3),
-    Direction(DVec3),
 }
 
 /// Everything the triangle loop needs, fixed for one frame.
@@ -156,10 +149,6 @@ impl Frame<'_> {
     pub(super) fn is_back_face(&self, v: &[DVec4; 3]) -> bool {
         let [p0, p1, p2] = v.map(|p| p.truncate());
         let normal = (p1 - p0).cross(p2 - p0);
-        let view = match self.viewer {
-            Viewer::Eye(eye) => p0 - eye,
-            Viewer::Direction(d) => d,
-        };
-        view.dot(normal) >= 0.0
+        self.viewer.toward(p0).dot(normal) >= 0.0
     }
 }

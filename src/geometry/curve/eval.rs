@@ -79,3 +79,12 @@ pub fn deviation(c: &Ctrl) -> (f64, f64) {
 pub fn max_radius(c: &Ctrl) -> f64 {
     c.iter().fold(0.0f64, |m, p| m.max(p.w))
 }
+
+/// An estimate of the largest distance between `c` and its linear interpolation between
+/// `along` equally spaced samples of u: a bound of the centre's and radius's second
+/// derivatives' effect over a spacing, from the control points' deviation.
+pub fn span_error(c: &Ctrl, along: u32) -> f64 {
+    let (dc, dr) = deviation(c);
+    let h = 1.0 / f64::from(along);
+    2.25 * h * h * (dc + dr)
+}

@@ -21,13 +21,14 @@ mod basis;
 mod eval;
 mod flat;
 mod round;
+mod strip;
 mod tube;
 
 use glam::{DVec2, DVec3, DVec4, Vec3};
 
 pub use basis::{Basis, bezier_segments};
 pub use eval::{Ctrl, eval};
-use eval::{deviation, halves, hull_box, max_radius, restrict};
+use eval::{deviation, halves, hull_box, max_radius, restrict, span_error};
 use flat::{RayFrame, ribbon};
 use round::{refine, round_cone};
 
@@ -255,15 +256,32 @@ impl Segment {
         (point, n, DVec2::new(u, around))
     }
 
-    /// Vertex positions and triangles of the piece as a tube at `around` slices and `along`
-    /// rings, and a bound of its distance from the sweep.
-    pub fn tube(&self, around: u32, along: u32) -> (Vec<DVec3>, Vec<[u32; 3]>) {
-        tube::tube(&restrict(&self.ctrl(), self.params()), around, along)
+    /// Vertex positions and triangles of the piece for the rasterizer: a round piece as a tube
+    /// at `around` slices and `along` rings, a flat one as a strip of `along` spans facing the
+    /// viewing direction `toward(p)` at each world point p.
+    pub fn triangles(
+        &self,
+        around: u32,
+        along: u32,
+        toward: impl Fn(DVec3) -> DVec3,
+    ) -> (Vec<DVec3>, Vec<[u32; 3]>) {
+        let c = restrict(&self.ctrl(), self.params());
+        if self.flat {
+            strip::strip(&c, along, toward)
+        } else {
+            tube::tube(&c, around, along)
+        }
     }
 
-    /// A bound of the distance between the piece's sweep and its tube at `around` × `along`.
-    pub fn tube_error(&self, around: u32, along: u32) -> f64 {
-        tube::tube_error(&restrict(&self.ctrl(), self.params()), around, along)
+    /// A bound of the distance between the piece's surface and its [`Segment::triangles`] at
+    /// `around` × `along` (a flat piece's strip has no slices around).
+    pub fn triangles_error(&self, around: u32, along: u32) -> f64 {
+        let c = restrict(&self.ctrl(), self.params());
+        if self.flat {
+            span_error(&c, along)
+        } else {
+            tube::tube_error(&c, around, along)
+        }
     }
 }
 

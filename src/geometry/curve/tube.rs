@@ -6,7 +6,7 @@
 
 use glam::DVec3;
 
-use super::eval::{Ctrl, deviation, eval, max_radius};
+use super::eval::{Ctrl, eval, max_radius, span_error};
 
 /// The ring of the sweep at `u`: its centre, radius and the piece's unit tangent there.
 fn ring(c: &Ctrl, u: f64) -> (DVec3, f64, DVec3) {
@@ -82,11 +82,8 @@ pub fn tube(c: &Ctrl, around: u32, along: u32) -> (Vec<DVec3>, Vec<[u32; 3]>) {
 }
 
 /// An estimate of the largest distance between the sweep of `c` and its tube: the rings' chord
-/// height plus the linear interpolation error between rings from the control points' deviation
-/// (a bound of the centre's and radius's second derivatives' effect over a ring spacing).
+/// height plus the linear interpolation error between rings ([`span_error`]).
 pub fn tube_error(c: &Ctrl, around: u32, along: u32) -> f64 {
     let r = max_radius(c);
-    let (dc, dr) = deviation(c);
-    let h = 1.0 / f64::from(along);
-    r * (1.0 - (std::f64::consts::PI / f64::from(around)).cos()) + 2.25 * h * h * (dc + dr)
+    r * (1.0 - (std::f64::consts::PI / f64::from(around)).cos()) + span_error(c, along)
 }
