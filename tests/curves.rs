@@ -5,8 +5,10 @@
 //! the bound; rays aimed inside the sweep do not miss it; flat ribbons' hits (for rays at least
 //! 60° from the curve's tangent: seen end-on, a ribbon's depth is that of a point the view
 //! cannot tell) lie at the depth of the curve point they name, within its radius across the
-//! ray; and the B-spline and
-//! Catmull–Rom conversions to Bézier segments agree with direct evaluation of those splines.
+//! ray; the B-spline and Catmull–Rom conversions to Bézier segments agree with direct
+//! evaluation of those splines; and rays inside a glass segment cut into several BVH pieces
+//! leave it where the whole segment's sweep ends, not at the joints between pieces (where
+//! pieces closed on their own, the naive variant, stop them).
 
 use glam::{DVec3, DVec4};
 use raio::geometry::curve::{Basis, Ctrl, Segment, bezier_segments, eval};
@@ -374,4 +376,103 @@ fn bspline_and_catmull_rom_convert_exactly() {
     assert!(naive > 1e-3);
     assert!(bezier_segments(Basis::Bezier, &points[..5]).is_err());
     assert!(bezier_segments(Basis::BSpline, &points[..3]).is_err());
+}
+
+/// `c` over [a, b] ⊂ [0, 1], reparametrised to [0, 1]: two de Casteljau splits.
+fn sub_curve(c: &Ctrl, a: f64, b: f64) -> Ctrl {
+    let split = |c: &Ctrl, u: f64| {
+        let mut rows = vec![*c];
+        for level in 0..3 {
+            let prev: &Ctrl = &rows[level];
+            let mut next = *prev;
+            for k in 0..3 - level {
+                next[k] = prev[k] * (1.0 - u) + prev[k + 1] * u;
+            }
+            rows.push(next);
+        }
+        // Left: the first point of each row; right: the last of each, from the deepest.
+        let left: Ctrl = std::array::from_fn(|i| rows[i][0]);
+        let right: Ctrl = std::array::from_fn(|i| rows[3 - i][i]);
+        (left, right)
+    };
+    let (_, right) = split(c, a);
+    split(&right, (b - a) / (1.0 - a)).0
+}
+
+/// Rays from inside a glass tube along it, each from a point of the curve, off the axis by up to
+/// half the radius, its direction within about 37° of the tangent: how many of the pieces'
+/// nearest crossings are no exit — inside the sweep by more than 1e-5 of the radius, or outside
+/// it, or missing — and the worst |f|/r of the right ones.
+fn inside_exits(c: &Ctrl, pieces: &[CurvedShape], draw: &mut Draw, rays: usize) -> (usize, f64) {
+    let (mut wrong, mut worst) = (0, 0.0f64);
+    for _ in 0..rays {
+        let u = 0.05 + 0.9 * draw.next();
+        let [p, dp, _] = eval(c, u);
+        let t = dp.truncate().normalize();
+        let mut side = draw.sphere();
+        side = (side - side.dot(t) * t).normalize();
+        let o = p.truncate() + side * (0.5 * p.w * draw.next());
+        let sign = if draw.next() < 0.5 { -1.0 } else { 1.0 };
+        let d = (sign * t + 0.75 * draw.next() * draw.sphere()).normalize();
+        let Some(hit) = nearest(pieces, o, d) else {
+            wrong += 1;
+            continue;
+        };
+        let (f, r) = sweep(c, o + hit * d);
+        if f.abs() > 1e-5 * r {
+            wrong += 1;
+        } else {
+            worst = worst.max(f.abs() / r);
+        }
+    }
+    (wrong, worst)
+}
+
+#[test]
+fn glass_curves_exit_where_the_whole_segment_ends() {
+    // A fat, strongly bent segment: the BVH holds it as several pieces.
+    let p = |x: f64, y: f64, z: f64, r: f64| DVec4::new(x, y, z, r);
+    let bent = stored(&[
+        p(0.0, 0.0, 0.0, 0.2),
+        p(1.5, 3.0, 0.0, 0.25),
+        p(3.0, 3.0, 0.5, 0.25),
+        p(4.5, 0.0, 0.5, 0.15),
+    ]);
+    let mut draw = Draw(0x0dd_ba11_cafe_f00d);
+    const RAYS: usize = 2000;
+    let pieces = shape(&bent, false);
+    let (wrong, worst) = inside_exits(&bent, &pieces, &mut draw, RAYS);
+    // Naive: every piece its own closed sweep, as if it were a segment of its own.
+    let naive_pieces: Vec<CurvedShape> = pieces
+        .iter()
+        .map(|s| {
+            let CurvedKind::Curve(piece) = s.kind else {
+                unreachable!()
+            };
+            let [a, b] = piece.params();
+            let part = sub_curve(&bent, a, b);
+            let (points, radii) = (
+                part.map(|q| q.truncate().as_vec3()),
+                part.map(|q| q.w as f32),
+            );
+            CurvedShape {
+                kind: CurvedKind::Curve(Segment::new(points, radii, [0.0, 1.0], false)),
+                ..*s
+            }
+        })
+        .collect();
+    let (naive_wrong, _) =
+        inside_exits(&bent, &naive_pieces, &mut Draw(0x0dd_ba11_cafe_f00d), RAYS);
+    println!(
+        "glass curve of {} pieces, {RAYS} rays from inside along it: {wrong} wrong exits (worst \
+         |f|/r of the right ones {worst:.1e}); every piece closed on its own: {naive_wrong} wrong",
+        pieces.len()
+    );
+    assert!(pieces.len() >= 4, "{} pieces", pieces.len());
+    assert_eq!(wrong, 0);
+    assert!(worst <= 1e-5);
+    assert!(
+        naive_wrong > RAYS / 20,
+        "the naive variant should fail: {naive_wrong}"
+    );
 }

@@ -12,8 +12,9 @@
 //! true surface — a guaranteed bound, whatever the ray. The crossing is then refined onto the
 //! exact segment by Newton's method and kept only where the refinement settles next to it; the
 //! recursion is at most [`MAX_DEPTH`] deep, so nothing loops. A round piece reports the ends of
-//! the union of its leaves' intervals (a ray starting inside finds its way out); a flat one the
-//! ribbon's crossings.
+//! the union of its leaves' intervals (a ray starting inside finds its way out), less those
+//! strictly inside the sweep of the stretches of its segment next to it (so that a segment's
+//! pieces bound one solid, as the sweep is); a flat one the ribbon's crossings.
 //!
 //! Everything runs in f64 on the f32 control points as given, in world space.
 
@@ -46,6 +47,9 @@ pub const MAX_DEPTH: u32 = 24;
 /// or after [`LOAD_DEPTH`] halvings.
 const LOAD_STRAIGHTNESS: f64 = 2.0;
 const LOAD_DEPTH: u32 = 3;
+/// A round piece's crossing at a point deeper than this many largest radii inside its
+/// segment's sweep is a joint between pieces inside the solid, not a surface.
+const INSIDE: f64 = 1e-5;
 /// A flat curve ignores crossings nearer the ray's origin than this many radii: a ray leaving a
 /// ribbon would otherwise meet the same ribbon turned to face it.
 const FLAT_SELF: f64 = 2.0;
@@ -207,8 +211,21 @@ impl Segment {
             },
         );
         spans.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // The segment's pieces make one solid: a crossing of this piece's surface strictly
+        // inside the sweep of the neighbouring stretches of the segment (a piece's end cap at
+        // a joint, seen from inside the tube) is no boundary of it.
+        let [u0, u1] = self.params();
+        let len = u1 - u0;
+        let deep = -INSIDE * max_radius(&whole);
+        let inner = |t: f64| {
+            let p = o + t * d;
+            [[u0 - len, u0], [u1, u1 + len]]
+                .into_iter()
+                .filter(|&[a, b]| a >= 0.0 && b <= 1.0)
+                .any(|span| lowest(&whole, p, span) < deep)
+        };
         let mut report = |t: f64| {
-            if t > range.0 && t < range.1 {
+            if t > range.0 && t < range.1 && !inner(t) {
                 found(t);
             }
         };
@@ -364,6 +381,35 @@ fn settle(
     let centre = eval(whole, un)[0].truncate();
     let n = (o + tn * d - centre).normalize_or_zero();
     (side * n.dot(d.normalize()) >= GRAZING).then_some(tn)
+}
+
+/// An upper bound, tight to rounding, of min over u in `span` of |p − c(u)| − r(u): 16
+/// samples, then golden-section search around the least (a sampled value never lies below the
+/// minimum, so a point on the boundary is never found inside).
+fn lowest(c: &Ctrl, p: DVec3, [lo, hi]: [f64; 2]) -> f64 {
+    let h = |u: f64| {
+        let q = eval(c, u)[0];
+        p.distance(q.truncate()) - q.w
+    };
+    const SAMPLES: u32 = 16;
+    let step = (hi - lo) / f64::from(SAMPLES);
+    let (best, mut least) = (0..=SAMPLES)
+        .map(|k| lo + step * f64::from(k))
+        .map(|u| (u, h(u)))
+        .fold((lo, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+    let (mut a, mut b) = ((best - step).max(lo), (best + step).min(hi));
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..30 {
+        let (x, y) = (b - g * (b - a), a + g * (b - a));
+        let (hx, hy) = (h(x), h(y));
+        least = least.min(hx).min(hy);
+        if hx < hy {
+            b = y;
+        } else {
+            a = x;
+        }
+    }
+    least
 }
 
 /// See [`Segment::closest`].
