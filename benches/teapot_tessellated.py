@@ -59,22 +59,29 @@ def normal(net, u, v):
     return (0.0, 1.0, 0.0)
 
 
-def mesh(n):
-    """The teapot's patches as one mesh with n x n quads a patch: TOML lines."""
+def grid(n, place=lambda p: p):
+    """The teapot's patches with n x n quads a patch, each point moved by `place`: positions,
+    normals and triangles."""
     positions, normals, triangles = [], [], []
     for net in teapot_nets():
         base = len(positions)
         for i in range(n + 1):
             for j in range(n + 1):
                 u, v = j / n, i / n
-                p = patch_point(net, u, v)
-                positions.append(tuple(SCALE * c + t for c, t in zip(p, TRANSLATE)))
+                positions.append(place(patch_point(net, u, v)))
                 normals.append(normal(net, u, v))
         for i in range(n):
             for j in range(n):
                 a = base + i * (n + 1) + j
                 b, c, d = a + 1, a + n + 2, a + n + 1
                 triangles += [(a, b, c), (a, c, d)]
+    return positions, normals, triangles
+
+
+def mesh(n):
+    """The teapot's patches as one mesh with n x n quads a patch: TOML lines."""
+    positions, normals, triangles = grid(
+        n, lambda p: tuple(SCALE * c + t for c, t in zip(p, TRANSLATE)))
     fmt = lambda v: "[" + ", ".join(f"{x:.7g}" for x in v) + "]"
     return ["[[mesh]]", 'name = "teapot"', 'material = "porcelain"',
             "positions = [" + ", ".join(fmt(p) for p in positions) + "]",
