@@ -7,29 +7,29 @@ the one-teapot version is benches/teapot_tessellated.py, whose helpers this reus
     python3 benches/curves_tessellated.py [--raio target/release/raio] [--out /tmp/curves-tess]
                                           [--only teapots|hairball]
 
-Teapots: for n = 2, 4, 8, 16 quads along each side of every patch, OUT/teapot_n.glb holds the
-teapot's 32 patches as n x n x 2 triangles each (vertex normals the patches' own), and
-OUT/teapots_n.toml is benches/teapots.toml with each [[bezier_patch]] replaced by a [[gltf]]
-placement of that file under the same transform and material.
+Teapots: for n = 2, 4, 8, 16 quads along each side of every patch, OUT/teapots_n.toml is
+benches/teapots.toml with each [[bezier_patch]] replaced by a [[mesh]] of the teapot's 32
+patches as n x n x 2 triangles each (vertex normals the patches' own) under the same transform
+and material.
 
-Hair ball: for k sides and m spans along each hair, OUT/hair_k_m.glb holds every hair of
+Hair ball: for k sides and m spans along each hair, OUT/hairball_k_m.toml holds every hair of
 benches/hairball.curves (one round cubic Bezier segment each) as a tube of m + 1 rings of k
 vertices at the curve's own radius (each ring perpendicular to the tangent, its frame carried
 along by parallel transport; the ends open: the root lies inside the head, the tip's radius is
-0.001), radial vertex normals; OUT/hairball_k_m.toml is benches/hairball.toml with its [[curve]]
-replaced by a [[gltf]] placement of that file with the hair material.
+0.001), radial vertex normals, as one [[mesh]] with the hair material in place of the [[curve]] of
+benches/hairball.toml.
 
-Each scene and the exact one are rendered three times in turn; the script prints triangles, the
-median render time and rays/s raio reports and the mean FLIP of each tessellation against the
-exact render (`raio bench images`). Everything generated stays in OUT.
+Each scene and the exact one (twice: its own seed and seed 1, whose FLIP against the first is
+the sampling noise floor) are rendered three times in turn at the scenes' settings or
+--settings; the script prints triangles, the median render time and rays/s raio reports and the
+mean FLIP of each against the exact render (`raio bench images`). Everything generated stays in
+OUT.
 """
 
 import argparse
-import json
 import os
 import re
 import statistics
-import struct
 import subprocess
 
 import numpy as np
@@ -39,41 +39,16 @@ from teapot_tessellated import grid
 
 ROUNDS = 3
 TEAPOT_LEVELS = (2, 4, 8, 16)
-HAIR_LEVELS = ((3, 2), (4, 4), (6, 8))
+HAIR_LEVELS = ((3, 2), (4, 4), (6, 4))
 
 
-def write_glb(path, positions, normals, triangles):
-    """One mesh, one primitive, no material (the placement gives it one): float32 positions and
-    normals, uint32 indices."""
-    positions = np.ascontiguousarray(positions, dtype="<f4").reshape(-1, 3)
-    normals = np.ascontiguousarray(normals, dtype="<f4").reshape(-1, 3)
-    indices = np.ascontiguousarray(triangles, dtype="<u4").reshape(-1)
-    blobs = [positions.tobytes(), normals.tobytes(), indices.tobytes()]
-    offsets = np.cumsum([0] + [len(b) for b in blobs]).tolist()
-    views = [{"buffer": 0, "byteOffset": offsets[i], "byteLength": len(b)}
-             for i, b in enumerate(blobs)]
-    lo, hi = positions.min(axis=0).tolist(), positions.max(axis=0).tolist()
-    doc = {
-        "asset": {"version": "2.0"},
-        "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2}]}],
-        "buffers": [{"byteLength": offsets[-1]}],
-        "bufferViews": views,
-        "accessors": [
-            {"bufferView": 0, "componentType": 5126, "count": len(positions), "type": "VEC3",
-             "min": lo, "max": hi},
-            {"bufferView": 1, "componentType": 5126, "count": len(normals), "type": "VEC3"},
-            {"bufferView": 2, "componentType": 5125, "count": len(indices), "type": "SCALAR"},
-        ],
-    }
-    text = json.dumps(doc).encode()
-    text += b" " * (-len(text) % 4)
-    binary = b"".join(blobs)
-    binary += b"\0" * (-len(binary) % 4)
-    with open(path, "wb") as f:
-        f.write(struct.pack("<III", 0x46546C67, 2, 28 + len(text) + len(binary)))
-        f.write(struct.pack("<II", len(text), 0x4E4F534A) + text)
-        f.write(struct.pack("<II", len(binary), 0x004E4942) + binary)
+def mesh_lines(positions, normals, triangles):
+    """A [[mesh]] table's geometry lines (positions, normals, triangles)."""
+    def rows(array, fmt):
+        return ", ".join("[" + ", ".join(fmt % x for x in row) + "]" for row in array)
+    return [f"positions = [{rows(np.asarray(positions), '%.7g')}]",
+            f"normals = [{rows(np.asarray(normals), '%.6g')}]",
+            f"triangles = [{rows(np.asarray(triangles), '%d')}]"]
 
 
 def hair_controls():
@@ -116,21 +91,21 @@ def hair_mesh(c, k, m):
 
 
 def placed(text, block_head, lines):
-    """`text` with every `block_head` table replaced by a [[gltf]] placement of the same keys
-    (transform, material) plus `lines`."""
+    """`text` with every `block_head` table replaced by a [[mesh]] of `lines` under the same keys
+    (transform, material)."""
     pattern = re.compile(re.escape(block_head) + r"\n((?:[^\[\n].*\n?)+)")
 
     def swap(match):
         keep = [l for l in match.group(1).splitlines()
                 if re.match(r"(translate|rotate|scale|material) =", l)]
-        return "\n".join(["[[gltf]]"] + lines + keep) + "\n"
+        return "\n".join(["[[mesh]]"] + keep + lines) + "\n"
     return pattern.sub(swap, text)
 
 
-def render(raio, scene, png):
+def render(raio, scene, png, extra):
     """Render time and rays/s from raio's summary."""
-    run = subprocess.run([raio, "render", scene, "-o", png], capture_output=True, text=True,
-                         check=True, cwd=ROOT)
+    run = subprocess.run([raio, "render", scene, "-o", png] + extra, capture_output=True,
+                         text=True, check=True, cwd=ROOT)
     seconds = float(re.search(r"([0-9.]+) s on", run.stderr).group(1))
     rate = re.search(r"([0-9.]+) (M|k)?rays/s", run.stderr)
     rays = float(rate.group(1)) * {"M": 1e6, "k": 1e3, None: 1.0}[rate.group(2)] if rate else 0.0
@@ -139,15 +114,13 @@ def render(raio, scene, png):
 
 def teapot_cases(out):
     text = open(os.path.join(ROOT, "benches", "teapots.toml")).read()
-    cases = [("exact", os.path.join(ROOT, "benches", "teapots.toml"), 0)]
+    exact = os.path.join(ROOT, "benches", "teapots.toml")
+    cases = [("exact", exact, 0), ("exact seed 1", exact, 0)]
     for n in TEAPOT_LEVELS:
         positions, normals, triangles = grid(n)
-        glb = os.path.join(out, f"teapot_{n}.glb")
-        write_glb(glb, positions, normals, triangles)
         scene = os.path.join(out, f"teapots_{n}.toml")
         with open(scene, "w") as f:
-            f.write(placed(text, "[[bezier_patch]]", [f'file = "teapot_{n}.glb"',
-                                                    "lights = false", "cameras = false"]))
+            f.write(placed(text, "[[bezier_patch]]", mesh_lines(positions, normals, triangles)))
         cases.append((f"n={n}", scene, 100 * len(triangles)))
     return cases
 
@@ -156,26 +129,26 @@ def hair_cases(out):
     path = os.path.join(ROOT, "benches", "hairball.toml")
     text = open(path).read()
     c = hair_controls()
-    cases = [("exact", path, 0)]
+    cases = [("exact", path, 0), ("exact seed 1", path, 0)]
     for k, m in HAIR_LEVELS:
         positions, normals, triangles = hair_mesh(c, k, m)
-        glb = os.path.join(out, f"hair_{k}_{m}.glb")
-        write_glb(glb, positions, normals, triangles)
         scene = os.path.join(out, f"hairball_{k}_{m}.toml")
         with open(scene, "w") as f:
             f.write(placed(text.replace("[[curve]]\nfile = \"hairball.curves\"\n", "[[curve]]\n"),
-                           "[[curve]]", [f'file = "hair_{k}_{m}.glb"', "lights = false",
-                                         "cameras = false"]))
+                           "[[curve]]", mesh_lines(positions, normals, triangles)))
         cases.append((f"k={k} m={m}", scene, len(triangles)))
     return cases
 
 
-def bench(raio, out, name, cases):
+def bench(raio, out, name, cases, settings):
+    """Renders the cases in ROUNDS interleaved rounds at `settings` (raio options); "exact seed
+    1" is the exact scene at another sample pattern: its FLIP is the sampling noise floor."""
     times = {label: [] for label, _, _ in cases}
     for _ in range(ROUNDS):
         for label, scene, _ in cases:
             png = os.path.join(out, f"{name} {label}.png".replace(" ", "_").replace("=", ""))
-            times[label].append(render(raio, scene, png))
+            seed = ["--seed", "1"] if label.endswith("seed 1") else []
+            times[label].append(render(raio, scene, png, settings + seed))
     print(f"{name}: {'surface':>10} {'triangles':>11} {'render s':>9} {'Mrays/s':>8}  "
           "mean FLIP against the exact render")
     exact = os.path.join(out, f"{name}_exact.png")
@@ -196,12 +169,15 @@ def main():
     ap.add_argument("--raio", default=os.path.join(ROOT, "target", "release", "raio"))
     ap.add_argument("--out", default="/tmp/curves-tess")
     ap.add_argument("--only", choices=("teapots", "hairball"))
+    ap.add_argument("--settings", default="", help="raio render options for every render, "
+                    "e.g. '--width 320 --height 180 --spp 16' (default: the scenes' own)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
+    settings = a.settings.split()
     if a.only != "hairball":
-        bench(a.raio, a.out, "teapots", teapot_cases(a.out))
+        bench(a.raio, a.out, "teapots", teapot_cases(a.out), settings)
     if a.only != "teapots":
-        bench(a.raio, a.out, "hairball", hair_cases(a.out))
+        bench(a.raio, a.out, "hairball", hair_cases(a.out), settings)
 
 
 if __name__ == "__main__":
