@@ -8,7 +8,8 @@
 //! ray; the B-spline and Catmull–Rom conversions to Bézier segments agree with direct
 //! evaluation of those splines; and rays inside a glass segment cut into several BVH pieces
 //! leave it where the whole segment's sweep ends, not at the joints between pieces (where
-//! pieces closed on their own, the naive variant, stop them).
+//! pieces closed on their own, the naive variant, stop them); and a hair-thin round curve's
+//! normals come from its closest sphere (within 1e-3 rad of a dense f64 search).
 
 use glam::{DVec3, DVec4};
 use raio::geometry::curve::{Basis, Ctrl, Segment, bezier_segments, eval};
@@ -474,5 +475,67 @@ fn glass_curves_exit_where_the_whole_segment_ends() {
     assert!(
         naive_wrong > RAYS / 20,
         "the naive variant should fail: {naive_wrong}"
+    );
+}
+
+#[test]
+fn thin_round_curves_get_their_normals_from_the_closest_sphere() {
+    // A hair of the hair ball's size: 2.4 long, radius 0.004 to 0.001.
+    let p = |x: f64, y: f64, z: f64, r: f64| DVec4::new(x, y, z, r);
+    let hair = stored(&[
+        p(-1.2, 0.0, 0.0, 0.004),
+        p(-0.4, 0.1, 0.5, 0.003),
+        p(0.4, -0.1, -0.5, 0.002),
+        p(1.2, 0.0, 0.0, 0.001),
+    ]);
+    let pieces = shape(&hair, false);
+    let mut draw = Draw(0xface_b00c_0123_4567);
+    const POINTS: usize = 2000;
+    let (mut worst, mut naive_worst) = (0.0f64, 0.0f64);
+    for _ in 0..POINTS {
+        let u0 = draw.next();
+        let [c, dc, _] = eval(&hair, u0);
+        let t = dc.truncate().normalize();
+        let mut side = draw.sphere();
+        side = (side - side.dot(t) * t).normalize();
+        let q = c.truncate() + side * c.w;
+        // The reference: the sphere nearest q, by 4000 samples and golden-section search.
+        let h = |u: f64| {
+            let s = point(&hair, u);
+            q.distance(s.truncate()) - s.w
+        };
+        let best = (0..=4000)
+            .map(|k| k as f64 / 4000.0)
+            .min_by(|a, b| h(*a).total_cmp(&h(*b)))
+            .unwrap();
+        let u = golden(h, best, 1.0 / 4000.0);
+        let normal = (q - point(&hair, u).truncate()).normalize();
+        let piece = pieces
+            .iter()
+            .find_map(|s| match s.kind {
+                CurvedKind::Curve(piece) if piece.params()[0] <= u0 && u0 <= piece.params()[1] => {
+                    Some(piece)
+                }
+                _ => None,
+            })
+            .unwrap();
+        let (_, n, _) = piece.surface_at(q);
+        worst = worst.max(n.angle_between(normal));
+        // Naive: the best of 16 samples, not refined.
+        let coarse = (0..=16)
+            .map(|k| k as f64 / 16.0)
+            .min_by(|a, b| h(*a).total_cmp(&h(*b)))
+            .unwrap();
+        let n16 = (q - point(&hair, coarse).truncate()).normalize();
+        naive_worst = naive_worst.max(n16.angle_between(normal));
+    }
+    println!(
+        "thin round curve, {POINTS} surface points: worst normal error {worst:.2e} rad; the best \
+         of 16 samples: {naive_worst:.2e} rad"
+    );
+    assert!(worst <= 1e-3, "{worst}");
+    assert!(
+        naive_worst > 0.1,
+        "the naive variant should fail: {naive_worst}"
     );
 }

@@ -222,7 +222,7 @@ impl Segment {
             [[u0 - len, u0], [u1, u1 + len]]
                 .into_iter()
                 .filter(|&[a, b]| a >= 0.0 && b <= 1.0)
-                .any(|span| lowest(&whole, p, span) < deep)
+                .any(|span| search(&whole, p, span).1 < deep)
         };
         let mut report = |t: f64| {
             if t > range.0 && t < range.1 && !inner(t) {
@@ -383,33 +383,38 @@ fn settle(
     (side * n.dot(d.normalize()) >= GRAZING).then_some(tn)
 }
 
-/// An upper bound, tight to rounding, of min over u in `span` of |p − c(u)| − r(u): 16
-/// samples, then golden-section search around the least (a sampled value never lies below the
-/// minimum, so a point on the boundary is never found inside).
-fn lowest(c: &Ctrl, p: DVec3, [lo, hi]: [f64; 2]) -> f64 {
+/// The least of |p − c(u)| − r(u) found over u in `span`, and its u: 16 samples, then
+/// golden-section search around the least. A value found is never below the minimum, so a point
+/// on the sweep's boundary is never found inside; on a thin curve, where that function is a
+/// narrow V around its minimum, the search still closes in (Newton's method alone overshoots).
+fn search(c: &Ctrl, p: DVec3, [lo, hi]: [f64; 2]) -> (f64, f64) {
     let h = |u: f64| {
         let q = eval(c, u)[0];
         p.distance(q.truncate()) - q.w
     };
     const SAMPLES: u32 = 16;
     let step = (hi - lo) / f64::from(SAMPLES);
-    let (best, mut least) = (0..=SAMPLES)
+    let mut best = (0..=SAMPLES)
         .map(|k| lo + step * f64::from(k))
         .map(|u| (u, h(u)))
         .fold((lo, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
-    let (mut a, mut b) = ((best - step).max(lo), (best + step).min(hi));
+    let (mut a, mut b) = ((best.0 - step).max(lo), (best.0 + step).min(hi));
     let g = 0.5 * (5f64.sqrt() - 1.0);
-    for _ in 0..30 {
+    for _ in 0..40 {
         let (x, y) = (b - g * (b - a), a + g * (b - a));
         let (hx, hy) = (h(x), h(y));
-        least = least.min(hx).min(hy);
+        for candidate in [(x, hx), (y, hy)] {
+            if candidate.1 < best.1 {
+                best = candidate;
+            }
+        }
         if hx < hy {
             b = y;
         } else {
             a = x;
         }
     }
-    least
+    best
 }
 
 /// See [`Segment::closest`].
@@ -418,15 +423,7 @@ fn closest(c: &Ctrl, p: DVec3) -> (f64, f64) {
         let q = eval(c, u)[0];
         p.distance(q.truncate()) - q.w
     };
-    const SAMPLES: u32 = 16;
-    let mut best = (0.0, h(0.0));
-    for k in 1..=SAMPLES {
-        let u = f64::from(k) / f64::from(SAMPLES);
-        let v = h(u);
-        if v < best.1 {
-            best = (u, v);
-        }
-    }
+    let mut best = search(c, p, [0.0, 1.0]);
     let mut u = best.0;
     for _ in 0..24 {
         let [q, dq, ddq] = eval(c, u);
