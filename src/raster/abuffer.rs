@@ -15,15 +15,17 @@
 
 use glam::{DAffine3, DVec3, DVec4};
 
-use super::instanced::{CsgDraw, LeafMesh, moved, world_from_object, world_sphere};
+use super::instanced::{CsgDraw, LeafMesh, moved, object_viewer, world_from_object, world_sphere};
 use super::projected_radius_px;
-use super::sources::{BARYCENTRIC, Frame, Source, Viewer};
+use super::sources::{BARYCENTRIC, Frame, Source};
 use super::triangle::{ClipBuffers, ScreenTriangle, screen_source};
 use super::zbuffer::Band;
 use crate::camera::Camera;
 use crate::geometry::csg::{Csg, Event, Solid, SolidKind};
 use crate::geometry::implicit::cells_for_segments;
-use crate::geometry::tessellate::{choose_curved_lod, choose_lod, tessellate, tessellate_curved};
+use crate::geometry::tessellate::{
+    Viewer, choose_curved_lod, choose_lod, tessellate, tessellate_curved,
+};
 use crate::scene::{PrimNumbering, PrimRef, Scene};
 
 /// One covered sample of one leaf triangle.
@@ -37,10 +39,10 @@ struct Fragment {
 }
 
 /// The leaves of every CSG tree of the scene and of its instances, tessellated so that their
-/// geometric error stays within `tolerance_px` at their projected size.
+/// geometric error stays within `tolerance_px` at their projected size (seen by `viewer`).
 pub(super) fn tessellate_csg<'a>(
     scene: &'a Scene,
-    camera: &Camera,
+    (camera, viewer): (&Camera, Viewer),
     numbering: &PrimNumbering,
     tolerance_px: f64,
 ) -> Vec<CsgDraw<'a>> {
@@ -52,7 +54,8 @@ pub(super) fn tessellate_csg<'a>(
             let (world_center, world_radius) =
                 placed.map_or((center, radius), |p| world_sphere(p, center, radius));
             let size = projected_radius_px(camera, &m, world_center, world_radius);
-            let mesh = tessellate_solid(s, radius, size, tolerance_px);
+            let seen = placed.map_or(viewer, |p| object_viewer(p, viewer));
+            let mesh = tessellate_solid(s, radius, (size, seen), tolerance_px);
             match placed {
                 Some(p) => moved(p, mesh),
                 None => mesh,
@@ -87,8 +90,13 @@ pub(super) fn tessellate_csg<'a>(
     out
 }
 
-/// One solid as triangles, world space.
-fn tessellate_solid(s: &Solid, radius: f64, size: Option<f64>, tolerance_px: f64) -> LeafMesh {
+/// One solid as triangles, in the space of `viewer` (the world's, or an instance's).
+fn tessellate_solid(
+    s: &Solid,
+    radius: f64,
+    (size, viewer): (Option<f64>, Viewer),
+    tolerance_px: f64,
+) -> LeafMesh {
     let (positions, triangles) = match &s.kind {
         SolidKind::Sphere { center, radius: r } => {
             let segments = choose_lod(0, radius, size, tolerance_px).level.segments;
@@ -96,8 +104,8 @@ fn tessellate_solid(s: &Solid, radius: f64, size: Option<f64>, tolerance_px: f64
         }
         SolidKind::Box { lo, hi } => box_mesh(*lo, *hi),
         SolidKind::Curved(shape) => {
-            let level = choose_curved_lod(0, shape, size, tolerance_px).level;
-            tessellate_curved(shape, level.segments, level.rings)
+            let level = choose_curved_lod(0, shape, (size, viewer), tolerance_px).level;
+            tessellate_curved(shape, level.segments, level.rings, viewer)
         }
         SolidKind::Implicit(i) => {
             let segments = choose_lod(0, radius, size, tolerance_px).level.segments;

@@ -11,7 +11,7 @@ use glam::{DAffine3, DMat3, DVec3};
 use super::projected_radius_px;
 use crate::camera::Camera;
 use crate::geometry::csg::Csg;
-use crate::geometry::tessellate::{choose_curved_lod, tessellate_curved};
+use crate::geometry::tessellate::{Viewer, choose_curved_lod, tessellate_curved};
 use crate::scene::{Instance, PrimNumbering, PrimRef, Scene};
 
 /// The tessellation of one CSG leaf or curved shape, world space, counter-clockwise seen from
@@ -56,6 +56,16 @@ pub(super) fn world_sphere(m: &DAffine3, center: DVec3, radius: f64) -> (DVec3, 
     (m.transform_point3(center), radius * stretch(m.matrix3))
 }
 
+/// The viewer in the space `m` (object to world) moves out of: the eye moved in, or the
+/// direction of a parallel projection.
+pub(super) fn object_viewer(m: &DAffine3, viewer: Viewer) -> Viewer {
+    let object = m.inverse();
+    match viewer {
+        Viewer::Eye(eye) => Viewer::Eye(object.transform_point3(eye)),
+        Viewer::Direction(d) => Viewer::Direction(object.transform_vector3(d)),
+    }
+}
+
 /// `mesh` moved by `m`, its winding turned where `m` mirrors.
 pub(super) fn moved(m: &DAffine3, (positions, mut triangles): LeafMesh) -> LeafMesh {
     if m.matrix3.determinant() < 0.0 {
@@ -71,7 +81,7 @@ pub(super) fn moved(m: &DAffine3, (positions, mut triangles): LeafMesh) -> LeafM
 /// `tolerance_px` at their projected size.
 pub(super) fn instanced_curved(
     scene: &Scene,
-    camera: &Camera,
+    (camera, viewer): (&Camera, Viewer),
     numbering: &PrimNumbering,
     tolerance_px: f64,
 ) -> Vec<InstancedMesh> {
@@ -87,8 +97,9 @@ pub(super) fn instanced_curved(
             let (center, radius) = c.shape.bounding_sphere();
             let (center, world_radius) = world_sphere(&m, center, radius);
             let size = projected_radius_px(camera, &clip_from_world, center, world_radius);
-            let level = choose_curved_lod(j, &c.shape, size, tolerance_px).level;
-            let mesh = tessellate_curved(&c.shape, level.segments, level.rings);
+            let seen = object_viewer(&m, viewer);
+            let level = choose_curved_lod(j, &c.shape, (size, seen), tolerance_px).level;
+            let mesh = tessellate_curved(&c.shape, level.segments, level.rings, seen);
             out.push(InstancedMesh {
                 prim: numbering.id(PrimRef::InstancedCurved {
                     instance: k,

@@ -12,8 +12,9 @@
 //! true surface — a guaranteed bound, whatever the ray. The crossing is then refined onto the
 //! exact segment by Newton's method and kept only where the refinement settles next to it; the
 //! recursion is at most [`MAX_DEPTH`] deep, so nothing loops. A round piece reports the ends of
-//! the union of its leaves' intervals (a ray starting inside finds its way out); a flat one the
-//! ribbon's crossings.
+//! the union of its leaves' intervals (a ray starting inside finds its way out), less those
+//! strictly inside the sweep of the stretches of its segment next to it (so that a segment's
+//! pieces bound one solid, as the sweep is); a flat one the ribbon's crossings.
 //!
 //! Everything runs in f64 on the f32 control points as given, in world space.
 
@@ -21,13 +22,14 @@ mod basis;
 mod eval;
 mod flat;
 mod round;
+mod strip;
 mod tube;
 
 use glam::{DVec2, DVec3, DVec4, Vec3};
 
 pub use basis::{Basis, bezier_segments};
 pub use eval::{Ctrl, eval};
-use eval::{deviation, halves, hull_box, max_radius, restrict};
+use eval::{deviation, halves, hull_box, max_radius, restrict, span_error};
 use flat::{RayFrame, ribbon};
 use round::{refine, round_cone};
 
@@ -45,6 +47,9 @@ pub const MAX_DEPTH: u32 = 24;
 /// or after [`LOAD_DEPTH`] halvings.
 const LOAD_STRAIGHTNESS: f64 = 2.0;
 const LOAD_DEPTH: u32 = 3;
+/// A round piece's crossing at a point deeper than this many largest radii inside its
+/// segment's sweep is a joint between pieces inside the solid, not a surface.
+const INSIDE: f64 = 1e-5;
 /// A flat curve ignores crossings nearer the ray's origin than this many radii: a ray leaving a
 /// ribbon would otherwise meet the same ribbon turned to face it.
 const FLAT_SELF: f64 = 2.0;
@@ -206,8 +211,21 @@ impl Segment {
             },
         );
         spans.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // The segment's pieces make one solid: a crossing of this piece's surface strictly
+        // inside the sweep of the neighbouring stretches of the segment (a piece's end cap at
+        // a joint, seen from inside the tube) is no boundary of it.
+        let [u0, u1] = self.params();
+        let len = u1 - u0;
+        let deep = -INSIDE * max_radius(&whole);
+        let inner = |t: f64| {
+            let p = o + t * d;
+            [[u0 - len, u0], [u1, u1 + len]]
+                .into_iter()
+                .filter(|&[a, b]| a >= 0.0 && b <= 1.0)
+                .any(|span| search(&whole, p, span).1 < deep)
+        };
         let mut report = |t: f64| {
-            if t > range.0 && t < range.1 {
+            if t > range.0 && t < range.1 && !inner(t) {
                 found(t);
             }
         };
@@ -255,15 +273,32 @@ impl Segment {
         (point, n, DVec2::new(u, around))
     }
 
-    /// Vertex positions and triangles of the piece as a tube at `around` slices and `along`
-    /// rings, and a bound of its distance from the sweep.
-    pub fn tube(&self, around: u32, along: u32) -> (Vec<DVec3>, Vec<[u32; 3]>) {
-        tube::tube(&restrict(&self.ctrl(), self.params()), around, along)
+    /// Vertex positions and triangles of the piece for the rasterizer: a round piece as a tube
+    /// at `around` slices and `along` rings, a flat one as a strip of `along` spans facing the
+    /// viewing direction `toward(p)` at each world point p.
+    pub fn triangles(
+        &self,
+        around: u32,
+        along: u32,
+        toward: impl Fn(DVec3) -> DVec3,
+    ) -> (Vec<DVec3>, Vec<[u32; 3]>) {
+        let c = restrict(&self.ctrl(), self.params());
+        if self.flat {
+            strip::strip(&c, along, toward)
+        } else {
+            tube::tube(&c, around, along)
+        }
     }
 
-    /// A bound of the distance between the piece's sweep and its tube at `around` × `along`.
-    pub fn tube_error(&self, around: u32, along: u32) -> f64 {
-        tube::tube_error(&restrict(&self.ctrl(), self.params()), around, along)
+    /// A bound of the distance between the piece's surface and its [`Segment::triangles`] at
+    /// `around` × `along` (a flat piece's strip has no slices around).
+    pub fn triangles_error(&self, around: u32, along: u32) -> f64 {
+        let c = restrict(&self.ctrl(), self.params());
+        if self.flat {
+            span_error(&c, along)
+        } else {
+            tube::tube_error(&c, around, along)
+        }
     }
 }
 
@@ -348,21 +383,47 @@ fn settle(
     (side * n.dot(d.normalize()) >= GRAZING).then_some(tn)
 }
 
+/// The least of |p − c(u)| − r(u) found over u in `span`, and its u: 16 samples, then
+/// golden-section search around the least. A value found is never below the minimum, so a point
+/// on the sweep's boundary is never found inside; on a thin curve, where that function is a
+/// narrow V around its minimum, the search still closes in (Newton's method alone overshoots).
+fn search(c: &Ctrl, p: DVec3, [lo, hi]: [f64; 2]) -> (f64, f64) {
+    let h = |u: f64| {
+        let q = eval(c, u)[0];
+        p.distance(q.truncate()) - q.w
+    };
+    const SAMPLES: u32 = 16;
+    let step = (hi - lo) / f64::from(SAMPLES);
+    let mut best = (0..=SAMPLES)
+        .map(|k| lo + step * f64::from(k))
+        .map(|u| (u, h(u)))
+        .fold((lo, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+    let (mut a, mut b) = ((best.0 - step).max(lo), (best.0 + step).min(hi));
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..40 {
+        let (x, y) = (b - g * (b - a), a + g * (b - a));
+        let (hx, hy) = (h(x), h(y));
+        for candidate in [(x, hx), (y, hy)] {
+            if candidate.1 < best.1 {
+                best = candidate;
+            }
+        }
+        if hx < hy {
+            b = y;
+        } else {
+            a = x;
+        }
+    }
+    best
+}
+
 /// See [`Segment::closest`].
 fn closest(c: &Ctrl, p: DVec3) -> (f64, f64) {
     let h = |u: f64| {
         let q = eval(c, u)[0];
         p.distance(q.truncate()) - q.w
     };
-    const SAMPLES: u32 = 16;
-    let mut best = (0.0, h(0.0));
-    for k in 1..=SAMPLES {
-        let u = f64::from(k) / f64::from(SAMPLES);
-        let v = h(u);
-        if v < best.1 {
-            best = (u, v);
-        }
-    }
+    let mut best = search(c, p, [0.0, 1.0]);
     let mut u = best.0;
     for _ in 0..24 {
         let [q, dq, ddq] = eval(c, u);
