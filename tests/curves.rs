@@ -12,7 +12,7 @@
 //! normals come from its closest sphere (within 1e-3 rad of a dense f64 search).
 
 use glam::{DVec3, DVec4};
-use raio::geometry::curve::{Basis, Ctrl, Segment, bezier_segments, eval};
+use raio::geometry::curve::{Basis, Ctrl, Joined, Segment, bezier_segments, eval};
 use raio::geometry::curved::{CurvedKind, CurvedShape};
 
 /// A small deterministic generator (xorshift64*), uniform in [0, 1).
@@ -400,6 +400,21 @@ fn sub_curve(c: &Ctrl, a: f64, b: f64) -> Ctrl {
     split(&right, (b - a) / (1.0 - a)).0
 }
 
+/// A ray from inside the tube at the curve's point `u`: off the axis by up to half the radius,
+/// its direction within about 37° of the tangent, either way.
+fn inside_ray(c: &Ctrl, u: f64, draw: &mut Draw) -> (DVec3, DVec3) {
+    let [p, dp, _] = eval(c, u);
+    let t = dp.truncate().normalize();
+    let mut side = draw.sphere();
+    side = (side - side.dot(t) * t).normalize();
+    let o = p.truncate() + side * (0.5 * p.w * draw.next());
+    let sign = if draw.next() < 0.5 { -1.0 } else { 1.0 };
+    (
+        o,
+        (sign * t + 0.75 * draw.next() * draw.sphere()).normalize(),
+    )
+}
+
 /// Rays from inside a glass tube along it, each from a point of the curve, off the axis by up to
 /// half the radius, its direction within about 37° of the tangent: how many of the pieces'
 /// nearest crossings are no exit — inside the sweep by more than 1e-5 of the radius, or outside
@@ -408,13 +423,7 @@ fn inside_exits(c: &Ctrl, pieces: &[CurvedShape], draw: &mut Draw, rays: usize) 
     let (mut wrong, mut worst) = (0, 0.0f64);
     for _ in 0..rays {
         let u = 0.05 + 0.9 * draw.next();
-        let [p, dp, _] = eval(c, u);
-        let t = dp.truncate().normalize();
-        let mut side = draw.sphere();
-        side = (side - side.dot(t) * t).normalize();
-        let o = p.truncate() + side * (0.5 * p.w * draw.next());
-        let sign = if draw.next() < 0.5 { -1.0 } else { 1.0 };
-        let d = (sign * t + 0.75 * draw.next() * draw.sphere()).normalize();
+        let (o, d) = inside_ray(c, u, draw);
         let Some(hit) = nearest(pieces, o, d) else {
             wrong += 1;
             continue;
@@ -538,4 +547,85 @@ fn thin_round_curves_get_their_normals_from_the_closest_sphere() {
         naive_worst > 0.1,
         "the naive variant should fail: {naive_worst}"
     );
+}
+
+/// The pieces of two joined segments `a` then `b`, each knowing the other where they meet
+/// (`joined`), or not.
+fn chained(a: &Ctrl, b: &Ctrl, joined: bool) -> Vec<CurvedShape> {
+    let as_joined = |c: &Ctrl| Joined {
+        points: c.map(|q| q.truncate().as_vec3()),
+        radii: c.map(|q| q.w as f32),
+    };
+    let (before, after) = (as_joined(a), as_joined(b));
+    let tie = |shapes: Vec<CurvedShape>, j: [Option<Joined>; 2]| {
+        shapes.into_iter().map(move |s| {
+            let CurvedKind::Curve(piece) = s.kind else {
+                unreachable!()
+            };
+            let piece = if joined {
+                piece.joined_to(j[0], j[1])
+            } else {
+                piece
+            };
+            CurvedShape {
+                kind: CurvedKind::Curve(piece),
+                ..s
+            }
+        })
+    };
+    (tie(shape(a, false), [None, Some(after)]))
+        .chain(tie(shape(b, false), [Some(before), None]))
+        .collect()
+}
+
+#[test]
+fn glass_curves_exit_where_the_whole_curve_ends_across_its_joints() {
+    // Two segments of a Bézier chain, tangent-continuous at their joint, fat and bent.
+    let p = |x: f64, y: f64, z: f64, r: f64| DVec4::new(x, y, z, r);
+    let a = stored(&[
+        p(0.0, 0.0, 0.0, 0.2),
+        p(1.0, 1.5, 0.0, 0.25),
+        p(2.0, 2.0, 0.3, 0.25),
+        p(3.0, 2.0, 0.5, 0.22),
+    ]);
+    let b = stored(&[
+        a[3],
+        a[3] * 2.0 - a[2],
+        p(5.0, 0.5, 0.2, 0.2),
+        p(6.0, 0.0, 0.0, 0.15),
+    ]);
+    const RAYS: usize = 2000;
+    // From inside, near the joint (the last fifth of a, the first of b), along the tube.
+    let exits = |pieces: &[CurvedShape]| {
+        let mut draw = Draw(0x5eed_f00d_0bad_cafe);
+        let mut wrong = 0;
+        for k in 0..RAYS {
+            let (c, u) = if k % 2 == 0 {
+                (&a, 0.8 + 0.2 * draw.next())
+            } else {
+                (&b, 0.2 * draw.next())
+            };
+            let (o, d) = inside_ray(c, u, &mut draw);
+            let Some(hit) = nearest(pieces, o, d) else {
+                wrong += 1;
+                continue;
+            };
+            let x = o + hit * d;
+            let ((fa, ra), (fb, rb)) = (sweep(&a, x), sweep(&b, x));
+            if fa.min(fb).abs() > 1e-5 * ra.max(rb) {
+                wrong += 1;
+            }
+        }
+        wrong
+    };
+    let (wrong, naive) = (
+        exits(&chained(&a, &b, true)),
+        exits(&chained(&a, &b, false)),
+    );
+    println!(
+        "glass curve of two segments, {RAYS} rays from inside near the joint: {wrong} wrong \
+         exits; segments that do not know each other: {naive} wrong"
+    );
+    assert_eq!(wrong, 0);
+    assert!(naive > RAYS / 20, "the naive variant should fail: {naive}");
 }

@@ -13,8 +13,9 @@
 //! exact segment by Newton's method and kept only where the refinement settles next to it; the
 //! recursion is at most [`MAX_DEPTH`] deep, so nothing loops. A round piece reports the ends of
 //! the union of its leaves' intervals (a ray starting inside finds its way out), less those
-//! strictly inside the sweep of the stretches of its segment next to it (so that a segment's
-//! pieces bound one solid, as the sweep is); a flat one the ribbon's crossings.
+//! strictly inside the sweep of the stretches of its segment next to it or of the curve's
+//! segments it joins (so that a curve's pieces bound one solid, as the sweep is); a flat one the
+//! ribbon's crossings.
 //!
 //! Everything runs in f64 on the f32 control points as given, in world space.
 
@@ -66,9 +67,27 @@ pub struct Segment {
     pub u: [f32; 2],
     /// A flat ribbon rather than a round sweep.
     pub flat: bool,
+    /// The curve's segments before and after this one, for a piece that reaches the joint
+    /// with them (u = 0 or u = 1): inside the tube, their sweeps hide its end cap.
+    pub joined: [Option<Joined>; 2],
     /// Its box, rounded outwards.
     lo: Vec3,
     hi: Vec3,
+}
+
+/// A neighbouring segment of the same curve: its control points and radii.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Joined {
+    /// Control points, world space.
+    pub points: [Vec3; 4],
+    /// Radii.
+    pub radii: [f32; 4],
+}
+
+impl Joined {
+    fn ctrl(&self) -> Ctrl {
+        std::array::from_fn(|i| self.points[i].as_dvec3().extend(f64::from(self.radii[i])))
+    }
 }
 
 /// A leaf's crossing: ray parameter, segment parameter.
@@ -82,6 +101,7 @@ impl Segment {
             radii,
             u: within.map(|x| x as f32),
             flat,
+            joined: [None; 2],
             lo: Vec3::ZERO,
             hi: Vec3::ZERO,
         };
@@ -114,12 +134,27 @@ impl Segment {
     /// The same piece of the segment whose control points are `map`'s images of these and whose
     /// radii are `radius_scale` times these.
     pub fn mapped(&self, map: impl Fn(Vec3) -> Vec3, radius_scale: f32) -> Segment {
-        Segment::new(
-            self.points.map(map),
+        let mut out = Segment::new(
+            self.points.map(&map),
             self.radii.map(|r| r * radius_scale),
             self.params(),
             self.flat,
-        )
+        );
+        out.joined = self.joined.map(|j| {
+            j.map(|j| Joined {
+                points: j.points.map(&map),
+                radii: j.radii.map(|r| r * radius_scale),
+            })
+        });
+        out
+    }
+
+    /// The piece knowing the curve's segments `before` and `after` its own, where it reaches
+    /// their joints (a round curve's pieces then bound one solid across segments too).
+    pub fn joined_to(mut self, before: Option<Joined>, after: Option<Joined>) -> Segment {
+        let [u0, u1] = self.params();
+        self.joined = [before.filter(|_| u0 == 0.0), after.filter(|_| u1 == 1.0)];
+        self
     }
 
     /// The whole segment's control points and radii in f64.
@@ -217,12 +252,15 @@ impl Segment {
         let [u0, u1] = self.params();
         let len = u1 - u0;
         let deep = -INSIDE * max_radius(&whole);
+        let joined = self.joined.map(|j| j.map(|j| j.ctrl()));
         let inner = |t: f64| {
             let p = o + t * d;
-            [[u0 - len, u0], [u1, u1 + len]]
+            let here = [[u0 - len, u0], [u1, u1 + len]]
                 .into_iter()
                 .filter(|&[a, b]| a >= 0.0 && b <= 1.0)
-                .any(|span| search(&whole, p, span).1 < deep)
+                .any(|span| search(&whole, p, span).1 < deep);
+            // Beyond a joint: anywhere in the neighbouring segment (never nearer than it is).
+            here || (joined.iter().flatten()).any(|c| search(c, p, [0.0, 1.0]).1 < deep)
         };
         let mut report = |t: f64| {
             if t > range.0 && t < range.1 && !inner(t) {

@@ -11,7 +11,7 @@ use super::Builder;
 use super::mesh::transform;
 use super::paths;
 use super::schema::{CurveBasisName, CurveKindName, CurveTable, vec3};
-use crate::geometry::curve::{Basis, Segment, bezier_segments};
+use crate::geometry::curve::{Basis, Joined, Segment, bezier_segments};
 use crate::geometry::curved::{CurvedKind, CurvedShape};
 
 /// Most curves one `file` may hold.
@@ -59,6 +59,30 @@ fn read_curves(what: &str, path: &std::path::Path) -> Result<Vec<Vec<DVec4>>, St
 }
 
 impl Builder<'_> {
+    /// One curve's segments, cut into pieces; a round curve's pieces know the segments next to
+    /// theirs, so that its joints are no surface inside the tube.
+    fn add_segments(
+        &mut self,
+        what: &str,
+        segments: &[Joined],
+        flat: bool,
+        material: Option<&str>,
+    ) -> Result<(), String> {
+        for (i, s) in segments.iter().enumerate() {
+            let neighbour = |k: Option<usize>| k.and_then(|k| segments.get(k)).filter(|_| !flat);
+            let (before, after) = (neighbour(i.checked_sub(1)), neighbour(Some(i + 1)));
+            for piece in Segment::pieces(s.points, s.radii, flat) {
+                let shape = CurvedShape {
+                    kind: CurvedKind::Curve(piece.joined_to(before.copied(), after.copied())),
+                    origin: Vec3::ZERO,
+                    axes: [Vec3::X, Vec3::Y, Vec3::Z],
+                };
+                self.add_curved(what, shape, material)?;
+            }
+        }
+        Ok(())
+    }
+
     /// The control points (centre, radius) of the table's curves, before the transform.
     fn curve_points(&self, what: &str, t: &CurveTable) -> Result<Vec<Vec<DVec4>>, String> {
         match (&t.points, &t.file) {
@@ -135,6 +159,7 @@ impl Builder<'_> {
             }
             let segments =
                 bezier_segments(basis, &curve).map_err(|e| format!("{}: {e}", which()))?;
+            let mut placed = Vec::with_capacity(segments.len());
             for c in segments {
                 let points = c.map(|p| place.matrix.transform_point3(p.truncate().as_vec3()));
                 let radii = c.map(|p| p.w as f32 * scale);
@@ -147,15 +172,9 @@ impl Builder<'_> {
                 if radii.iter().all(|r| *r == 0.0) {
                     return Err(format!("{}: a segment's radii are all 0", which()));
                 }
-                for piece in Segment::pieces(points, radii, flat) {
-                    let shape = CurvedShape {
-                        kind: CurvedKind::Curve(piece),
-                        origin: Vec3::ZERO,
-                        axes: [Vec3::X, Vec3::Y, Vec3::Z],
-                    };
-                    self.add_curved(&which(), shape, t.material.as_deref())?;
-                }
+                placed.push(Joined { points, radii });
             }
+            self.add_segments(&which(), &placed, flat, t.material.as_deref())?;
         }
         Ok(())
     }
