@@ -348,8 +348,9 @@ impl Bench<'_> {
     }
 
     /// The rasterizer at sphere tolerances from 2 px down to 0.05 px (finer tolerances choose
-    /// finer tessellations): time, the tessellations' largest geometric error and the image
-    /// error against the tracer's render with the same samples.
+    /// finer tessellations): time, the tessellations' largest geometric error (spheres and the
+    /// world's curved shapes: cylinders to Bézier and curve pieces) and the image error against
+    /// the tracer's render with the same samples.
     pub fn raster_rows(&self, rows: &mut Vec<Row>) -> Result<()> {
         let spp = self.settings.row_spp;
         let options = self.options(spp, self.options.seed);
@@ -366,17 +367,13 @@ impl Bench<'_> {
                 &options,
                 &raster_options,
             )?;
-            let worst_px = stats
-                .spheres
-                .iter()
-                .filter_map(|s| s.level.error_px)
-                .fold(0.0f64, f64::max);
-            let worst = stats
-                .spheres
-                .iter()
-                .map(|s| s.level.error)
-                .fold(0.0f64, f64::max);
-            let triangles: usize = stats.spheres.iter().map(|s| s.level.triangles).sum();
+            let levels = || {
+                let curved = stats.curved.iter().map(|c| &c.level);
+                stats.spheres.iter().map(|s| &s.level).chain(curved)
+            };
+            let worst_px = levels().filter_map(|l| l.error_px).fold(0.0f64, f64::max);
+            let worst = levels().map(|l| l.error).fold(0.0f64, f64::max);
+            let triangles: usize = levels().map(|l| l.triangles).sum();
             rows.push(Row {
                 section: "raster",
                 setting: format!("{tolerance} px"),
@@ -386,8 +383,9 @@ impl Bench<'_> {
                 rays: stats.rays.total(),
                 error: Some(compare(&film, &traced)?),
                 note: format!(
-                    "{} spheres in {triangles} triangles; geometric error at most {worst:.2e} units, {worst_px:.3} px; error against the traced render, same samples",
-                    stats.spheres.len()
+                    "{} spheres and {} curved shapes in {triangles} triangles; geometric error at most {worst:.2e} units, {worst_px:.3} px; error against the traced render, same samples",
+                    stats.spheres.len(),
+                    stats.curved.len()
                 ),
             });
             self.say(&format!("raster at {tolerance} px"));
