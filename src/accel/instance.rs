@@ -7,6 +7,7 @@
 use glam::{Mat3, Vec3};
 use obvhs::aabb::Aabb;
 
+use crate::geometry::bounds::box_corners;
 use crate::geometry::robust::transform_point_with_error;
 use crate::scene::Instance;
 
@@ -53,9 +54,7 @@ impl InstanceRecord {
         let (lo, hi) = object_bounds;
         let mut bounds = Aabb::empty();
         if lo.cmple(hi).all() {
-            for k in 0..8 {
-                let pick = glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0);
-                let corner = Vec3::select(pick, hi, lo);
+            for corner in box_corners(lo, hi) {
                 let (p, error) =
                     transform_point_with_error(&linear, translation, corner, Vec3::ZERO);
                 bounds.extend((p - error).into());

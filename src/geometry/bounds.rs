@@ -1,5 +1,5 @@
 //! Axis-aligned bounding boxes of scene geometry, for framing cameras and sizing views, and the
-//! slabs test of a line against a box.
+//! slabs test of a line against a box, and a box's corners.
 
 use glam::{DVec3, Vec3};
 
@@ -42,6 +42,21 @@ impl Bounds {
 }
 
 /// Where the line o + t·d is inside the box [lo, hi] by the slabs method: (t_near, t_far),
+/// The eight corners of the box from `lo` to `hi`: corner k takes `hi`'s coordinate on each
+/// axis whose bit is set in k (x bit 0, y bit 1, z bit 2).
+pub fn box_corners(lo: Vec3, hi: Vec3) -> [Vec3; 8] {
+    std::array::from_fn(|k| {
+        Vec3::select(glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0), hi, lo)
+    })
+}
+
+/// [`box_corners`] in f64.
+pub fn box_corners_f64(lo: DVec3, hi: DVec3) -> [DVec3; 8] {
+    std::array::from_fn(|k| {
+        DVec3::select(glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0), hi, lo)
+    })
+}
+
 /// `None` when it misses (t_near > t_far, or parallel to a slab outside it).
 pub fn slabs(lo: DVec3, hi: DVec3, o: DVec3, d: DVec3) -> Option<(f64, f64)> {
     let (mut near, mut far) = (f64::NEG_INFINITY, f64::INFINITY);

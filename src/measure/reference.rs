@@ -14,6 +14,7 @@ use std::sync::Arc;
 use glam::{DAffine3, DVec3};
 
 use crate::accel::triangle::intersect_triangle_f64;
+use crate::geometry::bounds::box_corners_f64;
 use crate::geometry::csg::Csg;
 use crate::geometry::curved::CurvedShape;
 use crate::geometry::ray::Ray;
@@ -59,9 +60,7 @@ impl Placed {
     fn shape(world_from_object: DAffine3, shape: Shape) -> Shape {
         let object = Bounds64::of(&shape);
         let mut world_bounds = Bounds64::EMPTY;
-        for k in 0..8 {
-            let pick = glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0);
-            let corner = DVec3::select(pick, object.max, object.min);
+        for corner in box_corners_f64(object.min, object.max) {
             let p = world_from_object.transform_point3(corner);
             world_bounds = world_bounds.union(Bounds64 { min: p, max: p });
         }

@@ -21,7 +21,7 @@ use glam::{Vec2, Vec3, Vec4};
 use crate::camera::CameraSpec;
 use crate::camera::view::FRAMING_DIRECTION;
 use crate::error::{Error, Result};
-use crate::geometry::bounds::Bounds;
+use crate::geometry::bounds::{Bounds, box_corners};
 use crate::geometry::curved::CurvedShape;
 use crate::integrator::kind::IntegratorKind;
 use crate::job::limits::DEFAULT_MAX_DEPTH;
@@ -428,9 +428,8 @@ impl Scene {
 
 /// Grows `b` by the corners of the object-space box (lo, hi) placed by `instance`.
 fn grow_by_placed_box(b: &mut Bounds, instance: &Instance, (lo, hi): (Vec3, Vec3)) {
-    for k in 0..8 {
-        let pick = glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0);
-        b.grow(instance.point(Vec3::select(pick, hi, lo)));
+    for corner in box_corners(lo, hi) {
+        b.grow(instance.point(corner));
     }
 }
 
