@@ -514,17 +514,17 @@ fn resolve(scene: &Scene, numbering: &PrimNumbering, ray: &Ray, prim: u32, bary:
             let Some((c, instance)) = scene.curved_of(r) else {
                 return Hit { t: 0.0, prim, bary };
             };
+            let (o, d) = object_ray(instance, o, d);
             let t = match instance {
+                // The world's shapes keep the tracer's f32 entry point (and its bytes).
                 None => (c.shape)
                     .intersect(ray.origin, ray.dir, ray.t_min, ray.t_max)
                     .map(f64::from),
                 Some(_) => {
-                    let (o, d) = object_ray(instance, o, d);
                     let range = (f64::from(ray.t_min), f64::from(ray.t_max));
                     c.shape.intersect_f64(o, d, range.0, range.1)
                 }
             };
-            let (o, d) = object_ray(instance, o, d);
             t.unwrap_or_else(|| along_in(o, d, c.shape.bounding_sphere().0))
         }
         r @ (PrimRef::Csg { .. } | PrimRef::InstancedCsg { .. }) => {
