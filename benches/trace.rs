@@ -122,10 +122,8 @@ fn rays_on_the_1m_knot(c: &mut Criterion) {
         ("shadow", &shadow, Query::Any),
         ("incoherent", &incoherent, Query::Closest),
     ];
-    // Each kernel set (`RAIO_SIMD`): the portable one and the CPU's best, where they differ.
-    let mut kernel_sets = vec![Kernels::Portable, Kernels::detect()];
-    kernel_sets.dedup();
-    for kernels in kernel_sets {
+    // Each kernel set the CPU runs (`RAIO_SIMD`): portable, AVX2, AVX-512.
+    for kernels in Kernels::available() {
         accel.set_kernels(kernels);
         for threads in [1, 2] {
             let pool = pool(threads);

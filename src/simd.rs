@@ -3,14 +3,14 @@
 //! [`Kernels`] says which code the traversal runs: [`Kernels::Portable`] is plain Rust for any
 //! CPU; [`Kernels::Avx2`] runs the same Rust compiled for AVX2 with FMA and BMI (three-operand
 //! instructions, broadcasts from memory) and prefetches the nodes and leaves a walk will visit
-//! next. AVX-512 is not used: on this project's Xeon the same kernels compiled for it rendered
-//! `scenes/spheres.toml` 30 % slower (the 512-bit moves lower the core's clock). Both compute
-//! the same IEEE operations in the same order (Rust never contracts a multiply and an add into
-//! an FMA on its own), so they find the same hits, bit for bit. The choice is made at run time:
-//! `RAIO_SIMD=portable` forces the portable kernels, `auto` (the default) takes AVX2 where
-//! `is_x86_feature_detected!` finds it. One step is written in explicit AVX2 intrinsics, with a
-//! portable twin that computes the same bits: the eight-wide node's slab test and the ordering
-//! of the children it enters ([`Kernels::enter8`]).
+//! next; [`Kernels::Avx512`] adds AVX-512 (F, VL, BW, DQ) to that set. All compute the same IEEE
+//! operations in the same order (Rust never contracts a multiply and an add into an FMA on its
+//! own), so they find the same hits, bit for bit. The choice is made at run time:
+//! `RAIO_SIMD=portable|avx2|avx512` forces one, `auto` (the default) takes AVX2 where
+//! `is_x86_feature_detected!` finds it (AVX-512 is chosen by name only: see
+//! [`Kernels::detect`]). One step is written in explicit intrinsics, with a portable twin that
+//! computes the same bits: the eight-wide node's slab test and the ordering of the children it
+//! enters ([`Kernels::enter8`]), in AVX2 and in AVX-512 (VL, on 256-bit vectors).
 #![allow(unsafe_code)]
 
 use std::sync::OnceLock;
@@ -23,9 +23,13 @@ pub enum Kernels {
     /// AVX2 with FMA, BMI, LZCNT and POPCNT, and prefetch. Only made where the CPU has every
     /// one of those features, which is what makes [`Kernels::run`] sound.
     Avx2(Detected),
+    /// The AVX2 set with AVX-512 F, VL, BW and DQ, and prefetch; only made where the CPU has
+    /// all of them.
+    Avx512(Detected),
 }
 
-/// Proof that the running CPU has the AVX2 feature set: only [`Kernels::detect`] makes one.
+/// Proof that the running CPU has the feature set of the variant that holds it: only
+/// [`Kernels::available`] makes one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Detected(());
 
@@ -33,30 +37,56 @@ pub struct Detected(());
 pub const ENV: &str = "RAIO_SIMD";
 
 impl Kernels {
-    /// The fastest kernels the running CPU supports.
-    pub fn detect() -> Kernels {
+    /// Every kernel set the running CPU supports, the portable one first.
+    pub fn available() -> Vec<Kernels> {
+        let mut all = vec![Kernels::Portable];
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2")
-            && std::is_x86_feature_detected!("fma")
-            && std::is_x86_feature_detected!("bmi1")
-            && std::is_x86_feature_detected!("bmi2")
-            && std::is_x86_feature_detected!("lzcnt")
-            && std::is_x86_feature_detected!("popcnt")
         {
-            return Kernels::Avx2(Detected(()));
+            use std::is_x86_feature_detected as has;
+            let avx2 = has!("avx2")
+                && has!("fma")
+                && has!("bmi1")
+                && has!("bmi2")
+                && has!("lzcnt")
+                && has!("popcnt");
+            if avx2 {
+                all.push(Kernels::Avx2(Detected(())));
+            }
+            if avx2 && has!("avx512f") && has!("avx512vl") && has!("avx512bw") && has!("avx512dq") {
+                all.push(Kernels::Avx512(Detected(())));
+            }
         }
-        Kernels::Portable
+        all
     }
 
-    /// The kernels a value of `RAIO_SIMD` asks for (`portable` or `auto`; unset means `auto`).
+    /// The kernels `auto` picks: AVX2 where the CPU has it. The AVX-512 kernels are not picked
+    /// on their own: measured on this project's AMD EPYC they are no faster than the AVX2 ones
+    /// (docs/performance.md, "The AVX-512 node step"), and on Intel cores 512-bit work can
+    /// lower the clock.
+    pub fn detect() -> Kernels {
+        Kernels::available()
+            .into_iter()
+            .find(|k| matches!(k, Kernels::Avx2(_)))
+            .unwrap_or(Kernels::Portable)
+    }
+
+    /// The kernels a value of `RAIO_SIMD` asks for (`portable`, `avx2`, `avx512` or `auto`;
+    /// unset means `auto`); a set the CPU lacks is an error.
     pub fn from_setting(value: Option<&str>) -> Result<Kernels, String> {
-        match value {
-            None | Some("auto") => Ok(Kernels::detect()),
-            Some("portable") => Ok(Kernels::Portable),
-            Some(other) => Err(format!(
-                "{ENV}={other:?}: expected \"portable\" or \"auto\""
-            )),
+        let wanted = match value {
+            None | Some("auto") => return Ok(Kernels::detect()),
+            Some(name) => name,
+        };
+        let known = ["portable", "avx2", "avx512"];
+        if !known.contains(&wanted) {
+            return Err(format!(
+                "{ENV}={wanted:?}: expected \"portable\", \"avx2\", \"avx512\" or \"auto\""
+            ));
         }
+        Kernels::available()
+            .into_iter()
+            .find(|k| k.name() == wanted)
+            .ok_or_else(|| format!("{ENV}={wanted}: this CPU lacks the {wanted} instruction set"))
     }
 
     /// The kernels `RAIO_SIMD` selects, read once per process; an unknown value selects `auto`
@@ -77,31 +107,36 @@ impl Kernels {
         match self {
             Kernels::Portable => "portable",
             Kernels::Avx2(_) => "avx2",
+            Kernels::Avx512(_) => "avx512",
         }
     }
 
     /// Runs `kernel` compiled for these kernels' instruction set: everything `Kernel::run`
-    /// inlines is compiled for AVX2 under [`Kernels::Avx2`]. The work must be the same code
-    /// either way.
+    /// inlines is compiled for AVX2 under [`Kernels::Avx2`], for AVX-512 under
+    /// [`Kernels::Avx512`]. The work must be the same code either way.
     #[inline(always)]
     pub fn run<K: Kernel>(self, kernel: K) -> K::Output {
         match self {
             Kernels::Portable => kernel.run(),
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: a `Detected` exists only where `detect` saw every feature `with_avx2`
-            // enables, so its instructions run on this CPU.
+            // SAFETY: a `Detected` in `Avx2` exists only where `available` saw every feature
+            // `with_avx2` enables, so its instructions run on this CPU.
             Kernels::Avx2(_) => unsafe { with_avx2(kernel) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: a `Detected` in `Avx512` exists only where `available` saw every feature
+            // `with_avx512` enables.
+            Kernels::Avx512(_) => unsafe { with_avx512(kernel) },
             #[cfg(not(target_arch = "x86_64"))]
-            Kernels::Avx2(_) => kernel.run(),
+            Kernels::Avx2(_) | Kernels::Avx512(_) => kernel.run(),
         }
     }
 
-    /// Starts fetching the cache line that holds `value` into every cache level (the AVX2
-    /// kernels only; the portable ones do nothing). Changes no result.
+    /// Starts fetching the cache line that holds `value` into every cache level (the AVX2 and
+    /// AVX-512 kernels; the portable ones do nothing). Changes no result.
     #[inline(always)]
     pub fn prefetch<T>(self, value: &T) {
         #[cfg(target_arch = "x86_64")]
-        if let Kernels::Avx2(_) = self {
+        if self != Kernels::Portable {
             use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
             // SAFETY: prefetching is a hint that never faults and reads nothing into the
             // program; the pointer comes from a live reference, and SSE is part of x86_64.
@@ -118,7 +153,8 @@ impl Kernels {
     /// when one box is entered (the child is `children[mask.trailing_zeros()]`) or none, `out`
     /// is left as it was: no sorting network, no stores, but a branch on the count. The AVX2
     /// kernels test each slab plane in one 256-bit operation and sort with min/max and
-    /// permutes; the portable twin computes the same bits lane by lane.
+    /// permutes, the AVX-512 kernels compare into a mask register and sort with masked min/max;
+    /// the portable twin computes the same bits lane by lane.
     #[inline(always)]
     pub fn enter8<const SHORTCUT: bool>(
         self,
@@ -131,13 +167,21 @@ impl Kernels {
         match self {
             Kernels::Portable => enter8_portable::<SHORTCUT>(node, ray, [t_far, far_scale], out),
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: a `Detected` exists only where `detect` saw AVX2 (and the rest of the set
-            // `enter8_avx2` enables), so its instructions run on this CPU.
+            // SAFETY: a `Detected` in `Avx2` exists only where `available` saw AVX2 (and the rest
+            // of the set `enter8_avx2` enables), so its instructions run on this CPU.
             Kernels::Avx2(_) => unsafe {
                 enter8_avx2::<SHORTCUT>(node, ray, [t_far, far_scale], out)
             },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: a `Detected` in `Avx512` exists only where `available` saw AVX-512 F, VL,
+            // BW and DQ beside the AVX2 set, all that `enter8_avx512` enables.
+            Kernels::Avx512(_) => unsafe {
+                enter8_avx512::<SHORTCUT>(node, ray, [t_far, far_scale], out)
+            },
             #[cfg(not(target_arch = "x86_64"))]
-            Kernels::Avx2(_) => enter8_portable::<SHORTCUT>(node, ray, [t_far, far_scale], out),
+            Kernels::Avx2(_) | Kernels::Avx512(_) => {
+                enter8_portable::<SHORTCUT>(node, ray, [t_far, far_scale], out)
+            }
         }
     }
 }
@@ -258,6 +302,36 @@ fn enter8_portable<const SHORTCUT: bool>(
     mask
 }
 
+/// The sorted keys and, beside each, the child of its lane (the key's low three bits), written
+/// out.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2")]
+fn store_sorted_avx2(
+    keys: std::arch::x86_64::__m256i,
+    children: &[u32; 8],
+    (out_keys, out_children): Out8,
+) {
+    use std::arch::x86_64::*;
+    // SAFETY: `children` is eight u32 to read and `out_keys`, `out_children` eight u32 to
+    // write, each through a live reference; the unaligned load and stores need no alignment.
+    unsafe {
+        let refs = _mm256_loadu_si256(children.as_ptr().cast::<__m256i>());
+        let refs = _mm256_permutevar8x32_epi32(refs, keys);
+        _mm256_storeu_si256(out_keys.as_mut_ptr().cast::<__m256i>(), keys);
+        _mm256_storeu_si256(out_children.as_mut_ptr().cast::<__m256i>(), refs);
+    }
+}
+
+/// A layer's partner lanes as a vector of eight indices.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2")]
+fn partner_lanes(partner: [u32; 8]) -> std::arch::x86_64::__m256i {
+    let [a, b, c, d, e, f, g, h] = partner.map(|p| p as i32);
+    std::arch::x86_64::_mm256_setr_epi32(a, b, c, d, e, f, g, h)
+}
+
 /// One layer of the sorting network on eight keys: each lane against its partner's.
 #[cfg(target_arch = "x86_64")]
 #[inline]
@@ -267,32 +341,22 @@ fn sort8_layer<const SMALLER: i32>(
     partner: [u32; 8],
 ) -> std::arch::x86_64::__m256i {
     use std::arch::x86_64::*;
-    let partner = _mm256_setr_epi32(
-        partner[0] as i32,
-        partner[1] as i32,
-        partner[2] as i32,
-        partner[3] as i32,
-        partner[4] as i32,
-        partner[5] as i32,
-        partner[6] as i32,
-        partner[7] as i32,
-    );
-    let other = _mm256_permutevar8x32_epi32(keys, partner);
+    let other = _mm256_permutevar8x32_epi32(keys, partner_lanes(partner));
     _mm256_blend_epi32::<SMALLER>(_mm256_max_epu32(keys, other), _mm256_min_epu32(keys, other))
 }
 
-/// [`Kernels::enter8`] in AVX2: six plane vectors of eight lanes, one subtraction and one
-/// multiplication each (no FMA, as the portable twin), the keys sorted by the network of
-/// [`SORT8`], the children gathered by one permute.
+/// The slab test of eight boxes in AVX2: six plane vectors of eight lanes, one subtraction and
+/// one multiplication each (no FMA, as the portable twin); the entry distances, and the exit
+/// distances times `far_scale`.
 #[cfg(target_arch = "x86_64")]
 #[inline]
-#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-fn enter8_avx2<const SHORTCUT: bool>(
-    (planes, children): Node8Ref,
+#[target_feature(enable = "avx2")]
+fn slabs8_avx2(
+    planes: &Planes8,
     ray: &SlabRay,
-    [t_far, far_scale]: [f32; 2],
-    (out_keys, out_children): Out8,
-) -> u32 {
+    t_far: f32,
+    far_scale: f32,
+) -> (std::arch::x86_64::__m256, std::arch::x86_64::__m256) {
     use std::arch::x86_64::*;
     let mut near = _mm256_set1_ps(ray.t_min);
     let mut far = _mm256_set1_ps(t_far);
@@ -312,6 +376,22 @@ fn enter8_avx2<const SHORTCUT: bool>(
         far = _mm256_min_ps(far, _mm256_mul_ps(_mm256_sub_ps(hi, o), inv));
     }
     let far = _mm256_mul_ps(far, _mm256_set1_ps(far_scale));
+    (near, far)
+}
+
+/// [`Kernels::enter8`] in AVX2: the slab test of [`slabs8_avx2`], the keys sorted by the
+/// network of [`SORT8`], the children gathered by one permute.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+fn enter8_avx2<const SHORTCUT: bool>(
+    (planes, children): Node8Ref,
+    ray: &SlabRay,
+    [t_far, far_scale]: [f32; 2],
+    (out_keys, out_children): Out8,
+) -> u32 {
+    use std::arch::x86_64::*;
+    let (near, far) = slabs8_avx2(planes, ray, t_far, far_scale);
     let entered = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_NGT_UQ>(near, far));
     let mask = _mm256_movemask_ps(_mm256_castsi256_ps(entered)) as u32;
     if SHORTCUT && mask & mask.wrapping_sub(1) == 0 {
@@ -326,15 +406,56 @@ fn enter8_avx2<const SHORTCUT: bool>(
     keys = sort8_layer::<{ SORT8[3].1 as i32 }>(keys, SORT8[3].0);
     keys = sort8_layer::<{ SORT8[4].1 as i32 }>(keys, SORT8[4].0);
     keys = sort8_layer::<{ SORT8[5].1 as i32 }>(keys, SORT8[5].0);
-    // SAFETY: `children` is eight u32 to read and `out_keys`, `out_children` eight u32 to
-    // write, each through a live reference; the unaligned load and stores need no alignment.
-    unsafe {
-        let refs = _mm256_loadu_si256(children.as_ptr().cast::<__m256i>());
-        let refs = _mm256_permutevar8x32_epi32(refs, keys);
-        _mm256_storeu_si256(out_keys.as_mut_ptr().cast::<__m256i>(), keys);
-        _mm256_storeu_si256(out_children.as_mut_ptr().cast::<__m256i>(), refs);
-    }
+    store_sorted_avx2(keys, children, (out_keys, out_children));
     mask
+}
+
+/// The sorting network of [`SORT8`] in AVX-512 VL: per layer each lane against its partner's,
+/// the max everywhere and the min merged into the layer's lanes under a mask register.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2,avx512f,avx512vl")]
+fn sort8_masked(mut keys: std::arch::x86_64::__m256i) -> std::arch::x86_64::__m256i {
+    use std::arch::x86_64::*;
+    for (partner, smaller) in SORT8 {
+        let other = _mm256_permutevar8x32_epi32(keys, partner_lanes(partner));
+        keys = _mm256_mask_min_epu32(_mm256_max_epu32(keys, other), smaller, keys, other);
+    }
+    keys
+}
+
+/// [`Kernels::enter8`] with AVX-512 VL on 256-bit vectors: the slab test of [`slabs8_avx2`],
+/// its comparison straight into a mask register (no movemask), the keys made by one
+/// zero-masked ternary-logic operation (bits & !7 | lane), and each layer of the sorting network
+/// a max and a min merged under the layer's mask (no blend). A 512-bit form, both planes of an
+/// axis in one operation, was measured slower on the 100k knot's incoherent rays
+/// (docs/performance.md, "The AVX-512 node step") and not kept.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt,avx512f,avx512vl,avx512bw,avx512dq")]
+fn enter8_avx512<const SHORTCUT: bool>(
+    node: Node8Ref,
+    ray: &SlabRay,
+    bounds: [f32; 2],
+    out: Out8,
+) -> u32 {
+    use std::arch::x86_64::*;
+    let [t_far, far_scale] = bounds;
+    let (near, far) = slabs8_avx2(node.0, ray, t_far, far_scale);
+    let mask = _mm256_cmp_ps_mask::<_CMP_NGT_UQ>(near, far);
+    if SHORTCUT && mask & mask.wrapping_sub(1) == 0 {
+        return u32::from(mask);
+    }
+    // (near's bits & !7) | lane in the entered lanes, 0 elsewhere: the truth table of
+    // (a & b) | c is 0xEA.
+    let keys = _mm256_maskz_ternarylogic_epi32::<0xEA>(
+        mask,
+        _mm256_castps_si256(near),
+        _mm256_set1_epi32(!7),
+        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+    );
+    store_sorted_avx2(sort8_masked(keys), node.1, out);
+    u32::from(mask)
 }
 
 /// Work for [`Kernels::run`]. Its `run` must be `#[inline(always)]`, and so must everything hot
@@ -359,6 +480,16 @@ unsafe fn with_avx2<K: Kernel>(kernel: K) -> K::Output {
     kernel.run()
 }
 
+/// Calls `kernel` from a function compiled with the AVX2 set and AVX-512 F, VL, BW and DQ.
+///
+/// # Safety
+/// The CPU must have every feature enabled here.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt,avx512f,avx512vl,avx512bw,avx512dq")]
+unsafe fn with_avx512<K: Kernel>(kernel: K) -> K::Output {
+    kernel.run()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -373,6 +504,17 @@ mod tests {
         assert_eq!(Kernels::from_setting(None), Ok(Kernels::detect()));
         let err = Kernels::from_setting(Some("avx9")).unwrap_err();
         assert!(err.contains("RAIO_SIMD") && err.contains("avx9"), "{err}");
+        // A named set is the one asked for where the CPU has it, an error naming it elsewhere.
+        let available = Kernels::available();
+        for name in ["avx2", "avx512"] {
+            match Kernels::from_setting(Some(name)) {
+                Ok(k) => assert!(k.name() == name && available.contains(&k)),
+                Err(e) => {
+                    assert!(e.contains(name) && e.contains("lacks"), "{e}");
+                    assert!(available.iter().all(|k| k.name() != name));
+                }
+            }
+        }
     }
 
     /// The sum of the square roots of 1..=100.
@@ -387,11 +529,10 @@ mod tests {
     }
 
     #[test]
-    fn both_kernels_run_the_same_work() {
-        let sum = |k: Kernels| k.run(SquareRoots);
-        assert_eq!(
-            sum(Kernels::Portable).to_bits(),
-            sum(Kernels::detect()).to_bits()
-        );
+    fn every_kernel_set_runs_the_same_work() {
+        let sum = |k: Kernels| k.run(SquareRoots).to_bits();
+        for kernels in Kernels::available() {
+            assert_eq!(sum(Kernels::Portable), sum(kernels), "{}", kernels.name());
+        }
     }
 }

@@ -1,5 +1,5 @@
 //! Shadow rays filtered through glass by one walk of the tree (`Tracer::light_through`), on both
-//! tree widths and both kernel sets: a glass sphere's transmission² × Beer–Lambert over its
+//! tree widths and every kernel set: a glass sphere's transmission² × Beer–Lambert over its
 //! analytic chord (which counting only the sphere's nearest point fails); a tessellated glass
 //! sphere through its vertices and edge midpoints against the polyhedron's exact chord and the
 //! closest-hit loop (no crossing counted twice where triangles meet, though the walk meets them
@@ -53,11 +53,11 @@ fn scene_with(build: impl FnOnce(&mut Scene)) -> Scene {
     scene
 }
 
-/// The accelerators every check runs on: both widths, both kernel sets.
+/// The accelerators every check runs on: both widths, every kernel set the CPU runs.
 fn accels(scene: &Scene) -> Vec<(String, Accel)> {
     let mut out = Vec::new();
     for width in [TreeWidth::Four, TreeWidth::Eight] {
-        for kernels in [Kernels::Portable, Kernels::detect()] {
+        for kernels in Kernels::available() {
             let mut accel = Accel::build_width(scene, BuildPreset::Medium, width);
             accel.set_kernels(kernels);
             out.push((format!("{width:?}/{kernels:?}"), accel));

@@ -1,5 +1,5 @@
-//! Both kernel sets (`RAIO_SIMD=portable` and the CPU's best, `auto`) in one process: the same
-//! hits, bit for bit, on the 100k knot's camera rays (packets), incoherent rays (the interleaved
+//! Every kernel set the CPU runs (`RAIO_SIMD=portable`, `avx2`, `avx512`) in one process: the
+//! same hits, bit for bit, on the 100k knot's camera rays (packets), incoherent rays (the interleaved
 //! stream with prefetch) and shadow rays; renders whose bytes equal between 1 and 2 threads on
 //! each path, and whose mean FLIP between the paths is at most 1e-5; and the eight-wide node
 //! step's twins, the same bits on random and adversarial inputs, never culling a box the exact
@@ -19,13 +19,18 @@ use raio::sampler::PixelRng;
 use raio::scene::{Hit, Scene, builtin};
 use raio::simd::{Kernels, Planes8, SlabRay};
 
-/// Both kernel sets; on a CPU without AVX2 both are the portable ones (said on stderr).
-fn both() -> [Kernels; 2] {
-    let best = Kernels::detect();
-    if best == Kernels::Portable {
-        eprintln!("note: this CPU has no AVX2; both paths are the portable kernels");
+/// Every kernel set this CPU runs, the portable one first; on a CPU without AVX2 only the
+/// portable kernels (said on stderr).
+fn every() -> Vec<Kernels> {
+    let all = Kernels::available();
+    if all.len() == 1 {
+        eprintln!("note: this CPU has no AVX2; only the portable kernels are checked");
     }
-    [Kernels::Portable, best]
+    println!(
+        "kernels: {}",
+        all.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
+    );
+    all
 }
 
 /// Rays with origins uniform in a box and directions uniform on the sphere.
@@ -83,21 +88,29 @@ fn both_kernels_find_the_same_hits_on_the_knot() {
     let bounds = scene.bounds();
     let incoherent = incoherent_rays(bounds.min, bounds.max, 200_000);
     for (what, rays) in [("camera", &primary), ("incoherent", &incoherent)] {
-        let answers = both().map(|kernels| {
-            accel.set_kernels(kernels);
-            cast(&accel, rays)
-        });
-        let hit = answers[0].0.iter().filter(|h| h.is_some()).count();
-        let diff = differing(&answers[0], &answers[1]);
-        println!("{what}: {hit} of {} rays hit, {diff} differ", rays.len());
+        let answers: Vec<_> = every()
+            .into_iter()
+            .map(|kernels| {
+                accel.set_kernels(kernels);
+                (kernels.name(), cast(&accel, rays))
+            })
+            .collect();
+        let hit = answers[0].1.0.iter().filter(|h| h.is_some()).count();
         assert!(
             hit > rays.len() / 5,
             "{what} rays hit the knot: {hit} of {}",
             rays.len()
         );
-        // The kernels compute the same operations in the same order: not even a shared-edge
-        // tie may go the other way.
-        assert_eq!(diff, 0, "{what} rays answered differently");
+        for (name, answer) in &answers[1..] {
+            let diff = differing(&answers[0].1, answer);
+            println!(
+                "{what}, {name}: {hit} of {} rays hit, {diff} differ",
+                rays.len()
+            );
+            // The kernels compute the same operations in the same order: not even a
+            // shared-edge tie may go the other way.
+            assert_eq!(diff, 0, "{what} rays answered differently by {name}");
+        }
     }
     // The comparison itself sees a single changed answer.
     let mut changed = cast(&accel, &incoherent);
@@ -132,21 +145,26 @@ fn renders_do_not_depend_on_the_threads_or_the_kernels() {
         scenes.push(("knot", Scene::load(&path).expect("the knot loads"), 1));
     }
     for (name, scene, spp) in &scenes {
-        let films = both().map(|kernels| {
-            let one = render_with(scene, kernels, 1, *spp);
-            let two = render_with(scene, kernels, 2, *spp);
-            assert_eq!(
-                one.to_srgb8(),
-                two.to_srgb8(),
-                "{name}, {}: 1 and 2 threads",
-                kernels.name()
-            );
-            one
-        });
-        let flip = image_difference(&films[0], &films[1]).unwrap().mean_flip;
-        println!("{name}: mean FLIP between the kernels {flip:e}");
-        assert!(flip <= 1e-5, "{name}: mean FLIP {flip}");
-        assert_eq!(films[0].color, films[1].color, "{name}: the same colours");
+        let films: Vec<Film> = every()
+            .into_iter()
+            .map(|kernels| {
+                let one = render_with(scene, kernels, 1, *spp);
+                let two = render_with(scene, kernels, 2, *spp);
+                assert_eq!(
+                    one.to_srgb8(),
+                    two.to_srgb8(),
+                    "{name}, {}: 1 and 2 threads",
+                    kernels.name()
+                );
+                one
+            })
+            .collect();
+        for other in &films[1..] {
+            let flip = image_difference(&films[0], other).unwrap().mean_flip;
+            println!("{name}: mean FLIP between the kernels {flip:e}");
+            assert!(flip <= 1e-5, "{name}: mean FLIP {flip}");
+            assert_eq!(films[0].color, other.color, "{name}: the same colours");
+        }
     }
 }
 
@@ -219,8 +237,9 @@ fn enters_exactly(planes: &Planes8, lane: usize, o: [f32; 3], inv: [f32; 3], t: 
 }
 
 #[test]
-fn the_eight_wide_node_step_gives_the_same_bits_in_both_kernels() {
-    let [portable, best] = both();
+fn the_eight_wide_node_step_gives_the_same_bits_in_every_kernel() {
+    let kernels = every();
+    let portable = Kernels::Portable;
     let mut rng = PixelRng::new(3, 1, 4);
     let (mut entered, mut odd_nan) = (0, 0);
     for case in 0..200_000 {
@@ -238,13 +257,17 @@ fn the_eight_wide_node_step_gives_the_same_bits_in_both_kernels() {
             };
             (mask, keys, refs)
         };
-        let (a, b) = (enter(portable, false), enter(best, false));
-        assert_eq!(a, b, "case {case}: {planes:?} {ray:?} {t_far}");
-        let (short_a, short_b) = (enter(portable, true), enter(best, true));
-        assert_eq!(
-            short_a, short_b,
-            "case {case}, shortcut: {planes:?} {ray:?} {t_far}"
-        );
+        let (a, short_a) = (enter(portable, false), enter(portable, true));
+        for &other in &kernels[1..] {
+            let name = other.name();
+            let b = enter(other, false);
+            assert_eq!(a, b, "case {case}, {name}: {planes:?} {ray:?} {t_far}");
+            let short_b = enter(other, true);
+            assert_eq!(
+                short_a, short_b,
+                "case {case}, {name}, shortcut: {planes:?} {ray:?} {t_far}"
+            );
+        }
         // The keys: descending, the entered lanes' first, each naming its own child.
         let (mask, keys, refs) = a;
         let n = mask.count_ones() as usize;
@@ -270,6 +293,7 @@ fn the_eight_wide_node_step_gives_the_same_bits_in_both_kernels() {
 fn the_eight_wide_node_test_never_culls_a_box_the_exact_ray_enters() {
     let mut rng = PixelRng::new(2, 7, 1);
     let mut checked = 0;
+    let kernels = every();
     for _ in 0..100_000 {
         let (mut planes, children, _, t_far) = enter8_inputs(&mut rng, false);
         // Boxes, not inverted ones (which no ray enters).
@@ -285,13 +309,18 @@ fn the_eight_wide_node_test_never_culls_a_box_the_exact_ray_enters() {
         let inv: [f32; 3] = std::array::from_fn(|_| 1.0 / (2.0 * unit() - 1.0));
         let ray = SlabRay::new(origin, inv, 0.0);
         let scale = 1.0 + 4.0 * raio::geometry::robust::gamma(3);
-        let out = (&mut [0; 8], &mut [0; 8]);
-        let found =
-            Kernels::detect().enter8::<false>((&planes, &children), &ray, t_far, scale, out);
-        for lane in 0..8 {
-            if enters_exactly(&planes, lane, origin, inv, [0.0, t_far]) {
-                checked += 1;
-                assert!(found >> lane & 1 != 0, "lane {lane} culled: {planes:?}");
+        for &kernels in &kernels {
+            let out = (&mut [0; 8], &mut [0; 8]);
+            let found = kernels.enter8::<false>((&planes, &children), &ray, t_far, scale, out);
+            for lane in 0..8 {
+                if enters_exactly(&planes, lane, origin, inv, [0.0, t_far]) {
+                    checked += 1;
+                    let name = kernels.name();
+                    assert!(
+                        found >> lane & 1 != 0,
+                        "{name}: lane {lane} culled: {planes:?}"
+                    );
+                }
             }
         }
     }

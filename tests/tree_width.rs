@@ -1,6 +1,6 @@
 //! The eight-wide tree (`TreeWidth::Eight`, the default) answers every query as the
 //! four-wide one does, bit for bit (the closest hit's t, primitive and barycentrics; every hit;
-//! occlusion), one ray at a time, as interleaved streams and as packets, with both kernel sets:
+//! occlusion), one ray at a time, as interleaved streams and as packets, with every kernel set the CPU runs:
 //! on meshes with spheres and a plane, on 400 instances, on the 100k knot, and after a refit;
 //! and renders give the same bytes.
 
@@ -45,7 +45,7 @@ fn same_answers(name: &str, scene: &Scene, rays: &[Ray]) -> usize {
     let mut four = Accel::build_width(scene, BuildPreset::default(), TreeWidth::Four);
     let mut eight = Accel::build_width(scene, BuildPreset::default(), TreeWidth::Eight);
     let mut hit = 0;
-    for kernels in [Kernels::Portable, Kernels::detect()] {
+    for kernels in Kernels::available() {
         four.set_kernels(kernels);
         eight.set_kernels(kernels);
         let (a, b) = (answers(&four, rays), answers(&eight, rays));
