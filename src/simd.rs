@@ -60,9 +60,9 @@ impl Kernels {
     }
 
     /// The kernels `auto` picks: AVX2 where the CPU has it. The AVX-512 kernels are not picked
-    /// on their own: measured on this project's AMD EPYC they are no faster than the AVX2 ones
-    /// (docs/performance.md, "The AVX-512 node step"), and on Intel cores 512-bit work can
-    /// lower the clock.
+    /// on their own: on this project's AMD EPYC they are level with the AVX2 ones within the
+    /// noise on incoherent rays (docs/performance.md, "The AVX-512 node step"), and on Intel
+    /// cores code compiled for AVX-512 can lower the clock.
     pub fn detect() -> Kernels {
         Kernels::available()
             .into_iter()
