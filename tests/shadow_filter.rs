@@ -11,9 +11,8 @@ mod common;
 
 use std::sync::Arc;
 
-use common::{icosphere, lambert};
+use common::{accels, icosphere, lambert, relative};
 use glam::{DAffine3, DVec3, Mat4, Vec3};
-use raio::accel::{Accel, BuildPreset, TreeWidth};
 use raio::geometry::csg::{Csg, Node, Op, Solid, SolidKind};
 use raio::geometry::ray::Ray;
 use raio::integrator::shade::Occlusion;
@@ -21,7 +20,6 @@ use raio::integrator::surface::surface_point;
 use raio::integrator::{RayCounts, Tracer};
 use raio::material::{Dielectric, Material};
 use raio::scene::{CsgObject, Instance, Prototype, Scene, Sphere};
-use raio::simd::Kernels;
 
 /// Transmission colour of the test glass, and its absorption coefficient (per unit).
 const TRANSMISSION: Vec3 = Vec3::new(0.9, 0.8, 0.95);
@@ -53,19 +51,6 @@ fn scene_with(build: impl FnOnce(&mut Scene)) -> Scene {
     scene
 }
 
-/// The accelerators every check runs on: both widths, both kernel sets.
-fn accels(scene: &Scene) -> Vec<(String, Accel)> {
-    let mut out = Vec::new();
-    for width in [TreeWidth::Four, TreeWidth::Eight] {
-        for kernels in [Kernels::Portable, Kernels::detect()] {
-            let mut accel = Accel::build_width(scene, BuildPreset::Medium, width);
-            accel.set_kernels(kernels);
-            out.push((format!("{width:?}/{kernels:?}"), accel));
-        }
-    }
-    out
-}
-
 /// A shadow ray from `from` to just short of `to`, as `Ray::spawn_to` makes them.
 fn shadow(from: Vec3, to: Vec3) -> Ray {
     Ray {
@@ -80,10 +65,6 @@ fn both(tracer: &Tracer<'_>, ray: &Ray) -> (Vec3, Vec3) {
     let walk = tracer.light_through(ray, Occlusion::Light, &mut counts);
     assert_eq!(counts.shadow, 1, "one shadow ray a query");
     (walk, tracer.light_through_closest(ray))
-}
-
-fn relative(a: Vec3, b: Vec3) -> f32 {
-    ((a - b).abs() / b.abs().max(Vec3::splat(1e-12))).max_element()
 }
 
 /// What a chord of `length` through the test glass leaves of the light: two surfaces' colour

@@ -4,6 +4,7 @@
 //! shadow rays filtered through transparent surfaces: [`shadow`]) and follows mirror, glass and
 //! glossy rays; [`develop`] runs a tracer over every sample of a buffer.
 
+pub mod crossings;
 pub mod develop;
 pub mod kind;
 pub mod path;

@@ -4,27 +4,21 @@
 //!
 //! One walk of the tree per shadow ray ([`Visibility::filtered_hits`]) stops at the first opaque
 //! surface it meets, told apart by its material alone, or lists every crossing of a transparent
-//! one; those are sorted by t, their surface points computed on the shadow ray itself, and the
-//! light filtered through them in order. A ray through an edge or vertex that triangles of one
-//! mesh share meets each of them: crossings of one surface, seen from the same side, whose
-//! points lie no farther apart than the lengths of their two error bounds are one crossing.
-//! Each bound is a box about the exact point, but one interpolated from slightly different
-//! barycentrics (each triangle's own rounding) may leave it along an axis where the vertices'
-//! coordinates are near zero, hence lengths, not boxes; re-spawning past a hit skipped such
-//! points the same way, its offset being the bound along the normal.
+//! one; those are passed in order of t, each surface once
+//! ([`crate::integrator::crossings`]), the light filtered through them.
+//!
 //! Where the walk cannot list every crossing (a transparent Bézier or curve piece), the ray is
 //! filtered as before, by closest hits re-spawned past each surface.
 
 use glam::Vec3;
 
-use crate::accel::{Crossings, Filter};
 use crate::geometry::ray::Ray;
 use crate::integrator::shade::{Occlusion, glass_at};
 use crate::integrator::surface::{SurfacePoint, surface_point};
 use crate::integrator::visibility::Visibility;
 use crate::integrator::{CONTRIBUTION_CUTOFF, RayCounts, Tracer};
 use crate::material::AlphaMode;
-use crate::scene::{Hit, PrimRef};
+use crate::scene::Hit;
 
 /// A shadow ray passes at most this many transparent surfaces; more count as opaque.
 pub const MAX_FILTERING_SURFACES: u32 = 16;
@@ -38,23 +32,6 @@ struct Passing {
     light: Vec3,
     /// The material and point where the ray entered the transparent object it is in.
     entered: Option<(usize, Vec3)>,
-}
-
-/// A surface a shadow ray has passed: which one, from which side, where.
-struct Passed {
-    surface: PrimRef,
-    front_face: bool,
-    p: Vec3,
-    p_error: Vec3,
-}
-
-impl Passed {
-    /// Whether `sp` on `surface` is this crossing again (see the module doc).
-    fn is_met_again(&self, surface: PrimRef, sp: &SurfacePoint) -> bool {
-        self.surface == surface
-            && self.front_face == sp.front_face
-            && self.p.distance(sp.p) <= self.p_error.length() + sp.p_error.length()
-    }
 }
 
 impl<V: Visibility> Tracer<'_, V> {
@@ -75,17 +52,12 @@ impl<V: Visibility> Tracer<'_, V> {
                 Vec3::ONE
             };
         }
-        let filter = Filter {
-            ray: *shadow,
-            opaque: |prim: u32| self.is_opaque(prim),
-            limit: MAX_LISTED_HITS,
-        };
-        let mut crossings = Vec::new();
-        match self.accel.filtered_hits(&filter, &mut crossings) {
-            Crossings::Blocked => Vec3::ZERO,
-            Crossings::Listed => self.filter_crossings(shadow, &mut crossings),
-            Crossings::Unlisted => self.light_through_closest(shadow),
-        }
+        self.filter_walk(
+            shadow,
+            (|prim| self.is_opaque(prim), MAX_LISTED_HITS),
+            |crossings| self.filter_crossings(shadow, crossings),
+            || self.light_through_closest(shadow),
+        )
     }
 
     /// Whether the surface of primitive `prim` blocks light, by its material: neither glass nor
@@ -98,26 +70,13 @@ impl<V: Visibility> Tracer<'_, V> {
 
     /// The light through every crossing of transparent surfaces on `shadow`, in order of t.
     fn filter_crossings(&self, shadow: &Ray, crossings: &mut [Hit]) -> Vec3 {
-        crossings.sort_unstable_by(|a, b| a.t.total_cmp(&b.t).then(a.prim.cmp(&b.prim)));
         let mut filter = Passing::new();
-        let mut passed: Vec<Passed> = Vec::new();
-        for hit in crossings.iter() {
-            let sp = surface_point(self.scene, self.accel, shadow, hit);
-            let surface = self.accel.prim_ref(hit.prim).surface();
-            if passed.iter().any(|p| p.is_met_again(surface, &sp)) {
-                continue;
-            }
-            if passed.len() == MAX_FILTERING_SURFACES as usize || !filter.cross(self, &sp) {
-                return Vec3::ZERO;
-            }
-            passed.push(Passed {
-                surface,
-                front_face: sp.front_face,
-                p: sp.p,
-                p_error: sp.p_error,
-            });
+        let most = MAX_FILTERING_SURFACES as usize;
+        if self.pass_crossings(shadow, crossings, most, |sp| filter.cross(self, sp)) {
+            filter.light
+        } else {
+            Vec3::ZERO
         }
-        filter.light
     }
 
     /// The light through the transparent surfaces on `shadow` found by closest hits, each ray

@@ -11,6 +11,7 @@ pub mod knot;
 pub mod point_lit;
 
 use glam::{Mat4, Vec3};
+use raio::accel::{Accel, BuildPreset, TreeWidth};
 use raio::camera::CameraSpec;
 use raio::camera::look_at;
 use raio::camera::projection::Projection;
@@ -19,6 +20,7 @@ use raio::light::{Light, LightKind};
 use raio::material::Material;
 use raio::sampler::PixelRng;
 use raio::scene::{Mesh, Plane, Scene, Sphere};
+use raio::simd::Kernels;
 
 // Each test file uses some of them.
 #[allow(unused_imports)]
@@ -249,4 +251,22 @@ pub fn path_traced(scene: &Scene, eye: Vec3, size: u32, spp: u32, max_depth: u32
     (0..size * size)
         .map(|i| film.get(i % size, i / size).color)
         .collect()
+}
+
+/// The accelerators a visibility check runs on: both tree widths, both kernel sets, each named.
+pub fn accels(scene: &Scene) -> Vec<(String, Accel)> {
+    let mut out = Vec::new();
+    for width in [TreeWidth::Four, TreeWidth::Eight] {
+        for kernels in [Kernels::Portable, Kernels::detect()] {
+            let mut accel = Accel::build_width(scene, BuildPreset::Medium, width);
+            accel.set_kernels(kernels);
+            out.push((format!("{width:?}/{kernels:?}"), accel));
+        }
+    }
+    out
+}
+
+/// The largest relative difference of `a` from `b` over the channels.
+pub fn relative(a: Vec3, b: Vec3) -> f32 {
+    ((a - b).abs() / b.abs().max(Vec3::splat(1e-12))).max_element()
 }
