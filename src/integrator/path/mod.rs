@@ -7,13 +7,14 @@
 //! surviving); `max_depth` bounds the number of bounces. Alpha BLEND surfaces are crossed with
 //! probability 1 − alpha and single-sided glTF surfaces seen from behind are crossed, as the
 //! Whitted tracer sees through them; glass tracks its media (indices and Beer–Lambert absorption).
-//! Shadow rays pass BLEND surfaces by 1 − alpha and stop at anything else: light through glass
-//! arrives by the paths that refract. Without an environment the background is a backdrop: cameras,
+//! Shadow rays pass BLEND surfaces by 1 − alpha and stop at anything else ([`transmittance`]):
+//! light through glass arrives by the paths that refract. Without an environment the background is a backdrop: cameras,
 //! mirrors and glass see it; it lights nothing.
 
 pub mod bsdf_at;
 pub mod light_choice;
 pub mod lights;
+pub mod transmittance;
 pub mod wavefront;
 
 use glam::Vec3;
@@ -41,8 +42,9 @@ pub const ROULETTE_START: u32 = 3;
 /// 0.9¹⁰⁰ ≈ 3·10⁻⁵ of the total, well under 0.1 %, and Russian roulette keeps long paths rare.
 pub const DEFAULT_PATH_DEPTH: u32 = 100;
 
-/// How many surfaces a path may cross without scattering (BLEND, hidden back faces).
-const MAX_CROSSINGS: u32 = 64;
+/// How many surfaces a path may cross without scattering (BLEND, hidden back faces), and the
+/// bound of a shadow ray's walks past BLEND surfaces (it passes one fewer).
+pub const MAX_CROSSINGS: u32 = 64;
 
 /// The sampler dimensions of one bounce, in the order the independent sampler draws them: the
 /// light's choice, the point on it (two), the BSDF's lobe, its direction (two), Russian
@@ -483,43 +485,13 @@ impl<V: Visibility> Tracer<'_, V> {
             return NextEvent::Now(unshadowed);
         }
         let smooth = !bsdf.transmits();
+        let target = light_target(&light);
+        let ray = shadow_ray(target, sp, smooth);
         if self.has_blend {
-            return NextEvent::Now(unshadowed * self.transmittance(sp, &light, smooth, counts));
+            return NextEvent::Now(unshadowed * self.blend_transmittance(&ray, target, counts));
         }
         counts.shadow += 1;
-        NextEvent::Shadow(shadow_ray(light_target(&light), sp, smooth), unshadowed)
-    }
-
-    /// How much of a sampled light gets to `sp` in a scene with BLEND surfaces: through them by
-    /// 1 − alpha, blocked by anything else. `smooth`: the shadow ray leaves from the terminator-safe point (not
-    /// for glass, whose light may come from below and which is shaded by its geometric normal).
-    fn transmittance(
-        &self,
-        sp: &SurfacePoint,
-        light: &LightSample,
-        smooth: bool,
-        counts: &mut RayCounts,
-    ) -> Vec3 {
-        let mut ray = shadow_ray(light_target(light), sp, smooth);
-        let mut through = Vec3::ONE;
-        for _ in 0..MAX_CROSSINGS {
-            counts.shadow += 1;
-            let Some(hit) = self.accel.intersect(&ray) else {
-                return through;
-            };
-            let q = surface_point(self.scene, self.accel, &ray, &hit);
-            let material = &self.scene.materials[q.material];
-            let alpha = self.blend_alpha(material, &q);
-            if alpha >= 1.0 || material.dielectric.is_some() {
-                return Vec3::ZERO;
-            }
-            through *= 1.0 - alpha;
-            ray = match light.point {
-                Some(p) => Ray::spawn_to(q.p, q.p_error, q.geometric_normal, p).leaving(q.leaving),
-                None => Ray::spawn(q.p, q.p_error, q.geometric_normal, light.wi).leaving(q.leaving),
-            };
-        }
-        Vec3::ZERO
+        NextEvent::Shadow(ray, unshadowed)
     }
 
     /// Draws the next direction from the BSDF, with Russian roulette; false when the path ends.
