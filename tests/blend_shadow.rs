@@ -5,9 +5,9 @@
 //! from the floor and the wall, to the light and along a direction; rays aimed through the
 //! icosphere's shared vertices and edges and the pane's shared diagonal meet several triangles
 //! at once, and are attenuated once for each surface (which counting every triangle met fails);
-//! 63 BLEND surfaces pass light and 64 stop it, both ways; a BLEND Bézier patch, whose crossings the walk cannot list, is filtered by the closest-hit
-//! loop it falls back to, its rays counted; and a path render of the scene has the same bytes on
-//! one and two threads.
+//! 63 BLEND surfaces pass light and 64 stop it, both ways; a BLEND Bézier patch, whose crossings
+//! the walk cannot list, is filtered by the closest-hit loop it falls back to, its rays counted;
+//! and a path render of the scene has the same bytes on one and two threads.
 
 mod common;
 
@@ -190,9 +190,9 @@ fn a_surface_met_again_at_a_shared_edge_or_vertex_attenuates_once() {
         }
         println!(
             "{name}: {} rays through shared edges and vertices, {met_again} meeting a surface \
-             more than once ({on_pane} of them the pane); worst relative error {worst:.2e} for the walk, {worst_loop:.2e} for \
-             the closest-hit loop (bound {BOUND:.0e}); counting every triangle is off by more \
-             than 20 % on each of those {met_again}",
+             more than once ({on_pane} of them the pane); worst relative error {worst:.2e} for \
+             the walk, {worst_loop:.2e} for the closest-hit loop (bound {BOUND:.0e}); counting \
+             every triangle is off by more than 20 % on each of those {met_again}",
             rays.len()
         );
         assert!(met_again > 100, "{name}: the rays must meet shared edges");

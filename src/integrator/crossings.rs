@@ -1,6 +1,6 @@
 //! A shadow ray's filtered walk ([`Visibility::filtered_hits`]), and the crossings it listed
-//! passed in order along the ray, each surface once: what the Whitted tracer's glass and BLEND shadows
-//! ([`crate::integrator::shadow`]) and the path integrator's BLEND shadows
+//! passed in order along the ray, each surface once: what the Whitted tracer's glass and BLEND
+//! shadows ([`crate::integrator::shadow`]) and the path integrator's BLEND shadows
 //! ([`crate::integrator::path`]) filter their light through. The hits are sorted by t (then by
 //! primitive, so that equal t keep one order) and their surface points computed on the shadow
 //! ray itself.

@@ -8,8 +8,8 @@
 //! probability 1 − alpha and single-sided glTF surfaces seen from behind are crossed, as the
 //! Whitted tracer sees through them; glass tracks its media (indices and Beer–Lambert absorption).
 //! Shadow rays pass BLEND surfaces by 1 − alpha and stop at anything else ([`transmittance`]):
-//! light through glass arrives by the paths that refract. Without an environment the background is a backdrop: cameras,
-//! mirrors and glass see it; it lights nothing.
+//! light through glass arrives by the paths that refract. Without an environment the background
+//! is a backdrop: cameras, mirrors and glass see it; it lights nothing.
 
 pub mod bsdf_at;
 pub mod light_choice;
