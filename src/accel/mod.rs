@@ -7,6 +7,7 @@
 //! tests.
 
 mod bundle;
+mod collapse;
 mod every;
 mod fetch;
 mod filtered;

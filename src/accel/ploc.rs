@@ -79,19 +79,21 @@ fn rank(cost: f32, distance: usize, left: usize) -> (f32, usize, usize, usize) {
 
 /// Builds the binary tree over `aabbs` (primitive ids are their indices). Leaves hold one
 /// primitive each, `primitive_indices` is the identity and every node's children come after
-/// it, as obvhs's own PLOC leaves them.
-pub fn build(aabbs: &[Aabb], params: PlocParams) -> Bvh2 {
+/// it, as obvhs's own PLOC leaves them. The boxes are freed once the sorted leaves hold them,
+/// before the tree's nodes are made.
+pub fn build(aabbs: Vec<Aabb>, params: PlocParams) -> Bvh2 {
     build_counting_passes(aabbs, params).0
 }
 
 /// [`build`], and the number of clustering passes it took.
-fn build_counting_passes(aabbs: &[Aabb], params: PlocParams) -> (Bvh2, usize) {
+fn build_counting_passes(aabbs: Vec<Aabb>, params: PlocParams) -> (Bvh2, usize) {
     let n = aabbs.len();
     if n == 0 {
         return (Bvh2::default(), 0);
     }
     let radius = params.radius.clamp(1, 32);
-    let mut cur = sorted_leaves(aabbs, params.keys);
+    let mut cur = sorted_leaves(&aabbs, params.keys);
+    drop(aabbs);
     // The big arrays are first written on the pool: their pages are new, and faulting them in
     // is a good part of a build's time, better shared out.
     let mut next: Vec<Cluster> = cur.par_iter().with_min_len(CHUNK).copied().collect();
@@ -436,7 +438,7 @@ mod tests {
             ),
         ] {
             let aabbs = soup(n, n as u64);
-            let ours = check(&build(&aabbs, params), &aabbs).0;
+            let ours = check(&build(aabbs.clone(), params), &aabbs).0;
             let precision = match params.keys {
                 SortKeys::Bits64 => SortPrecision::U64,
                 SortKeys::Bits128 => SortPrecision::U128,
@@ -465,7 +467,7 @@ mod tests {
                 .num_threads(threads)
                 .build()
                 .unwrap();
-            pool.install(|| build(&aabbs, FASTEST))
+            pool.install(|| build(aabbs.clone(), FASTEST))
         };
         let (one, three) = (on(1), on(3));
         let bytes = |b: &Bvh2| node_words(&b.nodes);
@@ -491,7 +493,7 @@ mod tests {
     fn equal_boxes_cluster_in_log_n_passes_where_obvhs_ploc_takes_one_pass_per_pair() {
         let n = 4096;
         let aabbs = vec![Aabb::new(Vec3A::ZERO, Vec3A::ONE); n];
-        let (bvh, passes) = build_counting_passes(&aabbs, FASTEST);
+        let (bvh, passes) = build_counting_passes(aabbs.clone(), FASTEST);
         let (_, depth) = check(&bvh, &aabbs);
         assert_eq!(passes, 12, "log2(4096) passes");
         assert_eq!(depth, 13);
@@ -507,7 +509,7 @@ mod tests {
         assert!(check(&chain, &aabbs).1 >= n / 2, "obvhs's tree is n deep");
         // Zero-area boxes (points) tie just the same.
         let points = vec![Aabb::new(Vec3A::ONE, Vec3A::ONE); n];
-        let (bvh, passes) = build_counting_passes(&points, FASTEST);
+        let (bvh, passes) = build_counting_passes(points.clone(), FASTEST);
         check(&bvh, &points);
         assert_eq!(passes, 12);
     }
@@ -529,7 +531,7 @@ mod tests {
                 keys: SortKeys::Bits128,
             },
         ] {
-            let bvh = build(&aabbs, params);
+            let bvh = build(aabbs.clone(), params);
             let mut seen = vec![false; aabbs.len()];
             let mut stack = vec![0usize];
             while let Some(i) = stack.pop() {
@@ -547,9 +549,9 @@ mod tests {
     #[test]
     fn one_box_and_none() {
         let one = vec![Aabb::new(Vec3A::ZERO, Vec3A::ONE)];
-        let bvh = build(&one, FASTEST);
+        let bvh = build(one.clone(), FASTEST);
         assert_eq!(bvh.nodes.len(), 1);
         check(&bvh, &one);
-        assert!(build(&[], FASTEST).nodes.is_empty());
+        assert!(build(Vec::new(), FASTEST).nodes.is_empty());
     }
 }

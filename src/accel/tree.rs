@@ -138,11 +138,9 @@ fn build_tree<N: WideNode>(
         Bvh::default()
     } else {
         let params = preset.params();
-        let aabbs = prims.bounds();
-        let mut bvh2 = ploc::build(&aabbs, preset::ploc_params(&params));
-        drop(aabbs);
+        let mut bvh2 = ploc::build(prims.bounds(), preset::ploc_params(&params));
         ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
-        Bvh::collapse(&bvh2, prims)
+        Bvh::collapse(bvh2, prims)
     };
     tree.cutout = cutout;
     tree
