@@ -109,6 +109,27 @@ struct Skeleton<N> {
     analytic: Vec<AnalyticRecord>,
 }
 
+/// The collapse's result before its parts are joined: the skeleton the calling thread built
+/// (the top levels and the front jobs) and, for each back job in job order, the part another
+/// thread built and the slot (node, lane) that will point at it.
+struct Pieces<N> {
+    front: Skeleton<N>,
+    parts: Vec<(Skeleton<N>, (usize, usize))>,
+}
+
+impl<N: WideNode> Pieces<N> {
+    /// The parts appended to the front skeleton, relocated, and their slots pointed at them.
+    fn join(self) -> Skeleton<N> {
+        let Pieces { mut front, parts } = self;
+        let (parts, slots): (Vec<Skeleton<N>>, Vec<(usize, usize)>) = parts.into_iter().unzip();
+        let roots = front.append_all(&parts);
+        for (root, (node, lane)) in roots.into_iter().zip(slots) {
+            front.nodes[node].children_mut()[lane] = root;
+        }
+        front
+    }
+}
+
 impl<N: WideNode> Bvh<N> {
     /// Collapses a binary BVH over `prims` (whose leaves hold one primitive each, as PLOC
     /// builds them) into a `N::WIDTH`-wide one. Each node takes the `N::WIDTH` largest-area
@@ -118,9 +139,9 @@ impl<N: WideNode> Bvh<N> {
     /// soon as the wide one's nodes are laid out, before its triangle blocks are filled in, so
     /// that the two trees' largest arrays are never alive together.
     pub fn collapse(bvh2: Bvh2, shapes: &Primitives) -> Bvh<N> {
-        let skeleton = Skeleton::collapse(&bvh2, shapes);
+        let pieces = Skeleton::collapse(&bvh2, shapes);
         drop(bvh2);
-        skeleton.finish(shapes)
+        pieces.join().finish(shapes)
     }
 }
 
@@ -163,15 +184,20 @@ impl<N: WideNode> Skeleton<N> {
         }
     }
 
-    /// The skeleton of the wide tree collapsed from `bvh2` (see [`Bvh::collapse`]).
-    fn collapse(bvh2: &Bvh2, shapes: &Primitives) -> Skeleton<N> {
+    /// The pieces of the wide tree collapsed from `bvh2` (see [`Bvh::collapse`]), which no
+    /// longer need `bvh2` to be joined.
+    fn collapse(bvh2: &Bvh2, shapes: &Primitives) -> Pieces<N> {
         let mut out = Skeleton::with_capacity(shapes.len());
+        let alone = |front| Pieces {
+            front,
+            parts: Vec::new(),
+        };
         if bvh2.nodes.is_empty() {
-            return out;
+            return alone(out);
         }
         if let Some(prims) = leaf_prims(bvh2, shapes, 0) {
             out.root = out.leaf(shapes, prims);
-            return out;
+            return alone(out);
         }
         // The top levels, with the subtrees below them left as jobs: (binary node, slot).
         let mut jobs = Vec::new();
@@ -217,21 +243,19 @@ impl<N: WideNode> Skeleton<N> {
                     out.subtree(bvh2, shapes, index, usize::MAX, &mut Vec::new());
             }
         });
-        let front = ends.into_inner().unwrap_or_else(PoisonError::into_inner).0;
-        let parts: Vec<Skeleton<N>> = parts[front..]
+        let met = ends.into_inner().unwrap_or_else(PoisonError::into_inner).0;
+        let parts = parts[met..]
             .iter()
-            .map(|p| {
-                p.lock()
-                    .unwrap_or_else(PoisonError::into_inner)
-                    .take()
-                    .expect("every back job is collapsed once the ends meet")
+            .zip(&jobs[met..])
+            .map(|(p, &(_, slot))| {
+                let part = p.lock().unwrap_or_else(PoisonError::into_inner).take();
+                (
+                    part.expect("every back job is collapsed once the ends meet"),
+                    slot,
+                )
             })
             .collect();
-        let roots = out.append_all(&parts);
-        for (root, &(_, (node, lane))) in roots.into_iter().zip(&jobs[front..]) {
-            out.nodes[node].children_mut()[lane] = root;
-        }
-        out
+        Pieces { front: out, parts }
     }
 
     /// Collapses the binary subtree at `root` (not a leaf block) into nodes of `self`, and

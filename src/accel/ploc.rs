@@ -94,17 +94,15 @@ fn build_counting_passes(aabbs: Vec<Aabb>, params: PlocParams) -> (Bvh2, usize) 
     let radius = params.radius.clamp(1, 32);
     let mut cur = sorted_leaves(&aabbs, params.keys);
     drop(aabbs);
-    // The big arrays are first written on the pool: their pages are new, and faulting them in
-    // is a good part of a build's time, better shared out.
-    let mut next: Vec<Cluster> = cur.par_iter().with_min_len(CHUNK).copied().collect();
+    // The memory grows and shrinks with the work: the clusters' lists shrink with each pass,
+    // and the nodes, which each pass writes from the top slot down, are kept in reverse
+    // (`reversed[i]` is slot 2n − 2 − i), so that a pass appends its slots and the array grows
+    // as the lists shrink; it is turned round at the end. The two never take the room of both.
+    let mut next: Vec<Cluster> = Vec::with_capacity(n);
     let mut best = vec![0i8; n];
-    let mut nodes: Vec<Bvh2Node> = (0..2 * n - 1)
-        .into_par_iter()
-        .with_min_len(CHUNK)
-        .map(|_| Bvh2Node::default())
-        .collect();
+    let mut reversed: Vec<Bvh2Node> = Vec::with_capacity(2 * n - 1);
     // Slots from `free` up are written; each merge takes the two just below.
-    let mut free = nodes.len();
+    let mut free = 2 * n - 1;
     let mut passes = 0;
     while cur.len() > 1 {
         let r = if passes < params.adjacent_passes {
@@ -129,7 +127,11 @@ fn build_counting_passes(aabbs: Vec<Aabb>, params: PlocParams) -> (Bvh2, usize) 
             })
             .collect();
         let base = free - 2 * merged;
-        let jobs = split_outputs(&mut next[..kept], &mut nodes[base..free], &tallies);
+        next.clear();
+        next.resize(kept, cur[0]);
+        let written = reversed.len();
+        reversed.resize(written + 2 * merged, Bvh2Node::default());
+        let jobs = split_outputs(&mut next, &mut reversed[written..], &tallies);
         let write = |(c, (out, slots)): (usize, (&mut [Cluster], &mut [Bvh2Node]))| {
             emit(&cur, best, c, out, slots, free - 2 * merged_before[c]);
         };
@@ -139,15 +141,18 @@ fn build_counting_passes(aabbs: Vec<Aabb>, params: PlocParams) -> (Bvh2, usize) 
             jobs.into_iter().enumerate().for_each(write);
         }
         free = base;
-        next.truncate(kept);
-        // `next` is now the longer list, ready for the pass after.
+        // `next` is now the longer list, room for the pass after; both give back the rest.
         std::mem::swap(&mut cur, &mut next);
+        next.truncate(cur.len());
+        next.shrink_to_fit();
+        cur.shrink_to_fit();
         passes += 1;
     }
     debug_assert_eq!(free, 1);
-    nodes[0] = cur[0].node();
+    reversed.push(cur[0].node());
+    reversed.reverse();
     let bvh = Bvh2 {
-        nodes,
+        nodes: reversed,
         primitive_indices: (0..n as u32).collect(),
         children_are_ordered_after_parents: true,
         max_depth: DEFAULT_MAX_STACK_DEPTH.max(passes + 1),
@@ -313,8 +318,8 @@ fn tally(best: &[i8], c: usize) -> (usize, usize) {
     (kept, merged)
 }
 
-/// Cuts `next` and the pass's node slots into each chunk's share: outputs in chunk order, and
-/// slot pairs from the top down (chunk 0's highest).
+/// Cuts `next` and the pass's node slots (stored reversed, so chunk 0's highest slots first)
+/// into each chunk's share, in chunk order.
 fn split_outputs<'a>(
     mut next: &'a mut [Cluster],
     mut slots: &'a mut [Bvh2Node],
@@ -324,8 +329,7 @@ fn split_outputs<'a>(
     for &(kept, merged) in tallies {
         let (out, rest) = std::mem::take(&mut next).split_at_mut(kept);
         next = rest;
-        let split = slots.len() - 2 * merged;
-        let (rest, mine) = std::mem::take(&mut slots).split_at_mut(split);
+        let (mine, rest) = std::mem::take(&mut slots).split_at_mut(2 * merged);
         slots = rest;
         jobs.push((out, mine));
     }
@@ -333,7 +337,7 @@ fn split_outputs<'a>(
 }
 
 /// Writes chunk `c`'s clusters for the next pass into `out`, and the children of its merges
-/// into `slots`, whose end is node slot `top`.
+/// into `slots` (reversed: `slots[0]` is node slot `top` − 1).
 fn emit(
     cur: &[Cluster],
     best: &[i8],
@@ -351,8 +355,9 @@ fn emit(
             Some(j) => {
                 let (a, b) = (&cur[i], &cur[j]);
                 s -= 2;
-                slots[s] = a.node();
-                slots[s + 1] = b.node();
+                // Slots s and s + 1 of the chunk's, stored reversed.
+                slots[slots.len() - 1 - s] = a.node();
+                slots[slots.len() - 2 - s] = b.node();
                 Cluster {
                     lo: a.lo.min(b.lo),
                     hi: a.hi.max(b.hi),
