@@ -27,6 +27,9 @@ fi
 RAIO=$(realpath "$1")
 OUT=$2
 mkdir -p "$OUT"
+# scenes/spheres_mesh.toml draws the peers' 100k knot, which is generated, not tracked: make it
+# where it is missing, so that a fresh clone or worktree renders that scene too.
+[ -e scenes/knot_100k.glb ] || python3 ../shared/peers/gen_mesh.py --preset 100k -o scenes/knot_100k.glb >/dev/null
 W=${SAME_IMAGES_WIDTH:-240}
 
 scenes=()
