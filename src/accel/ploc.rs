@@ -97,12 +97,11 @@ fn build_counting_passes(aabbs: Vec<Aabb>, params: PlocParams) -> (Bvh2, usize) 
     // The memory grows and shrinks with the work: the clusters' lists shrink with each pass,
     // and the nodes, which each pass writes from the top slot down, are kept in reverse
     // (`reversed[i]` is slot 2n − 2 − i), so that a pass appends its slots and the array grows
-    // as the lists shrink; it is turned round at the end. The two never take the room of both.
+    // as the lists shrink; it is turned round at the end. Together they stay near 64 bytes a
+    // primitive, where lists and nodes made whole at the start took 128.
     let mut next: Vec<Cluster> = Vec::with_capacity(n);
     let mut best = vec![0i8; n];
     let mut reversed: Vec<Bvh2Node> = Vec::with_capacity(2 * n - 1);
-    // Slots from `free` up are written; each merge takes the two just below.
-    let mut free = 2 * n - 1;
     let mut passes = 0;
     while cur.len() > 1 {
         let r = if passes < params.adjacent_passes {
@@ -117,6 +116,9 @@ fn build_counting_passes(aabbs: Vec<Aabb>, params: PlocParams) -> (Bvh2, usize) 
         let best = &best[..count];
         let tallies: Vec<(usize, usize)> = map_chunks(count, |c| tally(best, c));
         let kept: usize = tallies.iter().map(|t| t.0).sum();
+        // Slots from `free` up are written; each merge takes the two just below.
+        let written = reversed.len();
+        let free = 2 * n - 1 - written;
         // The merges before each chunk's: its slots end 2 per merge below `free`.
         let mut merged = 0;
         let merged_before: Vec<usize> = tallies
@@ -126,10 +128,8 @@ fn build_counting_passes(aabbs: Vec<Aabb>, params: PlocParams) -> (Bvh2, usize) 
                 merged - m
             })
             .collect();
-        let base = free - 2 * merged;
         next.clear();
         next.resize(kept, cur[0]);
-        let written = reversed.len();
         reversed.resize(written + 2 * merged, Bvh2Node::default());
         let jobs = split_outputs(&mut next, &mut reversed[written..], &tallies);
         let write = |(c, (out, slots)): (usize, (&mut [Cluster], &mut [Bvh2Node]))| {
@@ -140,7 +140,6 @@ fn build_counting_passes(aabbs: Vec<Aabb>, params: PlocParams) -> (Bvh2, usize) 
         } else {
             jobs.into_iter().enumerate().for_each(write);
         }
-        free = base;
         // `next` is now the longer list, room for the pass after; both give back the rest.
         std::mem::swap(&mut cur, &mut next);
         next.truncate(cur.len());
@@ -148,7 +147,7 @@ fn build_counting_passes(aabbs: Vec<Aabb>, params: PlocParams) -> (Bvh2, usize) 
         cur.shrink_to_fit();
         passes += 1;
     }
-    debug_assert_eq!(free, 1);
+    debug_assert_eq!(reversed.len(), 2 * n - 2);
     reversed.push(cur[0].node());
     reversed.reverse();
     let bvh = Bvh2 {
