@@ -20,6 +20,7 @@ use crate::geometry::ray::Ray;
 use crate::integrator::Tracer;
 use crate::integrator::surface::{SurfacePoint, surface_point};
 use crate::integrator::visibility::Visibility;
+use crate::material::Material;
 use crate::scene::{Hit, PrimRef};
 
 /// A surface a shadow ray has passed: which one, from which side, where.
@@ -40,6 +41,11 @@ impl Passed {
 }
 
 impl<V: Visibility> Tracer<'_, V> {
+    /// The material of primitive `prim` (by id), which a walk's opacity filter asks about.
+    pub fn material_of_prim(&self, prim: u32) -> &Material {
+        &self.scene.materials[self.scene.material_of(self.accel.prim_ref(prim))]
+    }
+
     /// The light along `shadow` by one filtered walk of the tree: none past a primitive that
     /// `opaque` (of its id) calls opaque or past `limit` crossings listed; `listed` of the
     /// crossings where the walk lists them all, `unlisted()` where it cannot.

@@ -120,15 +120,13 @@ impl<'a, V: Visibility> Tracer<'a, V> {
             scene,
             accel,
             max_depth,
-            has_glass: scene.materials.iter().any(|m| {
-                m.dielectric.is_some() || m.gltf().is_some_and(|g| g.alpha_mode == AlphaMode::Blend)
-            }),
-            seed: 0,
-            footprint_camera: None,
-            has_blend: scene
+            has_glass: scene
                 .materials
                 .iter()
-                .any(|m| m.gltf().is_some_and(|g| g.alpha_mode == AlphaMode::Blend)),
+                .any(|m| m.dielectric.is_some() || m.blends()),
+            seed: 0,
+            footprint_camera: None,
+            has_blend: scene.materials.iter().any(Material::blends),
             path: None,
         }
     }

@@ -17,7 +17,6 @@ use crate::integrator::shade::{Occlusion, glass_at};
 use crate::integrator::surface::{SurfacePoint, surface_point};
 use crate::integrator::visibility::Visibility;
 use crate::integrator::{CONTRIBUTION_CUTOFF, RayCounts, Tracer};
-use crate::material::AlphaMode;
 use crate::scene::Hit;
 
 /// A shadow ray passes at most this many transparent surfaces; more count as opaque.
@@ -63,9 +62,8 @@ impl<V: Visibility> Tracer<'_, V> {
     /// Whether the surface of primitive `prim` blocks light, by its material: neither glass nor
     /// BLEND (a BLEND surface of alpha 1 blocks too, found once its point is known).
     fn is_opaque(&self, prim: u32) -> bool {
-        let material = self.scene.material_of(self.accel.prim_ref(prim));
-        let m = &self.scene.materials[material];
-        m.dielectric.is_none() && !m.gltf().is_some_and(|g| g.alpha_mode == AlphaMode::Blend)
+        let m = self.material_of_prim(prim);
+        m.dielectric.is_none() && !m.blends()
     }
 
     /// The light through every crossing of transparent surfaces on `shadow`, in order of t.

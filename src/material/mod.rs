@@ -439,6 +439,12 @@ impl Material {
         self.gltf().is_none_or(|m| m.double_sided)
     }
 
+    /// Whether the material is a glTF material of alpha mode BLEND.
+    pub fn blends(&self) -> bool {
+        self.gltf()
+            .is_some_and(|g| g.alpha_mode == AlphaMode::Blend)
+    }
+
     /// The metallic-roughness parameters, for glTF materials.
     pub fn gltf(&self) -> Option<&MetallicRoughness> {
         match &self.model {

@@ -14,7 +14,6 @@ use crate::integrator::shade::LightTarget;
 use crate::integrator::surface::{SurfacePoint, surface_point};
 use crate::integrator::visibility::Visibility;
 use crate::integrator::{RayCounts, Tracer};
-use crate::material::AlphaMode;
 use crate::scene::Hit;
 
 /// The most hits one walk lists (duplicates at shared edges and vertices included) before the
@@ -96,8 +95,7 @@ impl<V: Visibility> Tracer<'_, V> {
     /// anything but BLEND, glass included (a BLEND surface of alpha 1 stops it too, found once
     /// its point is known).
     fn blocks_path_shadows(&self, prim: u32) -> bool {
-        let material = self.scene.material_of(self.accel.prim_ref(prim));
-        let m = &self.scene.materials[material];
-        m.dielectric.is_some() || !m.gltf().is_some_and(|g| g.alpha_mode == AlphaMode::Blend)
+        let m = self.material_of_prim(prim);
+        m.dielectric.is_some() || !m.blends()
     }
 }
